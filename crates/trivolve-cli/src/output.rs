@@ -13,11 +13,29 @@ use crate::CliError;
 /// Writes `contents` to `path` (creating missing parent directories, so
 /// `-o out/best.json` works in a fresh checkout), naming the path in the error.
 pub fn write_file(path: &Path, contents: &str) -> Result<(), CliError> {
-    let cannot = |e: std::io::Error| CliError::input(format!("{}: cannot write: {e}", path.display()));
-    if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty() && !p.exists()) {
-        std::fs::create_dir_all(parent).map_err(cannot)?;
+    create_parent(path)?;
+    std::fs::write(path, contents).map_err(|e| cannot_write(path, e))
+}
+
+fn cannot_write(path: &Path, e: std::io::Error) -> CliError {
+    CliError::input(format!("{}: cannot write: {e}", path.display()))
+}
+
+/// Creates the missing parent directories of `path`.
+fn create_parent(path: &Path) -> Result<(), CliError> {
+    match path.parent().filter(|p| !p.as_os_str().is_empty() && !p.exists()) {
+        Some(parent) => std::fs::create_dir_all(parent).map_err(|e| cannot_write(path, e)),
+        None => Ok(()),
     }
-    std::fs::write(path, contents).map_err(cannot)
+}
+
+/// Fails now, naming the path, when `path` cannot be written later (for
+/// commands that work for minutes before they write). Creates missing parent
+/// directories and, when `path` does not exist, an empty file; never
+/// truncates an existing one.
+pub fn check_writable(path: &Path) -> Result<(), CliError> {
+    create_parent(path)?;
+    std::fs::OpenOptions::new().append(true).create(true).open(path).map(drop).map_err(|e| cannot_write(path, e))
 }
 
 /// Writes `contents` to `path` when given, else to stdout.

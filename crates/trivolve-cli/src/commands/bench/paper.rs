@@ -14,19 +14,8 @@ use trivolve_criteria::Objective;
 use trivolve_evolve::{optimize, RunSpec, Termination};
 use trivolve_geom::{generate, PointSet};
 
+use crate::commands::optimize::PAPER_OBJECTIVE;
 use crate::{output, CliError};
-
-#[derive(Debug, clap::Args)]
-pub struct Args {
-    #[command(subcommand)]
-    pub suite: Suite,
-}
-
-#[derive(Debug, clap::Subcommand)]
-pub enum Suite {
-    /// Tables 4/8 (time for 100 generations x 50 vs N) and Tables 5, 7, 10 (quality vs p_c, p_m, generations).
-    Paper(PaperArgs),
-}
 
 #[derive(Debug, clap::Args)]
 pub struct PaperArgs {
@@ -67,12 +56,6 @@ const PAPER_QUALITY: [(&str, f64, f64, f64); 10] = [
     ("300 generations", 78.85, 0.0, 21.15),
 ];
 
-pub fn run(args: Args) -> Result<(), CliError> {
-    match args.suite {
-        Suite::Paper(a) => paper(a),
-    }
-}
-
 /// The paper's five data sets for one N: two uniform, two gaussian, one circle.
 fn data_sets(n: usize) -> Vec<(String, PointSet)> {
     let sets = [
@@ -85,14 +68,11 @@ fn data_sets(n: usize) -> Vec<(String, PointSet)> {
     sets.into_iter().filter_map(|(name, pts)| PointSet::new(pts).ok().map(|d| (name.to_string(), d.points))).collect()
 }
 
-fn paper(args: PaperArgs) -> Result<(), CliError> {
-    let objective = Objective::parse(super::optimize::PAPER_OBJECTIVE).map_err(|e| CliError::input(e.to_string()))?;
+pub fn run(args: PaperArgs) -> Result<(), CliError> {
+    let objective = Objective::parse(PAPER_OBJECTIVE).map_err(|e| CliError::input(e.to_string()))?;
     let sizes: Vec<usize> = PAPER_TABLE_8.iter().map(|&(n, _)| n).filter(|&n| !args.quick || n <= 100).collect();
     let run_seeds: &[u64] = if args.quick { &[1] } else { &[1, 2] };
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(1)
-        .build()
-        .map_err(|e| CliError::input(format!("thread pool: {e}")))?;
+    let pool = super::single_thread_pool()?;
     let mut md = String::new();
     let _ = writeln!(md, "# The paper's experiments on trivolve\n");
     let _ = writeln!(
@@ -100,7 +80,7 @@ fn paper(args: PaperArgs) -> Result<(), CliError> {
         "Objective `{}`, population 50, p_c 0.25, p_m 0.001, reduced crossover, roulette, no elitism, one island, \
          one thread. Data sets per N: uniform (seeds 1, 2), gaussian (seeds 1, 2), circle (N-1 points on a circle and \
          one near its centre); run seeds {run_seeds:?}.\n",
-        super::optimize::PAPER_OBJECTIVE
+        PAPER_OBJECTIVE
     );
 
     // Tables 4 / 8: time of 100 generations x 50 against N.
