@@ -20,6 +20,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use clap::Parser;
+use indicatif::ProgressBar;
 use trivolve_baselines::{costs_agree, for_each_triangulation, solve, Method, Solution};
 use trivolve_criteria::{Criterion, Evaluator, Objective};
 use trivolve_evolve::optimize;
@@ -321,8 +322,6 @@ pub fn run(args: QualityArgs) -> Result<(), CliError> {
     let bar = crate::progress::counted("run", total, false);
     let started = Instant::now();
 
-    let mw = Objective::single(Criterion::Mw);
-    let mamia = Objective::single(Criterion::Mamia);
     let mut rows: Vec<LargeRow> = Vec::new();
     for case in &large {
         bar.set_message(case.name());
@@ -330,66 +329,15 @@ pub fn run(args: QualityArgs) -> Result<(), CliError> {
         if !rows.last().is_some_and(same_row) {
             rows.push(LargeRow::new(case));
         }
-        let Some(row) = rows.last_mut() else { continue };
-        let del = delaunay(&case.points);
-
-        let (exact, mwt_seconds) = reference(Method::Mwt, case, &mw)?;
-        let (greedy, _) = reference(Method::Greedy, case, &mw)?;
-        row.mwt_seconds.push(mwt_seconds);
-        let mw_eval = Evaluator::new(&mw, &case.points);
-        let del_mw = mw_eval.cost(&del);
-        if exact.certified {
-            row.mwt_certified += 1;
-            check_not_below(case, "greedy", greedy.cost, "exact MWT", exact.cost)?;
-            check_not_below(case, "Delaunay", del_mw, "exact MWT", exact.cost)?;
-        }
-        row.mw_greedy.push(greedy.cost, exact.cost);
-        row.mw_delaunay.push(del_mw, exact.cost);
-        for (p, preset) in PRESETS.iter().enumerate() {
-            let run = run_ga(&pool, case, Criterion::Mw.code(), preset)?;
-            if exact.certified {
-                check_not_below(case, &format!("the GA (--preset {preset}, mw)"), run.cost, "exact MWT", exact.cost)?;
-            }
-            row.mw[p].push(&run, exact.cost);
-            bar.inc(1);
-        }
-
-        let mamia_eval = Evaluator::new(&mamia, &case.points);
-        let del_mamia = mamia_eval.cost(&del);
-        let greedy_mamia = mamia_eval.cost(&greedy.triangulation);
-        check_not_below(case, "greedy (mamia)", greedy_mamia, "Delaunay", del_mamia)?;
-        row.mamia_greedy.push(greedy_mamia, del_mamia);
-        row.mamia_delaunay.push(del_mamia, del_mamia);
-        for (p, preset) in PRESETS.iter().enumerate() {
-            let run = run_ga(&pool, case, Criterion::Mamia.code(), preset)?;
-            check_not_below(case, &format!("the GA (--preset {preset}, mamia)"), run.cost, "Delaunay", del_mamia)?;
-            row.mamia[p].push(&run, del_mamia);
-            bar.inc(1);
+        if let Some(row) = rows.last_mut() {
+            score_large(&pool, case, row, &bar)?;
         }
     }
-
     let mut small_rows: Vec<SmallRow> = Vec::new();
     let mut triangulations: Vec<(usize, u64)> = Vec::new();
     for case in &small {
         bar.set_message(case.name());
-        let optima = exhaustive_optima(case)?;
-        triangulations.push((case.n, optima.triangulations));
-        for (criterion, optimum) in Criterion::ALL.iter().zip(&optima.costs) {
-            let index = match small_rows.iter().position(|r| r.n == case.n && r.criterion == *criterion) {
-                Some(i) => i,
-                None => {
-                    small_rows.push(SmallRow { n: case.n, criterion: *criterion, runs: Default::default() });
-                    small_rows.len() - 1
-                }
-            };
-            for (p, preset) in PRESETS.iter().enumerate() {
-                let run = run_ga(&pool, case, criterion.code(), preset)?;
-                let what = format!("the GA (--preset {preset}, {})", criterion.code());
-                check_not_below(case, &what, run.cost, "exhaustive", *optimum)?;
-                small_rows[index].runs[p].push(&run, *optimum);
-                bar.inc(1);
-            }
-        }
+        triangulations.push((case.n, score_small(&pool, case, &mut small_rows, &bar)?));
     }
     bar.finish_and_clear();
 
@@ -399,6 +347,73 @@ pub fn run(args: QualityArgs) -> Result<(), CliError> {
         output::write_file(path, &md)?;
     }
     Ok(())
+}
+
+/// Adds one set to its row of the `mw` and `mamia` tables.
+fn score_large(pool: &rayon::ThreadPool, case: &Case, row: &mut LargeRow, bar: &ProgressBar) -> Result<(), CliError> {
+    let mw = Objective::single(Criterion::Mw);
+    let del = delaunay(&case.points);
+    let (exact, mwt_seconds) = reference(Method::Mwt, case, &mw)?;
+    let (greedy, _) = reference(Method::Greedy, case, &mw)?;
+    row.mwt_seconds.push(mwt_seconds);
+    let del_mw = Evaluator::new(&mw, &case.points).cost(&del);
+    if exact.certified {
+        row.mwt_certified += 1;
+        check_not_below(case, "greedy", greedy.cost, "exact MWT", exact.cost)?;
+        check_not_below(case, "Delaunay", del_mw, "exact MWT", exact.cost)?;
+    }
+    row.mw_greedy.push(greedy.cost, exact.cost);
+    row.mw_delaunay.push(del_mw, exact.cost);
+    for (p, preset) in PRESETS.iter().enumerate() {
+        let run = run_ga(pool, case, Criterion::Mw.code(), preset)?;
+        if exact.certified {
+            check_not_below(case, &format!("the GA (--preset {preset}, mw)"), run.cost, "exact MWT", exact.cost)?;
+        }
+        row.mw[p].push(&run, exact.cost);
+        bar.inc(1);
+    }
+
+    let mamia = Evaluator::new(&Objective::single(Criterion::Mamia), &case.points);
+    let del_mamia = mamia.cost(&del);
+    let greedy_mamia = mamia.cost(&greedy.triangulation);
+    check_not_below(case, "greedy (mamia)", greedy_mamia, "Delaunay", del_mamia)?;
+    row.mamia_greedy.push(greedy_mamia, del_mamia);
+    row.mamia_delaunay.push(del_mamia, del_mamia);
+    for (p, preset) in PRESETS.iter().enumerate() {
+        let run = run_ga(pool, case, Criterion::Mamia.code(), preset)?;
+        check_not_below(case, &format!("the GA (--preset {preset}, mamia)"), run.cost, "Delaunay", del_mamia)?;
+        row.mamia[p].push(&run, del_mamia);
+        bar.inc(1);
+    }
+    Ok(())
+}
+
+/// Adds one small set to the exhaustive table's rows (one per size and
+/// criterion); returns how many triangulations the set has.
+fn score_small(
+    pool: &rayon::ThreadPool,
+    case: &Case,
+    rows: &mut Vec<SmallRow>,
+    bar: &ProgressBar,
+) -> Result<u64, CliError> {
+    let optima = exhaustive_optima(case)?;
+    for (&criterion, &optimum) in Criterion::ALL.iter().zip(&optima.costs) {
+        let index = match rows.iter().position(|r| r.n == case.n && r.criterion == criterion) {
+            Some(i) => i,
+            None => {
+                rows.push(SmallRow { n: case.n, criterion, runs: Default::default() });
+                rows.len() - 1
+            }
+        };
+        for (p, preset) in PRESETS.iter().enumerate() {
+            let run = run_ga(pool, case, criterion.code(), preset)?;
+            let what = format!("the GA (--preset {preset}, {})", criterion.code());
+            check_not_below(case, &what, run.cost, "exhaustive", optimum)?;
+            rows[index].runs[p].push(&run, optimum);
+            bar.inc(1);
+        }
+    }
+    Ok(optima.triangulations)
 }
 
 /// The exhaustive optimum of every criterion alone on one small set.
