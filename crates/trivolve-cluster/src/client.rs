@@ -108,6 +108,29 @@ impl Client {
     }
 }
 
+/// Asks the gRPC health service at `url` whether `service` ("": the whole
+/// server) is serving; an error says why not (unreachable, not serving, no
+/// answer within `timeout`). Health checking needs no token.
+pub fn check_health(url: &str, service: &str, timeout: Duration) -> Result<(), ClusterError> {
+    use tonic_health::pb::health_check_response::ServingStatus;
+    use tonic_health::pb::{health_client::HealthClient, HealthCheckRequest};
+    let fail = |why: String| ClusterError::Connect(url.to_string(), why);
+    let runtime = tokio::runtime::Builder::new_current_thread().enable_all().build().map_err(ClusterError::Runtime)?;
+    let endpoint = Endpoint::from_shared(url.to_string()).map_err(|e| fail(e.to_string()))?.connect_timeout(timeout);
+    let status = runtime.block_on(async {
+        let check = async {
+            let channel = endpoint.connect().await.map_err(|e| fail(error_chain(&e)))?;
+            let req = HealthCheckRequest { service: service.to_string() };
+            HealthClient::new(channel).check(req).await.map_err(|s| fail(format!("health check: {}", s.message())))
+        };
+        tokio::time::timeout(timeout, check).await.map_err(|_| fail(format!("no answer within {timeout:?}")))?
+    })?;
+    match status.into_inner().status() {
+        ServingStatus::Serving => Ok(()),
+        other => Err(fail(format!("health: {}", other.as_str_name()))),
+    }
+}
+
 fn error_chain(e: &dyn std::error::Error) -> String {
     let mut s = e.to_string();
     let mut cur = e.source();

@@ -63,6 +63,8 @@ pub struct CoordinatorConfig {
     /// Bearer tokens accepted from clients and workers; empty: no authentication.
     pub tokens: Vec<String>,
     pub limits: Limits,
+    /// Where to serve Prometheus metrics over HTTP (module `metrics`); `None`: nowhere.
+    pub metrics: Option<SocketAddr>,
 }
 
 impl CoordinatorConfig {
@@ -79,6 +81,7 @@ impl CoordinatorConfig {
             max_attempts: 5,
             tokens: Vec::new(),
             limits: Limits::default(),
+            metrics: None,
         }
     }
 }
@@ -167,6 +170,8 @@ pub struct WorkerConfig {
     pub reconnect_min: Duration,
     pub reconnect_max: Duration,
     pub fault: Option<Fault>,
+    /// Where to serve Prometheus metrics and `/healthz`, `/readyz` over HTTP; `None`: nowhere.
+    pub metrics: Option<SocketAddr>,
 }
 
 impl WorkerConfig {
@@ -180,6 +185,7 @@ impl WorkerConfig {
             reconnect_min: Duration::from_millis(100),
             reconnect_max: Duration::from_secs(5),
             fault: None,
+            metrics: None,
         }
     }
 }

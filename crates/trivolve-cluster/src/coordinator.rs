@@ -33,6 +33,7 @@ use trivolve_proto::{
 use crate::auth::CheckToken;
 use crate::config::{CoordinatorConfig, Limits};
 use crate::engine::{event_is_terminal, CancelError, Command, Engine, Live, Shared, Snapshot, Submission};
+use crate::metrics::{self, CoordinatorSample};
 use crate::store::{format_job_id, parse_job_id, JobId, JobRow, Store, StoreError};
 use crate::ClusterError;
 
@@ -49,6 +50,7 @@ const MAX_NAME_CHARS: usize = 256;
 /// next coordinator on the same data directory.
 pub struct Coordinator {
     addr: SocketAddr,
+    metrics_addr: Option<SocketAddr>,
     engine_tx: std_mpsc::Sender<Command>,
     engine: Option<std::thread::JoinHandle<Result<(), StoreError>>>,
     engine_done: Option<oneshot::Receiver<()>>,
@@ -72,7 +74,11 @@ impl Coordinator {
             .block_on(tokio::net::TcpListener::bind(cfg.listen))
             .map_err(|e| ClusterError::Listen(cfg.listen, e))?;
         let addr = listener.local_addr().map_err(|e| ClusterError::Listen(cfg.listen, e))?;
-        let shared = Arc::new(Shared { live: Mutex::new(Default::default()), events: broadcast::channel(4096).0 });
+        let shared = Arc::new(Shared {
+            live: Mutex::new(Default::default()),
+            events: broadcast::channel(4096).0,
+            metrics: Default::default(),
+        });
         let (engine_tx, engine_rx) = std_mpsc::channel();
         let (done_tx, done_rx) = oneshot::channel();
         let (stop_tx, stop_rx) = oneshot::channel::<()>();
@@ -91,6 +97,8 @@ impl Coordinator {
                 })
                 .map_err(ClusterError::Runtime)?
         };
+        let metrics_addr =
+            cfg.metrics.map(|a| metrics_endpoint(&runtime, a, &shared, &engine_tx, &reader)).transpose()?;
         let jobs = JobsApi { engine: engine_tx.clone(), shared: shared.clone(), reader, limits: cfg.limits.clone() };
         let cluster = ClusterApi {
             engine: engine_tx.clone(),
@@ -132,11 +140,23 @@ impl Coordinator {
             }
         });
         tracing::info!(%addr, data_dir = %cfg.data_dir.display(), "coordinator listening");
-        Ok(Coordinator { addr, engine_tx, engine: Some(engine), engine_done: Some(done_rx), runtime: Some(runtime) })
+        Ok(Coordinator {
+            addr,
+            metrics_addr,
+            engine_tx,
+            engine: Some(engine),
+            engine_done: Some(done_rx),
+            runtime: Some(runtime),
+        })
     }
 
     pub fn addr(&self) -> SocketAddr {
         self.addr
+    }
+
+    /// Where the metrics are served (`cfg.metrics` with its port resolved).
+    pub fn metrics_addr(&self) -> Option<SocketAddr> {
+        self.metrics_addr
     }
 
     /// `http://ADDR`, what workers and clients dial.
@@ -146,11 +166,7 @@ impl Coordinator {
 
     /// The connected workers and the islands they host.
     pub fn snapshot(&self) -> Snapshot {
-        let (tx, rx) = oneshot::channel();
-        if self.engine_tx.send(Command::Snapshot { reply: tx }).is_err() {
-            return Snapshot::default();
-        }
-        rx.blocking_recv().unwrap_or_default()
+        snapshot(&self.engine_tx)
     }
 
     /// Serves until Ctrl-C (or SIGTERM) or until the store fails.
@@ -191,6 +207,31 @@ impl Drop for Coordinator {
     fn drop(&mut self) {
         let _ = self.stop();
     }
+}
+
+/// Asks the engine what it runs (blocks until it answers).
+fn snapshot(engine: &std_mpsc::Sender<Command>) -> Snapshot {
+    let (tx, rx) = oneshot::channel();
+    if engine.send(Command::Snapshot { reply: tx }).is_err() {
+        return Snapshot::default();
+    }
+    rx.blocking_recv().unwrap_or_default()
+}
+
+/// The metrics endpoint: what the engine counts, plus jobs by state from the
+/// store and workers from the engine, read at each scrape.
+fn metrics_endpoint(
+    runtime: &tokio::runtime::Runtime,
+    addr: SocketAddr,
+    shared: &Shared,
+    engine: &std_mpsc::Sender<Command>,
+    reader: &Arc<ReadPool>,
+) -> Result<SocketAddr, ClusterError> {
+    let (engine, reader) = (engine.clone(), reader.clone());
+    metrics::serve_coordinator(runtime.handle(), addr, &shared.metrics, move || CoordinatorSample {
+        jobs: reader.with(Store::jobs_by_state).ok(),
+        engine: snapshot(&engine),
+    })
 }
 
 async fn shutdown_signal() {

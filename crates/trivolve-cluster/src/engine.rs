@@ -46,6 +46,7 @@ use trivolve_proto::{
 };
 
 use crate::config::CoordinatorConfig;
+use crate::metrics::CoordinatorMetrics;
 use crate::store::{format_job_id, EpochCommit, Finish, JobId, NewJob, Store, StoreError, StoredBest};
 
 /// A worker session's number (a new one per connection).
@@ -103,6 +104,7 @@ pub(crate) struct Live {
 pub(crate) struct Shared {
     pub live: Mutex<HashMap<JobId, Live>>,
     pub events: broadcast::Sender<Arc<Published>>,
+    pub metrics: CoordinatorMetrics,
 }
 
 /// The connected workers and what they host (for tests and operators).
@@ -742,8 +744,9 @@ impl Engine {
     }
 
     fn send(&mut self, w: WorkerId, msg: coordinator_message::Msg) {
-        let ok =
-            self.workers.get(&w).is_some_and(|wk| wk.tx.send(Ok(v1::CoordinatorMessage { msg: Some(msg) })).is_ok());
+        let msg = v1::CoordinatorMessage { msg: Some(msg) };
+        self.shared.metrics.sent(msg.encoded_len());
+        let ok = self.workers.get(&w).is_some_and(|wk| wk.tx.send(Ok(msg)).is_ok());
         if !ok && !self.dead.contains(&w) {
             self.dead.push(w);
         }
@@ -762,6 +765,7 @@ impl Engine {
     fn lose_worker(&mut self, w: WorkerId, why: &str) -> Result<(), StoreError> {
         let Some(worker) = self.workers.remove(&w) else { return Ok(()) };
         tracing::warn!(worker = w, name = %worker.name, why, "worker lost");
+        self.shared.metrics.worker_lost();
         drop(worker); // closes the stream
         let mut failed = Vec::new();
         for job in self.jobs.values_mut() {
@@ -871,6 +875,7 @@ impl Engine {
             t.bytes_to_workers += size;
             t.bytes_from_workers += msg.encoded_len() as u64;
             t.checkpoint_bytes += msg.checkpoint.as_ref().map_or(0, |c| c.encoded_len() as u64);
+            self.shared.metrics.island_epoch(rtt, msg.encoded_len());
         }
         let checked = self.jobs.get(&id).map(|job| check_epoch(job, i, msg, worker_name));
         match checked {
@@ -925,6 +930,7 @@ impl Engine {
         let stats: Vec<&[GenerationStats]> = done.iter().map(|d| d.stats.as_slice()).collect();
         let costs: Vec<Vec<f64>> = done.iter().map(|d| d.costs.clone()).collect();
         let outcome = job.driver.finish_epoch(&stats, &costs, job.elapsed());
+        self.shared.metrics.job_epoch(&outcome);
         let (mut new_bests, mut new_checkpoints) = (Vec::new(), Vec::new());
         for (i, d) in done.iter_mut().enumerate() {
             if let Some(b) = d.best.take() {

@@ -30,6 +30,7 @@
 //! - [`worker`]: the [`Worker`].
 //! - [`client`]: a blocking `Jobs` client.
 //! - [`config`]: what an operator sets.
+//! - [`metrics`]: Prometheus metrics and health over HTTP (`--metrics`).
 //!
 //! **Architecture invariant:** this crate never reimplements an operator or
 //! a migration rule: islands are `trivolve_evolve::Island`, epochs and
@@ -41,10 +42,11 @@ pub mod client;
 pub mod config;
 pub mod coordinator;
 mod engine;
+pub mod metrics;
 pub mod store;
 pub mod worker;
 
-pub use client::Client;
+pub use client::{check_health, Client};
 pub use config::{CoordinatorConfig, Fault, Gate, Limits, WorkerConfig};
 pub use coordinator::Coordinator;
 pub use engine::{EpochTimings, Snapshot, WorkerId, WorkerInfo};

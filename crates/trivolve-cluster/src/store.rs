@@ -466,6 +466,13 @@ impl Store {
         Ok(seq.unwrap_or(0) as u64)
     }
 
+    /// Jobs per state (states without jobs left out), for the metrics.
+    pub fn jobs_by_state(&self) -> Result<Vec<(JobState, u64)>, StoreError> {
+        let mut stmt = self.conn.prepare_cached("SELECT state, COUNT(*) FROM jobs GROUP BY state")?;
+        let rows = stmt.query_map([], |r| Ok((state_from_i32(r.get(0)?)?, r.get::<_, i64>(1)? as u64)))?;
+        Ok(rows.collect::<Result<Vec<_>, _>>()?)
+    }
+
     /// Number of jobs (for tests and `ListJobs` totals).
     pub fn count_jobs(&self) -> Result<u64, StoreError> {
         Ok(self.conn.query_row("SELECT COUNT(*) FROM jobs", [], |r| r.get::<_, i64>(0))? as u64)

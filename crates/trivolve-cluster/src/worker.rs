@@ -20,6 +20,7 @@
 
 use std::collections::HashMap;
 use std::future::Future;
+use std::net::SocketAddr;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::pin::Pin;
 use std::sync::atomic::{AtomicBool, AtomicU32, AtomicU64, Ordering};
@@ -41,6 +42,7 @@ use trivolve_proto::{
 
 use crate::auth::AddToken;
 use crate::config::{Fault, WorkerConfig};
+use crate::metrics::{self, WorkerMetrics, WorkerSample};
 use crate::ClusterError;
 
 type Out = mpsc::UnboundedSender<v1::WorkerMessage>;
@@ -101,6 +103,7 @@ struct Shared {
     /// The runtime of the stream; taken (and shut down) when the worker dies.
     runtime: Mutex<Option<tokio::runtime::Runtime>>,
     dead: (Mutex<bool>, Condvar),
+    metrics: WorkerMetrics,
 }
 
 impl Shared {
@@ -125,6 +128,7 @@ impl Shared {
 /// a crash would.
 pub struct Worker {
     shared: Arc<Shared>,
+    metrics_addr: Option<SocketAddr>,
 }
 
 impl Worker {
@@ -163,9 +167,16 @@ impl Worker {
             queue: Mutex::new(TaskQueue::default()),
             runtime: Mutex::new(Some(runtime)),
             dead: (Mutex::new(false), Condvar::new()),
+            metrics: WorkerMetrics::default(),
         });
+        let metrics_addr = shared.cfg.metrics.map(|a| metrics_endpoint(&handle, a, &shared)).transpose()?;
         handle.spawn(main_loop(shared.clone()));
-        Ok(Worker { shared })
+        Ok(Worker { shared, metrics_addr })
+    }
+
+    /// Where the metrics are served (`cfg.metrics` with its port resolved).
+    pub fn metrics_addr(&self) -> Option<SocketAddr> {
+        self.metrics_addr
     }
 
     /// Connections made so far.
@@ -228,6 +239,31 @@ impl Drop for Worker {
     fn drop(&mut self) {
         self.shared.die();
     }
+}
+
+/// The metrics endpoint: what the worker counts, plus what it holds, read at each scrape.
+fn metrics_endpoint(
+    runtime: &tokio::runtime::Handle,
+    addr: SocketAddr,
+    shared: &Arc<Shared>,
+) -> Result<SocketAddr, ClusterError> {
+    // Weak: the endpoint lives on the worker's runtime, which `Shared` owns.
+    let weak = Arc::downgrade(shared);
+    metrics::serve_worker(runtime, addr, &shared.metrics, move || {
+        let Some(s) = weak.upgrade() else { return WorkerSample::default() };
+        let session = s.current.lock().ok().and_then(|c| c.clone());
+        WorkerSample {
+            connected: session.is_some(),
+            threads: s.threads,
+            busy: s.busy.load(Ordering::Relaxed),
+            islands_held: session.as_ref().map_or(0, |c| c.islands.lock().map_or(0, |m| m.len())),
+            jobs_held: session.as_ref().map_or(0, |c| c.jobs.lock().map_or(0, |m| m.len())),
+            sessions: s.sessions.load(Ordering::Relaxed),
+            epochs: s.epochs_run.load(Ordering::Relaxed),
+            restores: s.restores.load(Ordering::Relaxed),
+            replays: s.replays.load(Ordering::Relaxed),
+        }
+    })
 }
 
 async fn main_loop(shared: Arc<Shared>) {
@@ -514,6 +550,7 @@ fn run_task(
     if matches!(reply.msg, Some(worker_message::Msg::EpochDone(_))) {
         shared.epochs_run.fetch_add(1, Ordering::Relaxed);
     }
+    shared.metrics.sending(&reply);
     let _ = out.send(reply);
 }
 

@@ -4,6 +4,7 @@
 //! the same code as `trivolve optimize`.
 
 use std::path::Path;
+use std::time::Duration;
 
 use clap::ValueEnum;
 use trivolve_cluster::Client;
@@ -29,6 +30,14 @@ impl ClientArgs {
     pub fn connect(&self) -> Result<Client, CliError> {
         Client::connect(&self.coordinator, self.token.as_deref()).map_err(|e| CliError::check(e.to_string()))
     }
+}
+
+/// A flag's positive number of seconds.
+pub fn seconds(flag: &str, s: f64) -> Result<Duration, CliError> {
+    Duration::try_from_secs_f64(s)
+        .ok()
+        .filter(|d| !d.is_zero())
+        .ok_or_else(|| CliError::input(format!("{flag}: must be a positive number of seconds, got {s}")))
 }
 
 /// A refused request is bad input (exit 2) when the request was at fault,

@@ -7,11 +7,10 @@
 use std::io::Write;
 use std::net::SocketAddr;
 use std::path::PathBuf;
-use std::time::Duration;
 
 use trivolve_cluster::{Coordinator, CoordinatorConfig};
 
-use super::cluster::{init_logging, LogFormat};
+use super::cluster::{init_logging, seconds, LogFormat};
 use crate::CliError;
 
 #[derive(Debug, clap::Args)]
@@ -60,15 +59,11 @@ pub struct Args {
     /// (repeat the flag, or separate with commas in TRIVOLVE_TOKENS).
     #[arg(long = "token", env = "TRIVOLVE_TOKENS", value_delimiter = ',', hide_env_values = true)]
     pub tokens: Vec<String>,
+    /// Serve Prometheus metrics (GET /metrics, /healthz, /readyz) over HTTP on this address.
+    #[arg(long, value_name = "ADDR")]
+    pub metrics: Option<SocketAddr>,
     #[arg(long, value_enum, default_value = "text")]
     pub log_format: LogFormat,
-}
-
-fn seconds(flag: &str, s: f64) -> Result<Duration, CliError> {
-    Duration::try_from_secs_f64(s)
-        .ok()
-        .filter(|d| !d.is_zero())
-        .ok_or_else(|| CliError::input(format!("{flag}: must be a positive number of seconds, got {s}")))
 }
 
 pub fn run(args: Args) -> Result<(), CliError> {
@@ -86,6 +81,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
     cfg.limits.max_generations = args.max_generations;
     cfg.limits.max_job_time = args.max_job_seconds.map(|s| seconds("--max-job-seconds", s)).transpose()?;
     cfg.limits.max_message_bytes = args.max_message_mib.clamp(1, 4095) << 20;
+    cfg.metrics = args.metrics;
     let coordinator = Coordinator::start(cfg).map_err(|e| CliError::input(e.to_string()))?;
     // The URL on stdout, so a script that asked for port 0 learns the port.
     let mut out = std::io::stdout().lock();

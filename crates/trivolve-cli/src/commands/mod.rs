@@ -18,6 +18,7 @@ mod cluster;
 mod coordinator;
 mod eval;
 mod generate;
+mod health;
 mod jobs;
 pub(crate) mod optimize;
 mod render;
@@ -60,6 +61,8 @@ pub enum Command {
     Cancel(cancel::Args),
     /// List the coordinator's jobs.
     Jobs(jobs::Args),
+    /// Check a coordinator's gRPC health or a metrics endpoint (the images' HEALTHCHECK).
+    Health(health::Args),
 }
 
 impl Command {
@@ -80,6 +83,7 @@ impl Command {
             Command::Result(args) => result::run(args),
             Command::Cancel(args) => cancel::run(args),
             Command::Jobs(args) => jobs::run(args),
+            Command::Health(args) => health::run(args),
         }
     }
 }

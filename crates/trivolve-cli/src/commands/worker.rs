@@ -22,6 +22,10 @@ pub struct Args {
     /// Bearer token, when the coordinator requires one.
     #[arg(long, env = "TRIVOLVE_TOKEN", hide_env_values = true)]
     pub token: Option<String>,
+    /// Serve Prometheus metrics (GET /metrics), /healthz (alive) and /readyz
+    /// (attached to the coordinator) over HTTP on this address.
+    #[arg(long, value_name = "ADDR")]
+    pub metrics: Option<std::net::SocketAddr>,
     #[arg(long, value_enum, default_value = "text")]
     pub log_format: LogFormat,
 }
@@ -38,6 +42,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
         .or_else(|| std::env::var("HOSTNAME").ok().filter(|h| !h.is_empty()))
         .unwrap_or_else(|| format!("worker-{}", std::process::id()));
     cfg.token = args.token;
+    cfg.metrics = args.metrics;
     let worker = Worker::start(cfg).map_err(|e| CliError::input(e.to_string()))?;
     worker.wait();
     Err(CliError::check("the worker stopped"))
