@@ -23,7 +23,10 @@ impl Drop for Children {
 
 fn bin() -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_trivolve"));
-    c.env_remove("TRIVOLVE_COORDINATOR").env_remove("TRIVOLVE_TOKEN").env_remove("TRIVOLVE_TOKENS");
+    c.env_remove("TRIVOLVE_COORDINATOR")
+        .env_remove("TRIVOLVE_TOKEN")
+        .env_remove("TRIVOLVE_CLIENT_TOKENS")
+        .env_remove("TRIVOLVE_WORKER_TOKENS");
     c
 }
 
@@ -34,8 +37,15 @@ struct Run {
 }
 
 fn run(dir: &Path, url: Option<&str>, args: &[&str]) -> Run {
+    run_with(dir, url, &[], args)
+}
+
+fn run_with(dir: &Path, url: Option<&str>, env: &[(&str, &str)], args: &[&str]) -> Run {
     let mut c = bin();
     c.args(args).current_dir(dir);
+    for (k, v) in env {
+        c.env(k, v);
+    }
     if let Some(u) = url {
         c.env("TRIVOLVE_COORDINATOR", u);
     }
@@ -51,10 +61,17 @@ fn run(dir: &Path, url: Option<&str>, args: &[&str]) -> Run {
 
 /// A coordinator on an ephemeral port and two workers; returns its URL.
 fn cluster(dir: &Path, children: &mut Children) -> String {
+    cluster_with(dir, children, &[], &[])
+}
+
+/// [`cluster`] with more arguments for the coordinator and for the workers.
+fn cluster_with(dir: &Path, children: &mut Children, coordinator: &[&str], workers: &[&str]) -> String {
     let mut coord = bin()
         .args(["coordinator", "--listen", "127.0.0.1:0", "--data-dir"])
         .arg(dir.join("data"))
         .args(["--log-format", "json"])
+        .args(coordinator)
+        .current_dir(dir)
         .stdout(Stdio::piped())
         .stderr(Stdio::null())
         .spawn()
@@ -72,6 +89,8 @@ fn cluster(dir: &Path, children: &mut Children) -> String {
     for name in ["wa", "wb"] {
         let w = bin()
             .args(["worker", "--coordinator", &url, "--threads", "1", "--name", name])
+            .args(workers)
+            .current_dir(dir)
             .stdout(Stdio::null())
             .stderr(Stdio::null())
             .spawn()
@@ -150,4 +169,68 @@ fn client_commands_need_a_reachable_coordinator() {
     let down = run(d, Some(&format!("http://127.0.0.1:{port}")), &["jobs"]);
     assert_eq!(down.code, 1);
     assert!(down.stderr.starts_with("trivolve: cannot reach the coordinator at http://127.0.0.1:"), "{}", down.stderr);
+}
+
+#[test]
+fn token_files_separate_clients_from_workers() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(d.join("clients.txt"), "# client tokens\nclient-a\n\nclient-b\n").unwrap();
+    std::fs::write(d.join("workers.txt"), "worker-a\n").unwrap();
+    std::fs::write(d.join("my-token"), "client-b\n").unwrap();
+    std::fs::write(d.join("worker-token"), "# the worker's\nworker-a\n").unwrap();
+    let mut children = Children(Vec::new());
+    let url = cluster_with(
+        d,
+        &mut children,
+        &["--client-tokens", "clients.txt", "--worker-tokens", "workers.txt"],
+        &["--token-file", "worker-token"],
+    );
+    let g = run(d, None, &["generate", "--dist", "uniform", "-n", "20", "--seed", "2", "-o", "pts.txt"]);
+    assert_eq!(g.code, 0, "{}", g.stderr);
+    // No token, a worker's token: refused, exit 2, nothing stored.
+    let anonymous = run(d, Some(&url), &["submit", "pts.txt", "--generations", "4"]);
+    assert_eq!(anonymous.code, 2, "{}", anonymous.stderr);
+    assert!(
+        anonymous.stderr.starts_with("trivolve: refused: a client bearer token is required"),
+        "{}",
+        anonymous.stderr
+    );
+    let as_worker = run_with(d, Some(&url), &[("TRIVOLVE_TOKEN", "worker-a")], &["jobs"]);
+    assert_eq!(as_worker.code, 2, "{}", as_worker.stderr);
+    assert!(as_worker.stderr.contains("not a valid client token"), "{}", as_worker.stderr);
+    // The token from TRIVOLVE_TOKEN, or from --token-file (which wins).
+    let env = [("TRIVOLVE_TOKEN", "client-a")];
+    let s = run_with(d, Some(&url), &env, &["submit", "pts.txt", "--wait", "-q", "--generations", "4", "--seed", "1"]);
+    assert_eq!(s.code, 0, "{}", s.stderr);
+    let env = [("TRIVOLVE_TOKEN", "wrong")];
+    let j = run_with(d, Some(&url), &env, &["jobs", "--token-file", "my-token"]);
+    assert_eq!(j.code, 0, "{}", j.stderr);
+    assert_eq!(j.stdout.lines().filter(|l| l.starts_with("job-")).count(), 1, "{}", j.stdout);
+}
+
+#[test]
+fn bad_token_files_and_open_non_loopback_addresses_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(d.join("empty.txt"), "# nothing\n\n").unwrap();
+    std::fs::write(d.join("two.txt"), "a\nb\n").unwrap();
+    std::fs::write(d.join("ok.txt"), "a\n").unwrap();
+    let coordinator = |extra: &[&str]| {
+        let mut args = vec!["coordinator", "--data-dir", "data"];
+        args.extend(extra);
+        run(d, None, &args)
+    };
+    let empty = coordinator(&["--client-tokens", "empty.txt"]);
+    assert_eq!(empty.code, 2);
+    assert!(empty.stderr.starts_with("trivolve: empty.txt: holds no token"), "{}", empty.stderr);
+    let missing = coordinator(&["--worker-tokens", "missing.txt"]);
+    assert_eq!(missing.code, 2);
+    assert!(missing.stderr.starts_with("trivolve: missing.txt: cannot read: "), "{}", missing.stderr);
+    let open = coordinator(&["--listen", "0.0.0.0:0", "--client-tokens", "ok.txt"]);
+    assert_eq!(open.code, 2);
+    assert!(open.stderr.contains("without worker tokens") && open.stderr.contains("--insecure"), "{}", open.stderr);
+    let two = run(d, Some("http://127.0.0.1:1"), &["jobs", "--token-file", "two.txt"]);
+    assert_eq!(two.code, 2);
+    assert!(two.stderr.starts_with("trivolve: two.txt: holds 2 tokens"), "{}", two.stderr);
 }

@@ -60,8 +60,13 @@ pub struct CoordinatorConfig {
     /// Times an island's epoch may be lost with its worker (or refused by
     /// it) before the job fails; bounds the damage of a job that kills workers.
     pub max_attempts: u32,
-    /// Bearer tokens accepted from clients and workers; empty: no authentication.
-    pub tokens: Vec<String>,
+    /// Bearer tokens the `Jobs` service accepts; empty: no client authentication.
+    pub client_tokens: Vec<String>,
+    /// Bearer tokens the `Cluster` service accepts; empty: no worker authentication.
+    pub worker_tokens: Vec<String>,
+    /// Serve a non-loopback address without client or worker tokens (see
+    /// [`crate::auth::open_access`]); without it such a coordinator refuses to start.
+    pub insecure: bool,
     pub limits: Limits,
 }
 
@@ -77,7 +82,9 @@ impl CoordinatorConfig {
             checkpoint_interval: 5,
             max_running_jobs: 16,
             max_attempts: 5,
-            tokens: Vec::new(),
+            client_tokens: Vec::new(),
+            worker_tokens: Vec::new(),
+            insecure: false,
             limits: Limits::default(),
         }
     }

@@ -30,7 +30,7 @@ use trivolve_proto::{
     FieldError, PROTOCOL_VERSION,
 };
 
-use crate::auth::CheckToken;
+use crate::auth::{open_access, CheckToken};
 use crate::config::{CoordinatorConfig, Limits};
 use crate::engine::{event_is_terminal, CancelError, Command, Engine, Live, Shared, Snapshot, Submission};
 use crate::store::{format_job_id, parse_job_id, JobId, JobRow, Store, StoreError};
@@ -59,6 +59,11 @@ impl Coordinator {
     /// Opens the store in `cfg.data_dir`, resumes its unfinished jobs, and
     /// serves on `cfg.listen` (port 0: an ephemeral port, see [`Coordinator::addr`]).
     pub fn start(cfg: CoordinatorConfig) -> Result<Coordinator, ClusterError> {
+        let open = open_access(cfg.listen, !cfg.client_tokens.is_empty(), !cfg.worker_tokens.is_empty(), cfg.insecure)
+            .map_err(ClusterError::Insecure)?;
+        if let Some(warning) = open {
+            tracing::warn!("{warning}");
+        }
         let store = Store::open(&cfg.data_dir)?;
         let reader =
             Arc::new(ReadPool { dir: cfg.data_dir.clone(), idle: Mutex::new(vec![Store::open(&cfg.data_dir)?]) });
@@ -97,7 +102,8 @@ impl Coordinator {
             next_worker: Arc::new(AtomicU64::new(1)),
             heartbeat: cfg.heartbeat_interval,
         };
-        let check = CheckToken::new(cfg.tokens.clone());
+        let check_client = CheckToken::new(cfg.client_tokens.clone(), "client");
+        let check_worker = CheckToken::new(cfg.worker_tokens.clone(), "worker");
         let max = cfg.limits.max_message_bytes;
         let jobs = JobsServer::new(jobs).max_decoding_message_size(max).max_encoding_message_size(max);
         let cluster = ClusterServer::new(cluster).max_decoding_message_size(max).max_encoding_message_size(max);
@@ -121,8 +127,8 @@ impl Coordinator {
                 .add_service(health)
                 .add_service(reflection)
                 .add_service(reflection_alpha)
-                .add_service(InterceptedService::new(jobs, check.clone()))
-                .add_service(InterceptedService::new(cluster, check))
+                .add_service(InterceptedService::new(jobs, check_client))
+                .add_service(InterceptedService::new(cluster, check_worker))
                 .serve_with_incoming_shutdown(TcpListenerStream::new(listener), async {
                     let _ = stop_rx.await;
                 })

@@ -67,8 +67,10 @@ pub enum ClusterError {
     Reflection(String),
     #[error("cannot reach the coordinator at {0}: {1}")]
     Connect(String, String),
-    #[error("--token: {0}")]
+    #[error("the token: {0}")]
     Token(String),
+    #[error("{0}")]
+    Insecure(String),
     #[error("the coordinator's engine panicked")]
     EnginePanicked,
 }

@@ -449,35 +449,87 @@ fn bad_fields_are_refused_naming_the_field_and_nothing_is_stored() {
     assert_eq!(client.list(10, "nonsense", None).unwrap_err().code(), tonic::Code::InvalidArgument);
 }
 
+fn tokens(cfg: &mut CoordinatorConfig) {
+    cfg.client_tokens = vec!["client-a".into(), "client-b".into()];
+    cfg.worker_tokens = vec!["worker-a".into()];
+}
+
+fn worker_with_token(url: &str, name: &str, token: &str) -> Worker {
+    let mut wc = WorkerConfig::new(url);
+    wc.threads = 1;
+    wc.name = name.into();
+    wc.reconnect_min = Duration::from_millis(20);
+    wc.reconnect_max = Duration::from_millis(200);
+    wc.token = Some(token.into());
+    Worker::start(wc).unwrap()
+}
+
 #[test]
-fn requests_without_a_valid_token_are_unauthenticated() {
+fn requests_without_a_valid_client_token_are_unauthenticated() {
     let dir = tempfile::tempdir().unwrap();
     let mut cfg = config(dir.path());
-    cfg.tokens = vec!["s3cret".into()];
+    tokens(&mut cfg);
     let c = Coordinator::start(cfg).unwrap();
-    let mut anonymous = Client::connect(&c.url(), None).unwrap();
-    assert_eq!(anonymous.list(1, "", None).unwrap_err().code(), tonic::Code::Unauthenticated);
-    let mut wrong = Client::connect(&c.url(), Some("guess")).unwrap();
-    assert_eq!(wrong.list(1, "", None).unwrap_err().code(), tonic::Code::Unauthenticated);
-    // A worker without the token never attaches; one with it does.
-    let _intruder = worker(&c.url(), "intruder", None);
-    let mut wc = WorkerConfig::new(c.url());
-    wc.threads = 1;
-    wc.token = Some("s3cret".into());
-    let _member = Worker::start(wc).unwrap();
+    let (pts, s) = (points(25, 9), spec(1, 3, 1, 4));
+    // No token, a wrong one, and a worker's token: all refused, for every call.
+    for token in [None, Some("guess"), Some("worker-a"), Some("client-")] {
+        let mut c2 = Client::connect(&c.url(), token).unwrap();
+        assert_eq!(c2.list(1, "", None).unwrap_err().code(), tonic::Code::Unauthenticated, "{token:?}");
+        assert_eq!(c2.job("job-1").unwrap_err().code(), tonic::Code::Unauthenticated, "{token:?}");
+        assert_eq!(c2.result("job-1").unwrap_err().code(), tonic::Code::Unauthenticated, "{token:?}");
+        assert_eq!(c2.cancel("job-1").unwrap_err().code(), tonic::Code::Unauthenticated, "{token:?}");
+        assert_eq!(c2.watch("job-1", 0, |_| true).unwrap_err().code(), tonic::Code::Unauthenticated);
+        let e = c2.submit(request(&pts, &s)).unwrap_err();
+        assert_eq!(e.code(), tonic::Code::Unauthenticated, "{token:?}");
+        assert!(e.message().contains("client"), "{}", e.message());
+    }
+    // Nothing of the refused submissions was stored.
+    let mut client = Client::connect(&c.url(), Some("client-b")).unwrap();
+    assert!(client.list(10, "", None).unwrap().jobs.is_empty());
+    drop(c);
+    let store = trivolve_cluster::store::Store::open(dir.path()).unwrap();
+    assert!(store.list_jobs(None, 10, None).unwrap().is_empty());
+}
+
+#[test]
+fn only_worker_tokens_attach_workers_and_a_job_runs_with_both_kinds() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut cfg = config(dir.path());
+    tokens(&mut cfg);
+    let c = Coordinator::start(cfg).unwrap();
+    // No token, and a client's token: these workers never attach.
+    let _anonymous = worker(&c.url(), "anonymous", None);
+    let _client_token = worker_with_token(&c.url(), "client-token", "client-a");
+    let _member = worker_with_token(&c.url(), "member", "worker-a");
     wait_workers(&c, 1);
-    let mut client = Client::connect(&c.url(), Some("s3cret")).unwrap();
+    let mut client = Client::connect(&c.url(), Some("client-a")).unwrap();
     let (pts, s) = (points(25, 9), spec(1, 3, 1, 4));
     let id = submit(&mut client, &pts, &s);
     assert_same_as_local(&mut client, &id, &pts, &s);
-    assert_eq!(c.snapshot().workers.len(), 1);
+    let names: Vec<String> = c.snapshot().workers.iter().map(|w| w.name.clone()).collect();
+    assert_eq!(names, vec!["member".to_string()]);
+}
+
+#[test]
+fn a_non_loopback_address_without_tokens_needs_insecure() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut cfg = config(dir.path());
+    cfg.listen = "0.0.0.0:0".parse().unwrap();
+    cfg.insecure = false;
+    cfg.client_tokens = vec!["client-a".into()];
+    let e = Coordinator::start(cfg.clone()).err().expect("refused");
+    assert!(e.to_string().contains("--insecure"), "{e}");
+    assert!(e.to_string().contains("worker tokens"), "{e}");
+    // Refused before anything was created or bound. (`insecure` lifting the
+    // refusal is tested in `auth`, without listening on every interface.)
+    assert!(!dir.path().join("trivolve.db").exists());
 }
 
 #[test]
 fn health_and_reflection_answer_without_a_token() {
     let dir = tempfile::tempdir().unwrap();
     let mut cfg = config(dir.path());
-    cfg.tokens = vec!["s3cret".into()];
+    tokens(&mut cfg);
     let c = Coordinator::start(cfg).unwrap();
     let rt = tokio::runtime::Builder::new_current_thread().enable_all().build().unwrap();
     rt.block_on(async {

@@ -1,9 +1,9 @@
 //! What the cluster commands (`coordinator`, `worker`, `submit`, `watch`,
-//! `result`, `cancel`, `jobs`) share: the coordinator's address and token,
-//! logging, gRPC statuses as CLI errors, and writing a job's best mesh with
+//! `result`, `cancel`, `jobs`) share: the coordinator's address, token files
+//! and the token a client or worker presents, logging, gRPC statuses as CLI errors, and writing a job's best mesh with
 //! the same code as `trivolve optimize`.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use clap::ValueEnum;
 use trivolve_cluster::Client;
@@ -14,20 +14,63 @@ use trivolve_proto::v1::{self, JobState};
 use crate::commands::optimize::{best_mesh_extra, best_svg_options};
 use crate::{output, CliError};
 
+/// The environment variable holding the token itself (when no `--token-file`).
+pub const TOKEN_ENV: &str = "TRIVOLVE_TOKEN";
+
+/// What a client or a worker presents to the coordinator.
+#[derive(Debug, Clone, clap::Args)]
+pub struct Credentials {
+    /// A file holding the bearer token to present (one line; # comments
+    /// ignored). Without it, the token is read from TRIVOLVE_TOKEN, if set.
+    #[arg(long, value_name = "FILE")]
+    pub token_file: Option<PathBuf>,
+}
+
+impl Credentials {
+    /// The token: `--token-file`'s, else `TRIVOLVE_TOKEN`'s, else none.
+    pub fn token(&self) -> Result<Option<String>, CliError> {
+        if let Some(path) = &self.token_file {
+            let mut tokens = read_token_file(path)?;
+            if tokens.len() != 1 {
+                return Err(CliError::input(format!(
+                    "{}: holds {} tokens; a client or worker presents exactly one",
+                    path.display(),
+                    tokens.len()
+                )));
+            }
+            return Ok(tokens.pop());
+        }
+        match std::env::var(TOKEN_ENV) {
+            Ok(t) if !t.trim().is_empty() => Ok(Some(t.trim().to_string())),
+            Ok(_) | Err(std::env::VarError::NotPresent) => Ok(None),
+            Err(std::env::VarError::NotUnicode(_)) => {
+                Err(CliError::input(format!("{TOKEN_ENV}: the token must be printable ASCII")))
+            }
+        }
+    }
+}
+
+/// The tokens of a token file (see `trivolve_cluster::auth::parse_token_file`);
+/// an unreadable or empty file is bad input naming it.
+pub fn read_token_file(path: &Path) -> Result<Vec<String>, CliError> {
+    let text = crate::input::read_text_file(path)?;
+    trivolve_cluster::auth::parse_token_file(&text).map_err(|e| CliError::input(format!("{}: {e}", path.display())))
+}
+
 /// How a client command reaches the coordinator.
 #[derive(Debug, Clone, clap::Args)]
 pub struct ClientArgs {
     /// The coordinator's URL, e.g. http://127.0.0.1:7070.
     #[arg(long, env = "TRIVOLVE_COORDINATOR")]
     pub coordinator: String,
-    /// Bearer token, when the coordinator requires one.
-    #[arg(long, env = "TRIVOLVE_TOKEN", hide_env_values = true)]
-    pub token: Option<String>,
+    #[command(flatten)]
+    pub credentials: Credentials,
 }
 
 impl ClientArgs {
     pub fn connect(&self) -> Result<Client, CliError> {
-        Client::connect(&self.coordinator, self.token.as_deref()).map_err(|e| CliError::check(e.to_string()))
+        let token = self.credentials.token()?;
+        Client::connect(&self.coordinator, token.as_deref()).map_err(|e| CliError::check(e.to_string()))
     }
 }
 

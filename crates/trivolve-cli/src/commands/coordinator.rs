@@ -11,7 +11,7 @@ use std::time::Duration;
 
 use trivolve_cluster::{Coordinator, CoordinatorConfig};
 
-use super::cluster::{init_logging, LogFormat};
+use super::cluster::{init_logging, read_token_file, LogFormat};
 use crate::CliError;
 
 #[derive(Debug, clap::Args)]
@@ -56,10 +56,16 @@ pub struct Args {
     /// Largest gRPC message, in MiB (bounds checkpoints, hence points x population).
     #[arg(long, default_value_t = 256)]
     pub max_message_mib: usize,
-    /// Accept only clients and workers with one of these bearer tokens
-    /// (repeat the flag, or separate with commas in TRIVOLVE_TOKENS).
-    #[arg(long = "token", env = "TRIVOLVE_TOKENS", value_delimiter = ',', hide_env_values = true)]
-    pub tokens: Vec<String>,
+    /// Bearer tokens the Jobs API (submit, watch, result, cancel, jobs)
+    /// accepts: one per line, blank lines and # comments ignored.
+    #[arg(long, value_name = "FILE", env = "TRIVOLVE_CLIENT_TOKENS")]
+    pub client_tokens: Option<PathBuf>,
+    /// Bearer tokens workers must present to attach (same format).
+    #[arg(long, value_name = "FILE", env = "TRIVOLVE_WORKER_TOKENS")]
+    pub worker_tokens: Option<PathBuf>,
+    /// Serve a non-loopback address without client or worker tokens.
+    #[arg(long)]
+    pub insecure: bool,
     #[arg(long, value_enum, default_value = "text")]
     pub log_format: LogFormat,
 }
@@ -79,7 +85,9 @@ pub fn run(args: Args) -> Result<(), CliError> {
     cfg.heartbeat_timeout = seconds("--heartbeat-timeout", args.heartbeat_timeout)?;
     cfg.epoch_deadline = seconds("--epoch-deadline", args.epoch_deadline)?;
     cfg.max_running_jobs = args.max_running_jobs.max(1);
-    cfg.tokens = args.tokens.into_iter().filter(|t| !t.is_empty()).collect();
+    cfg.client_tokens = args.client_tokens.as_deref().map(read_token_file).transpose()?.unwrap_or_default();
+    cfg.worker_tokens = args.worker_tokens.as_deref().map(read_token_file).transpose()?.unwrap_or_default();
+    cfg.insecure = args.insecure;
     cfg.limits.max_points = args.max_points;
     cfg.limits.max_population = args.max_population;
     cfg.limits.max_islands = args.max_islands;

@@ -5,7 +5,7 @@
 
 use trivolve_cluster::{Worker, WorkerConfig};
 
-use super::cluster::{init_logging, LogFormat};
+use super::cluster::{init_logging, Credentials, LogFormat};
 use crate::CliError;
 
 #[derive(Debug, clap::Args)]
@@ -19,9 +19,8 @@ pub struct Args {
     /// The worker's name in logs and progress (default: the host name).
     #[arg(long)]
     pub name: Option<String>,
-    /// Bearer token, when the coordinator requires one.
-    #[arg(long, env = "TRIVOLVE_TOKEN", hide_env_values = true)]
-    pub token: Option<String>,
+    #[command(flatten)]
+    pub credentials: Credentials,
     #[arg(long, value_enum, default_value = "text")]
     pub log_format: LogFormat,
 }
@@ -37,7 +36,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
         .name
         .or_else(|| std::env::var("HOSTNAME").ok().filter(|h| !h.is_empty()))
         .unwrap_or_else(|| format!("worker-{}", std::process::id()));
-    cfg.token = args.token;
+    cfg.token = args.credentials.token()?;
     let worker = Worker::start(cfg).map_err(|e| CliError::input(e.to_string()))?;
     worker.wait();
     Err(CliError::check("the worker stopped"))
