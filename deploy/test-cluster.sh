@@ -7,7 +7,8 @@
 #  3. `docker kill`s one worker mid-run, `docker pause`s another until the
 #     coordinator drops it, and restarts the coordinator container;
 #  4. checks the job's BEST.json is byte-identical to `trivolve optimize -o`
-#     run here with the same points, options and seed;
+#     run here with the same points, options and seed, and that the
+#     containers' HEALTHCHECKs (`trivolve health`) report healthy;
 #  5. submits a second job, cuts a worker holding islands off the network
 #     (`docker network disconnect`) and checks its islands move to the others
 #     and the job goes on (the coordinator's metrics show islands per worker);
@@ -135,6 +136,10 @@ job_field() { # JOB COLUMN (2: state, 3: epoch) from `trivolve jobs`
   "$T" jobs 2>/dev/null | awk -v j="$1" -v c="$2" '$1 == j { print $c }'
 }
 
+healthy() { # CONTAINER: the image's HEALTHCHECK (`trivolve health`) says so
+  [[ $(docker inspect -f '{{if .State.Health}}{{.State.Health.Status}}{{end}}' "$1") == healthy ]]
+}
+
 job_state_is() { [[ $(job_field "$1" 2) == "$2" ]]; }
 
 job_epoch_at_least() {
@@ -204,6 +209,8 @@ phase "$JOB succeeded"
 cmp -s "$WORK/cluster.json" "$WORK/local.json" || fail "the cluster's BEST.json differs from trivolve optimize's"
 SUM=$(sha256sum "$WORK/cluster.json" | cut -c1-16)
 phase "result byte-identical to trivolve optimize"
+wait_for "the coordinator container to report healthy" 60 healthy "$(compose ps -q coordinator)"
+wait_for "a worker container to report healthy" 60 healthy "${WORKERS[2]}"
 
 # ---- 3. a worker cut off the network: its islands move
 JOB2=$("$T" submit "$WORK/points.txt" "${BASE[@]}" --generations 100000 --seed 12 --name partition -q | tail -n 1)

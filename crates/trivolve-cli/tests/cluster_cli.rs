@@ -234,3 +234,31 @@ fn bad_token_files_and_open_non_loopback_addresses_are_refused() {
     assert_eq!(two.code, 2);
     assert!(two.stderr.starts_with("trivolve: two.txt: holds 2 tokens"), "{}", two.stderr);
 }
+
+#[test]
+fn health_checks_a_coordinator_and_its_metrics_endpoint() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let mut children = Children(Vec::new());
+    // A port nobody listens on (bound, then released) for the metrics.
+    let free = || std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port();
+    let metrics = format!("127.0.0.1:{}", free());
+    let url = cluster_with(d, &mut children, &["--metrics", &metrics], &[]);
+    assert_eq!(run(d, None, &["health", "--grpc", &url]).code, 0);
+    // As the image's HEALTHCHECK runs it: the target from the environment.
+    assert_eq!(run_with(d, None, &[("TRIVOLVE_HEALTH_GRPC", &url)], &["health"]).code, 0);
+    assert_eq!(run(d, None, &["health", "--http", &format!("http://{metrics}/healthz")]).code, 0);
+    let missing = run(d, None, &["health", "--http", &format!("http://{metrics}/nothing")]);
+    assert_eq!(missing.code, 1);
+    assert!(missing.stderr.contains("404 Not Found"), "{}", missing.stderr);
+    let down = run(d, None, &["health", "--grpc", &format!("http://127.0.0.1:{}", free()), "--timeout", "2"]);
+    assert_eq!(down.code, 1);
+    assert!(down.stderr.starts_with("trivolve: cannot reach the coordinator at http://127.0.0.1:"), "{}", down.stderr);
+    let out = bin()
+        .arg("health")
+        .env_remove("TRIVOLVE_HEALTH_GRPC")
+        .env_remove("TRIVOLVE_HEALTH_HTTP")
+        .output()
+        .expect("run trivolve");
+    assert_eq!(out.status.code(), Some(2), "no target is bad input");
+}

@@ -254,12 +254,6 @@ impl Collector for Scraped<CoordinatorSample> {
         let islands: usize = workers.iter().map(|w| w.islands.len()).sum();
         gauge(&mut e, "trivolve_coordinator_workers_connected", "Workers attached now", workers.len() as i64)?;
         gauge(&mut e, "trivolve_coordinator_islands_running", "Islands assigned to a worker now", islands as i64)?;
-        gauge(
-            &mut e,
-            "trivolve_coordinator_jobs_running",
-            "Jobs the engine runs now",
-            s.engine.running_jobs.len() as i64,
-        )?;
         let mut m = e.encode_descriptor(
             "trivolve_coordinator_worker_islands",
             "Islands assigned to each attached worker, by its name",
