@@ -326,13 +326,17 @@ fn archipelago_to_proto(a: &ArchipelagoSpec) -> v1::Archipelago {
 fn termination_from_proto(t: &v1::Termination) -> Result<Termination, FieldError> {
     let time_limit = match t.time_limit_seconds {
         None => None,
-        Some(s) if s > 0.0 && s <= MAX_TIME_LIMIT_SECONDS => Duration::try_from_secs_f64(s).ok(),
-        Some(s) => {
-            return Err(FieldError::new(
-                "termination.time_limit_seconds",
-                format!("must be a positive number of seconds up to {MAX_TIME_LIMIT_SECONDS:e}, got {s}"),
-            ))
-        }
+        // Below a nanosecond a positive limit would become a zero Duration,
+        // which the canonical form could not carry back (found by fuzzing).
+        Some(s) => match Duration::try_from_secs_f64(s) {
+            Ok(d) if s <= MAX_TIME_LIMIT_SECONDS && !d.is_zero() => Some(d),
+            _ => {
+                return Err(FieldError::new(
+                    "termination.time_limit_seconds",
+                    format!("must be a number of seconds from 1e-9 up to {MAX_TIME_LIMIT_SECONDS:e}, got {s}"),
+                ))
+            }
+        },
     };
     let stagnation = t.stagnation.as_ref().map(|s| {
         let d = Stagnation::default();
@@ -556,6 +560,8 @@ mod tests {
             ("termination.time_limit_seconds", Box::new(|j| termination(j).time_limit_seconds = Some(0.0))),
             ("termination.time_limit_seconds", Box::new(|j| termination(j).time_limit_seconds = Some(f64::NAN))),
             ("termination.time_limit_seconds", Box::new(|j| termination(j).time_limit_seconds = Some(1e300))),
+            // Positive, but below a nanosecond: it would become a zero Duration (fuzzing found it).
+            ("termination.time_limit_seconds", Box::new(|j| termination(j).time_limit_seconds = Some(1e-12))),
             ("termination.target", Box::new(|j| termination(j).target = Some(f64::NEG_INFINITY))),
         ];
         for (field, f) in cases {
