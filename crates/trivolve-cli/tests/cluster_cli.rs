@@ -85,7 +85,7 @@ fn cluster_with(dir: &Path, children: &mut Children, coordinator: &[&str], worke
         let _ = tx.send(line);
     });
     let url = rx.recv_timeout(Duration::from_secs(60)).expect("the coordinator printed its URL").trim().to_string();
-    assert!(url.starts_with("http://127.0.0.1:"), "{url}");
+    assert!(url.starts_with("http://127.0.0.1:") || url.starts_with("https://127.0.0.1:"), "{url}");
     for name in ["wa", "wb"] {
         let w = bin()
             .args(["worker", "--coordinator", &url, "--threads", "1", "--name", name])
@@ -233,4 +233,42 @@ fn bad_token_files_and_open_non_loopback_addresses_are_refused() {
     let two = run(d, Some("http://127.0.0.1:1"), &["jobs", "--token-file", "two.txt"]);
     assert_eq!(two.code, 2);
     assert!(two.stderr.starts_with("trivolve: two.txt: holds 2 tokens"), "{}", two.stderr);
+}
+
+/// A CA and a certificate it signed for 127.0.0.1, written as ca.pem,
+/// cert.pem and key.pem in `dir` (made at test time; nothing committed).
+fn write_certificates(dir: &Path, prefix: &str) {
+    use rcgen::{BasicConstraints, CertificateParams, CertifiedIssuer, IsCa, KeyPair};
+    let mut ca_params = CertificateParams::new(Vec::<String>::new()).unwrap();
+    ca_params.is_ca = IsCa::Ca(BasicConstraints::Unconstrained);
+    let ca = CertifiedIssuer::self_signed(ca_params, KeyPair::generate().unwrap()).unwrap();
+    let key = KeyPair::generate().unwrap();
+    let cert = CertificateParams::new(vec!["127.0.0.1".to_string()]).unwrap().signed_by(&key, &ca).unwrap();
+    std::fs::write(dir.join(format!("{prefix}ca.pem")), ca.pem()).unwrap();
+    std::fs::write(dir.join(format!("{prefix}cert.pem")), cert.pem()).unwrap();
+    std::fs::write(dir.join(format!("{prefix}key.pem")), key.serialize_pem()).unwrap();
+}
+
+#[test]
+fn the_cluster_commands_speak_tls() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    write_certificates(d, "");
+    write_certificates(d, "other-");
+    let mut children = Children(Vec::new());
+    let url = cluster_with(d, &mut children, &["--tls-cert", "cert.pem", "--tls-key", "key.pem"], &["--ca", "ca.pem"]);
+    assert!(url.starts_with("https://"), "{url}");
+    let g = run(d, None, &["generate", "--dist", "uniform", "-n", "20", "--seed", "2", "-o", "pts.txt"]);
+    assert_eq!(g.code, 0, "{}", g.stderr);
+    let s = run(d, Some(&url), &["submit", "pts.txt", "--wait", "-q", "--generations", "4", "--ca", "ca.pem"]);
+    assert_eq!(s.code, 0, "{}", s.stderr);
+    let wrong = run(d, Some(&url), &["jobs", "--ca", "other-ca.pem"]);
+    assert_eq!(wrong.code, 1, "{}", wrong.stderr);
+    assert!(wrong.stderr.contains("certificate"), "{}", wrong.stderr);
+    let not_pem = run(d, Some(&url), &["jobs", "--ca", "pts.txt"]);
+    assert_eq!(not_pem.code, 2, "{}", not_pem.stderr);
+    assert!(not_pem.stderr.starts_with("trivolve: pts.txt: not a PEM file"), "{}", not_pem.stderr);
+    let half = run(d, None, &["coordinator", "--data-dir", "data2", "--tls-cert", "cert.pem"]);
+    assert_eq!(half.code, 2, "{}", half.stderr);
+    assert!(half.stderr.contains("--tls-key"), "{}", half.stderr);
 }

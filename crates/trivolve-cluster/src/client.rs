@@ -4,7 +4,7 @@
 use std::time::Duration;
 
 use tonic::service::interceptor::InterceptedService;
-use tonic::transport::{Channel, Endpoint};
+use tonic::transport::Channel;
 use tonic::Status;
 use trivolve_proto::v1::jobs_client::JobsClient;
 use trivolve_proto::v1::{self, JobState};
@@ -22,14 +22,17 @@ pub struct Client {
 impl Client {
     /// Connects to `url` (`http://HOST:PORT`), with a bearer token if given.
     pub fn connect(url: &str, token: Option<&str>) -> Result<Client, ClusterError> {
+        Client::connect_with_ca(url, token, None)
+    }
+
+    /// Connects to `url`; an `https://` URL is verified against `ca_pem`
+    /// (PEM), or the system's roots without one.
+    pub fn connect_with_ca(url: &str, token: Option<&str>, ca_pem: Option<&[u8]>) -> Result<Client, ClusterError> {
         let runtime =
             tokio::runtime::Builder::new_current_thread().enable_all().build().map_err(ClusterError::Runtime)?;
-        let endpoint = Endpoint::from_shared(url.to_string())
-            .map_err(|e| ClusterError::Connect(url.to_string(), e.to_string()))?
-            .connect_timeout(Duration::from_secs(10))
-            .tcp_nodelay(true)
-            .initial_stream_window_size(crate::coordinator::STREAM_WINDOW)
-            .initial_connection_window_size(crate::coordinator::CONNECTION_WINDOW);
+        let endpoint = crate::tls::endpoint(url, ca_pem)
+            .map_err(|e| ClusterError::Connect(url.to_string(), e))?
+            .connect_timeout(Duration::from_secs(10));
         let channel = runtime
             .block_on(endpoint.connect())
             .map_err(|e| ClusterError::Connect(url.to_string(), error_chain(&e)))?;
@@ -108,7 +111,8 @@ impl Client {
     }
 }
 
-fn error_chain(e: &dyn std::error::Error) -> String {
+/// An error and its sources, on one line (tonic's own message is often just "transport error").
+pub(crate) fn error_chain(e: &dyn std::error::Error) -> String {
     let mut s = e.to_string();
     let mut cur = e.source();
     while let Some(c) = cur {

@@ -67,6 +67,8 @@ pub struct CoordinatorConfig {
     /// Serve a non-loopback address without client or worker tokens (see
     /// [`crate::auth::open_access`]); without it such a coordinator refuses to start.
     pub insecure: bool,
+    /// Serve TLS with this identity (clients and workers then dial `https://`).
+    pub tls: Option<crate::TlsIdentity>,
     pub limits: Limits,
 }
 
@@ -85,6 +87,7 @@ impl CoordinatorConfig {
             client_tokens: Vec::new(),
             worker_tokens: Vec::new(),
             insecure: false,
+            tls: None,
             limits: Limits::default(),
         }
     }
@@ -169,6 +172,9 @@ pub struct WorkerConfig {
     /// For logs and progress (host name, pod name).
     pub name: String,
     pub token: Option<String>,
+    /// The CA certificate (PEM) to trust for an `https://` coordinator;
+    /// `None`: the system's roots.
+    pub ca_pem: Option<Vec<u8>>,
     pub max_message_bytes: usize,
     /// Delays between reconnection attempts grow from `reconnect_min` to `reconnect_max`.
     pub reconnect_min: Duration,
@@ -183,6 +189,7 @@ impl WorkerConfig {
             threads: 0,
             name: String::from("worker"),
             token: None,
+            ca_pem: None,
             max_message_bytes: Limits::default().max_message_bytes,
             reconnect_min: Duration::from_millis(100),
             reconnect_max: Duration::from_secs(5),

@@ -49,6 +49,8 @@ const MAX_NAME_CHARS: usize = 256;
 /// next coordinator on the same data directory.
 pub struct Coordinator {
     addr: SocketAddr,
+    /// `https` with TLS, else `http`.
+    scheme: &'static str,
     engine_tx: std_mpsc::Sender<Command>,
     engine: Option<std::thread::JoinHandle<Result<(), StoreError>>>,
     engine_done: Option<oneshot::Receiver<()>>,
@@ -64,6 +66,14 @@ impl Coordinator {
         if let Some(warning) = open {
             tracing::warn!("{warning}");
         }
+        // A bad certificate or key is refused before anything else is done.
+        let builder = match &cfg.tls {
+            Some(identity) => tonic::transport::Server::builder()
+                .tls_config(identity.server_config())
+                .map_err(|e| ClusterError::Tls(crate::client::error_chain(&e)))?,
+            None => tonic::transport::Server::builder(),
+        };
+        let scheme = if cfg.tls.is_some() { "https" } else { "http" };
         let store = Store::open(&cfg.data_dir)?;
         let reader =
             Arc::new(ReadPool { dir: cfg.data_dir.clone(), idle: Mutex::new(vec![Store::open(&cfg.data_dir)?]) });
@@ -119,7 +129,7 @@ impl Coordinator {
             let (reporter, health) = tonic_health::server::health_reporter();
             reporter.set_serving::<JobsServer<JobsApi>>().await;
             reporter.set_serving::<ClusterServer<ClusterApi>>().await;
-            let served = tonic::transport::Server::builder()
+            let served = builder
                 .tcp_nodelay(true)
                 .initial_stream_window_size(STREAM_WINDOW)
                 .initial_connection_window_size(CONNECTION_WINDOW)
@@ -138,16 +148,23 @@ impl Coordinator {
             }
         });
         tracing::info!(%addr, data_dir = %cfg.data_dir.display(), "coordinator listening");
-        Ok(Coordinator { addr, engine_tx, engine: Some(engine), engine_done: Some(done_rx), runtime: Some(runtime) })
+        Ok(Coordinator {
+            addr,
+            scheme,
+            engine_tx,
+            engine: Some(engine),
+            engine_done: Some(done_rx),
+            runtime: Some(runtime),
+        })
     }
 
     pub fn addr(&self) -> SocketAddr {
         self.addr
     }
 
-    /// `http://ADDR`, what workers and clients dial.
+    /// `http://ADDR` (`https://` with TLS), what workers and clients dial.
     pub fn url(&self) -> String {
-        format!("http://{}", self.addr)
+        format!("{}://{}", self.scheme, self.addr)
     }
 
     /// The connected workers and the islands they host.

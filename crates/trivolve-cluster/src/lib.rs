@@ -30,6 +30,7 @@
 //! - [`worker`]: the [`Worker`].
 //! - [`client`]: a blocking `Jobs` client.
 //! - [`config`]: what an operator sets.
+//! - [`auth`]: bearer tokens; [`tls`]: TLS for both services.
 //!
 //! **Architecture invariant:** this crate never reimplements an operator or
 //! a migration rule: islands are `trivolve_evolve::Island`, epochs and
@@ -42,12 +43,14 @@ pub mod config;
 pub mod coordinator;
 mod engine;
 pub mod store;
+pub mod tls;
 pub mod worker;
 
 pub use client::Client;
 pub use config::{CoordinatorConfig, Fault, Gate, Limits, WorkerConfig};
 pub use coordinator::Coordinator;
 pub use engine::{EpochTimings, Snapshot, WorkerId, WorkerInfo};
+pub use tls::TlsIdentity;
 /// The gRPC status a [`Client`] call fails with.
 pub use tonic::{Code, Status};
 pub use worker::Worker;
@@ -71,6 +74,8 @@ pub enum ClusterError {
     Token(String),
     #[error("{0}")]
     Insecure(String),
+    #[error("TLS: {0}")]
+    Tls(String),
     #[error("the coordinator's engine panicked")]
     EnginePanicked,
 }

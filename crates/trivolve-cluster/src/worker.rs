@@ -28,7 +28,7 @@ use std::task::{Context, Poll};
 use std::time::{Duration, Instant};
 
 use tokio::sync::{mpsc, oneshot, Notify};
-use tonic::transport::{Channel, Endpoint};
+use tonic::transport::Channel;
 use trivolve_criteria::Evaluator;
 use trivolve_evolve::{Island, RunSpec};
 use trivolve_geom::{delaunay, DuplicatePolicy, PointSet};
@@ -145,6 +145,9 @@ impl Worker {
             .build()
             .map_err(ClusterError::Runtime)?;
         AddToken::new(cfg.token.as_deref()).map_err(ClusterError::Token)?;
+        // A URL or CA that can never work is an error now, not a retry loop.
+        crate::tls::endpoint(&cfg.coordinator, cfg.ca_pem.as_deref())
+            .map_err(|e| ClusterError::Connect(cfg.coordinator.clone(), e))?;
         let handle = runtime.handle().clone();
         let shared = Arc::new(Shared {
             cfg,
@@ -265,16 +268,13 @@ async fn main_loop(shared: Arc<Shared>) {
 /// One connection: hello, welcome, then work until the stream ends.
 async fn session(shared: Arc<Shared>) -> Result<(), String> {
     let cfg = &shared.cfg;
-    let channel: Channel = Endpoint::from_shared(cfg.coordinator.clone())
+    let channel: Channel = crate::tls::endpoint(&cfg.coordinator, cfg.ca_pem.as_deref())
         .map_err(|e| format!("{}: {e}", cfg.coordinator))?
         .connect_timeout(Duration::from_secs(5))
-        .tcp_nodelay(true)
-        .initial_stream_window_size(crate::coordinator::STREAM_WINDOW)
-        .initial_connection_window_size(crate::coordinator::CONNECTION_WINDOW)
         .http2_keep_alive_interval(Duration::from_secs(20))
         .connect()
         .await
-        .map_err(|e| format!("cannot connect: {e}"))?;
+        .map_err(|e| format!("cannot connect: {}", crate::client::error_chain(&e)))?;
     let token = AddToken::new(cfg.token.as_deref())?;
     let mut client = ClusterClient::with_interceptor(channel, token)
         .max_decoding_message_size(cfg.max_message_bytes)

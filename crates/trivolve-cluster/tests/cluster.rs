@@ -603,3 +603,64 @@ fn a_job_running_past_the_coordinators_wall_time_limit_fails() {
     assert_eq!(e.code(), tonic::Code::InvalidArgument);
     assert!(e.message().starts_with("spec.termination.time_limit_seconds: "), "{}", e.message());
 }
+
+/// A fresh CA and a certificate it signed for localhost and 127.0.0.1:
+/// (CA PEM, certificate PEM, key PEM). Made at test time; nothing committed.
+fn certificates() -> (String, String, String) {
+    use rcgen::{BasicConstraints, CertificateParams, CertifiedIssuer, IsCa, KeyPair};
+    let mut ca_params = CertificateParams::new(Vec::<String>::new()).unwrap();
+    ca_params.is_ca = IsCa::Ca(BasicConstraints::Unconstrained);
+    let ca = CertifiedIssuer::self_signed(ca_params, KeyPair::generate().unwrap()).unwrap();
+    let key = KeyPair::generate().unwrap();
+    let cert = CertificateParams::new(vec!["localhost".to_string(), "127.0.0.1".to_string()])
+        .unwrap()
+        .signed_by(&key, &ca)
+        .unwrap();
+    (ca.pem(), cert.pem(), key.serialize_pem())
+}
+
+#[test]
+fn a_job_runs_over_tls_and_a_client_trusting_another_ca_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let (ca, cert, key) = certificates();
+    let mut cfg = config(dir.path());
+    tokens(&mut cfg);
+    cfg.tls = Some(trivolve_cluster::TlsIdentity { cert_pem: cert.into_bytes(), key_pem: key.into_bytes() });
+    let c = Coordinator::start(cfg).unwrap();
+    assert!(c.url().starts_with("https://127.0.0.1:"), "{}", c.url());
+    let mut wc = WorkerConfig::new(c.url());
+    wc.threads = 1;
+    wc.token = Some("worker-a".into());
+    wc.ca_pem = Some(ca.clone().into_bytes());
+    let _w = Worker::start(wc).unwrap();
+    wait_workers(&c, 1);
+    let mut client = Client::connect_with_ca(&c.url(), Some("client-a"), Some(ca.as_bytes())).unwrap();
+    let (pts, s) = (points(25, 3), spec(2, 4, 2, 6));
+    let id = submit(&mut client, &pts, &s);
+    assert_same_as_local(&mut client, &id, &pts, &s);
+
+    // Another CA: the handshake fails, so nothing is sent at all.
+    let (other_ca, _, _) = certificates();
+    let e = Client::connect_with_ca(&c.url(), Some("client-a"), Some(other_ca.as_bytes())).err().expect("refused");
+    assert!(e.to_string().contains("cannot reach the coordinator"), "{e}");
+    // Plain HTTP/2 to the TLS port gets no answer either.
+    let plain = c.url().replace("https://", "http://");
+    let refused = Client::connect(&plain, Some("client-a")).and_then(|mut cl| {
+        cl.list(1, "", None).map_err(|s| trivolve_cluster::ClusterError::Connect(plain.clone(), s.to_string()))
+    });
+    assert!(refused.is_err());
+    // A CA with an http:// URL is a mistake, said at once.
+    let e = Client::connect_with_ca(&plain, None, Some(ca.as_bytes())).err().expect("refused");
+    assert!(e.to_string().contains("not https://"), "{e}");
+}
+
+#[test]
+fn a_bad_certificate_or_key_is_refused_at_start() {
+    let dir = tempfile::tempdir().unwrap();
+    let (_, cert, _) = certificates();
+    let mut cfg = config(dir.path());
+    cfg.tls = Some(trivolve_cluster::TlsIdentity { cert_pem: cert.into_bytes(), key_pem: b"not a key".to_vec() });
+    let e = Coordinator::start(cfg).err().expect("refused");
+    assert!(e.to_string().starts_with("TLS: "), "{e}");
+    assert!(!dir.path().join("trivolve.db").exists());
+}

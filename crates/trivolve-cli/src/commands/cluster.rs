@@ -24,9 +24,18 @@ pub struct Credentials {
     /// ignored). Without it, the token is read from TRIVOLVE_TOKEN, if set.
     #[arg(long, value_name = "FILE")]
     pub token_file: Option<PathBuf>,
+    /// The CA certificate (PEM) that signed the coordinator's certificate,
+    /// for an https:// coordinator (default: the system's roots).
+    #[arg(long, value_name = "FILE")]
+    pub ca: Option<PathBuf>,
 }
 
 impl Credentials {
+    /// The `--ca` certificate's bytes.
+    pub fn ca_pem(&self) -> Result<Option<Vec<u8>>, CliError> {
+        self.ca.as_deref().map(read_pem_file).transpose()
+    }
+
     /// The token: `--token-file`'s, else `TRIVOLVE_TOKEN`'s, else none.
     pub fn token(&self) -> Result<Option<String>, CliError> {
         if let Some(path) = &self.token_file {
@@ -57,6 +66,16 @@ pub fn read_token_file(path: &Path) -> Result<Vec<String>, CliError> {
     trivolve_cluster::auth::parse_token_file(&text).map_err(|e| CliError::input(format!("{}: {e}", path.display())))
 }
 
+/// A PEM file's bytes; unreadable or not PEM at all is bad input naming it
+/// (whether the certificate or key inside is usable, TLS decides).
+pub fn read_pem_file(path: &Path) -> Result<Vec<u8>, CliError> {
+    let text = crate::input::read_text_file(path)?;
+    if !text.contains("-----BEGIN ") {
+        return Err(CliError::input(format!("{}: not a PEM file (no -----BEGIN line)", path.display())));
+    }
+    Ok(text.into_bytes())
+}
+
 /// How a client command reaches the coordinator.
 #[derive(Debug, Clone, clap::Args)]
 pub struct ClientArgs {
@@ -70,7 +89,9 @@ pub struct ClientArgs {
 impl ClientArgs {
     pub fn connect(&self) -> Result<Client, CliError> {
         let token = self.credentials.token()?;
-        Client::connect(&self.coordinator, token.as_deref()).map_err(|e| CliError::check(e.to_string()))
+        let ca = self.credentials.ca_pem()?;
+        Client::connect_with_ca(&self.coordinator, token.as_deref(), ca.as_deref())
+            .map_err(|e| CliError::check(e.to_string()))
     }
 }
 

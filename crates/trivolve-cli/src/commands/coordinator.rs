@@ -9,9 +9,9 @@ use std::net::SocketAddr;
 use std::path::PathBuf;
 use std::time::Duration;
 
-use trivolve_cluster::{Coordinator, CoordinatorConfig};
+use trivolve_cluster::{Coordinator, CoordinatorConfig, TlsIdentity};
 
-use super::cluster::{init_logging, read_token_file, LogFormat};
+use super::cluster::{init_logging, read_pem_file, read_token_file, LogFormat};
 use crate::CliError;
 
 #[derive(Debug, clap::Args)]
@@ -66,6 +66,12 @@ pub struct Args {
     /// Serve a non-loopback address without client or worker tokens.
     #[arg(long)]
     pub insecure: bool,
+    /// Serve TLS with this certificate chain (PEM); needs --tls-key.
+    #[arg(long, value_name = "FILE", requires = "tls_key")]
+    pub tls_cert: Option<PathBuf>,
+    /// The private key (PEM) of --tls-cert.
+    #[arg(long, value_name = "FILE", requires = "tls_cert")]
+    pub tls_key: Option<PathBuf>,
     #[arg(long, value_enum, default_value = "text")]
     pub log_format: LogFormat,
 }
@@ -88,6 +94,9 @@ pub fn run(args: Args) -> Result<(), CliError> {
     cfg.client_tokens = args.client_tokens.as_deref().map(read_token_file).transpose()?.unwrap_or_default();
     cfg.worker_tokens = args.worker_tokens.as_deref().map(read_token_file).transpose()?.unwrap_or_default();
     cfg.insecure = args.insecure;
+    if let (Some(cert), Some(key)) = (&args.tls_cert, &args.tls_key) {
+        cfg.tls = Some(TlsIdentity { cert_pem: read_pem_file(cert)?, key_pem: read_pem_file(key)? });
+    }
     cfg.limits.max_points = args.max_points;
     cfg.limits.max_population = args.max_population;
     cfg.limits.max_islands = args.max_islands;

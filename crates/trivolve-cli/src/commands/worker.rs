@@ -10,7 +10,7 @@ use crate::CliError;
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// The coordinator's URL, e.g. http://127.0.0.1:7070.
+    /// The coordinator's URL, e.g. http://127.0.0.1:7070 (https:// with TLS).
     #[arg(long, env = "TRIVOLVE_COORDINATOR")]
     pub coordinator: String,
     /// Threads for islands (default: all cores). Never changes a result.
@@ -37,6 +37,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
         .or_else(|| std::env::var("HOSTNAME").ok().filter(|h| !h.is_empty()))
         .unwrap_or_else(|| format!("worker-{}", std::process::id()));
     cfg.token = args.credentials.token()?;
+    cfg.ca_pem = args.credentials.ca_pem()?;
     let worker = Worker::start(cfg).map_err(|e| CliError::input(e.to_string()))?;
     worker.wait();
     Err(CliError::check("the worker stopped"))
