@@ -4,7 +4,7 @@
 //! with the reason otherwise. This is the container images' HEALTHCHECK: a
 //! scratch image has no curl or grpc_health_probe.
 
-use super::cluster::seconds;
+use super::cluster::{read_pem_file, seconds};
 use crate::CliError;
 
 #[derive(Debug, clap::Args)]
@@ -16,6 +16,9 @@ pub struct Args {
     /// An HTTP URL that must answer 200, e.g. http://127.0.0.1:9100/healthz.
     #[arg(long, env = "TRIVOLVE_HEALTH_HTTP")]
     pub http: Option<String>,
+    /// With --grpc and an https:// URL: the CA certificate (PEM) to verify the coordinator with.
+    #[arg(long, value_name = "FILE", env = "TRIVOLVE_HEALTH_CA", requires = "grpc")]
+    pub ca: Option<std::path::PathBuf>,
     /// With --grpc: the service to ask about ("" is the whole server).
     #[arg(long, default_value = "", requires = "grpc")]
     pub service: String,
@@ -27,7 +30,9 @@ pub struct Args {
 pub fn run(args: Args) -> Result<(), CliError> {
     let timeout = seconds("--timeout", args.timeout)?;
     if let Some(url) = &args.grpc {
-        trivolve_cluster::check_health(url, &args.service, timeout).map_err(|e| CliError::check(e.to_string()))?;
+        let ca = args.ca.as_deref().map(read_pem_file).transpose()?;
+        trivolve_cluster::check_health(url, ca.as_deref(), &args.service, timeout)
+            .map_err(|e| CliError::check(e.to_string()))?;
     }
     if let Some(url) = &args.http {
         trivolve_cluster::metrics::check_http(url, timeout).map_err(CliError::check)?;
