@@ -9,8 +9,10 @@ use std::path::PathBuf;
 use std::sync::{Arc, Condvar, Mutex};
 use std::time::Duration;
 
-/// The bounds every job must respect; a job outside them is refused with
-/// INVALID_ARGUMENT naming the field.
+/// The bounds every job and client must respect. A job outside them is
+/// refused with INVALID_ARGUMENT naming the field, the limit and the
+/// `trivolve coordinator` flag that raises it; a full queue or a job with too
+/// many watchers is refused with RESOURCE_EXHAUSTED, named the same way.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Limits {
     /// Distinct points per job.
@@ -19,8 +21,14 @@ pub struct Limits {
     pub max_islands: usize,
     /// `termination.generations`.
     pub max_generations: u64,
-    /// A job running longer than this (wall time) fails; `None`: no bound.
+    /// A job running longer than this (wall time) ends with its best member
+    /// so far (SUCCEEDED, stop reason WALL_TIME_LIMIT); `None`: no bound.
     pub max_job_time: Option<Duration>,
+    /// Jobs waiting for a running slot (`CoordinatorConfig::max_running_jobs`);
+    /// a submission beyond it is refused.
+    pub max_queued_jobs: usize,
+    /// Concurrent `WatchJob` streams per job.
+    pub max_watchers_per_job: usize,
     /// The largest gRPC message either side accepts. A job whose island
     /// checkpoint would not fit (estimated from points and population) is refused.
     pub max_message_bytes: usize,
@@ -33,7 +41,9 @@ impl Default for Limits {
             max_population: 1_000,
             max_islands: 1_024,
             max_generations: 10_000_000,
-            max_job_time: None,
+            max_job_time: Some(Duration::from_secs(24 * 3600)),
+            max_queued_jobs: 1_000,
+            max_watchers_per_job: 64,
             max_message_bytes: 256 << 20,
         }
     }

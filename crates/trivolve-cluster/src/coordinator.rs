@@ -7,6 +7,7 @@
 //! read committed state from the store on their own connections, and hand
 //! every change to the engine. They never decide anything about scheduling.
 
+use std::collections::HashMap;
 use std::net::SocketAddr;
 use std::path::PathBuf;
 use std::pin::Pin;
@@ -106,7 +107,13 @@ impl Coordinator {
                 })
                 .map_err(ClusterError::Runtime)?
         };
-        let jobs = JobsApi { engine: engine_tx.clone(), shared: shared.clone(), reader, limits: cfg.limits.clone() };
+        let jobs = JobsApi {
+            engine: engine_tx.clone(),
+            shared: shared.clone(),
+            reader,
+            limits: cfg.limits.clone(),
+            watchers: Arc::default(),
+        };
         let cluster = ClusterApi {
             engine: engine_tx.clone(),
             next_worker: Arc::new(AtomicU64::new(1)),
@@ -311,10 +318,15 @@ fn validate_submission(req: v1::SubmitJobRequest, limits: &Limits) -> Result<Sub
         return Err(FieldError::new("name", format!("at most {MAX_NAME_CHARS} characters")));
     }
     let points = req.points.as_ref().ok_or_else(|| FieldError::new("points", "required"))?;
+    // Before any work: a huge list is refused without deduplicating it.
     if points.xy.len() / 2 > limits.max_points.saturating_mul(4) {
         return Err(FieldError::new(
             "points.xy",
-            format!("{} points; this coordinator accepts at most {}", points.xy.len() / 2, limits.max_points),
+            format!(
+                "{} points; this coordinator accepts at most {} (--max-points)",
+                points.xy.len() / 2,
+                limits.max_points
+            ),
         ));
     }
     let policy = if req.merge_duplicates { DuplicatePolicy::Merge } else { DuplicatePolicy::Refuse };
@@ -325,11 +337,11 @@ fn validate_submission(req: v1::SubmitJobRequest, limits: &Limits) -> Result<Sub
     if n > limits.max_points {
         return Err(FieldError::new(
             "points.xy",
-            format!("{n} distinct points; this coordinator accepts at most {}", limits.max_points),
+            format!("{n} distinct points; this coordinator accepts at most {} (--max-points)", limits.max_points),
         ));
     }
     let too_big = |field: &str, what: &str, v: u64, max: u64| {
-        FieldError::new(field, format!("{what} {v}; this coordinator accepts at most {max}"))
+        FieldError::new(field, format!("{what} {v}; this coordinator accepts at most {max} (--max-{what})"))
     };
     let population = spec.evolve.population;
     if population > limits.max_population {
@@ -355,7 +367,11 @@ fn validate_submission(req: v1::SubmitJobRequest, limits: &Limits) -> Result<Sub
         if t > max {
             return Err(FieldError::new(
                 "spec.termination.time_limit_seconds",
-                format!("{} s; this coordinator runs a job for at most {} s", t.as_secs_f64(), max.as_secs_f64()),
+                format!(
+                    "{} s; this coordinator runs a job for at most {} s (--max-job-seconds)",
+                    t.as_secs_f64(),
+                    max.as_secs_f64()
+                ),
             ));
         }
     }
@@ -367,7 +383,7 @@ fn validate_submission(req: v1::SubmitJobRequest, limits: &Limits) -> Result<Sub
             "spec.evolve.population",
             format!(
                 "an island checkpoint of {population} members of {n} points is about {} MiB, above this \
-                 coordinator's message limit of {} MiB",
+                 coordinator's message limit of {} MiB (--max-message-mib)",
                 checkpoint >> 20,
                 limits.max_message_bytes >> 20
             ),
@@ -382,6 +398,43 @@ struct JobsApi {
     shared: Arc<Shared>,
     reader: Arc<ReadPool>,
     limits: Limits,
+    /// Open `WatchJob` streams per job.
+    watchers: Arc<Mutex<HashMap<JobId, usize>>>,
+}
+
+/// One open `WatchJob` stream, counted until dropped (when the stream's task ends).
+struct WatchSlot {
+    watchers: Arc<Mutex<HashMap<JobId, usize>>>,
+    job: JobId,
+}
+
+impl WatchSlot {
+    fn take(watchers: &Arc<Mutex<HashMap<JobId, usize>>>, job: JobId, max: usize) -> Result<WatchSlot, Status> {
+        let mut map = watchers.lock().map_err(|_| Status::internal("the watcher count is poisoned"))?;
+        let n = map.entry(job).or_insert(0);
+        if *n >= max {
+            return Err(Status::resource_exhausted(format!(
+                "watchers per job: {} already has {n} open watches, this coordinator allows {max} \
+                 (--max-watchers-per-job)",
+                format_job_id(job)
+            )));
+        }
+        *n += 1;
+        Ok(WatchSlot { watchers: watchers.clone(), job })
+    }
+}
+
+impl Drop for WatchSlot {
+    fn drop(&mut self) {
+        if let Ok(mut map) = self.watchers.lock() {
+            if let Some(n) = map.get_mut(&self.job) {
+                *n -= 1;
+                if *n == 0 {
+                    map.remove(&self.job);
+                }
+            }
+        }
+    }
 }
 
 impl JobsApi {
@@ -412,10 +465,7 @@ impl Jobs for JobsApi {
         let job = tokio::task::spawn_blocking(move || validate_submission(req, &limits)).await.map_err(internal)??;
         let (tx, rx) = oneshot::channel();
         self.command(Command::Submit { job: Box::new(job), reply: tx })?;
-        let id = rx
-            .await
-            .map_err(|_| Status::unavailable("the coordinator stopped before storing the job"))?
-            .map_err(Status::internal)?;
+        let id = rx.await.map_err(|_| Status::unavailable("the coordinator stopped before storing the job"))??;
         let job = self.job(id).await?;
         Ok(Response::new(v1::SubmitJobResponse { job_id: format_job_id(id), job: Some(job) }))
     }
@@ -433,10 +483,12 @@ impl Jobs for JobsApi {
         // Subscribe before reading the store, so no event falls between the two.
         let mut live = self.shared.events.subscribe();
         read(&self.reader, move |s| s.job(id)).await?.ok_or_else(|| not_found(id))?;
+        let slot = WatchSlot::take(&self.watchers, id, self.limits.max_watchers_per_job)?;
         let (tx, rx) = mpsc::channel::<Result<v1::JobEvent, Status>>(64);
         let reader = self.reader.clone();
         tokio::spawn(async move {
             use prost::Message;
+            let _slot = slot;
             let mut last = after;
             loop {
                 // Stored events first (all of them, or everything a lagging subscription missed).
@@ -691,7 +743,9 @@ mod tests {
     fn limits_are_refused_naming_the_field() {
         let limits =
             Limits { max_points: 10, max_population: 20, max_islands: 2, max_generations: 50, ..Limits::default() };
-        assert_eq!(validate_submission(request(11), &limits).err().unwrap().field, "points.xy");
+        let e = validate_submission(request(11), &limits).err().unwrap();
+        assert_eq!(e.field, "points.xy");
+        assert!(e.reason.ends_with("at most 10 (--max-points)"), "{}", e.reason);
         assert_eq!(validate_submission(request(10), &limits).err().unwrap().field, "spec.evolve.population");
         let mut r = request(10);
         r.spec.as_mut().unwrap().evolve.as_mut().unwrap().population = Some(20);
@@ -699,7 +753,9 @@ mod tests {
         r.spec.as_mut().unwrap().termination.as_mut().unwrap().generations = Some(50);
         validate_submission(r.clone(), &limits).unwrap();
         r.spec.as_mut().unwrap().archipelago.as_mut().unwrap().islands = Some(3);
-        assert_eq!(validate_submission(r.clone(), &limits).err().unwrap().field, "spec.archipelago.islands");
+        let e = validate_submission(r.clone(), &limits).err().unwrap();
+        assert_eq!(e.field, "spec.archipelago.islands");
+        assert!(e.reason.ends_with("at most 2 (--max-islands)"), "{}", e.reason);
         let small = Limits { max_message_bytes: 1000, ..Limits::default() };
         assert_eq!(validate_submission(request(100), &small).err().unwrap().field, "spec.evolve.population");
         let mut r = request(10);

@@ -74,12 +74,31 @@ pub(crate) enum CancelError {
 
 /// Requests to the engine.
 pub(crate) enum Command {
-    Submit { job: Box<Submission>, reply: oneshot::Sender<Result<JobId, String>> },
-    Cancel { id: JobId, reply: oneshot::Sender<Result<(), CancelError>> },
-    Attached { worker: WorkerId, name: String, threads: u32, tx: WorkerTx },
-    FromWorker { worker: WorkerId, msg: Box<worker_message::Msg> },
-    Detached { worker: WorkerId },
-    Snapshot { reply: oneshot::Sender<Snapshot> },
+    /// Refused with RESOURCE_EXHAUSTED when the queue is full.
+    Submit {
+        job: Box<Submission>,
+        reply: oneshot::Sender<Result<JobId, tonic::Status>>,
+    },
+    Cancel {
+        id: JobId,
+        reply: oneshot::Sender<Result<(), CancelError>>,
+    },
+    Attached {
+        worker: WorkerId,
+        name: String,
+        threads: u32,
+        tx: WorkerTx,
+    },
+    FromWorker {
+        worker: WorkerId,
+        msg: Box<worker_message::Msg>,
+    },
+    Detached {
+        worker: WorkerId,
+    },
+    Snapshot {
+        reply: oneshot::Sender<Snapshot>,
+    },
     Stop,
 }
 
@@ -315,6 +334,16 @@ impl Engine {
     fn handle(&mut self, cmd: Command) -> Result<(), StoreError> {
         match cmd {
             Command::Submit { job, reply } => {
+                let max = self.cfg.limits.max_queued_jobs;
+                if self.jobs.len() >= self.cfg.max_running_jobs.max(1) && self.queue.len() >= max {
+                    let _ = reply.send(Err(tonic::Status::resource_exhausted(format!(
+                        "jobs queued: {} jobs wait for one of {} running slots, this coordinator queues at most {max} \
+                         (--max-queued-jobs; --max-running-jobs runs more at once)",
+                        self.queue.len(),
+                        self.cfg.max_running_jobs.max(1),
+                    ))));
+                    return Ok(());
+                }
                 let id = self.submit(&job)?;
                 let _ = reply.send(Ok(id));
                 self.admit()?;
@@ -827,20 +856,45 @@ impl Engine {
             }
         }
         let mut overtime = Vec::new();
-        for job in self.jobs.values() {
-            if let Some(limit) = self.cfg.limits.max_job_time {
-                if job.elapsed() > limit {
-                    overtime.push((job.id, format!("ran longer than the coordinator's limit of {limit:?}")));
-                }
-            }
+        if let Some(limit) = self.cfg.limits.max_job_time {
+            overtime.extend(self.jobs.values().filter(|job| job.elapsed() > limit).map(|job| job.id));
         }
         for w in late {
             self.lose_worker(w, "an epoch overran its deadline")?;
         }
-        for (id, reason) in overtime {
-            self.end_running(id, JobState::Failed, &reason)?;
+        for id in overtime {
+            self.end_overtime(id)?;
         }
         Ok(())
+    }
+
+    /// Ends a job that ran past the coordinator's wall-time limit: SUCCEEDED
+    /// with the best member of the epochs finished so far and the reason
+    /// `WALL_TIME_LIMIT`, or FAILED when no epoch finished (there is no result).
+    fn end_overtime(&mut self, id: JobId) -> Result<(), StoreError> {
+        let limit = self.cfg.limits.max_job_time.unwrap_or_default();
+        let Some(job) = self.jobs.get_mut(&id) else { return Ok(()) };
+        let Some((island, best)) = job.best() else {
+            let reason = format!(
+                "no epoch finished within the coordinator's wall-time limit of {} s (--max-job-seconds)",
+                limit.as_secs_f64()
+            );
+            return self.end_running(id, JobState::Failed, &reason);
+        };
+        let result = StoredBest { island, cost: best.individual.cost, member: best.member.encode_to_vec() };
+        tracing::info!(job = %job.wire_id, cost = result.cost, ?limit, "job stopped at the wall-time limit");
+        let seq = job.next_seq;
+        job.next_seq += 1;
+        let reason = v1::StopReason::WallTimeLimit as i32;
+        let mut ev = state_event(id, seq, JobState::Succeeded, None, "");
+        if let Some(job_event::Event::State(s)) = &mut ev.event {
+            s.stop_reason = reason;
+        }
+        let f = Finish { state: JobState::Succeeded, stop_reason: reason, error: String::new(), result: Some(result) };
+        self.store.finish_job(id, &f, now_ms(), (seq, ev.encode_to_vec()))?;
+        self.publish(id, seq, ev, true);
+        self.forget(id);
+        self.admit()
     }
 
     // ---- epochs ----

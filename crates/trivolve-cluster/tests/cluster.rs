@@ -581,7 +581,7 @@ fn a_stop_reason_other_than_generations_is_the_local_one() {
 }
 
 #[test]
-fn a_job_running_past_the_coordinators_wall_time_limit_fails() {
+fn a_job_running_past_the_coordinators_wall_time_limit_ends_with_its_best_result() {
     let dir = tempfile::tempdir().unwrap();
     let mut cfg = config(dir.path());
     cfg.limits.max_job_time = Some(Duration::from_millis(300));
@@ -594,14 +594,120 @@ fn a_job_running_past_the_coordinators_wall_time_limit_fails() {
     assert!(gate.wait_held(LIMIT));
     let job = wait_done(&mut client, &id);
     gate.open();
-    assert_eq!(job.state, JobState::Failed as i32);
-    assert!(job.error.contains("limit"), "{}", job.error);
+    // Epoch 0 finished (3 generations), epoch 1 was held past the limit.
+    assert_eq!(job.state, JobState::Succeeded as i32, "{job:?}");
+    assert_eq!(job.stop_reason, v1::StopReason::WallTimeLimit as i32);
+    assert_eq!(job.generation, 3);
+    let r = client.result(&id).unwrap();
+    assert!(r.complete);
+    assert_eq!(r.stop_reason, v1::StopReason::WallTimeLimit as i32);
+    assert_eq!(Some(r.cost.to_bits()), job.best_cost.map(f64::to_bits));
+    let pts = points(30, 14);
+    mesh_from_proto(&pts, r.mesh.as_ref().unwrap()).expect("a valid mesh");
+    // The terminal event says so too.
+    let last = client.watch(&id, 0, |_| true).unwrap().unwrap();
+    let Some(job_event::Event::State(state)) = last.event else { panic!("{last:?}") };
+    assert_eq!((state.state, state.stop_reason), (JobState::Succeeded as i32, v1::StopReason::WallTimeLimit as i32));
+
     // A longer time limit than the coordinator allows is refused up front.
     let mut s = spec(2, 30, 3, 1);
     s.termination.time_limit = Some(Duration::from_secs(5));
     let e = client.submit(request(&points(30, 14), &s)).unwrap_err();
     assert_eq!(e.code(), tonic::Code::InvalidArgument);
     assert!(e.message().starts_with("spec.termination.time_limit_seconds: "), "{}", e.message());
+    assert!(e.message().contains("--max-job-seconds"), "{}", e.message());
+}
+
+#[test]
+fn a_job_with_no_finished_epoch_at_the_wall_time_limit_fails() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut cfg = config(dir.path());
+    cfg.limits.max_job_time = Some(Duration::from_millis(300));
+    let c = Coordinator::start(cfg).unwrap();
+    let gate = Gate::new();
+    let _w = worker(&c.url(), "w", Some(Fault::Hold { epoch: 0, gate: gate.clone() }));
+    wait_workers(&c, 1);
+    let mut client = Client::connect(&c.url(), None).unwrap();
+    let id = submit(&mut client, &points(30, 14), &spec(1, 30, 3, 1));
+    assert!(gate.wait_held(LIMIT));
+    let job = wait_done(&mut client, &id);
+    gate.open();
+    assert_eq!(job.state, JobState::Failed as i32, "{job:?}");
+    assert!(job.error.contains("--max-job-seconds"), "{}", job.error);
+}
+
+#[test]
+fn a_full_queue_refuses_submissions_naming_the_limit() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut cfg = config(dir.path());
+    cfg.max_running_jobs = 1;
+    cfg.limits.max_queued_jobs = 2;
+    // No worker: the first job runs (waiting for islands), two wait, the fourth is refused.
+    let c = Coordinator::start(cfg).unwrap();
+    let mut client = Client::connect(&c.url(), None).unwrap();
+    let (pts, s) = (points(20, 1), spec(1, 3, 1, 1));
+    for _ in 0..3 {
+        submit(&mut client, &pts, &s);
+    }
+    let e = client.submit(request(&pts, &s)).unwrap_err();
+    assert_eq!(e.code(), tonic::Code::ResourceExhausted, "{e:?}");
+    assert!(e.message().starts_with("jobs queued: ") && e.message().contains("--max-queued-jobs"), "{}", e.message());
+    assert_eq!(client.list(10, "", None).unwrap().jobs.len(), 3, "the refused job was not stored");
+    // A cancelled queued job frees its place.
+    client.cancel("job-3").unwrap();
+    submit(&mut client, &pts, &s);
+}
+
+#[test]
+fn too_many_watchers_of_one_job_are_refused_naming_the_limit() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut cfg = config(dir.path());
+    cfg.limits.max_watchers_per_job = 2;
+    let c = Coordinator::start(cfg).unwrap();
+    let mut client = Client::connect(&c.url(), None).unwrap();
+    // No worker: the job stays running, so its watches stay open.
+    let id = submit(&mut client, &points(20, 1), &spec(1, 3, 1, 1));
+    let url = c.url();
+    let (tx, rx) = std::sync::mpsc::channel();
+    let watchers: Vec<_> = (0..2)
+        .map(|_| {
+            let (url, id, tx) = (url.clone(), id.clone(), tx.clone());
+            std::thread::spawn(move || {
+                let mut cl = Client::connect(&url, None).unwrap();
+                // Returns when the job ends (it is cancelled below).
+                cl.watch(&id, 0, |_| {
+                    let _ = tx.send(());
+                    true
+                })
+            })
+        })
+        .collect();
+    // Each watch has received the stored events, so both are open.
+    for _ in 0..4 {
+        rx.recv_timeout(LIMIT).unwrap();
+    }
+    let e = client.watch(&id, 0, |_| true).unwrap_err();
+    assert_eq!(e.code(), tonic::Code::ResourceExhausted, "{e:?}");
+    assert!(e.message().starts_with("watchers per job: ") && e.message().contains("--max-watchers-per-job"));
+    client.cancel(&id).unwrap();
+    for w in watchers {
+        w.join().unwrap().unwrap();
+    }
+    // Both streams ended, so their places are free again.
+    eventually("the watch slots to be freed", || client.watch(&id, 0, |_| true).is_ok());
+}
+
+#[test]
+fn an_oversized_message_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut cfg = config(dir.path());
+    cfg.limits.max_message_bytes = 64 << 10;
+    let c = Coordinator::start(cfg).unwrap();
+    let mut client = Client::connect(&c.url(), None).unwrap();
+    let e = client.submit(request(&points(10_000, 1), &spec(1, 3, 1, 1))).unwrap_err();
+    assert_eq!(e.code(), tonic::Code::OutOfRange, "{e:?}");
+    assert!(e.message().contains(&format!("the limit is: {} bytes", 64 << 10)), "{}", e.message());
+    assert!(client.list(10, "", None).unwrap().jobs.is_empty());
 }
 
 /// A fresh CA and a certificate it signed for localhost and 127.0.0.1:

@@ -66,10 +66,11 @@ pub fn stop_reason_to_proto(r: StopReason) -> v1::StopReason {
     }
 }
 
-/// `None` for `STOP_REASON_UNSPECIFIED` and unknown values.
+/// `None` for `STOP_REASON_UNSPECIFIED`, for the coordinator's wall-time
+/// limit (a local run has no such reason) and for unknown values.
 pub fn stop_reason_from_proto(r: i32) -> Option<StopReason> {
     match v1::StopReason::try_from(r).ok()? {
-        v1::StopReason::Unspecified => None,
+        v1::StopReason::Unspecified | v1::StopReason::WallTimeLimit => None,
         v1::StopReason::Generations => Some(StopReason::Generations),
         v1::StopReason::Stagnation => Some(StopReason::Stagnation),
         v1::StopReason::TimeLimit => Some(StopReason::TimeLimit),

@@ -101,10 +101,15 @@ pub fn status_error(s: trivolve_cluster::Status) -> CliError {
     use trivolve_cluster::Code;
     let message = if s.message().is_empty() { format!("{:?}", s.code()) } else { s.message().to_string() };
     match s.code() {
+        // tonic's own refusal of an oversized message names bytes, not the flag.
+        Code::OutOfRange if message.contains("message length too large") => CliError::input(format!(
+            "refused: {message} (the coordinator's --max-message-mib; split or shrink the input)"
+        )),
         Code::InvalidArgument | Code::NotFound | Code::FailedPrecondition | Code::OutOfRange => {
             CliError::input(message)
         }
         Code::Unauthenticated | Code::PermissionDenied => CliError::input(format!("refused: {message}")),
+        Code::ResourceExhausted => CliError::input(format!("refused: {message}")),
         code => CliError::check(format!("the coordinator answered {code:?}: {message}")),
     }
 }
@@ -148,6 +153,7 @@ pub fn stop_name(reason: i32) -> &'static str {
         Ok(v1::StopReason::Stagnation) => "stagnation",
         Ok(v1::StopReason::TimeLimit) => "time limit",
         Ok(v1::StopReason::Target) => "target",
+        Ok(v1::StopReason::WallTimeLimit) => "the coordinator's wall-time limit",
         _ => "-",
     }
 }

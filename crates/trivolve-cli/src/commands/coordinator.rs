@@ -50,9 +50,16 @@ pub struct Args {
     /// Refuse jobs with more generations.
     #[arg(long, default_value_t = 10_000_000)]
     pub max_generations: u64,
-    /// Fail jobs that run longer than this many seconds.
-    #[arg(long)]
-    pub max_job_seconds: Option<f64>,
+    /// Stop a job that runs longer than this many seconds (wall time); it
+    /// ends with its best triangulation so far (stop reason: wall-time limit).
+    #[arg(long, default_value_t = 86_400.0)]
+    pub max_job_seconds: f64,
+    /// Jobs that may wait for a running slot; more submissions are refused.
+    #[arg(long, default_value_t = 1_000)]
+    pub max_queued_jobs: usize,
+    /// Open `watch` streams per job.
+    #[arg(long, default_value_t = 64)]
+    pub max_watchers_per_job: usize,
     /// Largest gRPC message, in MiB (bounds checkpoints, hence points x population).
     #[arg(long, default_value_t = 256)]
     pub max_message_mib: usize,
@@ -101,7 +108,9 @@ pub fn run(args: Args) -> Result<(), CliError> {
     cfg.limits.max_population = args.max_population;
     cfg.limits.max_islands = args.max_islands;
     cfg.limits.max_generations = args.max_generations;
-    cfg.limits.max_job_time = args.max_job_seconds.map(|s| seconds("--max-job-seconds", s)).transpose()?;
+    cfg.limits.max_job_time = Some(seconds("--max-job-seconds", args.max_job_seconds)?);
+    cfg.limits.max_queued_jobs = args.max_queued_jobs;
+    cfg.limits.max_watchers_per_job = args.max_watchers_per_job.max(1);
     cfg.limits.max_message_bytes = args.max_message_mib.clamp(1, 4095) << 20;
     let coordinator = Coordinator::start(cfg).map_err(|e| CliError::input(e.to_string()))?;
     // The URL on stdout, so a script that asked for port 0 learns the port.
