@@ -506,6 +506,18 @@ mod tests {
     }
 
     #[test]
+    fn every_connection_writes_ahead_and_syncs_each_commit() {
+        // Every state change (insert_job, start_job, commit_epoch, finish_job)
+        // is one transaction on such a connection: durable once it returns.
+        let dir = tempfile::tempdir().unwrap();
+        let s = Store::open(dir.path()).unwrap();
+        let mode: String = s.conn.pragma_query_value(None, "journal_mode", |r| r.get(0)).unwrap();
+        let sync: i64 = s.conn.pragma_query_value(None, "synchronous", |r| r.get(0)).unwrap();
+        assert_eq!(mode, "wal");
+        assert_eq!(sync, 2, "synchronous = FULL");
+    }
+
+    #[test]
     fn job_ids_print_and_parse() {
         assert_eq!(parse_job_id(&format_job_id(42)), Some(42));
         assert_eq!(parse_job_id("7"), Some(7));
