@@ -23,7 +23,10 @@ impl Drop for Children {
 
 fn bin() -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_trivolve"));
-    c.env_remove("TRIVOLVE_COORDINATOR").env_remove("TRIVOLVE_TOKEN").env_remove("TRIVOLVE_TOKENS");
+    c.env_remove("TRIVOLVE_COORDINATOR")
+        .env_remove("TRIVOLVE_TOKEN")
+        .env_remove("TRIVOLVE_CLIENT_TOKENS")
+        .env_remove("TRIVOLVE_WORKER_TOKENS");
     c
 }
 
@@ -34,8 +37,15 @@ struct Run {
 }
 
 fn run(dir: &Path, url: Option<&str>, args: &[&str]) -> Run {
+    run_with(dir, url, &[], args)
+}
+
+fn run_with(dir: &Path, url: Option<&str>, env: &[(&str, &str)], args: &[&str]) -> Run {
     let mut c = bin();
     c.args(args).current_dir(dir);
+    for (k, v) in env {
+        c.env(k, v);
+    }
     if let Some(u) = url {
         c.env("TRIVOLVE_COORDINATOR", u);
     }
@@ -51,10 +61,17 @@ fn run(dir: &Path, url: Option<&str>, args: &[&str]) -> Run {
 
 /// A coordinator on an ephemeral port and two workers; returns its URL.
 fn cluster(dir: &Path, children: &mut Children) -> String {
+    cluster_with(dir, children, &[], &[])
+}
+
+/// [`cluster`] with more arguments for the coordinator and for the workers.
+fn cluster_with(dir: &Path, children: &mut Children, coordinator: &[&str], workers: &[&str]) -> String {
     let mut coord = bin()
         .args(["coordinator", "--listen", "127.0.0.1:0", "--data-dir"])
         .arg(dir.join("data"))
         .args(["--log-format", "json"])
+        .args(coordinator)
+        .current_dir(dir)
         .stdout(Stdio::piped())
         .stderr(Stdio::null())
         .spawn()
@@ -68,10 +85,12 @@ fn cluster(dir: &Path, children: &mut Children) -> String {
         let _ = tx.send(line);
     });
     let url = rx.recv_timeout(Duration::from_secs(60)).expect("the coordinator printed its URL").trim().to_string();
-    assert!(url.starts_with("http://127.0.0.1:"), "{url}");
+    assert!(url.starts_with("http://127.0.0.1:") || url.starts_with("https://127.0.0.1:"), "{url}");
     for name in ["wa", "wb"] {
         let w = bin()
             .args(["worker", "--coordinator", &url, "--threads", "1", "--name", name])
+            .args(workers)
+            .current_dir(dir)
             .stdout(Stdio::null())
             .stderr(Stdio::null())
             .spawn()
@@ -150,4 +169,136 @@ fn client_commands_need_a_reachable_coordinator() {
     let down = run(d, Some(&format!("http://127.0.0.1:{port}")), &["jobs"]);
     assert_eq!(down.code, 1);
     assert!(down.stderr.starts_with("trivolve: cannot reach the coordinator at http://127.0.0.1:"), "{}", down.stderr);
+}
+
+#[test]
+fn token_files_separate_clients_from_workers() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(d.join("clients.txt"), "# client tokens\nclient-a\n\nclient-b\n").unwrap();
+    std::fs::write(d.join("workers.txt"), "worker-a\n").unwrap();
+    std::fs::write(d.join("my-token"), "client-b\n").unwrap();
+    std::fs::write(d.join("worker-token"), "# the worker's\nworker-a\n").unwrap();
+    let mut children = Children(Vec::new());
+    let url = cluster_with(
+        d,
+        &mut children,
+        &["--client-tokens", "clients.txt", "--worker-tokens", "workers.txt"],
+        &["--token-file", "worker-token"],
+    );
+    let g = run(d, None, &["generate", "--dist", "uniform", "-n", "20", "--seed", "2", "-o", "pts.txt"]);
+    assert_eq!(g.code, 0, "{}", g.stderr);
+    // No token, a worker's token: refused, exit 2, nothing stored.
+    let anonymous = run(d, Some(&url), &["submit", "pts.txt", "--generations", "4"]);
+    assert_eq!(anonymous.code, 2, "{}", anonymous.stderr);
+    assert!(
+        anonymous.stderr.starts_with("trivolve: refused: a client bearer token is required"),
+        "{}",
+        anonymous.stderr
+    );
+    let as_worker = run_with(d, Some(&url), &[("TRIVOLVE_TOKEN", "worker-a")], &["jobs"]);
+    assert_eq!(as_worker.code, 2, "{}", as_worker.stderr);
+    assert!(as_worker.stderr.contains("not a valid client token"), "{}", as_worker.stderr);
+    // The token from TRIVOLVE_TOKEN, or from --token-file (which wins).
+    let env = [("TRIVOLVE_TOKEN", "client-a")];
+    let s = run_with(d, Some(&url), &env, &["submit", "pts.txt", "--wait", "-q", "--generations", "4", "--seed", "1"]);
+    assert_eq!(s.code, 0, "{}", s.stderr);
+    let env = [("TRIVOLVE_TOKEN", "wrong")];
+    let j = run_with(d, Some(&url), &env, &["jobs", "--token-file", "my-token"]);
+    assert_eq!(j.code, 0, "{}", j.stderr);
+    assert_eq!(j.stdout.lines().filter(|l| l.starts_with("job-")).count(), 1, "{}", j.stdout);
+}
+
+#[test]
+fn bad_token_files_and_open_non_loopback_addresses_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(d.join("empty.txt"), "# nothing\n\n").unwrap();
+    std::fs::write(d.join("two.txt"), "a\nb\n").unwrap();
+    std::fs::write(d.join("ok.txt"), "a\n").unwrap();
+    let coordinator = |extra: &[&str]| {
+        let mut args = vec!["coordinator", "--data-dir", "data"];
+        args.extend(extra);
+        run(d, None, &args)
+    };
+    let empty = coordinator(&["--client-tokens", "empty.txt"]);
+    assert_eq!(empty.code, 2);
+    assert!(empty.stderr.starts_with("trivolve: empty.txt: holds no token"), "{}", empty.stderr);
+    let missing = coordinator(&["--worker-tokens", "missing.txt"]);
+    assert_eq!(missing.code, 2);
+    assert!(missing.stderr.starts_with("trivolve: missing.txt: cannot read: "), "{}", missing.stderr);
+    let open = coordinator(&["--listen", "0.0.0.0:0", "--client-tokens", "ok.txt"]);
+    assert_eq!(open.code, 2);
+    assert!(open.stderr.contains("without worker tokens") && open.stderr.contains("--insecure"), "{}", open.stderr);
+    let two = run(d, Some("http://127.0.0.1:1"), &["jobs", "--token-file", "two.txt"]);
+    assert_eq!(two.code, 2);
+    assert!(two.stderr.starts_with("trivolve: two.txt: holds 2 tokens"), "{}", two.stderr);
+}
+
+/// A CA and a certificate it signed for 127.0.0.1, written as ca.pem,
+/// cert.pem and key.pem in `dir` (made at test time; nothing committed).
+fn write_certificates(dir: &Path, prefix: &str) {
+    use rcgen::{BasicConstraints, CertificateParams, CertifiedIssuer, IsCa, KeyPair};
+    let mut ca_params = CertificateParams::new(Vec::<String>::new()).unwrap();
+    ca_params.is_ca = IsCa::Ca(BasicConstraints::Unconstrained);
+    let ca = CertifiedIssuer::self_signed(ca_params, KeyPair::generate().unwrap()).unwrap();
+    let key = KeyPair::generate().unwrap();
+    let cert = CertificateParams::new(vec!["127.0.0.1".to_string()]).unwrap().signed_by(&key, &ca).unwrap();
+    std::fs::write(dir.join(format!("{prefix}ca.pem")), ca.pem()).unwrap();
+    std::fs::write(dir.join(format!("{prefix}cert.pem")), cert.pem()).unwrap();
+    std::fs::write(dir.join(format!("{prefix}key.pem")), key.serialize_pem()).unwrap();
+}
+
+#[test]
+fn the_cluster_commands_speak_tls() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    write_certificates(d, "");
+    write_certificates(d, "other-");
+    let mut children = Children(Vec::new());
+    let url = cluster_with(d, &mut children, &["--tls-cert", "cert.pem", "--tls-key", "key.pem"], &["--ca", "ca.pem"]);
+    assert!(url.starts_with("https://"), "{url}");
+    let g = run(d, None, &["generate", "--dist", "uniform", "-n", "20", "--seed", "2", "-o", "pts.txt"]);
+    assert_eq!(g.code, 0, "{}", g.stderr);
+    let s = run(d, Some(&url), &["submit", "pts.txt", "--wait", "-q", "--generations", "4", "--ca", "ca.pem"]);
+    assert_eq!(s.code, 0, "{}", s.stderr);
+    assert_eq!(run(d, None, &["health", "--grpc", &url, "--ca", "ca.pem"]).code, 0);
+    assert_eq!(run(d, None, &["health", "--grpc", &url, "--ca", "other-ca.pem"]).code, 1);
+    let wrong = run(d, Some(&url), &["jobs", "--ca", "other-ca.pem"]);
+    assert_eq!(wrong.code, 1, "{}", wrong.stderr);
+    assert!(wrong.stderr.contains("certificate"), "{}", wrong.stderr);
+    let not_pem = run(d, Some(&url), &["jobs", "--ca", "pts.txt"]);
+    assert_eq!(not_pem.code, 2, "{}", not_pem.stderr);
+    assert!(not_pem.stderr.starts_with("trivolve: pts.txt: not a PEM file"), "{}", not_pem.stderr);
+    let half = run(d, None, &["coordinator", "--data-dir", "data2", "--tls-cert", "cert.pem"]);
+    assert_eq!(half.code, 2, "{}", half.stderr);
+    assert!(half.stderr.contains("--tls-key"), "{}", half.stderr);
+}
+
+#[test]
+fn health_checks_a_coordinator_and_its_metrics_endpoint() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let mut children = Children(Vec::new());
+    // A port nobody listens on (bound, then released) for the metrics.
+    let free = || std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port();
+    let metrics = format!("127.0.0.1:{}", free());
+    let url = cluster_with(d, &mut children, &["--metrics", &metrics], &[]);
+    assert_eq!(run(d, None, &["health", "--grpc", &url]).code, 0);
+    // As the image's HEALTHCHECK runs it: the target from the environment.
+    assert_eq!(run_with(d, None, &[("TRIVOLVE_HEALTH_GRPC", &url)], &["health"]).code, 0);
+    assert_eq!(run(d, None, &["health", "--http", &format!("http://{metrics}/healthz")]).code, 0);
+    let missing = run(d, None, &["health", "--http", &format!("http://{metrics}/nothing")]);
+    assert_eq!(missing.code, 1);
+    assert!(missing.stderr.contains("404 Not Found"), "{}", missing.stderr);
+    let down = run(d, None, &["health", "--grpc", &format!("http://127.0.0.1:{}", free()), "--timeout", "2"]);
+    assert_eq!(down.code, 1);
+    assert!(down.stderr.starts_with("trivolve: cannot reach the coordinator at http://127.0.0.1:"), "{}", down.stderr);
+    let out = bin()
+        .arg("health")
+        .env_remove("TRIVOLVE_HEALTH_GRPC")
+        .env_remove("TRIVOLVE_HEALTH_HTTP")
+        .output()
+        .expect("run trivolve");
+    assert_eq!(out.status.code(), Some(2), "no target is bad input");
 }

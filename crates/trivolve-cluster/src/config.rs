@@ -9,8 +9,10 @@ use std::path::PathBuf;
 use std::sync::{Arc, Condvar, Mutex};
 use std::time::Duration;
 
-/// The bounds every job must respect; a job outside them is refused with
-/// INVALID_ARGUMENT naming the field.
+/// The bounds every job and client must respect. A job outside them is
+/// refused with INVALID_ARGUMENT naming the field, the limit and the
+/// `trivolve coordinator` flag that raises it; a full queue or a job with too
+/// many watchers is refused with RESOURCE_EXHAUSTED, named the same way.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Limits {
     /// Distinct points per job.
@@ -19,8 +21,14 @@ pub struct Limits {
     pub max_islands: usize,
     /// `termination.generations`.
     pub max_generations: u64,
-    /// A job running longer than this (wall time) fails; `None`: no bound.
+    /// A job running longer than this (wall time) ends with its best member
+    /// so far (SUCCEEDED, stop reason WALL_TIME_LIMIT); `None`: no bound.
     pub max_job_time: Option<Duration>,
+    /// Jobs waiting for a running slot (`CoordinatorConfig::max_running_jobs`);
+    /// a submission beyond it is refused.
+    pub max_queued_jobs: usize,
+    /// Concurrent `WatchJob` streams per job.
+    pub max_watchers_per_job: usize,
     /// The largest gRPC message either side accepts. A job whose island
     /// checkpoint would not fit (estimated from points and population) is refused.
     pub max_message_bytes: usize,
@@ -33,7 +41,9 @@ impl Default for Limits {
             max_population: 1_000,
             max_islands: 1_024,
             max_generations: 10_000_000,
-            max_job_time: None,
+            max_job_time: Some(Duration::from_secs(24 * 3600)),
+            max_queued_jobs: 1_000,
+            max_watchers_per_job: 64,
             max_message_bytes: 256 << 20,
         }
     }
@@ -60,9 +70,18 @@ pub struct CoordinatorConfig {
     /// Times an island's epoch may be lost with its worker (or refused by
     /// it) before the job fails; bounds the damage of a job that kills workers.
     pub max_attempts: u32,
-    /// Bearer tokens accepted from clients and workers; empty: no authentication.
-    pub tokens: Vec<String>,
+    /// Bearer tokens the `Jobs` service accepts; empty: no client authentication.
+    pub client_tokens: Vec<String>,
+    /// Bearer tokens the `Cluster` service accepts; empty: no worker authentication.
+    pub worker_tokens: Vec<String>,
+    /// Serve a non-loopback address without client or worker tokens (see
+    /// [`crate::auth::open_access`]); without it such a coordinator refuses to start.
+    pub insecure: bool,
+    /// Serve TLS with this identity (clients and workers then dial `https://`).
+    pub tls: Option<crate::TlsIdentity>,
     pub limits: Limits,
+    /// Where to serve Prometheus metrics over HTTP (module `metrics`); `None`: nowhere.
+    pub metrics: Option<SocketAddr>,
 }
 
 impl CoordinatorConfig {
@@ -77,8 +96,12 @@ impl CoordinatorConfig {
             checkpoint_interval: 5,
             max_running_jobs: 16,
             max_attempts: 5,
-            tokens: Vec::new(),
+            client_tokens: Vec::new(),
+            worker_tokens: Vec::new(),
+            insecure: false,
+            tls: None,
             limits: Limits::default(),
+            metrics: None,
         }
     }
 }
@@ -162,11 +185,16 @@ pub struct WorkerConfig {
     /// For logs and progress (host name, pod name).
     pub name: String,
     pub token: Option<String>,
+    /// The CA certificate (PEM) to trust for an `https://` coordinator;
+    /// `None`: the system's roots.
+    pub ca_pem: Option<Vec<u8>>,
     pub max_message_bytes: usize,
     /// Delays between reconnection attempts grow from `reconnect_min` to `reconnect_max`.
     pub reconnect_min: Duration,
     pub reconnect_max: Duration,
     pub fault: Option<Fault>,
+    /// Where to serve Prometheus metrics and `/healthz`, `/readyz` over HTTP; `None`: nowhere.
+    pub metrics: Option<SocketAddr>,
 }
 
 impl WorkerConfig {
@@ -176,10 +204,12 @@ impl WorkerConfig {
             threads: 0,
             name: String::from("worker"),
             token: None,
+            ca_pem: None,
             max_message_bytes: Limits::default().max_message_bytes,
             reconnect_min: Duration::from_millis(100),
             reconnect_max: Duration::from_secs(5),
             fault: None,
+            metrics: None,
         }
     }
 }

@@ -7,6 +7,7 @@
 //! read committed state from the store on their own connections, and hand
 //! every change to the engine. They never decide anything about scheduling.
 
+use std::collections::HashMap;
 use std::net::SocketAddr;
 use std::path::PathBuf;
 use std::pin::Pin;
@@ -30,9 +31,10 @@ use trivolve_proto::{
     FieldError, PROTOCOL_VERSION,
 };
 
-use crate::auth::CheckToken;
+use crate::auth::{open_access, CheckToken};
 use crate::config::{CoordinatorConfig, Limits};
 use crate::engine::{event_is_terminal, CancelError, Command, Engine, Live, Shared, Snapshot, Submission};
+use crate::metrics::{self, CoordinatorSample};
 use crate::store::{format_job_id, parse_job_id, JobId, JobRow, Store, StoreError};
 use crate::ClusterError;
 
@@ -49,6 +51,9 @@ const MAX_NAME_CHARS: usize = 256;
 /// next coordinator on the same data directory.
 pub struct Coordinator {
     addr: SocketAddr,
+    metrics_addr: Option<SocketAddr>,
+    /// `https` with TLS, else `http`.
+    scheme: &'static str,
     engine_tx: std_mpsc::Sender<Command>,
     engine: Option<std::thread::JoinHandle<Result<(), StoreError>>>,
     engine_done: Option<oneshot::Receiver<()>>,
@@ -59,6 +64,19 @@ impl Coordinator {
     /// Opens the store in `cfg.data_dir`, resumes its unfinished jobs, and
     /// serves on `cfg.listen` (port 0: an ephemeral port, see [`Coordinator::addr`]).
     pub fn start(cfg: CoordinatorConfig) -> Result<Coordinator, ClusterError> {
+        let open = open_access(cfg.listen, !cfg.client_tokens.is_empty(), !cfg.worker_tokens.is_empty(), cfg.insecure)
+            .map_err(ClusterError::Insecure)?;
+        if let Some(warning) = open {
+            tracing::warn!("{warning}");
+        }
+        // A bad certificate or key is refused before anything else is done.
+        let builder = match &cfg.tls {
+            Some(identity) => tonic::transport::Server::builder()
+                .tls_config(identity.server_config())
+                .map_err(|e| ClusterError::Tls(crate::client::error_chain(&e)))?,
+            None => tonic::transport::Server::builder(),
+        };
+        let scheme = if cfg.tls.is_some() { "https" } else { "http" };
         let store = Store::open(&cfg.data_dir)?;
         let reader =
             Arc::new(ReadPool { dir: cfg.data_dir.clone(), idle: Mutex::new(vec![Store::open(&cfg.data_dir)?]) });
@@ -72,7 +90,11 @@ impl Coordinator {
             .block_on(tokio::net::TcpListener::bind(cfg.listen))
             .map_err(|e| ClusterError::Listen(cfg.listen, e))?;
         let addr = listener.local_addr().map_err(|e| ClusterError::Listen(cfg.listen, e))?;
-        let shared = Arc::new(Shared { live: Mutex::new(Default::default()), events: broadcast::channel(4096).0 });
+        let shared = Arc::new(Shared {
+            live: Mutex::new(Default::default()),
+            events: broadcast::channel(4096).0,
+            metrics: Default::default(),
+        });
         let (engine_tx, engine_rx) = std_mpsc::channel();
         let (done_tx, done_rx) = oneshot::channel();
         let (stop_tx, stop_rx) = oneshot::channel::<()>();
@@ -91,13 +113,22 @@ impl Coordinator {
                 })
                 .map_err(ClusterError::Runtime)?
         };
-        let jobs = JobsApi { engine: engine_tx.clone(), shared: shared.clone(), reader, limits: cfg.limits.clone() };
+        let metrics_addr =
+            cfg.metrics.map(|a| metrics_endpoint(&runtime, a, &shared, &engine_tx, &reader)).transpose()?;
+        let jobs = JobsApi {
+            engine: engine_tx.clone(),
+            shared: shared.clone(),
+            reader,
+            limits: cfg.limits.clone(),
+            watchers: Arc::default(),
+        };
         let cluster = ClusterApi {
             engine: engine_tx.clone(),
             next_worker: Arc::new(AtomicU64::new(1)),
             heartbeat: cfg.heartbeat_interval,
         };
-        let check = CheckToken::new(cfg.tokens.clone());
+        let check_client = CheckToken::new(cfg.client_tokens.clone(), "client");
+        let check_worker = CheckToken::new(cfg.worker_tokens.clone(), "worker");
         let max = cfg.limits.max_message_bytes;
         let jobs = JobsServer::new(jobs).max_decoding_message_size(max).max_encoding_message_size(max);
         let cluster = ClusterServer::new(cluster).max_decoding_message_size(max).max_encoding_message_size(max);
@@ -113,7 +144,7 @@ impl Coordinator {
             let (reporter, health) = tonic_health::server::health_reporter();
             reporter.set_serving::<JobsServer<JobsApi>>().await;
             reporter.set_serving::<ClusterServer<ClusterApi>>().await;
-            let served = tonic::transport::Server::builder()
+            let served = builder
                 .tcp_nodelay(true)
                 .initial_stream_window_size(STREAM_WINDOW)
                 .initial_connection_window_size(CONNECTION_WINDOW)
@@ -121,8 +152,8 @@ impl Coordinator {
                 .add_service(health)
                 .add_service(reflection)
                 .add_service(reflection_alpha)
-                .add_service(InterceptedService::new(jobs, check.clone()))
-                .add_service(InterceptedService::new(cluster, check))
+                .add_service(InterceptedService::new(jobs, check_client))
+                .add_service(InterceptedService::new(cluster, check_worker))
                 .serve_with_incoming_shutdown(TcpListenerStream::new(listener), async {
                     let _ = stop_rx.await;
                 })
@@ -132,25 +163,34 @@ impl Coordinator {
             }
         });
         tracing::info!(%addr, data_dir = %cfg.data_dir.display(), "coordinator listening");
-        Ok(Coordinator { addr, engine_tx, engine: Some(engine), engine_done: Some(done_rx), runtime: Some(runtime) })
+        Ok(Coordinator {
+            addr,
+            metrics_addr,
+            scheme,
+            engine_tx,
+            engine: Some(engine),
+            engine_done: Some(done_rx),
+            runtime: Some(runtime),
+        })
     }
 
     pub fn addr(&self) -> SocketAddr {
         self.addr
     }
 
-    /// `http://ADDR`, what workers and clients dial.
+    /// Where the metrics are served (`cfg.metrics` with its port resolved).
+    pub fn metrics_addr(&self) -> Option<SocketAddr> {
+        self.metrics_addr
+    }
+
+    /// `http://ADDR` (`https://` with TLS), what workers and clients dial.
     pub fn url(&self) -> String {
-        format!("http://{}", self.addr)
+        format!("{}://{}", self.scheme, self.addr)
     }
 
     /// The connected workers and the islands they host.
     pub fn snapshot(&self) -> Snapshot {
-        let (tx, rx) = oneshot::channel();
-        if self.engine_tx.send(Command::Snapshot { reply: tx }).is_err() {
-            return Snapshot::default();
-        }
-        rx.blocking_recv().unwrap_or_default()
+        snapshot(&self.engine_tx)
     }
 
     /// Serves until Ctrl-C (or SIGTERM) or until the store fails.
@@ -191,6 +231,31 @@ impl Drop for Coordinator {
     fn drop(&mut self) {
         let _ = self.stop();
     }
+}
+
+/// Asks the engine what it runs (blocks until it answers).
+fn snapshot(engine: &std_mpsc::Sender<Command>) -> Snapshot {
+    let (tx, rx) = oneshot::channel();
+    if engine.send(Command::Snapshot { reply: tx }).is_err() {
+        return Snapshot::default();
+    }
+    rx.blocking_recv().unwrap_or_default()
+}
+
+/// The metrics endpoint: what the engine counts, plus jobs by state from the
+/// store and workers from the engine, read at each scrape.
+fn metrics_endpoint(
+    runtime: &tokio::runtime::Runtime,
+    addr: SocketAddr,
+    shared: &Shared,
+    engine: &std_mpsc::Sender<Command>,
+    reader: &Arc<ReadPool>,
+) -> Result<SocketAddr, ClusterError> {
+    let (engine, reader) = (engine.clone(), reader.clone());
+    metrics::serve_coordinator(runtime.handle(), addr, &shared.metrics, move || CoordinatorSample {
+        jobs: reader.with(Store::jobs_by_state).ok(),
+        engine: snapshot(&engine),
+    })
 }
 
 async fn shutdown_signal() {
@@ -288,10 +353,15 @@ fn validate_submission(req: v1::SubmitJobRequest, limits: &Limits) -> Result<Sub
         return Err(FieldError::new("name", format!("at most {MAX_NAME_CHARS} characters")));
     }
     let points = req.points.as_ref().ok_or_else(|| FieldError::new("points", "required"))?;
+    // Before any work: a huge list is refused without deduplicating it.
     if points.xy.len() / 2 > limits.max_points.saturating_mul(4) {
         return Err(FieldError::new(
             "points.xy",
-            format!("{} points; this coordinator accepts at most {}", points.xy.len() / 2, limits.max_points),
+            format!(
+                "{} points; this coordinator accepts at most {} (--max-points)",
+                points.xy.len() / 2,
+                limits.max_points
+            ),
         ));
     }
     let policy = if req.merge_duplicates { DuplicatePolicy::Merge } else { DuplicatePolicy::Refuse };
@@ -302,11 +372,11 @@ fn validate_submission(req: v1::SubmitJobRequest, limits: &Limits) -> Result<Sub
     if n > limits.max_points {
         return Err(FieldError::new(
             "points.xy",
-            format!("{n} distinct points; this coordinator accepts at most {}", limits.max_points),
+            format!("{n} distinct points; this coordinator accepts at most {} (--max-points)", limits.max_points),
         ));
     }
     let too_big = |field: &str, what: &str, v: u64, max: u64| {
-        FieldError::new(field, format!("{what} {v}; this coordinator accepts at most {max}"))
+        FieldError::new(field, format!("{what} {v}; this coordinator accepts at most {max} (--max-{what})"))
     };
     let population = spec.evolve.population;
     if population > limits.max_population {
@@ -332,7 +402,11 @@ fn validate_submission(req: v1::SubmitJobRequest, limits: &Limits) -> Result<Sub
         if t > max {
             return Err(FieldError::new(
                 "spec.termination.time_limit_seconds",
-                format!("{} s; this coordinator runs a job for at most {} s", t.as_secs_f64(), max.as_secs_f64()),
+                format!(
+                    "{} s; this coordinator runs a job for at most {} s (--max-job-seconds)",
+                    t.as_secs_f64(),
+                    max.as_secs_f64()
+                ),
             ));
         }
     }
@@ -344,7 +418,7 @@ fn validate_submission(req: v1::SubmitJobRequest, limits: &Limits) -> Result<Sub
             "spec.evolve.population",
             format!(
                 "an island checkpoint of {population} members of {n} points is about {} MiB, above this \
-                 coordinator's message limit of {} MiB",
+                 coordinator's message limit of {} MiB (--max-message-mib)",
                 checkpoint >> 20,
                 limits.max_message_bytes >> 20
             ),
@@ -359,6 +433,43 @@ struct JobsApi {
     shared: Arc<Shared>,
     reader: Arc<ReadPool>,
     limits: Limits,
+    /// Open `WatchJob` streams per job.
+    watchers: Arc<Mutex<HashMap<JobId, usize>>>,
+}
+
+/// One open `WatchJob` stream, counted until dropped (when the stream's task ends).
+struct WatchSlot {
+    watchers: Arc<Mutex<HashMap<JobId, usize>>>,
+    job: JobId,
+}
+
+impl WatchSlot {
+    fn take(watchers: &Arc<Mutex<HashMap<JobId, usize>>>, job: JobId, max: usize) -> Result<WatchSlot, Status> {
+        let mut map = watchers.lock().map_err(|_| Status::internal("the watcher count is poisoned"))?;
+        let n = map.entry(job).or_insert(0);
+        if *n >= max {
+            return Err(Status::resource_exhausted(format!(
+                "watchers per job: {} already has {n} open watches, this coordinator allows {max} \
+                 (--max-watchers-per-job)",
+                format_job_id(job)
+            )));
+        }
+        *n += 1;
+        Ok(WatchSlot { watchers: watchers.clone(), job })
+    }
+}
+
+impl Drop for WatchSlot {
+    fn drop(&mut self) {
+        if let Ok(mut map) = self.watchers.lock() {
+            if let Some(n) = map.get_mut(&self.job) {
+                *n -= 1;
+                if *n == 0 {
+                    map.remove(&self.job);
+                }
+            }
+        }
+    }
 }
 
 impl JobsApi {
@@ -389,10 +500,7 @@ impl Jobs for JobsApi {
         let job = tokio::task::spawn_blocking(move || validate_submission(req, &limits)).await.map_err(internal)??;
         let (tx, rx) = oneshot::channel();
         self.command(Command::Submit { job: Box::new(job), reply: tx })?;
-        let id = rx
-            .await
-            .map_err(|_| Status::unavailable("the coordinator stopped before storing the job"))?
-            .map_err(Status::internal)?;
+        let id = rx.await.map_err(|_| Status::unavailable("the coordinator stopped before storing the job"))??;
         let job = self.job(id).await?;
         Ok(Response::new(v1::SubmitJobResponse { job_id: format_job_id(id), job: Some(job) }))
     }
@@ -410,10 +518,12 @@ impl Jobs for JobsApi {
         // Subscribe before reading the store, so no event falls between the two.
         let mut live = self.shared.events.subscribe();
         read(&self.reader, move |s| s.job(id)).await?.ok_or_else(|| not_found(id))?;
+        let slot = WatchSlot::take(&self.watchers, id, self.limits.max_watchers_per_job)?;
         let (tx, rx) = mpsc::channel::<Result<v1::JobEvent, Status>>(64);
         let reader = self.reader.clone();
         tokio::spawn(async move {
             use prost::Message;
+            let _slot = slot;
             let mut last = after;
             loop {
                 // Stored events first (all of them, or everything a lagging subscription missed).
@@ -668,7 +778,9 @@ mod tests {
     fn limits_are_refused_naming_the_field() {
         let limits =
             Limits { max_points: 10, max_population: 20, max_islands: 2, max_generations: 50, ..Limits::default() };
-        assert_eq!(validate_submission(request(11), &limits).err().unwrap().field, "points.xy");
+        let e = validate_submission(request(11), &limits).err().unwrap();
+        assert_eq!(e.field, "points.xy");
+        assert!(e.reason.ends_with("at most 10 (--max-points)"), "{}", e.reason);
         assert_eq!(validate_submission(request(10), &limits).err().unwrap().field, "spec.evolve.population");
         let mut r = request(10);
         r.spec.as_mut().unwrap().evolve.as_mut().unwrap().population = Some(20);
@@ -676,7 +788,9 @@ mod tests {
         r.spec.as_mut().unwrap().termination.as_mut().unwrap().generations = Some(50);
         validate_submission(r.clone(), &limits).unwrap();
         r.spec.as_mut().unwrap().archipelago.as_mut().unwrap().islands = Some(3);
-        assert_eq!(validate_submission(r.clone(), &limits).err().unwrap().field, "spec.archipelago.islands");
+        let e = validate_submission(r.clone(), &limits).err().unwrap();
+        assert_eq!(e.field, "spec.archipelago.islands");
+        assert!(e.reason.ends_with("at most 2 (--max-islands)"), "{}", e.reason);
         let small = Limits { max_message_bytes: 1000, ..Limits::default() };
         assert_eq!(validate_submission(request(100), &small).err().unwrap().field, "spec.evolve.population");
         let mut r = request(10);

@@ -46,6 +46,7 @@ use trivolve_proto::{
 };
 
 use crate::config::CoordinatorConfig;
+use crate::metrics::CoordinatorMetrics;
 use crate::store::{format_job_id, EpochCommit, Finish, JobId, NewJob, Store, StoreError, StoredBest};
 
 /// A worker session's number (a new one per connection).
@@ -74,12 +75,31 @@ pub(crate) enum CancelError {
 
 /// Requests to the engine.
 pub(crate) enum Command {
-    Submit { job: Box<Submission>, reply: oneshot::Sender<Result<JobId, String>> },
-    Cancel { id: JobId, reply: oneshot::Sender<Result<(), CancelError>> },
-    Attached { worker: WorkerId, name: String, threads: u32, tx: WorkerTx },
-    FromWorker { worker: WorkerId, msg: Box<worker_message::Msg> },
-    Detached { worker: WorkerId },
-    Snapshot { reply: oneshot::Sender<Snapshot> },
+    /// Refused with RESOURCE_EXHAUSTED when the queue is full.
+    Submit {
+        job: Box<Submission>,
+        reply: oneshot::Sender<Result<JobId, tonic::Status>>,
+    },
+    Cancel {
+        id: JobId,
+        reply: oneshot::Sender<Result<(), CancelError>>,
+    },
+    Attached {
+        worker: WorkerId,
+        name: String,
+        threads: u32,
+        tx: WorkerTx,
+    },
+    FromWorker {
+        worker: WorkerId,
+        msg: Box<worker_message::Msg>,
+    },
+    Detached {
+        worker: WorkerId,
+    },
+    Snapshot {
+        reply: oneshot::Sender<Snapshot>,
+    },
     Stop,
 }
 
@@ -103,6 +123,7 @@ pub(crate) struct Live {
 pub(crate) struct Shared {
     pub live: Mutex<HashMap<JobId, Live>>,
     pub events: broadcast::Sender<Arc<Published>>,
+    pub metrics: CoordinatorMetrics,
 }
 
 /// The connected workers and what they host (for tests and operators).
@@ -315,6 +336,16 @@ impl Engine {
     fn handle(&mut self, cmd: Command) -> Result<(), StoreError> {
         match cmd {
             Command::Submit { job, reply } => {
+                let max = self.cfg.limits.max_queued_jobs;
+                if self.jobs.len() >= self.cfg.max_running_jobs.max(1) && self.queue.len() >= max {
+                    let _ = reply.send(Err(tonic::Status::resource_exhausted(format!(
+                        "jobs queued: {} jobs wait for one of {} running slots, this coordinator queues at most {max} \
+                         (--max-queued-jobs; --max-running-jobs runs more at once)",
+                        self.queue.len(),
+                        self.cfg.max_running_jobs.max(1),
+                    ))));
+                    return Ok(());
+                }
                 let id = self.submit(&job)?;
                 let _ = reply.send(Ok(id));
                 self.admit()?;
@@ -742,8 +773,9 @@ impl Engine {
     }
 
     fn send(&mut self, w: WorkerId, msg: coordinator_message::Msg) {
-        let ok =
-            self.workers.get(&w).is_some_and(|wk| wk.tx.send(Ok(v1::CoordinatorMessage { msg: Some(msg) })).is_ok());
+        let msg = v1::CoordinatorMessage { msg: Some(msg) };
+        self.shared.metrics.sent(msg.encoded_len());
+        let ok = self.workers.get(&w).is_some_and(|wk| wk.tx.send(Ok(msg)).is_ok());
         if !ok && !self.dead.contains(&w) {
             self.dead.push(w);
         }
@@ -762,6 +794,7 @@ impl Engine {
     fn lose_worker(&mut self, w: WorkerId, why: &str) -> Result<(), StoreError> {
         let Some(worker) = self.workers.remove(&w) else { return Ok(()) };
         tracing::warn!(worker = w, name = %worker.name, why, "worker lost");
+        self.shared.metrics.worker_lost();
         drop(worker); // closes the stream
         let mut failed = Vec::new();
         for job in self.jobs.values_mut() {
@@ -827,20 +860,45 @@ impl Engine {
             }
         }
         let mut overtime = Vec::new();
-        for job in self.jobs.values() {
-            if let Some(limit) = self.cfg.limits.max_job_time {
-                if job.elapsed() > limit {
-                    overtime.push((job.id, format!("ran longer than the coordinator's limit of {limit:?}")));
-                }
-            }
+        if let Some(limit) = self.cfg.limits.max_job_time {
+            overtime.extend(self.jobs.values().filter(|job| job.elapsed() > limit).map(|job| job.id));
         }
         for w in late {
             self.lose_worker(w, "an epoch overran its deadline")?;
         }
-        for (id, reason) in overtime {
-            self.end_running(id, JobState::Failed, &reason)?;
+        for id in overtime {
+            self.end_overtime(id)?;
         }
         Ok(())
+    }
+
+    /// Ends a job that ran past the coordinator's wall-time limit: SUCCEEDED
+    /// with the best member of the epochs finished so far and the reason
+    /// `WALL_TIME_LIMIT`, or FAILED when no epoch finished (there is no result).
+    fn end_overtime(&mut self, id: JobId) -> Result<(), StoreError> {
+        let limit = self.cfg.limits.max_job_time.unwrap_or_default();
+        let Some(job) = self.jobs.get_mut(&id) else { return Ok(()) };
+        let Some((island, best)) = job.best() else {
+            let reason = format!(
+                "no epoch finished within the coordinator's wall-time limit of {} s (--max-job-seconds)",
+                limit.as_secs_f64()
+            );
+            return self.end_running(id, JobState::Failed, &reason);
+        };
+        let result = StoredBest { island, cost: best.individual.cost, member: best.member.encode_to_vec() };
+        tracing::info!(job = %job.wire_id, cost = result.cost, ?limit, "job stopped at the wall-time limit");
+        let seq = job.next_seq;
+        job.next_seq += 1;
+        let reason = v1::StopReason::WallTimeLimit as i32;
+        let mut ev = state_event(id, seq, JobState::Succeeded, None, "");
+        if let Some(job_event::Event::State(s)) = &mut ev.event {
+            s.stop_reason = reason;
+        }
+        let f = Finish { state: JobState::Succeeded, stop_reason: reason, error: String::new(), result: Some(result) };
+        self.store.finish_job(id, &f, now_ms(), (seq, ev.encode_to_vec()))?;
+        self.publish(id, seq, ev, true);
+        self.forget(id);
+        self.admit()
     }
 
     // ---- epochs ----
@@ -871,6 +929,7 @@ impl Engine {
             t.bytes_to_workers += size;
             t.bytes_from_workers += msg.encoded_len() as u64;
             t.checkpoint_bytes += msg.checkpoint.as_ref().map_or(0, |c| c.encoded_len() as u64);
+            self.shared.metrics.island_epoch(rtt, msg.encoded_len());
         }
         let checked = self.jobs.get(&id).map(|job| check_epoch(job, i, msg, worker_name));
         match checked {
@@ -925,6 +984,7 @@ impl Engine {
         let stats: Vec<&[GenerationStats]> = done.iter().map(|d| d.stats.as_slice()).collect();
         let costs: Vec<Vec<f64>> = done.iter().map(|d| d.costs.clone()).collect();
         let outcome = job.driver.finish_epoch(&stats, &costs, job.elapsed());
+        self.shared.metrics.job_epoch(&outcome);
         let (mut new_bests, mut new_checkpoints) = (Vec::new(), Vec::new());
         for (i, d) in done.iter_mut().enumerate() {
             if let Some(b) = d.best.take() {

@@ -30,6 +30,8 @@
 //! - [`worker`]: the [`Worker`].
 //! - [`client`]: a blocking `Jobs` client.
 //! - [`config`]: what an operator sets.
+//! - [`auth`]: bearer tokens; [`tls`]: TLS for both services.
+//! - [`metrics`]: Prometheus metrics and health over HTTP (`--metrics`).
 //!
 //! **Architecture invariant:** this crate never reimplements an operator or
 //! a migration rule: islands are `trivolve_evolve::Island`, epochs and
@@ -41,13 +43,16 @@ pub mod client;
 pub mod config;
 pub mod coordinator;
 mod engine;
+pub mod metrics;
 pub mod store;
+pub mod tls;
 pub mod worker;
 
-pub use client::Client;
+pub use client::{check_health, Client};
 pub use config::{CoordinatorConfig, Fault, Gate, Limits, WorkerConfig};
 pub use coordinator::Coordinator;
 pub use engine::{EpochTimings, Snapshot, WorkerId, WorkerInfo};
+pub use tls::TlsIdentity;
 /// The gRPC status a [`Client`] call fails with.
 pub use tonic::{Code, Status};
 pub use worker::Worker;
@@ -67,8 +72,12 @@ pub enum ClusterError {
     Reflection(String),
     #[error("cannot reach the coordinator at {0}: {1}")]
     Connect(String, String),
-    #[error("--token: {0}")]
+    #[error("the token: {0}")]
     Token(String),
+    #[error("{0}")]
+    Insecure(String),
+    #[error("TLS: {0}")]
+    Tls(String),
     #[error("the coordinator's engine panicked")]
     EnginePanicked,
 }

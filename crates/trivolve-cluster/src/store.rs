@@ -466,6 +466,13 @@ impl Store {
         Ok(seq.unwrap_or(0) as u64)
     }
 
+    /// Jobs per state (states without jobs left out), for the metrics.
+    pub fn jobs_by_state(&self) -> Result<Vec<(JobState, u64)>, StoreError> {
+        let mut stmt = self.conn.prepare_cached("SELECT state, COUNT(*) FROM jobs GROUP BY state")?;
+        let rows = stmt.query_map([], |r| Ok((state_from_i32(r.get(0)?)?, r.get::<_, i64>(1)? as u64)))?;
+        Ok(rows.collect::<Result<Vec<_>, _>>()?)
+    }
+
     /// Number of jobs (for tests and `ListJobs` totals).
     pub fn count_jobs(&self) -> Result<u64, StoreError> {
         Ok(self.conn.query_row("SELECT COUNT(*) FROM jobs", [], |r| r.get::<_, i64>(0))? as u64)
@@ -503,6 +510,18 @@ mod tests {
             islands: 2,
             total_generations: 10,
         }
+    }
+
+    #[test]
+    fn every_connection_writes_ahead_and_syncs_each_commit() {
+        // Every state change (insert_job, start_job, commit_epoch, finish_job)
+        // is one transaction on such a connection: durable once it returns.
+        let dir = tempfile::tempdir().unwrap();
+        let s = Store::open(dir.path()).unwrap();
+        let mode: String = s.conn.pragma_query_value(None, "journal_mode", |r| r.get(0)).unwrap();
+        let sync: i64 = s.conn.pragma_query_value(None, "synchronous", |r| r.get(0)).unwrap();
+        assert_eq!(mode, "wal");
+        assert_eq!(sync, 2, "synchronous = FULL");
     }
 
     #[test]

@@ -449,35 +449,87 @@ fn bad_fields_are_refused_naming_the_field_and_nothing_is_stored() {
     assert_eq!(client.list(10, "nonsense", None).unwrap_err().code(), tonic::Code::InvalidArgument);
 }
 
+fn tokens(cfg: &mut CoordinatorConfig) {
+    cfg.client_tokens = vec!["client-a".into(), "client-b".into()];
+    cfg.worker_tokens = vec!["worker-a".into()];
+}
+
+fn worker_with_token(url: &str, name: &str, token: &str) -> Worker {
+    let mut wc = WorkerConfig::new(url);
+    wc.threads = 1;
+    wc.name = name.into();
+    wc.reconnect_min = Duration::from_millis(20);
+    wc.reconnect_max = Duration::from_millis(200);
+    wc.token = Some(token.into());
+    Worker::start(wc).unwrap()
+}
+
 #[test]
-fn requests_without_a_valid_token_are_unauthenticated() {
+fn requests_without_a_valid_client_token_are_unauthenticated() {
     let dir = tempfile::tempdir().unwrap();
     let mut cfg = config(dir.path());
-    cfg.tokens = vec!["s3cret".into()];
+    tokens(&mut cfg);
     let c = Coordinator::start(cfg).unwrap();
-    let mut anonymous = Client::connect(&c.url(), None).unwrap();
-    assert_eq!(anonymous.list(1, "", None).unwrap_err().code(), tonic::Code::Unauthenticated);
-    let mut wrong = Client::connect(&c.url(), Some("guess")).unwrap();
-    assert_eq!(wrong.list(1, "", None).unwrap_err().code(), tonic::Code::Unauthenticated);
-    // A worker without the token never attaches; one with it does.
-    let _intruder = worker(&c.url(), "intruder", None);
-    let mut wc = WorkerConfig::new(c.url());
-    wc.threads = 1;
-    wc.token = Some("s3cret".into());
-    let _member = Worker::start(wc).unwrap();
+    let (pts, s) = (points(25, 9), spec(1, 3, 1, 4));
+    // No token, a wrong one, and a worker's token: all refused, for every call.
+    for token in [None, Some("guess"), Some("worker-a"), Some("client-")] {
+        let mut c2 = Client::connect(&c.url(), token).unwrap();
+        assert_eq!(c2.list(1, "", None).unwrap_err().code(), tonic::Code::Unauthenticated, "{token:?}");
+        assert_eq!(c2.job("job-1").unwrap_err().code(), tonic::Code::Unauthenticated, "{token:?}");
+        assert_eq!(c2.result("job-1").unwrap_err().code(), tonic::Code::Unauthenticated, "{token:?}");
+        assert_eq!(c2.cancel("job-1").unwrap_err().code(), tonic::Code::Unauthenticated, "{token:?}");
+        assert_eq!(c2.watch("job-1", 0, |_| true).unwrap_err().code(), tonic::Code::Unauthenticated);
+        let e = c2.submit(request(&pts, &s)).unwrap_err();
+        assert_eq!(e.code(), tonic::Code::Unauthenticated, "{token:?}");
+        assert!(e.message().contains("client"), "{}", e.message());
+    }
+    // Nothing of the refused submissions was stored.
+    let mut client = Client::connect(&c.url(), Some("client-b")).unwrap();
+    assert!(client.list(10, "", None).unwrap().jobs.is_empty());
+    drop(c);
+    let store = trivolve_cluster::store::Store::open(dir.path()).unwrap();
+    assert!(store.list_jobs(None, 10, None).unwrap().is_empty());
+}
+
+#[test]
+fn only_worker_tokens_attach_workers_and_a_job_runs_with_both_kinds() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut cfg = config(dir.path());
+    tokens(&mut cfg);
+    let c = Coordinator::start(cfg).unwrap();
+    // No token, and a client's token: these workers never attach.
+    let _anonymous = worker(&c.url(), "anonymous", None);
+    let _client_token = worker_with_token(&c.url(), "client-token", "client-a");
+    let _member = worker_with_token(&c.url(), "member", "worker-a");
     wait_workers(&c, 1);
-    let mut client = Client::connect(&c.url(), Some("s3cret")).unwrap();
+    let mut client = Client::connect(&c.url(), Some("client-a")).unwrap();
     let (pts, s) = (points(25, 9), spec(1, 3, 1, 4));
     let id = submit(&mut client, &pts, &s);
     assert_same_as_local(&mut client, &id, &pts, &s);
-    assert_eq!(c.snapshot().workers.len(), 1);
+    let names: Vec<String> = c.snapshot().workers.iter().map(|w| w.name.clone()).collect();
+    assert_eq!(names, vec!["member".to_string()]);
+}
+
+#[test]
+fn a_non_loopback_address_without_tokens_needs_insecure() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut cfg = config(dir.path());
+    cfg.listen = "0.0.0.0:0".parse().unwrap();
+    cfg.insecure = false;
+    cfg.client_tokens = vec!["client-a".into()];
+    let e = Coordinator::start(cfg.clone()).err().expect("refused");
+    assert!(e.to_string().contains("--insecure"), "{e}");
+    assert!(e.to_string().contains("worker tokens"), "{e}");
+    // Refused before anything was created or bound. (`insecure` lifting the
+    // refusal is tested in `auth`, without listening on every interface.)
+    assert!(!dir.path().join("trivolve.db").exists());
 }
 
 #[test]
 fn health_and_reflection_answer_without_a_token() {
     let dir = tempfile::tempdir().unwrap();
     let mut cfg = config(dir.path());
-    cfg.tokens = vec!["s3cret".into()];
+    tokens(&mut cfg);
     let c = Coordinator::start(cfg).unwrap();
     let rt = tokio::runtime::Builder::new_current_thread().enable_all().build().unwrap();
     rt.block_on(async {
@@ -529,7 +581,7 @@ fn a_stop_reason_other_than_generations_is_the_local_one() {
 }
 
 #[test]
-fn a_job_running_past_the_coordinators_wall_time_limit_fails() {
+fn a_job_running_past_the_coordinators_wall_time_limit_ends_with_its_best_result() {
     let dir = tempfile::tempdir().unwrap();
     let mut cfg = config(dir.path());
     cfg.limits.max_job_time = Some(Duration::from_millis(300));
@@ -542,12 +594,179 @@ fn a_job_running_past_the_coordinators_wall_time_limit_fails() {
     assert!(gate.wait_held(LIMIT));
     let job = wait_done(&mut client, &id);
     gate.open();
-    assert_eq!(job.state, JobState::Failed as i32);
-    assert!(job.error.contains("limit"), "{}", job.error);
+    // Epoch 0 finished (3 generations), epoch 1 was held past the limit.
+    assert_eq!(job.state, JobState::Succeeded as i32, "{job:?}");
+    assert_eq!(job.stop_reason, v1::StopReason::WallTimeLimit as i32);
+    assert_eq!(job.generation, 3);
+    let r = client.result(&id).unwrap();
+    assert!(r.complete);
+    assert_eq!(r.stop_reason, v1::StopReason::WallTimeLimit as i32);
+    assert_eq!(Some(r.cost.to_bits()), job.best_cost.map(f64::to_bits));
+    let pts = points(30, 14);
+    mesh_from_proto(&pts, r.mesh.as_ref().unwrap()).expect("a valid mesh");
+    // The terminal event says so too.
+    let last = client.watch(&id, 0, |_| true).unwrap().unwrap();
+    let Some(job_event::Event::State(state)) = last.event else { panic!("{last:?}") };
+    assert_eq!((state.state, state.stop_reason), (JobState::Succeeded as i32, v1::StopReason::WallTimeLimit as i32));
+
     // A longer time limit than the coordinator allows is refused up front.
     let mut s = spec(2, 30, 3, 1);
     s.termination.time_limit = Some(Duration::from_secs(5));
     let e = client.submit(request(&points(30, 14), &s)).unwrap_err();
     assert_eq!(e.code(), tonic::Code::InvalidArgument);
     assert!(e.message().starts_with("spec.termination.time_limit_seconds: "), "{}", e.message());
+    assert!(e.message().contains("--max-job-seconds"), "{}", e.message());
+}
+
+#[test]
+fn a_job_with_no_finished_epoch_at_the_wall_time_limit_fails() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut cfg = config(dir.path());
+    cfg.limits.max_job_time = Some(Duration::from_millis(300));
+    let c = Coordinator::start(cfg).unwrap();
+    let gate = Gate::new();
+    let _w = worker(&c.url(), "w", Some(Fault::Hold { epoch: 0, gate: gate.clone() }));
+    wait_workers(&c, 1);
+    let mut client = Client::connect(&c.url(), None).unwrap();
+    let id = submit(&mut client, &points(30, 14), &spec(1, 30, 3, 1));
+    assert!(gate.wait_held(LIMIT));
+    let job = wait_done(&mut client, &id);
+    gate.open();
+    assert_eq!(job.state, JobState::Failed as i32, "{job:?}");
+    assert!(job.error.contains("--max-job-seconds"), "{}", job.error);
+}
+
+#[test]
+fn a_full_queue_refuses_submissions_naming_the_limit() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut cfg = config(dir.path());
+    cfg.max_running_jobs = 1;
+    cfg.limits.max_queued_jobs = 2;
+    // No worker: the first job runs (waiting for islands), two wait, the fourth is refused.
+    let c = Coordinator::start(cfg).unwrap();
+    let mut client = Client::connect(&c.url(), None).unwrap();
+    let (pts, s) = (points(20, 1), spec(1, 3, 1, 1));
+    for _ in 0..3 {
+        submit(&mut client, &pts, &s);
+    }
+    let e = client.submit(request(&pts, &s)).unwrap_err();
+    assert_eq!(e.code(), tonic::Code::ResourceExhausted, "{e:?}");
+    assert!(e.message().starts_with("jobs queued: ") && e.message().contains("--max-queued-jobs"), "{}", e.message());
+    assert_eq!(client.list(10, "", None).unwrap().jobs.len(), 3, "the refused job was not stored");
+    // A cancelled queued job frees its place.
+    client.cancel("job-3").unwrap();
+    submit(&mut client, &pts, &s);
+}
+
+#[test]
+fn too_many_watchers_of_one_job_are_refused_naming_the_limit() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut cfg = config(dir.path());
+    cfg.limits.max_watchers_per_job = 2;
+    let c = Coordinator::start(cfg).unwrap();
+    let mut client = Client::connect(&c.url(), None).unwrap();
+    // No worker: the job stays running, so its watches stay open.
+    let id = submit(&mut client, &points(20, 1), &spec(1, 3, 1, 1));
+    let url = c.url();
+    let (tx, rx) = std::sync::mpsc::channel();
+    let watchers: Vec<_> = (0..2)
+        .map(|_| {
+            let (url, id, tx) = (url.clone(), id.clone(), tx.clone());
+            std::thread::spawn(move || {
+                let mut cl = Client::connect(&url, None).unwrap();
+                // Returns when the job ends (it is cancelled below).
+                cl.watch(&id, 0, |_| {
+                    let _ = tx.send(());
+                    true
+                })
+            })
+        })
+        .collect();
+    // Each watch has received the stored events, so both are open.
+    for _ in 0..4 {
+        rx.recv_timeout(LIMIT).unwrap();
+    }
+    let e = client.watch(&id, 0, |_| true).unwrap_err();
+    assert_eq!(e.code(), tonic::Code::ResourceExhausted, "{e:?}");
+    assert!(e.message().starts_with("watchers per job: ") && e.message().contains("--max-watchers-per-job"));
+    client.cancel(&id).unwrap();
+    for w in watchers {
+        w.join().unwrap().unwrap();
+    }
+    // Both streams ended, so their places are free again.
+    eventually("the watch slots to be freed", || client.watch(&id, 0, |_| true).is_ok());
+}
+
+#[test]
+fn an_oversized_message_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut cfg = config(dir.path());
+    cfg.limits.max_message_bytes = 64 << 10;
+    let c = Coordinator::start(cfg).unwrap();
+    let mut client = Client::connect(&c.url(), None).unwrap();
+    let e = client.submit(request(&points(10_000, 1), &spec(1, 3, 1, 1))).unwrap_err();
+    assert_eq!(e.code(), tonic::Code::OutOfRange, "{e:?}");
+    assert!(e.message().contains(&format!("the limit is: {} bytes", 64 << 10)), "{}", e.message());
+    assert!(client.list(10, "", None).unwrap().jobs.is_empty());
+}
+
+/// A fresh CA and a certificate it signed for localhost and 127.0.0.1:
+/// (CA PEM, certificate PEM, key PEM). Made at test time; nothing committed.
+fn certificates() -> (String, String, String) {
+    use rcgen::{BasicConstraints, CertificateParams, CertifiedIssuer, IsCa, KeyPair};
+    let mut ca_params = CertificateParams::new(Vec::<String>::new()).unwrap();
+    ca_params.is_ca = IsCa::Ca(BasicConstraints::Unconstrained);
+    let ca = CertifiedIssuer::self_signed(ca_params, KeyPair::generate().unwrap()).unwrap();
+    let key = KeyPair::generate().unwrap();
+    let cert = CertificateParams::new(vec!["localhost".to_string(), "127.0.0.1".to_string()])
+        .unwrap()
+        .signed_by(&key, &ca)
+        .unwrap();
+    (ca.pem(), cert.pem(), key.serialize_pem())
+}
+
+#[test]
+fn a_job_runs_over_tls_and_a_client_trusting_another_ca_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let (ca, cert, key) = certificates();
+    let mut cfg = config(dir.path());
+    tokens(&mut cfg);
+    cfg.tls = Some(trivolve_cluster::TlsIdentity { cert_pem: cert.into_bytes(), key_pem: key.into_bytes() });
+    let c = Coordinator::start(cfg).unwrap();
+    assert!(c.url().starts_with("https://127.0.0.1:"), "{}", c.url());
+    let mut wc = WorkerConfig::new(c.url());
+    wc.threads = 1;
+    wc.token = Some("worker-a".into());
+    wc.ca_pem = Some(ca.clone().into_bytes());
+    let _w = Worker::start(wc).unwrap();
+    wait_workers(&c, 1);
+    let mut client = Client::connect_with_ca(&c.url(), Some("client-a"), Some(ca.as_bytes())).unwrap();
+    let (pts, s) = (points(25, 3), spec(2, 4, 2, 6));
+    let id = submit(&mut client, &pts, &s);
+    assert_same_as_local(&mut client, &id, &pts, &s);
+
+    // Another CA: the handshake fails, so nothing is sent at all.
+    let (other_ca, _, _) = certificates();
+    let e = Client::connect_with_ca(&c.url(), Some("client-a"), Some(other_ca.as_bytes())).err().expect("refused");
+    assert!(e.to_string().contains("cannot reach the coordinator"), "{e}");
+    // Plain HTTP/2 to the TLS port gets no answer either.
+    let plain = c.url().replace("https://", "http://");
+    let refused = Client::connect(&plain, Some("client-a")).and_then(|mut cl| {
+        cl.list(1, "", None).map_err(|s| trivolve_cluster::ClusterError::Connect(plain.clone(), s.to_string()))
+    });
+    assert!(refused.is_err());
+    // A CA with an http:// URL is a mistake, said at once.
+    let e = Client::connect_with_ca(&plain, None, Some(ca.as_bytes())).err().expect("refused");
+    assert!(e.to_string().contains("not https://"), "{e}");
+}
+
+#[test]
+fn a_bad_certificate_or_key_is_refused_at_start() {
+    let dir = tempfile::tempdir().unwrap();
+    let (_, cert, _) = certificates();
+    let mut cfg = config(dir.path());
+    cfg.tls = Some(trivolve_cluster::TlsIdentity { cert_pem: cert.into_bytes(), key_pem: b"not a key".to_vec() });
+    let e = Coordinator::start(cfg).err().expect("refused");
+    assert!(e.to_string().starts_with("TLS: "), "{e}");
+    assert!(!dir.path().join("trivolve.db").exists());
 }

@@ -1,9 +1,10 @@
 //! What the cluster commands (`coordinator`, `worker`, `submit`, `watch`,
-//! `result`, `cancel`, `jobs`) share: the coordinator's address and token,
-//! logging, gRPC statuses as CLI errors, and writing a job's best mesh with
+//! `result`, `cancel`, `jobs`) share: the coordinator's address, token files
+//! and the token a client or worker presents, logging, gRPC statuses as CLI errors, and writing a job's best mesh with
 //! the same code as `trivolve optimize`.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::time::Duration;
 
 use clap::ValueEnum;
 use trivolve_cluster::Client;
@@ -14,21 +15,93 @@ use trivolve_proto::v1::{self, JobState};
 use crate::commands::optimize::{best_mesh_extra, best_svg_options};
 use crate::{output, CliError};
 
+/// The environment variable holding the token itself (when no `--token-file`).
+pub const TOKEN_ENV: &str = "TRIVOLVE_TOKEN";
+
+/// What a client or a worker presents to the coordinator.
+#[derive(Debug, Clone, clap::Args)]
+pub struct Credentials {
+    /// A file holding the bearer token to present (one line; # comments
+    /// ignored). Without it, the token is read from TRIVOLVE_TOKEN, if set.
+    #[arg(long, value_name = "FILE")]
+    pub token_file: Option<PathBuf>,
+    /// The CA certificate (PEM) that signed the coordinator's certificate,
+    /// for an https:// coordinator (default: the system's roots).
+    #[arg(long, value_name = "FILE")]
+    pub ca: Option<PathBuf>,
+}
+
+impl Credentials {
+    /// The `--ca` certificate's bytes.
+    pub fn ca_pem(&self) -> Result<Option<Vec<u8>>, CliError> {
+        self.ca.as_deref().map(read_pem_file).transpose()
+    }
+
+    /// The token: `--token-file`'s, else `TRIVOLVE_TOKEN`'s, else none.
+    pub fn token(&self) -> Result<Option<String>, CliError> {
+        if let Some(path) = &self.token_file {
+            let mut tokens = read_token_file(path)?;
+            if tokens.len() != 1 {
+                return Err(CliError::input(format!(
+                    "{}: holds {} tokens; a client or worker presents exactly one",
+                    path.display(),
+                    tokens.len()
+                )));
+            }
+            return Ok(tokens.pop());
+        }
+        match std::env::var(TOKEN_ENV) {
+            Ok(t) if !t.trim().is_empty() => Ok(Some(t.trim().to_string())),
+            Ok(_) | Err(std::env::VarError::NotPresent) => Ok(None),
+            Err(std::env::VarError::NotUnicode(_)) => {
+                Err(CliError::input(format!("{TOKEN_ENV}: the token must be printable ASCII")))
+            }
+        }
+    }
+}
+
+/// The tokens of a token file (see `trivolve_cluster::auth::parse_token_file`);
+/// an unreadable or empty file is bad input naming it.
+pub fn read_token_file(path: &Path) -> Result<Vec<String>, CliError> {
+    let text = crate::input::read_text_file(path)?;
+    trivolve_cluster::auth::parse_token_file(&text).map_err(|e| CliError::input(format!("{}: {e}", path.display())))
+}
+
+/// A PEM file's bytes; unreadable or not PEM at all is bad input naming it
+/// (whether the certificate or key inside is usable, TLS decides).
+pub fn read_pem_file(path: &Path) -> Result<Vec<u8>, CliError> {
+    let text = crate::input::read_text_file(path)?;
+    if !text.contains("-----BEGIN ") {
+        return Err(CliError::input(format!("{}: not a PEM file (no -----BEGIN line)", path.display())));
+    }
+    Ok(text.into_bytes())
+}
+
 /// How a client command reaches the coordinator.
 #[derive(Debug, Clone, clap::Args)]
 pub struct ClientArgs {
     /// The coordinator's URL, e.g. http://127.0.0.1:7070.
     #[arg(long, env = "TRIVOLVE_COORDINATOR")]
     pub coordinator: String,
-    /// Bearer token, when the coordinator requires one.
-    #[arg(long, env = "TRIVOLVE_TOKEN", hide_env_values = true)]
-    pub token: Option<String>,
+    #[command(flatten)]
+    pub credentials: Credentials,
 }
 
 impl ClientArgs {
     pub fn connect(&self) -> Result<Client, CliError> {
-        Client::connect(&self.coordinator, self.token.as_deref()).map_err(|e| CliError::check(e.to_string()))
+        let token = self.credentials.token()?;
+        let ca = self.credentials.ca_pem()?;
+        Client::connect_with_ca(&self.coordinator, token.as_deref(), ca.as_deref())
+            .map_err(|e| CliError::check(e.to_string()))
     }
+}
+
+/// A flag's positive number of seconds.
+pub fn seconds(flag: &str, s: f64) -> Result<Duration, CliError> {
+    Duration::try_from_secs_f64(s)
+        .ok()
+        .filter(|d| !d.is_zero())
+        .ok_or_else(|| CliError::input(format!("{flag}: must be a positive number of seconds, got {s}")))
 }
 
 /// A refused request is bad input (exit 2) when the request was at fault,
@@ -37,10 +110,15 @@ pub fn status_error(s: trivolve_cluster::Status) -> CliError {
     use trivolve_cluster::Code;
     let message = if s.message().is_empty() { format!("{:?}", s.code()) } else { s.message().to_string() };
     match s.code() {
+        // tonic's own refusal of an oversized message names bytes, not the flag.
+        Code::OutOfRange if message.contains("message length too large") => CliError::input(format!(
+            "refused: {message} (the coordinator's --max-message-mib; split or shrink the input)"
+        )),
         Code::InvalidArgument | Code::NotFound | Code::FailedPrecondition | Code::OutOfRange => {
             CliError::input(message)
         }
         Code::Unauthenticated | Code::PermissionDenied => CliError::input(format!("refused: {message}")),
+        Code::ResourceExhausted => CliError::input(format!("refused: {message}")),
         code => CliError::check(format!("the coordinator answered {code:?}: {message}")),
     }
 }
@@ -84,6 +162,7 @@ pub fn stop_name(reason: i32) -> &'static str {
         Ok(v1::StopReason::Stagnation) => "stagnation",
         Ok(v1::StopReason::TimeLimit) => "time limit",
         Ok(v1::StopReason::Target) => "target",
+        Ok(v1::StopReason::WallTimeLimit) => "the coordinator's wall-time limit",
         _ => "-",
     }
 }

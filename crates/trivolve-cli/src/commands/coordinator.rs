@@ -7,11 +7,10 @@
 use std::io::Write;
 use std::net::SocketAddr;
 use std::path::PathBuf;
-use std::time::Duration;
 
-use trivolve_cluster::{Coordinator, CoordinatorConfig};
+use trivolve_cluster::{Coordinator, CoordinatorConfig, TlsIdentity};
 
-use super::cluster::{init_logging, LogFormat};
+use super::cluster::{init_logging, read_pem_file, read_token_file, seconds, LogFormat};
 use crate::CliError;
 
 #[derive(Debug, clap::Args)]
@@ -50,25 +49,40 @@ pub struct Args {
     /// Refuse jobs with more generations.
     #[arg(long, default_value_t = 10_000_000)]
     pub max_generations: u64,
-    /// Fail jobs that run longer than this many seconds.
-    #[arg(long)]
-    pub max_job_seconds: Option<f64>,
+    /// Stop a job that runs longer than this many seconds (wall time); it
+    /// ends with its best triangulation so far (stop reason: wall-time limit).
+    #[arg(long, default_value_t = 86_400.0)]
+    pub max_job_seconds: f64,
+    /// Jobs that may wait for a running slot; more submissions are refused.
+    #[arg(long, default_value_t = 1_000)]
+    pub max_queued_jobs: usize,
+    /// Open `watch` streams per job.
+    #[arg(long, default_value_t = 64)]
+    pub max_watchers_per_job: usize,
     /// Largest gRPC message, in MiB (bounds checkpoints, hence points x population).
     #[arg(long, default_value_t = 256)]
     pub max_message_mib: usize,
-    /// Accept only clients and workers with one of these bearer tokens
-    /// (repeat the flag, or separate with commas in TRIVOLVE_TOKENS).
-    #[arg(long = "token", env = "TRIVOLVE_TOKENS", value_delimiter = ',', hide_env_values = true)]
-    pub tokens: Vec<String>,
+    /// Bearer tokens the Jobs API (submit, watch, result, cancel, jobs)
+    /// accepts: one per line, blank lines and # comments ignored.
+    #[arg(long, value_name = "FILE", env = "TRIVOLVE_CLIENT_TOKENS")]
+    pub client_tokens: Option<PathBuf>,
+    /// Bearer tokens workers must present to attach (same format).
+    #[arg(long, value_name = "FILE", env = "TRIVOLVE_WORKER_TOKENS")]
+    pub worker_tokens: Option<PathBuf>,
+    /// Serve a non-loopback address without client or worker tokens.
+    #[arg(long)]
+    pub insecure: bool,
+    /// Serve TLS with this certificate chain (PEM); needs --tls-key.
+    #[arg(long, value_name = "FILE", requires = "tls_key")]
+    pub tls_cert: Option<PathBuf>,
+    /// The private key (PEM) of --tls-cert.
+    #[arg(long, value_name = "FILE", requires = "tls_cert")]
+    pub tls_key: Option<PathBuf>,
+    /// Serve Prometheus metrics (GET /metrics, /healthz, /readyz) over HTTP on this address.
+    #[arg(long, value_name = "ADDR")]
+    pub metrics: Option<SocketAddr>,
     #[arg(long, value_enum, default_value = "text")]
     pub log_format: LogFormat,
-}
-
-fn seconds(flag: &str, s: f64) -> Result<Duration, CliError> {
-    Duration::try_from_secs_f64(s)
-        .ok()
-        .filter(|d| !d.is_zero())
-        .ok_or_else(|| CliError::input(format!("{flag}: must be a positive number of seconds, got {s}")))
 }
 
 pub fn run(args: Args) -> Result<(), CliError> {
@@ -79,13 +93,21 @@ pub fn run(args: Args) -> Result<(), CliError> {
     cfg.heartbeat_timeout = seconds("--heartbeat-timeout", args.heartbeat_timeout)?;
     cfg.epoch_deadline = seconds("--epoch-deadline", args.epoch_deadline)?;
     cfg.max_running_jobs = args.max_running_jobs.max(1);
-    cfg.tokens = args.tokens.into_iter().filter(|t| !t.is_empty()).collect();
+    cfg.client_tokens = args.client_tokens.as_deref().map(read_token_file).transpose()?.unwrap_or_default();
+    cfg.worker_tokens = args.worker_tokens.as_deref().map(read_token_file).transpose()?.unwrap_or_default();
+    cfg.insecure = args.insecure;
+    if let (Some(cert), Some(key)) = (&args.tls_cert, &args.tls_key) {
+        cfg.tls = Some(TlsIdentity { cert_pem: read_pem_file(cert)?, key_pem: read_pem_file(key)? });
+    }
     cfg.limits.max_points = args.max_points;
     cfg.limits.max_population = args.max_population;
     cfg.limits.max_islands = args.max_islands;
     cfg.limits.max_generations = args.max_generations;
-    cfg.limits.max_job_time = args.max_job_seconds.map(|s| seconds("--max-job-seconds", s)).transpose()?;
+    cfg.limits.max_job_time = Some(seconds("--max-job-seconds", args.max_job_seconds)?);
+    cfg.limits.max_queued_jobs = args.max_queued_jobs;
+    cfg.limits.max_watchers_per_job = args.max_watchers_per_job.max(1);
     cfg.limits.max_message_bytes = args.max_message_mib.clamp(1, 4095) << 20;
+    cfg.metrics = args.metrics;
     let coordinator = Coordinator::start(cfg).map_err(|e| CliError::input(e.to_string()))?;
     // The URL on stdout, so a script that asked for port 0 learns the port.
     let mut out = std::io::stdout().lock();
