@@ -3,32 +3,12 @@
 //! watched, fetched, listed and cancelled with the client commands, and
 //! `trivolve result -o` writing the very bytes `trivolve optimize -o` writes.
 
-use std::io::{BufRead, BufReader};
 use std::path::Path;
-use std::process::{Child, Command, Output, Stdio};
-use std::sync::mpsc;
-use std::time::Duration;
+use std::process::Output;
 
-/// Child processes, killed (by their id) when the test ends, however it ends.
-struct Children(Vec<Child>);
+mod common;
 
-impl Drop for Children {
-    fn drop(&mut self) {
-        for c in &mut self.0 {
-            let _ = c.kill();
-            let _ = c.wait();
-        }
-    }
-}
-
-fn bin() -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_trivolve"));
-    c.env_remove("TRIVOLVE_COORDINATOR")
-        .env_remove("TRIVOLVE_TOKEN")
-        .env_remove("TRIVOLVE_CLIENT_TOKENS")
-        .env_remove("TRIVOLVE_WORKER_TOKENS");
-    c
-}
+use common::{bin, start_coordinator, start_worker, Children};
 
 struct Run {
     code: i32,
@@ -66,36 +46,17 @@ fn cluster(dir: &Path, children: &mut Children) -> String {
 
 /// [`cluster`] with more arguments for the coordinator and for the workers.
 fn cluster_with(dir: &Path, children: &mut Children, coordinator: &[&str], workers: &[&str]) -> String {
-    let mut coord = bin()
+    let mut coord = bin();
+    coord
         .args(["coordinator", "--listen", "127.0.0.1:0", "--data-dir"])
         .arg(dir.join("data"))
         .args(["--log-format", "json"])
         .args(coordinator)
-        .current_dir(dir)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::null())
-        .spawn()
-        .expect("start the coordinator");
-    let stdout = coord.stdout.take().expect("coordinator stdout");
+        .current_dir(dir);
+    let (coord, url) = start_coordinator(coord);
     children.0.push(coord);
-    let (tx, rx) = mpsc::channel();
-    std::thread::spawn(move || {
-        let mut line = String::new();
-        let _ = BufReader::new(stdout).read_line(&mut line);
-        let _ = tx.send(line);
-    });
-    let url = rx.recv_timeout(Duration::from_secs(60)).expect("the coordinator printed its URL").trim().to_string();
-    assert!(url.starts_with("http://127.0.0.1:") || url.starts_with("https://127.0.0.1:"), "{url}");
     for name in ["wa", "wb"] {
-        let w = bin()
-            .args(["worker", "--coordinator", &url, "--threads", "1", "--name", name])
-            .args(workers)
-            .current_dir(dir)
-            .stdout(Stdio::null())
-            .stderr(Stdio::null())
-            .spawn()
-            .expect("start a worker");
-        children.0.push(w);
+        children.0.push(start_worker(&url, name, workers, dir));
     }
     url
 }

@@ -7,74 +7,39 @@
 //! Where the kills land depends on the machine's speed; what is asserted does
 //! not: only acknowledged jobs are checked, and each must exist and succeed.
 
-use std::io::{BufRead, BufReader};
 use std::path::Path;
-use std::process::{Child, Command, Stdio};
+use std::process::Child;
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
 use rand::{Rng, SeedableRng};
 use trivolve_cluster::Client;
-use trivolve_criteria::Objective;
-use trivolve_evolve::{EvolveSpec, RunSpec, Termination};
-use trivolve_geom::generate;
 use trivolve_proto::v1::{self, JobState};
 
 const LIMIT: Duration = Duration::from_secs(120);
 
-/// Child processes, killed (by their id) when the test ends, however it ends.
-struct Children(Vec<Child>);
+mod common;
 
-impl Drop for Children {
-    fn drop(&mut self) {
-        for c in &mut self.0 {
-            let _ = c.kill();
-            let _ = c.wait();
-        }
-    }
-}
-
-fn bin() -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_trivolve"));
-    c.env_remove("TRIVOLVE_COORDINATOR")
-        .env_remove("TRIVOLVE_TOKEN")
-        .env_remove("TRIVOLVE_CLIENT_TOKENS")
-        .env_remove("TRIVOLVE_WORKER_TOKENS");
-    c
-}
+use common::{bin, small_job, start_coordinator, start_worker, Children};
 
 /// Starts the coordinator on `port` and waits for its URL line.
 fn coordinator(data: &Path, port: u16) -> Child {
-    let mut child = bin()
-        .args(["coordinator", "--listen", &format!("127.0.0.1:{port}"), "--data-dir"])
-        .arg(data)
-        .args(["--heartbeat-interval", "0.2", "--heartbeat-timeout", "2", "--checkpoint-interval", "1"])
-        .stdout(Stdio::piped())
-        .stderr(Stdio::null())
-        .spawn()
-        .expect("start the coordinator");
-    let stdout = child.stdout.take().expect("coordinator stdout");
-    let (tx, rx) = mpsc::channel();
-    std::thread::spawn(move || {
-        let mut line = String::new();
-        let _ = BufReader::new(stdout).read_line(&mut line);
-        let _ = tx.send(line);
-    });
-    let url = rx.recv_timeout(Duration::from_secs(60)).expect("the coordinator printed its URL");
-    assert_eq!(url.trim(), format!("http://127.0.0.1:{port}"));
+    let mut c = bin();
+    c.args(["coordinator", "--listen", &format!("127.0.0.1:{port}"), "--data-dir"]).arg(data).args([
+        "--heartbeat-interval",
+        "0.2",
+        "--heartbeat-timeout",
+        "2",
+        "--checkpoint-interval",
+        "1",
+    ]);
+    let (child, url) = start_coordinator(c);
+    assert_eq!(url, format!("http://127.0.0.1:{port}"));
     child
 }
 
 fn request(i: u64) -> v1::SubmitJobRequest {
-    let mut spec = RunSpec::paper(Objective::parse("mw").unwrap(), i);
-    spec.evolve = EvolveSpec { population: 8, ..EvolveSpec::default() };
-    spec.termination = Termination::generations(6);
-    v1::SubmitJobRequest {
-        points: Some(trivolve_proto::points_to_proto(&generate::uniform(20, i))),
-        spec: Some(trivolve_proto::job_spec_from_run_spec(&spec)),
-        merge_duplicates: true,
-        name: format!("kill-{i}"),
-    }
+    small_job(i, "mw", 6, &format!("kill-{i}"))
 }
 
 /// Connects, retrying while the coordinator restarts.
@@ -97,13 +62,7 @@ fn every_acknowledged_job_survives_sigkill_and_finishes() {
     let url = format!("http://127.0.0.1:{port}");
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
     let mut children = Children(vec![coordinator(&data, port)]);
-    let worker = bin()
-        .args(["worker", "--coordinator", &url, "--threads", "1", "--name", "w"])
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .expect("start a worker");
-    children.0.push(worker);
+    children.0.push(start_worker(&url, "w", &[], dir.path()));
 
     // The submitter: 20 acknowledged jobs, retrying through every kill.
     let (done_tx, done_rx) = mpsc::channel();

@@ -14,51 +14,22 @@
 //! does not depend on timing: every job completes with a valid result, every
 //! watcher sees its job end. Both stop by themselves (every wait is bounded).
 
-use std::io::{BufRead, BufReader};
-use std::process::{Child, Command, Stdio};
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
 use trivolve_cluster::Client;
-use trivolve_criteria::Objective;
-use trivolve_evolve::{EvolveSpec, RunSpec, Termination};
-use trivolve_geom::{generate, DuplicatePolicy};
+use trivolve_geom::DuplicatePolicy;
 use trivolve_proto::v1::{self, JobState};
+
+mod common;
+
+use common::{bin, small_job, start_coordinator, start_worker, Children};
 
 /// No run may take longer than this.
 const LIMIT: Duration = Duration::from_secs(300);
 
-/// Child processes, killed (by their id) when the test ends, however it ends.
-struct Children(Vec<Child>);
-
-impl Drop for Children {
-    fn drop(&mut self) {
-        for c in &mut self.0 {
-            let _ = c.kill();
-            let _ = c.wait();
-        }
-    }
-}
-
-fn bin() -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_trivolve"));
-    c.env_remove("TRIVOLVE_COORDINATOR")
-        .env_remove("TRIVOLVE_TOKEN")
-        .env_remove("TRIVOLVE_CLIENT_TOKENS")
-        .env_remove("TRIVOLVE_WORKER_TOKENS");
-    c
-}
-
 fn request(i: u64) -> v1::SubmitJobRequest {
-    let mut spec = RunSpec::paper(Objective::parse("0.6*mw + 0.4*mamis").unwrap(), i);
-    spec.evolve = EvolveSpec { population: 8, ..EvolveSpec::default() };
-    spec.termination = Termination::generations(4);
-    v1::SubmitJobRequest {
-        points: Some(trivolve_proto::points_to_proto(&generate::uniform(20, i))),
-        spec: Some(trivolve_proto::job_spec_from_run_spec(&spec)),
-        merge_duplicates: true,
-        name: format!("load-{i}"),
-    }
+    small_job(i, "0.6*mw + 0.4*mamis", 4, &format!("load-{i}"))
 }
 
 /// The `VmHWM` line of /proc/PID/status, in KiB (None where there is no /proc).
@@ -83,32 +54,18 @@ struct Report {
 /// thread that streams every job its client submitted until it ends.
 fn run(jobs: u64, clients: u64) -> Report {
     let dir = tempfile::tempdir().unwrap();
-    let mut coord = bin()
-        .args(["coordinator", "--listen", "127.0.0.1:0", "--data-dir"])
-        .arg(dir.path().join("data"))
-        .args(["--max-running-jobs", "32", "--heartbeat-interval", "0.5"])
-        .stdout(Stdio::piped())
-        .stderr(Stdio::null())
-        .spawn()
-        .expect("start the coordinator");
-    let stdout = coord.stdout.take().expect("coordinator stdout");
+    let mut coord = bin();
+    coord.args(["coordinator", "--listen", "127.0.0.1:0", "--data-dir"]).arg(dir.path().join("data")).args([
+        "--max-running-jobs",
+        "32",
+        "--heartbeat-interval",
+        "0.5",
+    ]);
+    let (coord, url) = start_coordinator(coord);
     let pid = coord.id();
     let mut children = Children(vec![coord]);
-    let (tx, rx) = mpsc::channel();
-    std::thread::spawn(move || {
-        let mut line = String::new();
-        let _ = BufReader::new(stdout).read_line(&mut line);
-        let _ = tx.send(line);
-    });
-    let url = rx.recv_timeout(Duration::from_secs(60)).expect("the coordinator printed its URL").trim().to_string();
     for name in ["wa", "wb"] {
-        let w = bin()
-            .args(["worker", "--coordinator", &url, "--threads", "1", "--name", name])
-            .stdout(Stdio::null())
-            .stderr(Stdio::null())
-            .spawn()
-            .expect("start a worker");
-        children.0.push(w);
+        children.0.push(start_worker(&url, name, &[], dir.path()));
     }
     let deadline = Instant::now() + LIMIT;
     let threads: Vec<_> = (0..clients)

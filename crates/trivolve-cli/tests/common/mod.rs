@@ -1,0 +1,75 @@
+//! What the process-level cluster tests share: the `trivolve` binary with a
+//! clean environment, child processes killed however a test ends, and
+//! starting a coordinator (waiting for the URL it prints) and workers.
+
+#![allow(dead_code)] // each test file uses its own subset
+
+use std::io::{BufRead, BufReader};
+use std::process::{Child, Command, Stdio};
+use std::sync::mpsc;
+use std::time::Duration;
+
+/// Child processes, killed (by their id) when the test ends, however it ends.
+pub struct Children(pub Vec<Child>);
+
+impl Drop for Children {
+    fn drop(&mut self) {
+        for c in &mut self.0 {
+            let _ = c.kill();
+            let _ = c.wait();
+        }
+    }
+}
+
+/// The `trivolve` binary, without the cluster's environment variables.
+pub fn bin() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_trivolve"));
+    c.env_remove("TRIVOLVE_COORDINATOR")
+        .env_remove("TRIVOLVE_TOKEN")
+        .env_remove("TRIVOLVE_CLIENT_TOKENS")
+        .env_remove("TRIVOLVE_WORKER_TOKENS");
+    c
+}
+
+/// Spawns `coordinator` (a `trivolve coordinator ...` command) and waits for
+/// the URL it prints on its first line: (the process, the URL).
+pub fn start_coordinator(mut coordinator: Command) -> (Child, String) {
+    let mut child = coordinator.stdout(Stdio::piped()).stderr(Stdio::null()).spawn().expect("start the coordinator");
+    let stdout = child.stdout.take().expect("coordinator stdout");
+    let (tx, rx) = mpsc::channel();
+    std::thread::spawn(move || {
+        let mut line = String::new();
+        let _ = BufReader::new(stdout).read_line(&mut line);
+        let _ = tx.send(line);
+    });
+    let url = rx.recv_timeout(Duration::from_secs(60)).expect("the coordinator printed its URL").trim().to_string();
+    assert!(url.starts_with("http://127.0.0.1:") || url.starts_with("https://127.0.0.1:"), "{url}");
+    (child, url)
+}
+
+/// Spawns `trivolve worker` for `url` with one thread, named `name`, plus `extra` arguments.
+pub fn start_worker(url: &str, name: &str, extra: &[&str], dir: &std::path::Path) -> Child {
+    bin()
+        .args(["worker", "--coordinator", url, "--threads", "1", "--name", name])
+        .args(extra)
+        .current_dir(dir)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("start a worker")
+}
+
+/// A small job (20 uniform points of seed `i`, population 8, one island)
+/// named `name`, stopping after `generations`.
+pub fn small_job(i: u64, objective: &str, generations: u64, name: &str) -> trivolve_proto::v1::SubmitJobRequest {
+    use trivolve_evolve::{EvolveSpec, RunSpec, Termination};
+    let mut spec = RunSpec::paper(trivolve_criteria::Objective::parse(objective).expect("an objective"), i);
+    spec.evolve = EvolveSpec { population: 8, ..EvolveSpec::default() };
+    spec.termination = Termination::generations(generations);
+    trivolve_proto::v1::SubmitJobRequest {
+        points: Some(trivolve_proto::points_to_proto(&trivolve_geom::generate::uniform(20, i))),
+        spec: Some(trivolve_proto::job_spec_from_run_spec(&spec)),
+        merge_duplicates: true,
+        name: name.to_string(),
+    }
+}
