@@ -137,6 +137,9 @@ impl Coordinator {
             reporter.set_serving::<JobsServer<JobsApi>>().await;
             reporter.set_serving::<ClusterServer<ClusterApi>>().await;
             let served = builder
+                .layer(tower::util::MapResponseLayer::new(move |r: http::Response<tonic::body::Body>| {
+                    name_the_message_limit(r, max)
+                }))
                 .tcp_nodelay(true)
                 .initial_stream_window_size(STREAM_WINDOW)
                 .initial_connection_window_size(CONNECTION_WINDOW)
@@ -221,6 +224,22 @@ impl Drop for Coordinator {
     fn drop(&mut self) {
         let _ = self.stop();
     }
+}
+
+/// tonic refuses a request above `max_decoding_message_size` itself, before
+/// any handler, with OUT_OF_RANGE naming only bytes; this rewrites that
+/// answer to RESOURCE_EXHAUSTED naming the limit and the flag that raises it.
+fn name_the_message_limit<B>(mut response: http::Response<B>, max: usize) -> http::Response<B> {
+    let Some(status) = Status::from_header_map(response.headers()) else { return response };
+    if status.code() == tonic::Code::OutOfRange && status.message().contains("decoded message length too large") {
+        let renamed = Status::resource_exhausted(format!(
+            "message size: {}; this coordinator accepts messages up to {} MiB (--max-message-mib)",
+            status.message(),
+            max >> 20
+        ));
+        let _ = renamed.add_header(response.headers_mut());
+    }
+    response
 }
 
 async fn shutdown_signal() {

@@ -698,15 +698,17 @@ fn too_many_watchers_of_one_job_are_refused_naming_the_limit() {
 }
 
 #[test]
-fn an_oversized_message_is_refused() {
+fn an_oversized_message_is_refused_naming_the_limit() {
     let dir = tempfile::tempdir().unwrap();
     let mut cfg = config(dir.path());
     cfg.limits.max_message_bytes = 64 << 10;
     let c = Coordinator::start(cfg).unwrap();
     let mut client = Client::connect(&c.url(), None).unwrap();
     let e = client.submit(request(&points(10_000, 1), &spec(1, 3, 1, 1))).unwrap_err();
-    assert_eq!(e.code(), tonic::Code::OutOfRange, "{e:?}");
+    assert_eq!(e.code(), tonic::Code::ResourceExhausted, "{e:?}");
+    assert!(e.message().starts_with("message size: "), "{}", e.message());
     assert!(e.message().contains(&format!("the limit is: {} bytes", 64 << 10)), "{}", e.message());
+    assert!(e.message().contains("--max-message-mib"), "{}", e.message());
     assert!(client.list(10, "", None).unwrap().jobs.is_empty());
 }
 

@@ -101,10 +101,6 @@ pub fn status_error(s: trivolve_cluster::Status) -> CliError {
     use trivolve_cluster::Code;
     let message = if s.message().is_empty() { format!("{:?}", s.code()) } else { s.message().to_string() };
     match s.code() {
-        // tonic's own refusal of an oversized message names bytes, not the flag.
-        Code::OutOfRange if message.contains("message length too large") => CliError::input(format!(
-            "refused: {message} (the coordinator's --max-message-mib; split or shrink the input)"
-        )),
         Code::InvalidArgument | Code::NotFound | Code::FailedPrecondition | Code::OutOfRange => {
             CliError::input(message)
         }
