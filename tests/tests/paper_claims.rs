@@ -1,6 +1,7 @@
 //! The paper's claims that can be checked without timing, end to end:
 //! geometry, criteria and the optimizer together.
 
+use trivolve_baselines::for_each_triangulation;
 use trivolve_criteria::{Criterion, Objective};
 use trivolve_evolve::{optimize, RunSpec};
 use trivolve_geom::{delaunay, generate, Point, PointSet, Triangulation};
@@ -9,22 +10,11 @@ fn set(points: Vec<Point>) -> PointSet {
     PointSet::new(points).expect("valid points").points
 }
 
-/// Every triangulation of a small point set, by brute force over edge subsets.
+/// Every triangulation of a small point set (the baselines' exhaustive
+/// enumeration, itself checked against the Catalan and grid counts).
 fn all_triangulations(ps: &PointSet) -> Vec<Triangulation> {
-    let n = ps.len() as u32;
-    let pairs: Vec<(u32, u32)> = (0..n).flat_map(|a| (a + 1..n).map(move |b| (a, b))).collect();
-    let edges_needed = 3 * ps.len() - trivolve_geom::convex_hull(ps).len() - 3;
     let mut out = Vec::new();
-    for mask in 0u64..(1u64 << pairs.len()) {
-        if mask.count_ones() as usize != edges_needed {
-            continue;
-        }
-        let edges: Vec<(u32, u32)> =
-            pairs.iter().enumerate().filter(|(i, _)| mask & (1 << i) != 0).map(|(_, &p)| p).collect();
-        if let Ok(t) = Triangulation::from_edges(ps.clone(), &edges) {
-            out.push(t);
-        }
-    }
+    for_each_triangulation(ps, |t| out.push(t.clone())).expect("a small point set");
     out
 }
 

@@ -4,25 +4,9 @@
 //! and for invalid meshes (exit 1).
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
-struct Run {
-    code: i32,
-    stdout: String,
-    stderr: String,
-}
-
-fn trivolve(dir: &Path, args: &[&str]) -> Run {
-    let out: Output =
-        Command::new(env!("CARGO_BIN_EXE_trivolve")).args(args).current_dir(dir).output().expect("run trivolve");
-    let run = Run {
-        code: out.status.code().unwrap_or(-1),
-        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
-        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
-    };
-    assert!(!run.stderr.contains("panicked"), "panic: {}", run.stderr);
-    run
-}
+mod common;
+use common::{trivolve, Run};
 
 /// Asserts exit code `code` and exactly one stderr line, starting "trivolve: " and containing `expected`.
 fn assert_one_line_error(run: &Run, code: i32, expected: &str) {

@@ -2,28 +2,11 @@
 //! criterion codes, the cost of an objective (raw and normalized), and the
 //! one-line errors with exit code 2.
 
-use std::path::Path;
-use std::process::Command;
-
 use trivolve_criteria::{Criterion, Objective};
 use trivolve_geom::formats::read_mesh_json;
 
-struct Run {
-    code: i32,
-    stdout: String,
-    stderr: String,
-}
-
-fn trivolve(dir: &Path, args: &[&str]) -> Run {
-    let out = Command::new(env!("CARGO_BIN_EXE_trivolve")).args(args).current_dir(dir).output().expect("run trivolve");
-    let run = Run {
-        code: out.status.code().unwrap_or(-1),
-        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
-        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
-    };
-    assert!(!run.stderr.contains("panicked"), "panic: {}", run.stderr);
-    run
-}
+mod common;
+use common::{trivolve, Run};
 
 /// A 2 x 2 square with its centre: four right isosceles triangles. By hand:
 /// mw = 8 + 4 sqrt 2 (four sides of 2, four half-diagonals of sqrt 2), every

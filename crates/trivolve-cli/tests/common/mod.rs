@@ -1,10 +1,12 @@
-//! What the process-level cluster tests share: the `trivolve` binary with a
-//! clean environment, child processes killed however a test ends, and
-//! starting a coordinator (waiting for the URL it prints) and workers.
+//! What the process-level CLI tests share: the `trivolve` binary with a
+//! clean environment, one finished run's exit code and output, child
+//! processes killed however a test ends, and starting a coordinator (waiting
+//! for the URL it prints) and workers.
 
 #![allow(dead_code)] // each test file uses its own subset
 
 use std::io::{BufRead, BufReader};
+use std::path::Path;
 use std::process::{Child, Command, Stdio};
 use std::sync::mpsc;
 use std::time::Duration;
@@ -29,6 +31,25 @@ pub fn bin() -> Command {
         .env_remove("TRIVOLVE_CLIENT_TOKENS")
         .env_remove("TRIVOLVE_WORKER_TOKENS");
     c
+}
+
+/// A finished `trivolve` run.
+pub struct Run {
+    pub code: i32,
+    pub stdout: String,
+    pub stderr: String,
+}
+
+/// Runs `trivolve ARGS` in `dir` to completion; a panic in it fails the test.
+pub fn trivolve(dir: &Path, args: &[&str]) -> Run {
+    let out = bin().args(args).current_dir(dir).output().expect("run trivolve");
+    let run = Run {
+        code: out.status.code().unwrap_or(-1),
+        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
+        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
+    };
+    assert!(!run.stderr.contains("panicked"), "panic: {}", run.stderr);
+    run
 }
 
 /// Spawns `coordinator` (a `trivolve coordinator ...` command) and waits for
