@@ -12,7 +12,7 @@ use trivolve_geom::PointSet;
 use crate::island::{Epoch, GenerationStats, Individual, Island};
 use crate::migration::{plan, Topology};
 
-use crate::{EvolveSpec, Problem, SpecError, Termination};
+use crate::{EvolveSpec, Problem, SpecError, StopFlag, Termination};
 
 /// How islands are arranged and exchange elites.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -70,6 +70,8 @@ pub enum StopReason {
     Stagnation,
     TimeLimit,
     Target,
+    /// Stopped from outside through a [`StopFlag`] (a signal), keeping the best.
+    Interrupted,
 }
 
 /// Progress after each epoch.
@@ -103,9 +105,22 @@ pub struct Archipelago<P: Problem + ?Sized> {
 
 impl<P: Problem + ?Sized> Archipelago<P> {
     pub fn new(points: &PointSet, problem: Arc<P>, evolve: EvolveSpec, spec: ArchipelagoSpec, seed: u64) -> Self {
+        Self::new_until(points, problem, evolve, spec, seed, &StopFlag::new())
+    }
+
+    /// [`Archipelago::new`] with interruptible initial populations (see
+    /// [`Island::new_until`]).
+    pub fn new_until(
+        points: &PointSet,
+        problem: Arc<P>,
+        evolve: EvolveSpec,
+        spec: ArchipelagoSpec,
+        seed: u64,
+        stop: &StopFlag,
+    ) -> Self {
         let islands = (0..spec.islands as u32)
             .into_par_iter()
-            .map(|i| Island::new(points, problem.clone(), evolve.clone(), seed, i))
+            .map(|i| Island::new_until(points, problem.clone(), evolve.clone(), seed, i, stop))
             .collect();
         Archipelago { islands, spec, seed }
     }
@@ -115,7 +130,20 @@ impl<P: Problem + ?Sized> Archipelago<P> {
     }
 
     /// Runs to termination, calling `progress` after every epoch.
-    pub fn run(&mut self, termination: &Termination, mut progress: impl FnMut(&Progress)) -> RunResult {
+    pub fn run(&mut self, termination: &Termination, progress: impl FnMut(&Progress)) -> RunResult {
+        self.run_until(termination, &StopFlag::new(), progress)
+    }
+
+    /// [`Archipelago::run`], stopping at the next safe point once `stop` is
+    /// raised (also when it was raised before the run), with the flag's
+    /// reason as the stop reason. The best is the best of the generations
+    /// completed.
+    pub fn run_until(
+        &mut self,
+        termination: &Termination,
+        stop: &StopFlag,
+        mut progress: impl FnMut(&Progress),
+    ) -> RunResult {
         let started = Instant::now();
         let initial_best = self.best().1.clone();
         let k = self.islands.len();
@@ -129,7 +157,7 @@ impl<P: Problem + ?Sized> Archipelago<P> {
                 .islands
                 .par_iter_mut()
                 .zip(immigrants.par_iter())
-                .map(|(island, imm)| island.evolve(len, imm, migrants))
+                .map(|(island, imm)| island.evolve_until(len, imm, migrants, stop))
                 .collect();
             for (s, e) in stats.iter_mut().zip(&epochs) {
                 s.extend(e.stats.iter().cloned());
@@ -142,6 +170,9 @@ impl<P: Problem + ?Sized> Archipelago<P> {
                 total: termination.generations,
                 best_cost: driver.best_cost(),
             });
+            if let Some(reason) = stop.reason() {
+                break reason;
+            }
             match outcome {
                 EpochOutcome::Stop(reason) => break reason,
                 EpochOutcome::Continue { immigrants: plan } => {

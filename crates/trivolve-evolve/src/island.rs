@@ -7,6 +7,11 @@
 //! member order; every member's crossover and mutation then use a small
 //! generator of their own from that seed, so members can be altered and
 //! evaluated in parallel and combined in member order.
+//!
+//! A [`StopFlag`] raised from outside stops an island at a safe point
+//! (see [`Island::new_until`] and [`Island::evolve_until`]): an interrupted
+//! generation is discarded whole, generator included, so the island is always
+//! at a generation boundary and its best is the best of completed generations.
 
 use std::sync::Arc;
 
@@ -19,7 +24,7 @@ use trivolve_geom::{delaunay, random_insertion, PointSet, Triangulation};
 use crate::crossover::crossover;
 use crate::mutation::mutate;
 use crate::selection::select;
-use crate::{EvolveSpec, Problem};
+use crate::{EvolveSpec, Problem, StopFlag};
 
 /// One member: a triangulation and its cost (lower is better).
 #[derive(Clone, Debug)]
@@ -57,7 +62,10 @@ pub struct GenerationStats {
 pub struct Epoch {
     /// The island's best members at the end of the epoch, best first.
     pub elites: Vec<Individual>,
+    /// One entry per generation completed (fewer than asked when interrupted).
     pub stats: Vec<GenerationStats>,
+    /// The epoch was cut short by a [`StopFlag`].
+    pub interrupted: bool,
 }
 
 /// Everything needed to continue an island bit-identically: its population
@@ -105,6 +113,8 @@ pub struct Island<P: Problem + ?Sized> {
     population: Vec<Individual>,
     best: Individual,
     generation: u64,
+    /// False when the initial population was cut short by a stop.
+    init_complete: bool,
 }
 
 /// The island's generator: the job seed expanded to a ChaCha key, the island
@@ -128,22 +138,43 @@ impl<P: Problem + ?Sized> Island<P> {
     /// incremental insertion, one seed per member (member 0 the Delaunay
     /// triangulation when `spec.seed_delaunay`).
     pub fn new(points: &PointSet, problem: Arc<P>, spec: EvolveSpec, job_seed: u64, index: u32) -> Self {
+        Self::new_until(points, problem, spec, job_seed, index, &StopFlag::new())
+    }
+
+    /// [`Island::new`], interruptible: member 0 is always built; once `stop`
+    /// is raised, members not yet started are copies of member 0, so the
+    /// island is complete (and valid) however early it was stopped. See
+    /// [`Island::init_complete`].
+    pub fn new_until(
+        points: &PointSet,
+        problem: Arc<P>,
+        spec: EvolveSpec,
+        job_seed: u64,
+        index: u32,
+        stop: &StopFlag,
+    ) -> Self {
         let mut rng = island_rng(job_seed, index);
         let seeds: Vec<u64> = (0..spec.population).map(|_| rng.next_u64()).collect();
-        let population: Vec<Individual> = seeds
+        let build = |k: usize, seed: u64| {
+            let tri = if k == 0 && spec.seed_delaunay {
+                delaunay(points)
+            } else {
+                random_insertion(points, &mut member_rng(seed, 0), spec.init_flips)
+            };
+            Individual::new(tri, &*problem)
+        };
+        let first = build(0, seeds[0]);
+        let rest: Vec<Option<Individual>> = seeds[1..]
             .par_iter()
             .enumerate()
-            .map(|(k, &seed)| {
-                let tri = if k == 0 && spec.seed_delaunay {
-                    delaunay(points)
-                } else {
-                    random_insertion(points, &mut member_rng(seed, 0), spec.init_flips)
-                };
-                Individual::new(tri, &*problem)
-            })
+            .map(|(k, &seed)| (!stop.is_raised()).then(|| build(k + 1, seed)))
             .collect();
+        let init_complete = rest.iter().all(Option::is_some);
+        let mut population = Vec::with_capacity(spec.population);
+        population.extend(rest.into_iter().map(|m| m.unwrap_or_else(|| first.clone())));
+        population.insert(0, first);
         let best = best_of(&population).clone();
-        Island { index, problem, spec, rng, population, best, generation: 0 }
+        Island { index, problem, spec, rng, population, best, generation: 0, init_complete }
     }
 
     pub fn index(&self) -> u32 {
@@ -164,13 +195,42 @@ impl<P: Problem + ?Sized> Island<P> {
         self.generation
     }
 
+    /// False when [`Island::new_until`] was stopped before every member of
+    /// the initial population was built (the missing ones copy member 0).
+    pub fn init_complete(&self) -> bool {
+        self.init_complete
+    }
+
     /// Receives `immigrants` (each replaces the worst member if it is better),
     /// evolves `generations` generations, and returns the `emigrants` best
     /// members with per-generation statistics.
     pub fn evolve(&mut self, generations: u64, immigrants: &[Individual], emigrants: usize) -> Epoch {
+        self.evolve_until(generations, immigrants, emigrants, &StopFlag::new())
+    }
+
+    /// [`Island::evolve`], stopping early when `stop` is raised: before a
+    /// generation, or inside one (that generation is then discarded whole,
+    /// generator included). Immigrants are always received.
+    pub fn evolve_until(
+        &mut self,
+        generations: u64,
+        immigrants: &[Individual],
+        emigrants: usize,
+        stop: &StopFlag,
+    ) -> Epoch {
         self.receive(immigrants);
-        let stats = (0..generations).map(|_| self.step()).collect();
-        Epoch { elites: self.elites(emigrants), stats }
+        let mut stats = Vec::with_capacity(generations as usize);
+        let mut interrupted = false;
+        for _ in 0..generations {
+            match (!stop.is_raised()).then(|| self.step(stop)).flatten() {
+                Some(s) => stats.push(s),
+                None => {
+                    interrupted = true;
+                    break;
+                }
+            }
+        }
+        Epoch { elites: self.elites(emigrants), stats, interrupted }
     }
 
     /// The `k` best members, best first (ties by member order).
@@ -192,8 +252,11 @@ impl<P: Problem + ?Sized> Island<P> {
         }
     }
 
-    /// One generation: select, alter (crossover, mutation), evaluate, keep elites.
-    fn step(&mut self) -> GenerationStats {
+    /// One generation: select, alter (crossover, mutation), evaluate, keep
+    /// elites. `None` (and the island unchanged) when `stop` was raised
+    /// before every member was altered.
+    fn step(&mut self, stop: &StopFlag) -> Option<GenerationStats> {
+        let rng_before = self.rng.clone();
         let spec = &self.spec;
         let n = self.population.len();
         let costs: Vec<f64> = self.population.iter().map(|i| i.cost).collect();
@@ -206,10 +269,17 @@ impl<P: Problem + ?Sized> Island<P> {
         let outcomes: Vec<_> = pairs
             .par_iter()
             .map(|&(k1, k2)| {
+                if stop.is_raised() {
+                    return None;
+                }
                 let (f, m) = (&population[parents[k1]].tri, &population[parents[k2]].tri);
-                crossover(f, m, spec.crossover, &mut member_rng(seeds[k1], 1))
+                Some(crossover(f, m, spec.crossover, &mut member_rng(seeds[k1], 1)))
             })
             .collect();
+        let Some(outcomes) = outcomes.into_iter().collect::<Option<Vec<_>>>() else {
+            self.rng = rng_before;
+            return None;
+        };
         let mut children: Vec<Option<Triangulation>> = vec![None; n];
         let (mut crossovers, mut incomplete) = (0u32, 0u32);
         for (&(k1, k2), out) in pairs.iter().zip(outcomes) {
@@ -221,10 +291,13 @@ impl<P: Problem + ?Sized> Island<P> {
         }
         let problem = &*self.problem;
         let validate = spec.validate_individuals;
-        let altered: Vec<(Individual, u32)> = children
+        let altered: Vec<Option<(Individual, u32)>> = children
             .into_par_iter()
             .enumerate()
             .map(|(k, child)| {
+                if stop.is_raised() {
+                    return None;
+                }
                 let crossed = child.is_some();
                 let parent = &population[parents[k]];
                 let mut tri = child.unwrap_or_else(|| parent.tri.clone());
@@ -239,9 +312,13 @@ impl<P: Problem + ?Sized> Island<P> {
                 } else {
                     Individual { tri, cost: parent.cost }
                 };
-                (ind, flips)
+                Some((ind, flips))
             })
             .collect();
+        let Some(altered) = altered.into_iter().collect::<Option<Vec<_>>>() else {
+            self.rng = rng_before;
+            return None;
+        };
         let flips = altered.iter().map(|(_, f)| f).sum();
         let mut next: Vec<Individual> = altered.into_iter().map(|(i, _)| i).collect();
         if spec.elitism > 0 {
@@ -259,7 +336,7 @@ impl<P: Problem + ?Sized> Island<P> {
             self.best = gen_best.clone();
         }
         let sum: f64 = self.population.iter().map(|i| i.cost).sum();
-        GenerationStats {
+        Some(GenerationStats {
             generation: self.generation,
             best_ever: self.best.cost,
             best: gen_best.cost,
@@ -268,7 +345,7 @@ impl<P: Problem + ?Sized> Island<P> {
             crossovers,
             crossovers_incomplete: incomplete,
             flips,
-        }
+        })
     }
 
     /// A checkpoint from which [`Island::restore`] continues bit-identically.
@@ -311,7 +388,16 @@ impl<P: Problem + ?Sized> Island<P> {
         let mut rng = ChaCha8Rng::from_seed(cp.rng_seed);
         rng.set_stream(cp.rng_stream);
         rng.set_word_pos(cp.rng_word_pos);
-        Ok(Island { index: cp.index, problem, spec, rng, population, best, generation: cp.generation })
+        Ok(Island {
+            index: cp.index,
+            problem,
+            spec,
+            rng,
+            population,
+            best,
+            generation: cp.generation,
+            init_complete: true,
+        })
     }
 }
 

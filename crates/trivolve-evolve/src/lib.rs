@@ -24,14 +24,16 @@ pub mod mutation;
 mod run;
 pub mod selection;
 mod spec;
+mod stop;
 
 pub use archipelago::{
     check_termination, Archipelago, ArchipelagoSpec, EpochDriver, EpochOutcome, Progress, RunResult, StopReason,
 };
 pub use island::{island_rng, Checkpoint, CheckpointError, Epoch, GenerationStats, Individual, Island};
 pub use migration::Topology;
-pub use run::{optimize, RunSpec};
+pub use run::{optimize, optimize_until, RunSpec};
 pub use spec::{CrossoverKind, EvolveSpec, Selection, SpecError, Stagnation, Termination};
+pub use stop::StopFlag;
 
 use trivolve_geom::Triangulation;
 

@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 use trivolve_criteria::{Evaluator, Objective};
 use trivolve_geom::{delaunay, PointSet, Triangulation};
 
-use crate::{Archipelago, ArchipelagoSpec, EvolveSpec, Problem, Progress, RunResult, SpecError, Termination};
+use crate::{Archipelago, ArchipelagoSpec, EvolveSpec, Problem, Progress, RunResult, SpecError, StopFlag, Termination};
 
 /// Everything a run depends on besides the points.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -56,8 +56,20 @@ impl Problem for Evaluator {
 /// Runs `spec` on `points` with the local archipelago. `progress` is called
 /// after every epoch. Returns the result and the Delaunay reference used.
 pub fn optimize(points: &PointSet, spec: &RunSpec, progress: impl FnMut(&Progress)) -> (RunResult, Triangulation) {
+    optimize_until(points, spec, &StopFlag::new(), progress)
+}
+
+/// [`optimize`], stopping at the next safe point (initialization included)
+/// once `stop` is raised; see [`Archipelago::run_until`].
+pub fn optimize_until(
+    points: &PointSet,
+    spec: &RunSpec,
+    stop: &StopFlag,
+    progress: impl FnMut(&Progress),
+) -> (RunResult, Triangulation) {
     let reference = delaunay(points);
     let problem = Arc::new(spec.problem(&reference));
-    let mut arch = Archipelago::new(points, problem, spec.evolve.clone(), spec.archipelago.clone(), spec.seed);
-    (arch.run(&spec.termination, progress), reference)
+    let mut arch =
+        Archipelago::new_until(points, problem, spec.evolve.clone(), spec.archipelago.clone(), spec.seed, stop);
+    (arch.run_until(&spec.termination, stop, progress), reference)
 }

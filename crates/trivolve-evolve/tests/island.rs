@@ -5,7 +5,8 @@
 use std::sync::Arc;
 
 use trivolve_evolve::{
-    Archipelago, ArchipelagoSpec, Checkpoint, CrossoverKind, EvolveSpec, Island, Problem, Termination, Topology,
+    Archipelago, ArchipelagoSpec, Checkpoint, CrossoverKind, EvolveSpec, Island, Problem, StopFlag, StopReason,
+    Termination, Topology,
 };
 use trivolve_geom::{generate, Point, PointSet, Triangulation};
 
@@ -137,4 +138,74 @@ fn paper_fig2_min_weight_reaches_the_global_optimum() {
         let r = a.run(&Termination::generations(100), |_| {});
         assert_eq!(r.best.tri.canonical_triangles(), optimum, "seed {seed}");
     }
+}
+
+/// A problem that raises `stop` at its `at`-th evaluation: a fault hook that
+/// interrupts an island at a chosen point without any clock.
+fn raising_at(at: usize, stop: StopFlag) -> Arc<dyn Problem> {
+    let calls = std::sync::atomic::AtomicUsize::new(0);
+    Arc::new(move |t: &Triangulation| {
+        if calls.fetch_add(1, std::sync::atomic::Ordering::SeqCst) + 1 == at {
+            stop.raise(StopReason::Interrupted);
+        }
+        weight(t)
+    })
+}
+
+#[test]
+fn a_stop_during_initialization_leaves_a_complete_valid_population() {
+    let ps = set(generate::uniform(80, 2));
+    let stop = StopFlag::new();
+    // Raised by member 0's evaluation: no other member is started.
+    let spec = EvolveSpec { population: 12, ..test_spec() };
+    let island = Island::new_until(&ps, raising_at(1, stop.clone()), spec, 3, 0, &stop);
+    assert!(!island.init_complete());
+    assert_eq!(island.population().len(), 12);
+    let first = island.population()[0].tri.triangles().to_vec();
+    for m in island.population() {
+        m.tri.validate().unwrap();
+        assert_eq!(m.tri.triangles(), first.as_slice());
+    }
+    let full = Island::new(&ps, problem(), EvolveSpec { population: 12, ..test_spec() }, 3, 0);
+    assert!(full.init_complete());
+    assert_eq!(full.population()[0].tri.triangles(), first.as_slice());
+}
+
+#[test]
+fn an_interrupted_generation_is_discarded_whole_and_the_island_continues_identically() {
+    let ps = set(generate::uniform(70, 5));
+    let spec = EvolveSpec { population: 16, p_mutation: 0.05, ..EvolveSpec::default() };
+    let mut straight = Island::new(&ps, problem(), spec.clone(), 4, 1);
+    let all = straight.evolve(6, &[], 2);
+    assert!(!all.interrupted);
+
+    // 16 initial evaluations, then a few per generation: raise well inside
+    // the run, after at least one whole generation.
+    let stop = StopFlag::new();
+    let mut cut = Island::new(&ps, raising_at(16 + 40, stop.clone()), spec, 4, 1);
+    let first = cut.evolve_until(6, &[], 2, &stop);
+    assert!(first.interrupted);
+    assert!(stop.is_raised());
+    let done = first.stats.len() as u64;
+    assert!(done < 6, "the flag was raised during generation {}", done + 1);
+    assert_eq!(cut.generation(), done);
+    assert_eq!(first.stats[..], all.stats[..done as usize]);
+    // The island is at a generation boundary: continuing gives the same run.
+    let rest = cut.evolve(6 - done, &[], 2);
+    assert_eq!(rest.stats[..], all.stats[done as usize..]);
+    assert_eq!(cut.checkpoint(), straight.checkpoint());
+}
+
+#[test]
+fn a_raised_flag_stops_an_archipelago_with_its_reason_and_best() {
+    let ps = set(generate::uniform(50, 8));
+    let stop = StopFlag::new();
+    stop.raise(StopReason::TimeLimit);
+    let spec = ArchipelagoSpec { islands: 2, ..ArchipelagoSpec::default() };
+    let mut a = Archipelago::new_until(&ps, problem(), EvolveSpec::default(), spec, 1, &stop);
+    let r = a.run_until(&Termination::generations(50), &stop, |_| {});
+    assert_eq!(r.stop, StopReason::TimeLimit);
+    assert_eq!(r.generations, 0);
+    r.best.tri.validate().unwrap();
+    assert!(r.best.cost <= r.initial_best.cost);
 }

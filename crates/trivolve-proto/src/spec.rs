@@ -63,6 +63,7 @@ pub fn stop_reason_to_proto(r: StopReason) -> v1::StopReason {
         StopReason::Stagnation => v1::StopReason::Stagnation,
         StopReason::TimeLimit => v1::StopReason::TimeLimit,
         StopReason::Target => v1::StopReason::Target,
+        StopReason::Interrupted => v1::StopReason::Interrupted,
     }
 }
 
@@ -75,6 +76,7 @@ pub fn stop_reason_from_proto(r: i32) -> Option<StopReason> {
         v1::StopReason::Stagnation => Some(StopReason::Stagnation),
         v1::StopReason::TimeLimit => Some(StopReason::TimeLimit),
         v1::StopReason::Target => Some(StopReason::Target),
+        v1::StopReason::Interrupted => Some(StopReason::Interrupted),
     }
 }
 

@@ -159,6 +159,7 @@ pub fn stop_name(reason: i32) -> &'static str {
         Ok(v1::StopReason::TimeLimit) => "time limit",
         Ok(v1::StopReason::Target) => "target",
         Ok(v1::StopReason::WallTimeLimit) => "the coordinator's wall-time limit",
+        Ok(v1::StopReason::Interrupted) => "interrupted",
         _ => "-",
     }
 }
