@@ -49,6 +49,10 @@ services:
       - worker
       - --coordinator=http://coordinator:7070
       - --token-file=/run/secrets/worker_token
+      # The cluster network is private and plaintext by design (the edge
+      # network alone is published); without this the worker refuses to send
+      # its token over http:// to a non-loopback address.
+      - --allow-plaintext
       - --threads=${TRIVOLVE_WORKER_THREADS:-1}
       - --metrics=0.0.0.0:9100
       - --log-format=json

@@ -41,6 +41,11 @@ spec:
             - worker
             - --coordinator=http://trivolve-coordinator:7070
             - --token-file=/run/secrets/trivolve/worker.token
+            # Pod-to-pod traffic to the coordinator's ClusterIP service is
+            # plaintext by design (put TLS in front, or use https:// with
+            # --ca, where the pod network is not trusted); without this the
+            # worker refuses to send its token over http:// to a non-loopback address.
+            - --allow-plaintext
             # As many island threads as the CPU limit.
             - --threads=2
             - --metrics=0.0.0.0:9100

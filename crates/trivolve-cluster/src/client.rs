@@ -11,6 +11,7 @@ use trivolve_proto::v1::{self, JobState};
 
 use crate::auth::AddToken;
 use crate::config::Limits;
+use crate::tls::Dial;
 use crate::ClusterError;
 
 /// A connection to a coordinator's `Jobs` service.
@@ -20,17 +21,19 @@ pub struct Client {
 }
 
 impl Client {
-    /// Connects to `url` (`http://HOST:PORT`), with a bearer token if given.
+    /// Connects to `url` (`http://HOST:PORT`), with a bearer token if given
+    /// (over plaintext only to a loopback address).
     pub fn connect(url: &str, token: Option<&str>) -> Result<Client, ClusterError> {
-        Client::connect_with_ca(url, token, None)
+        Client::connect_with(url, token, &Dial::default())
     }
 
-    /// Connects to `url`; an `https://` URL is verified against `ca_pem`
-    /// (PEM), or the system's roots without one.
-    pub fn connect_with_ca(url: &str, token: Option<&str>, ca_pem: Option<&[u8]>) -> Result<Client, ClusterError> {
+    /// Connects to `url` (see [`crate::tls::check_url`]); an `https://` URL is
+    /// verified against `dial.ca_pem` (PEM), or the system's roots without one.
+    pub fn connect_with(url: &str, token: Option<&str>, dial: &Dial<'_>) -> Result<Client, ClusterError> {
         let runtime =
             tokio::runtime::Builder::new_current_thread().enable_all().build().map_err(ClusterError::Runtime)?;
-        let endpoint = crate::tls::endpoint(url, ca_pem)
+        let dial = Dial { token: token.is_some(), ..*dial };
+        let endpoint = crate::tls::endpoint(url, &dial)
             .map_err(|e| ClusterError::Connect(url.to_string(), e))?
             .connect_timeout(Duration::from_secs(10));
         let channel = runtime
@@ -114,13 +117,14 @@ impl Client {
 /// Asks the gRPC health service at `url` whether `service` ("": the whole
 /// server) is serving; an error says why not (unreachable, not serving, no
 /// answer within `timeout`). Health checking needs no token; an `https://`
-/// URL is verified against `ca_pem` as [`Client::connect_with_ca`] does.
+/// URL is verified against `ca_pem` as [`Client::connect_with`] does.
 pub fn check_health(url: &str, ca_pem: Option<&[u8]>, service: &str, timeout: Duration) -> Result<(), ClusterError> {
     use tonic_health::pb::health_check_response::ServingStatus;
     use tonic_health::pb::{health_client::HealthClient, HealthCheckRequest};
     let fail = |why: String| ClusterError::Connect(url.to_string(), why);
     let runtime = tokio::runtime::Builder::new_current_thread().enable_all().build().map_err(ClusterError::Runtime)?;
-    let endpoint = crate::tls::endpoint(url, ca_pem).map_err(fail)?.connect_timeout(timeout);
+    let dial = Dial { ca_pem, ..Dial::default() };
+    let endpoint = crate::tls::endpoint(url, &dial).map_err(fail)?.connect_timeout(timeout);
     let status = runtime.block_on(async {
         let check = async {
             let channel = endpoint.connect().await.map_err(|e| fail(error_chain(&e)))?;
@@ -136,12 +140,17 @@ pub fn check_health(url: &str, ca_pem: Option<&[u8]>, service: &str, timeout: Du
 }
 
 /// An error and its sources, on one line (tonic's own message is often just "transport error").
+/// A source saying what is already said is left out (hyper's "tcp connect
+/// error" wraps another "tcp connect error").
 pub(crate) fn error_chain(e: &dyn std::error::Error) -> String {
     let mut s = e.to_string();
     let mut cur = e.source();
     while let Some(c) = cur {
-        s.push_str(": ");
-        s.push_str(&c.to_string());
+        let m = c.to_string();
+        if !s.contains(&m) {
+            s.push_str(": ");
+            s.push_str(&m);
+        }
         cur = c.source();
     }
     s

@@ -9,6 +9,8 @@ use std::path::PathBuf;
 use std::sync::{Arc, Condvar, Mutex};
 use std::time::Duration;
 
+use trivolve_evolve::StopFlag;
+
 /// The bounds every job and client must respect. A job outside them is
 /// refused with INVALID_ARGUMENT naming the field, the limit and the
 /// `trivolve coordinator` flag that raises it; a full queue or a job with too
@@ -122,8 +124,13 @@ pub enum Fault {
     /// until its next connection, so only the heartbeat timeout can notice.
     GoSilent { epoch: u64 },
     /// Island epochs numbered `epoch` or later wait, before being reported,
-    /// until `gate` is opened: the test decides when the job moves on.
+    /// until `gate` is opened (or the job is dropped): the test decides when
+    /// the job moves on.
     Hold { epoch: u64, gate: Gate },
+    /// The first island epoch numbered `epoch` or later stops after its
+    /// first generation until `gate` is opened or the epoch is stopped (the
+    /// job dropped): a long epoch that only a stop can end early.
+    HoldMidEpoch { epoch: u64, gate: Gate },
 }
 
 /// A gate for [`Fault::Hold`]: closed until [`Gate::open`].
@@ -159,15 +166,21 @@ impl Gate {
             .unwrap_or(false)
     }
 
-    /// Blocks the calling thread until the gate is open.
-    pub(crate) fn pass(&self) {
+    /// Whether the gate has been opened.
+    pub fn is_open(&self) -> bool {
+        self.0 .0.lock().is_ok_and(|s| s.open)
+    }
+
+    /// Blocks the calling thread until the gate is open or `stop` is raised
+    /// (looked at every few milliseconds: a flag has no waker).
+    pub(crate) fn pass_until(&self, stop: &StopFlag) {
         let (m, cv) = &*self.0;
         let Ok(mut s) = m.lock() else { return };
         s.waiting += 1;
         cv.notify_all();
-        while !s.open {
-            s = match cv.wait(s) {
-                Ok(s) => s,
+        while !s.open && !stop.is_raised() {
+            s = match cv.wait_timeout(s, Duration::from_millis(10)) {
+                Ok((s, _)) => s,
                 Err(_) => return,
             };
         }
@@ -188,6 +201,9 @@ pub struct WorkerConfig {
     /// The CA certificate (PEM) to trust for an `https://` coordinator;
     /// `None`: the system's roots.
     pub ca_pem: Option<Vec<u8>>,
+    /// Send the token over plaintext `http://` to a non-loopback address
+    /// (a private network; see [`crate::tls::check_url`]).
+    pub allow_plaintext: bool,
     pub max_message_bytes: usize,
     /// Delays between reconnection attempts grow from `reconnect_min` to `reconnect_max`.
     pub reconnect_min: Duration,
@@ -198,6 +214,14 @@ pub struct WorkerConfig {
 }
 
 impl WorkerConfig {
+    pub(crate) fn dial(&self) -> crate::tls::Dial<'_> {
+        crate::tls::Dial {
+            ca_pem: self.ca_pem.as_deref(),
+            token: self.token.is_some(),
+            allow_plaintext: self.allow_plaintext,
+        }
+    }
+
     pub fn new(coordinator: impl Into<String>) -> Self {
         WorkerConfig {
             coordinator: coordinator.into(),
@@ -205,6 +229,7 @@ impl WorkerConfig {
             name: String::from("worker"),
             token: None,
             ca_pem: None,
+            allow_plaintext: false,
             max_message_bytes: Limits::default().max_message_bytes,
             reconnect_min: Duration::from_millis(100),
             reconnect_max: Duration::from_secs(5),

@@ -134,10 +134,12 @@ impl Coordinator {
         let cluster = ClusterServer::new(cluster).max_decoding_message_size(max).max_encoding_message_size(max);
         let reflection = tonic_reflection::server::Builder::configure()
             .register_encoded_file_descriptor_set(trivolve_proto::FILE_DESCRIPTOR_SET)
+            .register_encoded_file_descriptor_set(tonic_health::pb::FILE_DESCRIPTOR_SET)
             .build_v1()
             .map_err(|e| ClusterError::Reflection(e.to_string()))?;
         let reflection_alpha = tonic_reflection::server::Builder::configure()
             .register_encoded_file_descriptor_set(trivolve_proto::FILE_DESCRIPTOR_SET)
+            .register_encoded_file_descriptor_set(tonic_health::pb::FILE_DESCRIPTOR_SET)
             .build_v1alpha()
             .map_err(|e| ClusterError::Reflection(e.to_string()))?;
         let _server = runtime.spawn(async move {

@@ -37,12 +37,15 @@ use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 use prost::Message;
 use tokio::sync::{broadcast, mpsc, oneshot};
 use tonic::Status;
-use trivolve_criteria::evaluate_all;
+use trivolve_criteria::{evaluate_all, Evaluator};
 use trivolve_evolve::{EpochDriver, EpochOutcome, GenerationStats, Individual, RunSpec, StopReason};
-use trivolve_geom::{DuplicatePolicy, PointSet};
-use trivolve_proto::v1::{self, coordinator_message, job_event, run_epoch, task_failed, worker_message, JobState};
+use trivolve_geom::{delaunay, DuplicatePolicy, PointSet};
+use trivolve_proto::v1::{
+    self, coordinator_message, drop_job, job_event, run_epoch, task_failed, worker_message, JobState,
+};
 use trivolve_proto::{
-    member_from_proto, points_to_proto, run_spec_from_job_spec, stats_from_proto, stop_reason_to_proto,
+    checkpoint_from_proto, member_from_proto, points_to_proto, run_spec_from_job_spec, stats_from_proto,
+    stop_reason_to_proto,
 };
 
 use crate::config::CoordinatorConfig;
@@ -231,6 +234,9 @@ struct Job {
     wire_spec: v1::JobSpec,
     points: PointSet,
     wire_points: v1::Points,
+    /// The job's objective prepared for its points, as a worker prepares it:
+    /// every cost a worker reports is recomputed with it.
+    problem: Arc<Evaluator>,
     driver: EpochDriver,
     islands: Vec<Slot>,
     /// Every island's input for the current epoch (`driver.epoch()`).
@@ -271,6 +277,15 @@ impl Job {
         }
         best
     }
+}
+
+/// Whose time limit a job ran past.
+#[derive(Clone, Copy, Debug)]
+enum Overtime {
+    /// `--max-job-seconds`.
+    Coordinator,
+    /// The job's `termination.time_limit`.
+    Job,
 }
 
 pub(crate) fn now_ms() -> i64 {
@@ -496,6 +511,7 @@ impl Engine {
             id: row.id,
             wire_id: format_job_id(row.id),
             wire_points: points_to_proto(points.points()),
+            problem: Arc::new(spec.problem(&delaunay(&points))),
             points,
             spec,
             wire_spec,
@@ -614,12 +630,14 @@ impl Engine {
         let f = Finish { state, stop_reason: 0, error: error.to_string(), result: None };
         self.store.finish_job(id, &f, now_ms(), (seq, ev.encode_to_vec()))?;
         self.publish(id, seq, ev, true);
-        self.forget(id);
+        let why = if state == JobState::Cancelled { drop_job::Reason::Cancelled } else { drop_job::Reason::Failed };
+        self.forget(id, why);
         self.admit()
     }
 
-    /// Removes a finished job from memory and from every worker.
-    fn forget(&mut self, id: JobId) {
+    /// Removes a finished job from memory and from every worker (which stops
+    /// the job's epochs still running there).
+    fn forget(&mut self, id: JobId, why: drop_job::Reason) {
         self.jobs.remove(&id);
         self.shared.live.lock().map(|mut l| l.remove(&id)).ok();
         let wire = format_job_id(id);
@@ -629,7 +647,8 @@ impl Engine {
             if let Some(worker) = self.workers.get_mut(&w) {
                 worker.loaded.remove(&id);
             }
-            self.send(w, coordinator_message::Msg::DropJob(v1::DropJob { job_id: wire.clone(), islands: vec![] }));
+            let drop = v1::DropJob { job_id: wire.clone(), islands: vec![], reason: why as i32 };
+            self.send(w, coordinator_message::Msg::DropJob(drop));
         }
     }
 
@@ -859,37 +878,60 @@ impl Engine {
                 }
             }
         }
-        let mut overtime = Vec::new();
-        if let Some(limit) = self.cfg.limits.max_job_time {
-            overtime.extend(self.jobs.values().filter(|job| job.elapsed() > limit).map(|job| job.id));
-        }
+        // A job past its own time limit or the coordinator's wall-time limit
+        // stops now, even in the middle of an epoch (the job's time limit is
+        // otherwise only read at epoch boundaries).
+        let overtime: Vec<(JobId, Overtime)> = self
+            .jobs
+            .values()
+            .filter_map(|job| {
+                let elapsed = job.elapsed();
+                if self.cfg.limits.max_job_time.is_some_and(|limit| elapsed > limit) {
+                    Some((job.id, Overtime::Coordinator))
+                } else if job.spec.termination.time_limit.is_some_and(|limit| elapsed > limit) {
+                    Some((job.id, Overtime::Job))
+                } else {
+                    None
+                }
+            })
+            .collect();
         for w in late {
             self.lose_worker(w, "an epoch overran its deadline")?;
         }
-        for id in overtime {
-            self.end_overtime(id)?;
+        for (id, which) in overtime {
+            self.end_overtime(id, which)?;
         }
         Ok(())
     }
 
-    /// Ends a job that ran past the coordinator's wall-time limit: SUCCEEDED
-    /// with the best member of the epochs finished so far and the reason
-    /// `WALL_TIME_LIMIT`, or FAILED when no epoch finished (there is no result).
-    fn end_overtime(&mut self, id: JobId) -> Result<(), StoreError> {
-        let limit = self.cfg.limits.max_job_time.unwrap_or_default();
+    /// Ends a job that ran past a time limit, its epoch in flight stopped on
+    /// the workers: SUCCEEDED with the best member of the epochs finished so
+    /// far and the reason `WALL_TIME_LIMIT` (the coordinator's) or
+    /// `TIME_LIMIT` (the job's), or FAILED when no epoch finished (there is
+    /// no result).
+    fn end_overtime(&mut self, id: JobId, which: Overtime) -> Result<(), StoreError> {
         let Some(job) = self.jobs.get_mut(&id) else { return Ok(()) };
+        let (limit, stop) = match which {
+            Overtime::Coordinator => (self.cfg.limits.max_job_time.unwrap_or_default(), v1::StopReason::WallTimeLimit),
+            Overtime::Job => (job.spec.termination.time_limit.unwrap_or_default(), v1::StopReason::TimeLimit),
+        };
         let Some((island, best)) = job.best() else {
-            let reason = format!(
-                "no epoch finished within the coordinator's wall-time limit of {} s (--max-job-seconds)",
-                limit.as_secs_f64()
-            );
+            let reason = match which {
+                Overtime::Coordinator => format!(
+                    "no epoch finished within the coordinator's wall-time limit of {} s (--max-job-seconds)",
+                    limit.as_secs_f64()
+                ),
+                Overtime::Job => {
+                    format!("no epoch finished within the job's time limit of {} s", limit.as_secs_f64())
+                }
+            };
             return self.end_running(id, JobState::Failed, &reason);
         };
         let result = StoredBest { island, cost: best.individual.cost, member: best.member.encode_to_vec() };
-        tracing::info!(job = %job.wire_id, cost = result.cost, ?limit, "job stopped at the wall-time limit");
+        tracing::info!(job = %job.wire_id, cost = result.cost, ?limit, ?stop, "job stopped at its time limit");
         let seq = job.next_seq;
         job.next_seq += 1;
-        let reason = v1::StopReason::WallTimeLimit as i32;
+        let reason = stop as i32;
         let mut ev = state_event(id, seq, JobState::Succeeded, None, "");
         if let Some(job_event::Event::State(s)) = &mut ev.event {
             s.stop_reason = reason;
@@ -897,7 +939,7 @@ impl Engine {
         let f = Finish { state: JobState::Succeeded, stop_reason: reason, error: String::new(), result: Some(result) };
         self.store.finish_job(id, &f, now_ms(), (seq, ev.encode_to_vec()))?;
         self.publish(id, seq, ev, true);
-        self.forget(id);
+        self.forget(id, drop_job::Reason::TimeLimit);
         self.admit()
     }
 
@@ -1102,7 +1144,9 @@ impl Engine {
                 commit.inputs =
                     job.inputs.iter().enumerate().map(|(i, inp)| (i as u32, e + 1, inp.encode_to_vec())).collect();
                 tracing::debug!(job = %job.wire_id, epoch = e + 1, best = job.driver.best_cost(), "epoch finished");
-                self.store.commit_epoch(&commit, now_ms())?;
+                if let Err(err) = self.store.commit_epoch(&commit, now_ms()) {
+                    return self.input_failure(id, seq, err);
+                }
                 self.timings.commits += 1;
                 self.timings.commit_time += t.elapsed();
                 self.publish(id, seq, progress, false);
@@ -1123,15 +1167,30 @@ impl Engine {
                     result: Some(StoredBest { island, cost, member: member.encode_to_vec() }),
                 });
                 tracing::info!(job = %job.wire_id, generations = job.driver.generation(), cost, ?reason, "job succeeded");
-                self.store.commit_epoch(&commit, now_ms())?;
+                if let Err(err) = self.store.commit_epoch(&commit, now_ms()) {
+                    return self.input_failure(id, seq, err);
+                }
                 self.timings.commits += 1;
                 self.timings.commit_time += t.elapsed();
                 self.publish(id, seq, progress, false);
                 self.publish(id, fseq, fin, true);
-                self.forget(id);
+                self.forget(id, drop_job::Reason::Finished);
                 self.admit()
             }
         }
+    }
+
+    /// A failed epoch commit: the job fails when what it tried to store was
+    /// at fault (the transaction was rolled back whole); any other store
+    /// failure stops the coordinator.
+    fn input_failure(&mut self, id: JobId, seq: u64, err: StoreError) -> Result<(), StoreError> {
+        if !err.caused_by_input() {
+            return Err(err);
+        }
+        if let Some(job) = self.jobs.get_mut(&id) {
+            job.next_seq = seq; // the events of the rolled-back commit were never stored
+        }
+        self.end_running(id, JobState::Failed, &format!("cannot store the epoch: {err}"))
     }
 
     /// At an epoch boundary: moves islands of `id` from crowded workers to
@@ -1177,7 +1236,8 @@ impl Engine {
                     wk.loaded.remove(&id);
                 }
             }
-            self.send(from, coordinator_message::Msg::DropJob(v1::DropJob { job_id: wire, islands }));
+            let drop = v1::DropJob { job_id: wire, islands, reason: drop_job::Reason::Moved as i32 };
+            self.send(from, coordinator_message::Msg::DropJob(drop));
         }
     }
 
@@ -1221,10 +1281,45 @@ fn decode_best(points: &PointSet, bytes: &[u8]) -> Result<Best, String> {
     Ok(Best { member, individual })
 }
 
+/// A member from a worker: a valid mesh of the job's points whose cost is
+/// finite and is, bit for bit, the cost the coordinator computes for it (a
+/// full evaluation with the job's objective, as the worker's island prices it).
+fn checked_member(job: &Job, m: &v1::Member) -> Result<Individual, String> {
+    let individual = member_from_proto(&job.points, m).map_err(|e| e.to_string())?;
+    check_cost(job, &individual.tri, m.cost)?;
+    Ok(individual)
+}
+
+fn check_cost(job: &Job, tri: &trivolve_geom::Triangulation, reported: f64) -> Result<(), String> {
+    if !reported.is_finite() {
+        return Err(format!("cost: {reported} is not finite"));
+    }
+    let recomputed = job.problem.cost(tri);
+    if recomputed.to_bits() != reported.to_bits() {
+        return Err(format!("cost: {reported} reported, the mesh costs {recomputed}"));
+    }
+    Ok(())
+}
+
+/// A checkpoint as a worker would restore it (`Island::restore`: valid
+/// meshes, the population size), every member's and the best's cost
+/// recomputed: a poisoned checkpoint is the sender's fault, found now rather
+/// than by the worker that restores it later.
+fn check_checkpoint(job: &Job, wire: &v1::IslandCheckpoint) -> Result<(), String> {
+    use rayon::prelude::*;
+    let cp = checkpoint_from_proto(wire).map_err(|e| format!("checkpoint.{e}"))?;
+    let island = trivolve_evolve::Island::restore(&job.points, job.problem.clone(), job.spec.evolve.clone(), &cp)
+        .map_err(|e| format!("checkpoint: {e}"))?;
+    island.population().par_iter().enumerate().try_for_each(|(k, m)| {
+        check_cost(job, &m.tri, m.cost).map_err(|e| format!("checkpoint.population[{k}].{e}"))
+    })?;
+    check_cost(job, &island.best().tri, island.best().cost).map_err(|e| format!("checkpoint.best.{e}"))
+}
+
 /// Checks an island's report against what was asked: the epoch, one
-/// statistic per generation, `migrants` valid elites best first, and the
-/// best and checkpoint when they were requested. Nothing from the network is
-/// used before this.
+/// finite statistic per generation, `migrants` valid elites best first, and
+/// the best and checkpoint when they were requested, every cost recomputed
+/// (see [`checked_member`]). Nothing from the network is used before this.
 fn check_epoch(job: &Job, i: usize, msg: v1::EpochDone, worker: String) -> Result<Done, String> {
     let e = job.epoch();
     if msg.epoch != e {
@@ -1234,12 +1329,17 @@ fn check_epoch(job: &Job, i: usize, msg: v1::EpochDone, worker: String) -> Resul
     if msg.stats.len() as u64 != generations {
         return Err(format!("{} statistics for {generations} generations", msg.stats.len()));
     }
+    for (k, st) in msg.stats.iter().enumerate() {
+        if ![st.best_ever, st.best, st.mean, st.worst].iter().all(|v| v.is_finite()) {
+            return Err(format!("stats[{k}]: a cost is not finite"));
+        }
+    }
     let migrants = job.spec.archipelago.migrants;
     if msg.elites.len() != migrants {
         return Err(format!("{} elites, {migrants} were asked", msg.elites.len()));
     }
     for (k, m) in msg.elites.iter().enumerate() {
-        member_from_proto(&job.points, m).map_err(|err| format!("elites[{k}].{err}"))?;
+        checked_member(job, m).map_err(|err| format!("elites[{k}].{err}"))?;
     }
     let costs: Vec<f64> = msg.elites.iter().map(|m| m.cost).collect();
     if costs.windows(2).any(|w| w[0].total_cmp(&w[1]).is_gt()) {
@@ -1247,7 +1347,7 @@ fn check_epoch(job: &Job, i: usize, msg: v1::EpochDone, worker: String) -> Resul
     }
     let best = match msg.best {
         Some(member) => {
-            let individual = member_from_proto(&job.points, &member).map_err(|err| format!("best.{err}"))?;
+            let individual = checked_member(job, &member).map_err(|err| format!("best.{err}"))?;
             Some(Best { member, individual })
         }
         None if job.bests[i].is_none() => return Err("the island's best was asked and not sent".into()),
@@ -1259,10 +1359,10 @@ fn check_epoch(job: &Job, i: usize, msg: v1::EpochDone, worker: String) -> Resul
         }
     }
     if let Some(cp) = &msg.checkpoint {
-        // Its meshes are validated by the worker that restores it (`Island::restore`).
         if cp.population.len() != job.spec.evolve.population || cp.island as usize != i || cp.rng_seed.len() != 32 {
             return Err("the checkpoint is not of this island".into());
         }
+        check_checkpoint(job, cp)?;
     }
     Ok(Done {
         elites: msg.elites,

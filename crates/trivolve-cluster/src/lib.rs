@@ -52,7 +52,7 @@ pub use client::{check_health, Client};
 pub use config::{CoordinatorConfig, Fault, Gate, Limits, WorkerConfig};
 pub use coordinator::Coordinator;
 pub use engine::{EpochTimings, Snapshot, WorkerId, WorkerInfo};
-pub use tls::TlsIdentity;
+pub use tls::{Dial, TlsIdentity};
 /// The gRPC status a [`Client`] call fails with.
 pub use tonic::{Code, Status};
 pub use worker::Worker;

@@ -51,6 +51,21 @@ pub enum StoreError {
     Corrupt(String),
 }
 
+impl StoreError {
+    /// Whether the write failed because of what was written (a constraint,
+    /// a value too big), not because of the store: that job fails, the
+    /// coordinator goes on.
+    pub fn caused_by_input(&self) -> bool {
+        match self {
+            StoreError::Sqlite(rusqlite::Error::SqliteFailure(e, _)) => {
+                matches!(e.code, rusqlite::ErrorCode::ConstraintViolation | rusqlite::ErrorCode::TooBig)
+            }
+            StoreError::Sqlite(rusqlite::Error::ToSqlConversionFailure(_)) => true,
+            _ => false,
+        }
+    }
+}
+
 /// One row of `jobs`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct JobRow {

@@ -28,18 +28,70 @@ impl TlsIdentity {
     }
 }
 
+/// The environment variable that, set to `1`, lets a client or worker send
+/// its token over plaintext `http://` to a non-loopback address (the CLI's
+/// `--allow-plaintext`).
+pub const ALLOW_PLAINTEXT_ENV: &str = "TRIVOLVE_ALLOW_PLAINTEXT";
+
+/// How a client or worker dials the coordinator.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Dial<'a> {
+    /// The CA certificate (PEM) to trust for `https://`; `None`: the system's roots.
+    pub ca_pem: Option<&'a [u8]>,
+    /// A bearer token will be sent.
+    pub token: bool,
+    /// Send it even over plaintext to a non-loopback address.
+    pub allow_plaintext: bool,
+}
+
+/// `url` with its scheme checked and lowercased: only `http://` and
+/// `https://` (any case); and whether it is TLS. A token is sent over
+/// plaintext only to a loopback address, or when `dial.allow_plaintext`.
+pub fn check_url(url: &str, dial: &Dial<'_>) -> Result<(String, bool), String> {
+    let shown: String = url.chars().take(200).collect();
+    let (scheme, rest) = url.split_once("://").ok_or_else(|| {
+        format!("{shown}: not a URL; a coordinator URL starts with http:// or https://, e.g. http://127.0.0.1:7070")
+    })?;
+    let https = match scheme.to_ascii_lowercase().as_str() {
+        "http" => false,
+        "https" => true,
+        _ => {
+            let scheme: String = scheme.chars().take(40).collect();
+            return Err(format!(
+                "{shown}: the scheme {scheme}:// is not accepted; a coordinator URL starts with http:// (plaintext) or \
+                 https:// (TLS)"
+            ));
+        }
+    };
+    let normalized = format!("{}://{rest}", if https { "https" } else { "http" });
+    if !https && dial.token && !dial.allow_plaintext {
+        let uri: http::Uri = normalized.parse().map_err(|e| format!("{shown}: {e}"))?;
+        let host = uri.host().unwrap_or("").trim_start_matches('[').trim_end_matches(']');
+        let loopback =
+            host.eq_ignore_ascii_case("localhost") || host.parse::<std::net::IpAddr>().is_ok_and(|ip| ip.is_loopback());
+        if !loopback {
+            return Err(format!(
+                "{shown}: the token would travel in plaintext to a non-loopback address; use https://, or \
+                 --allow-plaintext ({ALLOW_PLAINTEXT_ENV}=1) on a private network"
+            ));
+        }
+    }
+    Ok((normalized, https))
+}
+
 /// An endpoint for `url` with the settings clients and workers share: TLS
-/// for `https://` (trusting `ca_pem`, or the system's roots without it),
-/// large flow-control windows, no Nagle. `http://` with a CA is refused: the
-/// caller asked for TLS and would not get it.
-pub(crate) fn endpoint(url: &str, ca_pem: Option<&[u8]>) -> Result<Endpoint, String> {
-    let endpoint = Endpoint::from_shared(url.to_string())
+/// for `https://` (trusting `dial.ca_pem`, or the system's roots without
+/// it), large flow-control windows, no Nagle. The URL is checked by
+/// [`check_url`]; `http://` with a CA is refused: the caller asked for TLS
+/// and would not get it.
+pub(crate) fn endpoint(url: &str, dial: &Dial<'_>) -> Result<Endpoint, String> {
+    let (url, https) = check_url(url, dial)?;
+    let endpoint = Endpoint::from_shared(url)
         .map_err(|e| e.to_string())?
         .tcp_nodelay(true)
         .initial_stream_window_size(crate::coordinator::STREAM_WINDOW)
         .initial_connection_window_size(crate::coordinator::CONNECTION_WINDOW);
-    let https = url.starts_with("https://");
-    match (https, ca_pem) {
+    match (https, dial.ca_pem) {
         (false, None) => Ok(endpoint),
         (false, Some(_)) => Err("a CA certificate was given but the URL is not https://".into()),
         (true, ca) => {
@@ -49,5 +101,33 @@ pub(crate) fn endpoint(url: &str, ca_pem: Option<&[u8]>) -> Result<Endpoint, Str
             };
             endpoint.tls_config(tls).map_err(|e| crate::client::error_chain(&e))
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn only_http_and_https_urls_are_accepted_in_any_case() {
+        let d = Dial::default();
+        assert_eq!(check_url("HTTPS://example.org:7070", &d).unwrap(), ("https://example.org:7070".into(), true));
+        assert_eq!(check_url("Http://10.0.0.1:1", &d).unwrap(), ("http://10.0.0.1:1".into(), false));
+        for bad in ["grpcs://example.org:7070", "tls://example.org:1", "ftp://x:1", "example.org:7070"] {
+            let e = check_url(bad, &d).unwrap_err();
+            assert!(e.contains("http:// or https://") || e.contains("http:// (plaintext)"), "{bad}: {e}");
+        }
+    }
+
+    #[test]
+    fn a_token_goes_over_plaintext_only_to_loopback_unless_allowed() {
+        let token = Dial { token: true, ..Dial::default() };
+        for ok in ["http://127.0.0.1:7070", "http://localhost:1", "http://[::1]:7070", "https://10.1.2.3:1"] {
+            assert!(check_url(ok, &token).is_ok(), "{ok}");
+        }
+        let e = check_url("http://10.1.2.3:7070", &token).unwrap_err();
+        assert!(e.contains("--allow-plaintext") && e.contains(ALLOW_PLAINTEXT_ENV), "{e}");
+        assert!(check_url("http://10.1.2.3:7070", &Dial { allow_plaintext: true, ..token }).is_ok());
+        assert!(check_url("http://10.1.2.3:7070", &Dial::default()).is_ok(), "no token, nothing to protect");
     }
 }

@@ -13,6 +13,12 @@
 //! this reaches the numbers: an island is the same `trivolve_evolve::Island`
 //! as in the local archipelago.
 //!
+//! `DropJob` stops the job's island epochs at once, wherever they are
+//! (initialization, replay, a generation, waiting for a thread): every task
+//! carries a [`StopFlag`] the drop raises, the island returns at its next
+//! safe point, its result is discarded and nothing is answered. The thread
+//! and the memory are free for the next epoch of any job.
+//!
 //! The worker holds no durable state. When its stream ends (coordinator
 //! restart, network, or the coordinator dropping it), it forgets everything
 //! and dials again with growing delays; the coordinator restarts its islands
@@ -31,10 +37,10 @@ use std::time::{Duration, Instant};
 use tokio::sync::{mpsc, oneshot, Notify};
 use tonic::transport::Channel;
 use trivolve_criteria::Evaluator;
-use trivolve_evolve::{Island, RunSpec};
+use trivolve_evolve::{Island, RunSpec, StopFlag, StopReason};
 use trivolve_geom::{delaunay, DuplicatePolicy, PointSet};
 use trivolve_proto::v1::cluster_client::ClusterClient;
-use trivolve_proto::v1::{self, coordinator_message, run_epoch, task_failed, worker_message};
+use trivolve_proto::v1::{self, coordinator_message, drop_job, run_epoch, task_failed, worker_message};
 use trivolve_proto::{
     checkpoint_from_proto, checkpoint_to_proto, member_from_proto, member_to_proto, point_set_from_proto,
     run_spec_from_job_spec, stats_to_proto, PROTOCOL_VERSION,
@@ -52,8 +58,8 @@ struct JobCtx {
     points: PointSet,
     spec: RunSpec,
     problem: OnceLock<Arc<Evaluator>>,
-    /// Set by `DropJob`: running tasks discard their results.
-    dropped: AtomicBool,
+    /// Raised by `DropJob` of the whole job: its tasks stop and discard their results.
+    stop: StopFlag,
 }
 
 impl JobCtx {
@@ -69,11 +75,19 @@ struct Held {
     epochs: u64,
 }
 
+/// A task's key: job, island, task number.
+type TaskKey = (String, u32, u64);
+
 /// What one connection to the coordinator holds; a new session starts empty.
 #[derive(Default)]
 struct Session {
     jobs: Mutex<HashMap<String, Result<Arc<JobCtx>, String>>>,
+    /// Islands between epochs. `DropJob` takes this lock while it raises
+    /// stop flags, so a task that saw no flag puts its island back before
+    /// the drop removes it.
     islands: Mutex<HashMap<(String, u32), Held>>,
+    /// The stop flag of every task received and not yet finished.
+    tasks: Mutex<HashMap<TaskKey, StopFlag>>,
 }
 
 /// Island epochs on the pool, and those waiting for a thread.
@@ -150,7 +164,7 @@ impl Worker {
             .map_err(ClusterError::Runtime)?;
         AddToken::new(cfg.token.as_deref()).map_err(ClusterError::Token)?;
         // A URL or CA that can never work is an error now, not a retry loop.
-        crate::tls::endpoint(&cfg.coordinator, cfg.ca_pem.as_deref())
+        crate::tls::endpoint(&cfg.coordinator, &cfg.dial())
             .map_err(|e| ClusterError::Connect(cfg.coordinator.clone(), e))?;
         let handle = runtime.handle().clone();
         let shared = Arc::new(Shared {
@@ -200,6 +214,11 @@ impl Worker {
     /// Epochs replayed so far (after a fresh start or a restore).
     pub fn replays(&self) -> u64 {
         self.shared.replays.load(Ordering::Relaxed)
+    }
+
+    /// Island epochs received and not yet finished (running or waiting for a thread).
+    pub fn busy(&self) -> u32 {
+        self.shared.busy.load(Ordering::Relaxed)
     }
 
     /// Islands in memory now.
@@ -271,6 +290,8 @@ fn metrics_endpoint(
 
 async fn main_loop(shared: Arc<Shared>) {
     let mut delay = shared.cfg.reconnect_min;
+    // The same failure again (the coordinator still unreachable) is said once.
+    let mut last_error: Option<String> = None;
     loop {
         if shared.killed.load(Ordering::SeqCst) {
             return;
@@ -284,8 +305,17 @@ async fn main_loop(shared: Arc<Shared>) {
             return;
         }
         match outcome {
-            Ok(()) => tracing::warn!(coordinator = %shared.cfg.coordinator, "stream to the coordinator ended"),
-            Err(e) => tracing::warn!(coordinator = %shared.cfg.coordinator, error = %e, "no stream to the coordinator"),
+            Ok(()) => {
+                last_error = None;
+                tracing::warn!(coordinator = %shared.cfg.coordinator, "stream to the coordinator ended");
+            }
+            Err(e) if last_error.as_ref() == Some(&e) => {
+                tracing::debug!(error = %e, "still no stream to the coordinator")
+            }
+            Err(e) => {
+                tracing::warn!(error = %e, "no stream to the coordinator; retrying");
+                last_error = Some(e);
+            }
         }
         if let Ok(mut c) = shared.current.lock() {
             *c = None;
@@ -304,13 +334,13 @@ async fn main_loop(shared: Arc<Shared>) {
 /// One connection: hello, welcome, then work until the stream ends.
 async fn session(shared: Arc<Shared>) -> Result<(), String> {
     let cfg = &shared.cfg;
-    let channel: Channel = crate::tls::endpoint(&cfg.coordinator, cfg.ca_pem.as_deref())
+    let channel: Channel = crate::tls::endpoint(&cfg.coordinator, &cfg.dial())
         .map_err(|e| format!("{}: {e}", cfg.coordinator))?
         .connect_timeout(Duration::from_secs(5))
         .http2_keep_alive_interval(Duration::from_secs(20))
         .connect()
         .await
-        .map_err(|e| format!("cannot connect: {}", crate::client::error_chain(&e)))?;
+        .map_err(|e| format!("cannot connect to {}: {}", cfg.coordinator, crate::client::error_chain(&e)))?;
     let token = AddToken::new(cfg.token.as_deref())?;
     let mut client = ClusterClient::with_interceptor(channel, token)
         .max_decoding_message_size(cfg.max_message_bytes)
@@ -373,8 +403,12 @@ async fn session(shared: Arc<Shared>) -> Result<(), String> {
             }
             Some(coordinator_message::Msg::RunEpoch(run)) => {
                 let ctx = session.jobs.lock().ok().and_then(|j| j.get(&run.job_id).cloned());
+                let stop = StopFlag::new();
+                if let Ok(mut tasks) = session.tasks.lock() {
+                    tasks.insert((run.job_id.clone(), run.island, run.task), stop.clone());
+                }
                 shared.busy.fetch_add(1, Ordering::Relaxed);
-                submit(&shared, Task { session: session.clone(), ctx, run, out: out.clone() });
+                submit(&shared, Task { session: session.clone(), ctx, run, stop, out: out.clone() });
             }
             Some(coordinator_message::Msg::DropJob(drop)) => forget(&session, &drop),
             Some(coordinator_message::Msg::Welcome(_)) | None => {}
@@ -414,6 +448,8 @@ struct Task {
     session: Arc<Session>,
     ctx: Option<Result<Arc<JobCtx>, String>>,
     run: v1::RunEpoch,
+    /// Raised by `DropJob` (of the job, or of this island).
+    stop: StopFlag,
     out: Out,
 }
 
@@ -446,7 +482,10 @@ fn spawn_task(shared: Arc<Shared>, task: Task) {
             // An epoch of a session that has ended is abandoned.
             let current = pool_shared.current.lock().ok().and_then(|c| c.clone());
             if current.is_some_and(|c| Arc::ptr_eq(&c, &t.session)) {
-                run_task(&pool_shared, &t.session, t.ctx, t.run, &t.out);
+                run_task(&pool_shared, &t.session, t.ctx, &t.run, &t.stop, &t.out);
+            }
+            if let Ok(mut tasks) = t.session.tasks.lock() {
+                tasks.remove(&(t.run.job_id.clone(), t.run.island, t.run.task));
             }
             pool_shared.busy.fetch_sub(1, Ordering::Relaxed);
             // The next waiting epoch runs on this thread; otherwise free the slot.
@@ -466,19 +505,50 @@ fn load_job(load: &v1::LoadJob) -> Result<JobCtx, String> {
     let points = point_set_from_proto(points, DuplicatePolicy::Refuse).map_err(|e| format!("load_job.points.{e}"))?;
     let spec = load.spec.as_ref().ok_or("load_job.spec: required")?;
     let spec = run_spec_from_job_spec(spec).map_err(|e| format!("load_job.spec.{e}"))?;
-    Ok(JobCtx { points, spec, problem: OnceLock::new(), dropped: AtomicBool::new(false) })
+    Ok(JobCtx { points, spec, problem: OnceLock::new(), stop: StopFlag::new() })
 }
 
+/// `DropJob`: stops the named islands' tasks (running or waiting), forgets
+/// those islands and, for the whole job, its points and problem.
 fn forget(session: &Session, drop: &v1::DropJob) {
-    if let Ok(mut islands) = session.islands.lock() {
-        islands.retain(|(job, i), _| job != &drop.job_id || !(drop.islands.is_empty() || drop.islands.contains(i)));
+    let named = |job: &str, i: u32| job == drop.job_id && (drop.islands.is_empty() || drop.islands.contains(&i));
+    let Ok(mut islands) = session.islands.lock() else { return };
+    let before = islands.len();
+    islands.retain(|(job, i), _| !named(job, *i));
+    let freed = before - islands.len();
+    let mut stopped = 0;
+    if let Ok(tasks) = session.tasks.lock() {
+        for ((job, i, _), stop) in tasks.iter() {
+            if named(job, *i) {
+                stop.raise(StopReason::Interrupted);
+                stopped += 1;
+            }
+        }
     }
     if drop.islands.is_empty() {
         if let Ok(mut jobs) = session.jobs.lock() {
             if let Some(Ok(ctx)) = jobs.remove(&drop.job_id) {
-                ctx.dropped.store(true, Ordering::SeqCst);
+                ctx.stop.raise(StopReason::Interrupted);
             }
         }
+    }
+    drop_log(drop, freed, stopped);
+}
+
+fn drop_log(drop: &v1::DropJob, freed: usize, stopped: usize) {
+    let why = match drop_job::Reason::try_from(drop.reason) {
+        Ok(drop_job::Reason::Finished) => "finished",
+        Ok(drop_job::Reason::Cancelled) => "cancelled",
+        Ok(drop_job::Reason::Failed) => "failed",
+        Ok(drop_job::Reason::TimeLimit) => "stopped at its time limit",
+        Ok(drop_job::Reason::Moved) => "moved to another worker",
+        Ok(drop_job::Reason::Unspecified) | Err(_) => "dropped",
+    };
+    let islands = if drop.islands.is_empty() { String::from("all") } else { format!("{:?}", drop.islands) };
+    if stopped > 0 || matches!(drop_job::Reason::try_from(drop.reason), Ok(drop_job::Reason::Cancelled)) {
+        tracing::info!(job = %drop.job_id, %islands, islands_freed = freed, epochs_stopped = stopped, "job {why}: its islands are dropped");
+    } else {
+        tracing::debug!(job = %drop.job_id, %islands, islands_freed = freed, "job {why}: its islands are dropped");
     }
 }
 
@@ -494,29 +564,41 @@ fn failed(run: &v1::RunEpoch, kind: task_failed::Kind, reason: String) -> v1::Wo
     }
 }
 
-/// Runs one `RunEpoch` on the calling pool thread and sends the answer.
+/// Runs one `RunEpoch` on the calling pool thread and sends the answer
+/// (none when the task was stopped).
 fn run_task(
     shared: &Shared,
     session: &Arc<Session>,
     ctx: Option<Result<Arc<JobCtx>, String>>,
-    run: v1::RunEpoch,
+    run: &v1::RunEpoch,
+    stop: &StopFlag,
     out: &Out,
 ) {
+    let epoch_no = run.current.as_ref().map_or(0, |c| c.epoch);
+    let stopped = || {
+        tracing::info!(job = %run.job_id, island = run.island, epoch = epoch_no, "epoch stopped: the job was dropped");
+    };
     let reply = match ctx {
-        None => failed(&run, task_failed::Kind::MissingState, format!("{} was never loaded", run.job_id)),
-        Some(Err(e)) => failed(&run, task_failed::Kind::JobError, e),
+        None => failed(run, task_failed::Kind::MissingState, format!("{} was never loaded", run.job_id)),
+        Some(Err(e)) => failed(run, task_failed::Kind::JobError, e),
         Some(Ok(ctx)) => {
-            let outcome = catch_unwind(AssertUnwindSafe(|| epoch(shared, session, &ctx, &run)));
+            if stop.is_raised() || ctx.stop.is_raised() {
+                return stopped();
+            }
+            // One flag for the island to read: the task's, raised also when the
+            // whole job goes (`forget` raises both under the islands lock).
+            let outcome = catch_unwind(AssertUnwindSafe(|| epoch(shared, session, &ctx, run, stop)));
             match outcome {
-                Ok(Ok(done)) => done,
-                Ok(Err((kind, reason))) => failed(&run, kind, reason),
+                Ok(Ok(Some(done))) => done,
+                Ok(Ok(None)) => return stopped(),
+                Ok(Err((kind, reason))) => failed(run, kind, reason),
                 Err(panic) => {
                     let what = panic
                         .downcast_ref::<String>()
                         .cloned()
                         .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
                         .unwrap_or_else(|| "unknown panic".into());
-                    failed(&run, task_failed::Kind::JobError, format!("the island panicked: {what}"))
+                    failed(run, task_failed::Kind::JobError, format!("the island panicked: {what}"))
                 }
             }
         }
@@ -524,7 +606,7 @@ fn run_task(
     if shared.killed.load(Ordering::SeqCst) {
         return;
     }
-    let epoch = run.current.as_ref().map_or(0, |c| c.epoch);
+    let epoch = epoch_no;
     match &shared.cfg.fault {
         Some(Fault::DieBeforeReporting { epoch: at }) if epoch >= *at => {
             if !shared.fault_fired.swap(true, Ordering::SeqCst) {
@@ -541,8 +623,11 @@ fn run_task(
             tracing::warn!(job = %run.job_id, island = run.island, epoch, "fault: the worker goes silent");
             shared.silent.store(true, Ordering::SeqCst);
         }
-        Some(Fault::Hold { epoch: at, gate }) if epoch >= *at => gate.pass(),
+        Some(Fault::Hold { epoch: at, gate }) if epoch >= *at => gate.pass_until(stop),
         _ => {}
+    }
+    if stop.is_raised() {
+        return stopped();
     }
     if shared.killed.load(Ordering::SeqCst) || shared.silent.load(Ordering::SeqCst) {
         return;
@@ -560,8 +645,15 @@ fn job_error(reason: String) -> TaskError {
     (task_failed::Kind::JobError, reason)
 }
 
-/// The island's work for one `RunEpoch`; see the module docs.
-fn epoch(shared: &Shared, session: &Session, ctx: &JobCtx, run: &v1::RunEpoch) -> Result<v1::WorkerMessage, TaskError> {
+/// The island's work for one `RunEpoch`; see the module docs. `None`: `stop`
+/// was raised, the island is discarded.
+fn epoch(
+    shared: &Shared,
+    session: &Session,
+    ctx: &JobCtx,
+    run: &v1::RunEpoch,
+    stop: &StopFlag,
+) -> Result<Option<v1::WorkerMessage>, TaskError> {
     let current = run.current.as_ref().ok_or_else(|| job_error("run_epoch.current: required".into()))?;
     let key = (run.job_id.clone(), run.island);
     let problem = ctx.problem();
@@ -572,7 +664,11 @@ fn epoch(shared: &Shared, session: &Session, ctx: &JobCtx, run: &v1::RunEpoch) -
     let first_epoch = run.replay.first().map_or(current.epoch, |r| r.epoch);
     let mut held = match &run.start {
         Some(run_epoch::Start::Fresh(_)) => {
-            Held { island: Island::new(&ctx.points, problem, spec.evolve.clone(), spec.seed, run.island), epochs: 0 }
+            let island = Island::new_until(&ctx.points, problem, spec.evolve.clone(), spec.seed, run.island, stop);
+            if stop.is_raised() {
+                return Ok(None);
+            }
+            Held { island, epochs: 0 }
         }
         Some(run_epoch::Start::Checkpoint(cp)) => {
             let cp = checkpoint_from_proto(cp).map_err(|e| job_error(format!("run_epoch.checkpoint.{e}")))?;
@@ -611,7 +707,9 @@ fn epoch(shared: &Shared, session: &Session, ctx: &JobCtx, run: &v1::RunEpoch) -
         if input.epoch != held.epochs {
             return Err(job_error(format!("replay of epoch {} after epoch {}", input.epoch, held.epochs)));
         }
-        held.island.evolve(input.generations, &immigrants(input)?, emigrants);
+        if held.island.evolve_until(input.generations, &immigrants(input)?, emigrants, stop).interrupted {
+            return Ok(None);
+        }
         held.epochs += 1;
         shared.replays.fetch_add(1, Ordering::Relaxed);
     }
@@ -620,7 +718,23 @@ fn epoch(shared: &Shared, session: &Session, ctx: &JobCtx, run: &v1::RunEpoch) -
     }
     let before = held.island.best().cost.to_bits();
     let started = Instant::now();
-    let result = held.island.evolve(current.generations, &immigrants(current)?, emigrants);
+    let result = match &shared.cfg.fault {
+        Some(Fault::HoldMidEpoch { epoch: at, gate })
+            if current.epoch >= *at && current.generations > 1 && !shared.fault_fired.swap(true, Ordering::SeqCst) =>
+        {
+            // Exactly `evolve`: the rest of an epoch is an epoch without immigrants.
+            let mut first = held.island.evolve_until(1, &immigrants(current)?, emigrants, stop);
+            tracing::warn!(job = %run.job_id, island = run.island, epoch = current.epoch, "fault: the epoch is held");
+            gate.pass_until(stop);
+            let rest = held.island.evolve_until(current.generations - 1, &[], emigrants, stop);
+            first.stats.extend(rest.stats);
+            trivolve_evolve::Epoch { elites: rest.elites, stats: first.stats, interrupted: rest.interrupted }
+        }
+        _ => held.island.evolve_until(current.generations, &immigrants(current)?, emigrants, stop),
+    };
+    if result.interrupted {
+        return Ok(None);
+    }
     held.epochs += 1;
     let best = held.island.best();
     let send_best = run.want_best || best.cost.to_bits() != before;
@@ -635,11 +749,12 @@ fn epoch(shared: &Shared, session: &Session, ctx: &JobCtx, run: &v1::RunEpoch) -
         checkpoint: run.checkpoint_after.then(|| checkpoint_to_proto(&held.island.checkpoint())),
         elapsed_us: started.elapsed().as_micros() as u64,
     };
-    // Keep the island for its next epoch, unless the job went away meanwhile.
-    if !ctx.dropped.load(Ordering::SeqCst) {
-        if let Ok(mut m) = session.islands.lock() {
-            m.insert(key, held);
+    // Keep the island for its next epoch, unless it was dropped meanwhile.
+    if let Ok(mut m) = session.islands.lock() {
+        if stop.is_raised() {
+            return Ok(None);
         }
+        m.insert(key, held);
     }
-    Ok(v1::WorkerMessage { msg: Some(worker_message::Msg::EpochDone(done)) })
+    Ok(Some(v1::WorkerMessage { msg: Some(worker_message::Msg::EpochDone(done)) }))
 }

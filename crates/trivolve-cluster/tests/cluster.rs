@@ -7,7 +7,7 @@ use std::path::Path;
 use std::thread::sleep;
 use std::time::{Duration, Instant};
 
-use trivolve_cluster::{Client, Coordinator, CoordinatorConfig, Fault, Gate, Worker, WorkerConfig};
+use trivolve_cluster::{Client, Coordinator, CoordinatorConfig, Dial, Fault, Gate, Worker, WorkerConfig};
 use trivolve_criteria::Objective;
 use trivolve_evolve::{optimize, ArchipelagoSpec, EvolveSpec, RunSpec, StopReason, Termination, Topology};
 use trivolve_geom::{generate, PointSet};
@@ -298,19 +298,27 @@ fn worker_joining_mid_run_takes_islands() {
 }
 
 #[test]
-fn cancelled_job_stops_its_islands_and_frees_the_workers() {
+fn cancel_during_a_long_epoch_stops_it_and_frees_the_worker_for_the_next_job() {
     let dir = tempfile::tempdir().unwrap();
     let c = Coordinator::start(config(dir.path())).unwrap();
+    // Island 0's epoch 2 stops after one generation until the gate opens,
+    // which it never does: only the cancel can end that epoch. Island 1's
+    // epoch 2 waits for the worker's one thread meanwhile.
     let gate = Gate::new();
-    let w = worker(&c.url(), "w", Some(Fault::Hold { epoch: 2, gate: gate.clone() }));
+    let w = worker(&c.url(), "w", Some(Fault::HoldMidEpoch { epoch: 2, gate: gate.clone() }));
     wait_workers(&c, 1);
     let mut client = Client::connect(&c.url(), None).unwrap();
     let id = submit(&mut client, &points(40, 7), &spec(2, 300, 3, 1));
     assert!(gate.wait_held(LIMIT));
+    eventually("the held epoch and the waiting one", || w.busy() == 2);
+    assert_eq!(w.islands_held(), 1, "the waiting island is in memory");
     let job = client.cancel(&id).unwrap();
     assert_eq!(job.state, JobState::Cancelled as i32);
-    gate.open();
-    eventually("the worker to forget the job", || w.islands_held() == 0 && w.jobs_held() == 0);
+    eventually("the worker to stop the job's epochs and forget it", || {
+        w.busy() == 0 && w.islands_held() == 0 && w.jobs_held() == 0
+    });
+    assert!(!gate.is_open(), "the held epoch never completed");
+    assert_eq!(w.epochs_run(), 4, "epochs 0 and 1 of both islands; nothing after the cancel");
     let after = client.job(&id).unwrap();
     assert_eq!(after.state, JobState::Cancelled as i32);
     assert!(after.epoch < 100, "the job stopped");
@@ -322,6 +330,34 @@ fn cancelled_job_stops_its_islands_and_frees_the_workers() {
     let next = submit(&mut client, &pts, &s);
     assert_same_as_local(&mut client, &next, &pts, &s);
     assert!(c.snapshot().running_jobs.is_empty());
+    assert!(!gate.is_open());
+}
+
+#[test]
+fn a_jobs_time_limit_stops_its_running_epoch_and_keeps_the_best_so_far() {
+    let dir = tempfile::tempdir().unwrap();
+    let c = Coordinator::start(config(dir.path())).unwrap();
+    let gate = Gate::new();
+    let w = worker(&c.url(), "w", Some(Fault::HoldMidEpoch { epoch: 1, gate: gate.clone() }));
+    wait_workers(&c, 1);
+    let mut client = Client::connect(&c.url(), None).unwrap();
+    let mut s = spec(2, 300, 3, 1);
+    s.termination.time_limit = Some(Duration::from_millis(300));
+    let pts = points(30, 15);
+    let id = submit(&mut client, &pts, &s);
+    assert!(gate.wait_held(LIMIT));
+    // Epoch 1 never ends by itself: only the time limit can end the job.
+    let job = wait_done(&mut client, &id);
+    assert_eq!(job.state, JobState::Succeeded as i32, "{job:?}");
+    assert_eq!(job.stop_reason, v1::StopReason::TimeLimit as i32);
+    assert_eq!(job.generation, 3, "the best of epoch 0");
+    let r = client.result(&id).unwrap();
+    assert!(r.complete);
+    assert_eq!(r.stop_reason, v1::StopReason::TimeLimit as i32);
+    assert_eq!(Some(r.cost.to_bits()), job.best_cost.map(f64::to_bits));
+    mesh_from_proto(&pts, r.mesh.as_ref().unwrap()).expect("a valid mesh");
+    eventually("the worker to stop the held epoch", || w.busy() == 0 && w.islands_held() == 0 && w.jobs_held() == 0);
+    assert!(!gate.is_open());
 }
 
 #[test]
@@ -558,6 +594,7 @@ fn health_and_reflection_answer_without_a_token() {
         let names: Vec<String> = list.service.into_iter().map(|s| s.name).collect();
         assert!(names.contains(&"trivolve.v1.Jobs".to_string()), "{names:?}");
         assert!(names.contains(&"trivolve.v1.Cluster".to_string()), "{names:?}");
+        assert!(names.contains(&"grpc.health.v1.Health".to_string()), "{names:?}");
     });
 }
 
@@ -587,13 +624,14 @@ fn a_job_running_past_the_coordinators_wall_time_limit_ends_with_its_best_result
     cfg.limits.max_job_time = Some(Duration::from_millis(300));
     let c = Coordinator::start(cfg).unwrap();
     let gate = Gate::new();
-    let _w = worker(&c.url(), "w", Some(Fault::Hold { epoch: 1, gate: gate.clone() }));
+    let w = worker(&c.url(), "w", Some(Fault::HoldMidEpoch { epoch: 1, gate: gate.clone() }));
     wait_workers(&c, 1);
     let mut client = Client::connect(&c.url(), None).unwrap();
     let id = submit(&mut client, &points(30, 14), &spec(2, 30, 3, 1));
     assert!(gate.wait_held(LIMIT));
     let job = wait_done(&mut client, &id);
-    gate.open();
+    eventually("the worker to stop the held epoch", || w.busy() == 0 && w.jobs_held() == 0);
+    assert!(!gate.is_open());
     // Epoch 0 finished (3 generations), epoch 1 was held past the limit.
     assert_eq!(job.state, JobState::Succeeded as i32, "{job:?}");
     assert_eq!(job.stop_reason, v1::StopReason::WallTimeLimit as i32);
@@ -742,14 +780,22 @@ fn a_job_runs_over_tls_and_a_client_trusting_another_ca_is_refused() {
     wc.ca_pem = Some(ca.clone().into_bytes());
     let _w = Worker::start(wc).unwrap();
     wait_workers(&c, 1);
-    let mut client = Client::connect_with_ca(&c.url(), Some("client-a"), Some(ca.as_bytes())).unwrap();
+    let mut client =
+        Client::connect_with(&c.url(), Some("client-a"), &Dial { ca_pem: Some(ca.as_bytes()), ..Dial::default() })
+            .unwrap();
     let (pts, s) = (points(25, 3), spec(2, 4, 2, 6));
     let id = submit(&mut client, &pts, &s);
     assert_same_as_local(&mut client, &id, &pts, &s);
 
     // Another CA: the handshake fails, so nothing is sent at all.
     let (other_ca, _, _) = certificates();
-    let e = Client::connect_with_ca(&c.url(), Some("client-a"), Some(other_ca.as_bytes())).err().expect("refused");
+    let e = Client::connect_with(
+        &c.url(),
+        Some("client-a"),
+        &Dial { ca_pem: Some(other_ca.as_bytes()), ..Dial::default() },
+    )
+    .err()
+    .expect("refused");
     assert!(e.to_string().contains("cannot reach the coordinator"), "{e}");
     // Plain HTTP/2 to the TLS port gets no answer either.
     let plain = c.url().replace("https://", "http://");
@@ -758,7 +804,9 @@ fn a_job_runs_over_tls_and_a_client_trusting_another_ca_is_refused() {
     });
     assert!(refused.is_err());
     // A CA with an http:// URL is a mistake, said at once.
-    let e = Client::connect_with_ca(&plain, None, Some(ca.as_bytes())).err().expect("refused");
+    let e = Client::connect_with(&plain, None, &Dial { ca_pem: Some(ca.as_bytes()), ..Dial::default() })
+        .err()
+        .expect("refused");
     assert!(e.to_string().contains("not https://"), "{e}");
 }
 
@@ -771,4 +819,115 @@ fn a_bad_certificate_or_key_is_refused_at_start() {
     let e = Coordinator::start(cfg).err().expect("refused");
     assert!(e.to_string().starts_with("TLS: "), "{e}");
     assert!(!dir.path().join("trivolve.db").exists());
+}
+
+// ---- hostile workers (issue 13) ----
+
+/// What a scripted hostile worker does to its answer.
+#[derive(Clone, Copy, Debug)]
+enum Lie {
+    /// Every cost NaN.
+    NanCost,
+    /// Every cost -1e300 beside a valid mesh.
+    FalseCost,
+    /// Every cost one ulp below the mesh's true cost.
+    OneUlp,
+    /// The statistics' mean NaN, the members honest.
+    NanStats,
+}
+
+/// A worker speaking cluster.proto by hand over the real stream: it answers
+/// every `RunEpoch` with the Delaunay mesh priced correctly, then `lie`s.
+/// Returns (on its thread) the number of answers sent when the coordinator
+/// closes its stream.
+fn hostile_worker(url: String, lie: Lie) -> std::thread::JoinHandle<u32> {
+    use trivolve_proto::v1::{coordinator_message, worker_message};
+    std::thread::spawn(move || {
+        let rt = tokio::runtime::Builder::new_current_thread().enable_all().build().unwrap();
+        rt.block_on(async move {
+            let channel = tonic::transport::Endpoint::from_shared(url).unwrap().connect().await.unwrap();
+            let mut client = v1::cluster_client::ClusterClient::new(channel);
+            let (tx, rx) = tokio::sync::mpsc::unbounded_channel();
+            let send = |m: worker_message::Msg| tx.send(v1::WorkerMessage { msg: Some(m) }).unwrap();
+            send(worker_message::Msg::Hello(v1::Hello {
+                name: "hostile".into(),
+                threads: 1,
+                protocol_version: trivolve_proto::PROTOCOL_VERSION,
+            }));
+            let stream = tokio_stream::wrappers::UnboundedReceiverStream::new(rx);
+            let mut inbound = client.attach(stream).await.unwrap().into_inner();
+            let mut job = None;
+            let mut sent = 0;
+            while let Ok(Some(m)) = inbound.message().await {
+                match m.msg {
+                    Some(coordinator_message::Msg::LoadJob(load)) => {
+                        let pts = trivolve_proto::point_set_from_proto(
+                            load.points.as_ref().unwrap(),
+                            trivolve_geom::DuplicatePolicy::Refuse,
+                        )
+                        .unwrap();
+                        let spec = trivolve_proto::run_spec_from_job_spec(load.spec.as_ref().unwrap()).unwrap();
+                        let tri = trivolve_geom::delaunay(&pts);
+                        let cost = spec.problem(&tri).cost(&tri);
+                        job = Some((trivolve_proto::mesh_to_proto(&tri), cost, spec.archipelago.migrants));
+                    }
+                    Some(coordinator_message::Msg::RunEpoch(run)) => {
+                        let (mesh, cost, migrants) = job.clone().unwrap();
+                        let cost = match lie {
+                            Lie::NanCost => f64::NAN,
+                            Lie::FalseCost => -1e300,
+                            Lie::OneUlp => f64::from_bits(cost.to_bits() - 1),
+                            Lie::NanStats => cost,
+                        };
+                        let member = v1::Member { mesh: Some(mesh), cost };
+                        let current = run.current.unwrap();
+                        let stats = (0..current.generations)
+                            .map(|g| v1::GenerationStats {
+                                generation: g + 1,
+                                best_ever: cost,
+                                best: cost,
+                                mean: if matches!(lie, Lie::NanStats) { f64::NAN } else { cost },
+                                worst: cost,
+                                ..Default::default()
+                            })
+                            .collect();
+                        send(worker_message::Msg::EpochDone(v1::EpochDone {
+                            job_id: run.job_id,
+                            island: run.island,
+                            task: run.task,
+                            epoch: current.epoch,
+                            elites: vec![member.clone(); migrants],
+                            stats,
+                            best: Some(member),
+                            checkpoint: None,
+                            elapsed_us: 1,
+                        }));
+                        sent += 1;
+                    }
+                    _ => {}
+                }
+            }
+            sent
+        })
+    })
+}
+
+#[test]
+fn a_worker_reporting_a_cost_other_than_the_meshs_is_dropped_and_the_job_ends_as_locally() {
+    for lie in [Lie::NanCost, Lie::FalseCost, Lie::OneUlp, Lie::NanStats] {
+        let dir = tempfile::tempdir().unwrap();
+        let c = Coordinator::start(config(dir.path())).unwrap();
+        let hostile = hostile_worker(c.url(), lie);
+        wait_workers(&c, 1);
+        let mut client = Client::connect(&c.url(), None).unwrap();
+        let (pts, s) = (points(30, 21), spec(2, 6, 3, 3));
+        let id = submit(&mut client, &pts, &s);
+        // Its first answer gets it dropped: its stream closes.
+        assert!(hostile.join().unwrap() >= 1, "{lie:?}: its stream closed after it answered");
+        assert!(c.snapshot().workers.is_empty(), "{lie:?}");
+        assert_eq!(client.job(&id).unwrap().epoch, 0, "{lie:?}: nothing of it was stored");
+        // Its islands move to an honest worker; the result is the local one.
+        let _honest = worker(&c.url(), "honest", None);
+        assert_same_as_local(&mut client, &id, &pts, &s);
+    }
 }

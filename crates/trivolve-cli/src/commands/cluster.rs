@@ -29,6 +29,10 @@ pub struct Credentials {
     /// for an https:// coordinator (default: the system's roots).
     #[arg(long, value_name = "FILE")]
     pub ca: Option<PathBuf>,
+    /// Send the token over plaintext http:// to a non-loopback address (a
+    /// private network only; without it that is refused: use https://).
+    #[arg(long, env = trivolve_cluster::tls::ALLOW_PLAINTEXT_ENV)]
+    pub allow_plaintext: bool,
 }
 
 impl Credentials {
@@ -91,8 +95,18 @@ impl ClientArgs {
     pub fn connect(&self) -> Result<Client, CliError> {
         let token = self.credentials.token()?;
         let ca = self.credentials.ca_pem()?;
-        Client::connect_with_ca(&self.coordinator, token.as_deref(), ca.as_deref())
-            .map_err(|e| CliError::check(e.to_string()))
+        let dial = trivolve_cluster::tls::Dial {
+            ca_pem: ca.as_deref(),
+            token: token.is_some(),
+            allow_plaintext: self.credentials.allow_plaintext,
+        };
+        Client::connect_with(&self.coordinator, token.as_deref(), &dial).map_err(|e| {
+            // A URL refused before dialing is the user's input.
+            match trivolve_cluster::tls::check_url(&self.coordinator, &dial) {
+                Err(why) => CliError::input(why),
+                Ok(_) => CliError::check(e.to_string()),
+            }
+        })
     }
 }
 

@@ -42,6 +42,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
         .unwrap_or_else(|| format!("worker-{}", std::process::id()));
     cfg.token = args.credentials.token()?;
     cfg.ca_pem = args.credentials.ca_pem()?;
+    cfg.allow_plaintext = args.credentials.allow_plaintext;
     cfg.metrics = args.metrics;
     let worker = Worker::start(cfg).map_err(|e| CliError::input(e.to_string()))?;
     worker.wait();
