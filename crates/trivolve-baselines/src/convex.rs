@@ -10,8 +10,10 @@
 use trivolve_criteria::{Evaluator, Objective};
 use trivolve_geom::{convex_hull, PointSet, Triangulation};
 
-use crate::decompose::{worse, Items};
-use crate::{polygon_dp, BaselineError, Method};
+use trivolve_local::polygon_dp;
+use trivolve_local::{worse, Items};
+
+use crate::{BaselineError, Method};
 
 /// Whether every point is a vertex of the convex hull (points on hull edges
 /// count as hull vertices).

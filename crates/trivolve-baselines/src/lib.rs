@@ -45,14 +45,12 @@
 //! [`Triangulation::canonical_triangles`].
 
 mod convex;
-mod decompose;
 mod error;
 mod exact;
 mod exhaustive;
 mod greedy;
 mod grid;
 mod mwt;
-mod polygon_dp;
 mod spatial;
 
 use std::fmt;

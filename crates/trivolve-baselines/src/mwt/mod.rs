@@ -47,8 +47,8 @@ use trivolve_geom::{convex_hull, PointSet, Triangulation};
 use crate::exact::Metric;
 use crate::greedy::greedy_edges;
 use crate::grid::Grid;
-use crate::polygon_dp;
 use crate::BaselineError;
+use trivolve_local::polygon_dp;
 
 use faces::Face;
 use lmt::{Lmt, Status};

@@ -32,7 +32,7 @@
 /// cannot be used. Returns the minimum total of the diagonals and triangles
 /// used and the triangles, as polygon positions in counter-clockwise order;
 /// `None` when no triangulation uses only usable pieces.
-pub(crate) fn additive(
+pub fn additive(
     k: usize,
     chord: impl Fn(usize, usize) -> Option<f64>,
     tri: impl Fn(usize, usize, usize) -> Option<f64>,
@@ -102,7 +102,7 @@ pub(crate) fn additive(
 /// The badness of a piece (a triangle with its new diagonals, or the fixed
 /// boundary): the largest badness of the items it counts, or `None` when it
 /// counts no item.
-pub(crate) type Badness = Option<f64>;
+pub type Badness = Option<f64>;
 
 #[derive(Clone, Copy)]
 struct Two {
@@ -150,7 +150,7 @@ impl Two {
 /// nothing; `None`: unusable); `fixed` is the badness of what every
 /// triangulation has (the polygon's sides). Returns the optimal value and the
 /// triangles.
-pub(crate) fn bottleneck(
+pub fn bottleneck(
     k: usize,
     chord: impl Fn(usize, usize) -> bool,
     local: impl Fn(usize, usize, usize) -> Option<Badness>,

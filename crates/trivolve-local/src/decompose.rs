@@ -106,7 +106,7 @@ impl ItemTerm {
 
 /// Per-item costs of a decomposable objective on one point set.
 #[derive(Clone, Debug)]
-pub(crate) struct Items<'a> {
+pub struct Items<'a> {
     pts: &'a [Point],
     edge_terms: Vec<ItemTerm>,
     tri_terms: Vec<ItemTerm>,
@@ -129,7 +129,7 @@ fn canonical_points(pts: &[Point], a: u32, b: u32, c: u32) -> [Point; 3] {
 impl<'a> Items<'a> {
     /// Splits the evaluator's objective into per-item costs, or says why it
     /// does not decompose over a polygon triangulation.
-    pub(crate) fn new(eval: &Evaluator, pts: &'a [Point]) -> Result<Items<'a>, &'static str> {
+    pub fn new(eval: &Evaluator, pts: &'a [Point]) -> Result<Items<'a>, &'static str> {
         let o = eval.objective();
         if o.combine() == Combine::Product {
             return Err("a product of criteria does not decompose over the triangles of a polygon");
@@ -181,18 +181,55 @@ impl<'a> Items<'a> {
         Ok(Items { pts, edge_terms, tri_terms, bottleneck: extremes == 1 })
     }
 
-    pub(crate) fn has_tri_terms(&self) -> bool {
+    /// A decomposable stand-in for an objective that does not decompose, for
+    /// moves that are accepted only when the true cost does not get worse:
+    /// the objective's sum terms (a sum's extreme terms dropped), a product
+    /// linearized at the current term values `values` (the change of
+    /// `log cost` is `sum_i +-(delta f_i) / f_i`).
+    pub fn surrogate(eval: &Evaluator, pts: &'a [Point], values: &[f64]) -> Items<'a> {
+        let o = eval.objective();
+        let mut edge_terms = Vec::new();
+        let mut tri_terms = Vec::new();
+        for (k, (t, &scale)) in o.terms().iter().zip(eval.scales()).enumerate() {
+            let kind = t.criterion.kind();
+            if t.weight == 0.0 || matches!(kind, Kind::EdgeExtreme(_) | Kind::TriangleExtreme(_)) {
+                continue;
+            }
+            let sign = Objective::sign(t.criterion);
+            let coef = match o.combine() {
+                Combine::Sum => sign * t.weight / scale,
+                Combine::Product => {
+                    let v = values.get(k).copied().unwrap_or(1.0).abs().max(f64::MIN_POSITIVE);
+                    sign / v
+                }
+            };
+            let term = ItemTerm {
+                measure: measure_of(t.criterion),
+                coef,
+                edge_weights: t.edge_weights.clone(),
+                region: t.region.clone(),
+            };
+            if kind.on_edges() {
+                edge_terms.push(term);
+            } else {
+                tri_terms.push(term);
+            }
+        }
+        Items { pts, edge_terms, tri_terms, bottleneck: false }
+    }
+
+    pub fn has_tri_terms(&self) -> bool {
         !self.tri_terms.is_empty()
     }
 
     /// Additive cost of edge `ab` (0 for a bottleneck objective's triangle term).
-    pub(crate) fn edge_cost(&self, a: u32, b: u32) -> f64 {
+    pub fn edge_cost(&self, a: u32, b: u32) -> f64 {
         let (p, q) = (self.pts[a as usize], self.pts[b as usize]);
         self.edge_terms.iter().filter_map(|t| t.edge_value(p, q).map(|v| t.coef * v)).sum()
     }
 
     /// Additive cost of counter-clockwise triangle `abc`.
-    pub(crate) fn tri_cost(&self, a: u32, b: u32, c: u32) -> f64 {
+    pub fn tri_cost(&self, a: u32, b: u32, c: u32) -> f64 {
         if self.tri_terms.is_empty() {
             return 0.0;
         }
@@ -202,14 +239,14 @@ impl<'a> Items<'a> {
     }
 
     /// Bottleneck badness of edge `ab`: `None` when the edge is not counted.
-    pub(crate) fn edge_badness(&self, a: u32, b: u32) -> Option<f64> {
+    pub fn edge_badness(&self, a: u32, b: u32) -> Option<f64> {
         let t = self.edge_terms.first()?;
         let (p, q) = (self.pts[a as usize], self.pts[b as usize]);
         t.edge_value(p, q).map(|v| t.coef * v)
     }
 
     /// Bottleneck badness of counter-clockwise triangle `abc`.
-    pub(crate) fn tri_badness(&self, a: u32, b: u32, c: u32) -> Option<f64> {
+    pub fn tri_badness(&self, a: u32, b: u32, c: u32) -> Option<f64> {
         let t = self.tri_terms.first()?;
         let p = canonical_points(self.pts, a, b, c);
         let m = TriangleMeasures::of(p[0], p[1], p[2]);
@@ -218,7 +255,7 @@ impl<'a> Items<'a> {
 }
 
 /// The larger of two badness values (`None`: nothing counted).
-pub(crate) fn worse(a: Option<f64>, b: Option<f64>) -> Option<f64> {
+pub fn worse(a: Option<f64>, b: Option<f64>) -> Option<f64> {
     match (a, b) {
         (Some(x), Some(y)) => Some(x.max(y)),
         (x, None) => x,

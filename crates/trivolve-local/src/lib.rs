@@ -1,0 +1,25 @@
+//! `trivolve-local`: local improvement of a triangulation under an objective,
+//! shared by the optimizer (`trivolve-evolve`) and the references
+//! (`trivolve-baselines`).
+//!
+//! | module | what |
+//! |---|---|
+//! | [`polygon_dp`] | the one `O(k^3)` dynamic program over the triangulations of a simple polygon (additive and bottleneck forms): the exact MWT's faces, the convex-position optimum, window moves |
+//! | [`descent`] | flip descent on an `IncrementalCost`: first-improvement (seeded order) or steepest, to a flip-local optimum or a flip budget |
+//! | [`window`] | exact window re-optimization: a patch of triangles re-triangulated by the polygon DP, placed by flips |
+//! | `decompose` | an objective split into per-edge and per-triangle costs ([`Items`]), for the polygon DP |
+//!
+//! **Architecture invariant.** Pure and deterministic: no I/O, no clocks;
+//! randomness only from a generator the caller passes in. Geometric decisions
+//! use the exact predicates of `trivolve-geom`; every cost change goes through
+//! `trivolve_criteria::IncrementalCost`, so a move costs O(size of the move),
+//! never O(N).
+
+mod decompose;
+pub mod descent;
+pub mod polygon_dp;
+pub mod window;
+
+pub use decompose::{worse, Items};
+pub use descent::{flip_descent, flip_descent_at, improves, Descent, DescentOrder, DescentStats};
+pub use window::{grow_patch, window_move, WindowObjective, WindowStats};

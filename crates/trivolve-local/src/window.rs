@@ -1,0 +1,495 @@
+//! Exact window re-optimization: a connected patch of triangles whose union
+//! is a simple polygon with no point inside, re-triangulated optimally by the
+//! polygon DP ([`crate::polygon_dp`]) and put in place by flips.
+//!
+//! - **Patch.** Grown from a seed triangle by adding a neighbour across a
+//!   boundary edge only when the neighbour's third vertex is not yet a patch
+//!   vertex: the union then stays a simple polygon, and since every point is
+//!   a triangulation vertex, none lies strictly inside. `k` triangles give a
+//!   polygon of `k + 2` vertices.
+//! - **Objective.** Additive (a sum of sum-criteria): the DP is exact and its
+//!   value minus the patch's current value is the cost change. A single
+//!   extreme criterion: the DP's bottleneck form over the patch's inner
+//!   items, taken only when the patch's worst inner item gets strictly
+//!   better (a lexicographic improvement of the sorted item values, so the
+//!   cost never gets worse and plateaus are left). Anything else (an extreme
+//!   mixed with sums, a product): the DP optimizes the sum terms (a product
+//!   linearized at the current values) as a surrogate, and the move is
+//!   undone unless the true cost did not get worse.
+//! - **Placement.** Every target diagonal is inserted by flipping edges that
+//!   cross it (Sloan's segment insertion; some crossing edge always has a
+//!   convex quadrilateral), so the incremental cost follows every change and
+//!   a move costs `O(k^3)` predicates and pricings, independent of N. Flips
+//!   inside the patch keep its triangle slots, so the patch is found again by
+//!   its slots.
+
+use rand::Rng;
+use trivolve_criteria::IncrementalCost;
+use trivolve_geom::{EdgeRef, PointSet, Triangulation, NONE};
+
+use crate::decompose::{worse, Items};
+use crate::descent::improves;
+use crate::polygon_dp;
+
+/// What a window move did.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct WindowStats {
+    /// Triangles in the patch.
+    pub tris: usize,
+    /// Flips done (including those undone).
+    pub flips: usize,
+    /// The recorded change of the cost (0 when nothing was kept).
+    pub delta: f64,
+    /// The triangulation changed.
+    pub changed: bool,
+}
+
+/// How the objective is handed to the DP.
+#[derive(Clone, Debug)]
+enum Mode<'a> {
+    Exact(Items<'a>),
+    Bottleneck(Items<'a>),
+    Surrogate(Items<'a>),
+}
+
+/// The objective of `cost` prepared for window moves on one point set.
+#[derive(Clone, Debug)]
+pub struct WindowObjective<'a> {
+    mode: Mode<'a>,
+}
+
+impl<'a> WindowObjective<'a> {
+    /// Exact when the objective decomposes, else a surrogate (products
+    /// linearized at `cost`'s current term values).
+    pub fn new(cost: &IncrementalCost, points: &'a PointSet) -> WindowObjective<'a> {
+        let eval = cost.evaluator();
+        let mode = match Items::new(eval, points.points()) {
+            Ok(items) if items.bottleneck => Mode::Bottleneck(items),
+            Ok(items) => Mode::Exact(items),
+            Err(_) => Mode::Surrogate(Items::surrogate(eval, points.points(), cost.values())),
+        };
+        WindowObjective { mode }
+    }
+
+    /// Whether the DP is exact for the objective (no surrogate).
+    pub fn is_exact(&self) -> bool {
+        !matches!(self.mode, Mode::Surrogate(_))
+    }
+}
+
+/// Grows a patch of at most `k` triangles from `seed` (random boundary
+/// edges, drawn from `rng`) and returns its triangle slots and vertices.
+pub fn grow_patch<R: Rng + ?Sized>(tri: &Triangulation, seed: u32, k: usize, rng: &mut R) -> (Vec<u32>, Vec<u32>) {
+    let tris = tri.triangles();
+    let adj = tri.adjacency();
+    let mut patch = vec![seed];
+    let mut verts: Vec<u32> = tris[seed as usize].to_vec();
+    let mut frontier: Vec<EdgeRef> = (0..3).map(|c| EdgeRef::new(seed, c)).collect();
+    while patch.len() < k && !frontier.is_empty() {
+        let e = frontier.swap_remove(rng.random_range(0..frontier.len()));
+        let u = adj[e.tri as usize][e.corner as usize];
+        if u == NONE || patch.contains(&u) {
+            continue;
+        }
+        let j = (0..3).find(|&j| adj[u as usize][j] == e.tri).unwrap_or(0);
+        let w = tris[u as usize][j];
+        if verts.contains(&w) {
+            continue;
+        }
+        patch.push(u);
+        verts.push(w);
+        frontier.push(EdgeRef::new(u, ((j + 1) % 3) as u8));
+        frontier.push(EdgeRef::new(u, ((j + 2) % 3) as u8));
+    }
+    (patch, verts)
+}
+
+/// The boundary of a patch as a counter-clockwise cycle starting at its
+/// smallest vertex; `None` when it is not one simple cycle (cannot happen
+/// for a patch from [`grow_patch`]).
+fn boundary(tri: &Triangulation, patch: &[u32]) -> Option<Vec<u32>> {
+    let tris = tri.triangles();
+    let adj = tri.adjacency();
+    let mut next: Vec<(u32, u32)> = Vec::with_capacity(patch.len() + 2);
+    for &t in patch {
+        for c in 0..3 {
+            let u = adj[t as usize][c];
+            if u == NONE || !patch.contains(&u) {
+                let v = tris[t as usize];
+                next.push((v[(c + 1) % 3], v[(c + 2) % 3]));
+            }
+        }
+    }
+    next.sort_unstable();
+    if next.windows(2).any(|w| w[0].0 == w[1].0) {
+        return None;
+    }
+    let start = next.first()?.0;
+    let mut cycle = vec![start];
+    let mut at = start;
+    loop {
+        let i = next.binary_search_by_key(&at, |p| p.0).ok()?;
+        at = next[i].1;
+        if at == start {
+            break;
+        }
+        if cycle.len() > next.len() {
+            return None;
+        }
+        cycle.push(at);
+    }
+    (cycle.len() == next.len()).then_some(cycle)
+}
+
+/// Whether segments `ab` and `cd` (four distinct points) cross at a point
+/// interior to both, or `c` or `d` lies on `ab`.
+fn crosses_or_touches(ps: &PointSet, a: u32, b: u32, c: u32, d: u32) -> bool {
+    let (o1, o2) = (ps.orient(a, b, c), ps.orient(a, b, d));
+    if (o1 > 0.0 && o2 > 0.0) || (o1 < 0.0 && o2 < 0.0) {
+        return false;
+    }
+    let (o3, o4) = (ps.orient(c, d, a), ps.orient(c, d, b));
+    if o1 == 0.0 || o2 == 0.0 {
+        // c or d on the line ab: touching counts when it is on the segment.
+        let on = |p: u32| {
+            let (pa, pb, pp) = (ps.point(a), ps.point(b), ps.point(p));
+            ps.orient(a, b, p) == 0.0
+                && pp.x >= pa.x.min(pb.x)
+                && pp.x <= pa.x.max(pb.x)
+                && pp.y >= pa.y.min(pb.y)
+                && pp.y <= pa.y.max(pb.y)
+        };
+        return on(c) || on(d);
+    }
+    (o3 > 0.0) != (o4 > 0.0) && o3 != 0.0 && o4 != 0.0
+}
+
+/// Which pairs of polygon positions are diagonals: strictly inside the
+/// polygon, touching its boundary only at their ends.
+fn diagonals(ps: &PointSet, poly: &[u32]) -> Vec<bool> {
+    let k = poly.len();
+    let mut ok = vec![false; k * k];
+    for i in 0..k {
+        let (prev, u, next) = (poly[(i + k - 1) % k], poly[i], poly[(i + 1) % k]);
+        let convex = ps.orient(prev, u, next) > 0.0;
+        for j in i + 2..k {
+            if i == 0 && j == k - 1 {
+                continue;
+            }
+            let w = poly[j];
+            // Inside the polygon's angle at u (counter-clockwise from next to prev).
+            let inside = if convex {
+                ps.orient(u, next, w) > 0.0 && ps.orient(u, w, prev) > 0.0
+            } else {
+                !(ps.orient(u, prev, w) >= 0.0 && ps.orient(u, w, next) >= 0.0)
+            };
+            if !inside {
+                continue;
+            }
+            let clear = (0..k).all(|s| {
+                let (a, b) = (poly[s], poly[(s + 1) % k]);
+                if a == u || a == w || b == u || b == w {
+                    // Sides at an end: only a vertex lying on the diagonal matters.
+                    let other = if a == u || a == w { b } else { a };
+                    return other == u || other == w || !crosses_or_touches(ps, u, w, other, other);
+                }
+                !crosses_or_touches(ps, u, w, a, b) && !crosses_or_touches(ps, a, b, u, w)
+            });
+            ok[i * k + j] = clear;
+        }
+    }
+    ok
+}
+
+/// Re-triangulates the patch of at most `k` triangles grown from `seed`
+/// optimally (see the module documentation). `level` scales the improvement
+/// threshold ([`improves`]), as in [`crate::descent::flip_descent_at`].
+pub fn window_move<R: Rng + ?Sized>(
+    tri: &mut Triangulation,
+    cost: &mut IncrementalCost,
+    objective: &WindowObjective,
+    level: f64,
+    seed: u32,
+    k: usize,
+    rng: &mut R,
+) -> WindowStats {
+    let (patch, _) = grow_patch(tri, seed, k, rng);
+    let mut stats = WindowStats { tris: patch.len(), ..WindowStats::default() };
+    if patch.len() < 2 {
+        return stats;
+    }
+    let Some(poly) = boundary(tri, &patch) else { return stats };
+    let ps = tri.points().clone();
+    let m = poly.len();
+    let ok = diagonals(&ps, &poly);
+    let v = |i: usize| poly[i];
+    let proper = |i: usize, mm: usize, j: usize| ps.orient(v(i), v(mm), v(j)) > 0.0;
+    let current = current_edges(tri, &patch);
+    let target = match &objective.mode {
+        Mode::Exact(items) | Mode::Surrogate(items) => {
+            let tri_terms = items.has_tri_terms();
+            let Some((best, tris)) = polygon_dp::additive(
+                m,
+                |i, j| ok[i * m + j].then(|| items.edge_cost(v(i), v(j))),
+                |i, mm, j| proper(i, mm, j).then(|| if tri_terms { items.tri_cost(v(i), v(mm), v(j)) } else { 0.0 }),
+            ) else {
+                return stats;
+            };
+            let now: f64 = current.iter().map(|&(a, b)| items.edge_cost(a, b)).sum::<f64>()
+                + if tri_terms {
+                    patch
+                        .iter()
+                        .map(|&t| {
+                            let x = tri.triangles()[t as usize];
+                            items.tri_cost(x[0], x[1], x[2])
+                        })
+                        .sum::<f64>()
+                } else {
+                    0.0
+                };
+            if !improves(best - now, now.abs().max(level.abs())) {
+                return stats;
+            }
+            tris
+        }
+        Mode::Bottleneck(items) => {
+            let Some((best, tris)) = polygon_dp::bottleneck(
+                m,
+                |i, j| ok[i * m + j],
+                |i, mm, j| {
+                    if !proper(i, mm, j) {
+                        return None;
+                    }
+                    let mut b = items.tri_badness(v(i), v(mm), v(j));
+                    if mm > i + 1 {
+                        b = worse(b, items.edge_badness(v(i), v(mm)));
+                    }
+                    if j > mm + 1 {
+                        b = worse(b, items.edge_badness(v(mm), v(j)));
+                    }
+                    Some(b)
+                },
+                None,
+            ) else {
+                return stats;
+            };
+            let mut now = None;
+            for &(a, b) in &current {
+                now = worse(now, items.edge_badness(a, b));
+            }
+            for &t in &patch {
+                let x = tri.triangles()[t as usize];
+                now = worse(now, items.tri_badness(x[0], x[1], x[2]));
+            }
+            // Strictly better worst inner item, or nothing to gain.
+            match now {
+                Some(now) if best < now => tris,
+                _ => return stats,
+            }
+        }
+    };
+    let mut wanted: Vec<(u32, u32)> = Vec::new();
+    for t in &target {
+        for (a, b) in [(t[0], t[1]), (t[1], t[2]), (t[0], t[2])] {
+            if b > a + 1 && !(a == 0 && b == m - 1) {
+                let (p, q) = (v(a).min(v(b)), v(a).max(v(b)));
+                wanted.push((p, q));
+            }
+        }
+    }
+    wanted.sort_unstable();
+    wanted.dedup();
+    let mut done: Vec<(u32, u32)> = Vec::new();
+    let mut delta = 0.0;
+    let mut placed = true;
+    for &(a, b) in &wanted {
+        if !insert_by_flips(tri, cost, &patch, a, b, &mut done, &mut delta) {
+            placed = false;
+            break;
+        }
+    }
+    stats.flips = done.len();
+    let keep = placed
+        && match objective.mode {
+            Mode::Surrogate(_) => delta <= 0.0,
+            _ => true,
+        };
+    if keep {
+        stats.delta = delta;
+        stats.changed = !done.is_empty();
+    } else {
+        // Undone by vertex pairs: a flip rewrites its two slots, so an edge
+        // name taken earlier may name another edge by now.
+        for &(a, b) in done.iter().rev() {
+            if let Some(e) = find_edge(tri, &patch, a, b) {
+                let _ = cost.flip(tri, e);
+            }
+        }
+        stats.flips *= 2;
+    }
+    stats
+}
+
+/// The patch's inner edge `a-b`, by name.
+fn find_edge(tri: &Triangulation, patch: &[u32], a: u32, b: u32) -> Option<EdgeRef> {
+    patch.iter().flat_map(|&t| (0..3u8).map(move |c| EdgeRef::new(t, c))).find(|&e| {
+        let (p, q) = tri.edge_vertices(e);
+        (p, q) == (a, b) || (p, q) == (b, a)
+    })
+}
+
+/// The patch's inner edges as vertex pairs.
+fn current_edges(tri: &Triangulation, patch: &[u32]) -> Vec<(u32, u32)> {
+    let mut es = Vec::new();
+    for &t in patch {
+        for c in 0..3 {
+            let u = tri.adjacency()[t as usize][c];
+            if u != NONE && t < u && patch.contains(&u) {
+                let (a, b) = tri.edge_vertices(EdgeRef::new(t, c as u8));
+                es.push((a, b));
+            }
+        }
+    }
+    es
+}
+
+/// Makes `a-b` an edge by flipping the patch's inner edges that cross it;
+/// records every flip (as the new edge, whose flip undoes it) and adds the priced
+/// changes to `delta`. False when stuck (no crossing edge is flippable).
+fn insert_by_flips(
+    tri: &mut Triangulation,
+    cost: &mut IncrementalCost,
+    patch: &[u32],
+    a: u32,
+    b: u32,
+    done: &mut Vec<(u32, u32)>,
+    delta: &mut f64,
+) -> bool {
+    let ps = tri.points().clone();
+    // Each flip removes one crossing; bounded for safety.
+    for _ in 0..patch.len() * patch.len() + 8 {
+        let mut crossing = false;
+        let mut pick = None;
+        'scan: for &t in patch {
+            for c in 0..3u8 {
+                let u = tri.adjacency()[t as usize][c as usize];
+                if u == NONE || t > u || !patch.contains(&u) {
+                    continue;
+                }
+                let e = EdgeRef::new(t, c);
+                let (p, q) = tri.edge_vertices(e);
+                if p == a || p == b || q == a || q == b || !crosses_or_touches(&ps, a, b, p, q) {
+                    continue;
+                }
+                crossing = true;
+                if tri.is_flippable(e) {
+                    pick = Some(e);
+                    break 'scan;
+                }
+            }
+        }
+        if !crossing {
+            return true;
+        }
+        let Some(e) = pick else { return false };
+        let Ok(q) = tri.quad(e) else { return false };
+        *delta += cost.delta_for_quad(tri, &q);
+        match cost.flip(tri, e) {
+            Ok(undo) => done.push(tri.edge_vertices(undo)),
+            Err(_) => return false,
+        }
+    }
+    false
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+    use trivolve_criteria::{Combine, Criterion, Objective};
+    use trivolve_geom::{generate, random_insertion, FlipPolicy};
+
+    fn objectives() -> Vec<Objective> {
+        let mut v: Vec<Objective> = ["mw", "0.33*mw + 0.33*mimas + 0.33*mamis", "mw*mimas*mamis", "0.5*mw + 0.5*mamia"]
+            .iter()
+            .map(|t| Objective::parse(t).unwrap())
+            .collect();
+        v.extend(Criterion::ALL.iter().map(|&c| Objective::single(c)));
+        v
+    }
+
+    #[test]
+    fn window_moves_never_worsen_the_true_cost_and_keep_the_mesh_valid() {
+        for (n, o) in objectives().iter().enumerate() {
+            let set = PointSet::new(generate::uniform(150, n as u64)).unwrap().points;
+            let mut rng = ChaCha8Rng::seed_from_u64(n as u64);
+            let mut tri = random_insertion(&set, &mut rng, FlipPolicy::None);
+            let eval = o.normalized_against(&tri);
+            let mut cost = IncrementalCost::new(&eval, &tri);
+            let mut changed = 0;
+            for step in 0..60 {
+                let before = eval.cost(&tri);
+                let w = WindowObjective::new(&cost, &set);
+                let seed = rng.random_range(0..tri.num_triangles() as u32);
+                let s = window_move(&mut tri, &mut cost, &w, before, seed, 6 + step % 30, &mut rng);
+                tri.validate().unwrap();
+                let after = eval.cost(&tri);
+                assert!(after <= before + 1e-9 * before.abs().max(1e-9), "{o} step {step}: {before} -> {after}");
+                changed += usize::from(s.changed);
+                if s.changed && o.combine() == Combine::Sum {
+                    let tracked = before + s.delta;
+                    assert!((tracked - after).abs() <= 1e-9 * after.abs().max(1.0), "{o}: {tracked} vs {after}");
+                }
+            }
+            if w_is_exact(o, &set) {
+                assert!(changed > 0, "{o}: no window improved a random triangulation");
+            }
+        }
+    }
+
+    fn w_is_exact(o: &Objective, set: &PointSet) -> bool {
+        let tri = trivolve_geom::delaunay(set);
+        let eval = o.normalized_against(&tri);
+        WindowObjective::new(&IncrementalCost::new(&eval, &tri), set).is_exact()
+    }
+
+    #[test]
+    fn a_grown_patch_is_a_simple_polygon_with_every_vertex_on_its_boundary() {
+        let set = PointSet::new(generate::uniform(400, 3)).unwrap().points;
+        let tri = trivolve_geom::delaunay(&set);
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        for k in [2, 6, 20, 60] {
+            for seed in [0u32, 17, 250] {
+                let (patch, verts) = grow_patch(&tri, seed, k, &mut rng);
+                let cycle = boundary(&tri, &patch).unwrap();
+                assert_eq!(cycle.len(), patch.len() + 2);
+                assert_eq!(verts.len(), patch.len() + 2);
+                let mut a = cycle.clone();
+                a.sort_unstable();
+                let mut b = verts.clone();
+                b.sort_unstable();
+                assert_eq!(a, b);
+            }
+        }
+    }
+
+    #[test]
+    fn window_moves_are_deterministic() {
+        let run = || {
+            let set = PointSet::new(generate::uniform(200, 5)).unwrap().points;
+            let mut rng = ChaCha8Rng::seed_from_u64(5);
+            let mut tri = random_insertion(&set, &mut rng, FlipPolicy::None);
+            let eval = Objective::parse("0.33*mw + 0.33*mimas + 0.33*mamis").unwrap().normalized_against(&tri);
+            let mut cost = IncrementalCost::new(&eval, &tri);
+            let w = WindowObjective::new(&cost, &set);
+            let mut d = 0.0;
+            for _ in 0..30 {
+                let seed = rng.random_range(0..tri.num_triangles() as u32);
+                d += window_move(&mut tri, &mut cost, &w, 1.0, seed, 20, &mut rng).delta;
+            }
+            (tri.triangles().to_vec(), d.to_bits())
+        };
+        assert_eq!(run(), run());
+    }
+}
