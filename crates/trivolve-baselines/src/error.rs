@@ -16,6 +16,8 @@ pub enum BaselineError {
     NotConvex { points: usize, on_hull: usize },
     #[error("--method {method} cannot optimize '{objective}' exactly: {why}")]
     NotDecomposable { method: Method, objective: String, why: &'static str },
+    #[error("{0}")]
+    BadOption(String),
     #[error("internal error in {what}: {detail} (this is a bug in trivolve-baselines)")]
     Internal { what: &'static str, detail: String },
 }

@@ -7,14 +7,16 @@
 //! | [`exhaustive`] | every triangulation enumerated, any objective, `N <=` [`EXHAUSTIVE_MAX_POINTS`] | optimal (the test oracle) |
 //! | [`convex_dp`] | the `O(n^3)` polygon dynamic program, points in convex position, decomposable objectives | optimal |
 //! | [`mwt`] | minimum weight triangulation: diamond test, LMT-skeleton, polygon DP per face | optimal when `certified` |
+//! | [`anneal`] | simulated annealing over random flips, any objective, a budget of flip attempts | a peer heuristic |
 //!
 //! All of them return a validated [`Triangulation`]; [`solve`] runs any of
 //! them for an [`Objective`] and reports the objective's cost, whether the
 //! result is proven optimal, and a proven lower bound when it is not
 //! ([`Solution`]).
 //!
-//! **Architecture invariant.** No I/O, no clocks, no randomness: every result
-//! is a function of the points (and the objective). Geometric decisions use
+//! **Architecture invariant.** No I/O, no clocks, no hidden randomness: every
+//! result is a function of the points (and the objective; for [`anneal`], of
+//! its start, its budget of flip attempts and its seed). Geometric decisions use
 //! the exact predicates of `trivolve-geom`; the comparisons of lengths that
 //! decide which edges may be dropped are exact as well (module `exact`).
 //! Weights and costs are floating-point sums.
@@ -44,6 +46,7 @@
 //! of 1e-12 for costs near zero). Equal triangulations are compared with
 //! [`Triangulation::canonical_triangles`].
 
+mod anneal;
 mod convex;
 mod decompose;
 mod error;
@@ -61,6 +64,7 @@ use std::str::FromStr;
 use trivolve_criteria::{Evaluator, Objective};
 use trivolve_geom::{PointSet, Triangulation};
 
+pub use anneal::{anneal, anneal_observed, AnnealOptions, AnnealResult, OBSERVE_EVERY};
 pub use convex::{convex_dp, is_convex_position};
 pub use error::BaselineError;
 pub use exhaustive::{exhaustive, for_each_triangulation, ExhaustiveResult, EXHAUSTIVE_MAX_POINTS};
