@@ -330,14 +330,64 @@ impl fmt::Display for Criterion {
     }
 }
 
-/// A code that names no criterion.
+/// A code that names no criterion; its message suggests the nearest code
+/// ([`UnknownCriterion::suggestion`]) when one is close.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
-#[error("unknown criterion '{0}' (valid criteria: {list})", list = valid_criteria())]
+#[error("unknown criterion '{0}' ({hint}valid criteria: {list})", hint = did_you_mean(Criterion::nearest(.0)), list = valid_criteria())]
 pub struct UnknownCriterion(pub String);
+
+impl UnknownCriterion {
+    /// The criterion the text most likely meant (see [`Criterion::nearest`]).
+    pub fn suggestion(&self) -> Option<Criterion> {
+        Criterion::nearest(&self.0)
+    }
+}
+
+/// "did you mean 'mw'? " or nothing, to open a parenthesis in an error.
+pub(crate) fn did_you_mean(c: Option<Criterion>) -> String {
+    c.map_or_else(String::new, |c| format!("did you mean '{c}'? "))
+}
 
 /// The codes of every criterion, comma-separated, for error messages.
 pub fn valid_criteria() -> String {
     Criterion::ALL.iter().map(|c| c.code()).collect::<Vec<_>>().join(", ")
+}
+
+impl Criterion {
+    /// The criterion whose code is nearest to `text`, if it is near enough
+    /// to be a misspelling: at most one edit per three characters (at least
+    /// one), counting insertions, deletions, substitutions and swaps of
+    /// neighbours, case ignored. Ties go to the earlier code in [`Criterion::ALL`].
+    pub fn nearest(text: &str) -> Option<Criterion> {
+        let text = text.to_ascii_lowercase();
+        Criterion::ALL
+            .iter()
+            .map(|&c| (edit_distance(&text, c.code()), c))
+            .filter(|&(d, _)| d <= (text.len() / 3).max(1))
+            .min_by_key(|&(d, _)| d)
+            .map(|(_, c)| c)
+    }
+}
+
+/// Optimal string alignment distance between two byte strings: the edits
+/// (insert, delete, substitute, swap two neighbours) that turn `a` into `b`.
+fn edit_distance(a: &str, b: &str) -> usize {
+    let (a, b) = (a.as_bytes(), b.as_bytes());
+    // rows[i][j]: distance between a[..i] and b[..j]; three rows suffice.
+    let mut before: Vec<usize> = Vec::new();
+    let mut prev: Vec<usize> = (0..=b.len()).collect();
+    for i in 1..=a.len() {
+        let mut row = vec![i; b.len() + 1];
+        for j in 1..=b.len() {
+            let cost = usize::from(a[i - 1] != b[j - 1]);
+            row[j] = (prev[j] + 1).min(row[j - 1] + 1).min(prev[j - 1] + cost);
+            if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
+                row[j] = row[j].min(before[j - 2] + 1);
+            }
+        }
+        before = std::mem::replace(&mut prev, row);
+    }
+    prev[b.len()]
 }
 
 impl FromStr for Criterion {
@@ -350,6 +400,39 @@ impl FromStr for Criterion {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn edit_distance_counts_insertions_deletions_substitutions_and_swaps() {
+        assert_eq!(edit_distance("mw", "mw"), 0);
+        assert_eq!(edit_distance("mamiss", "mamis"), 1);
+        assert_eq!(edit_distance("mamsi", "mamis"), 1);
+        assert_eq!(edit_distance("mx", "mw"), 1);
+        assert_eq!(edit_distance("", "msr"), 3);
+        assert_eq!(edit_distance("minheigth", "minheight"), 1);
+        assert_eq!(edit_distance("kitten", "sitting"), 3);
+    }
+
+    #[test]
+    fn a_misspelt_code_suggests_the_nearest_criterion_and_nonsense_suggests_none() {
+        for (typo, meant) in [
+            ("mamiss", Criterion::Mamis),
+            ("MW", Criterion::Mw),
+            ("mimass", Criterion::Mimas),
+            ("mamsi", Criterion::Mamis),
+            ("minheigth", Criterion::MinHeight),
+            ("maxaspekt", Criterion::MaxAspect),
+            ("maxweigth", Criterion::MaxWeight),
+        ] {
+            let e = typo.parse::<Criterion>().unwrap_err();
+            assert_eq!(e.suggestion(), Some(meant), "{typo}");
+            assert!(e.to_string().contains(&format!("did you mean '{meant}'?")), "{e}");
+        }
+        for nonsense in ["area", "x", "delaunay", "weight"] {
+            let e = nonsense.parse::<Criterion>().unwrap_err();
+            assert_eq!(e.suggestion(), None, "{nonsense}");
+            assert!(!e.to_string().contains("did you mean"), "{e}");
+        }
+    }
 
     #[test]
     fn codes_are_unique_and_parse_back() {

@@ -10,7 +10,7 @@ use std::fmt;
 
 use trivolve_geom::Point;
 
-use crate::criterion::{valid_criteria, Criterion};
+use crate::criterion::{did_you_mean, valid_criteria, Criterion};
 use crate::objective::{Combine, Normalize, Objective, ObjectiveError, Term};
 use crate::weights::{Axis, Cmp, EdgeWeight, Region};
 
@@ -28,8 +28,9 @@ pub struct ParseError {
 /// The kinds of [`ParseError`].
 #[derive(Clone, Debug, PartialEq)]
 pub enum ParseErrorKind {
-    /// An identifier that is no criterion.
-    UnknownCriterion,
+    /// An identifier that is no criterion, and the criterion it most likely
+    /// meant ([`Criterion::nearest`]), if one is close.
+    UnknownCriterion { suggestion: Option<Criterion> },
     /// Something else was expected here (a description of what).
     Expected(&'static str),
     /// A `-` where a weight or term should start.
@@ -57,9 +58,12 @@ impl fmt::Display for ParseError {
         let at = self.position;
         let tok = if self.token.is_empty() { "end of input".to_string() } else { format!("'{}'", self.token) };
         match &self.kind {
-            ParseErrorKind::UnknownCriterion => {
-                write!(f, "unknown criterion {tok} at byte {at} (valid criteria: {})", valid_criteria())
-            }
+            ParseErrorKind::UnknownCriterion { suggestion } => write!(
+                f,
+                "unknown criterion {tok} at byte {at} ({}valid criteria: {})",
+                did_you_mean(*suggestion),
+                valid_criteria()
+            ),
             ParseErrorKind::Expected(what) if what.starts_with("a criterion") => {
                 write!(f, "expected {what} at byte {at}, found {tok} (valid criteria: {})", valid_criteria())
             }
@@ -353,7 +357,9 @@ impl Parser {
     fn term(&mut self) -> Result<Spanned, ParseError> {
         let t = self.peek().clone();
         let criterion = match &t.tok {
-            Tok::Ident(name) => name.parse::<Criterion>().map_err(|_| self.err(ParseErrorKind::UnknownCriterion))?,
+            Tok::Ident(name) => name
+                .parse::<Criterion>()
+                .map_err(|e| self.err(ParseErrorKind::UnknownCriterion { suggestion: e.suggestion() }))?,
             _ => return Err(self.err(ParseErrorKind::Expected("a criterion name"))),
         };
         self.bump();

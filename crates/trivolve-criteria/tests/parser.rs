@@ -107,12 +107,26 @@ fn unknown_criterion_names_position_token_and_every_valid_name() {
     let e = err("0.6*mw + 0.4*mamiss");
     assert_eq!(e.position, 13);
     assert_eq!(e.token, "mamiss");
-    assert_eq!(e.kind, ParseErrorKind::UnknownCriterion);
+    assert_eq!(e.kind, ParseErrorKind::UnknownCriterion { suggestion: Some(Criterion::Mamis) });
     let msg = e.to_string();
-    assert!(msg.starts_with("unknown criterion 'mamiss' at byte 13 (valid criteria: mw, mine, maxe,"), "{msg}");
+    assert!(
+        msg.starts_with("unknown criterion 'mamiss' at byte 13 (did you mean 'mamis'? valid criteria: mw, mine, maxe,"),
+        "{msg}"
+    );
     for c in Criterion::ALL {
         assert!(msg.contains(c.code()), "{msg} lacks {c}");
     }
+}
+
+#[test]
+fn a_misspelt_criterion_suggests_the_nearest_code_and_an_unrelated_word_none() {
+    let e = err("mw{x>=0} + maxweigth{x<0}");
+    assert_eq!((e.position, e.token.as_str()), (11, "maxweigth"));
+    assert_eq!(e.kind, ParseErrorKind::UnknownCriterion { suggestion: Some(Criterion::MaxWeight) });
+    assert!(e.to_string().contains("did you mean 'maxweight'?"), "{e}");
+    let e = err("0.5*mw + 0.5*smoothness");
+    assert_eq!(e.kind, ParseErrorKind::UnknownCriterion { suggestion: None });
+    assert!(!e.to_string().contains("did you mean"), "{e}");
 }
 
 #[test]
