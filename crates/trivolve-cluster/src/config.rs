@@ -57,6 +57,9 @@ pub struct CoordinatorConfig {
     pub listen: SocketAddr,
     /// Where the SQLite database (`trivolve.db`, WAL) lives; created if missing.
     pub data_dir: PathBuf,
+    /// Start on an empty store when the one in `data_dir` is damaged or lost
+    /// (its files are renamed aside); otherwise such a store is refused.
+    pub reset_store: bool,
     /// How often workers send heartbeats (told to them in `Welcome`).
     pub heartbeat_interval: Duration,
     /// A worker silent for this long loses its islands.
@@ -72,6 +75,10 @@ pub struct CoordinatorConfig {
     /// Times an island's epoch may be lost with its worker (or refused by
     /// it) before the job fails; bounds the damage of a job that kills workers.
     pub max_attempts: u32,
+    /// The most threads a worker is believed to have (`Hello.threads` above
+    /// it counts as this many), so that a worker claiming more cannot attract
+    /// every island.
+    pub max_worker_threads: u32,
     /// Bearer tokens the `Jobs` service accepts; empty: no client authentication.
     pub client_tokens: Vec<String>,
     /// Bearer tokens the `Cluster` service accepts; empty: no worker authentication.
@@ -92,12 +99,14 @@ impl CoordinatorConfig {
         CoordinatorConfig {
             listen,
             data_dir: data_dir.into(),
+            reset_store: false,
             heartbeat_interval: Duration::from_secs(2),
             heartbeat_timeout: Duration::from_secs(10),
             epoch_deadline: Duration::from_secs(600),
             checkpoint_interval: 5,
             max_running_jobs: 16,
             max_attempts: 5,
+            max_worker_threads: 256,
             client_tokens: Vec::new(),
             worker_tokens: Vec::new(),
             insecure: false,

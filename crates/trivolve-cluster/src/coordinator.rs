@@ -43,6 +43,12 @@ use crate::ClusterError;
 pub(crate) const STREAM_WINDOW: u32 = 8 << 20;
 pub(crate) const CONNECTION_WINDOW: u32 = 16 << 20;
 
+/// At most this much of a client's input is echoed in an error reply.
+const ECHO_CHARS: usize = 64;
+
+/// The longest worker name accepted (`Hello.name`).
+pub const MAX_WORKER_NAME_BYTES: usize = 128;
+
 /// The longest job name accepted.
 const MAX_NAME_CHARS: usize = 256;
 
@@ -77,7 +83,7 @@ impl Coordinator {
             None => tonic::transport::Server::builder(),
         };
         let scheme = if cfg.tls.is_some() { "https" } else { "http" };
-        let store = Store::open(&cfg.data_dir)?;
+        let store = Store::open_checked(&cfg.data_dir, cfg.reset_store, crate::engine::now_ms())?;
         let reader =
             Arc::new(ReadPool { dir: cfg.data_dir.clone(), idle: Mutex::new(vec![Store::open(&cfg.data_dir)?]) });
         let runtime = tokio::runtime::Builder::new_multi_thread()
@@ -266,8 +272,15 @@ fn metrics_endpoint(
 /// tonic refuses a request above `max_decoding_message_size` itself, before
 /// any handler, with OUT_OF_RANGE naming only bytes; this rewrites that
 /// answer to RESOURCE_EXHAUSTED naming the limit and the flag that raises it.
+/// A request that is not valid protobuf, answered INTERNAL by tonic, is the
+/// caller's fault: INVALID_ARGUMENT.
 fn name_the_message_limit<B>(mut response: http::Response<B>, max: usize) -> http::Response<B> {
     let Some(status) = Status::from_header_map(response.headers()) else { return response };
+    if status.code() == tonic::Code::Internal && status.message().starts_with("failed to decode Protobuf message") {
+        let message: String = status.message().chars().take(300).collect();
+        let _ = Status::invalid_argument(format!("malformed request: {message}")).add_header(response.headers_mut());
+        return response;
+    }
     if status.code() == tonic::Code::OutOfRange && status.message().contains("decoded message length too large") {
         let renamed = Status::resource_exhausted(format!(
             "message size: {}; this coordinator accepts messages up to {} MiB (--max-message-mib)",
@@ -336,7 +349,12 @@ async fn read<T: Send + 'static>(
 }
 
 fn job_id(s: &str) -> Result<JobId, Status> {
-    parse_job_id(s).ok_or_else(|| Status::invalid_argument(format!("job_id: '{s}' is not a job id (job-<n>)")))
+    parse_job_id(s).ok_or_else(|| {
+        Status::invalid_argument(format!(
+            "job_id: '{}' is not a job id (job-<n>)",
+            crate::text::printable(s, ECHO_CHARS)
+        ))
+    })
 }
 
 fn not_found(id: JobId) -> Status {
@@ -587,7 +605,13 @@ impl Jobs for JobsApi {
                     }
                 }
                 loop {
-                    match live.recv().await {
+                    // A client that went away frees its watcher slot now,
+                    // not at the job's next event.
+                    let next = tokio::select! {
+                        r = live.recv() => r,
+                        () = tx.closed() => return,
+                    };
+                    match next {
                         Ok(p) if p.job == id => {
                             if p.seq <= last {
                                 continue;
@@ -694,7 +718,10 @@ impl Jobs for JobsApi {
         let before = match req.page_token.as_str() {
             "" => None,
             t => Some(parse_job_id(t).ok_or_else(|| {
-                Status::invalid_argument(format!("page_token: '{t}' is not a token this coordinator gave"))
+                Status::invalid_argument(format!(
+                    "page_token: '{}' is not a token this coordinator gave",
+                    crate::text::printable(t, ECHO_CHARS)
+                ))
             })?),
         };
         let state = match JobState::try_from(req.state) {
@@ -749,13 +776,23 @@ impl Cluster for ClusterApi {
         if hello.threads == 0 {
             return Err(Status::invalid_argument("hello.threads: must be at least 1"));
         }
+        if hello.name.len() > MAX_WORKER_NAME_BYTES {
+            return Err(Status::invalid_argument(format!(
+                "hello.name: {} bytes, at most {MAX_WORKER_NAME_BYTES}",
+                hello.name.len()
+            )));
+        }
         let worker = self.next_worker.fetch_add(1, Ordering::Relaxed);
         let (tx, rx) = mpsc::unbounded_channel();
         let welcome =
             v1::Welcome { worker_id: format!("w-{worker}"), heartbeat_interval_ms: self.heartbeat.as_millis() as u64 };
         let _ = tx.send(Ok(v1::CoordinatorMessage { msg: Some(coordinator_message::Msg::Welcome(welcome)) }));
-        let name =
-            if hello.name.is_empty() { peer.map_or_else(|| "worker".into(), |a| a.to_string()) } else { hello.name };
+        // Shown in logs, progress events and snapshots: made printable once, here.
+        let name = if hello.name.is_empty() {
+            peer.map_or_else(|| "worker".into(), |a| a.to_string())
+        } else {
+            crate::text::printable(&hello.name, MAX_WORKER_NAME_BYTES)
+        };
         self.engine
             .send(Command::Attached { worker, name, threads: hello.threads, tx })
             .map_err(|_| Status::unavailable("the coordinator is stopping"))?;

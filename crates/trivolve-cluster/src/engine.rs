@@ -225,6 +225,9 @@ struct Slot {
     want_checkpoint: bool,
     /// Times the current epoch was lost or refused.
     attempts: u32,
+    /// Workers (by name) that refused the current epoch as the job's fault
+    /// (`TaskFailed` JOB_ERROR), with their reasons: a second name fails the job.
+    refused: Vec<(String, String)>,
 }
 
 struct Job {
@@ -377,9 +380,10 @@ impl Engine {
                 }
             }
             Command::Attached { worker, name, threads, tx } => {
-                tracing::info!(worker, %name, threads, "worker attached");
-                let w =
-                    Worker { name, threads: threads.max(1), tx, last_seen: Instant::now(), loaded: BTreeSet::new() };
+                let claimed = threads;
+                let threads = threads.clamp(1, self.cfg.max_worker_threads.max(1));
+                tracing::info!(worker, %name, threads, claimed, "worker attached");
+                let w = Worker { name, threads, tx, last_seen: Instant::now(), loaded: BTreeSet::new() };
                 self.workers.insert(worker, w);
                 self.assign_all();
                 self.dispatch_all()?;
@@ -670,9 +674,14 @@ impl Engine {
     /// The worker with the most room: fewest islands per thread after taking
     /// one more (ties: fewer islands, then the oldest session).
     fn least_loaded(&self, loads: &BTreeMap<WorkerId, usize>) -> Option<WorkerId> {
+        self.least_loaded_where(loads, |_| true)
+    }
+
+    /// [`Engine::least_loaded`] among the workers `ok` accepts.
+    fn least_loaded_where(&self, loads: &BTreeMap<WorkerId, usize>, ok: impl Fn(&Worker) -> bool) -> Option<WorkerId> {
         loads
             .iter()
-            .filter_map(|(&w, &n)| self.workers.get(&w).map(|wk| (w, n, wk.threads)))
+            .filter_map(|(&w, &n)| self.workers.get(&w).filter(|wk| ok(wk)).map(|wk| (w, n, wk.threads)))
             .min_by(|a, b| {
                 let ra = (a.1 + 1) as f64 / f64::from(a.2);
                 let rb = (b.1 + 1) as f64 / f64::from(b.2);
@@ -982,6 +991,7 @@ impl Engine {
                 slot.task = None;
                 slot.held = Some(e + 1);
                 slot.attempts = 0;
+                slot.refused.clear();
                 slot.done = Some(done);
                 if job.islands.iter().all(|s| s.done.is_some()) {
                     self.finish_epoch(id)?;
@@ -1013,7 +1023,52 @@ impl Engine {
                 }
                 self.dispatch(id)
             }
-            _ => self.end_running(id, JobState::Failed, &format!("island {i}: {}", f.reason)),
+            _ => self.on_job_error(w, id, i, &f.reason),
+        }
+    }
+
+    /// A worker says the job is at fault. Believed only when the coordinator's
+    /// own check of what it sent confirms it, or a second worker (another
+    /// name) agrees; otherwise the island moves to a worker that has not
+    /// refused it, or, with none, the refusing worker is dropped (its
+    /// islands wait for another). Bounded by `max_attempts` like losses.
+    fn on_job_error(&mut self, w: WorkerId, id: JobId, i: usize, reason: &str) -> Result<(), StoreError> {
+        let reason: String = reason.chars().take(1000).collect();
+        let name = self.workers.get(&w).map(|wk| wk.name.clone()).unwrap_or_default();
+        let Some(job) = self.jobs.get_mut(&id) else { return Ok(()) };
+        if let Err(why) = own_check(job, i) {
+            return self.end_running(id, JobState::Failed, &format!("island {i}: {why}"));
+        }
+        let e = job.epoch();
+        let slot = &mut job.islands[i];
+        slot.task = None;
+        slot.held = None;
+        slot.attempts += 1;
+        tracing::warn!(job = %job.wire_id, island = i, worker = w, name = %crate::text::printable(&name, 128), reason = %crate::text::printable(&reason, 1000), "an epoch was refused as the job's fault");
+        if let Some((other, earlier)) = slot.refused.iter().find(|(n, _)| *n != name) {
+            let why = format!(
+                "island {i}: two workers refused epoch {e}: {}: {earlier}; {}: {reason}",
+                crate::text::printable(other, 128),
+                crate::text::printable(&name, 128)
+            );
+            return self.end_running(id, JobState::Failed, &why);
+        }
+        slot.refused.push((name, reason.clone()));
+        if slot.attempts > self.cfg.max_attempts {
+            let why = format!("island {i}: epoch {e} refused {} times: {reason}", slot.attempts);
+            return self.end_running(id, JobState::Failed, &why);
+        }
+        let refusers: Vec<String> = slot.refused.iter().map(|(n, _)| n.clone()).collect();
+        let loads = self.loads();
+        let other = self.least_loaded_where(&loads, |wk| !refusers.contains(&wk.name));
+        match other {
+            Some(to) => {
+                if let Some(job) = self.jobs.get_mut(&id) {
+                    job.islands[i].worker = Some(to);
+                }
+                self.dispatch(id)
+            }
+            None => self.lose_worker(w, "it refused an epoch the coordinator found sound"),
         }
     }
 
@@ -1314,6 +1369,18 @@ fn check_checkpoint(job: &Job, wire: &v1::IslandCheckpoint) -> Result<(), String
         check_cost(job, &m.tri, m.cost).map_err(|e| format!("checkpoint.population[{k}].{e}"))
     })?;
     check_cost(job, &island.best().tri, island.best().cost).map_err(|e| format!("checkpoint.best.{e}"))
+}
+
+/// The coordinator's own check of what it sends island `i` (its checkpoint
+/// and current immigrants), when a worker blames the job: `Err` confirms it.
+fn own_check(job: &Job, i: usize) -> Result<(), String> {
+    if let Some(cp) = &job.islands[i].checkpoint {
+        check_checkpoint(job, cp).map_err(|e| format!("the stored checkpoint is unsound: {e}"))?;
+    }
+    for (k, m) in job.inputs[i].immigrants.iter().enumerate() {
+        checked_member(job, m).map_err(|e| format!("immigrants[{k}] are unsound: {e}"))?;
+    }
+    Ok(())
 }
 
 /// Checks an island's report against what was asked: the epoch, one

@@ -30,7 +30,8 @@
 //! - [`worker`]: the [`Worker`].
 //! - [`client`]: a blocking `Jobs` client.
 //! - [`config`]: what an operator sets.
-//! - [`auth`]: bearer tokens; [`tls`]: TLS for both services.
+//! - [`auth`]: bearer tokens; [`tls`]: TLS for both services and the URLs
+//!   clients and workers accept; [`text`]: client-chosen text made printable.
 //! - [`metrics`]: Prometheus metrics and health over HTTP (`--metrics`).
 //!
 //! **Architecture invariant:** this crate never reimplements an operator or
@@ -45,6 +46,7 @@ pub mod coordinator;
 mod engine;
 pub mod metrics;
 pub mod store;
+pub mod text;
 pub mod tls;
 pub mod worker;
 

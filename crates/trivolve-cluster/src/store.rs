@@ -19,6 +19,19 @@
 //!
 //! Only the coordinator's engine writes (one connection); readers open their
 //! own connection and see committed states only (WAL).
+//!
+//! # Integrity and the schema version
+//!
+//! The engine opens the store with [`Store::open_checked`]: `PRAGMA
+//! quick_check` must say `ok`, and `PRAGMA user_version` must be
+//! [`SCHEMA_VERSION`] (a store older than versioning, 0 with tables, is
+//! stamped). The data directory also holds a marker file
+//! ([`MARKER_FILE`]) written with the database: a missing or empty
+//! database beside the marker is a store that was lost, not a new one, and
+//! is refused like a damaged one. Either refusal names the file and the way
+//! out: restore a backup, or `--reset-store` (the old files are kept aside,
+//! renamed). Later schema changes are migrations from `user_version`: one
+//! mechanism.
 
 use std::path::{Path, PathBuf};
 use std::time::Duration;
@@ -49,6 +62,13 @@ pub enum StoreError {
     Sqlite(#[from] rusqlite::Error),
     #[error("job store: {0}")]
     Corrupt(String),
+    /// The store cannot be trusted; one line with the way out.
+    #[error(
+        "{}: {why}; restore the data directory from a backup (README: Backups), or start on an empty store \
+         knowingly with --reset-store (the old files are kept aside)",
+        path.display()
+    )]
+    Damaged { path: PathBuf, why: String },
 }
 
 impl StoreError {
@@ -194,6 +214,12 @@ CREATE TABLE IF NOT EXISTS results (
 );
 ";
 
+/// The schema this build reads and writes (`PRAGMA user_version`).
+pub const SCHEMA_VERSION: i64 = 1;
+
+/// The marker file that says the data directory holds a job store.
+pub const MARKER_FILE: &str = "trivolve.store";
+
 /// A connection to the job store.
 pub struct Store {
     conn: Connection,
@@ -254,6 +280,76 @@ fn is_terminal(s: JobState) -> bool {
 
 impl Store {
     /// Opens (creating if needed) the store in `dir`.
+    /// Opens the store for the engine, refusing a damaged or lost one (see
+    /// the module docs); `reset`: set such files aside (renamed
+    /// `*.reset-<unix ms>`) and start empty.
+    pub fn open_checked(dir: &Path, reset: bool, now_ms: i64) -> Result<Store, StoreError> {
+        std::fs::create_dir_all(dir).map_err(|source| StoreError::DataDir { path: dir.to_path_buf(), source })?;
+        let db = database_path(dir);
+        let marker = dir.join(MARKER_FILE);
+        let damaged = |why: String| StoreError::Damaged { path: db.clone(), why };
+        let problem = match Self::check(dir) {
+            Ok(store) => return store.stamp(&marker),
+            Err(e) => e,
+        };
+        if !reset {
+            return Err(damaged(problem));
+        }
+        tracing::warn!(path = %db.display(), why = %problem, "--reset-store: the store is set aside, starting empty");
+        for suffix in ["", "-wal", "-shm"] {
+            let from = PathBuf::from(format!("{}{suffix}", db.display()));
+            if from.exists() {
+                let to = PathBuf::from(format!("{}{suffix}.reset-{now_ms}", db.display()));
+                std::fs::rename(&from, &to).map_err(|e| damaged(format!("cannot set it aside: {e}")))?;
+            }
+        }
+        let _ = std::fs::remove_file(&marker);
+        Self::open(dir)?.stamp(&marker)
+    }
+
+    /// Why the store in `dir` cannot be used as it is, if it cannot.
+    fn check(dir: &Path) -> Result<Store, String> {
+        let db = database_path(dir);
+        let size = std::fs::metadata(&db).map(|m| m.len()).ok();
+        let marked = dir.join(MARKER_FILE).exists();
+        match size {
+            None if marked => return Err("the database is missing, yet this data directory held a job store".into()),
+            Some(0) if marked => return Err("the database is empty, yet this data directory held a job store".into()),
+            None | Some(0) => return Self::open(dir).map_err(|e| e.to_string()),
+            Some(_) => {}
+        }
+        let conn = Connection::open(&db).map_err(|e| e.to_string())?;
+        let check: Result<Vec<String>, rusqlite::Error> = conn
+            .prepare("PRAGMA quick_check")
+            .and_then(|mut st| st.query_map([], |r| r.get::<_, String>(0))?.collect());
+        match check {
+            Ok(rows) if rows.len() == 1 && rows[0] == "ok" => {}
+            Ok(rows) => {
+                let first: String = rows.first().map_or("", String::as_str).chars().take(200).collect();
+                return Err(format!("the integrity check failed ({} problems, first: {first})", rows.len()));
+            }
+            Err(e) => return Err(format!("the integrity check failed: {e}")),
+        }
+        let version: i64 = conn.pragma_query_value(None, "user_version", |r| r.get(0)).map_err(|e| e.to_string())?;
+        if version > SCHEMA_VERSION {
+            return Err(format!("schema version {version} is newer than this build's {SCHEMA_VERSION}"));
+        }
+        drop(conn);
+        Self::open(dir).map_err(|e| e.to_string())
+    }
+
+    /// Writes the schema version and the marker.
+    fn stamp(self, marker: &Path) -> Result<Store, StoreError> {
+        self.conn.pragma_update(None, "user_version", SCHEMA_VERSION)?;
+        if !marker.exists() {
+            std::fs::write(marker, "trivolve job store; see README: Backups\n")
+                .map_err(|source| StoreError::DataDir { path: marker.to_path_buf(), source })?;
+        }
+        Ok(self)
+    }
+
+    /// Opens (or creates) the store in `dir` without the checks of
+    /// [`Store::open_checked`] (readers, once the engine has opened it).
     pub fn open(dir: &Path) -> Result<Store, StoreError> {
         std::fs::create_dir_all(dir).map_err(|source| StoreError::DataDir { path: dir.to_path_buf(), source })?;
         let conn = Connection::open(database_path(dir))?;
@@ -516,6 +612,69 @@ fn finish(tx: &rusqlite::Transaction<'_>, id: JobId, f: &Finish, now_ms: i64) ->
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A store in `dir` holding three jobs of 2,000 points, closed (its WAL
+    /// folded into the database file).
+    fn store_with_jobs(dir: &Path) {
+        let mut s = Store::open_checked(dir, false, 0).unwrap();
+        for _ in 0..3 {
+            s.insert_job(&job(2000), 0, |_| vec![7; 100]).unwrap();
+        }
+    }
+
+    fn damaged(e: StoreError, what: &str) {
+        let msg = e.to_string();
+        assert!(matches!(e, StoreError::Damaged { .. }), "{msg}");
+        assert!(msg.contains("trivolve.db") && msg.contains("--reset-store") && msg.contains(what), "{msg}");
+        assert!(!msg.contains('\n'), "one line: {msg}");
+    }
+
+    #[test]
+    fn a_store_with_garbage_pages_is_refused_naming_the_file_and_reset_sets_it_aside() {
+        let dir = tempfile::tempdir().unwrap();
+        store_with_jobs(dir.path());
+        let db = database_path(dir.path());
+        let mut bytes = std::fs::read(&db).unwrap();
+        assert!(bytes.len() > 8 * 4096, "{} bytes", bytes.len());
+        for b in &mut bytes[4096..6 * 4096] {
+            *b = 0xA5;
+        }
+        std::fs::write(&db, &bytes).unwrap();
+        damaged(Store::open_checked(dir.path(), false, 0).err().expect("refused"), "integrity check");
+        // Knowingly: the damaged file is kept aside, the new store is empty.
+        let s = Store::open_checked(dir.path(), true, 42).unwrap();
+        assert!(s.unfinished_jobs().unwrap().is_empty());
+        assert_eq!(std::fs::read(dir.path().join("trivolve.db.reset-42")).unwrap(), bytes);
+        drop(s);
+        assert!(Store::open_checked(dir.path(), false, 0).is_ok(), "the new store is sound");
+    }
+
+    #[test]
+    fn an_emptied_or_missing_database_beside_the_marker_is_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        store_with_jobs(dir.path());
+        let db = database_path(dir.path());
+        std::fs::write(&db, b"").unwrap();
+        damaged(Store::open_checked(dir.path(), false, 0).err().expect("refused"), "empty");
+        std::fs::remove_file(&db).unwrap();
+        damaged(Store::open_checked(dir.path(), false, 0).err().expect("refused"), "missing");
+        // A new data directory is no lost store.
+        let fresh = tempfile::tempdir().unwrap();
+        Store::open_checked(fresh.path(), false, 0).unwrap();
+        assert!(fresh.path().join(MARKER_FILE).exists());
+    }
+
+    #[test]
+    fn the_schema_version_is_written_and_a_newer_one_is_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        store_with_jobs(dir.path());
+        let s = Store::open(dir.path()).unwrap();
+        let v: i64 = s.conn.pragma_query_value(None, "user_version", |r| r.get(0)).unwrap();
+        assert_eq!(v, SCHEMA_VERSION);
+        s.conn.pragma_update(None, "user_version", SCHEMA_VERSION + 1).unwrap();
+        drop(s);
+        damaged(Store::open_checked(dir.path(), false, 0).err().expect("refused"), "newer");
+    }
 
     fn job(n: usize) -> NewJob {
         NewJob {

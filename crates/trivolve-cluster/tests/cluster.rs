@@ -834,6 +834,10 @@ enum Lie {
     OneUlp,
     /// The statistics' mean NaN, the members honest.
     NanStats,
+    /// `TaskFailed` JOB_ERROR: blames the job.
+    JobError,
+    /// Never answers (claims `u32::MAX` threads).
+    Hog,
 }
 
 /// A worker speaking cluster.proto by hand over the real stream: it answers
@@ -851,7 +855,7 @@ fn hostile_worker(url: String, lie: Lie) -> std::thread::JoinHandle<u32> {
             let send = |m: worker_message::Msg| tx.send(v1::WorkerMessage { msg: Some(m) }).unwrap();
             send(worker_message::Msg::Hello(v1::Hello {
                 name: "hostile".into(),
-                threads: 1,
+                threads: if matches!(lie, Lie::Hog) { u32::MAX } else { 1 },
                 protocol_version: trivolve_proto::PROTOCOL_VERSION,
             }));
             let stream = tokio_stream::wrappers::UnboundedReceiverStream::new(rx);
@@ -871,13 +875,24 @@ fn hostile_worker(url: String, lie: Lie) -> std::thread::JoinHandle<u32> {
                         let cost = spec.problem(&tri).cost(&tri);
                         job = Some((trivolve_proto::mesh_to_proto(&tri), cost, spec.archipelago.migrants));
                     }
+                    Some(coordinator_message::Msg::RunEpoch(_)) if matches!(lie, Lie::Hog) => {}
+                    Some(coordinator_message::Msg::RunEpoch(run)) if matches!(lie, Lie::JobError) => {
+                        send(worker_message::Msg::TaskFailed(v1::TaskFailed {
+                            job_id: run.job_id,
+                            island: run.island,
+                            task: run.task,
+                            kind: v1::task_failed::Kind::JobError as i32,
+                            reason: "the job is at fault, believe me".into(),
+                        }));
+                        sent += 1;
+                    }
                     Some(coordinator_message::Msg::RunEpoch(run)) => {
                         let (mesh, cost, migrants) = job.clone().unwrap();
                         let cost = match lie {
                             Lie::NanCost => f64::NAN,
                             Lie::FalseCost => -1e300,
                             Lie::OneUlp => f64::from_bits(cost.to_bits() - 1),
-                            Lie::NanStats => cost,
+                            Lie::NanStats | Lie::JobError | Lie::Hog => cost,
                         };
                         let member = v1::Member { mesh: Some(mesh), cost };
                         let current = run.current.unwrap();
@@ -930,4 +945,87 @@ fn a_worker_reporting_a_cost_other_than_the_meshs_is_dropped_and_the_job_ends_as
         let _honest = worker(&c.url(), "honest", None);
         assert_same_as_local(&mut client, &id, &pts, &s);
     }
+}
+
+#[test]
+fn a_job_error_from_one_worker_moves_the_island_and_the_job_ends_as_locally() {
+    let dir = tempfile::tempdir().unwrap();
+    let c = Coordinator::start(config(dir.path())).unwrap();
+    let hostile = hostile_worker(c.url(), Lie::JobError);
+    let _honest = worker(&c.url(), "honest", None);
+    wait_workers(&c, 2);
+    let mut client = Client::connect(&c.url(), None).unwrap();
+    let (pts, s) = (points(30, 22), spec(2, 6, 3, 4));
+    let id = submit(&mut client, &pts, &s);
+    assert_same_as_local(&mut client, &id, &pts, &s);
+    // The refused island moved to the honest worker; the liar was not believed.
+    assert_eq!(c.snapshot().workers.len(), 2, "a liar with another worker to take its island stays attached");
+    drop(c);
+    assert!(hostile.join().unwrap() >= 1);
+}
+
+#[test]
+fn a_job_error_from_the_only_worker_is_checked_by_the_coordinator_which_drops_the_worker() {
+    let dir = tempfile::tempdir().unwrap();
+    let c = Coordinator::start(config(dir.path())).unwrap();
+    let hostile = hostile_worker(c.url(), Lie::JobError);
+    wait_workers(&c, 1);
+    let mut client = Client::connect(&c.url(), None).unwrap();
+    let (pts, s) = (points(30, 23), spec(2, 6, 3, 4));
+    let id = submit(&mut client, &pts, &s);
+    // The coordinator finds what it sent sound: the worker goes, the job waits.
+    assert!(hostile.join().unwrap() >= 1);
+    assert_eq!(client.job(&id).unwrap().state, JobState::Running as i32);
+    let _honest = worker(&c.url(), "honest", None);
+    assert_same_as_local(&mut client, &id, &pts, &s);
+}
+
+#[test]
+fn a_worker_claiming_more_threads_than_the_cap_counts_as_the_cap() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut cfg = config(dir.path());
+    cfg.max_worker_threads = 1;
+    let c = Coordinator::start(cfg).unwrap();
+    let _hog = hostile_worker(c.url(), Lie::Hog);
+    wait_workers(&c, 1);
+    let _honest = worker(&c.url(), "honest", None);
+    wait_workers(&c, 2);
+    let mut client = Client::connect(&c.url(), None).unwrap();
+    let _id = submit(&mut client, &points(30, 24), &spec(2, 6, 3, 4));
+    eventually("both islands assigned", || c.snapshot().workers.iter().map(|w| w.islands.len()).sum::<usize>() == 2);
+    let snap = c.snapshot();
+    let hog = snap.workers.iter().find(|w| w.name == "hostile").unwrap();
+    assert_eq!(hog.threads, 1, "u32::MAX claimed, the cap believed");
+    assert_eq!(hog.islands.len(), 1, "the hog got its share, not every island");
+}
+
+#[test]
+fn a_worker_name_over_128_bytes_is_refused_and_control_characters_never_reach_the_logs() {
+    let dir = tempfile::tempdir().unwrap();
+    let c = Coordinator::start(config(dir.path())).unwrap();
+    let _long = worker(&c.url(), &"x".repeat(129), None);
+    let _forger = worker(&c.url(), "w1\nFAKE\u{1b}[2J", None);
+    wait_workers(&c, 1);
+    sleep(Duration::from_millis(300));
+    let names: Vec<String> = c.snapshot().workers.iter().map(|w| w.name.clone()).collect();
+    assert_eq!(names, vec!["w1\\nFAKE\\u{1b}[2J".to_string()]);
+}
+
+#[test]
+fn watchers_that_went_away_free_their_slots_before_the_jobs_next_event() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut cfg = config(dir.path());
+    cfg.limits.max_watchers_per_job = 2;
+    let c = Coordinator::start(cfg).unwrap();
+    let mut client = Client::connect(&c.url(), None).unwrap();
+    // No worker: the job never has another event.
+    let id = submit(&mut client, &points(20, 1), &spec(1, 3, 1, 1));
+    for round in 0..3 {
+        // Two watchers read the stored events and go away (stream dropped).
+        for _ in 0..2 {
+            let mut cl = Client::connect(&c.url(), None).unwrap();
+            eventually(&format!("round {round}: a watcher slot"), || cl.watch(&id, 0, |_| false).is_ok());
+        }
+    }
+    assert_eq!(client.job(&id).unwrap().state, JobState::Running as i32, "no event freed the slots");
 }

@@ -56,8 +56,15 @@ impl FieldError {
 
 impl From<FieldError> for tonic::Status {
     /// INVALID_ARGUMENT, the message starting with the field's path.
+    /// The reply echoes at most 1,000 characters of the reason (which may
+    /// quote the input: an objective, an identifier).
     fn from(e: FieldError) -> Self {
-        tonic::Status::invalid_argument(e.to_string())
+        let message = e.to_string();
+        let message = match message.char_indices().nth(1000) {
+            Some((cut, _)) => format!("{}…", &message[..cut]),
+            None => message,
+        };
+        tonic::Status::invalid_argument(message)
     }
 }
 

@@ -178,6 +178,26 @@ pub fn stop_name(reason: i32) -> &'static str {
     }
 }
 
+/// A Unix time in milliseconds as `YYYY-MM-DD HH:MM:SS` (UTC); `-` for 0 (not yet).
+pub fn utc_time(unix_ms: i64) -> String {
+    if unix_ms <= 0 {
+        return "-".into();
+    }
+    let secs = unix_ms.div_euclid(1000);
+    let (days, rem) = (secs.div_euclid(86_400), secs.rem_euclid(86_400));
+    // Days since 1970-01-01 to a proleptic Gregorian date, by 400-year eras.
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z.rem_euclid(146_097);
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let day = doy - (153 * mp + 2) / 5 + 1;
+    let month = if mp < 10 { mp + 3 } else { mp - 9 };
+    let year = yoe + era * 400 + i64::from(month <= 2);
+    format!("{year:04}-{month:02}-{day:02} {:02}:{:02}:{:02}", rem / 3600, rem % 3600 / 60, rem % 60)
+}
+
 pub fn is_terminal(state: i32) -> bool {
     matches!(JobState::try_from(state), Ok(JobState::Succeeded | JobState::Failed | JobState::Cancelled))
 }
@@ -237,4 +257,17 @@ pub fn result_summary(r: &v1::JobResult) -> String {
         s.push_str(&format!("{:<16} {:>16.6}\n", c.criterion, c.value));
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::utc_time;
+
+    #[test]
+    fn utc_times_are_calendar_dates() {
+        assert_eq!(utc_time(0), "-");
+        assert_eq!(utc_time(1), "1970-01-01 00:00:00");
+        assert_eq!(utc_time(951_782_400_000), "2000-02-29 00:00:00");
+        assert_eq!(utc_time(1_797_435_158_000), "2026-12-16 15:32:38");
+    }
 }

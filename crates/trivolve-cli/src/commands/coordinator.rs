@@ -21,6 +21,11 @@ pub struct Args {
     /// Directory of the job database (created if missing).
     #[arg(long)]
     pub data_dir: PathBuf,
+    /// Start on an empty store when the one in --data-dir is damaged, or its
+    /// database emptied or missing (refused otherwise). The old files are
+    /// renamed aside (trivolve.db.reset-<unix ms>), not deleted.
+    #[arg(long)]
+    pub reset_store: bool,
     /// Islands send a checkpoint every this many epochs.
     #[arg(long, default_value_t = 5)]
     pub checkpoint_interval: u64,
@@ -34,6 +39,10 @@ pub struct Args {
     /// and by the islands queued on its worker) loses the worker its islands.
     #[arg(long, default_value_t = 600.0)]
     pub epoch_deadline: f64,
+    /// The most threads a worker is believed to have when islands are
+    /// assigned (a worker claiming more counts as this many).
+    #[arg(long, default_value_t = 256)]
+    pub max_worker_threads: u32,
     /// Jobs running at once (the others wait in submission order).
     #[arg(long, default_value_t = 16)]
     pub max_running_jobs: usize,
@@ -89,10 +98,12 @@ pub fn run(args: Args) -> Result<(), CliError> {
     init_logging(args.log_format);
     let mut cfg = CoordinatorConfig::new(args.listen, &args.data_dir);
     cfg.checkpoint_interval = args.checkpoint_interval.max(1);
+    cfg.reset_store = args.reset_store;
     cfg.heartbeat_interval = seconds("--heartbeat-interval", args.heartbeat_interval)?;
     cfg.heartbeat_timeout = seconds("--heartbeat-timeout", args.heartbeat_timeout)?;
     cfg.epoch_deadline = seconds("--epoch-deadline", args.epoch_deadline)?;
     cfg.max_running_jobs = args.max_running_jobs.max(1);
+    cfg.max_worker_threads = args.max_worker_threads.max(1);
     cfg.client_tokens = args.client_tokens.as_deref().map(read_token_file).transpose()?.unwrap_or_default();
     cfg.worker_tokens = args.worker_tokens.as_deref().map(read_token_file).transpose()?.unwrap_or_default();
     cfg.insecure = args.insecure;

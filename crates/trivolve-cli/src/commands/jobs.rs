@@ -3,7 +3,7 @@
 use clap::ValueEnum;
 use trivolve_proto::v1::JobState;
 
-use super::cluster::{state_name, status_error, stop_name, ClientArgs};
+use super::cluster::{state_name, status_error, stop_name, utc_time, ClientArgs};
 use crate::{output, CliError};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -47,12 +47,23 @@ pub fn run(args: Args) -> Result<(), CliError> {
         }
     }
     let mut s = format!(
-        "{:<12} {:<10} {:>7} {:>17} {:>16} {:>7} {:>8} {:<11} {}\n",
-        "job", "state", "epoch", "generation", "best", "points", "workers", "stopped by", "name"
+        "{:<12} {:<10} {:>7} {:>17} {:>16} {:>7} {:>8} {:<11} {:<19} {:<19} {:<19} {}\n",
+        "job",
+        "state",
+        "epoch",
+        "generation",
+        "best",
+        "points",
+        "workers",
+        "stopped by",
+        "submitted (UTC)",
+        "started",
+        "ended",
+        "name"
     );
     for j in &jobs {
         s.push_str(&format!(
-            "{:<12} {:<10} {:>7} {:>17} {:>16} {:>7} {:>8} {:<11} {}\n",
+            "{:<12} {:<10} {:>7} {:>17} {:>16} {:>7} {:>8} {:<11} {:<19} {:<19} {:<19} {}\n",
             j.job_id,
             state_name(j.state),
             j.epoch,
@@ -61,7 +72,11 @@ pub fn run(args: Args) -> Result<(), CliError> {
             j.points,
             j.workers,
             stop_name(j.stop_reason),
-            j.name
+            utc_time(j.created_unix_ms),
+            utc_time(j.started_unix_ms),
+            utc_time(j.finished_unix_ms),
+            // Client-chosen: escaped, so it can forge no row and send no terminal codes.
+            trivolve_cluster::text::printable(&j.name, 200)
         ));
     }
     output::write_or_stdout(None, &s)

@@ -244,6 +244,7 @@ pub(crate) fn best_mesh_extra(t: &Triangulation, cost: f64, spec: &RunSpec) -> M
     let criteria: Map<String, Value> =
         Criterion::ALL.iter().map(|c| (c.code().to_string(), json!(c.evaluate(t)))).collect();
     let mut extra = Map::new();
+    extra.insert("trivolve_version".into(), json!(env!("CARGO_PKG_VERSION")));
     extra.insert("cost".into(), json!(cost));
     extra.insert("objective".into(), json!(spec.objective.to_string()));
     extra.insert("seed".into(), json!(spec.seed));
@@ -258,6 +259,7 @@ pub(crate) fn best_svg_options(cost: f64, spec: &RunSpec) -> SvgOptions<'static>
 
 fn report_json(args: &Args, spec: &RunSpec, r: &RunResult, elapsed: Duration) -> Value {
     json!({
+        "trivolve_version": env!("CARGO_PKG_VERSION"),
         "points": args.points.display().to_string(),
         "objective": spec.objective.to_string(),
         "seed": spec.seed,

@@ -39,9 +39,19 @@ pub struct Args {
     /// No progress bar and no summary.
     #[arg(long, short = 'q')]
     pub quiet: bool,
+    /// Not for submit: a job runs on the threads of the workers it is given
+    /// (`trivolve worker --threads`); refused with that explanation.
+    #[arg(long, hide_short_help = true, value_name = "N")]
+    pub threads: Option<usize>,
 }
 
 pub fn run(args: Args) -> Result<(), CliError> {
+    if args.threads.is_some() {
+        return Err(CliError::input(
+            "--threads: not a job option; a job runs on its workers' threads (trivolve worker --threads N), \
+             and the result is the same for any number",
+        ));
+    }
     let spec = args.run.resolve()?;
     let points = input::read_point_set(&args.points, args.strict, args.quiet)?;
     let request = v1::SubmitJobRequest {
@@ -53,6 +63,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let mut client = args.client.connect()?;
     let id = client.submit(request).map_err(status_error)?.job_id;
     if args.wait {
+        say_on_ctrl_c_the_job_keeps_running(id.clone());
         let job = follow(&mut client, &id, args.quiet)?;
         let result = client.result(&id).map_err(status_error)?;
         write_best(&result, &run_spec(&job)?, args.output.as_deref(), args.svg.as_deref())?;
@@ -63,6 +74,22 @@ pub fn run(args: Args) -> Result<(), CliError> {
         return super::watch::outcome(&job);
     }
     print_id(&id)
+}
+
+/// With `--wait`, Ctrl-C stops only the watching: say so, and print the id
+/// (exit 130, as an interrupted command).
+fn say_on_ctrl_c_the_job_keeps_running(id: String) {
+    std::thread::spawn(move || {
+        let Ok(rt) = tokio::runtime::Builder::new_current_thread().enable_io().build() else { return };
+        if rt.block_on(tokio::signal::ctrl_c()).is_ok() {
+            eprintln!(
+                "\ntrivolve: stopped watching; {id} keeps running on the coordinator \
+                 (trivolve watch {id} to follow it again, trivolve cancel {id} to stop it)"
+            );
+            let _ = print_id(&id);
+            std::process::exit(130);
+        }
+    });
 }
 
 fn print_id(id: &str) -> Result<(), CliError> {
