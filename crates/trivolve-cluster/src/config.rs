@@ -31,6 +31,12 @@ pub struct Limits {
     pub max_queued_jobs: usize,
     /// Concurrent `WatchJob` streams per job.
     pub max_watchers_per_job: usize,
+    /// A job's objective (text or structure), encoded.
+    pub max_objective_bytes: usize,
+    /// Terms of a job's objective.
+    pub max_objective_terms: usize,
+    /// Vertices of all region polygons of a job's objective.
+    pub max_region_vertices: usize,
     /// The largest gRPC message either side accepts. A job whose island
     /// checkpoint would not fit (estimated from points and population) is refused.
     pub max_message_bytes: usize,
@@ -46,6 +52,9 @@ impl Default for Limits {
             max_job_time: Some(Duration::from_secs(24 * 3600)),
             max_queued_jobs: 1_000,
             max_watchers_per_job: 64,
+            max_objective_bytes: 64 << 10,
+            max_objective_terms: 64,
+            max_region_vertices: 10_000,
             max_message_bytes: 256 << 20,
         }
     }

@@ -385,6 +385,47 @@ fn job_message(row: &JobRow, live: Live, with_spec: bool) -> v1::Job {
     }
 }
 
+/// The objective's encoded size, checked before it is parsed.
+fn objective_bytes(req: &v1::SubmitJobRequest, limits: &Limits) -> Result<(), Status> {
+    use prost::Message;
+    let bytes = req.spec.as_ref().and_then(|s| s.objective.as_ref()).map_or(0, |o| o.encoded_len());
+    if bytes > limits.max_objective_bytes {
+        return Err(Status::resource_exhausted(format!(
+            "spec.objective: {bytes} bytes; this coordinator accepts at most {} (--max-objective-bytes)",
+            limits.max_objective_bytes
+        )));
+    }
+    Ok(())
+}
+
+/// The parsed objective's terms and region vertices (every evaluation pays for them).
+fn objective_size(objective: &trivolve_criteria::Objective, limits: &Limits) -> Result<(), Status> {
+    let terms = objective.terms();
+    if terms.len() > limits.max_objective_terms {
+        return Err(Status::resource_exhausted(format!(
+            "spec.objective: {} terms; this coordinator accepts at most {} (--max-objective-terms)",
+            terms.len(),
+            limits.max_objective_terms
+        )));
+    }
+    let vertices: usize = terms
+        .iter()
+        .flat_map(|t| &t.region)
+        .map(|r| match r {
+            trivolve_criteria::Region::Polygon { vertices } => vertices.len(),
+            _ => 0,
+        })
+        .sum();
+    if vertices > limits.max_region_vertices {
+        return Err(Status::resource_exhausted(format!(
+            "spec.objective: {vertices} region polygon vertices; this coordinator accepts at most {} \
+             (--max-region-vertices)",
+            limits.max_region_vertices
+        )));
+    }
+    Ok(())
+}
+
 /// Every check a job must pass before anything is stored; the error names
 /// the field (`points.xy`, `spec.evolve.population`, `name`).
 fn validate_submission(req: v1::SubmitJobRequest, limits: &Limits) -> Result<Submission, FieldError> {
@@ -536,7 +577,9 @@ impl Jobs for JobsApi {
     ) -> Result<Response<v1::SubmitJobResponse>, Status> {
         let limits = self.limits.clone();
         let req = request.into_inner();
+        objective_bytes(&req, &limits)?;
         let job = tokio::task::spawn_blocking(move || validate_submission(req, &limits)).await.map_err(internal)??;
+        objective_size(&job.spec.objective, &self.limits)?;
         let (tx, rx) = oneshot::channel();
         self.command(Command::Submit { job: Box::new(job), reply: tx })?;
         let id = rx.await.map_err(|_| Status::unavailable("the coordinator stopped before storing the job"))??;

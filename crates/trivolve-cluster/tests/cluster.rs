@@ -836,6 +836,8 @@ enum Lie {
     NanStats,
     /// `TaskFailed` JOB_ERROR: blames the job.
     JobError,
+    /// Honest members, but a checkpoint whose members' costs are false.
+    PoisonedCheckpoint,
     /// Never answers (claims `u32::MAX` threads).
     Hog,
 }
@@ -892,9 +894,20 @@ fn hostile_worker(url: String, lie: Lie) -> std::thread::JoinHandle<u32> {
                             Lie::NanCost => f64::NAN,
                             Lie::FalseCost => -1e300,
                             Lie::OneUlp => f64::from_bits(cost.to_bits() - 1),
-                            Lie::NanStats | Lie::JobError | Lie::Hog => cost,
+                            Lie::NanStats | Lie::JobError | Lie::Hog | Lie::PoisonedCheckpoint => cost,
                         };
                         let member = v1::Member { mesh: Some(mesh), cost };
+                        let checkpoint = (matches!(lie, Lie::PoisonedCheckpoint) && run.checkpoint_after).then(|| {
+                            let poisoned = v1::Member { cost: cost * 0.5, ..member.clone() };
+                            v1::IslandCheckpoint {
+                                island: run.island,
+                                generation: 1,
+                                rng_seed: vec![0; 32],
+                                population: vec![poisoned.clone(); 10],
+                                best: Some(poisoned),
+                                ..Default::default()
+                            }
+                        });
                         let current = run.current.unwrap();
                         let stats = (0..current.generations)
                             .map(|g| v1::GenerationStats {
@@ -914,7 +927,7 @@ fn hostile_worker(url: String, lie: Lie) -> std::thread::JoinHandle<u32> {
                             elites: vec![member.clone(); migrants],
                             stats,
                             best: Some(member),
-                            checkpoint: None,
+                            checkpoint,
                             elapsed_us: 1,
                         }));
                         sent += 1;
@@ -929,9 +942,11 @@ fn hostile_worker(url: String, lie: Lie) -> std::thread::JoinHandle<u32> {
 
 #[test]
 fn a_worker_reporting_a_cost_other_than_the_meshs_is_dropped_and_the_job_ends_as_locally() {
-    for lie in [Lie::NanCost, Lie::FalseCost, Lie::OneUlp, Lie::NanStats] {
+    for lie in [Lie::NanCost, Lie::FalseCost, Lie::OneUlp, Lie::NanStats, Lie::PoisonedCheckpoint] {
         let dir = tempfile::tempdir().unwrap();
-        let c = Coordinator::start(config(dir.path())).unwrap();
+        let mut cfg = config(dir.path());
+        cfg.checkpoint_interval = 1; // a checkpoint with every answer
+        let c = Coordinator::start(cfg).unwrap();
         let hostile = hostile_worker(c.url(), lie);
         wait_workers(&c, 1);
         let mut client = Client::connect(&c.url(), None).unwrap();
@@ -1028,4 +1043,68 @@ fn watchers_that_went_away_free_their_slots_before_the_jobs_next_event() {
         }
     }
     assert_eq!(client.job(&id).unwrap().state, JobState::Running as i32, "no event freed the slots");
+}
+
+#[test]
+fn an_objective_over_the_size_limits_is_resource_exhausted_naming_the_flag() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut cfg = config(dir.path());
+    cfg.limits.max_objective_terms = 2;
+    cfg.limits.max_objective_bytes = 200;
+    let c = Coordinator::start(cfg).unwrap();
+    let mut client = Client::connect(&c.url(), None).unwrap();
+    let pts = points(20, 1);
+    let mut s = spec(1, 3, 1, 1);
+    s.objective = Objective::parse("mw + mine + maxe").unwrap();
+    let e = client.submit(request(&pts, &s)).unwrap_err();
+    assert_eq!(e.code(), tonic::Code::ResourceExhausted, "{e:?}");
+    assert!(e.message().contains("3 terms") && e.message().contains("--max-objective-terms"), "{}", e.message());
+    let mut req = request(&pts, &spec(1, 3, 1, 1));
+    req.spec.as_mut().unwrap().objective =
+        Some(v1::Objective { form: Some(v1::objective::Form::Text("mw".repeat(200))), normalize: 0 });
+    let e = client.submit(req).unwrap_err();
+    assert_eq!(e.code(), tonic::Code::ResourceExhausted, "{e:?}");
+    assert!(e.message().contains("--max-objective-bytes"), "{}", e.message());
+    assert!(client.list(10, "", None).unwrap().jobs.is_empty(), "nothing stored");
+}
+
+#[test]
+fn a_url_other_than_http_or_https_is_refused_and_never_dialled() {
+    let dir = tempfile::tempdir().unwrap();
+    let c = Coordinator::start(config(dir.path())).unwrap();
+    let port = c.url().rsplit(':').next().unwrap().to_string();
+    for scheme in ["grpcs", "tls", "ftp"] {
+        let url = format!("{scheme}://127.0.0.1:{port}");
+        let e = Client::connect(&url, Some("t")).err().expect("refused");
+        assert!(e.to_string().contains("http:// (plaintext) or https://"), "{e}");
+        let mut wc = WorkerConfig::new(&url);
+        wc.token = Some("t".into());
+        let e = Worker::start(wc).err().expect("refused");
+        assert!(e.to_string().contains("is not accepted"), "{e}");
+    }
+    // Any case of the accepted ones.
+    let upper = c.url().replacen("http", "HTTP", 1);
+    Client::connect(&upper, None).unwrap().list(1, "", None).unwrap();
+    assert!(c.snapshot().workers.is_empty(), "no worker ever attached");
+}
+
+#[test]
+fn a_coordinator_refuses_an_emptied_store_naming_the_file_and_the_way_out() {
+    let dir = tempfile::tempdir().unwrap();
+    {
+        let c = Coordinator::start(config(dir.path())).unwrap();
+        let mut client = Client::connect(&c.url(), None).unwrap();
+        submit(&mut client, &points(20, 1), &spec(1, 3, 1, 1));
+    }
+    std::fs::write(dir.path().join("trivolve.db"), b"").unwrap();
+    for side in ["trivolve.db-wal", "trivolve.db-shm"] {
+        let _ = std::fs::remove_file(dir.path().join(side));
+    }
+    let e = Coordinator::start(config(dir.path())).err().expect("refused").to_string();
+    assert!(e.contains("trivolve.db") && e.contains("empty") && e.contains("--reset-store"), "{e}");
+    let mut cfg = config(dir.path());
+    cfg.reset_store = true;
+    let c = Coordinator::start(cfg).unwrap();
+    let mut client = Client::connect(&c.url(), None).unwrap();
+    assert!(client.list(10, "", None).unwrap().jobs.is_empty());
 }

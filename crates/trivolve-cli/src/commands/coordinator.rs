@@ -68,6 +68,15 @@ pub struct Args {
     /// Open `watch` streams per job.
     #[arg(long, default_value_t = 64)]
     pub max_watchers_per_job: usize,
+    /// Refuse jobs whose objective (text or structure) encodes to more bytes.
+    #[arg(long, default_value_t = 64 << 10)]
+    pub max_objective_bytes: usize,
+    /// Refuse jobs whose objective has more terms.
+    #[arg(long, default_value_t = 64)]
+    pub max_objective_terms: usize,
+    /// Refuse jobs whose objective's region polygons have more vertices in all.
+    #[arg(long, default_value_t = 10_000)]
+    pub max_region_vertices: usize,
     /// Largest gRPC message, in MiB (bounds checkpoints, hence points x population).
     #[arg(long, default_value_t = 256)]
     pub max_message_mib: usize,
@@ -118,6 +127,9 @@ pub fn run(args: Args) -> Result<(), CliError> {
     cfg.limits.max_queued_jobs = args.max_queued_jobs;
     cfg.limits.max_watchers_per_job = args.max_watchers_per_job.max(1);
     cfg.limits.max_message_bytes = args.max_message_mib.clamp(1, 4095) << 20;
+    cfg.limits.max_objective_bytes = args.max_objective_bytes;
+    cfg.limits.max_objective_terms = args.max_objective_terms;
+    cfg.limits.max_region_vertices = args.max_region_vertices;
     cfg.metrics = args.metrics;
     let coordinator = Coordinator::start(cfg).map_err(|e| CliError::input(e.to_string()))?;
     // The URL on stdout, so a script that asked for port 0 learns the port.
