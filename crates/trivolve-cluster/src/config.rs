@@ -31,6 +31,12 @@ pub struct Limits {
     pub max_queued_jobs: usize,
     /// Concurrent `WatchJob` streams per job.
     pub max_watchers_per_job: usize,
+    /// A job's objective (text or structure), encoded.
+    pub max_objective_bytes: usize,
+    /// Terms of a job's objective.
+    pub max_objective_terms: usize,
+    /// Vertices of all region polygons of a job's objective.
+    pub max_region_vertices: usize,
     /// The largest gRPC message either side accepts. A job whose island
     /// checkpoint would not fit (estimated from points and population) is refused.
     pub max_message_bytes: usize,
@@ -46,6 +52,9 @@ impl Default for Limits {
             max_job_time: Some(Duration::from_secs(24 * 3600)),
             max_queued_jobs: 1_000,
             max_watchers_per_job: 64,
+            max_objective_bytes: 64 << 10,
+            max_objective_terms: 64,
+            max_region_vertices: 10_000,
             max_message_bytes: 256 << 20,
         }
     }
@@ -57,6 +66,9 @@ pub struct CoordinatorConfig {
     pub listen: SocketAddr,
     /// Where the SQLite database (`trivolve.db`, WAL) lives; created if missing.
     pub data_dir: PathBuf,
+    /// Start on an empty store when the one in `data_dir` is damaged or lost
+    /// (its files are renamed aside); otherwise such a store is refused.
+    pub reset_store: bool,
     /// How often workers send heartbeats (told to them in `Welcome`).
     pub heartbeat_interval: Duration,
     /// A worker silent for this long loses its islands.
@@ -72,6 +84,10 @@ pub struct CoordinatorConfig {
     /// Times an island's epoch may be lost with its worker (or refused by
     /// it) before the job fails; bounds the damage of a job that kills workers.
     pub max_attempts: u32,
+    /// The most threads a worker is believed to have (`Hello.threads` above
+    /// it counts as this many), so that a worker claiming more cannot attract
+    /// every island.
+    pub max_worker_threads: u32,
     /// Bearer tokens the `Jobs` service accepts; empty: no client authentication.
     pub client_tokens: Vec<String>,
     /// Bearer tokens the `Cluster` service accepts; empty: no worker authentication.
@@ -92,12 +108,14 @@ impl CoordinatorConfig {
         CoordinatorConfig {
             listen,
             data_dir: data_dir.into(),
+            reset_store: false,
             heartbeat_interval: Duration::from_secs(2),
             heartbeat_timeout: Duration::from_secs(10),
             epoch_deadline: Duration::from_secs(600),
             checkpoint_interval: 5,
             max_running_jobs: 16,
             max_attempts: 5,
+            max_worker_threads: 256,
             client_tokens: Vec::new(),
             worker_tokens: Vec::new(),
             insecure: false,

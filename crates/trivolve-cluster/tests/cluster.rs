@@ -834,6 +834,12 @@ enum Lie {
     OneUlp,
     /// The statistics' mean NaN, the members honest.
     NanStats,
+    /// `TaskFailed` JOB_ERROR: blames the job.
+    JobError,
+    /// Honest members, but a checkpoint whose members' costs are false.
+    PoisonedCheckpoint,
+    /// Never answers (claims `u32::MAX` threads).
+    Hog,
 }
 
 /// A worker speaking cluster.proto by hand over the real stream: it answers
@@ -851,7 +857,7 @@ fn hostile_worker(url: String, lie: Lie) -> std::thread::JoinHandle<u32> {
             let send = |m: worker_message::Msg| tx.send(v1::WorkerMessage { msg: Some(m) }).unwrap();
             send(worker_message::Msg::Hello(v1::Hello {
                 name: "hostile".into(),
-                threads: 1,
+                threads: if matches!(lie, Lie::Hog) { u32::MAX } else { 1 },
                 protocol_version: trivolve_proto::PROTOCOL_VERSION,
             }));
             let stream = tokio_stream::wrappers::UnboundedReceiverStream::new(rx);
@@ -871,15 +877,37 @@ fn hostile_worker(url: String, lie: Lie) -> std::thread::JoinHandle<u32> {
                         let cost = spec.problem(&tri).cost(&tri);
                         job = Some((trivolve_proto::mesh_to_proto(&tri), cost, spec.archipelago.migrants));
                     }
+                    Some(coordinator_message::Msg::RunEpoch(_)) if matches!(lie, Lie::Hog) => {}
+                    Some(coordinator_message::Msg::RunEpoch(run)) if matches!(lie, Lie::JobError) => {
+                        send(worker_message::Msg::TaskFailed(v1::TaskFailed {
+                            job_id: run.job_id,
+                            island: run.island,
+                            task: run.task,
+                            kind: v1::task_failed::Kind::JobError as i32,
+                            reason: "the job is at fault, believe me".into(),
+                        }));
+                        sent += 1;
+                    }
                     Some(coordinator_message::Msg::RunEpoch(run)) => {
                         let (mesh, cost, migrants) = job.clone().unwrap();
                         let cost = match lie {
                             Lie::NanCost => f64::NAN,
                             Lie::FalseCost => -1e300,
                             Lie::OneUlp => f64::from_bits(cost.to_bits() - 1),
-                            Lie::NanStats => cost,
+                            Lie::NanStats | Lie::JobError | Lie::Hog | Lie::PoisonedCheckpoint => cost,
                         };
                         let member = v1::Member { mesh: Some(mesh), cost };
+                        let checkpoint = (matches!(lie, Lie::PoisonedCheckpoint) && run.checkpoint_after).then(|| {
+                            let poisoned = v1::Member { cost: cost * 0.5, ..member.clone() };
+                            v1::IslandCheckpoint {
+                                island: run.island,
+                                generation: 1,
+                                rng_seed: vec![0; 32],
+                                population: vec![poisoned.clone(); 10],
+                                best: Some(poisoned),
+                                ..Default::default()
+                            }
+                        });
                         let current = run.current.unwrap();
                         let stats = (0..current.generations)
                             .map(|g| v1::GenerationStats {
@@ -899,7 +927,7 @@ fn hostile_worker(url: String, lie: Lie) -> std::thread::JoinHandle<u32> {
                             elites: vec![member.clone(); migrants],
                             stats,
                             best: Some(member),
-                            checkpoint: None,
+                            checkpoint,
                             elapsed_us: 1,
                         }));
                         sent += 1;
@@ -914,9 +942,11 @@ fn hostile_worker(url: String, lie: Lie) -> std::thread::JoinHandle<u32> {
 
 #[test]
 fn a_worker_reporting_a_cost_other_than_the_meshs_is_dropped_and_the_job_ends_as_locally() {
-    for lie in [Lie::NanCost, Lie::FalseCost, Lie::OneUlp, Lie::NanStats] {
+    for lie in [Lie::NanCost, Lie::FalseCost, Lie::OneUlp, Lie::NanStats, Lie::PoisonedCheckpoint] {
         let dir = tempfile::tempdir().unwrap();
-        let c = Coordinator::start(config(dir.path())).unwrap();
+        let mut cfg = config(dir.path());
+        cfg.checkpoint_interval = 1; // a checkpoint with every answer
+        let c = Coordinator::start(cfg).unwrap();
         let hostile = hostile_worker(c.url(), lie);
         wait_workers(&c, 1);
         let mut client = Client::connect(&c.url(), None).unwrap();
@@ -930,4 +960,151 @@ fn a_worker_reporting_a_cost_other_than_the_meshs_is_dropped_and_the_job_ends_as
         let _honest = worker(&c.url(), "honest", None);
         assert_same_as_local(&mut client, &id, &pts, &s);
     }
+}
+
+#[test]
+fn a_job_error_from_one_worker_moves_the_island_and_the_job_ends_as_locally() {
+    let dir = tempfile::tempdir().unwrap();
+    let c = Coordinator::start(config(dir.path())).unwrap();
+    let hostile = hostile_worker(c.url(), Lie::JobError);
+    let _honest = worker(&c.url(), "honest", None);
+    wait_workers(&c, 2);
+    let mut client = Client::connect(&c.url(), None).unwrap();
+    let (pts, s) = (points(30, 22), spec(2, 6, 3, 4));
+    let id = submit(&mut client, &pts, &s);
+    assert_same_as_local(&mut client, &id, &pts, &s);
+    // The refused island moved to the honest worker; the liar was not believed.
+    assert_eq!(c.snapshot().workers.len(), 2, "a liar with another worker to take its island stays attached");
+    drop(c);
+    assert!(hostile.join().unwrap() >= 1);
+}
+
+#[test]
+fn a_job_error_from_the_only_worker_is_checked_by_the_coordinator_which_drops_the_worker() {
+    let dir = tempfile::tempdir().unwrap();
+    let c = Coordinator::start(config(dir.path())).unwrap();
+    let hostile = hostile_worker(c.url(), Lie::JobError);
+    wait_workers(&c, 1);
+    let mut client = Client::connect(&c.url(), None).unwrap();
+    let (pts, s) = (points(30, 23), spec(2, 6, 3, 4));
+    let id = submit(&mut client, &pts, &s);
+    // The coordinator finds what it sent sound: the worker goes, the job waits.
+    assert!(hostile.join().unwrap() >= 1);
+    assert_eq!(client.job(&id).unwrap().state, JobState::Running as i32);
+    let _honest = worker(&c.url(), "honest", None);
+    assert_same_as_local(&mut client, &id, &pts, &s);
+}
+
+#[test]
+fn a_worker_claiming_more_threads_than_the_cap_counts_as_the_cap() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut cfg = config(dir.path());
+    cfg.max_worker_threads = 1;
+    let c = Coordinator::start(cfg).unwrap();
+    let _hog = hostile_worker(c.url(), Lie::Hog);
+    wait_workers(&c, 1);
+    let _honest = worker(&c.url(), "honest", None);
+    wait_workers(&c, 2);
+    let mut client = Client::connect(&c.url(), None).unwrap();
+    let _id = submit(&mut client, &points(30, 24), &spec(2, 6, 3, 4));
+    eventually("both islands assigned", || c.snapshot().workers.iter().map(|w| w.islands.len()).sum::<usize>() == 2);
+    let snap = c.snapshot();
+    let hog = snap.workers.iter().find(|w| w.name == "hostile").unwrap();
+    assert_eq!(hog.threads, 1, "u32::MAX claimed, the cap believed");
+    assert_eq!(hog.islands.len(), 1, "the hog got its share, not every island");
+}
+
+#[test]
+fn a_worker_name_over_128_bytes_is_refused_and_control_characters_never_reach_the_logs() {
+    let dir = tempfile::tempdir().unwrap();
+    let c = Coordinator::start(config(dir.path())).unwrap();
+    let _long = worker(&c.url(), &"x".repeat(129), None);
+    let _forger = worker(&c.url(), "w1\nFAKE\u{1b}[2J", None);
+    wait_workers(&c, 1);
+    sleep(Duration::from_millis(300));
+    let names: Vec<String> = c.snapshot().workers.iter().map(|w| w.name.clone()).collect();
+    assert_eq!(names, vec!["w1\\nFAKE\\u{1b}[2J".to_string()]);
+}
+
+#[test]
+fn watchers_that_went_away_free_their_slots_before_the_jobs_next_event() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut cfg = config(dir.path());
+    cfg.limits.max_watchers_per_job = 2;
+    let c = Coordinator::start(cfg).unwrap();
+    let mut client = Client::connect(&c.url(), None).unwrap();
+    // No worker: the job never has another event.
+    let id = submit(&mut client, &points(20, 1), &spec(1, 3, 1, 1));
+    for round in 0..3 {
+        // Two watchers read the stored events and go away (stream dropped).
+        for _ in 0..2 {
+            let mut cl = Client::connect(&c.url(), None).unwrap();
+            eventually(&format!("round {round}: a watcher slot"), || cl.watch(&id, 0, |_| false).is_ok());
+        }
+    }
+    assert_eq!(client.job(&id).unwrap().state, JobState::Running as i32, "no event freed the slots");
+}
+
+#[test]
+fn an_objective_over_the_size_limits_is_resource_exhausted_naming_the_flag() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut cfg = config(dir.path());
+    cfg.limits.max_objective_terms = 2;
+    cfg.limits.max_objective_bytes = 200;
+    let c = Coordinator::start(cfg).unwrap();
+    let mut client = Client::connect(&c.url(), None).unwrap();
+    let pts = points(20, 1);
+    let mut s = spec(1, 3, 1, 1);
+    s.objective = Objective::parse("mw + mine + maxe").unwrap();
+    let e = client.submit(request(&pts, &s)).unwrap_err();
+    assert_eq!(e.code(), tonic::Code::ResourceExhausted, "{e:?}");
+    assert!(e.message().contains("3 terms") && e.message().contains("--max-objective-terms"), "{}", e.message());
+    let mut req = request(&pts, &spec(1, 3, 1, 1));
+    req.spec.as_mut().unwrap().objective =
+        Some(v1::Objective { form: Some(v1::objective::Form::Text("mw".repeat(200))), normalize: 0 });
+    let e = client.submit(req).unwrap_err();
+    assert_eq!(e.code(), tonic::Code::ResourceExhausted, "{e:?}");
+    assert!(e.message().contains("--max-objective-bytes"), "{}", e.message());
+    assert!(client.list(10, "", None).unwrap().jobs.is_empty(), "nothing stored");
+}
+
+#[test]
+fn a_url_other_than_http_or_https_is_refused_and_never_dialled() {
+    let dir = tempfile::tempdir().unwrap();
+    let c = Coordinator::start(config(dir.path())).unwrap();
+    let port = c.url().rsplit(':').next().unwrap().to_string();
+    for scheme in ["grpcs", "tls", "ftp"] {
+        let url = format!("{scheme}://127.0.0.1:{port}");
+        let e = Client::connect(&url, Some("t")).err().expect("refused");
+        assert!(e.to_string().contains("http:// (plaintext) or https://"), "{e}");
+        let mut wc = WorkerConfig::new(&url);
+        wc.token = Some("t".into());
+        let e = Worker::start(wc).err().expect("refused");
+        assert!(e.to_string().contains("is not accepted"), "{e}");
+    }
+    // Any case of the accepted ones.
+    let upper = c.url().replacen("http", "HTTP", 1);
+    Client::connect(&upper, None).unwrap().list(1, "", None).unwrap();
+    assert!(c.snapshot().workers.is_empty(), "no worker ever attached");
+}
+
+#[test]
+fn a_coordinator_refuses_an_emptied_store_naming_the_file_and_the_way_out() {
+    let dir = tempfile::tempdir().unwrap();
+    {
+        let c = Coordinator::start(config(dir.path())).unwrap();
+        let mut client = Client::connect(&c.url(), None).unwrap();
+        submit(&mut client, &points(20, 1), &spec(1, 3, 1, 1));
+    }
+    std::fs::write(dir.path().join("trivolve.db"), b"").unwrap();
+    for side in ["trivolve.db-wal", "trivolve.db-shm"] {
+        let _ = std::fs::remove_file(dir.path().join(side));
+    }
+    let e = Coordinator::start(config(dir.path())).err().expect("refused").to_string();
+    assert!(e.contains("trivolve.db") && e.contains("empty") && e.contains("--reset-store"), "{e}");
+    let mut cfg = config(dir.path());
+    cfg.reset_store = true;
+    let c = Coordinator::start(cfg).unwrap();
+    let mut client = Client::connect(&c.url(), None).unwrap();
+    assert!(client.list(10, "", None).unwrap().jobs.is_empty());
 }

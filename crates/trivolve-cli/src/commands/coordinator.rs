@@ -21,6 +21,11 @@ pub struct Args {
     /// Directory of the job database (created if missing).
     #[arg(long)]
     pub data_dir: PathBuf,
+    /// Start on an empty store when the one in --data-dir is damaged, or its
+    /// database emptied or missing (refused otherwise). The old files are
+    /// renamed aside (trivolve.db.reset-<unix ms>), not deleted.
+    #[arg(long)]
+    pub reset_store: bool,
     /// Islands send a checkpoint every this many epochs.
     #[arg(long, default_value_t = 5)]
     pub checkpoint_interval: u64,
@@ -34,6 +39,10 @@ pub struct Args {
     /// and by the islands queued on its worker) loses the worker its islands.
     #[arg(long, default_value_t = 600.0)]
     pub epoch_deadline: f64,
+    /// The most threads a worker is believed to have when islands are
+    /// assigned (a worker claiming more counts as this many).
+    #[arg(long, default_value_t = 256)]
+    pub max_worker_threads: u32,
     /// Jobs running at once (the others wait in submission order).
     #[arg(long, default_value_t = 16)]
     pub max_running_jobs: usize,
@@ -59,6 +68,15 @@ pub struct Args {
     /// Open `watch` streams per job.
     #[arg(long, default_value_t = 64)]
     pub max_watchers_per_job: usize,
+    /// Refuse jobs whose objective (text or structure) encodes to more bytes.
+    #[arg(long, default_value_t = 64 << 10)]
+    pub max_objective_bytes: usize,
+    /// Refuse jobs whose objective has more terms.
+    #[arg(long, default_value_t = 64)]
+    pub max_objective_terms: usize,
+    /// Refuse jobs whose objective's region polygons have more vertices in all.
+    #[arg(long, default_value_t = 10_000)]
+    pub max_region_vertices: usize,
     /// Largest gRPC message, in MiB (bounds checkpoints, hence points x population).
     #[arg(long, default_value_t = 256)]
     pub max_message_mib: usize,
@@ -89,10 +107,12 @@ pub fn run(args: Args) -> Result<(), CliError> {
     init_logging(args.log_format);
     let mut cfg = CoordinatorConfig::new(args.listen, &args.data_dir);
     cfg.checkpoint_interval = args.checkpoint_interval.max(1);
+    cfg.reset_store = args.reset_store;
     cfg.heartbeat_interval = seconds("--heartbeat-interval", args.heartbeat_interval)?;
     cfg.heartbeat_timeout = seconds("--heartbeat-timeout", args.heartbeat_timeout)?;
     cfg.epoch_deadline = seconds("--epoch-deadline", args.epoch_deadline)?;
     cfg.max_running_jobs = args.max_running_jobs.max(1);
+    cfg.max_worker_threads = args.max_worker_threads.max(1);
     cfg.client_tokens = args.client_tokens.as_deref().map(read_token_file).transpose()?.unwrap_or_default();
     cfg.worker_tokens = args.worker_tokens.as_deref().map(read_token_file).transpose()?.unwrap_or_default();
     cfg.insecure = args.insecure;
@@ -107,6 +127,9 @@ pub fn run(args: Args) -> Result<(), CliError> {
     cfg.limits.max_queued_jobs = args.max_queued_jobs;
     cfg.limits.max_watchers_per_job = args.max_watchers_per_job.max(1);
     cfg.limits.max_message_bytes = args.max_message_mib.clamp(1, 4095) << 20;
+    cfg.limits.max_objective_bytes = args.max_objective_bytes;
+    cfg.limits.max_objective_terms = args.max_objective_terms;
+    cfg.limits.max_region_vertices = args.max_region_vertices;
     cfg.metrics = args.metrics;
     let coordinator = Coordinator::start(cfg).map_err(|e| CliError::input(e.to_string()))?;
     // The URL on stdout, so a script that asked for port 0 learns the port.
