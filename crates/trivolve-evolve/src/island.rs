@@ -21,8 +21,11 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use trivolve_geom::{delaunay, random_insertion, PointSet, Triangulation};
 
+use trivolve_criteria::{Evaluator, IncrementalCost};
+
 use crate::crossover::crossover;
-use crate::mutation::mutate;
+use crate::memetic::{improve, keeps_state};
+use crate::mutation::{mutate, mutate_priced};
 use crate::selection::select;
 use crate::{EvolveSpec, Problem, StopFlag};
 
@@ -111,6 +114,9 @@ pub struct Island<P: Problem + ?Sized> {
     spec: EvolveSpec,
     rng: ChaCha8Rng,
     population: Vec<Individual>,
+    /// Per member, its incremental cost state when the memetic operators
+    /// run (built on demand: a restored island starts without them).
+    states: Vec<Option<IncrementalCost>>,
     best: Individual,
     generation: u64,
     /// False when the initial population was cut short by a stop.
@@ -126,6 +132,7 @@ pub fn island_rng(job_seed: u64, index: u32) -> ChaCha8Rng {
 }
 
 const MUTATION_STREAM: u64 = 0x6d75_7461_7465; // "mutate"
+const LOCAL_STREAM: u64 = 0x006c_6f63_616c; // "local"
 
 fn member_rng(seed: u64, stream: u64) -> ChaCha8Rng {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
@@ -155,26 +162,41 @@ impl<P: Problem + ?Sized> Island<P> {
     ) -> Self {
         let mut rng = island_rng(job_seed, index);
         let seeds: Vec<u64> = (0..spec.population).map(|_| rng.next_u64()).collect();
+        let eval = memetic_evaluator(&*problem, &spec);
         let build = |k: usize, seed: u64| {
-            let tri = if k == 0 && spec.seed_delaunay {
+            let mut tri = if k == 0 && spec.seed_delaunay {
                 delaunay(points)
             } else {
                 random_insertion(points, &mut member_rng(seed, 0), spec.init_flips)
             };
-            Individual::new(tri, &*problem)
+            match eval {
+                // Every initial member starts from a local optimum.
+                Some(eval) => {
+                    let mut state = IncrementalCost::new(eval, &tri);
+                    let start = state.cost();
+                    let rng = &mut member_rng(seed, LOCAL_STREAM);
+                    let cost = improve(&spec.local, &mut tri, &mut state, start, None, true, rng);
+                    let (cost, state) = settle(eval, &tri, cost, state);
+                    (Individual { tri, cost }, state)
+                }
+                None => (Individual::new(tri, &*problem), None),
+            }
         };
         let first = build(0, seeds[0]);
-        let rest: Vec<Option<Individual>> = seeds[1..]
+        let rest: Vec<Option<(Individual, Option<IncrementalCost>)>> = seeds[1..]
             .par_iter()
             .enumerate()
             .map(|(k, &seed)| (!stop.is_raised()).then(|| build(k + 1, seed)))
             .collect();
         let init_complete = rest.iter().all(Option::is_some);
-        let mut population = Vec::with_capacity(spec.population);
-        population.extend(rest.into_iter().map(|m| m.unwrap_or_else(|| first.clone())));
-        population.insert(0, first);
+        let mut members = Vec::with_capacity(spec.population);
+        members.push(first.clone());
+        members.extend(rest.into_iter().map(|m| m.unwrap_or_else(|| first.clone())));
+        let (population, states): (Vec<Individual>, Vec<Option<IncrementalCost>>) = members.into_iter().unzip();
         let best = best_of(&population).clone();
-        Island { index, problem, spec, rng, population, best, generation: 0, init_complete }
+        let mut island = Island { index, problem, spec, rng, population, states, best, generation: 0, init_complete };
+        island.reprice(1);
+        island
     }
 
     pub fn index(&self) -> u32 {
@@ -230,14 +252,44 @@ impl<P: Problem + ?Sized> Island<P> {
                 }
             }
         }
-        Epoch { elites: self.elites(emigrants), stats, interrupted }
+        let elites = match self.reprice(emigrants) {
+            Some(chosen) => chosen.into_iter().take(emigrants).map(|i| self.population[i].clone()).collect(),
+            None => self.elites(emigrants),
+        };
+        Epoch { elites, stats, interrupted }
+    }
+
+    /// With the memetic operators, member costs are recorded as sums of
+    /// priced changes, which agree with a full evaluation only to about
+    /// 1e-9 relative: at an epoch boundary the best and the `emigrants` best
+    /// members are re-priced by a full evaluation, so whatever leaves the
+    /// island (and the result) is bit-identical to a recomputation.
+    /// Returns the re-priced members, best first (`None`: nothing to do).
+    fn reprice(&mut self, emigrants: usize) -> Option<Vec<usize>> {
+        memetic_evaluator(&*self.problem, &self.spec)?;
+        self.best.cost = self.problem.cost(&self.best.tri);
+        let mut chosen = self.elite_indices(emigrants.max(1));
+        // Only re-priced members may become the best (never a recorded sum).
+        for &i in &chosen {
+            self.population[i].cost = self.problem.cost(&self.population[i].tri);
+            if self.population[i].cost < self.best.cost {
+                self.best = self.population[i].clone();
+            }
+        }
+        chosen.sort_by(|&a, &b| self.population[a].cost.total_cmp(&self.population[b].cost).then(a.cmp(&b)));
+        Some(chosen)
     }
 
     /// The `k` best members, best first (ties by member order).
     pub fn elites(&self, k: usize) -> Vec<Individual> {
+        self.elite_indices(k).into_iter().map(|i| self.population[i].clone()).collect()
+    }
+
+    fn elite_indices(&self, k: usize) -> Vec<usize> {
         let mut order: Vec<usize> = (0..self.population.len()).collect();
         order.sort_by(|&a, &b| self.population[a].cost.total_cmp(&self.population[b].cost).then(a.cmp(&b)));
-        order.into_iter().take(k).map(|i| self.population[i].clone()).collect()
+        order.truncate(k);
+        order
     }
 
     fn receive(&mut self, immigrants: &[Individual]) {
@@ -245,6 +297,7 @@ impl<P: Problem + ?Sized> Island<P> {
             let worst = worst_index(&self.population);
             if imm.cost < self.population[worst].cost {
                 self.population[worst] = imm.clone();
+                self.states[worst] = None;
             }
             if imm.cost < self.best.cost {
                 self.best = imm.clone();
@@ -290,8 +343,10 @@ impl<P: Problem + ?Sized> Island<P> {
             children[k2] = c2;
         }
         let problem = &*self.problem;
+        let eval = memetic_evaluator(problem, spec);
+        let states = &self.states;
         let validate = spec.validate_individuals;
-        let altered: Vec<Option<(Individual, u32)>> = children
+        let altered: Vec<Option<(Individual, u32, Option<IncrementalCost>)>> = children
             .into_par_iter()
             .enumerate()
             .map(|(k, child)| {
@@ -301,34 +356,61 @@ impl<P: Problem + ?Sized> Island<P> {
                 let crossed = child.is_some();
                 let parent = &population[parents[k]];
                 let mut tri = child.unwrap_or_else(|| parent.tri.clone());
-                let flips = mutate(&mut tri, spec.p_mutation, &mut member_rng(seeds[k], MUTATION_STREAM));
+                let mutation_rng = &mut member_rng(seeds[k], MUTATION_STREAM);
+                let (ind, flips, state) = match eval {
+                    Some(eval) => {
+                        let (mut state, start) = match (crossed, &states[parents[k]]) {
+                            (false, Some(s)) => (s.clone(), parent.cost),
+                            (false, None) => (IncrementalCost::new(eval, &tri), parent.cost),
+                            (true, _) => {
+                                let s = IncrementalCost::new(eval, &tri);
+                                let c = s.cost();
+                                (s, c)
+                            }
+                        };
+                        let m = mutate_priced(&mut tri, &mut state, spec.p_mutation, mutation_rng);
+                        let cost = start + m.delta;
+                        let from = (!crossed).then_some(m.touched.as_slice());
+                        let rng = &mut member_rng(seeds[k], LOCAL_STREAM);
+                        let cost = improve(&spec.local, &mut tri, &mut state, cost, from, false, rng);
+                        let (cost, state) = settle(eval, &tri, cost, state);
+                        (Individual { tri, cost }, m.flips, state)
+                    }
+                    None => {
+                        let flips = mutate(&mut tri, spec.p_mutation, mutation_rng);
+                        let ind = if crossed || flips > 0 {
+                            Individual::new(tri, problem)
+                        } else {
+                            Individual { tri, cost: parent.cost }
+                        };
+                        (ind, flips, None)
+                    }
+                };
                 if validate {
-                    if let Err(e) = tri.validate() {
+                    if let Err(e) = ind.tri.validate() {
                         panic!("test mode: member {k} is invalid after crossover/mutation: {e}");
                     }
                 }
-                let ind = if crossed || flips > 0 {
-                    Individual::new(tri, problem)
-                } else {
-                    Individual { tri, cost: parent.cost }
-                };
-                Some((ind, flips))
+                Some((ind, flips, state))
             })
             .collect();
         let Some(altered) = altered.into_iter().collect::<Option<Vec<_>>>() else {
             self.rng = rng_before;
             return None;
         };
-        let flips = altered.iter().map(|(_, f)| f).sum();
-        let mut next: Vec<Individual> = altered.into_iter().map(|(i, _)| i).collect();
+        let flips = altered.iter().map(|(_, f, _)| f).sum();
+        let (mut next, mut next_states): (Vec<Individual>, Vec<Option<IncrementalCost>>) =
+            altered.into_iter().map(|(i, _, s)| (i, s)).unzip();
         if spec.elitism > 0 {
-            let elites = self.elites(spec.elitism);
+            let elites = self.elite_indices(spec.elitism);
             let mut order: Vec<usize> = (0..n).collect();
             order.sort_by(|&a, &b| next[b].cost.total_cmp(&next[a].cost).then(a.cmp(&b)));
             for (slot, elite) in order.into_iter().zip(elites) {
-                next[slot] = elite;
+                next[slot] = self.population[elite].clone();
+                next_states[slot] = self.states[elite].clone();
             }
         }
+        self.states = next_states;
         self.population = next;
         self.generation += 1;
         let gen_best = best_of(&self.population);
@@ -393,11 +475,27 @@ impl<P: Problem + ?Sized> Island<P> {
             problem,
             spec,
             rng,
+            states: vec![None; population.len()],
             population,
             best,
             generation: cp.generation,
             init_complete: true,
         })
+    }
+}
+
+/// The problem's incremental path when the spec's memetic operators run.
+fn memetic_evaluator<'p, P: Problem + ?Sized>(problem: &'p P, spec: &EvolveSpec) -> Option<&'p Evaluator> {
+    spec.local.active().then(|| problem.evaluator()).flatten()
+}
+
+/// A member's recorded cost and the state it keeps (see `memetic`): a
+/// product is re-priced in full and keeps no state.
+fn settle(eval: &Evaluator, tri: &Triangulation, cost: f64, state: IncrementalCost) -> (f64, Option<IncrementalCost>) {
+    if keeps_state(eval) {
+        (cost, Some(state))
+    } else {
+        (eval.cost(tri), None)
     }
 }
 

@@ -19,6 +19,7 @@
 pub mod archipelago;
 pub mod crossover;
 pub mod island;
+mod memetic;
 pub mod migration;
 pub mod mutation;
 mod run;
@@ -32,15 +33,24 @@ pub use archipelago::{
 pub use island::{island_rng, Checkpoint, CheckpointError, Epoch, GenerationStats, Individual, Island};
 pub use migration::Topology;
 pub use run::{optimize, optimize_until, RunSpec};
-pub use spec::{CrossoverKind, EvolveSpec, Selection, SpecError, Stagnation, Termination};
+pub use spec::{CrossoverKind, EvolveSpec, LocalSearch, Selection, SpecError, Stagnation, Termination};
 pub use stop::StopFlag;
 
+use trivolve_criteria::Evaluator;
 use trivolve_geom::Triangulation;
 
 /// What an island minimizes: one scalar cost per triangulation (the problem,
 /// in pagmo's terms). `trivolve_criteria::Objective` is the real one.
 pub trait Problem: Send + Sync {
     fn cost(&self, tri: &Triangulation) -> f64;
+
+    /// The incremental path: an objective whose cost changes under flips can
+    /// be priced without a full evaluation (`trivolve_criteria::IncrementalCost`),
+    /// which the memetic operators ([`LocalSearch`]) need. `None` (the
+    /// default, e.g. for a closure): full evaluations only, local search off.
+    fn evaluator(&self) -> Option<&Evaluator> {
+        None
+    }
 }
 
 impl<F: Fn(&Triangulation) -> f64 + Send + Sync> Problem for F {

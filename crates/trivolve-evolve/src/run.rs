@@ -51,6 +51,10 @@ impl Problem for Evaluator {
     fn cost(&self, tri: &Triangulation) -> f64 {
         Evaluator::cost(self, tri)
     }
+
+    fn evaluator(&self) -> Option<&Evaluator> {
+        Some(self)
+    }
 }
 
 /// Runs `spec` on `points` with the local archipelago. `progress` is called

@@ -52,6 +52,76 @@ pub struct EvolveSpec {
     pub seed_delaunay: bool,
     /// Validate every individual of every generation (slow; a test mode).
     pub validate_individuals: bool,
+    /// Local search on the members (beyond the paper; [`LocalSearch::off`]
+    /// in [`EvolveSpec::paper`], and when absent from a serialized spec).
+    #[serde(default = "LocalSearch::off")]
+    pub local: LocalSearch,
+}
+
+/// The memetic operators: incremental pricing, flip descent and exact window
+/// moves (crate `trivolve-local`), applied to each member from its own seeded
+/// generator. They need a problem with an incremental path
+/// ([`crate::Problem::evaluator`]); with any other problem they are off.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct LocalSearch {
+    /// Price mutation flips by their cost change (no full evaluation of a
+    /// mutation-only member); implied by every operator below.
+    pub incremental: bool,
+    /// Probability that a member gets the local operators in a generation.
+    pub p_local: f64,
+    /// At most this many flips per flip descent.
+    pub descent_flips: u32,
+    /// Window moves per member that gets the local operators.
+    pub windows: u32,
+    /// The window's number of triangles is drawn from `window_min..=window_max`.
+    pub window_min: u32,
+    pub window_max: u32,
+}
+
+impl LocalSearch {
+    /// No local search: the paper's operators alone.
+    pub fn off() -> Self {
+        LocalSearch { incremental: false, p_local: 0.0, descent_flips: 0, windows: 0, window_min: 6, window_max: 6 }
+    }
+
+    /// Whether any memetic operator runs (incremental pricing included).
+    pub fn active(&self) -> bool {
+        self.incremental || (self.p_local > 0.0 && (self.descent_flips > 0 || self.windows > 0))
+    }
+
+    pub fn validate(&self) -> Result<(), SpecError> {
+        if !(0.0..=1.0).contains(&self.p_local) {
+            return Err(SpecError::new(
+                "local.p_local",
+                format!("must be a probability in [0, 1], got {}", self.p_local),
+            ));
+        }
+        if self.window_min < 2 || self.window_max < self.window_min || self.window_max > 200 {
+            return Err(SpecError::new(
+                "local.window_min",
+                format!(
+                    "window sizes must satisfy 2 <= window_min <= window_max <= 200, got {}..={}",
+                    self.window_min, self.window_max
+                ),
+            ));
+        }
+        Ok(())
+    }
+}
+
+impl Default for LocalSearch {
+    /// trivolve's memetic defaults (see the sweep in docs/quality.md).
+    fn default() -> Self {
+        LocalSearch {
+            incremental: true,
+            p_local: 1.0,
+            descent_flips: 100_000,
+            windows: 4,
+            window_min: 6,
+            window_max: 30,
+        }
+    }
 }
 
 impl EvolveSpec {
@@ -69,6 +139,7 @@ impl EvolveSpec {
             init_flips: FlipPolicy::Delaunay,
             seed_delaunay: false,
             validate_individuals: false,
+            local: LocalSearch::off(),
         }
     }
 
@@ -96,15 +167,16 @@ impl EvolveSpec {
                 ));
             }
         }
-        Ok(())
+        self.local.validate()
     }
 }
 
 impl Default for EvolveSpec {
-    /// trivolve's defaults: the paper's operators plus one elite and a
-    /// Delaunay-seeded member (never worse than Delaunay, never losing the best).
+    /// trivolve's defaults: the paper's operators plus one elite, a
+    /// Delaunay-seeded member (never worse than Delaunay, never losing the
+    /// best) and the memetic operators ([`LocalSearch::default`]).
     fn default() -> Self {
-        EvolveSpec { elitism: 1, seed_delaunay: true, ..EvolveSpec::paper() }
+        EvolveSpec { elitism: 1, seed_delaunay: true, local: LocalSearch::default(), ..EvolveSpec::paper() }
     }
 }
 

@@ -32,10 +32,10 @@ use crate::descent::improves;
 use crate::polygon_dp;
 
 /// What a window move did.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct WindowStats {
-    /// Triangles in the patch.
-    pub tris: usize,
+    /// The patch's triangle slots (flips inside the patch keep them).
+    pub patch: Vec<u32>,
     /// Flips done (including those undone).
     pub flips: usize,
     /// The recorded change of the cost (0 when nothing was kept).
@@ -214,10 +214,10 @@ pub fn window_move<R: Rng + ?Sized>(
     rng: &mut R,
 ) -> WindowStats {
     let (patch, _) = grow_patch(tri, seed, k, rng);
-    let mut stats = WindowStats { tris: patch.len(), ..WindowStats::default() };
     if patch.len() < 2 {
-        return stats;
+        return WindowStats::default();
     }
+    let mut stats = WindowStats::default();
     let Some(poly) = boundary(tri, &patch) else { return stats };
     let ps = tri.points().clone();
     let m = poly.len();
@@ -317,6 +317,7 @@ pub fn window_move<R: Rng + ?Sized>(
     if keep {
         stats.delta = delta;
         stats.changed = !done.is_empty();
+        stats.patch = patch;
     } else {
         // Undone by vertex pairs: a flip rewrites its two slots, so an edge
         // name taken earlier may name another edge by now.

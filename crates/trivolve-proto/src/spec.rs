@@ -3,7 +3,9 @@
 //! [`run_spec_from_job_spec`] is the edge of the service: it fills absent
 //! fields with trivolve's defaults (those of `trivolve optimize` without
 //! flags: [`EvolveSpec::default`], [`ArchipelagoSpec::default`], 100
-//! generations, seed 1), refuses every unknown enum value, and validates the
+//! generations, seed 1; except `evolve.local`, the memetic operators: absent
+//! means off, the behaviour of jobs from before they existed), refuses every
+//! unknown enum value, and validates the
 //! result; every error names the field's path inside `JobSpec`
 //! (`evolve.p_mutation`, `objective.structure.terms[0].region[1]`).
 //!
@@ -21,8 +23,8 @@ use trivolve_criteria::{
     Axis, Cmp, Combine, Criterion, EdgeWeight, Normalize, Objective, ObjectiveError, Region, Term,
 };
 use trivolve_evolve::{
-    ArchipelagoSpec, CrossoverKind, EvolveSpec, RunSpec, Selection, SpecError, Stagnation, StopReason, Termination,
-    Topology,
+    ArchipelagoSpec, CrossoverKind, EvolveSpec, LocalSearch, RunSpec, Selection, SpecError, Stagnation, StopReason,
+    Termination, Topology,
 };
 use trivolve_geom::FlipPolicy;
 
@@ -268,6 +270,14 @@ fn evolve_from_proto(e: &v1::Evolve) -> Result<EvolveSpec, FieldError> {
         },
         seed_delaunay: e.seed_delaunay.unwrap_or(d.seed_delaunay),
         validate_individuals: e.validate_individuals,
+        local: e.local.as_ref().map_or_else(LocalSearch::off, |l| LocalSearch {
+            incremental: l.incremental,
+            p_local: l.p_local,
+            descent_flips: l.descent_flips,
+            windows: l.windows,
+            window_min: l.window_min,
+            window_max: l.window_max,
+        }),
     };
     spec.validate().map_err(|e| spec_error("evolve", e))?;
     Ok(spec)
@@ -293,6 +303,14 @@ fn evolve_to_proto(e: &EvolveSpec) -> v1::Evolve {
         } as i32,
         seed_delaunay: Some(e.seed_delaunay),
         validate_individuals: e.validate_individuals,
+        local: Some(v1::LocalSearch {
+            incremental: e.local.incremental,
+            p_local: e.local.p_local,
+            descent_flips: e.local.descent_flips,
+            windows: e.local.windows,
+            window_min: e.local.window_min,
+            window_max: e.local.window_max,
+        }),
     }
 }
 
@@ -391,7 +409,8 @@ mod tests {
     #[test]
     fn absent_fields_take_the_defaults_of_trivolve_optimize() {
         let s = run_spec_from_job_spec(&text_spec("0.6*mw + 0.4*mamis")).unwrap();
-        assert_eq!(s.evolve, EvolveSpec::default());
+        // Except the memetic operators: absent means off (jobs from before them).
+        assert_eq!(s.evolve, EvolveSpec { local: LocalSearch::off(), ..EvolveSpec::default() });
         assert_eq!(s.archipelago, ArchipelagoSpec::default());
         assert_eq!(s.termination, Termination::generations(100));
         assert_eq!(s.seed, 1);
@@ -653,6 +672,7 @@ mod tests {
                     init_flips: if flips { FlipPolicy::Delaunay } else { FlipPolicy::None },
                     seed_delaunay,
                     validate_individuals: false,
+                    local: if seed_delaunay { LocalSearch::default() } else { LocalSearch::off() },
                 }
             });
         (objective, evolve, 1..16usize, 1..50u64, 0..3u8, 1..10_000u64, any::<u64>(), prop::option::of(-1e9..1e9f64))
