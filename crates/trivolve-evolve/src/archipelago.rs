@@ -7,9 +7,9 @@ use std::time::{Duration, Instant};
 
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use trivolve_geom::PointSet;
+use trivolve_geom::{PointSet, Triangulation};
 
-use crate::island::{Epoch, GenerationStats, Individual, Island};
+use crate::island::{Checkpoint, CheckpointError, Epoch, GenerationStats, Individual, Island};
 use crate::migration::{plan, Topology};
 
 use crate::{EvolveSpec, Problem, SpecError, StopFlag, Termination};
@@ -80,6 +80,9 @@ pub struct Progress {
     pub generation: u64,
     pub total: u64,
     pub best_cost: f64,
+    /// Every island finished the epoch (false after an interrupted one), so
+    /// [`Archipelago::checkpoint`] is available.
+    pub at_boundary: bool,
 }
 
 /// The outcome of a run.
@@ -101,6 +104,74 @@ pub struct Archipelago<P: Problem + ?Sized> {
     islands: Vec<Island<P>>,
     spec: ArchipelagoSpec,
     seed: u64,
+    /// The run's state between epochs, from the first `run` on (or restored).
+    run: Option<RunState>,
+}
+
+/// What a run keeps between epochs besides the islands.
+struct RunState {
+    driver: EpochDriver,
+    stats: Vec<Vec<GenerationStats>>,
+    /// What each island receives at the start of the next epoch.
+    immigrants: Vec<Vec<Individual>>,
+    initial_best: Individual,
+    /// The driver ended the run for this reason (a raised flag is not
+    /// recorded: a run stopped by it at a boundary can go on).
+    stopped: Option<StopReason>,
+    /// Every island is at the end of the driver's last epoch.
+    at_boundary: bool,
+}
+
+/// A local run at an epoch boundary, as plain data: continue it with
+/// [`Archipelago::restore`] and the same points and problem, and the run ends
+/// bit-identical to one never stopped. No files here: the CLI stores it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ArchipelagoCheckpoint {
+    pub islands: Vec<Checkpoint>,
+    pub driver: EpochDriver,
+    /// Per island, the statistics of every generation so far.
+    pub stats: Vec<Vec<GenerationStats>>,
+    /// Per island, the immigrants it receives at the start of the next epoch.
+    pub immigrants: Vec<Vec<(Vec<[u32; 3]>, f64)>>,
+    pub initial_best: (Vec<[u32; 3]>, f64),
+    /// Set when the run had already ended at this boundary.
+    pub stopped: Option<StopReason>,
+}
+
+fn member(ind: &Individual) -> (Vec<[u32; 3]>, f64) {
+    (ind.tri.triangles().to_vec(), ind.cost)
+}
+
+fn checkpoint_of<P: Problem + ?Sized>(islands: &[Island<P>], run: &RunState) -> Option<ArchipelagoCheckpoint> {
+    if !run.at_boundary || run.driver.epoch() == 0 {
+        return None;
+    }
+    Some(ArchipelagoCheckpoint {
+        islands: islands.par_iter().map(Island::checkpoint).collect(),
+        driver: run.driver.clone(),
+        stats: run.stats.clone(),
+        immigrants: run.immigrants.iter().map(|l| l.iter().map(member).collect()).collect(),
+        initial_best: member(&run.initial_best),
+        stopped: run.stopped,
+    })
+}
+
+/// A run between two epochs, as [`Archipelago::run_observed`] shows it.
+pub struct RunView<'a, P: Problem + ?Sized> {
+    islands: &'a [Island<P>],
+    run: &'a RunState,
+}
+
+impl<P: Problem + ?Sized> RunView<'_, P> {
+    /// The run at this epoch boundary; `None` after an interrupted epoch
+    /// (islands stopped at different generations).
+    pub fn checkpoint(&self) -> Option<ArchipelagoCheckpoint> {
+        checkpoint_of(self.islands, self.run)
+    }
+
+    pub fn islands(&self) -> &[Island<P>] {
+        self.islands
+    }
 }
 
 impl<P: Problem + ?Sized> Archipelago<P> {
@@ -118,15 +189,87 @@ impl<P: Problem + ?Sized> Archipelago<P> {
         seed: u64,
         stop: &StopFlag,
     ) -> Self {
-        let islands = (0..spec.islands as u32)
+        Self::seeded_until(points, problem, evolve, spec, seed, Vec::new(), stop)
+    }
+
+    /// [`Archipelago::new_until`] where island i starts with the members
+    /// `seeded[i]` (see [`Island::seeded_until`]); islands without an entry
+    /// get none.
+    pub fn seeded_until(
+        points: &PointSet,
+        problem: Arc<P>,
+        evolve: EvolveSpec,
+        spec: ArchipelagoSpec,
+        seed: u64,
+        mut seeded: Vec<Vec<Triangulation>>,
+        stop: &StopFlag,
+    ) -> Self {
+        seeded.resize_with(spec.islands, Vec::new);
+        let islands = seeded
             .into_par_iter()
-            .map(|i| Island::new_until(points, problem.clone(), evolve.clone(), seed, i, stop))
+            .take(spec.islands)
+            .enumerate()
+            .map(|(i, members)| {
+                Island::seeded_until(points, problem.clone(), evolve.clone(), seed, i as u32, members, stop)
+            })
             .collect();
-        Archipelago { islands, spec, seed }
+        Archipelago { islands, spec, seed, run: None }
+    }
+
+    /// Rebuilds the archipelago of a checkpoint; [`Archipelago::run_until`]
+    /// then continues the run. Every member is checked against `points`.
+    pub fn restore(
+        points: &PointSet,
+        problem: Arc<P>,
+        evolve: EvolveSpec,
+        cp: &ArchipelagoCheckpoint,
+    ) -> Result<Self, CheckpointError> {
+        let spec = cp.driver.spec.clone();
+        let k = spec.islands;
+        if cp.islands.len() != k || cp.stats.len() != k || cp.immigrants.len() != k {
+            return Err(CheckpointError::Decode(format!(
+                "the archipelago has {k} islands, the checkpoint holds {} islands, {} statistics, {} immigrant lists",
+                cp.islands.len(),
+                cp.stats.len(),
+                cp.immigrants.len()
+            )));
+        }
+        let islands = cp
+            .islands
+            .par_iter()
+            .map(|c| Island::restore(points, problem.clone(), evolve.clone(), c))
+            .collect::<Result<Vec<_>, _>>()?;
+        let individual = |k: usize, (tris, cost): &(Vec<[u32; 3]>, f64)| {
+            Triangulation::from_triangles_trusted(points.clone(), tris.clone())
+                .and_then(|t| t.validate().map(|()| t))
+                .map(|tri| Individual { tri, cost: *cost })
+                .map_err(|e| CheckpointError::Member { member: k, reason: e.to_string() })
+        };
+        let immigrants = cp
+            .immigrants
+            .iter()
+            .map(|list| list.iter().enumerate().map(|(r, m)| individual(r, m)).collect::<Result<Vec<_>, _>>())
+            .collect::<Result<Vec<_>, _>>()?;
+        let run = RunState {
+            driver: cp.driver.clone(),
+            stats: cp.stats.clone(),
+            immigrants,
+            initial_best: individual(0, &cp.initial_best)?,
+            stopped: cp.stopped,
+            at_boundary: true,
+        };
+        Ok(Archipelago { islands, spec, seed: cp.driver.seed, run: Some(run) })
     }
 
     pub fn islands(&self) -> &[Island<P>] {
         &self.islands
+    }
+
+    /// The run at its last epoch boundary, when every island is at one: after
+    /// a run that was not interrupted (and see [`RunView::checkpoint`]).
+    /// `None` before the first epoch and after an interrupted one.
+    pub fn checkpoint(&self) -> Option<ArchipelagoCheckpoint> {
+        checkpoint_of(&self.islands, self.run.as_ref()?)
     }
 
     /// Runs to termination, calling `progress` after every epoch.
@@ -144,55 +287,82 @@ impl<P: Problem + ?Sized> Archipelago<P> {
         stop: &StopFlag,
         mut progress: impl FnMut(&Progress),
     ) -> RunResult {
+        self.run_observed(termination, stop, |_, p| progress(p))
+    }
+
+    /// [`Archipelago::run_until`] whose callback also sees the run after each
+    /// epoch (to take a [`RunView::checkpoint`]). A restored archipelago
+    /// continues its run, under `termination`; one whose run had ended returns
+    /// its result at once.
+    pub fn run_observed(
+        &mut self,
+        termination: &Termination,
+        stop: &StopFlag,
+        mut observe: impl FnMut(&RunView<'_, P>, &Progress),
+    ) -> RunResult {
         let started = Instant::now();
-        let initial_best = self.best().1.clone();
         let k = self.islands.len();
-        let mut stats: Vec<Vec<GenerationStats>> = vec![Vec::new(); k];
-        let mut immigrants: Vec<Vec<Individual>> = vec![Vec::new(); k];
-        let mut driver = EpochDriver::new(self.spec.clone(), termination.clone(), self.seed);
+        let mut run = match self.run.take() {
+            Some(mut run) => {
+                run.driver.termination = termination.clone();
+                run
+            }
+            None => RunState {
+                driver: EpochDriver::new(self.spec.clone(), termination.clone(), self.seed),
+                stats: vec![Vec::new(); k],
+                immigrants: vec![Vec::new(); k],
+                initial_best: self.best().1.clone(),
+                stopped: None,
+                at_boundary: true,
+            },
+        };
         let migrants = self.spec.migrants;
-        let stop = loop {
-            let len = driver.next_len();
+        let mut flagged = None;
+        while run.stopped.is_none() && flagged.is_none() {
+            let len = run.driver.next_len();
             let epochs: Vec<Epoch> = self
                 .islands
                 .par_iter_mut()
-                .zip(immigrants.par_iter())
+                .zip(run.immigrants.par_iter())
                 .map(|(island, imm)| island.evolve_until(len, imm, migrants, stop))
                 .collect();
-            for (s, e) in stats.iter_mut().zip(&epochs) {
+            for (s, e) in run.stats.iter_mut().zip(&epochs) {
                 s.extend(e.stats.iter().cloned());
             }
             let epoch_stats: Vec<&[GenerationStats]> = epochs.iter().map(|e| e.stats.as_slice()).collect();
             let elite_costs: Vec<Vec<f64>> = epochs.iter().map(|e| e.elites.iter().map(|i| i.cost).collect()).collect();
-            let outcome = driver.finish_epoch(&epoch_stats, &elite_costs, started.elapsed());
-            progress(&Progress {
-                generation: driver.generation(),
-                total: termination.generations,
-                best_cost: driver.best_cost(),
-            });
-            if let Some(reason) = stop.reason() {
-                break reason;
-            }
+            let outcome = run.driver.finish_epoch(&epoch_stats, &elite_costs, started.elapsed());
+            run.at_boundary = epochs.iter().all(|e| !e.interrupted);
             match outcome {
-                EpochOutcome::Stop(reason) => break reason,
+                EpochOutcome::Stop(reason) => run.stopped = Some(reason),
                 EpochOutcome::Continue { immigrants: plan } => {
-                    immigrants = plan
+                    run.immigrants = plan
                         .into_iter()
                         .map(|picks| picks.into_iter().map(|(s, r)| epochs[s].elites[r].clone()).collect())
                         .collect();
                 }
             }
-        };
+            flagged = stop.reason();
+            let progress = Progress {
+                generation: run.driver.generation(),
+                total: termination.generations,
+                best_cost: run.driver.best_cost(),
+                at_boundary: run.at_boundary,
+            };
+            observe(&RunView { islands: &self.islands, run: &run }, &progress);
+        }
         let (best_island, best) = self.best();
-        RunResult {
+        let result = RunResult {
             best: best.clone(),
             best_island,
-            generations: driver.generation(),
-            stop,
-            stats,
-            initial_best,
+            generations: run.driver.generation(),
+            stop: flagged.or(run.stopped).unwrap_or(StopReason::Generations),
+            stats: run.stats.clone(),
+            initial_best: run.initial_best.clone(),
             elapsed: started.elapsed(),
-        }
+        };
+        self.run = Some(run);
+        result
     }
 
     /// The best individual of all islands (ties: lowest island index).
@@ -241,6 +411,18 @@ impl EpochDriver {
     /// Generations evolved so far.
     pub fn generation(&self) -> u64 {
         self.generation
+    }
+
+    pub fn spec(&self) -> &ArchipelagoSpec {
+        &self.spec
+    }
+
+    pub fn termination(&self) -> &Termination {
+        &self.termination
+    }
+
+    pub fn seed(&self) -> u64 {
+        self.seed
     }
 
     /// Epochs finished so far.

@@ -24,7 +24,7 @@ use trivolve_geom::{delaunay, random_insertion, PointSet, Triangulation};
 use crate::crossover::crossover;
 use crate::mutation::mutate;
 use crate::selection::select;
-use crate::{EvolveSpec, Problem, StopFlag};
+use crate::{EvolveSpec, InitKind, Problem, StopFlag};
 
 /// One member: a triangulation and its cost (lower is better).
 #[derive(Clone, Debug)]
@@ -136,7 +136,8 @@ fn member_rng(seed: u64, stream: u64) -> ChaCha8Rng {
 impl<P: Problem + ?Sized> Island<P> {
     /// A new island with the paper's initial population: random-order
     /// incremental insertion, one seed per member (member 0 the Delaunay
-    /// triangulation when `spec.seed_delaunay`).
+    /// triangulation when `spec.seed_delaunay`; see [`InitKind`] for the other
+    /// ways to build members).
     pub fn new(points: &PointSet, problem: Arc<P>, spec: EvolveSpec, job_seed: u64, index: u32) -> Self {
         Self::new_until(points, problem, spec, job_seed, index, &StopFlag::new())
     }
@@ -153,21 +154,52 @@ impl<P: Problem + ?Sized> Island<P> {
         index: u32,
         stop: &StopFlag,
     ) -> Self {
+        Self::seeded_until(points, problem, spec, job_seed, index, Vec::new(), stop)
+    }
+
+    /// [`Island::new_until`] whose first members are `seeded` (triangulations
+    /// of `points`, in order: a warm start, reference solutions; always
+    /// included, even when `stop` is raised), followed by
+    /// the Delaunay triangulation when `spec.seed_delaunay`, then members built
+    /// as `spec.init` says. Member k always draws the k-th seed, so a member's
+    /// triangulation does not depend on how many were seeded before it.
+    /// Seeded members beyond the population size are ignored.
+    pub fn seeded_until(
+        points: &PointSet,
+        problem: Arc<P>,
+        spec: EvolveSpec,
+        job_seed: u64,
+        index: u32,
+        seeded: Vec<Triangulation>,
+        stop: &StopFlag,
+    ) -> Self {
         let mut rng = island_rng(job_seed, index);
         let seeds: Vec<u64> = (0..spec.population).map(|_| rng.next_u64()).collect();
-        let build = |k: usize, seed: u64| {
-            let tri = if k == 0 && spec.seed_delaunay {
-                delaunay(points)
-            } else {
-                random_insertion(points, &mut member_rng(seed, 0), spec.init_flips)
+        let mut seeded: Vec<Option<Triangulation>> = seeded.into_iter().take(spec.population).map(Some).collect();
+        let s = seeded.len();
+        let needs_delaunay =
+            (spec.seed_delaunay && s < spec.population) || matches!(spec.init, InitKind::PerturbedDelaunay { .. });
+        let reference = needs_delaunay.then(|| delaunay(points));
+        let build = |k: usize, seed: u64, given: Option<Triangulation>| {
+            let tri = match (given, &reference, spec.init) {
+                (Some(t), _, _) => t,
+                (None, Some(d), _) if k == s && spec.seed_delaunay => d.clone(),
+                (None, Some(d), InitKind::PerturbedDelaunay { p_flip }) => {
+                    let mut t = d.clone();
+                    mutate(&mut t, p_flip, &mut member_rng(seed, 0));
+                    t
+                }
+                _ => random_insertion(points, &mut member_rng(seed, 0), spec.init_flips),
             };
             Individual::new(tri, &*problem)
         };
-        let first = build(0, seeds[0]);
+        let first = build(0, seeds[0], seeded.first_mut().and_then(Option::take));
+        seeded.resize_with(spec.population, || None);
         let rest: Vec<Option<Individual>> = seeds[1..]
             .par_iter()
+            .zip(seeded[1..].par_iter_mut())
             .enumerate()
-            .map(|(k, &seed)| (!stop.is_raised()).then(|| build(k + 1, seed)))
+            .map(|(k, (&seed, given))| (given.is_some() || !stop.is_raised()).then(|| build(k + 1, seed, given.take())))
             .collect();
         let init_complete = rest.iter().all(Option::is_some);
         let mut population = Vec::with_capacity(spec.population);

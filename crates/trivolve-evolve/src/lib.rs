@@ -27,12 +27,13 @@ mod spec;
 mod stop;
 
 pub use archipelago::{
-    check_termination, Archipelago, ArchipelagoSpec, EpochDriver, EpochOutcome, Progress, RunResult, StopReason,
+    check_termination, Archipelago, ArchipelagoCheckpoint, ArchipelagoSpec, EpochDriver, EpochOutcome, Progress,
+    RunResult, RunView, StopReason,
 };
 pub use island::{island_rng, Checkpoint, CheckpointError, Epoch, GenerationStats, Individual, Island};
 pub use migration::Topology;
-pub use run::{optimize, optimize_until, RunSpec};
-pub use spec::{CrossoverKind, EvolveSpec, Selection, SpecError, Stagnation, Termination};
+pub use run::{optimize, optimize_until, LocalRun, RunSpec};
+pub use spec::{CrossoverKind, EvolveSpec, InitKind, Selection, SpecError, Stagnation, Termination};
 pub use stop::StopFlag;
 
 use trivolve_geom::Triangulation;

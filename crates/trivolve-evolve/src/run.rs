@@ -8,7 +8,10 @@ use serde::{Deserialize, Serialize};
 use trivolve_criteria::{Evaluator, Objective};
 use trivolve_geom::{delaunay, PointSet, Triangulation};
 
-use crate::{Archipelago, ArchipelagoSpec, EvolveSpec, Problem, Progress, RunResult, SpecError, StopFlag, Termination};
+use crate::{
+    Archipelago, ArchipelagoCheckpoint, ArchipelagoSpec, CheckpointError, EvolveSpec, Problem, Progress, RunResult,
+    RunView, SpecError, StopFlag, Termination,
+};
 
 /// Everything a run depends on besides the points.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -65,11 +68,53 @@ pub fn optimize_until(
     points: &PointSet,
     spec: &RunSpec,
     stop: &StopFlag,
-    progress: impl FnMut(&Progress),
+    mut progress: impl FnMut(&Progress),
 ) -> (RunResult, Triangulation) {
-    let reference = delaunay(points);
-    let problem = Arc::new(spec.problem(&reference));
-    let mut arch =
-        Archipelago::new_until(points, problem, spec.evolve.clone(), spec.archipelago.clone(), spec.seed, stop);
-    (arch.run_until(&spec.termination, stop, progress), reference)
+    LocalRun::fresh(points, spec, Vec::new(), stop).run(stop, |_, p| progress(p))
+}
+
+/// A local run in two steps, so the caller can tell initialization from
+/// evolution: [`LocalRun::fresh`] builds the islands (or
+/// [`LocalRun::resume`] restores them),
+/// [`LocalRun::run`] evolves them.
+pub struct LocalRun {
+    arch: Archipelago<Evaluator>,
+    reference: Triangulation,
+    termination: Termination,
+}
+
+impl LocalRun {
+    /// New islands of `spec` on `points` (interruptible by `stop`, see
+    /// [`Archipelago::new_until`]); island i's first members are `seeded[i]`
+    /// (see [`Archipelago::seeded_until`]).
+    pub fn fresh(points: &PointSet, spec: &RunSpec, seeded: Vec<Vec<Triangulation>>, stop: &StopFlag) -> Self {
+        let reference = delaunay(points);
+        let problem = Arc::new(spec.problem(&reference));
+        let (evolve, islands) = (spec.evolve.clone(), spec.archipelago.clone());
+        let arch = Archipelago::seeded_until(points, problem, evolve, islands, spec.seed, seeded, stop);
+        LocalRun { arch, reference, termination: spec.termination.clone() }
+    }
+
+    /// The run checkpointed in `cp`, which must have been taken with the same
+    /// points and spec (the members are checked against `points`).
+    pub fn resume(points: &PointSet, spec: &RunSpec, cp: &ArchipelagoCheckpoint) -> Result<Self, CheckpointError> {
+        if cp.driver.spec() != &spec.archipelago || cp.driver.seed() != spec.seed {
+            return Err(CheckpointError::Decode("the checkpoint's archipelago or seed differs from the spec".into()));
+        }
+        let reference = delaunay(points);
+        let problem = Arc::new(spec.problem(&reference));
+        let arch = Archipelago::restore(points, problem, spec.evolve.clone(), cp)?;
+        Ok(LocalRun { arch, reference, termination: spec.termination.clone() })
+    }
+
+    /// Evolves to termination (or until `stop`), calling `observe` after every
+    /// epoch (see [`Archipelago::run_observed`]: it can take checkpoints).
+    /// Returns the result and the Delaunay reference of the points.
+    pub fn run(
+        mut self,
+        stop: &StopFlag,
+        observe: impl FnMut(&RunView<'_, Evaluator>, &Progress),
+    ) -> (RunResult, Triangulation) {
+        (self.arch.run_observed(&self.termination, stop, observe), self.reference)
+    }
 }

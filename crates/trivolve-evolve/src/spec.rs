@@ -31,6 +31,23 @@ pub enum Selection {
     Tournament(u32),
 }
 
+/// How the members of the initial population that are not seeded are built.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum InitKind {
+    /// The paper's: a random triangulation of the hull, then the points
+    /// inserted in random order (with [`EvolveSpec::init_flips`]). About a
+    /// second per member at 100,000 points.
+    #[default]
+    RandomInsertion,
+    /// Beyond the paper: the Delaunay triangulation (built once per island)
+    /// with each inner edge flipped with probability `p_flip` by the
+    /// mutation operator, in linear time; members start near Delaunay, so a
+    /// large set gets a complete population in a fraction of the random
+    /// insertion's time.
+    PerturbedDelaunay { p_flip: f64 },
+}
+
 /// The operators of one island.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct EvolveSpec {
@@ -45,6 +62,9 @@ pub struct EvolveSpec {
     /// The best members of a generation carried unchanged into the next
     /// (replacing the worst children); 0 in the paper.
     pub elitism: usize,
+    /// How the initial members are built (absent in old specs: random insertion).
+    #[serde(default)]
+    pub init: InitKind,
     /// Flips during the initial random insertion.
     pub init_flips: FlipPolicy,
     /// Make member 0 of the initial population the Delaunay triangulation, so
@@ -66,6 +86,7 @@ impl EvolveSpec {
             crossover: CrossoverKind::Reduced,
             selection: Selection::Roulette,
             elitism: 0,
+            init: InitKind::RandomInsertion,
             init_flips: FlipPolicy::Delaunay,
             seed_delaunay: false,
             validate_individuals: false,
@@ -87,6 +108,11 @@ impl EvolveSpec {
                 "elitism",
                 format!("must be smaller than the population ({}), got {}", self.population, self.elitism),
             ));
+        }
+        if let InitKind::PerturbedDelaunay { p_flip } = self.init {
+            if !(0.0..=1.0).contains(&p_flip) {
+                return Err(SpecError::new("init", format!("p_flip must be a probability in [0, 1], got {p_flip}")));
+            }
         }
         if let Selection::Tournament(k) = self.selection {
             if k == 0 || k as usize > self.population {
