@@ -7,6 +7,7 @@
 //! | [`exhaustive`] | every triangulation enumerated, any objective, `N <=` [`EXHAUSTIVE_MAX_POINTS`] | optimal (the test oracle) |
 //! | [`convex_dp`] | the `O(n^3)` polygon dynamic program, points in convex position, decomposable objectives | optimal |
 //! | [`mwt`] | minimum weight triangulation: diamond test, LMT-skeleton, polygon DP per face | optimal when `certified` |
+//! | [`seed_members`] | the seeded initial members of a run (Delaunay, greedy, the MWT when certified) | — |
 //! | [`anneal`] | simulated annealing over random flips, any objective, a budget of flip attempts | a peer heuristic |
 //!
 //! All of them return a validated [`Triangulation`]; [`solve`] runs any of
@@ -56,6 +57,7 @@ mod greedy;
 mod grid;
 mod mwt;
 mod polygon_dp;
+mod seeds;
 mod spatial;
 
 use std::fmt;
@@ -70,6 +72,7 @@ pub use error::BaselineError;
 pub use exhaustive::{exhaustive, for_each_triangulation, ExhaustiveResult, EXHAUSTIVE_MAX_POINTS};
 pub use greedy::greedy;
 pub use mwt::{mwt, mwt_with, MwtOptions, MwtResult, MwtStats};
+pub use seeds::{seed_members, Seed, SeedList};
 
 /// A reference method, as `trivolve baseline --method` names it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

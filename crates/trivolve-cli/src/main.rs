@@ -15,6 +15,7 @@ mod commands;
 mod error;
 mod input;
 mod output;
+mod peers;
 mod plot;
 mod progress;
 

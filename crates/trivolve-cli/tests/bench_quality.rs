@@ -1,5 +1,6 @@
-//! `trivolve bench quality --quick`: the scoreboard's tables, checked for
-//! what cannot depend on timing (rows, signs of gaps, exact references).
+//! `trivolve bench quality --quick`: the scoreboard's tables and curves,
+//! checked for what cannot depend on timing (rows, signs of gaps, exact
+//! references, methods that start from Delaunay never worse than it).
 
 use std::process::Command;
 
@@ -16,10 +17,11 @@ fn table(md: &str, heading: &str) -> Vec<Vec<String>> {
         .collect()
 }
 
-/// "mean / worst" as two numbers.
-fn gap_cell(cell: &str) -> (f64, f64) {
-    let (mean, worst) = cell.split_once(" / ").unwrap_or_else(|| panic!("not a gap cell: '{cell}'"));
-    (mean.parse().unwrap(), worst.parse().unwrap())
+/// "mean ± sd / worst" as three numbers.
+fn gap_cell(cell: &str) -> (f64, f64, f64) {
+    let (mean, rest) = cell.split_once(" ± ").unwrap_or_else(|| panic!("not a gap cell: '{cell}'"));
+    let (sd, worst) = rest.split_once(" / ").unwrap_or_else(|| panic!("not a gap cell: '{cell}'"));
+    (mean.parse().unwrap(), sd.parse().unwrap(), worst.parse().unwrap())
 }
 
 /// "hits/runs" as two numbers.
@@ -29,9 +31,17 @@ fn hits_cell(cell: &str) -> (usize, usize) {
 }
 
 fn assert_gap_not_negative(cell: &str) {
-    let (mean, worst) = gap_cell(cell);
-    assert!(mean >= 0.0 && worst >= mean, "gap cell '{cell}'");
+    let (mean, sd, worst) = gap_cell(cell);
+    assert!(mean >= 0.0 && sd >= 0.0 && worst >= mean, "gap cell '{cell}'");
 }
+
+/// The gap cells of the methods, after `lead` naming columns:
+/// Delaunay, greedy, anneal (+ hits, s), paper (+ hits, gens, s), default (+ hits, gens, s).
+const METHOD_COLUMNS: usize = 13;
+const DELAUNAY: usize = 0;
+const ANNEAL: usize = 2;
+const GAP_COLUMNS: [usize; 5] = [0, 1, 2, 5, 9];
+const DEFAULT_HITS: usize = 10;
 
 #[test]
 fn quick_scoreboard_has_every_row_and_no_gap_below_an_exact_optimum() {
@@ -47,47 +57,73 @@ fn quick_scoreboard_has_every_row_and_no_gap_below_an_exact_optimum() {
     assert_eq!(written, stdout, "-o writes the tables printed on stdout");
     let distributions = ["uniform", "gaussian", "circle", "grid", "clusters"];
 
-    // | N | points | distribution | B | MWT certified | MWT s | greedy | Delaunay | paper | hits | gens | s | default | hits | gens | s |
+    // | N | points | distribution | B | MWT certified | MWT s | methods...
     let mw = table(&written, "`mw`");
     assert_eq!(mw.len(), distributions.len());
     for (row, d) in mw.iter().zip(distributions) {
-        assert_eq!(row.len(), 16, "{row:?}");
+        assert_eq!(row.len(), 6 + METHOD_COLUMNS, "{row:?}");
         assert_eq!((row[0].as_str(), row[2].as_str()), ("20", d));
-        for c in [6, 7, 8, 12] {
-            assert_gap_not_negative(&row[c]);
+        for c in GAP_COLUMNS {
+            assert_gap_not_negative(&row[6 + c]);
         }
         let (_, sets) = hits_cell(&row[4]);
         assert_eq!(sets, 1);
-        // The defaults keep a Delaunay-seeded elite: never worse than Delaunay.
-        assert!(gap_cell(&row[12]).1 <= gap_cell(&row[7]).1 + 1e-9, "{row:?}");
+        // Annealing starts from Delaunay and the defaults keep a Delaunay-seeded elite: never worse.
+        for c in [ANNEAL, 9] {
+            assert!(gap_cell(&row[6 + c]).2 <= gap_cell(&row[6 + DELAUNAY]).2 + 1e-9, "{row:?}");
+        }
     }
 
-    // | N | points | distribution | B | greedy | Delaunay | paper | hits | gens | s | default | hits | gens | s |
+    // | N | points | distribution | B | methods...
     let mamia = table(&written, "`mamia`");
     assert_eq!(mamia.len(), distributions.len());
     for (row, d) in mamia.iter().zip(distributions) {
-        assert_eq!(row.len(), 14, "{row:?}");
+        assert_eq!(row.len(), 4 + METHOD_COLUMNS, "{row:?}");
         assert_eq!(row[2], d);
-        for c in [4, 5, 6, 10] {
-            assert_gap_not_negative(&row[c]);
+        for c in GAP_COLUMNS {
+            assert_gap_not_negative(&row[4 + c]);
         }
-        assert_eq!(row[5], "0.000 / 0.000", "Delaunay is the mamia optimum: {row:?}");
-        assert_eq!(row[10], "0.000 / 0.000", "the defaults start from Delaunay: {row:?}");
-        assert_eq!(hits_cell(&row[11]), (1, 1));
+        assert_eq!(row[4 + DELAUNAY], "0.000 ± 0.000 / 0.000", "Delaunay is the mamia optimum: {row:?}");
+        assert_eq!(row[4 + ANNEAL], "0.000 ± 0.000 / 0.000", "anneal starts from Delaunay: {row:?}");
+        assert_eq!(row[4 + 9], "0.000 ± 0.000 / 0.000", "the defaults start from Delaunay: {row:?}");
+        assert_eq!(hits_cell(&row[4 + DEFAULT_HITS]), (1, 1));
     }
 
-    // | N | criterion | paper | hits | gens | s | default | hits | gens | s |
-    let small = table(&written, "N <= 12");
-    assert_eq!(small.len(), 16, "one row per criterion");
-    for row in &small {
-        assert_eq!(row.len(), 10, "{row:?}");
-        assert_gap_not_negative(&row[2]);
-        assert_gap_not_negative(&row[6]);
+    // The figures: gaps to the best of all methods, so some method is 0 on every row.
+    for fig in ["13", "14", "16", "25"] {
+        let rows = table(&written, &format!("Figure {fig} "));
+        assert_eq!(rows.len(), distributions.len(), "figure {fig}");
+        for row in &rows {
+            assert_eq!(row.len(), 4 + METHOD_COLUMNS, "{row:?}");
+            for c in GAP_COLUMNS {
+                assert_gap_not_negative(&row[4 + c]);
+            }
+            assert!(GAP_COLUMNS.iter().any(|&c| gap_cell(&row[4 + c]).2 == 0.0), "figure {fig}: {row:?}");
+            assert!(gap_cell(&row[4 + ANNEAL]).2 <= gap_cell(&row[4 + DELAUNAY]).2 + 1e-9, "{row:?}");
+        }
     }
-    assert!(small.iter().any(|r| r[1] == "mw") && small.iter().any(|r| r[1] == "mamia"));
+
+    // | N | objective | methods...
+    let small = table(&written, "N <= 12");
+    assert_eq!(small.len(), 16 + 4, "one row per criterion and figure objective");
+    for row in &small {
+        assert_eq!(row.len(), 2 + METHOD_COLUMNS, "{row:?}");
+        for c in GAP_COLUMNS {
+            assert_gap_not_negative(&row[2 + c]);
+        }
+    }
+    for objective in ["mw", "mamia", "0.6*mw + 0.4*mamis", "0.33*mw + 0.33*mimas + 0.33*mamis"] {
+        assert!(small.iter().any(|r| r[1] == format!("`{objective}`")), "{objective}");
+    }
 
     let summary = table(&written, "Summary");
-    assert_eq!(summary.len(), 6);
+    assert_eq!(summary.len(), 8);
+    assert!(written.contains("](quality-curves.svg)"));
+    let svg = std::fs::read_to_string(dir.path().join("sub").join("quality-curves.svg")).unwrap();
+    assert!(svg.starts_with("<svg") && !svg.contains("NaN"));
+    for title in ["mw (to the exact MWT)", "figure 16 (to the best of all)", "N &lt;= 12"] {
+        assert!(svg.contains(title), "{title}");
+    }
 }
 
 #[test]

@@ -1,25 +1,26 @@
 //! `trivolve baseline`: a reference triangulation of a point file — the
 //! greedy triangulation, the exact minimum weight triangulation, the
-//! exhaustive optimum (small sets) or the convex-position optimum — written
+//! exhaustive optimum (small sets), the convex-position optimum, or a peer
+//! heuristic of the objective (simulated annealing from Delaunay) — written
 //! as a mesh with its cost under an objective, every criterion, and whether
 //! it is proven optimal (with a proven lower bound when it is not).
 //!
 //! The mesh contract's extra keys: `"method"`, `"objective"`, `"cost"`,
 //! `"criteria"` (every criterion code -> value), `"certified"`, and, when not
-//! certified, `"lower_bound"` (a number, or `null` when no bound is known).
+//! certified, `"lower_bound"` (a number, or `null` when no bound is known);
+//! for `anneal` also `"seed"`, `"flips"` (the attempts, which reproduce the
+//! run with `--flips`) and `"accepted"`.
 
 use std::path::PathBuf;
 use std::time::Instant;
 
 use serde_json::{json, Map, Value};
-use trivolve_baselines::{solve, BaselineError, Method};
-use trivolve_criteria::{evaluate_all, Objective};
-use trivolve_geom::formats;
+use trivolve_baselines::{anneal, solve, AnnealOptions, BaselineError, Method};
+use trivolve_criteria::{evaluate_all, Evaluator, Objective};
 use trivolve_geom::svg::SvgOptions;
+use trivolve_geom::{delaunay, formats, Triangulation};
 
-use crate::{input, output, CliError};
-
-/// How many merged duplicates are named one by one before a count.
+use crate::{input, output, peers, CliError};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -28,13 +29,24 @@ pub struct Args {
     points: PathBuf,
     /// The reference: greedy (shortest compatible edge first), mwt (exact
     /// minimum weight), exhaustive (every triangulation, at most 12 points),
-    /// convex-dp (exact for points in convex position).
+    /// convex-dp (exact for points in convex position), anneal (simulated
+    /// annealing over random flips from Delaunay, any objective).
     #[arg(long, value_enum)]
     method: MethodArg,
-    /// The objective whose cost is reported, and which exhaustive and
-    /// convex-dp minimize (e.g. "mw", "0.6*mw + 0.4*mamis").
+    /// The objective whose cost is reported, and which exhaustive, convex-dp
+    /// and anneal minimize (e.g. "mw", "0.6*mw + 0.4*mamis").
     #[arg(long, default_value = "mw")]
     objective: String,
+    /// anneal: the budget in flip attempts (reproducible; default 1000 per point).
+    #[arg(long, conflicts_with = "time_limit")]
+    flips: Option<u64>,
+    /// anneal: the budget in seconds, converted into flip attempts by a rate
+    /// measured on this input (the attempts are printed, for --flips).
+    #[arg(long)]
+    time_limit: Option<f64>,
+    /// anneal: the generator's seed.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
     /// Refuse duplicate points (exit 2) instead of merging them.
     #[arg(long)]
     strict: bool,
@@ -50,18 +62,39 @@ enum MethodArg {
     Mwt,
     Exhaustive,
     ConvexDp,
+    Anneal,
 }
 
-impl From<MethodArg> for Method {
-    fn from(m: MethodArg) -> Method {
-        match m {
-            MethodArg::Greedy => Method::Greedy,
-            MethodArg::Mwt => Method::Mwt,
-            MethodArg::Exhaustive => Method::Exhaustive,
-            MethodArg::ConvexDp => Method::ConvexDp,
+impl MethodArg {
+    /// The reference method of `trivolve_baselines::solve`, or `None` for a peer heuristic.
+    fn reference(self) -> Option<Method> {
+        match self {
+            MethodArg::Greedy => Some(Method::Greedy),
+            MethodArg::Mwt => Some(Method::Mwt),
+            MethodArg::Exhaustive => Some(Method::Exhaustive),
+            MethodArg::ConvexDp => Some(Method::ConvexDp),
+            MethodArg::Anneal => None,
+        }
+    }
+
+    fn name(self) -> &'static str {
+        match self.reference() {
+            Some(m) => m.name(),
+            None => "anneal",
         }
     }
 }
+
+/// What a method returned: a reference's [`trivolve_baselines::Solution`] or a peer's best.
+struct Found {
+    triangulation: Triangulation,
+    cost: f64,
+    certified: bool,
+    lower_bound: Option<f64>,
+}
+
+/// Default anneal budget: flip attempts per point.
+const DEFAULT_FLIPS_PER_POINT: u64 = 1000;
 
 pub fn run(args: Args) -> Result<(), CliError> {
     // Check the output name and the objective before the work.
@@ -69,20 +102,55 @@ pub fn run(args: Args) -> Result<(), CliError> {
         output::MeshOutput::for_path(path)?;
     }
     let objective = Objective::parse(&args.objective).map_err(|e| CliError::input(format!("--objective: {e}")))?;
+    if args.method != MethodArg::Anneal {
+        for (given, flag) in [(args.flips.is_some(), "--flips"), (args.time_limit.is_some(), "--time-limit")] {
+            if given {
+                return Err(CliError::input(format!("{flag}: only for --method anneal")));
+            }
+        }
+    }
+    if let Some(s) = args.time_limit {
+        if !(s > 0.0 && s.is_finite()) {
+            return Err(CliError::input(format!("--time-limit: must be a positive number of seconds, got {s}")));
+        }
+    }
     let points = input::read_point_set(&args.points, args.strict, false)?;
-    let method: Method = args.method.into();
-    let started = Instant::now();
-    let solution = solve(method, &points, &objective).map_err(|e| match e {
+    let failed = |e: BaselineError| match e {
         BaselineError::Internal { .. } => CliError::check(e.to_string()),
         _ => CliError::input(format!("{}: {e}", args.points.display())),
-    })?;
+    };
+    let started = Instant::now();
+    let mut extra = Map::new();
+    let solution = match args.method.reference() {
+        Some(method) => {
+            let s = solve(method, &points, &objective).map_err(failed)?;
+            Found { triangulation: s.triangulation, cost: s.cost, certified: s.certified, lower_bound: s.lower_bound }
+        }
+        None => {
+            let eval = Evaluator::new(&objective, &points);
+            let start = delaunay(&points);
+            let (flips, result) = match args.time_limit {
+                Some(seconds) => {
+                    let run = peers::anneal_for(&start, &eval, seconds, args.seed).map_err(failed)?;
+                    (run.flips, run.result)
+                }
+                None => {
+                    let flips = args.flips.unwrap_or(DEFAULT_FLIPS_PER_POINT * points.len() as u64);
+                    (flips, anneal(start, &eval, &AnnealOptions::new(flips, args.seed)).map_err(failed)?)
+                }
+            };
+            extra.insert("seed".into(), json!(args.seed));
+            extra.insert("flips".into(), json!(flips));
+            extra.insert("accepted".into(), json!(result.accepted));
+            Found { triangulation: result.triangulation, cost: result.cost, certified: false, lower_bound: None }
+        }
+    };
     let elapsed = started.elapsed();
 
     let t = &solution.triangulation;
     let criteria: Map<String, Value> =
         evaluate_all(t).into_iter().map(|(c, v)| (c.code().to_string(), json!(v))).collect();
-    let mut extra = Map::new();
-    extra.insert("method".into(), json!(method.name()));
+    extra.insert("method".into(), json!(args.method.name()));
     extra.insert("objective".into(), json!(objective.to_string()));
     extra.insert("cost".into(), json!(solution.cost));
     extra.insert("criteria".into(), Value::Object(criteria));
@@ -90,6 +158,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
     if !solution.certified {
         extra.insert("lower_bound".into(), solution.lower_bound.map_or(Value::Null, |b| json!(b)));
     }
+    let budget = extra.get("flips").map_or(String::new(), |f| format!(" after {f} flip attempts (seed {})", args.seed));
     match &args.output {
         Some(path) => output::write_mesh(path, t, extra, &SvgOptions::default())?,
         None => output::write_or_stdout(None, &formats::mesh_json(t, extra))?,
@@ -100,11 +169,11 @@ pub fn run(args: Args) -> Result<(), CliError> {
         (false, None) => "not certified".to_string(),
     };
     eprintln!(
-        "{}: {} points, {} triangles, {}: cost {:.9} ({proof}) in {:.1} ms",
+        "{}: {} points, {} triangles, {}: cost {:.9} ({proof}){budget} in {:.1} ms",
         args.points.display(),
         t.points().len(),
         t.num_triangles(),
-        method.name(),
+        args.method.name(),
         solution.cost,
         elapsed.as_secs_f64() * 1e3
     );
@@ -123,7 +192,16 @@ mod tests {
     }
 
     fn args(points: PathBuf, method: MethodArg, objective: &str, output: Option<PathBuf>) -> Args {
-        Args { points, method, objective: objective.into(), strict: false, output }
+        Args {
+            points,
+            method,
+            objective: objective.into(),
+            flips: None,
+            time_limit: None,
+            seed: 1,
+            strict: false,
+            output,
+        }
     }
 
     const FIG2: [(f64, f64); 5] = [(0.0, 0.0), (1.4, 4.5), (3.8, 4.9), (7.15, 3.1), (8.0, 0.0)];
@@ -167,5 +245,50 @@ mod tests {
         assert_eq!(e.exit_code(), 2, "{e}");
         let e = run(args(convex, MethodArg::Mwt, "mw +", None)).unwrap_err();
         assert!(e.to_string().starts_with("--objective"), "{e}");
+    }
+
+    #[test]
+    fn anneal_is_reproduced_by_its_printed_flips_and_never_worse_than_delaunay() {
+        let dir = tempfile::tempdir().unwrap();
+        let many: Vec<(f64, f64)> = trivolve_geom::generate::uniform(60, 3).iter().map(|p| (p.x, p.y)).collect();
+        let pts = write_points(&dir, "u60.txt", &many);
+        let objective = "0.6*mw + 0.4*mamis";
+        let timed = dir.path().join("timed.json");
+        let a = Args {
+            time_limit: Some(0.05),
+            seed: 4,
+            ..args(pts.clone(), MethodArg::Anneal, objective, Some(timed.clone()))
+        };
+        run(a).unwrap();
+        let mesh: Value = serde_json::from_str(&std::fs::read_to_string(&timed).unwrap()).unwrap();
+        assert_eq!(
+            (mesh["method"].clone(), mesh["certified"].clone(), mesh["seed"].clone()),
+            (json!("anneal"), json!(false), json!(4))
+        );
+        let flips = mesh["flips"].as_u64().unwrap();
+        let again = dir.path().join("again.json");
+        run(Args {
+            flips: Some(flips),
+            seed: 4,
+            ..args(pts.clone(), MethodArg::Anneal, objective, Some(again.clone()))
+        })
+        .unwrap();
+        let mesh2: Value = serde_json::from_str(&std::fs::read_to_string(&again).unwrap()).unwrap();
+        assert_eq!(mesh["triangles"], mesh2["triangles"], "--flips N reproduces the timed run");
+        assert_eq!(mesh["cost"], mesh2["cost"]);
+        let set = input::read_point_set(&pts, false, true).unwrap();
+        let del = Evaluator::new(&Objective::parse(objective).unwrap(), &set).cost(&delaunay(&set));
+        assert!(mesh["cost"].as_f64().unwrap() <= del);
+    }
+
+    #[test]
+    fn an_anneal_budget_for_another_method_is_bad_input() {
+        let dir = tempfile::tempdir().unwrap();
+        let pts = write_points(&dir, "fig2.txt", &FIG2);
+        let e = run(Args { flips: Some(10), ..args(pts.clone(), MethodArg::Greedy, "mw", None) }).unwrap_err();
+        assert_eq!(e.exit_code(), 2);
+        assert_eq!(e.to_string(), "--flips: only for --method anneal");
+        let e = run(Args { time_limit: Some(-1.0), ..args(pts, MethodArg::Anneal, "mw", None) }).unwrap_err();
+        assert!(e.to_string().starts_with("--time-limit"), "{e}");
     }
 }

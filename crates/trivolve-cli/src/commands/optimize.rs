@@ -233,7 +233,10 @@ pub fn run(args: Args) -> Result<(), CliError> {
         output::write_file(path, &(serde_json::to_string_pretty(&report).unwrap_or_default() + "\n"))?;
     }
     if !args.quiet {
-        eprint!("{}", summary(&spec, &result, &reference, elapsed));
+        // The greedy triangulation is a column of the table only; it cannot fail
+        // on a valid point set, and if it did the column would just be empty.
+        let greedy = trivolve_baselines::greedy(&points).ok();
+        eprint!("{}", summary(&spec, &result, &reference, greedy.as_ref(), elapsed));
     }
     Ok(())
 }
@@ -275,7 +278,13 @@ fn report_json(args: &Args, spec: &RunSpec, r: &RunResult, elapsed: Duration) ->
     })
 }
 
-fn summary(spec: &RunSpec, r: &RunResult, reference: &Triangulation, elapsed: Duration) -> String {
+fn summary(
+    spec: &RunSpec,
+    r: &RunResult,
+    reference: &Triangulation,
+    greedy: Option<&Triangulation>,
+    elapsed: Duration,
+) -> String {
     let mut s = String::new();
     s.push_str(&format!(
         "objective {}  |  cost {:.6}  (Delaunay {:.6}, best initial {:.6})\n",
@@ -284,14 +293,19 @@ fn summary(spec: &RunSpec, r: &RunResult, reference: &Triangulation, elapsed: Du
         spec.problem(reference).cost(reference),
         r.initial_best.cost
     ));
-    s.push_str(&format!("{:<16} {:<4} {:>16} {:>16} {:>16}\n", "criterion", "dir", "best", "delaunay", "initial"));
+    s.push_str(&format!(
+        "{:<16} {:<4} {:>16} {:>16} {:>16} {:>16}\n",
+        "criterion", "dir", "best", "delaunay", "greedy", "initial"
+    ));
     for c in Criterion::ALL {
+        let g = greedy.map_or("-".to_string(), |g| format!("{:.6}", c.evaluate(g)));
         s.push_str(&format!(
-            "{:<16} {:<4} {:>16.6} {:>16.6} {:>16.6}\n",
+            "{:<16} {:<4} {:>16.6} {:>16.6} {:>16} {:>16.6}\n",
             c.code(),
             c.direction().name(),
             c.evaluate(&r.best.tri),
             c.evaluate(reference),
+            g,
             c.evaluate(&r.initial_best.tri)
         ));
     }

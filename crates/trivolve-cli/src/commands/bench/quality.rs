@@ -1,41 +1,51 @@
 //! `trivolve bench quality`: the scoreboard. How far is the optimizer from
-//! the true optimum, measured against exact references on a fixed, seeded
-//! suite of point sets?
+//! the true optimum, and from the peers a user could run instead, on a
+//! fixed, seeded suite of point sets?
 //!
-//! - `mw`: against the certified exact minimum weight triangulation, with
-//!   the greedy and Delaunay triangulations' gaps beside it;
-//! - `mamia` (the smallest angle, maximized): against Delaunay, which is
-//!   optimal for it;
-//! - N <= 12: every criterion alone against the exhaustive optimum.
+//! Every objective is scored for every method ([`Runner`]): the Delaunay and
+//! greedy triangulations, simulated annealing from Delaunay (the same wall
+//! time as the GA, converted into flip attempts by [`peers::anneal_for`]),
+//! and the optimizer with `--preset paper` and `--preset default`, against:
+//!
+//! - `mw`: the certified exact minimum weight triangulation;
+//! - `mamia` (the smallest angle, maximized): Delaunay, which is optimal for it;
+//! - the mixed objectives of the paper's figures 13, 14, 16 and 25: the best
+//!   of all methods on the set (no certified optimum exists at these sizes),
+//!   labelled as such;
+//! - N <= 12: every criterion and every figure objective against the
+//!   exhaustive optimum.
 //!
 //! Each optimizer run is `trivolve optimize` itself (its flags parsed by the
-//! same [`RunOptions`] and run by [`trivolve_evolve::optimize`]) with
-//! `--preset paper` and with the defaults, both stopped by the same wall-time
-//! budget on one thread. The gaps are to exact optima, so a negative one
-//! beyond [`costs_agree`] is a bug in the optimizer or the reference and
-//! stops the run with the case, instead of being reported.
+//! same [`RunOptions`] and run by [`trivolve_evolve::optimize`]), stopped by
+//! the wall-time budget on one thread. Gaps to certified optima below
+//! [`costs_agree`] are a bug in a method or the reference and stop the run
+//! with the case, instead of being reported. Beside the tables, the mean
+//! gap of each method against the fraction of the budget spent is drawn as
+//! curves (SVG, next to the Markdown given by `-o`).
 
 use std::fmt::Write;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use clap::Parser;
 use indicatif::ProgressBar;
-use trivolve_baselines::{costs_agree, for_each_triangulation, solve, Method, Solution};
+use trivolve_baselines::{costs_agree, for_each_triangulation, greedy, solve, Method, Solution};
 use trivolve_criteria::{Criterion, Evaluator, Objective};
 use trivolve_evolve::optimize;
 use trivolve_geom::generate::Distribution;
-use trivolve_geom::{delaunay, PointSet};
+use trivolve_geom::{delaunay, PointSet, Triangulation};
 
-use crate::commands::optimize::RunOptions;
-use crate::{output, CliError};
+use crate::commands::optimize::{RunOptions, PAPER_OBJECTIVE};
+use crate::plot::{gap_curves_svg, CurvePanel};
+use crate::{output, peers, CliError};
 
 #[derive(Debug, clap::Args)]
 pub struct QualityArgs {
     /// A subset small enough for a test (seconds): N = 20 and 10, one seed.
     #[arg(long)]
     pub quick: bool,
-    /// Also write the tables (Markdown) to this file.
+    /// Also write the tables (Markdown) to this file, and the curves of the
+    /// mean gap against wall time beside it (NAME-curves.svg).
     #[arg(short = 'o', long)]
     pub output: Option<PathBuf>,
 }
@@ -49,33 +59,99 @@ struct Part {
     seeds: &'static [u64],
 }
 
-/// The whole suite: `large` is scored on `mw` and `mamia`, `small` (N <= 12)
-/// on every criterion against the exhaustive optimum.
+/// The whole suite: `large` is scored on `mw`, `mamia` and the figures'
+/// objectives, `small` (N <= 12) on every criterion and figure objective
+/// against the exhaustive optimum.
 struct SuiteDef {
-    large: Part,
+    large: &'static [Part],
     small: Part,
 }
 
+/// Budgets grow linearly with N (0.8 s per 100 points from N = 100).
 const FULL: SuiteDef = SuiteDef {
-    large: Part {
-        sizes: &[(20, 0.2), (50, 0.4), (100, 0.8), (200, 1.6), (500, 4.0)],
-        distributions: &Distribution::ALL,
-        seeds: &[1, 2, 3, 4, 5],
-    },
+    large: &[
+        Part {
+            sizes: &[(20, 0.2), (50, 0.4), (100, 0.8), (200, 1.6), (500, 4.0)],
+            distributions: &Distribution::ALL,
+            seeds: &[1, 2, 3, 4, 5],
+        },
+        Part {
+            sizes: &[(1000, 8.0), (2000, 16.0), (5000, 40.0)],
+            distributions: &Distribution::ALL,
+            seeds: &[1, 2, 3],
+        },
+    ],
     small: Part { sizes: &[(10, 0.05), (12, 0.05)], distributions: &Distribution::ALL, seeds: &[1, 2, 3] },
 };
 
 const QUICK: SuiteDef = SuiteDef {
-    large: Part { sizes: &[(20, 0.02)], distributions: &Distribution::ALL, seeds: &[1] },
+    large: &[Part { sizes: &[(20, 0.02)], distributions: &Distribution::ALL, seeds: &[1] }],
     small: Part { sizes: &[(10, 0.01)], distributions: &[Distribution::Uniform], seeds: &[1] },
 };
+
+/// The paper's figures with mixed objectives (README's list of figures).
+const FIGURES: [(&str, &str); 4] = [
+    ("13", "0.6*mw + 0.4*mamis"),
+    ("14", "0.5*mw + 0.5*msr"),
+    ("16", PAPER_OBJECTIVE),
+    ("25", "0.25*mw + 0.25*mimas + 0.25*mamis + 0.25*msr"),
+];
 
 /// `--generations` of every run: far beyond what a budget allows, so the
 /// wall-time rule is the one that stops it.
 const GENERATION_CAP: u64 = 1_000_000_000;
 
-/// The two settings compared, as `--preset` names them.
-const PRESETS: [&str; 2] = ["paper", "default"];
+/// Points of the curves: the best cost of each run at `k / FRACTIONS` of its budget.
+const FRACTIONS: usize = 20;
+
+/// A method of the scoreboard.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Runner {
+    Delaunay,
+    Greedy,
+    Anneal,
+    Paper,
+    Default,
+}
+
+impl Runner {
+    const ALL: [Runner; 5] = [Runner::Delaunay, Runner::Greedy, Runner::Anneal, Runner::Paper, Runner::Default];
+
+    fn name(self) -> &'static str {
+        match self {
+            Runner::Delaunay => "Delaunay",
+            Runner::Greedy => "greedy",
+            Runner::Anneal => "anneal",
+            Runner::Paper => "paper",
+            Runner::Default => "default",
+        }
+    }
+
+    /// The `--preset` of an optimizer run.
+    fn preset(self) -> Option<&'static str> {
+        match self {
+            Runner::Paper => Some("paper"),
+            Runner::Default => Some("default"),
+            _ => None,
+        }
+    }
+
+    /// The table's column names of this method.
+    fn header(self) -> &'static str {
+        match self {
+            Runner::Delaunay => "Delaunay",
+            Runner::Greedy => "greedy",
+            Runner::Anneal => "anneal | hits | s",
+            Runner::Paper => "paper | hits | gens | s",
+            Runner::Default => "default | hits | gens | s",
+        }
+    }
+}
+
+/// Runs per set and objective that spend the budget (what the progress bar counts).
+fn budgeted_runs() -> u64 {
+    Runner::ALL.iter().filter(|r| !matches!(r, Runner::Delaunay | Runner::Greedy)).count() as u64
+}
 
 /// The `trivolve optimize` flags of one run.
 fn optimize_flags(objective: &str, preset: &str, seed: &str, budget: &str) -> Vec<String> {
@@ -103,21 +179,31 @@ struct OptimizeFlags {
     run: RunOptions,
 }
 
-/// One point set of the suite.
+/// One point set of the suite, with what every objective shares: its
+/// Delaunay and greedy triangulations and their times.
 struct Case {
     distribution: Distribution,
     n: usize,
     seed: u64,
     budget: f64,
     points: PointSet,
+    delaunay: (Triangulation, f64),
+    greedy: (Triangulation, f64),
 }
 
 impl Case {
     fn new(distribution: Distribution, n: usize, seed: u64, budget: f64) -> Result<Case, CliError> {
+        let name = format!("{} N = {n} seed {seed}", distribution.name());
         let points = PointSet::new(distribution.generate(n, seed))
-            .map_err(|e| CliError::check(format!("bench quality: {} N = {n} seed {seed}: {e}", distribution.name())))?
+            .map_err(|e| CliError::check(format!("bench quality: {name}: {e}")))?
             .points;
-        Ok(Case { distribution, n, seed, budget, points })
+        let started = Instant::now();
+        let del = delaunay(&points);
+        let delaunay = (del, started.elapsed().as_secs_f64());
+        let started = Instant::now();
+        let g = greedy(&points).map_err(|e| CliError::check(format!("bench quality: {name}: greedy: {e}")))?;
+        let greedy = (g, started.elapsed().as_secs_f64());
+        Ok(Case { distribution, n, seed, budget, points, delaunay, greedy })
     }
 
     fn name(&self) -> String {
@@ -137,21 +223,63 @@ impl Case {
     }
 }
 
-/// The outcome of one optimizer run.
-struct GaRun {
+/// What one method did on one case and objective: its cost, wall time,
+/// generations (optimizer runs) and its best cost over time (seconds since
+/// its start).
+struct Outcome {
     cost: f64,
-    generations: u64,
     seconds: f64,
+    generations: Option<u64>,
+    trace: Vec<(f64, f64)>,
 }
 
-fn run_ga(pool: &rayon::ThreadPool, case: &Case, objective: &str, preset: &str) -> Result<GaRun, CliError> {
+impl Outcome {
+    /// A triangulation computed once: its cost is known from its time on.
+    fn fixed(cost: f64, seconds: f64) -> Outcome {
+        Outcome { cost, seconds, generations: None, trace: vec![(seconds, cost)] }
+    }
+
+    /// The best cost reached by `seconds`, if any.
+    fn best_at(&self, seconds: f64) -> Option<f64> {
+        self.trace.iter().take_while(|(t, _)| *t <= seconds).map(|p| p.1).reduce(f64::min)
+    }
+}
+
+fn parse_objective(text: &str) -> Result<Objective, CliError> {
+    Objective::parse(text).map_err(|e| CliError::check(format!("bench quality: objective '{text}': {e}")))
+}
+
+/// Runs every method of [`Runner::ALL`] on `case` for `objective`.
+fn run_all(pool: &rayon::ThreadPool, case: &Case, objective: &str) -> Result<Vec<Outcome>, CliError> {
+    let eval = Evaluator::new(&parse_objective(objective)?, &case.points);
+    let mut outcomes = Vec::new();
+    for runner in Runner::ALL {
+        outcomes.push(match runner {
+            Runner::Delaunay => Outcome::fixed(eval.cost(&case.delaunay.0), case.delaunay.1),
+            Runner::Greedy => Outcome::fixed(eval.cost(&case.greedy.0), case.greedy.1),
+            Runner::Anneal => {
+                let run = peers::anneal_for(&case.delaunay.0, &eval, case.budget, case.seed)
+                    .map_err(|e| CliError::check(format!("bench quality: {}: anneal: {e}", case.name())))?;
+                Outcome { cost: run.result.cost, seconds: run.seconds, generations: None, trace: run.trace }
+            }
+            Runner::Paper | Runner::Default => run_ga(pool, case, objective, runner.preset().unwrap_or("default"))?,
+        });
+    }
+    Ok(outcomes)
+}
+
+fn run_ga(pool: &rayon::ThreadPool, case: &Case, objective: &str, preset: &str) -> Result<Outcome, CliError> {
     let flags = optimize_flags(objective, preset, &case.seed.to_string(), &case.budget.to_string());
     let parsed = OptimizeFlags::try_parse_from(std::iter::once("optimize".to_string()).chain(flags))
         .map_err(|e| CliError::check(format!("bench quality: optimizer flags: {e}")))?;
     let spec = parsed.run.resolve()?;
     let started = Instant::now();
-    let (result, _) = pool.install(|| optimize(&case.points, &spec, |_| {}));
-    Ok(GaRun { cost: result.best.cost, generations: result.generations, seconds: started.elapsed().as_secs_f64() })
+    let mut trace = Vec::new();
+    let (result, _) =
+        pool.install(|| optimize(&case.points, &spec, |p| trace.push((started.elapsed().as_secs_f64(), p.best_cost))));
+    let seconds = started.elapsed().as_secs_f64();
+    trace.push((seconds, result.best.cost));
+    Ok(Outcome { cost: result.best.cost, seconds, generations: Some(result.generations), trace })
 }
 
 /// Gap of `cost` over the minimum `reference`, in percent of the reference.
@@ -163,12 +291,12 @@ fn gap_percent(cost: f64, reference: f64) -> f64 {
     }
 }
 
-/// Refuses a cost below a proven minimum: the optimizer or the reference is wrong.
+/// Refuses a cost below a proven minimum: the method or the reference is wrong.
 fn check_not_below(case: &Case, what: &str, cost: f64, reference: &str, minimum: f64) -> Result<(), CliError> {
     if cost < minimum && !costs_agree(cost, minimum) {
         return Err(CliError::check(format!(
             "bench quality: {}: {what} has cost {cost:.12} below the {reference} minimum {minimum:.12} \
-             (gap {:.3e} %): a bug in the optimizer or the reference",
+             (gap {:.3e} %): a bug in the method or the reference",
             case.name(),
             gap_percent(cost, minimum)
         )));
@@ -177,7 +305,7 @@ fn check_not_below(case: &Case, what: &str, cost: f64, reference: &str, minimum:
 }
 
 /// Gaps (percent) of several runs to their references, and how many hit it.
-#[derive(Default)]
+#[derive(Clone, Default)]
 struct Gaps {
     gaps: Vec<f64>,
     hits: usize,
@@ -201,13 +329,19 @@ impl Gaps {
         self.gaps.iter().sum::<f64>() / self.gaps.len().max(1) as f64
     }
 
+    /// The standard deviation over the runs (the spread over seeds).
+    fn sd(&self) -> f64 {
+        let m = self.mean();
+        (self.gaps.iter().map(|g| (g - m) * (g - m)).sum::<f64>() / self.gaps.len().max(1) as f64).sqrt()
+    }
+
     fn worst(&self) -> f64 {
         self.gaps.iter().copied().fold(0.0, f64::max)
     }
 
-    /// "mean / worst".
+    /// "mean ± sd / worst".
     fn cell(&self) -> String {
-        format!("{:.3} / {:.3}", self.mean(), self.worst())
+        format!("{:.3} ± {:.3} / {:.3}", self.mean(), self.sd(), self.worst())
     }
 
     /// "hits/runs".
@@ -216,90 +350,171 @@ impl Gaps {
     }
 }
 
-/// One preset's runs in a row of a table.
-#[derive(Default)]
-struct PresetRuns {
+/// One method's runs in a row of a table.
+#[derive(Clone, Default)]
+struct RunnerStats {
     gaps: Gaps,
     generations: Vec<u64>,
     seconds: Vec<f64>,
 }
 
-impl PresetRuns {
-    fn push(&mut self, run: &GaRun, reference: f64) {
-        self.gaps.push(run.cost, reference);
-        self.generations.push(run.generations);
-        self.seconds.push(run.seconds);
-    }
-
-    fn mean_generations(&self) -> f64 {
-        self.generations.iter().sum::<u64>() as f64 / self.generations.len().max(1) as f64
+impl RunnerStats {
+    fn push(&mut self, outcome: &Outcome, reference: f64) {
+        self.gaps.push(outcome.cost, reference);
+        self.generations.extend(outcome.generations);
+        self.seconds.push(outcome.seconds);
     }
 
     fn mean_seconds(&self) -> f64 {
         self.seconds.iter().sum::<f64>() / self.seconds.len().max(1) as f64
     }
 
-    /// "mean / worst | hits | generations | seconds".
-    fn cells(&self) -> String {
-        format!(
-            "{} | {} | {:.0} | {:.3}",
-            self.gaps.cell(),
-            self.gaps.hits_cell(),
-            self.mean_generations(),
-            self.mean_seconds()
-        )
+    /// The cells of `runner`'s columns (see [`Runner::header`]).
+    fn cells(&self, runner: Runner) -> String {
+        let gens = self.generations.iter().sum::<u64>() as f64 / self.generations.len().max(1) as f64;
+        match runner {
+            Runner::Delaunay | Runner::Greedy => self.gaps.cell(),
+            Runner::Anneal => format!("{} | {} | {:.3}", self.gaps.cell(), self.gaps.hits_cell(), self.mean_seconds()),
+            Runner::Paper | Runner::Default => {
+                format!("{} | {} | {gens:.0} | {:.3}", self.gaps.cell(), self.gaps.hits_cell(), self.mean_seconds())
+            }
+        }
     }
 }
 
-/// A row of the `mw` and `mamia` tables: one size and distribution over its seeds.
-struct LargeRow {
-    n: usize,
-    points: usize,
-    distribution: Distribution,
-    budget: f64,
-    mwt_certified: usize,
-    mwt_seconds: Vec<f64>,
-    mw_greedy: Gaps,
-    mw_delaunay: Gaps,
-    mw: [PresetRuns; 2],
-    mamia_greedy: Gaps,
-    mamia_delaunay: Gaps,
-    mamia: [PresetRuns; 2],
+/// A row of a table: one size and distribution (or one size and objective,
+/// for N <= 12) over its sets.
+struct Row {
+    /// The cells that name the row.
+    lead: String,
+    runs: Vec<RunnerStats>,
+    /// Sets whose reference is a certified optimum, and the reference's seconds.
+    certified: usize,
+    reference_seconds: Vec<f64>,
 }
 
-impl LargeRow {
-    fn new(case: &Case) -> LargeRow {
-        LargeRow {
-            n: case.n,
-            points: case.points.len(),
-            distribution: case.distribution,
-            budget: case.budget,
-            mwt_certified: 0,
-            mwt_seconds: Vec::new(),
-            mw_greedy: Gaps::default(),
-            mw_delaunay: Gaps::default(),
-            mw: Default::default(),
-            mamia_greedy: Gaps::default(),
-            mamia_delaunay: Gaps::default(),
-            mamia: Default::default(),
+impl Row {
+    fn sets(&self) -> usize {
+        self.runs.first().map_or(0, |r| r.gaps.gaps.len())
+    }
+}
+
+/// The mean gap of each method at each fraction of the budget.
+#[derive(Clone)]
+struct Curves {
+    sum: Vec<[f64; FRACTIONS]>,
+    count: Vec<[u32; FRACTIONS]>,
+}
+
+impl Curves {
+    fn new() -> Curves {
+        Curves { sum: vec![[0.0; FRACTIONS]; Runner::ALL.len()], count: vec![[0; FRACTIONS]; Runner::ALL.len()] }
+    }
+
+    fn add(&mut self, outcomes: &[Outcome], budget: f64, reference: f64) {
+        for (r, o) in outcomes.iter().enumerate() {
+            for k in 0..FRACTIONS {
+                if let Some(c) = o.best_at(budget * (k + 1) as f64 / FRACTIONS as f64) {
+                    self.sum[r][k] += gap_percent(c, reference).max(0.0);
+                    self.count[r][k] += 1;
+                }
+            }
         }
     }
 
-    /// The cells that name the row: "N | points | distribution | B".
-    fn lead(&self) -> String {
-        format!("{} | {} | {} | {}", self.n, self.points, self.distribution.name(), self.budget)
-    }
-
-    fn sets(&self) -> usize {
-        self.mw_delaunay.gaps.len()
+    /// Per method, (fraction of the budget, mean gap) where every run had a cost.
+    fn panel(&self, title: String) -> CurvePanel {
+        let full = self.count.iter().map(|c| c[FRACTIONS - 1]).max().unwrap_or(0);
+        let curves = Runner::ALL
+            .iter()
+            .enumerate()
+            .map(|(r, runner)| {
+                let points = (0..FRACTIONS)
+                    .filter(|&k| self.count[r][k] == full && full > 0)
+                    .map(|k| ((k + 1) as f64 / FRACTIONS as f64, self.sum[r][k] / f64::from(full)))
+                    .collect();
+                (runner.name().to_string(), points)
+            })
+            .collect();
+        CurvePanel { title, curves }
     }
 }
 
-/// A row of the exhaustive table: one size and criterion over every small set.
-struct SmallRow {
-    n: usize,
-    criterion: Criterion,
-    runs: [PresetRuns; 2],
+/// One table of the scoreboard: its rows and its curves.
+struct Table {
+    heading: String,
+    rows: Vec<Row>,
+    curves: Curves,
+}
+
+impl Table {
+    fn new(heading: String) -> Table {
+        Table { heading, rows: Vec::new(), curves: Curves::new() }
+    }
+
+    /// Adds `outcomes` to the row named `lead` (the last row, or a new one).
+    /// The reference is `certified` (checked: nothing may be below it) when
+    /// given, else the best of the outcomes and `other`.
+    #[allow(clippy::too_many_arguments)]
+    fn add(
+        &mut self,
+        lead: String,
+        case: &Case,
+        what: &str,
+        outcomes: &[Outcome],
+        certified: Option<(&str, f64)>,
+        other: Option<f64>,
+        reference_seconds: Option<f64>,
+    ) -> Result<(), CliError> {
+        let reference = match certified {
+            Some((name, minimum)) => {
+                for (runner, o) in Runner::ALL.iter().zip(outcomes) {
+                    check_not_below(case, &format!("{} ({what})", runner.name()), o.cost, name, minimum)?;
+                }
+                minimum
+            }
+            None => outcomes.iter().map(|o| o.cost).chain(other).fold(f64::INFINITY, f64::min),
+        };
+        let index = match self.rows.iter().position(|r| r.lead == lead) {
+            Some(i) => i,
+            None => {
+                self.rows.push(Row {
+                    lead,
+                    runs: vec![RunnerStats::default(); Runner::ALL.len()],
+                    certified: 0,
+                    reference_seconds: Vec::new(),
+                });
+                self.rows.len() - 1
+            }
+        };
+        let row = &mut self.rows[index];
+        for (stats, o) in row.runs.iter_mut().zip(outcomes) {
+            stats.push(o, reference);
+        }
+        row.certified += usize::from(certified.is_some());
+        row.reference_seconds.extend(reference_seconds);
+        self.curves.add(outcomes, case.budget, reference);
+        Ok(())
+    }
+
+    /// Every row's runs of each method, pooled.
+    fn pooled(&self) -> Vec<Gaps> {
+        let mut all = vec![Gaps::default(); Runner::ALL.len()];
+        for row in &self.rows {
+            for (g, r) in all.iter_mut().zip(&row.runs) {
+                g.extend(&r.gaps);
+            }
+        }
+        all
+    }
+}
+
+/// Every table, in report order.
+struct Scoreboard {
+    mw: Table,
+    mamia: Table,
+    figures: Vec<Table>,
+    small: Table,
 }
 
 fn reference(method: Method, case: &Case, objective: &Objective) -> Result<(Solution, f64), CliError> {
@@ -309,126 +524,139 @@ fn reference(method: Method, case: &Case, objective: &Objective) -> Result<(Solu
     Ok((s, started.elapsed().as_secs_f64()))
 }
 
+/// Where the curves go: `NAME-curves.svg` beside `NAME.md`.
+fn curves_path(markdown: &Path) -> PathBuf {
+    let stem = markdown.file_stem().map_or("quality".into(), |s| s.to_string_lossy().into_owned());
+    markdown.with_file_name(format!("{stem}-curves.svg"))
+}
+
 pub fn run(args: QualityArgs) -> Result<(), CliError> {
     if let Some(path) = &args.output {
         // Fail on an unwritable path now, not after minutes of work.
         output::check_writable(path)?;
+        output::check_writable(&curves_path(path))?;
     }
     let suite = if args.quick { &QUICK } else { &FULL };
     let pool = super::single_thread_pool()?;
-    let large = Case::all(&suite.large)?;
+    let mut large = Vec::new();
+    for part in suite.large {
+        large.extend(Case::all(part)?);
+    }
     let small = Case::all(&suite.small)?;
-    let total = (large.len() * 2 * PRESETS.len() + small.len() * Criterion::ALL.len() * PRESETS.len()) as u64;
-    let bar = crate::progress::counted("run", total, false);
+    let objectives = large.len() * (2 + FIGURES.len()) + small.len() * (Criterion::ALL.len() + FIGURES.len());
+    let bar = crate::progress::counted("run", objectives as u64 * budgeted_runs(), false);
     let started = Instant::now();
 
-    let mut rows: Vec<LargeRow> = Vec::new();
+    let mut board = Scoreboard {
+        mw: Table::new("`mw`: gap (%) to the exact minimum weight triangulation".into()),
+        mamia: Table::new("`mamia`: gap (%) to Delaunay's smallest angle (optimal for it)".into()),
+        figures: FIGURES
+            .iter()
+            .map(|(fig, objective)| {
+                Table::new(format!("Figure {fig} (`{objective}`): gap (%) to the best of all methods (not certified)"))
+            })
+            .collect(),
+        small: Table::new("N <= 12: every criterion and figure objective, gap (%) to the exhaustive optimum".into()),
+    };
     for case in &large {
         bar.set_message(case.name());
-        let same_row = |r: &LargeRow| r.n == case.n && r.distribution == case.distribution;
-        if !rows.last().is_some_and(same_row) {
-            rows.push(LargeRow::new(case));
-        }
-        if let Some(row) = rows.last_mut() {
-            score_large(&pool, case, row, &bar)?;
-        }
+        score_large(&pool, case, &mut board, &bar)?;
     }
-    let mut small_rows: Vec<SmallRow> = Vec::new();
     let mut triangulations: Vec<(usize, u64)> = Vec::new();
     for case in &small {
         bar.set_message(case.name());
-        triangulations.push((case.n, score_small(&pool, case, &mut small_rows, &bar)?));
+        triangulations.push((case.n, score_small(&pool, case, &mut board.small, &bar)?));
     }
     bar.finish_and_clear();
 
-    let md = report(&args, suite, &rows, &small_rows, &triangulations, started.elapsed().as_secs_f64());
+    let curves_file = args.output.as_deref().map(curves_path);
+    let md = report(&args, suite, &board, &triangulations, curves_file.as_deref(), started.elapsed().as_secs_f64());
     print!("{md}");
-    if let Some(path) = &args.output {
+    if let (Some(path), Some(curves)) = (&args.output, &curves_file) {
         output::write_file(path, &md)?;
+        output::write_file(curves, &gap_curves_svg(&panels(&board)))?;
     }
     Ok(())
 }
 
-/// Adds one set to its row of the `mw` and `mamia` tables.
-fn score_large(pool: &rayon::ThreadPool, case: &Case, row: &mut LargeRow, bar: &ProgressBar) -> Result<(), CliError> {
+/// The curves' panels, one per table.
+fn panels(board: &Scoreboard) -> Vec<CurvePanel> {
+    let mut tables: Vec<(&Table, String)> = vec![(&board.mw, "mw (to the exact MWT)".into())];
+    tables.push((&board.mamia, "mamia (to Delaunay)".into()));
+    for (t, (fig, _)) in board.figures.iter().zip(FIGURES) {
+        tables.push((t, format!("figure {fig} (to the best of all)")));
+    }
+    tables.push((&board.small, "N <= 12 (to the exhaustive optimum)".into()));
+    tables.into_iter().map(|(t, title)| t.curves.panel(title)).collect()
+}
+
+/// The cells that name a row of the large sets: "N | points | distribution | B".
+fn large_lead(case: &Case) -> String {
+    format!("{} | {} | {} | {}", case.n, case.points.len(), case.distribution.name(), case.budget)
+}
+
+/// Adds one set to its row of the `mw`, `mamia` and figure tables.
+fn score_large(
+    pool: &rayon::ThreadPool,
+    case: &Case,
+    board: &mut Scoreboard,
+    bar: &ProgressBar,
+) -> Result<(), CliError> {
+    let lead = large_lead(case);
     let mw = Objective::single(Criterion::Mw);
-    let del = delaunay(&case.points);
     let (exact, mwt_seconds) = reference(Method::Mwt, case, &mw)?;
-    let (greedy, _) = reference(Method::Greedy, case, &mw)?;
-    row.mwt_seconds.push(mwt_seconds);
-    let del_mw = Evaluator::new(&mw, &case.points).cost(&del);
-    if exact.certified {
-        row.mwt_certified += 1;
-        check_not_below(case, "greedy", greedy.cost, "exact MWT", exact.cost)?;
-        check_not_below(case, "Delaunay", del_mw, "exact MWT", exact.cost)?;
-    }
-    row.mw_greedy.push(greedy.cost, exact.cost);
-    row.mw_delaunay.push(del_mw, exact.cost);
-    for (p, preset) in PRESETS.iter().enumerate() {
-        let run = run_ga(pool, case, Criterion::Mw.code(), preset)?;
-        if exact.certified {
-            check_not_below(case, &format!("the GA (--preset {preset}, mw)"), run.cost, "exact MWT", exact.cost)?;
-        }
-        row.mw[p].push(&run, exact.cost);
-        bar.inc(1);
-    }
+    let outcomes = run_all(pool, case, Criterion::Mw.code())?;
+    bar.inc(budgeted_runs());
+    let certified = exact.certified.then_some(("exact MWT", exact.cost));
+    board.mw.add(lead.clone(), case, "mw", &outcomes, certified, Some(exact.cost), Some(mwt_seconds))?;
 
     let mamia = Evaluator::new(&Objective::single(Criterion::Mamia), &case.points);
-    let del_mamia = mamia.cost(&del);
-    let greedy_mamia = mamia.cost(&greedy.triangulation);
-    check_not_below(case, "greedy (mamia)", greedy_mamia, "Delaunay", del_mamia)?;
-    row.mamia_greedy.push(greedy_mamia, del_mamia);
-    row.mamia_delaunay.push(del_mamia, del_mamia);
-    for (p, preset) in PRESETS.iter().enumerate() {
-        let run = run_ga(pool, case, Criterion::Mamia.code(), preset)?;
-        check_not_below(case, &format!("the GA (--preset {preset}, mamia)"), run.cost, "Delaunay", del_mamia)?;
-        row.mamia[p].push(&run, del_mamia);
-        bar.inc(1);
+    let del_mamia = mamia.cost(&case.delaunay.0);
+    let outcomes = run_all(pool, case, Criterion::Mamia.code())?;
+    bar.inc(budgeted_runs());
+    board.mamia.add(lead.clone(), case, "mamia", &outcomes, Some(("Delaunay", del_mamia)), None, None)?;
+
+    for (table, (_, objective)) in board.figures.iter_mut().zip(FIGURES) {
+        let outcomes = run_all(pool, case, objective)?;
+        bar.inc(budgeted_runs());
+        table.add(lead.clone(), case, objective, &outcomes, None, None, None)?;
     }
     Ok(())
 }
 
 /// Adds one small set to the exhaustive table's rows (one per size and
-/// criterion); returns how many triangulations the set has.
-fn score_small(
-    pool: &rayon::ThreadPool,
-    case: &Case,
-    rows: &mut Vec<SmallRow>,
-    bar: &ProgressBar,
-) -> Result<u64, CliError> {
+/// objective); returns how many triangulations the set has.
+fn score_small(pool: &rayon::ThreadPool, case: &Case, table: &mut Table, bar: &ProgressBar) -> Result<u64, CliError> {
     let optima = exhaustive_optima(case)?;
-    for (&criterion, &optimum) in Criterion::ALL.iter().zip(&optima.costs) {
-        let index = match rows.iter().position(|r| r.n == case.n && r.criterion == criterion) {
-            Some(i) => i,
-            None => {
-                rows.push(SmallRow { n: case.n, criterion, runs: Default::default() });
-                rows.len() - 1
-            }
-        };
-        for (p, preset) in PRESETS.iter().enumerate() {
-            let run = run_ga(pool, case, criterion.code(), preset)?;
-            let what = format!("the GA (--preset {preset}, {})", criterion.code());
-            check_not_below(case, &what, run.cost, "exhaustive", optimum)?;
-            rows[index].runs[p].push(&run, optimum);
-            bar.inc(1);
-        }
+    for (objective, &optimum) in small_objectives().iter().zip(&optima.costs) {
+        let outcomes = run_all(pool, case, objective)?;
+        bar.inc(budgeted_runs());
+        let lead = format!("{} | `{}`", case.n, objective);
+        table.add(lead, case, objective, &outcomes, Some(("exhaustive", optimum)), None, None)?;
     }
     Ok(optima.triangulations)
 }
 
-/// The exhaustive optimum of every criterion alone on one small set.
+/// The objectives of the N <= 12 table: every criterion alone, then the figures'.
+fn small_objectives() -> Vec<String> {
+    Criterion::ALL.iter().map(|c| c.code().to_string()).chain(FIGURES.iter().map(|f| f.1.to_string())).collect()
+}
+
+/// The exhaustive optimum of every objective of [`small_objectives`] on one small set.
 struct SmallOptima {
-    /// In [`Criterion::ALL`] order.
     costs: Vec<f64>,
     triangulations: u64,
 }
 
-/// Enumerates the set's triangulations once and keeps every criterion's
+/// Enumerates the set's triangulations once and keeps every objective's
 /// minimum cost; checks on the way that Delaunay attains the `mamia` optimum
 /// and the exact MWT the `mw` one.
 fn exhaustive_optima(case: &Case) -> Result<SmallOptima, CliError> {
-    let evaluators: Vec<Evaluator> =
-        Criterion::ALL.iter().map(|&c| Evaluator::new(&Objective::single(c), &case.points)).collect();
+    let objectives = small_objectives();
+    let mut evaluators = Vec::new();
+    for o in &objectives {
+        evaluators.push(Evaluator::new(&parse_objective(o)?, &case.points));
+    }
     let mut costs = vec![f64::INFINITY; evaluators.len()];
     let triangulations = for_each_triangulation(&case.points, |t| {
         for (best, eval) in costs.iter_mut().zip(&evaluators) {
@@ -436,9 +664,8 @@ fn exhaustive_optima(case: &Case) -> Result<SmallOptima, CliError> {
         }
     })
     .map_err(|e| CliError::check(format!("bench quality: {}: exhaustive: {e}", case.name())))?;
-    let position = |c: Criterion| Criterion::ALL.iter().position(|&d| d == c).unwrap_or(0);
-    let del = delaunay(&case.points);
-    let del_mamia = evaluators[position(Criterion::Mamia)].cost(&del);
+    let position = |c: Criterion| objectives.iter().position(|o| o == c.code()).unwrap_or(0);
+    let del_mamia = evaluators[position(Criterion::Mamia)].cost(&case.delaunay.0);
     let optimum_mamia = costs[position(Criterion::Mamia)];
     if !costs_agree(del_mamia, optimum_mamia) {
         return Err(CliError::check(format!(
@@ -459,86 +686,88 @@ fn exhaustive_optima(case: &Case) -> Result<SmallOptima, CliError> {
     Ok(SmallOptima { costs, triangulations })
 }
 
+/// The header and alignment lines of a table whose rows start with `lead` columns.
+fn header(md: &mut String, lead: &[&str]) {
+    let methods: Vec<&str> = Runner::ALL.iter().map(|r| r.header()).collect();
+    let _ = writeln!(md, "| {} | {} |", lead.join(" | "), methods.join(" | "));
+    let columns = lead.len() + methods.iter().map(|m| m.split('|').count()).sum::<usize>();
+    let align: Vec<&str> =
+        (0..columns).map(|c| if lead.get(c) == Some(&"distribution") { "---" } else { "---:" }).collect();
+    let _ = writeln!(md, "|{}|", align.join("|"));
+}
+
+fn method_cells(row: &Row) -> String {
+    Runner::ALL.iter().zip(&row.runs).map(|(r, s)| s.cells(*r)).collect::<Vec<_>>().join(" | ")
+}
+
 fn report(
     args: &QualityArgs,
     suite: &SuiteDef,
-    rows: &[LargeRow],
-    small_rows: &[SmallRow],
+    board: &Scoreboard,
     triangulations: &[(usize, u64)],
+    curves: Option<&Path>,
     seconds: f64,
 ) -> String {
     let mut md = String::new();
     let command = if args.quick { "trivolve bench quality --quick" } else { "trivolve bench quality" };
-    let _ = writeln!(md, "# Quality scoreboard: the GA against exact optima\n");
+    let _ = writeln!(md, "# Quality scoreboard: the GA against exact optima and its peers\n");
     let _ = writeln!(
         md,
         "Made by `{command}` ({seconds:.0} s). Every optimizer run is `trivolve optimize POINTS {} --threads 1` with \
-         `--preset paper` (population 50, p_c 0.25, p_m 0.001, reduced crossover, roulette, no elitism, one island) \
-         and with `--preset default` (the same operators, one elite, a Delaunay-seeded member, 4 islands on a ring \
-         migrating 2 every 10 generations), both stopped by the same wall-time budget B (checked between epochs: \
-         every generation for the paper's single island, every 10 for the defaults). The seed of the point set is \
-         the run's `--seed`; the grid has no seed (the same points, different runs).\n",
+         `--preset paper` and with `--preset default`, stopped by the wall-time budget B (checked between epochs). \
+         The peers, at equal wall time: the Delaunay and greedy triangulations (computed once), and simulated \
+         annealing over random flips from Delaunay (`trivolve baseline --method anneal --time-limit B --seed S`: \
+         B is converted into flip attempts by a rate measured on the same set and objective, the measurement \
+         included in B; geometric cooling from accepting the mean uphill flip with probability 0.5 to 1e-6). \
+         The seed of the point set is the run's `--seed`; the grid has no seed (the same points, different runs).\n",
         optimize_flags("OBJ", "PRESET", "S", "B").join(" ")
     );
     let _ = writeln!(
         md,
-        "A gap is `100 * (cost - optimum) / |optimum|` of the objective's cost, 0 when the two agree within \
-         `trivolve_baselines::costs_agree` (relative 1e-9), which is also what counts as a hit. Cells are \
-         `mean / worst` over the seeds; gens is the mean number of generations reached (by each island: the \
-         defaults' 4 islands share the one thread), s the mean wall time of a run. A cost below a proven optimum stops the bench with an error, so no gap here is negative.\n"
+        "A gap is `100 * (cost - reference) / |reference|` of the objective's cost, 0 when the two agree within \
+         `trivolve_baselines::costs_agree` (relative 1e-9), which is also what counts as a hit. The reference is \
+         a certified optimum where one exists (exact MWT, Delaunay for `mamia`, the exhaustive optimum at N <= 12); \
+         for the figures' mixed objectives at larger N it is the best cost of all methods on the set, so a gap \
+         of 0 there means \"best of the methods\", not \"optimal\". Cells are `mean ± sd / worst` over the seeds \
+         (sd: the spread over seeds); gens is the mean number of generations reached (by each island), s the \
+         mean wall time of a run. A cost below a certified optimum stops the bench with an error, so no gap \
+         to one is negative.\n"
     );
-    summary(&mut md, rows, small_rows);
+    summary(&mut md, board);
 
-    let _ = writeln!(md, "## `mw`: gap (%) to the exact minimum weight triangulation\n");
+    let sizes: Vec<String> = suite
+        .large
+        .iter()
+        .flat_map(|p| p.sizes.iter().map(move |(n, b)| format!("N = {n}: {b} s ({} seeds)", p.seeds.len())))
+        .collect();
+    let _ = writeln!(md, "## {}\n", board.mw.heading);
     let _ = writeln!(
         md,
         "Budget B per N: {}. MWT: sets whose exact MWT is certified, and its mean time (global rayon pool). \
-         Where a set's MWT is not certified, its gaps are to the best triangulation found, not to a proven optimum.\n",
-        suite.large.sizes.iter().map(|(n, b)| format!("N = {n}: {b} s")).collect::<Vec<_>>().join(", ")
+         Where a set's MWT is not certified, its gaps are to the best of the MWT and all methods, not to a proven \
+         optimum.\n",
+        sizes.join(", ")
     );
-    let _ = writeln!(
-        md,
-        "| N | points | distribution | B (s) | MWT certified | MWT (s) | greedy | Delaunay | \
-         paper | hits | gens | s | default | hits | gens | s |"
-    );
-    let _ = writeln!(md, "|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
-    for r in rows {
-        let certified = if r.mwt_certified == r.sets() {
-            format!("{}/{}", r.mwt_certified, r.sets())
+    header(&mut md, &["N", "points", "distribution", "B (s)", "MWT certified", "MWT (s)"]);
+    for r in &board.mw.rows {
+        let certified = if r.certified == r.sets() {
+            format!("{}/{}", r.certified, r.sets())
         } else {
-            format!("**{}/{} (not certified: {})**", r.mwt_certified, r.sets(), r.sets() - r.mwt_certified)
+            format!("**{}/{} (not certified: {})**", r.certified, r.sets(), r.sets() - r.certified)
         };
-        let mwt_s = r.mwt_seconds.iter().sum::<f64>() / r.mwt_seconds.len().max(1) as f64;
-        let _ = writeln!(
-            md,
-            "| {} | {certified} | {mwt_s:.4} | {} | {} | {} | {} |",
-            r.lead(),
-            r.mw_greedy.cell(),
-            r.mw_delaunay.cell(),
-            r.mw[0].cells(),
-            r.mw[1].cells()
-        );
+        let mwt_s = r.reference_seconds.iter().sum::<f64>() / r.reference_seconds.len().max(1) as f64;
+        let _ = writeln!(md, "| {} | {certified} | {mwt_s:.4} | {} |", r.lead, method_cells(r));
     }
 
-    let _ = writeln!(md, "\n## `mamia`: gap (%) to Delaunay's smallest angle (optimal for it)\n");
-    let _ = writeln!(
-        md,
-        "| N | points | distribution | B (s) | greedy | Delaunay | paper | hits | gens | s | default | hits | gens | s |"
-    );
-    let _ = writeln!(md, "|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
-    for r in rows {
-        let _ = writeln!(
-            md,
-            "| {} | {} | {} | {} | {} |",
-            r.lead(),
-            r.mamia_greedy.cell(),
-            r.mamia_delaunay.cell(),
-            r.mamia[0].cells(),
-            r.mamia[1].cells()
-        );
+    for table in std::iter::once(&board.mamia).chain(&board.figures) {
+        let _ = writeln!(md, "\n## {}\n", table.heading);
+        header(&mut md, &["N", "points", "distribution", "B (s)"]);
+        for r in &table.rows {
+            let _ = writeln!(md, "| {} | {} |", r.lead, method_cells(r));
+        }
     }
 
-    let _ = writeln!(md, "\n## N <= 12: every criterion alone, gap (%) to the exhaustive optimum\n");
+    let _ = writeln!(md, "\n## {}\n", board.small.heading);
     let sizes: Vec<String> = suite
         .small
         .sizes
@@ -561,41 +790,50 @@ fn report(
         suite.small.seeds,
         sizes.join("; ")
     );
-    let _ = writeln!(md, "| N | criterion | paper | hits | gens | s | default | hits | gens | s |");
-    let _ = writeln!(md, "|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|");
-    for r in small_rows {
-        let _ = writeln!(md, "| {} | {} | {} | {} |", r.n, r.criterion.code(), r.runs[0].cells(), r.runs[1].cells());
+    header(&mut md, &["N", "objective"]);
+    for r in &board.small.rows {
+        let _ = writeln!(md, "| {} | {} |", r.lead, method_cells(r));
+    }
+
+    let _ = writeln!(md, "\n## Mean gap against wall time\n");
+    let _ = writeln!(
+        md,
+        "For each table and method, the mean over its runs of the gap of the best cost reached by k/{FRACTIONS} of \
+         the budget B (k = 1..{FRACTIONS}), drawn where every run had a cost by then (the Delaunay and greedy \
+         triangulations from the moment they are computed; the optimizer after its first epoch; anneal from its \
+         first report, every {} flip attempts).\n",
+        trivolve_baselines::OBSERVE_EVERY
+    );
+    if let Some(path) = curves {
+        let name = path.file_name().map_or(String::new(), |n| n.to_string_lossy().into_owned());
+        let _ = writeln!(md, "![mean gap (%) against the fraction of the budget, per method]({name})");
     }
     md
 }
 
-/// The scoreboard's summary: each preset's gaps over the whole suite.
-fn summary(md: &mut String, rows: &[LargeRow], small_rows: &[SmallRow]) {
-    let mut mw = [Gaps::default(), Gaps::default()];
-    let mut mamia = [Gaps::default(), Gaps::default()];
-    let mut small = [Gaps::default(), Gaps::default()];
-    for r in rows {
-        for p in 0..PRESETS.len() {
-            mw[p].extend(&r.mw[p].gaps);
-            mamia[p].extend(&r.mamia[p].gaps);
+/// The scoreboard's summary: each method's gaps pooled over each table.
+fn summary(md: &mut String, board: &Scoreboard) {
+    let mut figures = vec![Gaps::default(); Runner::ALL.len()];
+    for t in &board.figures {
+        for (all, g) in figures.iter_mut().zip(t.pooled()) {
+            all.extend(&g);
         }
     }
-    for r in small_rows {
-        for (p, gaps) in small.iter_mut().enumerate() {
-            gaps.extend(&r.runs[p].gaps);
-        }
-    }
-    let _ = writeln!(md, "## Summary\n");
-    let _ = writeln!(md, "| measure | paper preset | default preset |");
-    let _ = writeln!(md, "|---|---:|---:|");
-    let lines: [(&str, &[Gaps; 2]); 3] = [
-        ("`mw`, gap to exact MWT", &mw),
-        ("`mamia`, gap to Delaunay", &mamia),
-        ("N <= 12, every criterion, gap to exhaustive", &small),
+    let lines: [(&str, Vec<Gaps>); 4] = [
+        ("`mw`, gap to exact MWT", board.mw.pooled()),
+        ("`mamia`, gap to Delaunay", board.mamia.pooled()),
+        ("figures 13, 14, 16, 25, gap to the best of all methods", figures),
+        ("N <= 12, every criterion and figure, gap to exhaustive", board.small.pooled()),
     ];
+    let _ = writeln!(md, "## Summary\n");
+    let names: Vec<&str> = Runner::ALL.iter().map(|r| r.name()).collect();
+    let _ = writeln!(md, "| measure | {} |", names.join(" | "));
+    let _ = writeln!(md, "|---|{}|", vec!["---:"; names.len()].join("|"));
     for (label, g) in lines {
-        let _ = writeln!(md, "| {label}: mean / worst (%) | {} | {} |", g[0].cell(), g[1].cell());
-        let _ = writeln!(md, "| {label}: optimum hit | {} | {} |", g[0].hits_cell(), g[1].hits_cell());
+        let cells: Vec<String> = g.iter().map(Gaps::cell).collect();
+        let hits: Vec<String> = g.iter().map(Gaps::hits_cell).collect();
+        let _ = writeln!(md, "| {label}: mean ± sd / worst (%) | {} |", cells.join(" | "));
+        let _ = writeln!(md, "| {label}: hit | {} |", hits.join(" | "));
     }
     let _ = writeln!(md);
 }
@@ -613,6 +851,7 @@ mod tests {
         assert_eq!(g.gaps[0], 0.0);
         assert!((g.worst() - 10.0).abs() < 1e-9);
         assert!((g.mean() - 5.0).abs() < 1e-9);
+        assert!((g.sd() - 5.0).abs() < 1e-9);
     }
 
     #[test]
@@ -623,7 +862,7 @@ mod tests {
 
     #[test]
     fn the_suite_flags_parse_as_optimize_parses_them() {
-        for preset in PRESETS {
+        for preset in ["paper", "default"] {
             let flags = optimize_flags("mw", preset, "3", "0.5");
             let parsed = OptimizeFlags::try_parse_from(std::iter::once("optimize".to_string()).chain(flags)).unwrap();
             let spec = parsed.run.resolve().unwrap();
@@ -638,5 +877,26 @@ mod tests {
         for suite in [&FULL, &QUICK] {
             assert!(suite.small.sizes.iter().all(|&(n, _)| n <= trivolve_baselines::EXHAUSTIVE_MAX_POINTS));
         }
+    }
+
+    #[test]
+    fn every_figure_objective_parses_and_names_the_papers_mix() {
+        for (_, objective) in FIGURES {
+            parse_objective(objective).unwrap();
+        }
+        assert_eq!(FIGURES[2].1, "0.33*mw + 0.33*mimas + 0.33*mamis");
+    }
+
+    #[test]
+    fn the_best_cost_at_a_time_is_the_minimum_reported_by_then() {
+        let o = Outcome { cost: 1.0, seconds: 3.0, generations: None, trace: vec![(1.0, 5.0), (2.0, 3.0), (3.0, 1.0)] };
+        assert_eq!(o.best_at(0.5), None);
+        assert_eq!(o.best_at(2.5), Some(3.0));
+        assert_eq!(o.best_at(9.0), Some(1.0));
+    }
+
+    #[test]
+    fn curves_sit_beside_the_markdown() {
+        assert_eq!(curves_path(Path::new("docs/quality.md")), PathBuf::from("docs/quality-curves.svg"));
     }
 }
