@@ -49,14 +49,12 @@
 
 mod anneal;
 mod convex;
-mod decompose;
 mod error;
 mod exact;
 mod exhaustive;
 mod greedy;
 mod grid;
 mod mwt;
-mod polygon_dp;
 mod seeds;
 mod spatial;
 
