@@ -8,6 +8,7 @@
 //! | [`convex_dp`] | the `O(n^3)` polygon dynamic program, points in convex position, decomposable objectives | optimal |
 //! | [`mwt`] | minimum weight triangulation: diamond test, LMT-skeleton, polygon DP per face | optimal when `certified` |
 //! | [`seed_members`] | the seeded initial members of a run (Delaunay, greedy, the MWT when certified) | — |
+//! | [`hill_climb`] | first-improvement flip hill-climbing (`trivolve_local`'s flip descent), any objective, to a flip-local optimum | a peer heuristic |
 //! | [`anneal`] | simulated annealing over random flips, any objective, a budget of flip attempts | a peer heuristic |
 //!
 //! All of them return a validated [`Triangulation`]; [`solve`] runs any of
@@ -16,8 +17,8 @@
 //! ([`Solution`]).
 //!
 //! **Architecture invariant.** No I/O, no clocks, no hidden randomness: every
-//! result is a function of the points (and the objective; for [`anneal`], of
-//! its start, its budget of flip attempts and its seed). Geometric decisions use
+//! result is a function of the points (and the objective; for [`anneal`] and
+//! [`hill_climb`], of the start and the seed, and the anneal's budget of flip attempts). Geometric decisions use
 //! the exact predicates of `trivolve-geom`; the comparisons of lengths that
 //! decide which edges may be dropped are exact as well (module `exact`).
 //! Weights and costs are floating-point sums.
@@ -54,6 +55,7 @@ mod exact;
 mod exhaustive;
 mod greedy;
 mod grid;
+mod hill_climb;
 mod mwt;
 mod seeds;
 mod spatial;
@@ -69,6 +71,7 @@ pub use convex::{convex_dp, is_convex_position};
 pub use error::BaselineError;
 pub use exhaustive::{exhaustive, for_each_triangulation, ExhaustiveResult, EXHAUSTIVE_MAX_POINTS};
 pub use greedy::greedy;
+pub use hill_climb::{hill_climb, HillClimbResult};
 pub use mwt::{mwt, mwt_with, MwtOptions, MwtResult, MwtStats};
 pub use seeds::{seed_members, Seed, SeedList};
 

@@ -36,12 +36,14 @@ fn assert_gap_not_negative(cell: &str) {
 }
 
 /// The gap cells of the methods, after `lead` naming columns:
-/// Delaunay, greedy, anneal (+ hits, s), paper (+ hits, gens, s), default (+ hits, gens, s).
-const METHOD_COLUMNS: usize = 13;
+/// Delaunay, greedy, hill-climb (+ hits, s), anneal (+ hits, s), paper (+ hits, gens, s), default (+ hits, gens, s).
+const METHOD_COLUMNS: usize = 16;
 const DELAUNAY: usize = 0;
-const ANNEAL: usize = 2;
-const GAP_COLUMNS: [usize; 5] = [0, 1, 2, 5, 9];
-const DEFAULT_HITS: usize = 10;
+const HILL_CLIMB: usize = 2;
+const ANNEAL: usize = 5;
+const DEFAULT: usize = 12;
+const GAP_COLUMNS: [usize; 6] = [0, 1, 2, 5, 8, 12];
+const DEFAULT_HITS: usize = 13;
 
 #[test]
 fn quick_scoreboard_has_every_row_and_no_gap_below_an_exact_optimum() {
@@ -68,8 +70,8 @@ fn quick_scoreboard_has_every_row_and_no_gap_below_an_exact_optimum() {
         }
         let (_, sets) = hits_cell(&row[4]);
         assert_eq!(sets, 1);
-        // Annealing starts from Delaunay and the defaults keep a Delaunay-seeded elite: never worse.
-        for c in [ANNEAL, 9] {
+        // Hill-climbing and annealing start from Delaunay and the defaults keep a Delaunay-seeded elite: never worse.
+        for c in [HILL_CLIMB, ANNEAL, DEFAULT] {
             assert!(gap_cell(&row[6 + c]).2 <= gap_cell(&row[6 + DELAUNAY]).2 + 1e-9, "{row:?}");
         }
     }
@@ -85,7 +87,8 @@ fn quick_scoreboard_has_every_row_and_no_gap_below_an_exact_optimum() {
         }
         assert_eq!(row[4 + DELAUNAY], "0.000 ± 0.000 / 0.000", "Delaunay is the mamia optimum: {row:?}");
         assert_eq!(row[4 + ANNEAL], "0.000 ± 0.000 / 0.000", "anneal starts from Delaunay: {row:?}");
-        assert_eq!(row[4 + 9], "0.000 ± 0.000 / 0.000", "the defaults start from Delaunay: {row:?}");
+        assert_eq!(row[4 + HILL_CLIMB], "0.000 ± 0.000 / 0.000", "hill-climb starts from Delaunay: {row:?}");
+        assert_eq!(row[4 + DEFAULT], "0.000 ± 0.000 / 0.000", "the defaults start from Delaunay: {row:?}");
         assert_eq!(hits_cell(&row[4 + DEFAULT_HITS]), (1, 1));
     }
 
@@ -99,7 +102,9 @@ fn quick_scoreboard_has_every_row_and_no_gap_below_an_exact_optimum() {
                 assert_gap_not_negative(&row[4 + c]);
             }
             assert!(GAP_COLUMNS.iter().any(|&c| gap_cell(&row[4 + c]).2 == 0.0), "figure {fig}: {row:?}");
-            assert!(gap_cell(&row[4 + ANNEAL]).2 <= gap_cell(&row[4 + DELAUNAY]).2 + 1e-9, "{row:?}");
+            for c in [HILL_CLIMB, ANNEAL] {
+                assert!(gap_cell(&row[4 + c]).2 <= gap_cell(&row[4 + DELAUNAY]).2 + 1e-9, "{row:?}");
+            }
         }
     }
 

@@ -1,7 +1,8 @@
 //! `trivolve baseline`: a reference triangulation of a point file — the
 //! greedy triangulation, the exact minimum weight triangulation, the
 //! exhaustive optimum (small sets), the convex-position optimum, or a peer
-//! heuristic of the objective (simulated annealing from Delaunay) — written
+//! heuristic of the objective (flip hill-climbing or simulated annealing
+//! from Delaunay) — written
 //! as a mesh with its cost under an objective, every criterion, and whether
 //! it is proven optimal (with a proven lower bound when it is not).
 //!
@@ -9,13 +10,14 @@
 //! `"criteria"` (every criterion code -> value), `"certified"`, and, when not
 //! certified, `"lower_bound"` (a number, or `null` when no bound is known);
 //! for `anneal` also `"seed"`, `"flips"` (the attempts, which reproduce the
-//! run with `--flips`) and `"accepted"`.
+//! run with `--flips`) and `"accepted"`; for `hill-climb` `"seed"` and
+//! `"flips"` (the improving flips made).
 
 use std::path::PathBuf;
 use std::time::Instant;
 
 use serde_json::{json, Map, Value};
-use trivolve_baselines::{anneal, solve, AnnealOptions, BaselineError, Method};
+use trivolve_baselines::{anneal, hill_climb, solve, AnnealOptions, BaselineError, Method};
 use trivolve_criteria::{evaluate_all, Evaluator, Objective};
 use trivolve_geom::svg::SvgOptions;
 use trivolve_geom::{delaunay, formats, Triangulation};
@@ -29,12 +31,13 @@ pub struct Args {
     points: PathBuf,
     /// The reference: greedy (shortest compatible edge first), mwt (exact
     /// minimum weight), exhaustive (every triangulation, at most 12 points),
-    /// convex-dp (exact for points in convex position), anneal (simulated
-    /// annealing over random flips from Delaunay, any objective).
+    /// convex-dp (exact for points in convex position), hill-climb
+    /// (improving flips from Delaunay until none improves, any objective),
+    /// anneal (simulated annealing over random flips from Delaunay, any objective).
     #[arg(long, value_enum)]
     method: MethodArg,
     /// The objective whose cost is reported, and which exhaustive, convex-dp
-    /// and anneal minimize (e.g. "mw", "0.6*mw + 0.4*mamis").
+    /// hill-climb and anneal minimize (e.g. "mw", "0.6*mw + 0.4*mamis").
     #[arg(long, default_value = "mw")]
     objective: String,
     /// anneal: the budget in flip attempts (reproducible; default 1000 per point).
@@ -44,7 +47,7 @@ pub struct Args {
     /// measured on this input (the attempts are printed, for --flips).
     #[arg(long)]
     time_limit: Option<f64>,
-    /// anneal: the generator's seed.
+    /// hill-climb, anneal: the generator's seed (hill-climb: the order edges are tried in).
     #[arg(long, default_value_t = 1)]
     seed: u64,
     /// Refuse duplicate points (exit 2) instead of merging them.
@@ -62,6 +65,7 @@ enum MethodArg {
     Mwt,
     Exhaustive,
     ConvexDp,
+    HillClimb,
     Anneal,
 }
 
@@ -73,14 +77,15 @@ impl MethodArg {
             MethodArg::Mwt => Some(Method::Mwt),
             MethodArg::Exhaustive => Some(Method::Exhaustive),
             MethodArg::ConvexDp => Some(Method::ConvexDp),
-            MethodArg::Anneal => None,
+            MethodArg::HillClimb | MethodArg::Anneal => None,
         }
     }
 
     fn name(self) -> &'static str {
-        match self.reference() {
-            Some(m) => m.name(),
-            None => "anneal",
+        match self {
+            MethodArg::HillClimb => "hill-climb",
+            MethodArg::Anneal => "anneal",
+            _ => self.reference().map_or("", Method::name),
         }
     }
 }
@@ -126,6 +131,12 @@ pub fn run(args: Args) -> Result<(), CliError> {
             let s = solve(method, &points, &objective).map_err(failed)?;
             Found { triangulation: s.triangulation, cost: s.cost, certified: s.certified, lower_bound: s.lower_bound }
         }
+        None if args.method == MethodArg::HillClimb => {
+            let r = hill_climb(delaunay(&points), &Evaluator::new(&objective, &points), args.seed);
+            extra.insert("seed".into(), json!(args.seed));
+            extra.insert("flips".into(), json!(r.flips));
+            Found { triangulation: r.triangulation, cost: r.cost, certified: false, lower_bound: None }
+        }
         None => {
             let eval = Evaluator::new(&objective, &points);
             let start = delaunay(&points);
@@ -158,7 +169,11 @@ pub fn run(args: Args) -> Result<(), CliError> {
     if !solution.certified {
         extra.insert("lower_bound".into(), solution.lower_bound.map_or(Value::Null, |b| json!(b)));
     }
-    let budget = extra.get("flips").map_or(String::new(), |f| format!(" after {f} flip attempts (seed {})", args.seed));
+    let budget = match (args.method, extra.get("flips")) {
+        (MethodArg::Anneal, Some(f)) => format!(" after {f} flip attempts (seed {})", args.seed),
+        (MethodArg::HillClimb, Some(f)) => format!(" after {f} improving flips (seed {})", args.seed),
+        _ => String::new(),
+    };
     match &args.output {
         Some(path) => output::write_mesh(path, t, extra, &SvgOptions::default())?,
         None => output::write_or_stdout(None, &formats::mesh_json(t, extra))?,
@@ -290,5 +305,30 @@ mod tests {
         assert_eq!(e.to_string(), "--flips: only for --method anneal");
         let e = run(Args { time_limit: Some(-1.0), ..args(pts, MethodArg::Anneal, "mw", None) }).unwrap_err();
         assert!(e.to_string().starts_with("--time-limit"), "{e}");
+    }
+
+    #[test]
+    fn hill_climb_ends_where_no_flip_improves_the_objective() {
+        let dir = tempfile::tempdir().unwrap();
+        let many: Vec<(f64, f64)> = trivolve_geom::generate::uniform(80, 2).iter().map(|p| (p.x, p.y)).collect();
+        let pts = write_points(&dir, "u80.txt", &many);
+        let objective = "0.33*mw + 0.33*mimas + 0.33*mamis";
+        let out = dir.path().join("hc.json");
+        run(args(pts.clone(), MethodArg::HillClimb, objective, Some(out.clone()))).unwrap();
+        let mesh: Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+        assert_eq!(mesh["method"], json!("hill-climb"));
+        assert!(mesh["flips"].as_u64().unwrap() > 0);
+        let t = formats::read_mesh_json(&std::fs::read_to_string(&out).unwrap()).unwrap().into_triangulation().unwrap();
+        let eval = Evaluator::new(&Objective::parse(objective).unwrap(), t.points());
+        let cost = eval.cost(&t);
+        let state = trivolve_criteria::IncrementalCost::new(&eval, &t);
+        for e in t.inner_edges() {
+            if let Ok(d) = state.delta_for_flip(&t, e) {
+                assert!(!trivolve_local::improves(d, cost), "flipping {e:?} improves by {d}");
+            }
+        }
+        assert!(cost <= eval.cost(&delaunay(t.points())));
+        let e = run(Args { flips: Some(3), ..args(pts, MethodArg::HillClimb, "mw", None) }).unwrap_err();
+        assert_eq!(e.to_string(), "--flips: only for --method anneal");
     }
 }

@@ -3,7 +3,8 @@
 //! fixed, seeded suite of point sets?
 //!
 //! Every objective is scored for every method ([`Runner`]): the Delaunay and
-//! greedy triangulations, simulated annealing from Delaunay (the same wall
+//! greedy triangulations, first-improvement flip hill-climbing from Delaunay
+//! (to its flip-local optimum), simulated annealing from Delaunay (the same wall
 //! time as the GA, converted into flip attempts by [`peers::anneal_for`]),
 //! and the optimizer with `--preset paper` and `--preset default`, against:
 //!
@@ -29,7 +30,7 @@ use std::time::Instant;
 
 use clap::Parser;
 use indicatif::ProgressBar;
-use trivolve_baselines::{costs_agree, for_each_triangulation, greedy, solve, Method, Solution};
+use trivolve_baselines::{costs_agree, for_each_triangulation, greedy, hill_climb, solve, Method, Solution};
 use trivolve_criteria::{Criterion, Evaluator, Objective};
 use trivolve_evolve::optimize;
 use trivolve_geom::generate::Distribution;
@@ -109,18 +110,21 @@ const FRACTIONS: usize = 20;
 enum Runner {
     Delaunay,
     Greedy,
+    HillClimb,
     Anneal,
     Paper,
     Default,
 }
 
 impl Runner {
-    const ALL: [Runner; 5] = [Runner::Delaunay, Runner::Greedy, Runner::Anneal, Runner::Paper, Runner::Default];
+    const ALL: [Runner; 6] =
+        [Runner::Delaunay, Runner::Greedy, Runner::HillClimb, Runner::Anneal, Runner::Paper, Runner::Default];
 
     fn name(self) -> &'static str {
         match self {
             Runner::Delaunay => "Delaunay",
             Runner::Greedy => "greedy",
+            Runner::HillClimb => "hill-climb",
             Runner::Anneal => "anneal",
             Runner::Paper => "paper",
             Runner::Default => "default",
@@ -141,6 +145,7 @@ impl Runner {
         match self {
             Runner::Delaunay => "Delaunay",
             Runner::Greedy => "greedy",
+            Runner::HillClimb => "hill-climb | hits | s",
             Runner::Anneal => "anneal | hits | s",
             Runner::Paper => "paper | hits | gens | s",
             Runner::Default => "default | hits | gens | s",
@@ -150,7 +155,7 @@ impl Runner {
 
 /// Runs per set and objective that spend the budget (what the progress bar counts).
 fn budgeted_runs() -> u64 {
-    Runner::ALL.iter().filter(|r| !matches!(r, Runner::Delaunay | Runner::Greedy)).count() as u64
+    Runner::ALL.iter().filter(|r| matches!(r, Runner::Anneal | Runner::Paper | Runner::Default)).count() as u64
 }
 
 /// The `trivolve optimize` flags of one run.
@@ -257,6 +262,11 @@ fn run_all(pool: &rayon::ThreadPool, case: &Case, objective: &str) -> Result<Vec
         outcomes.push(match runner {
             Runner::Delaunay => Outcome::fixed(eval.cost(&case.delaunay.0), case.delaunay.1),
             Runner::Greedy => Outcome::fixed(eval.cost(&case.greedy.0), case.greedy.1),
+            Runner::HillClimb => {
+                let started = Instant::now();
+                let r = hill_climb(case.delaunay.0.clone(), &eval, case.seed);
+                Outcome::fixed(r.cost, case.delaunay.1 + started.elapsed().as_secs_f64())
+            }
             Runner::Anneal => {
                 let run = peers::anneal_for(&case.delaunay.0, &eval, case.budget, case.seed)
                     .map_err(|e| CliError::check(format!("bench quality: {}: anneal: {e}", case.name())))?;
@@ -374,7 +384,9 @@ impl RunnerStats {
         let gens = self.generations.iter().sum::<u64>() as f64 / self.generations.len().max(1) as f64;
         match runner {
             Runner::Delaunay | Runner::Greedy => self.gaps.cell(),
-            Runner::Anneal => format!("{} | {} | {:.3}", self.gaps.cell(), self.gaps.hits_cell(), self.mean_seconds()),
+            Runner::HillClimb | Runner::Anneal => {
+                format!("{} | {} | {:.3}", self.gaps.cell(), self.gaps.hits_cell(), self.mean_seconds())
+            }
             Runner::Paper | Runner::Default => {
                 format!("{} | {} | {gens:.0} | {:.3}", self.gaps.cell(), self.gaps.hits_cell(), self.mean_seconds())
             }
@@ -715,8 +727,9 @@ fn report(
         md,
         "Made by `{command}` ({seconds:.0} s). Every optimizer run is `trivolve optimize POINTS {} --threads 1` with \
          `--preset paper` and with `--preset default`, stopped by the wall-time budget B (checked between epochs). \
-         The peers, at equal wall time: the Delaunay and greedy triangulations (computed once), and simulated \
-         annealing over random flips from Delaunay (`trivolve baseline --method anneal --time-limit B --seed S`: \
+         The peers, at equal wall time: the Delaunay and greedy triangulations (computed once), first-improvement \
+         flip hill-climbing from Delaunay until no flip improves (`trivolve baseline --method hill-climb --seed S`; \
+         it ends before the budget, its time is its own, Delaunay's included), and simulated annealing over random flips from Delaunay (`trivolve baseline --method anneal --time-limit B --seed S`: \
          B is converted into flip attempts by a rate measured on the same set and objective, the measurement \
          included in B; geometric cooling from accepting the mean uphill flip with probability 0.5 to 1e-6). \
          The seed of the point set is the run's `--seed`; the grid has no seed (the same points, different runs).\n",
