@@ -14,8 +14,22 @@
 //! the objective's own scale: `samples` random flips of the start are
 //! priced, and with `u` the mean of their uphill deltas, `T0` accepts `u` with
 //! probability `start_acceptance` and `T1` with `end_acceptance`
-//! (`T = -u / ln p`). No uphill flip in the sample (a plateau) means `T = 0`:
-//! only flips that do not raise the cost.
+//! (`T = -u / ln p`). When no sampled flip goes uphill, `u` is the mean size
+//! of the sampled changes (a fan, which every flip improves, still gets a
+//! temperature); when none changes the cost (a plateau), `T = 0`: only flips
+//! that do not raise the cost.
+//!
+//! **Tuning** (2,000 attempts per point from Delaunay; uniform, clusters and
+//! circle N = 200 and uniform N = 1,000, seeds 11 and 12; objectives `mw`,
+//! figure 16's `0.33*mw + 0.33*mimas + 0.33*mamis` and figure 14's
+//! `0.5*mw + 0.5*msr`; the end acceptance swept over 1e-3, 1e-6, 1e-12,
+//! 1e-30, 1e-60, 1e-120, 1e-200, 1e-300 and the start over 0.2, 0.5, 0.8):
+//! the start acceptance changes little; the colder the end, the better, up
+//! to 1e-120 (`T0 / T1` about 400): mean gap of `mw` to its exact MWT
+//! 0.56 % at 1e-12, 0.27 % at 1e-30, 0.13 % at 1e-120, 0.17-0.18 % at
+//! 1e-200 and 1e-300 (the circle set dominates: 2.1 %, 1.0 %, 0.45 %, 0.65 %);
+//! on the mixtures 1e-120 is the best or within 0.03 points of it on every
+//! set. Hence `start_acceptance` 0.5, `end_acceptance` 1e-120.
 //!
 //! **Budget and determinism.** The budget is a count of flip attempts, never a
 //! clock: the result is a function of the start, the objective, the options
@@ -50,9 +64,9 @@ pub struct AnnealOptions {
 }
 
 impl AnnealOptions {
-    /// The tuned schedule (see docs/quality.md) with `flips` attempts.
+    /// The tuned schedule (see the [module](self) documentation) with `flips` attempts.
     pub fn new(flips: u64, seed: u64) -> AnnealOptions {
-        AnnealOptions { flips, seed, start_acceptance: 0.5, end_acceptance: 1e-6, samples: 1000 }
+        AnnealOptions { flips, seed, start_acceptance: 0.5, end_acceptance: 1e-120, samples: 1000 }
     }
 
     fn check(&self) -> Result<(), BaselineError> {
@@ -105,7 +119,9 @@ pub fn anneal(start: Triangulation, eval: &Evaluator, options: &AnnealOptions) -
 
 /// [`anneal`], calling `observe(attempts so far, best cost so far)` every
 /// [`OBSERVE_EVERY`] attempts and at the end (the observer cannot change the
-/// result: it sees numbers only).
+/// result: it sees numbers only). The running costs are the incremental
+/// state's, the last one the full evaluation of the result (they agree to
+/// the tolerance of [`IncrementalCost`]).
 pub fn anneal_observed(
     start: Triangulation,
     eval: &Evaluator,
@@ -125,16 +141,26 @@ pub fn anneal_observed(
     let mut state = IncrementalCost::new(eval, &current);
 
     // The temperatures, from the uphill deltas of random flips of the start.
-    let (mut uphill, mut count) = (0.0f64, 0u32);
+    // A start where no sampled flip goes uphill (a fan, which every flip
+    // improves) takes the mean size of the sampled changes instead.
+    let (mut uphill, mut up, mut size, mut any) = (0.0f64, 0u32, 0.0f64, 0u32);
     for _ in 0..options.samples {
         if let Ok(d) = state.delta_for_flip(&current, draw(&mut rng)) {
-            if d > 0.0 && d.is_finite() {
-                uphill += d;
-                count += 1;
+            if d != 0.0 && d.is_finite() {
+                size += d.abs();
+                any += 1;
+                if d > 0.0 {
+                    uphill += d;
+                    up += 1;
+                }
             }
         }
     }
-    let mean_uphill = if count > 0 { uphill / f64::from(count) } else { 0.0 };
+    let mean_uphill = match (up, any) {
+        (0, 0) => 0.0,
+        (0, _) => size / f64::from(any),
+        _ => uphill / f64::from(up),
+    };
     let t0 = -mean_uphill / options.start_acceptance.ln();
     let t1 = -mean_uphill / options.end_acceptance.ln();
     // The cooling factor per attempt (multiplied in place; its rounding drift
@@ -297,7 +323,8 @@ mod tests {
             anneal_observed(delaunay(&pts), &eval, &AnnealOptions::new(5 * OBSERVE_EVERY, 3), |k, c| seen.push((k, c)))
                 .unwrap();
         assert_eq!(seen.len(), 5);
-        assert!(seen.windows(2).all(|w| w[0].0 < w[1].0 && w[1].1 <= w[0].1));
+        // Running costs are incremental, the last a full evaluation: equal to 1e-9.
+        assert!(seen.windows(2).all(|w| w[0].0 < w[1].0 && w[1].1 <= w[0].1 + 1e-9 * w[0].1.abs()), "{seen:?}");
         assert_eq!(seen.last().map(|s| s.1), Some(r.cost));
     }
 
