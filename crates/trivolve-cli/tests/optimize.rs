@@ -110,3 +110,54 @@ fn bad_options_get_one_line_naming_the_flag() {
         assert!(stderr.contains(needle), "{args:?}: {stderr}");
     }
 }
+
+/// The best cost of `trivolve optimize POINTS ARGS -o best.json`.
+fn best_cost(dir: &Path, points: &str, args: &[&str]) -> f64 {
+    let best = dir.join("best.json");
+    let mut all = vec!["optimize", points, "--quiet", "-o", best.to_str().unwrap()];
+    all.extend_from_slice(args);
+    let out = trivolve(&all);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let json: serde_json::Value = serde_json::from_slice(&std::fs::read(&best).unwrap()).unwrap();
+    json["cost"].as_f64().unwrap()
+}
+
+#[test]
+fn seeded_initial_members_start_the_run_at_the_mwt_or_the_greedy_triangulation() {
+    let dir = tempfile::tempdir().unwrap();
+    let points = write_points(dir.path());
+    let cost_of = |method: &str| {
+        let out_path = dir.path().join(format!("{method}.json"));
+        let out = trivolve(&["baseline", &points, "--method", method, "-o", out_path.to_str().unwrap()]);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let json: serde_json::Value = serde_json::from_slice(&std::fs::read(&out_path).unwrap()).unwrap();
+        json["cost"].as_f64().unwrap()
+    };
+    let (mwt, greedy) = (cost_of("mwt"), cost_of("greedy"));
+    let one = ["--objective", "mw", "--generations", "1"];
+    // The default seeds the certified MWT for mw: the run can only return it.
+    let default = best_cost(dir.path(), &points, &one);
+    assert!((default - mwt).abs() <= 1e-9 * mwt, "{default} vs MWT {mwt}");
+    let seeded = best_cost(dir.path(), &points, &[&one[..], &["--initial", "greedy"]].concat());
+    assert!(seeded <= greedy, "{seeded} vs greedy {greedy}");
+    let paper = best_cost(dir.path(), &points, &[&one[..], &["--preset", "paper"]].concat());
+    assert!(paper > mwt * (1.0 + 1e-9), "the paper preset seeds nothing: {paper} vs {mwt}");
+}
+
+#[test]
+fn initial_mwt_for_an_objective_without_mw_is_refused_in_one_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let points = write_points(dir.path());
+    for (args, want) in [
+        (
+            vec!["--objective", "mamis", "--initial", "delaunay,mwt"],
+            "trivolve: --initial: mwt needs an objective that weights mw",
+        ),
+        (vec!["--initial", "delaunay,best"], "trivolve: --initial: unknown member 'best'"),
+    ] {
+        let out = trivolve(&[&["optimize", points.as_str()][..], &args[..]].concat());
+        assert_eq!(out.status.code(), Some(2));
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(stderr.starts_with(want) && stderr.trim_end().lines().count() == 1, "{stderr}");
+    }
+}

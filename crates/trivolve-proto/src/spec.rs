@@ -267,6 +267,7 @@ fn evolve_from_proto(e: &v1::Evolve) -> Result<EvolveSpec, FieldError> {
             v1::FlipPolicy::Delaunay => FlipPolicy::Delaunay,
         },
         seed_delaunay: e.seed_delaunay.unwrap_or(d.seed_delaunay),
+        init: d.init,
         validate_individuals: e.validate_individuals,
     };
     spec.validate().map_err(|e| spec_error("evolve", e))?;

@@ -8,13 +8,14 @@ use std::time::{Duration, Instant};
 
 use clap::ValueEnum;
 use serde_json::{json, Map, Value};
+use trivolve_baselines::{seed_members, Seed, SeedList};
 use trivolve_criteria::{Criterion, Normalize, Objective};
 use trivolve_evolve::{
-    optimize, ArchipelagoSpec, CrossoverKind, EvolveSpec, RunResult, RunSpec, Selection, Stagnation, Termination,
-    Topology,
+    ArchipelagoSpec, CrossoverKind, EvolveSpec, LocalRun, RunResult, RunSpec, Selection, Stagnation, StopFlag,
+    Termination, Topology,
 };
 use trivolve_geom::svg::SvgOptions;
-use trivolve_geom::Triangulation;
+use trivolve_geom::{PointSet, Triangulation};
 
 use crate::{input, output, plot, CliError};
 
@@ -26,8 +27,9 @@ pub enum Preset {
     /// The paper: population 50, 100 generations, p_c 0.25, p_m 0.001, reduced
     /// crossover, roulette, no elitism, one island.
     Paper,
-    /// trivolve's defaults: the paper's operators with one elite, a
-    /// Delaunay-seeded member, and 4 islands on a ring.
+    /// trivolve's defaults: the paper's operators with one elite, seeded
+    /// members (Delaunay, greedy, and the exact MWT for objectives with mw;
+    /// see --initial), and 4 islands on a ring.
     Default,
 }
 
@@ -95,6 +97,12 @@ pub struct RunOptions {
     /// Stop when the best cost is at most this.
     #[arg(long, allow_hyphen_values = true)]
     pub target: Option<f64>,
+    /// Seeded initial members of every island, comma-separated: delaunay,
+    /// greedy, mwt (the exact minimum weight triangulation, when it certifies
+    /// within its work bounds; objectives that weight mw only), or none.
+    /// Default: every one that applies to the objective; none with --preset paper.
+    #[arg(long, value_name = "LIST")]
+    pub initial: Option<String>,
 }
 
 #[derive(Debug, clap::Args)]
@@ -175,6 +183,7 @@ impl RunOptions {
                 TopologyArg::Random => Topology::Random,
             };
         }
+        evolve.seed_delaunay = self.initial(&objective)?.contains(Seed::Delaunay);
         let mut termination = Termination::generations(self.generations.unwrap_or(100));
         if self.stagnation {
             termination.stagnation = Some(Stagnation::default());
@@ -199,19 +208,50 @@ impl RunOptions {
         termination.validate().map_err(|e| CliError::input(format!("{}: {}", flag(e.field), e.reason)))?;
         Ok(RunSpec { objective, evolve, archipelago, termination, seed: self.seed })
     }
+
+    /// The seeded initial members: `--initial`, else every one that applies
+    /// to the objective (none for `--preset paper`). `mwt` for an objective
+    /// without `mw` is bad input.
+    pub fn initial(&self, objective: &Objective) -> Result<SeedList, CliError> {
+        match (&self.initial, self.preset) {
+            (Some(text), _) => SeedList::parse(text, objective).map_err(|e| CliError::input(format!("--initial: {e}"))),
+            (None, Preset::Paper) => Ok(SeedList::none()),
+            (None, Preset::Default) => Ok(SeedList::all_for(objective)),
+        }
+    }
+}
+
+/// The members every island starts with besides its own: those of `list`
+/// other than Delaunay, which the spec's `seed_delaunay` builds on each
+/// island (so a cluster job, which carries only that flag, seeds it too).
+pub(crate) fn seeded_members(
+    points: &PointSet,
+    list: &SeedList,
+    islands: usize,
+) -> Result<Vec<Vec<Triangulation>>, CliError> {
+    let members: Vec<Triangulation> = seed_members(points, list)
+        .map_err(|e| CliError::check(format!("--initial: {e}")))?
+        .into_iter()
+        .filter(|(seed, _)| *seed != Seed::Delaunay)
+        .map(|(_, t)| t)
+        .collect();
+    Ok(vec![members; islands])
 }
 
 pub fn run(args: Args) -> Result<(), CliError> {
     let spec = args.run.resolve()?;
+    let initial = args.run.initial(&spec.objective)?;
     let points = input::read_point_set(&args.points, args.strict, args.quiet)?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(args.threads.unwrap_or(0))
         .build()
         .map_err(|e| CliError::input(format!("--threads: {e}")))?;
     let started = Instant::now();
+    let seeded = pool.install(|| seeded_members(&points, &initial, spec.archipelago.islands))?;
     let bar = crate::progress::bar(spec.termination.generations, args.quiet);
+    let stop = StopFlag::new();
     let (result, reference) = pool.install(|| {
-        optimize(&points, &spec, |p| {
+        LocalRun::fresh(&points, &spec, seeded, &stop).run(&stop, |_, p| {
             bar.set_position(p.generation);
             bar.set_message(format!("best {:.6}", p.best_cost));
         })
@@ -317,4 +357,65 @@ fn summary(
         elapsed.as_secs_f64()
     ));
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use clap::Parser;
+
+    use super::*;
+
+    #[derive(Debug, Parser)]
+    struct Flags {
+        #[command(flatten)]
+        run: RunOptions,
+    }
+
+    fn options(args: &[&str]) -> RunOptions {
+        Flags::try_parse_from(std::iter::once("optimize").chain(args.iter().copied())).unwrap().run
+    }
+
+    fn initial(args: &[&str]) -> String {
+        let o = options(args);
+        o.initial(&o.resolve().unwrap().objective).unwrap().to_string()
+    }
+
+    #[test]
+    fn initial_members_default_to_all_that_apply_and_to_none_in_the_paper_preset() {
+        assert_eq!(initial(&["--objective", "mw"]), "delaunay,greedy,mwt");
+        assert_eq!(initial(&["--objective", "0.5*mamis + 0.5*msr"]), "delaunay,greedy");
+        assert_eq!(initial(&["--objective", "mw", "--preset", "paper"]), "none");
+        assert_eq!(initial(&["--objective", "mw", "--preset", "paper", "--initial", "greedy"]), "greedy");
+        assert_eq!(initial(&["--initial", "none"]), "none");
+    }
+
+    #[test]
+    fn the_delaunay_member_is_the_specs_seed_delaunay() {
+        for (args, seeded) in [
+            (&["--initial", "delaunay"][..], true),
+            (&["--initial", "greedy,mwt"][..], false),
+            (&["--initial", "none"][..], false),
+            (&[][..], true),
+            (&["--preset", "paper"][..], false),
+        ] {
+            assert_eq!(options(args).resolve().unwrap().evolve.seed_delaunay, seeded, "{args:?}");
+        }
+    }
+
+    #[test]
+    fn initial_mwt_without_mw_is_bad_input_on_one_line() {
+        let e = options(&["--objective", "mamis", "--initial", "mwt"]).resolve().unwrap_err();
+        assert_eq!(e.exit_code(), 2);
+        assert!(e.to_string().starts_with("--initial: mwt needs") && !e.to_string().contains('\n'), "{e}");
+    }
+
+    #[test]
+    fn seeded_members_leave_delaunay_to_the_spec_and_repeat_on_every_island() {
+        let points = PointSet::new(trivolve_geom::generate::uniform(40, 3)).unwrap().points;
+        let list = SeedList::parse("delaunay,greedy,mwt", &Objective::parse("mw").unwrap()).unwrap();
+        let members = seeded_members(&points, &list, 3).unwrap();
+        assert_eq!(members.len(), 3);
+        assert!(members.iter().all(|m| m.len() == 2), "greedy and the certified MWT");
+        assert_eq!(members[0][1].canonical_triangles(), members[2][1].canonical_triangles());
+    }
 }

@@ -6,6 +6,7 @@
 use std::io::Write;
 use std::path::PathBuf;
 
+use trivolve_baselines::Seed;
 use trivolve_proto::v1;
 
 use super::cluster::{result_summary, run_spec, status_error, write_best, ClientArgs};
@@ -43,6 +44,17 @@ pub struct Args {
 
 pub fn run(args: Args) -> Result<(), CliError> {
     let spec = args.run.resolve()?;
+    // The cluster carries only the Delaunay seed (the spec's seed_delaunay)
+    // for now: the default there is Delaunay alone, and greedy or mwt asked
+    // for by name are refused rather than silently left out.
+    if args.run.initial.is_some() {
+        let initial = args.run.initial(&spec.objective)?;
+        if let Some(s) = initial.seeds().iter().find(|s| **s != Seed::Delaunay) {
+            return Err(CliError::input(format!(
+                "--initial: {s} members are not built on the cluster yet (use delaunay or none with submit)"
+            )));
+        }
+    }
     let points = input::read_point_set(&args.points, args.strict, args.quiet)?;
     let request = v1::SubmitJobRequest {
         points: Some(trivolve_proto::points_to_proto(points.points())),

@@ -17,7 +17,8 @@
 //!   exhaustive optimum.
 //!
 //! Each optimizer run is `trivolve optimize` itself (its flags parsed by the
-//! same [`RunOptions`] and run by [`trivolve_evolve::optimize`]), stopped by
+//! same [`RunOptions`], its seeded members built by the same
+//! [`seeded_members`], run by [`LocalRun`]), stopped by
 //! the wall-time budget on one thread. Gaps to certified optima below
 //! [`costs_agree`] are a bug in a method or the reference and stop the run
 //! with the case, instead of being reported. Beside the tables, the mean
@@ -32,11 +33,11 @@ use clap::Parser;
 use indicatif::ProgressBar;
 use trivolve_baselines::{costs_agree, for_each_triangulation, greedy, hill_climb, solve, Method, Solution};
 use trivolve_criteria::{Criterion, Evaluator, Objective};
-use trivolve_evolve::optimize;
+use trivolve_evolve::{LocalRun, StopFlag};
 use trivolve_geom::generate::Distribution;
 use trivolve_geom::{delaunay, PointSet, Triangulation};
 
-use crate::commands::optimize::{RunOptions, PAPER_OBJECTIVE};
+use crate::commands::optimize::{seeded_members, RunOptions, PAPER_OBJECTIVE};
 use crate::plot::{gap_curves_svg, CurvePanel};
 use crate::{output, peers, CliError};
 
@@ -177,6 +178,13 @@ fn optimize_flags(objective: &str, preset: &str, seed: &str, budget: &str) -> Ve
     .collect()
 }
 
+/// `--initial` of the optimizer runs on `objective`: on `mw` Delaunay alone,
+/// so the table measures the evolution and not the exact MWT seeded
+/// (the issue's goal is stated so); elsewhere each preset's default.
+fn initial_flag(objective: &str) -> Option<&'static str> {
+    (objective == Criterion::Mw.code()).then_some("delaunay")
+}
+
 /// `trivolve optimize`'s run options, parsed from flags exactly as the command parses them.
 #[derive(Debug, Parser)]
 struct OptimizeFlags {
@@ -279,14 +287,22 @@ fn run_all(pool: &rayon::ThreadPool, case: &Case, objective: &str) -> Result<Vec
 }
 
 fn run_ga(pool: &rayon::ThreadPool, case: &Case, objective: &str, preset: &str) -> Result<Outcome, CliError> {
-    let flags = optimize_flags(objective, preset, &case.seed.to_string(), &case.budget.to_string());
+    let mut flags = optimize_flags(objective, preset, &case.seed.to_string(), &case.budget.to_string());
+    if let (Some(initial), "default") = (initial_flag(objective), preset) {
+        flags.extend(["--initial".to_string(), initial.to_string()]);
+    }
     let parsed = OptimizeFlags::try_parse_from(std::iter::once("optimize".to_string()).chain(flags))
         .map_err(|e| CliError::check(format!("bench quality: optimizer flags: {e}")))?;
     let spec = parsed.run.resolve()?;
+    let initial = parsed.run.initial(&spec.objective)?;
     let started = Instant::now();
     let mut trace = Vec::new();
-    let (result, _) =
-        pool.install(|| optimize(&case.points, &spec, |p| trace.push((started.elapsed().as_secs_f64(), p.best_cost))));
+    let stop = StopFlag::new();
+    let (result, _) = pool.install(|| -> Result<_, CliError> {
+        let seeded = seeded_members(&case.points, &initial, spec.archipelago.islands)?;
+        Ok(LocalRun::fresh(&case.points, &spec, seeded, &stop)
+            .run(&stop, |_, p| trace.push((started.elapsed().as_secs_f64(), p.best_cost))))
+    })?;
     let seconds = started.elapsed().as_secs_f64();
     trace.push((seconds, result.best.cost));
     Ok(Outcome { cost: result.best.cost, seconds, generations: Some(result.generations), trace })
@@ -726,7 +742,10 @@ fn report(
     let _ = writeln!(
         md,
         "Made by `{command}` ({seconds:.0} s). Every optimizer run is `trivolve optimize POINTS {} --threads 1` with \
-         `--preset paper` and with `--preset default`, stopped by the wall-time budget B (checked between epochs). \
+         `--preset paper` and with `--preset default` (its seeded members: on `mw` `--initial delaunay`, so the \
+         table measures the evolution and not the exact MWT seeded; elsewhere its default, every member that \
+         applies), stopped by the wall-time budget B (checked between epochs; the seeded members are built \
+         before it starts, their time counts in s). \
          The peers, at equal wall time: the Delaunay and greedy triangulations (computed once), first-improvement \
          flip hill-climbing from Delaunay until no flip improves (`trivolve baseline --method hill-climb --seed S`; \
          it ends before the budget, its time is its own, Delaunay's included), and simulated annealing over random flips from Delaunay (`trivolve baseline --method anneal --time-limit B --seed S`: \
