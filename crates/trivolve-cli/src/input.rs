@@ -116,7 +116,8 @@ pub fn duplicate_warnings(file: &PointFile, duplicates: &[Duplicate], limit: usi
         .map(|d| format!("warning: {} duplicates {}; merged", file.locate(d.dropped), file.locate(d.kept)))
         .collect();
     if duplicates.len() > limit {
-        lines.push(format!("warning: {} more duplicate points merged", duplicates.len() - limit));
+        let more = duplicates.len() - limit;
+        lines.push(format!("warning: {more} more duplicate point{} merged", if more == 1 { "" } else { "s" }));
     }
     lines
 }

@@ -11,6 +11,7 @@
 //! * 2: bad input: an unreadable or malformed file, bad data (NaN, too few or
 //!   collinear points, refused duplicates) or a bad flag value.
 
+mod args;
 mod commands;
 mod error;
 mod input;
@@ -83,5 +84,45 @@ fn one_line_clap_message(e: &clap::Error) -> String {
         "invalid arguments".to_string()
     } else {
         message.to_string()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use clap::CommandFactory;
+
+    use super::Cli;
+
+    /// Every argument of `command` and of its subcommands, by path.
+    fn arguments(command: &clap::Command, path: &str, out: &mut Vec<(String, clap::Arg)>) {
+        for arg in command.get_arguments() {
+            out.push((format!("{path} {}", arg.get_id()), arg.clone()));
+        }
+        for sub in command.get_subcommands() {
+            arguments(sub, &format!("{path} {}", sub.get_name()), out);
+        }
+    }
+
+    #[test]
+    fn every_flag_of_every_command_has_help_text() {
+        let mut cli = Cli::command();
+        cli.build();
+        let mut all = Vec::new();
+        arguments(&cli, "trivolve", &mut all);
+        assert!(all.len() > 100, "{} arguments", all.len());
+        let missing: Vec<&str> = all
+            .iter()
+            .filter(|(_, a)| a.get_help().is_none_or(|h| h.to_string().trim().is_empty()))
+            .map(|(p, _)| p.as_str())
+            .collect();
+        assert!(missing.is_empty(), "arguments without help: {missing:?}");
+    }
+
+    #[test]
+    fn every_command_has_a_help_line() {
+        let cli = Cli::command();
+        for sub in cli.get_subcommands() {
+            assert!(sub.get_about().is_some(), "{} has no help line", sub.get_name());
+        }
     }
 }

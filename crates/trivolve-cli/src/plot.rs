@@ -1,23 +1,64 @@
-//! The convergence plot: best-ever and mean cost per generation, per island, as SVG.
+//! The convergence plot: best-ever and mean cost per generation, per island,
+//! with the Delaunay and best-initial costs as reference lines, as SVG.
+//! `trivolve optimize --plot` and `trivolve result --plot` draw it.
+//!
+//! Layout: the data area on the left; the reference lines' labels in a
+//! margin on its right, the legend in rows under the axis, so neither covers
+//! a curve. Axis ticks are round numbers (steps of 1, 2 or 5 times a power of ten).
 
 use std::fmt::Write;
 
 use trivolve_evolve::GenerationStats;
 
-const W: f64 = 800.0;
-const H: f64 = 480.0;
+const W: f64 = 900.0;
 const LEFT: f64 = 90.0;
-const RIGHT: f64 = 20.0;
+/// Room for the reference lines' labels.
+const RIGHT: f64 = 150.0;
 const TOP: f64 = 40.0;
-const BOTTOM: f64 = 50.0;
+/// The data area's height.
+const PLOT_H: f64 = 400.0;
+/// Tick labels and the axis title under the data area, before the legend.
+const AXIS_BELOW: f64 = 50.0;
+const LEGEND_ROW: f64 = 18.0;
+/// Legend entries per row.
+const LEGEND_COLUMNS: usize = 5;
+/// Islands named in the legend; the rest are counted.
+const LEGEND_ISLANDS: usize = 15;
 
 /// A categorical palette, one colour per island (cycled beyond ten).
 const COLOURS: [&str; 10] =
     ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"];
 
-/// Solid lines: best-ever cost; dashed: the generation's mean cost.
-pub fn convergence_svg(islands: &[Vec<GenerationStats>], title: &str) -> String {
-    let values = islands.iter().flatten().flat_map(|s| [s.best_ever, s.mean]).filter(|v| v.is_finite());
+const DELAUNAY_STYLE: (&str, &str) = ("#000", "8 4");
+const INITIAL_STYLE: (&str, &str) = ("#888", "2 3");
+
+/// What the plot shows.
+#[derive(Clone, Copy, Debug)]
+pub struct PlotInput<'a> {
+    /// Per island, per generation.
+    pub stats: &'a [Vec<GenerationStats>],
+    pub title: &'a str,
+    /// The cost of the Delaunay triangulation of the points.
+    pub delaunay: Option<f64>,
+    /// The best cost of the initial populations.
+    pub initial: Option<f64>,
+}
+
+/// Solid lines: best-ever cost; dashed: the generation's mean cost; black
+/// and grey horizontal lines: the Delaunay and best-initial costs.
+pub fn convergence_svg(input: &PlotInput<'_>) -> String {
+    let islands = input.stats;
+    let references: Vec<(&str, f64, (&str, &str))> =
+        [("Delaunay", input.delaunay, DELAUNAY_STYLE), ("best initial", input.initial, INITIAL_STYLE)]
+            .into_iter()
+            .filter_map(|(name, v, style)| v.filter(|v| v.is_finite()).map(|v| (name, v, style)))
+            .collect();
+    let values = islands
+        .iter()
+        .flatten()
+        .flat_map(|s| [s.best_ever, s.mean])
+        .chain(references.iter().map(|r| r.1))
+        .filter(|v| v.is_finite());
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for v in values {
         lo = lo.min(v);
@@ -26,46 +67,78 @@ pub fn convergence_svg(islands: &[Vec<GenerationStats>], title: &str) -> String 
     if !lo.is_finite() {
         (lo, hi) = (0.0, 1.0);
     }
-    if hi <= lo {
-        hi = lo + lo.abs().max(1.0) * 1e-6;
-    }
-    let gens = islands.iter().map(|s| s.len()).max().unwrap_or(1).max(1) as f64;
-    let x = |g: f64| LEFT + (g / gens) * (W - LEFT - RIGHT);
-    let y = |v: f64| TOP + (hi - v) / (hi - lo) * (H - TOP - BOTTOM);
+    let y_ticks = ticks(lo, hi, 6);
+    let (lo, hi) = (y_ticks.first().map_or(lo, |t| t.value), y_ticks.last().map_or(hi, |t| t.value));
+    let gens = islands.iter().flatten().map(|s| s.generation).max().unwrap_or(1).max(1) as f64;
+    let x_ticks: Vec<Tick> = ticks(0.0, gens, 8).into_iter().filter(|t| t.value.fract() == 0.0).collect();
+    let gens = x_ticks.last().map_or(gens, |t| t.value.max(gens));
+
+    let right = W - RIGHT;
+    let bottom = TOP + PLOT_H;
+    let x = |g: f64| LEFT + (g / gens) * (right - LEFT);
+    let y = |v: f64| if hi > lo { TOP + (hi - v) / (hi - lo) * PLOT_H } else { TOP + PLOT_H / 2.0 };
+
+    let shown_islands = islands.len().min(LEGEND_ISLANDS);
+    let legend_entries = shown_islands + usize::from(islands.len() > LEGEND_ISLANDS) + 2 + references.len();
+    let legend_rows = legend_entries.div_ceil(LEGEND_COLUMNS);
+    let h = bottom + AXIS_BELOW + LEGEND_ROW * legend_rows as f64 + 10.0;
+
     let mut s = String::new();
     let _ = writeln!(
         s,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {W} {H}" width="{W}" height="{H}" font-family="sans-serif" font-size="12">"#
+        r#"<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {W} {h}" width="{W}" height="{h}" font-family="sans-serif" font-size="12">"#
     );
-    let _ = writeln!(s, r#"<rect width="{W}" height="{H}" fill="white"/>"#);
-    let _ = writeln!(s, r#"<text x="{}" y="22" text-anchor="middle" font-size="14">{}</text>"#, W / 2.0, escape(title));
-    // Axes with five ticks each.
-    let _ = writeln!(s, r##"<path d="M{LEFT},{TOP}V{}H{}" fill="none" stroke="#333"/>"##, H - BOTTOM, W - RIGHT);
-    for k in 0..=4 {
-        let v = lo + (hi - lo) * k as f64 / 4.0;
-        let _ = writeln!(s, r#"<text x="{}" y="{:.1}" text-anchor="end">{}</text>"#, LEFT - 6.0, y(v) + 4.0, tick(v));
-        let g = gens * k as f64 / 4.0;
-        let _ =
-            writeln!(s, r#"<text x="{:.1}" y="{}" text-anchor="middle">{}</text>"#, x(g), H - BOTTOM + 18.0, g.round());
+    let _ = writeln!(s, r#"<rect width="{W}" height="{h}" fill="white"/>"#);
+    let _ = writeln!(
+        s,
+        r#"<text x="{}" y="22" text-anchor="middle" font-size="14">{}</text>"#,
+        (LEFT + right) / 2.0,
+        escape(input.title)
+    );
+    // Grid and ticks, then the axes over them.
+    for t in &y_ticks {
+        let yy = y(t.value);
+        let _ = writeln!(s, r##"<path d="M{LEFT},{yy:.1}H{right}" stroke="#e6e6e6"/>"##);
+        let _ = writeln!(s, r#"<text x="{}" y="{:.1}" text-anchor="end">{}</text>"#, LEFT - 6.0, yy + 4.0, t.label);
     }
+    for t in &x_ticks {
+        let xx = x(t.value);
+        let _ = writeln!(s, r##"<path d="M{xx:.1},{bottom}v5" stroke="#333"/>"##);
+        let _ = writeln!(s, r#"<text x="{xx:.1}" y="{}" text-anchor="middle">{}</text>"#, bottom + 18.0, t.label);
+    }
+    let _ = writeln!(s, r##"<path d="M{LEFT},{TOP}V{bottom}H{right}" fill="none" stroke="#333"/>"##);
     let _ = writeln!(
         s,
         r#"<text x="{}" y="{}" text-anchor="middle">generation</text>"#,
-        (LEFT + W - RIGHT) / 2.0,
-        H - 10.0
+        (LEFT + right) / 2.0,
+        bottom + 36.0
     );
-    let _ = writeln!(
-        s,
-        r#"<text x="16" y="{}" transform="rotate(-90 16 {})" text-anchor="middle">cost</text>"#,
-        H / 2.0,
-        H / 2.0
-    );
+    let mid = TOP + PLOT_H / 2.0;
+    let _ = writeln!(s, r#"<text x="16" y="{mid}" transform="rotate(-90 16 {mid})" text-anchor="middle">cost</text>"#);
+
+    // Reference lines under the curves, labelled in the right margin; a
+    // label too close to the one above moves down.
+    let mut last_label = f64::NEG_INFINITY;
+    let mut sorted = references.clone();
+    sorted.sort_by(|a, b| b.1.total_cmp(&a.1));
+    for (name, v, (colour, dash)) in sorted {
+        let yy = y(v);
+        let _ = writeln!(
+            s,
+            r#"<path d="M{LEFT},{yy:.1}H{right}" stroke="{colour}" stroke-width="1" stroke-dasharray="{dash}"/>"#
+        );
+        let label_y = (yy + 4.0).max(last_label + 14.0);
+        last_label = label_y;
+        let _ =
+            writeln!(s, r#"<text x="{}" y="{label_y:.1}" fill="{colour}">{name} {}</text>"#, right + 6.0, number(v));
+    }
+
     for (i, stats) in islands.iter().enumerate() {
         let colour = COLOURS[i % COLOURS.len()];
-        for (dash, pick) in [("", 0usize), (r#" stroke-dasharray="4 3""#, 1)] {
+        for (dash, mean) in [("", false), (r#" stroke-dasharray="4 3""#, true)] {
             let mut d = String::new();
             for st in stats {
-                let v = if pick == 0 { st.best_ever } else { st.mean };
+                let v = if mean { st.mean } else { st.best_ever };
                 if v.is_finite() {
                     let _ =
                         write!(d, "{}{:.1},{:.1}", if d.is_empty() { "M" } else { "L" }, x(st.generation as f64), y(v));
@@ -73,26 +146,82 @@ pub fn convergence_svg(islands: &[Vec<GenerationStats>], title: &str) -> String 
             }
             let _ = writeln!(s, r#"<path d="{d}" fill="none" stroke="{colour}" stroke-width="1.5"{dash}/>"#);
         }
+    }
+
+    // The legend, in rows under the axis title.
+    let mut entries: Vec<(String, &str, &str)> =
+        (0..shown_islands).map(|i| (format!("island {i}"), COLOURS[i % COLOURS.len()], "")).collect();
+    if islands.len() > LEGEND_ISLANDS {
+        entries.push((format!("{} more islands", islands.len() - LEGEND_ISLANDS), "#333", ""));
+    }
+    entries.push(("best so far".into(), "#333", ""));
+    entries.push(("mean".into(), "#333", "4 3"));
+    for (name, _, (colour, dash)) in &references {
+        entries.push((name.to_string(), colour, dash));
+    }
+    let column = (right - LEFT) / LEGEND_COLUMNS as f64;
+    for (k, (name, colour, dash)) in entries.iter().enumerate() {
+        let ex = LEFT + column * (k % LEGEND_COLUMNS) as f64;
+        let ey = bottom + AXIS_BELOW + LEGEND_ROW * (k / LEGEND_COLUMNS) as f64 + 6.0;
         let _ = writeln!(
             s,
-            r#"<text x="{}" y="{}" fill="{colour}">island {i}</text>"#,
-            W - RIGHT - 80.0,
-            TOP + 14.0 * (i as f64 + 1.0)
+            r#"<path d="M{ex:.1},{ey:.1}h24" stroke="{colour}" stroke-width="1.5" stroke-dasharray="{dash}"/>"#
         );
+        let _ = writeln!(s, r#"<text x="{:.1}" y="{:.1}">{}</text>"#, ex + 30.0, ey + 4.0, escape(name));
     }
-    let _ = writeln!(
-        s,
-        r##"<text x="{}" y="{}" fill="#555">solid: best so far, dashed: mean</text>"##,
-        LEFT + 8.0,
-        TOP + 14.0
-    );
     s.push_str("</svg>\n");
     s
 }
 
-fn tick(v: f64) -> String {
-    if v != 0.0 && (v.abs() >= 1e5 || v.abs() < 1e-3) {
-        format!("{v:.3e}")
+/// An axis tick: its value and its label.
+#[derive(Clone, Debug, PartialEq)]
+struct Tick {
+    value: f64,
+    label: String,
+}
+
+/// Round ticks covering `[lo, hi]`: about `target` of them, spaced by 1, 2
+/// or 5 times a power of ten, from the last multiple of the step at or below
+/// `lo` to the first at or above `hi`. Each value is `k * step` with an
+/// integer `k`, so no error accumulates, and its label has just the decimals
+/// the step needs.
+fn ticks(lo: f64, hi: f64, target: usize) -> Vec<Tick> {
+    let (lo, hi) = if hi > lo { (lo, hi) } else { (lo - lo.abs().max(1.0) * 0.05, hi + hi.abs().max(1.0) * 0.05) };
+    let step = round_step((hi - lo) / target.max(1) as f64);
+    let (first, last) = ((lo / step).floor() as i64, (hi / step).ceil() as i64);
+    (first..=last).map(|k| k as f64 * step).map(|value| Tick { value, label: tick_label(value, step) }).collect()
+}
+
+/// The smallest 1, 2 or 5 x 10^e at least `raw`.
+fn round_step(raw: f64) -> f64 {
+    let magnitude = 10f64.powf(raw.log10().floor());
+    [1.0, 2.0, 5.0, 10.0]
+        .into_iter()
+        .map(|m| m * magnitude)
+        .find(|s| *s >= raw * (1.0 - 1e-12))
+        .unwrap_or(magnitude * 10.0)
+}
+
+/// A tick value with the decimals its step needs; exponent notation for
+/// very large or very small magnitudes.
+fn tick_label(value: f64, step: f64) -> String {
+    if value == 0.0 {
+        return "0".into();
+    }
+    let largest = value.abs().max(step);
+    if largest >= 1e6 || step < 1e-4 {
+        // Enough significant digits to tell neighbouring ticks apart.
+        let digits = (value.abs().log10().floor() - step.log10().floor()).max(0.0) as usize;
+        return format!("{value:.digits$e}");
+    }
+    let decimals = (-step.log10().floor()).max(0.0) as usize;
+    format!("{value:.decimals$}")
+}
+
+/// A reference cost for its label.
+fn number(v: f64) -> String {
+    if v != 0.0 && (v.abs() >= 1e6 || v.abs() < 1e-3) {
+        format!("{v:.4e}")
     } else {
         format!("{v:.4}")
     }
@@ -106,9 +235,8 @@ fn escape(t: &str) -> String {
 mod tests {
     use super::*;
 
-    #[test]
-    fn plot_has_one_line_pair_per_island_and_no_nan() {
-        let stats: Vec<Vec<GenerationStats>> = (0..3)
+    fn stats(islands: usize) -> Vec<Vec<GenerationStats>> {
+        (0..islands)
             .map(|i| {
                 (1..=10)
                     .map(|g| GenerationStats {
@@ -119,11 +247,54 @@ mod tests {
                     })
                     .collect()
             })
-            .collect();
-        let svg = convergence_svg(&stats, "a < b");
+            .collect()
+    }
+
+    #[test]
+    fn plot_has_one_line_pair_per_island_labelled_reference_lines_and_no_nan() {
+        let stats = stats(3);
+        let svg =
+            convergence_svg(&PlotInput { stats: &stats, title: "a < b", delaunay: Some(11.0), initial: Some(9.5) });
         assert!(svg.starts_with("<svg"));
-        assert_eq!(svg.matches("stroke-width=\"1.5\"").count(), 6);
+        // Two curves per island, and one legend swatch per island, per line style and per reference.
+        assert_eq!(svg.matches("stroke-width=\"1.5\"").count(), 6 + 3 + 2 + 2);
         assert!(!svg.contains("NaN"));
         assert!(svg.contains("a &lt; b"));
+        assert!(svg.contains(">Delaunay 11.0000<") && svg.contains(">best initial 9.5000<"), "{svg}");
+        let without = convergence_svg(&PlotInput { stats: &stats, title: "t", delaunay: None, initial: None });
+        assert!(!without.contains("Delaunay"));
+    }
+
+    #[test]
+    fn ticks_are_round_multiples_of_a_1_2_5_step_covering_the_range() {
+        for (lo, hi) in
+            [(0.13, 0.87), (-312.7, -298.1), (0.0, 100.0), (1234.5, 1234.9), (3e-6, 7e-6), (2.5e7, 9.1e7), (5.0, 5.0)]
+        {
+            let t = ticks(lo, hi, 6);
+            assert!(t.len() >= 3 && t.len() <= 13, "{lo}..{hi}: {t:?}");
+            assert!(t[0].value <= lo && t[t.len() - 1].value >= hi, "{lo}..{hi}: {t:?}");
+            // The spacing, up to rounding, is 1, 2 or 5 times a power of ten ...
+            let raw = t[1].value - t[0].value;
+            let magnitude = 10f64.powf(raw.log10().floor());
+            let mantissa = raw / magnitude;
+            assert!([1.0, 2.0, 5.0, 10.0].iter().any(|m| (mantissa - m).abs() < 1e-6), "{lo}..{hi}: step {raw}");
+            let step = mantissa.round() * magnitude;
+            // ... and every tick is a whole multiple of it.
+            for tick in &t {
+                let k = tick.value / step;
+                assert!((k - k.round()).abs() < 1e-6, "{lo}..{hi}: {} is no multiple of {step}", tick.value);
+            }
+            for w in t.windows(2) {
+                assert!(((w[1].value - w[0].value) - step).abs() <= step * 1e-6, "{lo}..{hi}: {t:?}");
+            }
+            let labels: Vec<&str> = t.iter().map(|t| t.label.as_str()).collect();
+            let mut unique = labels.clone();
+            unique.dedup();
+            assert_eq!(unique.len(), labels.len(), "labels tell ticks apart: {labels:?}");
+        }
+        let labels: Vec<String> = ticks(0.13, 0.87, 6).into_iter().map(|t| t.label).collect();
+        assert_eq!(labels, ["0", "0.2", "0.4", "0.6", "0.8", "1.0"]);
+        let labels: Vec<String> = ticks(0.0, 100.0, 8).into_iter().map(|t| t.label).collect();
+        assert_eq!(labels, ["0", "20", "40", "60", "80", "100"]);
     }
 }

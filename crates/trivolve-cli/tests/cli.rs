@@ -130,7 +130,7 @@ fn duplicates_are_merged_with_a_warning_naming_lines_or_refused_with_strict() {
     let r = trivolve(d, &["triangulate", "dup.txt", "-o", "m.json"]);
     assert_eq!(r.code, 0, "{}", r.stderr);
     assert!(r.stderr.contains("warning: dup.txt:6 duplicates dup.txt:3; merged"), "{}", r.stderr);
-    assert!(r.stderr.contains("4 points (1 duplicates merged)"), "{}", r.stderr);
+    assert!(r.stderr.contains("4 points (1 duplicate merged), 2 triangles"), "{}", r.stderr);
     let r = trivolve(d, &["triangulate", "dup.txt", "--strict"]);
     assert_one_line_error(&r, 2, "dup.txt:6: duplicates dup.txt:3");
     assert!(r.stdout.is_empty());

@@ -112,7 +112,7 @@ fn a_bad_objective_is_one_line_and_exit_2() {
     let r = trivolve(dir.path(), &["eval", "m.json", "--objective", "0.6*mw + 0.4*mamiss"]);
     assert_one_line_error(
         &r,
-        "trivolve: --objective: unknown criterion 'mamiss' at byte 13 (valid criteria: mw, mine,",
+        "trivolve: --objective: unknown criterion 'mamiss' at byte 13 (did you mean 'mamis'? valid criteria: mw, mine,",
     );
     let r = trivolve(dir.path(), &["eval", "m.json", "--objective", "-1*mw"]);
     assert_one_line_error(&r, "trivolve: --objective: negative weight at byte 0");

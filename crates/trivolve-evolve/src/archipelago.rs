@@ -74,6 +74,29 @@ pub enum StopReason {
     Interrupted,
 }
 
+impl StopReason {
+    pub const ALL: [StopReason; 5] = [
+        StopReason::Generations,
+        StopReason::Stagnation,
+        StopReason::TimeLimit,
+        StopReason::Target,
+        StopReason::Interrupted,
+    ];
+
+    /// The reason's one spelling, wherever people or files see it: the
+    /// summary of `trivolve optimize`, `watch` and `jobs` of the cluster, and
+    /// REPORT.json's `"stop"` (it is the serde name).
+    pub fn name(self) -> &'static str {
+        match self {
+            StopReason::Generations => "generations",
+            StopReason::Stagnation => "stagnation",
+            StopReason::TimeLimit => "time-limit",
+            StopReason::Target => "target",
+            StopReason::Interrupted => "interrupted",
+        }
+    }
+}
+
 /// Progress after each epoch.
 #[derive(Clone, Debug)]
 pub struct Progress {

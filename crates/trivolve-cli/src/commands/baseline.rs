@@ -13,13 +13,12 @@ use std::time::Instant;
 
 use serde_json::{json, Map, Value};
 use trivolve_baselines::{solve, BaselineError, Method};
-use trivolve_criteria::{evaluate_all, Objective};
+use trivolve_criteria::evaluate_all;
 use trivolve_geom::formats;
 use trivolve_geom::svg::SvgOptions;
 
+use crate::args::NormalizeArg;
 use crate::{input, output, CliError};
-
-/// How many merged duplicates are named one by one before a count.
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -35,6 +34,11 @@ pub struct Args {
     /// convex-dp minimize (e.g. "mw", "0.6*mw + 0.4*mamis").
     #[arg(long, default_value = "mw")]
     objective: String,
+    /// Divide each criterion by its value on the Delaunay triangulation
+    /// (reference) or not (none). Given, it overrides the objective's own
+    /// ";normalize="; not given, that decides.
+    #[arg(long, value_enum, value_name = "MODE")]
+    normalize: Option<NormalizeArg>,
     /// Refuse duplicate points (exit 2) instead of merging them.
     #[arg(long)]
     strict: bool,
@@ -64,11 +68,9 @@ impl From<MethodArg> for Method {
 }
 
 pub fn run(args: Args) -> Result<(), CliError> {
-    // Check the output name and the objective before the work.
-    if let Some(path) = &args.output {
-        output::MeshOutput::for_path(path)?;
-    }
-    let objective = Objective::parse(&args.objective).map_err(|e| CliError::input(format!("--objective: {e}")))?;
+    // The outputs first, then the flags, then the input: a typo costs nothing.
+    output::OutputPlan::new().file("-o", args.output.as_deref(), output::FileKind::Mesh).check()?;
+    let objective = crate::args::objective(&args.objective, args.normalize)?;
     let points = input::read_point_set(&args.points, args.strict, false)?;
     let method: Method = args.method.into();
     let started = Instant::now();
@@ -100,10 +102,10 @@ pub fn run(args: Args) -> Result<(), CliError> {
         (false, None) => "not certified".to_string(),
     };
     eprintln!(
-        "{}: {} points, {} triangles, {}: cost {:.9} ({proof}) in {:.1} ms",
+        "{}: {}, {}, {}: cost {:.9} ({proof}) in {:.1} ms",
         args.points.display(),
-        t.points().len(),
-        t.num_triangles(),
+        output::count(t.points().len() as u64, "point"),
+        output::count(t.num_triangles() as u64, "triangle"),
         method.name(),
         solution.cost,
         elapsed.as_secs_f64() * 1e3
@@ -123,7 +125,7 @@ mod tests {
     }
 
     fn args(points: PathBuf, method: MethodArg, objective: &str, output: Option<PathBuf>) -> Args {
-        Args { points, method, objective: objective.into(), strict: false, output }
+        Args { points, method, objective: objective.into(), normalize: None, strict: false, output }
     }
 
     const FIG2: [(f64, f64); 5] = [(0.0, 0.0), (1.4, 4.5), (3.8, 4.9), (7.15, 3.1), (8.0, 0.0)];

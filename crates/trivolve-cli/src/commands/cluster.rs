@@ -152,15 +152,14 @@ pub fn state_name(state: i32) -> &'static str {
     }
 }
 
+/// A proto stop reason as `trivolve optimize` names it
+/// ([`StopReason::name`](trivolve_evolve::StopReason::name));
+/// the coordinator's own wall-time limit in the same style, "-" for none.
 pub fn stop_name(reason: i32) -> &'static str {
-    match v1::StopReason::try_from(reason) {
-        Ok(v1::StopReason::Generations) => "generations",
-        Ok(v1::StopReason::Stagnation) => "stagnation",
-        Ok(v1::StopReason::TimeLimit) => "time limit",
-        Ok(v1::StopReason::Target) => "target",
-        Ok(v1::StopReason::WallTimeLimit) => "the coordinator's wall-time limit",
-        Ok(v1::StopReason::Interrupted) => "interrupted",
-        _ => "-",
+    match trivolve_proto::stop_reason_from_proto(reason) {
+        Some(r) => r.name(),
+        None if reason == v1::StopReason::WallTimeLimit as i32 => "wall-time-limit",
+        None => "-",
     }
 }
 
@@ -209,13 +208,13 @@ pub fn write_best(
 /// A few lines about a result, for people.
 pub fn result_summary(r: &v1::JobResult) -> String {
     let mut s = format!(
-        "{} {}{}: cost {} after {} generations ({} epochs), island {}\n",
+        "{} {}{}: cost {} after {} ({}), island {}\n",
         r.job_id,
         state_name(r.state),
         if r.complete { "" } else { " (best so far)" },
         r.cost,
-        r.generation,
-        r.epoch,
+        output::count(r.generation, "generation"),
+        output::count(r.epoch, "epoch"),
         r.island
     );
     s.push_str(&format!("objective {}  seed {}\n", r.objective, r.seed));

@@ -81,6 +81,7 @@ pub struct Args {
     /// Serve Prometheus metrics (GET /metrics, /healthz, /readyz) over HTTP on this address.
     #[arg(long, value_name = "ADDR")]
     pub metrics: Option<SocketAddr>,
+    /// How log lines on stderr look (their level: RUST_LOG, default info).
     #[arg(long, value_enum, default_value = "text")]
     pub log_format: LogFormat,
 }

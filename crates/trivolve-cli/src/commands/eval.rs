@@ -4,7 +4,8 @@
 //! `trivolve_criteria::Criterion::ALL` order, then the cost when
 //! `--objective` is given. With `--json`, one object
 //! `{"criteria": {"mw": ..., ...}, "cost": ...}` keyed by the criterion codes
-//! (`cost` is null without an objective). With `--normalize reference` the
+//! (`cost` is null without an objective). With `--normalize reference` (or
+//! `;normalize=reference` in the objective, which `--normalize` overrides) the
 //! cost divides each term by its value on the Delaunay triangulation of the
 //! mesh's points; the criteria table always shows raw values.
 //!
@@ -13,8 +14,9 @@
 
 use std::path::PathBuf;
 
-use trivolve_criteria::{evaluate_all, Evaluator, Normalize, Objective};
+use trivolve_criteria::{evaluate_all, Evaluator};
 
+use crate::args::NormalizeArg;
 use crate::{input, CliError};
 
 #[derive(Debug, clap::Args)]
@@ -26,28 +28,18 @@ pub struct Args {
     // Hyphen values allowed so that "-1*mw" reaches the parser and its error.
     #[arg(long, value_name = "EXPR", allow_hyphen_values = true)]
     objective: Option<String>,
-    /// Divide each term of the objective by its value on the Delaunay triangulation.
-    #[arg(long, value_name = "MODE", requires = "objective", value_parser = ["none", "reference"])]
-    normalize: Option<String>,
+    /// Divide each term of the objective by its value on the Delaunay
+    /// triangulation of the mesh's points (reference) or not (none). Given, it
+    /// overrides the objective's own ";normalize="; not given, that decides.
+    #[arg(long, value_enum, value_name = "MODE", requires = "objective")]
+    normalize: Option<NormalizeArg>,
     /// Print one JSON object instead of the table.
     #[arg(long)]
     json: bool,
 }
 
 pub fn run(args: Args) -> Result<(), CliError> {
-    let objective = match &args.objective {
-        Some(text) => {
-            let o = Objective::parse(text).map_err(|e| CliError::input(format!("--objective: {e}")))?;
-            Some(match &args.normalize {
-                Some(n) => {
-                    let n: Normalize = n.parse().map_err(|e: String| CliError::input(format!("--normalize: {e}")))?;
-                    o.with_normalize(n)
-                }
-                None => o,
-            })
-        }
-        None => None,
-    };
+    let objective = args.objective.as_deref().map(|text| crate::args::objective(text, args.normalize)).transpose()?;
     let mesh = input::read_mesh(&args.mesh)?;
     let t = mesh
         .into_triangulation()

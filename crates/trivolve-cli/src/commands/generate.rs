@@ -28,6 +28,7 @@ fn parse_distribution(s: &str) -> Result<Distribution, String> {
 }
 
 pub fn run(args: Args) -> Result<(), CliError> {
+    output::OutputPlan::new().file("-o", args.output.as_deref(), output::FileKind::PointsText).check()?;
     let points = args.dist.generate(args.n, args.seed);
     output::write_or_stdout(args.output.as_deref(), &formats::write_points_text(&points))
 }

@@ -87,3 +87,17 @@ impl Command {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use trivolve_evolve::StopReason;
+
+    #[test]
+    fn a_stop_reason_has_one_spelling_in_the_summary_the_report_and_the_cluster() {
+        for r in StopReason::ALL {
+            assert_eq!(serde_json::to_value(r).unwrap(), serde_json::json!(r.name()), "REPORT.json's stop");
+            let proto = trivolve_proto::stop_reason_to_proto(r) as i32;
+            assert_eq!(super::cluster::stop_name(proto), r.name(), "watch and jobs");
+        }
+    }
+}

@@ -8,7 +8,7 @@ use std::time::{Duration, Instant};
 
 use clap::ValueEnum;
 use serde_json::{json, Map, Value};
-use trivolve_criteria::{Criterion, Normalize, Objective};
+use trivolve_criteria::Criterion;
 use trivolve_evolve::{
     optimize, ArchipelagoSpec, CrossoverKind, EvolveSpec, RunResult, RunSpec, Selection, Stagnation, Termination,
     Topology,
@@ -16,6 +16,8 @@ use trivolve_evolve::{
 use trivolve_geom::svg::SvgOptions;
 use trivolve_geom::Triangulation;
 
+use crate::args::{ColorBy, NormalizeArg};
+use crate::output::{FileKind, OutputPlan};
 use crate::{input, output, plot, CliError};
 
 /// The objective of the paper's Tables 4-10.
@@ -33,71 +35,121 @@ pub enum Preset {
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum CrossoverArg {
+    /// The paper's: a child that cannot be completed is abandoned (its parent survives).
     Reduced,
+    /// A child that cannot be completed is completed by a constrained Delaunay triangulation.
     Full,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum TopologyArg {
+    /// Island i receives from island i - 1.
     Ring,
+    /// Every island receives the best elites of all the others.
     Full,
+    /// Each epoch, each island receives from one other drawn at random (seeded).
     Random,
+}
+
+impl Preset {
+    /// The operators and the islands this preset starts from.
+    fn specs(self) -> (EvolveSpec, ArchipelagoSpec) {
+        match self {
+            Preset::Paper => (EvolveSpec::paper(), ArchipelagoSpec::single()),
+            Preset::Default => (EvolveSpec::default(), ArchipelagoSpec::default()),
+        }
+    }
+}
+
+/// A flag's help with its default under each preset, read from the presets
+/// themselves so the text cannot drift: "[default: 50]" when they agree,
+/// "[default: 1; --preset paper: 0]" when they differ.
+fn per_preset(text: &str, value: fn(&EvolveSpec, &ArchipelagoSpec) -> String) -> String {
+    let (e, a) = Preset::Default.specs();
+    let default = value(&e, &a);
+    let (e, a) = Preset::Paper.specs();
+    let paper = value(&e, &a);
+    if paper == default {
+        format!("{text} [default: {default}]")
+    } else {
+        format!("{text} [default: {default}; --preset paper: {paper}]")
+    }
 }
 
 /// Every option of a run; `trivolve submit` takes the same ones.
 #[derive(Debug, Clone, clap::Args)]
 pub struct RunOptions {
-    /// The objective, e.g. "0.6*mw + 0.4*mamis" or "mw*mimas*mamis".
-    #[arg(long, default_value = PAPER_OBJECTIVE)]
+    /// The objective to minimize: a weighted sum or a product of criteria,
+    /// with optional direction weights, regions and ";normalize=" (grammar
+    /// and examples at the end of --help).
+    #[arg(long, value_name = "EXPR", default_value = PAPER_OBJECTIVE, allow_hyphen_values = true)]
     pub objective: String,
-    /// Divide each criterion by its value on the Delaunay triangulation.
-    #[arg(long, default_value = "none", value_parser = ["none", "reference"])]
-    pub normalize: String,
+    /// Divide each criterion by its value on the Delaunay triangulation of the
+    /// points (reference) or not (none). Given, it overrides the objective's own
+    /// ";normalize="; not given, the objective's own decides (default none).
+    #[arg(long, value_enum, value_name = "MODE")]
+    pub normalize: Option<NormalizeArg>,
     /// Start from this setting; the flags below override it.
     #[arg(long, value_enum, default_value = "default")]
     pub preset: Preset,
-    #[arg(long)]
+    #[arg(long, value_name = "N", help = per_preset("Triangulations per island", |e, _| e.population.to_string()))]
     pub population: Option<usize>,
-    #[arg(long)]
-    pub generations: Option<u64>,
-    /// Probability of crossover per member.
-    #[arg(long)]
+    /// Generations to run, at most (--stagnation, --time-limit and --target can stop earlier).
+    #[arg(long, value_name = "N", default_value_t = Termination::default().generations)]
+    pub generations: u64,
+    #[arg(long, value_name = "P", help = per_preset("Probability of crossover per member", |e, _| e.p_crossover.to_string()))]
     pub pc: Option<f64>,
-    /// Probability of flipping each inner edge.
-    #[arg(long)]
+    #[arg(long, value_name = "P", help = per_preset("Probability of flipping each inner edge (mutation)", |e, _| e.p_mutation.to_string()))]
     pub pm: Option<f64>,
-    #[arg(long, value_enum)]
+    #[arg(long, value_enum, help = per_preset("The crossover operator", |e, _| crossover_name(e.crossover).to_string()))]
     pub crossover: Option<CrossoverArg>,
-    /// Tournament selection of this size instead of the roulette wheel.
-    #[arg(long)]
+    /// Tournament selection of this size instead of the roulette wheel [default: roulette].
+    #[arg(long, value_name = "K")]
     pub tournament: Option<u32>,
-    /// Members carried unchanged into the next generation.
-    #[arg(long)]
+    #[arg(long, value_name = "N", help = per_preset("Members carried unchanged into the next generation", |e, _| e.elitism.to_string()))]
     pub elitism: Option<usize>,
-    #[arg(long)]
+    #[arg(long, value_name = "K", help = per_preset("Islands: populations evolving side by side, exchanging migrants", |_, a| a.islands.to_string()))]
     pub islands: Option<usize>,
-    /// Generations between migrations.
-    #[arg(long)]
+    #[arg(long, value_name = "GENERATIONS", help = per_preset("Generations between migrations (an epoch)", |_, a| a.migration_interval.to_string()))]
     pub migration_interval: Option<u64>,
-    /// Elites each island receives per migration.
-    #[arg(long)]
+    #[arg(long, value_name = "N", help = per_preset("Elites each island receives per migration", |_, a| a.migrants.to_string()))]
     pub migrants: Option<usize>,
-    #[arg(long, value_enum)]
+    #[arg(long, value_enum, help = per_preset("Which islands send migrants to which", |_, a| topology_name(a.topology).to_string()))]
     pub topology: Option<TopologyArg>,
+    /// Seed of every random choice: the same points, options and seed give the same result.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// Stop when the best improved by less than 1 % within 0.75 x generations (the paper's rule).
     #[arg(long)]
     pub stagnation: bool,
     /// Stop after this many seconds (checked between epochs; not reproducible).
-    #[arg(long, allow_hyphen_values = true)]
+    #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
     pub time_limit: Option<f64>,
     /// Stop when the best cost is at most this.
-    #[arg(long, allow_hyphen_values = true)]
+    #[arg(long, value_name = "COST", allow_hyphen_values = true)]
     pub target: Option<f64>,
 }
 
+fn crossover_name(c: CrossoverKind) -> &'static str {
+    match c {
+        CrossoverKind::Reduced => "reduced",
+        CrossoverKind::Full => "full",
+    }
+}
+
+fn topology_name(t: Topology) -> &'static str {
+    match t {
+        Topology::Ring => "ring",
+        Topology::Full => "full",
+        Topology::Random => "random",
+    }
+}
+
 #[derive(Debug, clap::Args)]
+#[command(
+    after_help = "The objective grammar and examples: trivolve optimize --help",
+    after_long_help = crate::args::objective_help()
+)]
 pub struct Args {
     /// Point file: text "x y" lines, Triangle .node, or GeoJSON.
     pub points: PathBuf,
@@ -115,6 +167,9 @@ pub struct Args {
     /// The best mesh as SVG.
     #[arg(long)]
     pub svg: Option<PathBuf>,
+    /// Fill the triangles of the best mesh's picture (--svg, -o BEST.svg) by a measure.
+    #[arg(long, value_enum, default_value_t = ColorBy::None)]
+    pub color_by: ColorBy,
     /// Best and mean cost per generation per island, as SVG.
     #[arg(long)]
     pub plot: Option<PathBuf>,
@@ -129,15 +184,8 @@ pub struct Args {
 impl RunOptions {
     /// Resolves preset and overrides, validating every value.
     pub fn resolve(&self) -> Result<RunSpec, CliError> {
-        let normalize: Normalize =
-            self.normalize.parse().map_err(|e: String| CliError::input(format!("--normalize: {e}")))?;
-        let objective = Objective::parse(&self.objective)
-            .map_err(|e| CliError::input(format!("--objective: {e}")))?
-            .with_normalize(normalize);
-        let (mut evolve, mut archipelago) = match self.preset {
-            Preset::Paper => (EvolveSpec::paper(), ArchipelagoSpec::single()),
-            Preset::Default => (EvolveSpec::default(), ArchipelagoSpec::default()),
-        };
+        let objective = crate::args::objective(&self.objective, self.normalize)?;
+        let (mut evolve, mut archipelago) = self.preset.specs();
         if let Some(v) = self.population {
             evolve.population = v;
         }
@@ -175,7 +223,7 @@ impl RunOptions {
                 TopologyArg::Random => Topology::Random,
             };
         }
-        let mut termination = Termination::generations(self.generations.unwrap_or(100));
+        let mut termination = Termination::generations(self.generations);
         if self.stagnation {
             termination.stagnation = Some(Stagnation::default());
         }
@@ -202,6 +250,7 @@ impl RunOptions {
 }
 
 pub fn run(args: Args) -> Result<(), CliError> {
+    output_plan(&args).check()?;
     let spec = args.run.resolve()?;
     let points = input::read_point_set(&args.points, args.strict, args.quiet)?;
     let pool = rayon::ThreadPoolBuilder::new()
@@ -218,7 +267,8 @@ pub fn run(args: Args) -> Result<(), CliError> {
     });
     bar.finish_and_clear();
     let elapsed = started.elapsed();
-    let svg = best_svg_options(result.best.cost, &spec);
+    let fill = args.color_by.fill(&result.best.tri);
+    let svg = fill.apply(best_svg_options(result.best.cost, &spec));
     if let Some(path) = &args.output {
         output::write_mesh(path, &result.best.tri, best_mesh_extra(&result.best.tri, result.best.cost, &spec), &svg)?;
     }
@@ -226,7 +276,15 @@ pub fn run(args: Args) -> Result<(), CliError> {
         output::write_file(path, &trivolve_geom::svg::render(&result.best.tri, &svg))?;
     }
     if let Some(path) = &args.plot {
-        output::write_file(path, &plot::convergence_svg(&result.stats, &spec.objective.to_string()))?;
+        let title = spec.objective.to_string();
+        let delaunay = spec.problem(&reference).cost(&reference);
+        let input = plot::PlotInput {
+            stats: &result.stats,
+            title: &title,
+            delaunay: Some(delaunay),
+            initial: Some(result.initial_best.cost),
+        };
+        output::write_file(path, &plot::convergence_svg(&input))?;
     }
     if let Some(path) = &args.report {
         let report = report_json(&args, &spec, &result, elapsed);
@@ -236,6 +294,15 @@ pub fn run(args: Args) -> Result<(), CliError> {
         eprint!("{}", summary(&spec, &result, &reference, elapsed));
     }
     Ok(())
+}
+
+/// Every file the run will write, checked before the points are read.
+fn output_plan(args: &Args) -> OutputPlan<'_> {
+    OutputPlan::new()
+        .file("-o", args.output.as_deref(), FileKind::Mesh)
+        .file("--svg", args.svg.as_deref(), FileKind::Svg)
+        .file("--plot", args.plot.as_deref(), FileKind::Svg)
+        .file("--report", args.report.as_deref(), FileKind::Json)
 }
 
 /// The keys BEST.json adds to the mesh contract. `trivolve result` writes a
@@ -296,10 +363,10 @@ fn summary(spec: &RunSpec, r: &RunResult, reference: &Triangulation, elapsed: Du
         ));
     }
     s.push_str(&format!(
-        "{} generations on {} island(s), stopped by {:?}, {:.3} s\n",
-        r.generations,
-        spec.archipelago.islands,
-        r.stop,
+        "{} on {}, stopped by {}, {:.3} s\n",
+        output::count(r.generations, "generation"),
+        output::count(spec.archipelago.islands as u64, "island"),
+        r.stop.name(),
         elapsed.as_secs_f64()
     ));
     s

@@ -22,6 +22,10 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> Result<(), CliError> {
+    output::OutputPlan::new()
+        .file("-o", args.output.as_deref(), output::FileKind::Mesh)
+        .file("--svg", args.svg.as_deref(), output::FileKind::Svg)
+        .check()?;
     let mut client = args.client.connect()?;
     let result = client.result(&args.job).map_err(status_error)?;
     let job = client.job(&args.job).map_err(status_error)?;

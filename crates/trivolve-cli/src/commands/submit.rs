@@ -11,9 +11,12 @@ use trivolve_proto::v1;
 use super::cluster::{result_summary, run_spec, status_error, write_best, ClientArgs};
 use super::optimize::RunOptions;
 use super::watch::follow;
-use crate::{input, CliError};
+use crate::{input, output, CliError};
 
 #[derive(Debug, clap::Args)]
+#[command(
+    after_help = "The run options are trivolve optimize's; the objective grammar and examples: trivolve optimize --help"
+)]
 pub struct Args {
     /// Point file: text "x y" lines, Triangle .node, or GeoJSON.
     pub points: PathBuf,
@@ -42,6 +45,10 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> Result<(), CliError> {
+    output::OutputPlan::new()
+        .file("-o", args.output.as_deref(), output::FileKind::Mesh)
+        .file("--svg", args.svg.as_deref(), output::FileKind::Svg)
+        .check()?;
     let spec = args.run.resolve()?;
     let points = input::read_point_set(&args.points, args.strict, args.quiet)?;
     let request = v1::SubmitJobRequest {

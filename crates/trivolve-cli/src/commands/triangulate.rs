@@ -12,8 +12,6 @@ use trivolve_geom::{delaunay, random_insertion, DuplicatePolicy, FlipPolicy};
 
 use crate::{input, output, CliError};
 
-/// How many merged duplicates are named one by one before a count.
-
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Point file: text ("x y" or "x,y" per line), Triangle .node, or GeoJSON.
@@ -61,12 +59,10 @@ impl From<Flips> for FlipPolicy {
 }
 
 pub fn run(args: Args) -> Result<(), CliError> {
+    // The outputs first, then the flags, then the input: a typo costs nothing.
+    output::OutputPlan::new().file("-o", args.output.as_deref(), output::FileKind::Mesh).check()?;
     if args.method == Method::Delaunay && args.flips.is_some() {
         return Err(CliError::input("--flips applies to --method random-insertion only"));
-    }
-    // Check the output name before the work, so a typo costs nothing.
-    if let Some(path) = &args.output {
-        output::MeshOutput::for_path(path)?;
     }
     let file = input::read_points(&args.points)?;
     let policy = if args.strict { DuplicatePolicy::Refuse } else { DuplicatePolicy::Merge };
@@ -99,14 +95,14 @@ pub fn run(args: Args) -> Result<(), CliError> {
     }
     let merged = match set.duplicates.len() {
         0 => String::new(),
-        k => format!(" ({k} duplicates merged)"),
+        k => format!(" ({} merged)", output::count(k as u64, "duplicate")),
     };
     eprintln!(
-        "{}: {} points{merged}, {} triangles, {} hull edges, {} in {:.1} ms",
+        "{}: {}{merged}, {}, {}, {} in {:.1} ms",
         args.points.display(),
-        t.points().len(),
-        t.num_triangles(),
-        t.hull_edge_count(),
+        output::count(t.points().len() as u64, "point"),
+        output::count(t.num_triangles() as u64, "triangle"),
+        output::count(t.hull_edge_count() as u64, "hull edge"),
         match args.method {
             Method::Delaunay => "delaunay",
             Method::RandomInsertion => "random insertion",

@@ -7,6 +7,7 @@
 
 use std::path::PathBuf;
 
+use crate::output::count;
 use crate::{input, CliError};
 
 #[derive(Debug, clap::Args)]
@@ -19,6 +20,11 @@ pub struct Args {
 pub fn run(args: Args) -> Result<(), CliError> {
     let mesh = input::read_mesh(&args.mesh)?;
     let t = mesh.into_triangulation().map_err(|e| CliError::check(format!("{}: invalid: {e}", args.mesh.display())))?;
-    println!("valid: {} points, {} triangles, {} hull edges", t.points().len(), t.num_triangles(), t.hull_edge_count());
+    println!(
+        "valid: {}, {}, {}",
+        count(t.points().len() as u64, "point"),
+        count(t.num_triangles() as u64, "triangle"),
+        count(t.hull_edge_count() as u64, "hull edge")
+    );
     Ok(())
 }

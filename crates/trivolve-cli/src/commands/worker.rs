@@ -25,6 +25,7 @@ pub struct Args {
     /// (attached to the coordinator) over HTTP on this address.
     #[arg(long, value_name = "ADDR")]
     pub metrics: Option<std::net::SocketAddr>,
+    /// How log lines on stderr look (their level: RUST_LOG, default info).
     #[arg(long, value_enum, default_value = "text")]
     pub log_format: LogFormat,
 }

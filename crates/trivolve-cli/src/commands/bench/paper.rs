@@ -69,6 +69,8 @@ fn data_sets(n: usize) -> Vec<(String, PointSet)> {
 }
 
 pub fn run(args: PaperArgs) -> Result<(), CliError> {
+    // Fail on a bad or unwritable path now, not after minutes of work.
+    output::OutputPlan::new().file("-o", args.output.as_deref(), output::FileKind::Markdown).check()?;
     let objective = Objective::parse(PAPER_OBJECTIVE).map_err(|e| CliError::input(e.to_string()))?;
     let sizes: Vec<usize> = PAPER_TABLE_8.iter().map(|&(n, _)| n).filter(|&n| !args.quick || n <= 100).collect();
     let run_seeds: &[u64] = if args.quick { &[1] } else { &[1, 2] };

@@ -310,10 +310,8 @@ fn reference(method: Method, case: &Case, objective: &Objective) -> Result<(Solu
 }
 
 pub fn run(args: QualityArgs) -> Result<(), CliError> {
-    if let Some(path) = &args.output {
-        // Fail on an unwritable path now, not after minutes of work.
-        output::check_writable(path)?;
-    }
+    // Fail on a bad or unwritable path now, not after minutes of work.
+    output::OutputPlan::new().file("-o", args.output.as_deref(), output::FileKind::Markdown).check()?;
     let suite = if args.quick { &QUICK } else { &FULL };
     let pool = super::single_thread_pool()?;
     let large = Case::all(&suite.large)?;
