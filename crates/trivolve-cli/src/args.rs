@@ -48,7 +48,7 @@ pub const OBJECTIVE_EXAMPLES: [(&str, &str); 10] = [
     ("mw[dir=30..50:0.1]", "edges at 30-50 degrees to +x weigh 0.1 times their length (Fig. 19)"),
     ("mw{x>=0} + maxweight{x<0}", "right half min weight, left half max weight (Fig. 20)"),
     ("mw{x>=0 & y<0.5} + mamis", "min weight where x >= 0 and y < 0.5, max-min angle sum everywhere"),
-    ("mw + 2*mamia{box(0,0,0.5,0.5)}", "min weight, and the smallest angle inside a box"),
+    ("mw + 2*mamia{box(0,0,0.5,0.5)}", "min weight, with the smallest angle inside a box maximized (weight 2)"),
     ("msr{poly((0,0),(1,0),(0,1))}", "circumradii of the triangles whose centroid is inside a polygon"),
 ];
 
@@ -65,13 +65,13 @@ pub fn objective_help() -> String {
          \x20 sum       := [weight '*'] term { '+' [weight '*'] term }\n\
          \x20 product   := term '*' term { '*' term }\n\
          \x20 term      := code ['[' dir {',' dir} ']'] ['{' region {'&' region} '}']\n\
-         \x20 dir       := 'dir=' a '..' b ':' factor   edges whose direction (degrees in\n\
-         \x20                                          [0, 180) from +x) is in [a, b] weigh factor x\n\
+         \x20 dir       := 'dir=' a '..' b ':' factor\n\
          \x20 region    := ('x' | 'y') ('<' | '<=' | '>' | '>=') number\n\
          \x20            | 'box(' x0 ',' y0 ',' x1 ',' y1 ')'\n\
          \x20            | 'poly(' '(' x ',' y ')' {',' '(' x ',' y ')'} ')'\n\
-         \x20 A term with regions counts only the edges (by midpoint) or triangles (by\n\
-         \x20 centroid) inside every region ('&': all of them).\n\
+         \x20 An edge whose direction (degrees in [0, 180) from +x) lies in [a, b] has its\n\
+         \x20 weight s_i multiplied by factor. A term with regions counts only the edges\n\
+         \x20 (by midpoint) or triangles (by centroid) inside every region ('&': all).\n\
          \x20 ';normalize=reference' divides each criterion by its value on the Delaunay\n\
          \x20 triangulation of the same points; --normalize, when given, overrides it.\n\
          \n",

@@ -90,7 +90,42 @@ impl Command {
 
 #[cfg(test)]
 mod tests {
+    use clap::Parser;
+    use trivolve_criteria::Normalize;
     use trivolve_evolve::StopReason;
+
+    use super::Command;
+
+    #[derive(Parser)]
+    struct Cli {
+        #[command(subcommand)]
+        command: Command,
+    }
+
+    /// The normalization `trivolve ARGS` runs with (optimize or submit).
+    fn normalization(args: &[&str]) -> Normalize {
+        let cli = Cli::try_parse_from(args).unwrap();
+        let run = match cli.command {
+            Command::Optimize(a) => a.run,
+            Command::Submit(a) => a.run,
+            _ => unreachable!("optimize or submit"),
+        };
+        run.resolve().unwrap().objective.normalize()
+    }
+
+    #[test]
+    fn optimize_and_submit_take_the_expressions_normalize_unless_the_flag_is_given() {
+        let normalized = "--objective=mw + mamis; normalize=reference";
+        for command in
+            [&["trivolve", "optimize", "p.txt"][..], &["trivolve", "submit", "p.txt", "--coordinator", "http://h"]]
+        {
+            let with = |extra: &[&'static str]| [command, extra].concat();
+            assert_eq!(normalization(&with(&[normalized])), Normalize::Reference, "{command:?}");
+            assert_eq!(normalization(&with(&[normalized, "--normalize", "none"])), Normalize::None, "{command:?}");
+            assert_eq!(normalization(&with(&["--objective", "mw"])), Normalize::None, "{command:?}");
+            assert_eq!(normalization(&with(&["--normalize", "reference"])), Normalize::Reference, "{command:?}");
+        }
+    }
 
     #[test]
     fn a_stop_reason_has_one_spelling_in_the_summary_the_report_and_the_cluster() {

@@ -161,7 +161,7 @@ pub struct Args {
     /// Refuse duplicate points instead of merging them.
     #[arg(long)]
     pub strict: bool,
-    /// The best mesh (format by extension: .json, .off, .ele, .geojson).
+    /// The best mesh (format by extension: .json, .off, .ele, .geojson, .svg).
     #[arg(short = 'o', long)]
     pub output: Option<PathBuf>,
     /// The best mesh as SVG.

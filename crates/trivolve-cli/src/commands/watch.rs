@@ -96,11 +96,11 @@ pub fn follow(client: &mut Client, job_id: &str, quiet: bool) -> Result<v1::Job,
     if !quiet {
         let best = job.best_cost.map_or_else(|| "-".to_string(), |c| format!("{c:.6}"));
         eprintln!(
-            "{} {}: {} of {} generations, best {best}, stopped by {}",
+            "{} {}: {} of {}, best {best}, stopped by {}",
             job.job_id,
             state_name(job.state),
             job.generation,
-            job.total_generations,
+            crate::output::count(job.total_generations, "generation"),
             stop_name(job.stop_reason)
         );
     }
