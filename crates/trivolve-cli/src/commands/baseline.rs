@@ -18,10 +18,11 @@ use std::time::Instant;
 
 use serde_json::{json, Map, Value};
 use trivolve_baselines::{anneal, hill_climb, solve, AnnealOptions, BaselineError, Method};
-use trivolve_criteria::{evaluate_all, Evaluator, Objective};
+use trivolve_criteria::{evaluate_all, Evaluator};
 use trivolve_geom::svg::SvgOptions;
 use trivolve_geom::{delaunay, formats, Triangulation};
 
+use crate::args::NormalizeArg;
 use crate::{input, output, peers, CliError};
 
 #[derive(Debug, clap::Args)]
@@ -40,6 +41,11 @@ pub struct Args {
     /// hill-climb and anneal minimize (e.g. "mw", "0.6*mw + 0.4*mamis").
     #[arg(long, default_value = "mw")]
     objective: String,
+    /// Divide each criterion by its value on the Delaunay triangulation
+    /// (reference) or not (none). Given, it overrides the objective's own
+    /// ";normalize="; not given, that decides.
+    #[arg(long, value_enum, value_name = "MODE")]
+    normalize: Option<NormalizeArg>,
     /// anneal: the budget in flip attempts (reproducible; default 1000 per point).
     #[arg(long, conflicts_with = "time_limit")]
     flips: Option<u64>,
@@ -102,11 +108,9 @@ struct Found {
 const DEFAULT_FLIPS_PER_POINT: u64 = 1000;
 
 pub fn run(args: Args) -> Result<(), CliError> {
-    // Check the output name and the objective before the work.
-    if let Some(path) = &args.output {
-        output::MeshOutput::for_path(path)?;
-    }
-    let objective = Objective::parse(&args.objective).map_err(|e| CliError::input(format!("--objective: {e}")))?;
+    // The outputs first, then the flags, then the input: a typo costs nothing.
+    output::OutputPlan::new().file("-o", args.output.as_deref(), output::FileKind::Mesh).check()?;
+    let objective = crate::args::objective(&args.objective, args.normalize)?;
     if args.method != MethodArg::Anneal {
         for (given, flag) in [(args.flips.is_some(), "--flips"), (args.time_limit.is_some(), "--time-limit")] {
             if given {
@@ -184,10 +188,10 @@ pub fn run(args: Args) -> Result<(), CliError> {
         (false, None) => "not certified".to_string(),
     };
     eprintln!(
-        "{}: {} points, {} triangles, {}: cost {:.9} ({proof}){budget} in {:.1} ms",
+        "{}: {}, {}, {}: cost {:.9} ({proof}){budget} in {:.1} ms",
         args.points.display(),
-        t.points().len(),
-        t.num_triangles(),
+        output::count(t.points().len() as u64, "point"),
+        output::count(t.num_triangles() as u64, "triangle"),
         args.method.name(),
         solution.cost,
         elapsed.as_secs_f64() * 1e3
@@ -211,6 +215,7 @@ mod tests {
             points,
             method,
             objective: objective.into(),
+            normalize: None,
             flips: None,
             time_limit: None,
             seed: 1,

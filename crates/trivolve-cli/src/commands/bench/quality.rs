@@ -559,11 +559,11 @@ fn curves_path(markdown: &Path) -> PathBuf {
 }
 
 pub fn run(args: QualityArgs) -> Result<(), CliError> {
-    if let Some(path) = &args.output {
-        // Fail on an unwritable path now, not after minutes of work.
-        output::check_writable(path)?;
-        output::check_writable(&curves_path(path))?;
-    }
+    // Fail on a bad or unwritable path now, not after minutes of work.
+    output::OutputPlan::new()
+        .file("-o", args.output.as_deref(), output::FileKind::Markdown)
+        .file("-o (curves)", args.output.as_deref().map(curves_path).as_deref(), output::FileKind::Svg)
+        .check()?;
     let suite = if args.quick { &QUICK } else { &FULL };
     let pool = super::single_thread_pool()?;
     let mut large = Vec::new();
