@@ -94,8 +94,10 @@ fn quick_scoreboard_has_every_row_and_no_gap_below_an_exact_optimum() {
 fn an_unwritable_output_is_refused_before_the_work() {
     let dir = tempfile::tempdir().unwrap();
     // A directory cannot be opened as a file.
+    let taken = dir.path().join("taken.md");
+    std::fs::create_dir(&taken).unwrap();
     let run = Command::new(env!("CARGO_BIN_EXE_trivolve"))
-        .args(["bench", "quality", "--quick", "-o", dir.path().to_str().unwrap()])
+        .args(["bench", "quality", "--quick", "-o", taken.to_str().unwrap()])
         .output()
         .unwrap();
     assert_eq!(run.status.code(), Some(2));
