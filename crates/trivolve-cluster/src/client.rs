@@ -89,8 +89,13 @@ impl Client {
     }
 
     pub fn result(&mut self, job_id: &str) -> Result<v1::JobResult, Status> {
+        self.result_with(job_id, false)
+    }
+
+    /// The result, with every island's per-generation statistics when `include_stats`.
+    pub fn result_with(&mut self, job_id: &str, include_stats: bool) -> Result<v1::JobResult, Status> {
         let inner = &mut self.inner;
-        let req = v1::GetResultRequest { job_id: job_id.to_string() };
+        let req = v1::GetResultRequest { job_id: job_id.to_string(), include_stats };
         self.runtime.block_on(async { inner.get_result(req).await.map(|r| r.into_inner()) })
     }
 

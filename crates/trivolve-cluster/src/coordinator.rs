@@ -385,6 +385,20 @@ fn job_message(row: &JobRow, live: Live, with_spec: bool) -> v1::Job {
     }
 }
 
+/// The stored per-epoch statistics joined into one `IslandStats` per island.
+fn island_stats(stored: &[(u32, Vec<u8>)]) -> Result<Vec<v1::IslandStats>, Status> {
+    use prost::Message;
+    let mut out: Vec<v1::IslandStats> = Vec::new();
+    for (island, bytes) in stored {
+        let part = v1::IslandStats::decode(bytes.as_slice()).map_err(internal)?;
+        match out.last_mut() {
+            Some(last) if last.island == *island => last.generations.extend(part.generations),
+            _ => out.push(v1::IslandStats { island: *island, generations: part.generations }),
+        }
+    }
+    Ok(out)
+}
+
 /// The objective's encoded size, checked before it is parsed.
 fn objective_bytes(req: &v1::SubmitJobRequest, limits: &Limits) -> Result<(), Status> {
     use prost::Message;
@@ -686,7 +700,8 @@ impl Jobs for JobsApi {
     async fn get_result(&self, request: Request<v1::GetResultRequest>) -> Result<Response<v1::JobResult>, Status> {
         use prost::Message;
         let id = job_id(&request.get_ref().job_id)?;
-        let (row, best, points) = read(&self.reader, move |s| {
+        let include_stats = request.get_ref().include_stats;
+        let (row, best, points, stats) = read(&self.reader, move |s| {
             let Some(row) = s.job(id)? else { return Ok(None) };
             let best = match s.result(id)? {
                 Some(r) => Some(r),
@@ -701,7 +716,8 @@ impl Jobs for JobsApi {
                     best
                 }
             };
-            Ok(Some((row, best, s.points(id)?)))
+            let stats = if include_stats { s.stats(id)? } else { Vec::new() };
+            Ok(Some((row, best, s.points(id)?, stats)))
         })
         .await?
         .ok_or_else(|| not_found(id))?;
@@ -734,6 +750,7 @@ impl Jobs for JobsApi {
                 stop_reason: row.stop_reason,
                 objective: run.objective.to_string(),
                 seed: run.seed,
+                islands: island_stats(&stats)?,
             })
         })
         .await

@@ -45,7 +45,7 @@ use trivolve_proto::v1::{
 };
 use trivolve_proto::{
     checkpoint_from_proto, member_from_proto, points_to_proto, run_spec_from_job_spec, stats_from_proto,
-    stop_reason_to_proto,
+    stats_to_proto, stop_reason_to_proto,
 };
 
 use crate::config::CoordinatorConfig;
@@ -1191,6 +1191,18 @@ impl Engine {
                 })
                 .collect(),
             events: vec![(seq, progress.encode_to_vec())],
+            stats: {
+                let keep = crate::store::MAX_STATS_PER_JOB / (done.len().max(1) as u64);
+                done.iter()
+                    .enumerate()
+                    .filter_map(|(i, d)| {
+                        let generations: Vec<v1::GenerationStats> =
+                            d.stats.iter().filter(|s| s.generation <= keep).map(stats_to_proto).collect();
+                        (!generations.is_empty())
+                            .then(|| (i as u32, e, v1::IslandStats { island: i as u32, generations }.encode_to_vec()))
+                    })
+                    .collect()
+            },
             finish: None,
         };
         let t = Instant::now();

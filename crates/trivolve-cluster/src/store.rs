@@ -12,6 +12,7 @@
 //! | `island_best` | each island's best member so far |
 //! | `events` | every `JobEvent` of every job, numbered from 1 (what `WatchJob` replays) |
 //! | `results` | the final best member of a succeeded job; never changed after |
+//! | `stats` | each island's per-generation statistics of each epoch (`IslandStats` protobuf), at most [`MAX_STATS_PER_JOB`] generations per job |
 //!
 //! Everything an epoch changes is written in one transaction, so the store
 //! always holds the state after some whole number of epochs. Blobs are the
@@ -151,6 +152,8 @@ pub struct EpochCommit {
     pub inputs: Vec<(u32, u64, Vec<u8>)>,
     pub bests: Vec<StoredBest>,
     pub events: Vec<(u64, Vec<u8>)>,
+    /// `(island, epoch, IslandStats)` of the epoch.
+    pub stats: Vec<(u32, u64, Vec<u8>)>,
     pub finish: Option<Finish>,
 }
 
@@ -206,6 +209,13 @@ CREATE TABLE IF NOT EXISTS events (
     data BLOB NOT NULL,
     PRIMARY KEY (job_id, seq)
 );
+CREATE TABLE IF NOT EXISTS stats (
+    job_id INTEGER NOT NULL REFERENCES jobs (id),
+    island INTEGER NOT NULL,
+    epoch INTEGER NOT NULL,
+    data BLOB NOT NULL,
+    PRIMARY KEY (job_id, island, epoch)
+);
 CREATE TABLE IF NOT EXISTS results (
     job_id INTEGER PRIMARY KEY REFERENCES jobs (id),
     island INTEGER NOT NULL,
@@ -213,6 +223,10 @@ CREATE TABLE IF NOT EXISTS results (
     member BLOB NOT NULL
 );
 ";
+
+/// Generation statistics kept per job, over all its islands (each island
+/// keeps its first `MAX_STATS_PER_JOB / islands` generations).
+pub const MAX_STATS_PER_JOB: u64 = 1_000_000;
 
 /// The schema this build reads and writes (`PRAGMA user_version`).
 pub const SCHEMA_VERSION: i64 = 1;
@@ -447,12 +461,25 @@ impl Store {
             for (seq, data) in &c.events {
                 ev.execute(params![c.job, *seq as i64, data])?;
             }
+            let mut st = tx
+                .prepare_cached("INSERT OR REPLACE INTO stats (job_id, island, epoch, data) VALUES (?1, ?2, ?3, ?4)")?;
+            for (island, epoch, data) in &c.stats {
+                st.execute(params![c.job, island, *epoch as i64, data])?;
+            }
         }
         if let Some(f) = &c.finish {
             finish(&tx, c.job, f, now_ms)?;
         }
         tx.commit()?;
         Ok(())
+    }
+
+    /// Every stored `(island, IslandStats)` of a job, by island then epoch.
+    pub fn stats(&self, id: JobId) -> Result<Vec<(u32, Vec<u8>)>, StoreError> {
+        let mut st =
+            self.conn.prepare_cached("SELECT island, data FROM stats WHERE job_id = ?1 ORDER BY island, epoch")?;
+        let rows = st.query_map(params![id], |r| Ok((r.get(0)?, r.get(1)?)))?;
+        Ok(rows.collect::<Result<_, _>>()?)
     }
 
     /// Ends a job outside an epoch commit (cancelled, failed) with its event.
@@ -742,10 +769,15 @@ mod tests {
                 inputs: vec![(0, e, vec![e as u8]), (1, e, vec![10 + e as u8])],
                 bests: vec![StoredBest { island: 1, cost: 1.0 / e as f64, member: vec![e as u8] }],
                 events: vec![(2 + e, vec![])],
+                stats: vec![(1, e, vec![e as u8]), (0, e, vec![100 + e as u8])],
                 finish: None,
             };
             s.commit_epoch(&c, 5).unwrap();
         }
+        let stats = s.stats(id).unwrap();
+        assert_eq!(stats.len(), 8);
+        assert_eq!(stats[0], (0, vec![101]));
+        assert_eq!(stats[4], (1, vec![1]), "by island, then epoch");
         assert_eq!(s.checkpoint(id, 0).unwrap(), Some((3, vec![33])));
         assert_eq!(s.inputs(id, 0, 3, 4).unwrap(), vec![vec![3], vec![4]]);
         assert!(s.inputs(id, 0, 2, 4).is_err(), "pruned below the checkpoint");

@@ -104,6 +104,12 @@ fn assert_same_as_local(client: &mut Client, id: &str, points: &PointSet, spec: 
     assert_eq!(r.generation, local.generations);
     assert_eq!(r.stop_reason, stop_reason_to_proto(local.stop) as i32);
     assert_eq!(job.generation, local.generations);
+    // The stored statistics are the local run's, so `result --plot` draws its curves.
+    let with = client.result_with(id, true).unwrap();
+    assert!(r.islands.is_empty(), "statistics only when asked");
+    let stats: Vec<Vec<trivolve_evolve::GenerationStats>> =
+        with.islands.iter().map(|i| i.generations.iter().map(trivolve_proto::stats_from_proto).collect()).collect();
+    assert_eq!(stats, local.stats);
 }
 
 #[test]

@@ -240,6 +240,46 @@ pub fn write_best(
     Ok(())
 }
 
+/// `--plot` and `--report` of a job's result (fetched with its statistics):
+/// the convergence plot drawn by the same code as `trivolve optimize --plot`,
+/// and the report with the same fields where the cluster knows them (no
+/// initial best; the coordinator keeps at most `MAX_STATS_PER_JOB`
+/// generation statistics per job).
+pub fn write_curves(
+    r: &v1::JobResult,
+    job: &v1::Job,
+    spec: &RunSpec,
+    plot_path: Option<&Path>,
+    report_path: Option<&Path>,
+) -> Result<(), CliError> {
+    let stats: Vec<Vec<trivolve_evolve::GenerationStats>> =
+        r.islands.iter().map(|i| i.generations.iter().map(trivolve_proto::stats_from_proto).collect()).collect();
+    if let Some(path) = plot_path {
+        output::write_file(path, &crate::plot::convergence_svg(&stats, &spec.objective.to_string()))?;
+    }
+    if let Some(path) = report_path {
+        let report = serde_json::json!({
+            "trivolve_version": env!("CARGO_PKG_VERSION"),
+            "job_id": r.job_id,
+            "name": job.name,
+            "state": state_name(r.state),
+            "objective": spec.objective.to_string(),
+            "seed": spec.seed,
+            "evolve": spec.evolve,
+            "archipelago": spec.archipelago,
+            "termination": spec.termination,
+            "stop": trivolve_proto::stop_reason_from_proto(r.stop_reason)
+                .map_or_else(|| serde_json::json!(stop_name(r.stop_reason)), |s| serde_json::json!(s)),
+            "generations": r.generation,
+            "best_cost": r.cost,
+            "best_island": r.island,
+            "islands": stats,
+        });
+        output::write_file(path, &(serde_json::to_string_pretty(&report).unwrap_or_default() + "\n"))?;
+    }
+    Ok(())
+}
+
 /// A few lines about a result, for people.
 pub fn result_summary(r: &v1::JobResult) -> String {
     let mut s = format!(

@@ -4,7 +4,7 @@
 
 use std::path::PathBuf;
 
-use super::cluster::{result_summary, run_spec, status_error, write_best, ClientArgs};
+use super::cluster::{result_summary, run_spec, status_error, write_best, write_curves, ClientArgs};
 use crate::{output, CliError};
 
 #[derive(Debug, clap::Args)]
@@ -19,12 +19,21 @@ pub struct Args {
     /// The best mesh as SVG.
     #[arg(long)]
     pub svg: Option<PathBuf>,
+    /// The convergence plot (SVG) of every island, as `trivolve optimize --plot`.
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
+    /// The run report (JSON) with every island's per-generation statistics.
+    #[arg(long)]
+    pub report: Option<PathBuf>,
 }
 
 pub fn run(args: Args) -> Result<(), CliError> {
     let mut client = args.client.connect()?;
-    let result = client.result(&args.job).map_err(status_error)?;
+    let curves = args.plot.is_some() || args.report.is_some();
+    let result = client.result_with(&args.job, curves).map_err(status_error)?;
     let job = client.job(&args.job).map_err(status_error)?;
-    write_best(&result, &run_spec(&job)?, args.output.as_deref(), args.svg.as_deref())?;
+    let spec = run_spec(&job)?;
+    write_best(&result, &spec, args.output.as_deref(), args.svg.as_deref())?;
+    write_curves(&result, &job, &spec, args.plot.as_deref(), args.report.as_deref())?;
     output::write_or_stdout(None, &result_summary(&result))
 }

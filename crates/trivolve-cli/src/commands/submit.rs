@@ -8,7 +8,7 @@ use std::path::PathBuf;
 
 use trivolve_proto::v1;
 
-use super::cluster::{result_summary, run_spec, status_error, write_best, ClientArgs};
+use super::cluster::{result_summary, run_spec, status_error, write_best, write_curves, ClientArgs};
 use super::optimize::RunOptions;
 use super::watch::follow;
 use crate::{input, CliError};
@@ -36,6 +36,12 @@ pub struct Args {
     /// With --wait: the best mesh as SVG.
     #[arg(long, requires = "wait")]
     pub svg: Option<PathBuf>,
+    /// With --wait: the convergence plot (SVG), as `trivolve optimize --plot`.
+    #[arg(long, requires = "wait")]
+    pub plot: Option<PathBuf>,
+    /// With --wait: the run report (JSON), as `trivolve result --report`.
+    #[arg(long, requires = "wait")]
+    pub report: Option<PathBuf>,
     /// No progress bar and no summary.
     #[arg(long, short = 'q')]
     pub quiet: bool,
@@ -65,8 +71,10 @@ pub fn run(args: Args) -> Result<(), CliError> {
     if args.wait {
         say_on_ctrl_c_the_job_keeps_running(id.clone());
         let job = follow(&mut client, &id, args.quiet)?;
-        let result = client.result(&id).map_err(status_error)?;
-        write_best(&result, &run_spec(&job)?, args.output.as_deref(), args.svg.as_deref())?;
+        let result = client.result_with(&id, args.plot.is_some() || args.report.is_some()).map_err(status_error)?;
+        let spec = run_spec(&job)?;
+        write_best(&result, &spec, args.output.as_deref(), args.svg.as_deref())?;
+        write_curves(&result, &job, &spec, args.plot.as_deref(), args.report.as_deref())?;
         if !args.quiet {
             eprint!("{}", result_summary(&result));
         }
