@@ -73,18 +73,65 @@ fn cluster_commands_give_the_bytes_of_trivolve_optimize() {
     let g = run(d, None, &["generate", "--dist", "uniform", "-n", "60", "--seed", "2", "-o", "pts.txt"]);
     assert_eq!(g.code, 0, "{}", g.stderr);
 
-    let mut args = vec!["submit", "pts.txt", "--wait", "-o", "cluster.json", "--svg", "cluster.svg", "-q"];
+    let mut args = vec![
+        "submit",
+        "pts.txt",
+        "--wait",
+        "-o",
+        "cluster.json",
+        "--svg",
+        "cluster.svg",
+        "--plot",
+        "cluster-plot.svg",
+        "--report",
+        "cluster-report.json",
+        "-q",
+    ];
     args.extend(FLAGS);
     let s = run(d, Some(&url), &args);
     assert_eq!(s.code, 0, "{}", s.stderr);
     assert_eq!(s.stdout.lines().last(), Some("job-1"), "the job id is the last line: {:?}", s.stdout);
 
-    let mut args = vec!["optimize", "pts.txt", "-o", "local.json", "--svg", "local.svg", "-q"];
+    let mut args = vec![
+        "optimize",
+        "pts.txt",
+        "-o",
+        "local.json",
+        "--svg",
+        "local.svg",
+        "--plot",
+        "local-plot.svg",
+        "--report",
+        "local-report.json",
+        "-q",
+    ];
     args.extend(FLAGS);
     assert_eq!(run(d, None, &args).code, 0);
     let read = |name: &str| std::fs::read(d.join(name)).unwrap();
     assert_eq!(read("cluster.json"), read("local.json"), "BEST.json is byte-identical");
     assert_eq!(read("cluster.svg"), read("local.svg"));
+    assert_eq!(read("cluster-plot.svg"), read("local-plot.svg"), "the same convergence curves");
+    let json = |name: &str| -> serde_json::Value { serde_json::from_slice(&read(name)).unwrap() };
+    let (cluster_report, local_report) = (json("cluster-report.json"), json("local-report.json"));
+    assert_eq!(cluster_report["islands"], local_report["islands"]);
+    assert_eq!(cluster_report["best_cost"], local_report["best_cost"]);
+    assert_eq!(cluster_report["trivolve_version"], env!("CARGO_PKG_VERSION"));
+    assert_eq!(json("local.json")["trivolve_version"], env!("CARGO_PKG_VERSION"));
+    let r = run(d, Some(&url), &["result", "job-1", "--plot", "again-plot.svg"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert_eq!(read("again-plot.svg"), read("local-plot.svg"));
+    // --threads is the worker's.
+    let t = run(d, Some(&url), &["submit", "pts.txt", "--threads", "2"]);
+    assert_eq!(t.code, 2);
+    assert!(
+        t.stderr.starts_with("trivolve: --threads: ") && t.stderr.contains("trivolve worker --threads"),
+        "{}",
+        t.stderr
+    );
+    // A scheme other than http(s) is refused before dialling.
+    let g = run(d, Some(&url.replacen("http", "grpcs", 1)), &["jobs"]);
+    assert_eq!(g.code, 2, "{}", g.stderr);
+    assert!(g.stderr.contains("http:// (plaintext) or https://"), "{}", g.stderr);
 
     let r = run(d, Some(&url), &["result", "job-1", "-o", "again.json"]);
     assert_eq!(r.code, 0, "{}", r.stderr);

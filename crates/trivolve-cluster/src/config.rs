@@ -84,6 +84,10 @@ pub struct CoordinatorConfig {
     /// Times an island's epoch may be lost with its worker (or refused by
     /// it) before the job fails; bounds the damage of a job that kills workers.
     pub max_attempts: u32,
+    /// Finished jobs keep their bulky data (statistics, events, island
+    /// bests) this long; then only their row, spec, points, result and final
+    /// event (see `Store::prune_finished`).
+    pub retain_finished: Duration,
     /// The most threads a worker is believed to have (`Hello.threads` above
     /// it counts as this many), so that a worker claiming more cannot attract
     /// every island.
@@ -116,6 +120,7 @@ impl CoordinatorConfig {
             max_running_jobs: 16,
             max_attempts: 5,
             max_worker_threads: 256,
+            retain_finished: Duration::from_secs(7 * 24 * 3600),
             client_tokens: Vec::new(),
             worker_tokens: Vec::new(),
             insecure: false,

@@ -61,6 +61,9 @@ pub(crate) type WorkerTx = mpsc::UnboundedSender<Result<v1::CoordinatorMessage, 
 /// How often timeouts are checked.
 const TICK: Duration = Duration::from_millis(100);
 
+/// How often finished jobs past `retain_finished` are pruned.
+const PRUNE_EVERY: Duration = Duration::from_secs(3600);
+
 /// A validated job, ready to store.
 pub(crate) struct Submission {
     pub name: String,
@@ -309,6 +312,8 @@ pub(crate) struct Engine {
     next_task: u64,
     /// Workers whose stream turned out to be closed while sending.
     dead: Vec<WorkerId>,
+    /// When finished jobs were last pruned (`None`: not yet).
+    pruned: Option<Instant>,
     timings: EpochTimings,
 }
 
@@ -323,6 +328,7 @@ impl Engine {
             queue: VecDeque::new(),
             next_task: 1,
             dead: Vec::new(),
+            pruned: None,
             timings: EpochTimings::default(),
         }
     }
@@ -855,6 +861,14 @@ impl Engine {
 
     fn tick(&mut self) -> Result<(), StoreError> {
         let now = Instant::now();
+        if self.pruned.is_none_or(|t| now.duration_since(t) >= PRUNE_EVERY) {
+            self.pruned = Some(now);
+            let before = now_ms().saturating_sub(self.cfg.retain_finished.as_millis() as i64);
+            let removed = self.store.prune_finished(before)?;
+            if removed > 0 {
+                tracing::info!(rows = removed, "finished jobs' statistics and events pruned (--retain-finished)");
+            }
+        }
         let silent: Vec<WorkerId> = self
             .workers
             .iter()

@@ -474,6 +474,34 @@ impl Store {
         Ok(())
     }
 
+    /// Drops the bulky data of jobs that finished before `before_ms` (their
+    /// per-generation statistics, every event but the last, every island's
+    /// best but the lowest), keeping what `GetJob`, `GetResult` and
+    /// `WatchJob` need to answer: the row, spec, points, result and final
+    /// event. Idempotent; returns the rows removed.
+    pub fn prune_finished(&mut self, before_ms: i64) -> Result<usize, StoreError> {
+        let tx = self.conn.transaction()?;
+        let old = "SELECT id FROM jobs WHERE finished_ms > 0 AND finished_ms < ?1";
+        let mut n = tx.execute(&format!("DELETE FROM stats WHERE job_id IN ({old})"), params![before_ms])?;
+        n += tx.execute(
+            &format!(
+                "DELETE FROM events WHERE job_id IN ({old})
+                 AND seq < (SELECT MAX(seq) FROM events AS e WHERE e.job_id = events.job_id)"
+            ),
+            params![before_ms],
+        )?;
+        n += tx.execute(
+            &format!(
+                "DELETE FROM island_best WHERE job_id IN ({old})
+                 AND island != (SELECT b.island FROM island_best AS b WHERE b.job_id = island_best.job_id
+                                ORDER BY b.cost, b.island LIMIT 1)"
+            ),
+            params![before_ms],
+        )?;
+        tx.commit()?;
+        Ok(n)
+    }
+
     /// Every stored `(island, IslandStats)` of a job, by island then epoch.
     pub fn stats(&self, id: JobId) -> Result<Vec<(u32, Vec<u8>)>, StoreError> {
         let mut st =
@@ -778,6 +806,7 @@ mod tests {
         assert_eq!(stats.len(), 8);
         assert_eq!(stats[0], (0, vec![101]));
         assert_eq!(stats[4], (1, vec![1]), "by island, then epoch");
+        assert_eq!(s.prune_finished(i64::MAX).unwrap(), 0, "a running job is never pruned");
         assert_eq!(s.checkpoint(id, 0).unwrap(), Some((3, vec![33])));
         assert_eq!(s.inputs(id, 0, 3, 4).unwrap(), vec![vec![3], vec![4]]);
         assert!(s.inputs(id, 0, 2, 4).is_err(), "pruned below the checkpoint");
@@ -789,11 +818,20 @@ mod tests {
         let f =
             Finish { state: JobState::Succeeded, stop_reason: 1, error: String::new(), result: Some(result.clone()) };
         s.finish_job(id, &f, 9, (7, vec![])).unwrap();
-        assert_eq!(s.result(id).unwrap(), Some(result));
+        assert_eq!(s.result(id).unwrap(), Some(result.clone()));
         assert!(s.checkpoint(id, 0).unwrap().is_none());
         assert!(s.inputs(id, 1, 4, 4).is_err());
         assert!(s.unfinished_jobs().unwrap().is_empty());
         assert_eq!(s.job(id).unwrap().unwrap().state, JobState::Succeeded);
+        // Past --retain-finished: statistics and all but the last event go, the result stays.
+        assert_eq!(s.prune_finished(9).unwrap(), 0, "finished at 9: not before 9");
+        assert!(s.prune_finished(10).unwrap() > 0);
+        assert!(s.stats(id).unwrap().is_empty());
+        assert_eq!(s.events_after(id, 0, 100).unwrap().len(), 1);
+        assert_eq!(s.last_event(id).unwrap(), 7);
+        assert_eq!(s.result(id).unwrap(), Some(result));
+        assert_eq!(s.bests(id).unwrap().len(), 1);
+        assert_eq!(s.prune_finished(10).unwrap(), 0, "idempotent");
     }
 
     #[test]

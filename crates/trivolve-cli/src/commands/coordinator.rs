@@ -39,6 +39,11 @@ pub struct Args {
     /// and by the islands queued on its worker) loses the worker its islands.
     #[arg(long, default_value_t = 600.0)]
     pub epoch_deadline: f64,
+    /// Days a finished job keeps its per-generation statistics, events and
+    /// island bests; after that only its result, spec, points and final
+    /// state remain (`result` still works, `--plot`/`--report` no longer).
+    #[arg(long, default_value_t = 7.0, value_name = "DAYS")]
+    pub retain_finished: f64,
     /// The most threads a worker is believed to have when islands are
     /// assigned (a worker claiming more counts as this many).
     #[arg(long, default_value_t = 256)]
@@ -113,6 +118,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
     cfg.epoch_deadline = seconds("--epoch-deadline", args.epoch_deadline)?;
     cfg.max_running_jobs = args.max_running_jobs.max(1);
     cfg.max_worker_threads = args.max_worker_threads.max(1);
+    cfg.retain_finished = seconds("--retain-finished", args.retain_finished * 86_400.0)?;
     cfg.client_tokens = args.client_tokens.as_deref().map(read_token_file).transpose()?.unwrap_or_default();
     cfg.worker_tokens = args.worker_tokens.as_deref().map(read_token_file).transpose()?.unwrap_or_default();
     cfg.insecure = args.insecure;
