@@ -65,8 +65,8 @@ pub enum StoreError {
     Corrupt(String),
     /// The store cannot be trusted; one line with the way out.
     #[error(
-        "{}: {why}; restore the data directory from a backup (README: Backups), or start on an empty store \
-         knowingly with --reset-store (the old files are kept aside)",
+        "{}: {why}; restore the data directory from a backup (SECURITY.md: The job store), or start on an \
+         empty store knowingly with --reset-store (the old files are kept aside)",
         path.display()
     )]
     Damaged { path: PathBuf, why: String },
@@ -356,7 +356,7 @@ impl Store {
     fn stamp(self, marker: &Path) -> Result<Store, StoreError> {
         self.conn.pragma_update(None, "user_version", SCHEMA_VERSION)?;
         if !marker.exists() {
-            std::fs::write(marker, "trivolve job store; see README: Backups\n")
+            std::fs::write(marker, "trivolve job store; see SECURITY.md: The job store\n")
                 .map_err(|source| StoreError::DataDir { path: marker.to_path_buf(), source })?;
         }
         Ok(self)
