@@ -882,6 +882,33 @@ mod tests {
     use trivolve_evolve::RunSpec;
     use trivolve_geom::generate;
 
+    fn answered(status: Status) -> Status {
+        let mut response = http::Response::new(());
+        status.add_header(response.headers_mut()).unwrap();
+        Status::from_header_map(name_the_message_limit(response, 1 << 20).headers()).unwrap()
+    }
+
+    #[test]
+    fn a_request_that_is_not_protobuf_is_answered_invalid_argument() {
+        let s = answered(Status::internal("failed to decode Protobuf message: invalid wire type value: 7"));
+        assert_eq!(s.code(), tonic::Code::InvalidArgument);
+        assert!(s.message().starts_with("malformed request: failed to decode"), "{}", s.message());
+        // Other internal errors stay what they are.
+        assert_eq!(answered(Status::internal("the engine stopped")).code(), tonic::Code::Internal);
+        let big = answered(Status::out_of_range("decoded message length too large: 9 > 1"));
+        assert_eq!(big.code(), tonic::Code::ResourceExhausted);
+        assert!(big.message().contains("--max-message-mib"));
+    }
+
+    #[test]
+    fn an_error_reply_echoes_at_most_a_little_of_the_input() {
+        let s = job_id(&"x".repeat(1 << 20)).unwrap_err();
+        assert!(s.message().len() < 200, "{} bytes", s.message().len());
+        assert!(s.message().starts_with("job_id: 'xxx"), "{}", s.message());
+        let long: Status = FieldError::new("spec.objective", "y".repeat(1 << 20)).into();
+        assert!(long.message().len() < 4100, "{} bytes", long.message().len());
+    }
+
     fn request(n: usize) -> v1::SubmitJobRequest {
         let pts = generate::uniform(n, 3);
         v1::SubmitJobRequest {
