@@ -24,8 +24,15 @@
 //! handlers through channels ([`Command`] in, worker messages and published
 //! events out).
 //!
+//! Nothing a worker sends is believed before [`check_epoch`]: meshes valid,
+//! costs finite and equal, bit for bit, to the engine's own full evaluation
+//! (`Job::problem`); a worker failing it is dropped and its islands move. A
+//! worker blaming the job (`JOB_ERROR`) is believed only after the engine's
+//! own check of what it sent, or a second worker agreeing.
+//!
 //! Scheduling: every island of every running job is assigned to a worker
-//! (fewest islands per announced thread first); jobs beyond
+//! (fewest islands per announced thread first, a claim counting at most
+//! `max_worker_threads`); jobs beyond
 //! `max_running_jobs` wait in submission order. A worker that joins gets
 //! islands moved to it at epoch boundaries, right after they checkpoint.
 
