@@ -385,6 +385,20 @@ fn job_message(row: &JobRow, live: Live, with_spec: bool) -> v1::Job {
     }
 }
 
+/// The stored per-epoch statistics joined into one `IslandStats` per island.
+fn island_stats(stored: &[(u32, Vec<u8>)]) -> Result<Vec<v1::IslandStats>, Status> {
+    use prost::Message;
+    let mut out: Vec<v1::IslandStats> = Vec::new();
+    for (island, bytes) in stored {
+        let part = v1::IslandStats::decode(bytes.as_slice()).map_err(internal)?;
+        match out.last_mut() {
+            Some(last) if last.island == *island => last.generations.extend(part.generations),
+            _ => out.push(v1::IslandStats { island: *island, generations: part.generations }),
+        }
+    }
+    Ok(out)
+}
+
 /// The objective's encoded size, checked before it is parsed.
 fn objective_bytes(req: &v1::SubmitJobRequest, limits: &Limits) -> Result<(), Status> {
     use prost::Message;
@@ -686,7 +700,8 @@ impl Jobs for JobsApi {
     async fn get_result(&self, request: Request<v1::GetResultRequest>) -> Result<Response<v1::JobResult>, Status> {
         use prost::Message;
         let id = job_id(&request.get_ref().job_id)?;
-        let (row, best, points) = read(&self.reader, move |s| {
+        let include_stats = request.get_ref().include_stats;
+        let (row, best, points, stats) = read(&self.reader, move |s| {
             let Some(row) = s.job(id)? else { return Ok(None) };
             let best = match s.result(id)? {
                 Some(r) => Some(r),
@@ -701,7 +716,8 @@ impl Jobs for JobsApi {
                     best
                 }
             };
-            Ok(Some((row, best, s.points(id)?)))
+            let stats = if include_stats { s.stats(id)? } else { Vec::new() };
+            Ok(Some((row, best, s.points(id)?, stats)))
         })
         .await?
         .ok_or_else(|| not_found(id))?;
@@ -734,6 +750,7 @@ impl Jobs for JobsApi {
                 stop_reason: row.stop_reason,
                 objective: run.objective.to_string(),
                 seed: run.seed,
+                islands: island_stats(&stats)?,
             })
         })
         .await
@@ -864,6 +881,33 @@ mod tests {
     use trivolve_criteria::Objective;
     use trivolve_evolve::RunSpec;
     use trivolve_geom::generate;
+
+    fn answered(status: Status) -> Status {
+        let mut response = http::Response::new(());
+        status.add_header(response.headers_mut()).unwrap();
+        Status::from_header_map(name_the_message_limit(response, 1 << 20).headers()).unwrap()
+    }
+
+    #[test]
+    fn a_request_that_is_not_protobuf_is_answered_invalid_argument() {
+        let s = answered(Status::internal("failed to decode Protobuf message: invalid wire type value: 7"));
+        assert_eq!(s.code(), tonic::Code::InvalidArgument);
+        assert!(s.message().starts_with("malformed request: failed to decode"), "{}", s.message());
+        // Other internal errors stay what they are.
+        assert_eq!(answered(Status::internal("the engine stopped")).code(), tonic::Code::Internal);
+        let big = answered(Status::out_of_range("decoded message length too large: 9 > 1"));
+        assert_eq!(big.code(), tonic::Code::ResourceExhausted);
+        assert!(big.message().contains("--max-message-mib"));
+    }
+
+    #[test]
+    fn an_error_reply_echoes_at_most_a_little_of_the_input() {
+        let s = job_id(&"x".repeat(1 << 20)).unwrap_err();
+        assert!(s.message().len() < 200, "{} bytes", s.message().len());
+        assert!(s.message().starts_with("job_id: 'xxx"), "{}", s.message());
+        let long: Status = FieldError::new("spec.objective", "y".repeat(1 << 20)).into();
+        assert!(long.message().len() < 4100, "{} bytes", long.message().len());
+    }
 
     fn request(n: usize) -> v1::SubmitJobRequest {
         let pts = generate::uniform(n, 3);

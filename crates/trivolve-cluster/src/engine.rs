@@ -24,8 +24,15 @@
 //! handlers through channels ([`Command`] in, worker messages and published
 //! events out).
 //!
+//! Nothing a worker sends is believed before [`check_epoch`]: meshes valid,
+//! costs finite and equal, bit for bit, to the engine's own full evaluation
+//! (`Job::problem`); a worker failing it is dropped and its islands move. A
+//! worker blaming the job (`JOB_ERROR`) is believed only after the engine's
+//! own check of what it sent, or a second worker agreeing.
+//!
 //! Scheduling: every island of every running job is assigned to a worker
-//! (fewest islands per announced thread first); jobs beyond
+//! (fewest islands per announced thread first, a claim counting at most
+//! `max_worker_threads`); jobs beyond
 //! `max_running_jobs` wait in submission order. A worker that joins gets
 //! islands moved to it at epoch boundaries, right after they checkpoint.
 
@@ -45,7 +52,7 @@ use trivolve_proto::v1::{
 };
 use trivolve_proto::{
     checkpoint_from_proto, member_from_proto, points_to_proto, run_spec_from_job_spec, stats_from_proto,
-    stop_reason_to_proto,
+    stats_to_proto, stop_reason_to_proto,
 };
 
 use crate::config::CoordinatorConfig;
@@ -60,6 +67,9 @@ pub(crate) type WorkerTx = mpsc::UnboundedSender<Result<v1::CoordinatorMessage, 
 
 /// How often timeouts are checked.
 const TICK: Duration = Duration::from_millis(100);
+
+/// How often finished jobs past `retain_finished` are pruned.
+const PRUNE_EVERY: Duration = Duration::from_secs(3600);
 
 /// A validated job, ready to store.
 pub(crate) struct Submission {
@@ -309,6 +319,8 @@ pub(crate) struct Engine {
     next_task: u64,
     /// Workers whose stream turned out to be closed while sending.
     dead: Vec<WorkerId>,
+    /// When finished jobs were last pruned (`None`: not yet).
+    pruned: Option<Instant>,
     timings: EpochTimings,
 }
 
@@ -323,6 +335,7 @@ impl Engine {
             queue: VecDeque::new(),
             next_task: 1,
             dead: Vec::new(),
+            pruned: None,
             timings: EpochTimings::default(),
         }
     }
@@ -855,6 +868,14 @@ impl Engine {
 
     fn tick(&mut self) -> Result<(), StoreError> {
         let now = Instant::now();
+        if self.pruned.is_none_or(|t| now.duration_since(t) >= PRUNE_EVERY) {
+            self.pruned = Some(now);
+            let before = now_ms().saturating_sub(self.cfg.retain_finished.as_millis() as i64);
+            let removed = self.store.prune_finished(before)?;
+            if removed > 0 {
+                tracing::info!(rows = removed, "finished jobs' statistics and events pruned (--retain-finished)");
+            }
+        }
         let silent: Vec<WorkerId> = self
             .workers
             .iter()
@@ -1191,6 +1212,18 @@ impl Engine {
                 })
                 .collect(),
             events: vec![(seq, progress.encode_to_vec())],
+            stats: {
+                let keep = crate::store::MAX_STATS_PER_JOB / (done.len().max(1) as u64);
+                done.iter()
+                    .enumerate()
+                    .filter_map(|(i, d)| {
+                        let generations: Vec<v1::GenerationStats> =
+                            d.stats.iter().filter(|s| s.generation <= keep).map(stats_to_proto).collect();
+                        (!generations.is_empty())
+                            .then(|| (i as u32, e, v1::IslandStats { island: i as u32, generations }.encode_to_vec()))
+                    })
+                    .collect()
+            },
             finish: None,
         };
         let t = Instant::now();
