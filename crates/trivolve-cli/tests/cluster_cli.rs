@@ -110,7 +110,14 @@ fn cluster_commands_give_the_bytes_of_trivolve_optimize() {
     let read = |name: &str| std::fs::read(d.join(name)).unwrap();
     assert_eq!(read("cluster.json"), read("local.json"), "BEST.json is byte-identical");
     assert_eq!(read("cluster.svg"), read("local.svg"));
-    assert_eq!(read("cluster-plot.svg"), read("local-plot.svg"), "the same convergence curves");
+    // The same curves and Delaunay line; only the local plot knows the best
+    // initial member's cost.
+    let text = |name: &str| String::from_utf8(read(name)).unwrap();
+    let delaunay_label = |svg: &str| svg.lines().find(|l| l.contains(">Delaunay ")).map(str::to_owned);
+    let (cluster_plot, local_plot) = (text("cluster-plot.svg"), text("local-plot.svg"));
+    assert!(delaunay_label(&local_plot).is_some());
+    assert_eq!(delaunay_label(&cluster_plot), delaunay_label(&local_plot), "the same Delaunay reference");
+    assert!(local_plot.contains(">best initial ") && !cluster_plot.contains(">best initial "));
     let json = |name: &str| -> serde_json::Value { serde_json::from_slice(&read(name)).unwrap() };
     let (cluster_report, local_report) = (json("cluster-report.json"), json("local-report.json"));
     assert_eq!(cluster_report["islands"], local_report["islands"]);
@@ -119,7 +126,7 @@ fn cluster_commands_give_the_bytes_of_trivolve_optimize() {
     assert_eq!(json("local.json")["trivolve_version"], env!("CARGO_PKG_VERSION"));
     let r = run(d, Some(&url), &["result", "job-1", "--plot", "again-plot.svg"]);
     assert_eq!(r.code, 0, "{}", r.stderr);
-    assert_eq!(read("again-plot.svg"), read("local-plot.svg"));
+    assert_eq!(read("again-plot.svg"), read("cluster-plot.svg"));
     // --threads is the worker's.
     let t = run(d, Some(&url), &["submit", "pts.txt", "--threads", "2"]);
     assert_eq!(t.code, 2);

@@ -673,6 +673,7 @@ mod tests {
                     init_flips: if flips { FlipPolicy::Delaunay } else { FlipPolicy::None },
                     seed_delaunay,
                     validate_individuals: false,
+                    init: Default::default(),
                     local: if seed_delaunay { LocalSearch::default() } else { LocalSearch::off() },
                 }
             });

@@ -202,6 +202,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use trivolve_criteria::Objective;
 
     fn write_points(dir: &tempfile::TempDir, name: &str, pts: &[(f64, f64)]) -> PathBuf {
         let path = dir.path().join(name);

@@ -254,7 +254,17 @@ pub fn write_curves(
     let stats: Vec<Vec<trivolve_evolve::GenerationStats>> =
         r.islands.iter().map(|i| i.generations.iter().map(trivolve_proto::stats_from_proto).collect()).collect();
     if let Some(path) = plot_path {
-        output::write_file(path, &crate::plot::convergence_svg(&stats, &spec.objective.to_string()))?;
+        // The Delaunay reference line as in the local plot; the coordinator
+        // does not know the initial populations' best, so that line is absent.
+        let reference = trivolve_geom::delaunay(result_mesh(r)?.points());
+        let title = spec.objective.to_string();
+        let input = crate::plot::PlotInput {
+            stats: &stats,
+            title: &title,
+            delaunay: Some(spec.problem(&reference).cost(&reference)),
+            initial: None,
+        };
+        output::write_file(path, &crate::plot::convergence_svg(&input))?;
     }
     if let Some(path) = report_path {
         let report = serde_json::json!({

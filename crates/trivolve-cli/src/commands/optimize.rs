@@ -9,7 +9,7 @@ use std::time::{Duration, Instant};
 use clap::ValueEnum;
 use serde_json::{json, Map, Value};
 use trivolve_baselines::{seed_members, Seed, SeedList};
-use trivolve_criteria::Criterion;
+use trivolve_criteria::{Criterion, Objective};
 use trivolve_evolve::{
     ArchipelagoSpec, CrossoverKind, EvolveSpec, LocalRun, RunResult, RunSpec, Selection, Stagnation, StopFlag,
     Termination, Topology,
