@@ -64,7 +64,12 @@ impl SeedList {
         SeedList(Vec::new())
     }
 
-    /// Every member that applies to `objective` (the default).
+    /// Delaunay alone.
+    pub fn delaunay() -> SeedList {
+        SeedList(vec![Seed::Delaunay])
+    }
+
+    /// Every member that applies to `objective`.
     pub fn all_for(objective: &Objective) -> SeedList {
         SeedList(Seed::ALL.into_iter().filter(|s| s.applies(objective)).collect())
     }

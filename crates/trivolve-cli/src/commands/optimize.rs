@@ -27,9 +27,8 @@ pub enum Preset {
     /// The paper: population 50, 100 generations, p_c 0.25, p_m 0.001, reduced
     /// crossover, roulette, no elitism, one island.
     Paper,
-    /// trivolve's defaults: the paper's operators with one elite, seeded
-    /// members (Delaunay, greedy, and the exact MWT for objectives with mw;
-    /// see --initial), and 4 islands on a ring.
+    /// trivolve's defaults: the paper's operators with one elite, a
+    /// Delaunay-seeded member (see --initial), and 4 islands on a ring.
     Default,
 }
 
@@ -100,7 +99,9 @@ pub struct RunOptions {
     /// Seeded initial members of every island, comma-separated: delaunay,
     /// greedy, mwt (the exact minimum weight triangulation, when it certifies
     /// within its work bounds; objectives that weight mw only), or none.
-    /// Default: every one that applies to the objective; none with --preset paper.
+    /// Default: delaunay (none with --preset paper); greedy and mwt on request
+    /// (the cluster does not build them yet, and a default must give the same
+    /// bytes there).
     #[arg(long, value_name = "LIST")]
     pub initial: Option<String>,
 }
@@ -209,14 +210,18 @@ impl RunOptions {
         Ok(RunSpec { objective, evolve, archipelago, termination, seed: self.seed })
     }
 
-    /// The seeded initial members: `--initial`, else every one that applies
-    /// to the objective (none for `--preset paper`). `mwt` for an objective
-    /// without `mw` is bad input.
+    /// The seeded initial members: `--initial`, else Delaunay (none for
+    /// `--preset paper`). `mwt` for an objective without `mw` is bad input.
+    ///
+    /// The default is not yet every member that applies
+    /// ([`SeedList::all_for`]): a cluster job carries only the Delaunay seed
+    /// (`seed_delaunay`), and `trivolve submit` with default options must give
+    /// the bytes of `trivolve optimize`.
     pub fn initial(&self, objective: &Objective) -> Result<SeedList, CliError> {
         match (&self.initial, self.preset) {
             (Some(text), _) => SeedList::parse(text, objective).map_err(|e| CliError::input(format!("--initial: {e}"))),
             (None, Preset::Paper) => Ok(SeedList::none()),
-            (None, Preset::Default) => Ok(SeedList::all_for(objective)),
+            (None, Preset::Default) => Ok(SeedList::delaunay()),
         }
     }
 }
@@ -381,9 +386,9 @@ mod tests {
     }
 
     #[test]
-    fn initial_members_default_to_all_that_apply_and_to_none_in_the_paper_preset() {
-        assert_eq!(initial(&["--objective", "mw"]), "delaunay,greedy,mwt");
-        assert_eq!(initial(&["--objective", "0.5*mamis + 0.5*msr"]), "delaunay,greedy");
+    fn initial_members_default_to_delaunay_and_to_none_in_the_paper_preset() {
+        assert_eq!(initial(&["--objective", "mw"]), "delaunay");
+        assert_eq!(initial(&["--objective", "mw", "--initial", "mwt,greedy"]), "mwt,greedy");
         assert_eq!(initial(&["--objective", "mw", "--preset", "paper"]), "none");
         assert_eq!(initial(&["--objective", "mw", "--preset", "paper", "--initial", "greedy"]), "greedy");
         assert_eq!(initial(&["--initial", "none"]), "none");

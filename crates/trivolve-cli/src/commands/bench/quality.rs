@@ -31,7 +31,7 @@ use std::time::Instant;
 
 use clap::Parser;
 use indicatif::ProgressBar;
-use trivolve_baselines::{costs_agree, for_each_triangulation, greedy, hill_climb, solve, Method, Solution};
+use trivolve_baselines::{costs_agree, for_each_triangulation, greedy, hill_climb, solve, Method, SeedList, Solution};
 use trivolve_criteria::{Criterion, Evaluator, Objective};
 use trivolve_evolve::{LocalRun, StopFlag};
 use trivolve_geom::generate::Distribution;
@@ -178,11 +178,17 @@ fn optimize_flags(objective: &str, preset: &str, seed: &str, budget: &str) -> Ve
     .collect()
 }
 
-/// `--initial` of the optimizer runs on `objective`: on `mw` Delaunay alone,
-/// so the table measures the evolution and not the exact MWT seeded
-/// (the issue's goal is stated so); elsewhere each preset's default.
-fn initial_flag(objective: &str) -> Option<&'static str> {
-    (objective == Criterion::Mw.code()).then_some("delaunay")
+/// `--initial` of the default preset's runs on `objective`: on `mw`
+/// Delaunay alone, so the table measures the evolution and not the exact
+/// MWT seeded (the issue's goal is stated so); elsewhere every member that
+/// applies (Delaunay, greedy, the MWT when the objective weights `mw`).
+fn initial_flag(objective: &Objective) -> String {
+    let plain_mw = objective.terms().len() == 1 && objective.terms()[0].criterion == Criterion::Mw;
+    if plain_mw {
+        SeedList::delaunay().to_string()
+    } else {
+        SeedList::all_for(objective).to_string()
+    }
 }
 
 /// `trivolve optimize`'s run options, parsed from flags exactly as the command parses them.
@@ -288,8 +294,8 @@ fn run_all(pool: &rayon::ThreadPool, case: &Case, objective: &str) -> Result<Vec
 
 fn run_ga(pool: &rayon::ThreadPool, case: &Case, objective: &str, preset: &str) -> Result<Outcome, CliError> {
     let mut flags = optimize_flags(objective, preset, &case.seed.to_string(), &case.budget.to_string());
-    if let (Some(initial), "default") = (initial_flag(objective), preset) {
-        flags.extend(["--initial".to_string(), initial.to_string()]);
+    if preset == "default" {
+        flags.extend(["--initial".to_string(), initial_flag(&parse_objective(objective)?)]);
     }
     let parsed = OptimizeFlags::try_parse_from(std::iter::once("optimize".to_string()).chain(flags))
         .map_err(|e| CliError::check(format!("bench quality: optimizer flags: {e}")))?;
@@ -742,9 +748,9 @@ fn report(
     let _ = writeln!(
         md,
         "Made by `{command}` ({seconds:.0} s). Every optimizer run is `trivolve optimize POINTS {} --threads 1` with \
-         `--preset paper` and with `--preset default` (its seeded members: on `mw` `--initial delaunay`, so the \
-         table measures the evolution and not the exact MWT seeded; elsewhere its default, every member that \
-         applies), stopped by the wall-time budget B (checked between epochs; the seeded members are built \
+         `--preset paper` and with `--preset default` (seeded members: on `mw` `--initial delaunay`, so the \
+         table measures the evolution and not the exact MWT seeded; elsewhere every member that applies, \
+         `--initial delaunay,greedy` plus `mwt` when the objective weights `mw`), stopped by the wall-time budget B (checked between epochs; the seeded members are built \
          before it starts, their time counts in s). \
          The peers, at equal wall time: the Delaunay and greedy triangulations (computed once), first-improvement \
          flip hill-climbing from Delaunay until no flip improves (`trivolve baseline --method hill-climb --seed S`; \
@@ -925,6 +931,13 @@ mod tests {
         assert_eq!(o.best_at(0.5), None);
         assert_eq!(o.best_at(2.5), Some(3.0));
         assert_eq!(o.best_at(9.0), Some(1.0));
+    }
+
+    #[test]
+    fn the_defaults_seed_every_member_that_applies_but_the_exact_mwt_on_plain_mw() {
+        assert_eq!(initial_flag(&parse_objective("mw").unwrap()), "delaunay");
+        assert_eq!(initial_flag(&parse_objective(FIGURES[0].1).unwrap()), "delaunay,greedy,mwt");
+        assert_eq!(initial_flag(&parse_objective("mamia").unwrap()), "delaunay,greedy");
     }
 
     #[test]
