@@ -11,18 +11,28 @@ use trivolve_baselines::{anneal_observed, AnnealOptions, AnnealResult, BaselineE
 use trivolve_criteria::Evaluator;
 use trivolve_geom::Triangulation;
 
-/// Attempts of the calibration run: about 5-20 ms at any size, long against
-/// the O(N) setup of the incremental state for N <= 10^4.
+/// The calibration's largest run of flip attempts (about 5-20 ms at any
+/// size, long against the O(N) setup of the incremental state for N <= 10^4).
 const CALIBRATION_FLIPS: u64 = 1 << 15;
 
-/// How many flip attempts fit into `seconds` on this machine, measured by an
-/// annealing run of [`CALIBRATION_FLIPS`] attempts from `start`, and the
-/// seconds that measurement took (part of the budget).
+/// How many flip attempts fit into `seconds` on this machine, and the
+/// seconds the measurement took (part of the budget). Measured by annealing
+/// runs from `start` of 1,024 attempts, then 4 times more, until one lasts a
+/// twentieth of the budget or [`CALIBRATION_FLIPS`] attempts, so a small
+/// budget is not spent measuring.
 pub fn calibrate(start: &Triangulation, eval: &Evaluator, seconds: f64) -> Result<(u64, f64), BaselineError> {
     let started = Instant::now();
-    anneal_observed(start.clone(), eval, &AnnealOptions::new(CALIBRATION_FLIPS, 0), |_, _| {})?;
+    let mut flips = 1 << 10;
+    let rate = loop {
+        let run = Instant::now();
+        anneal_observed(start.clone(), eval, &AnnealOptions::new(flips, 0), |_, _| {})?;
+        let took = run.elapsed().as_secs_f64();
+        if took >= seconds / 20.0 || flips >= CALIBRATION_FLIPS {
+            break flips as f64 / took.max(1e-9);
+        }
+        flips *= 4;
+    };
     let spent = started.elapsed().as_secs_f64();
-    let rate = CALIBRATION_FLIPS as f64 / spent.max(1e-9);
     Ok((((seconds - spent).max(0.0) * rate) as u64, spent))
 }
 

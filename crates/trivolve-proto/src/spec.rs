@@ -653,6 +653,8 @@ mod tests {
                     elitism,
                     init_flips: if flips { FlipPolicy::Delaunay } else { FlipPolicy::None },
                     seed_delaunay,
+                    // Not carried by the proto yet (wt/run's InitKind): the default round-trips.
+                    init: Default::default(),
                     validate_individuals: false,
                 }
             });

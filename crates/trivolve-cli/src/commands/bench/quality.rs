@@ -70,6 +70,11 @@ struct SuiteDef {
 }
 
 /// Budgets grow linearly with N (0.8 s per 100 points from N = 100).
+///
+/// Runtime: three runs spend the budget per set and objective (anneal and
+/// both presets), so 3 x 6 objectives x (25 sets x 7 s + 15 sets x 64 s)
+/// plus 30 small sets x 20 objectives x 3 x 0.05 s: about 5.7 hours, 6-6.5
+/// with the exact MWTs, the hill-climbs and the epochs run past B.
 const FULL: SuiteDef = SuiteDef {
     large: &[
         Part {
@@ -725,8 +730,9 @@ fn header(md: &mut String, lead: &[&str]) {
     let methods: Vec<&str> = Runner::ALL.iter().map(|r| r.header()).collect();
     let _ = writeln!(md, "| {} | {} |", lead.join(" | "), methods.join(" | "));
     let columns = lead.len() + methods.iter().map(|m| m.split('|').count()).sum::<usize>();
-    let align: Vec<&str> =
-        (0..columns).map(|c| if lead.get(c) == Some(&"distribution") { "---" } else { "---:" }).collect();
+    let align: Vec<&str> = (0..columns)
+        .map(|c| if matches!(lead.get(c), Some(&"distribution" | &"objective")) { "---" } else { "---:" })
+        .collect();
     let _ = writeln!(md, "|{}|", align.join("|"));
 }
 
