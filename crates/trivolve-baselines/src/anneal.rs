@@ -29,7 +29,9 @@
 //! 0.56 % at 1e-12, 0.27 % at 1e-30, 0.13 % at 1e-120, 0.17-0.18 % at
 //! 1e-200 and 1e-300 (the circle set dominates: 2.1 %, 1.0 %, 0.45 %, 0.65 %);
 //! on the mixtures 1e-120 is the best or within 0.03 points of it on every
-//! set. Hence `start_acceptance` 0.5, `end_acceptance` 1e-120.
+//! set. With 8,000 attempts per point the order holds (`mw`: 0.20 % at
+//! 1e-30, 0.13 % at 1e-120, 0.13 % at 1e-200). Hence `start_acceptance` 0.5,
+//! `end_acceptance` 1e-120.
 //!
 //! **Budget and determinism.** The budget is a count of flip attempts, never a
 //! clock: the result is a function of the start, the objective, the options
