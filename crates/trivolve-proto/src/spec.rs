@@ -672,6 +672,8 @@ mod tests {
                     elitism,
                     init_flips: if flips { FlipPolicy::Delaunay } else { FlipPolicy::None },
                     seed_delaunay,
+                    // Not carried by the proto yet (wt/run's InitKind): the default round-trips.
+                    init: Default::default(),
                     validate_individuals: false,
                     init: Default::default(),
                     local: if seed_delaunay { LocalSearch::default() } else { LocalSearch::off() },
