@@ -23,7 +23,9 @@ use trivolve_geom::{delaunay, random_insertion, PointSet, Triangulation};
 
 use trivolve_criteria::{Evaluator, IncrementalCost};
 
-use crate::crossover::crossover;
+use trivolve_local::{partition_crossover, Items};
+
+use crate::crossover::{crossover, CrossoverOutcome};
 use crate::memetic::{improve, keeps_state};
 use crate::mutation::{mutate, mutate_priced};
 use crate::selection::select;
@@ -319,6 +321,10 @@ impl<P: Problem + ?Sized> Island<P> {
         let pairs: Vec<(usize, usize)> = crossing.chunks_exact(2).map(|c| (c[0], c[1])).collect();
 
         let population = &self.population;
+        let points = population[0].tri.points().clone();
+        let partition = memetic_evaluator(&*self.problem, spec)
+            .filter(|_| spec.local.partition_crossover)
+            .and_then(|eval| Items::new(eval, points.points()).ok());
         let outcomes: Vec<_> = pairs
             .par_iter()
             .map(|&(k1, k2)| {
@@ -326,6 +332,10 @@ impl<P: Problem + ?Sized> Island<P> {
                     return None;
                 }
                 let (f, m) = (&population[parents[k1]].tri, &population[parents[k2]].tri);
+                if let Some(child) = partition.as_ref().and_then(|items| partition_crossover(f, m, items)) {
+                    // One child; the second parent survives.
+                    return Some(CrossoverOutcome { children: [Some(child), None], incomplete: 0 });
+                }
                 Some(crossover(f, m, spec.crossover, &mut member_rng(seeds[k1], 1)))
             })
             .collect();

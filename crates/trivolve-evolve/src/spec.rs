@@ -77,17 +77,32 @@ pub struct LocalSearch {
     /// The window's number of triangles is drawn from `window_min..=window_max`.
     pub window_min: u32,
     pub window_max: u32,
+    /// Crossover by regions (the parents' shared edges cut the hull; each
+    /// region from the parent that is better there) for objectives that
+    /// decompose; the DeWall crossover for the others and when the parents
+    /// do not differ usefully.
+    pub partition_crossover: bool,
 }
 
 impl LocalSearch {
     /// No local search: the paper's operators alone.
     pub fn off() -> Self {
-        LocalSearch { incremental: false, p_local: 0.0, descent_flips: 0, windows: 0, window_min: 6, window_max: 6 }
+        LocalSearch {
+            incremental: false,
+            p_local: 0.0,
+            descent_flips: 0,
+            windows: 0,
+            window_min: 6,
+            window_max: 6,
+            partition_crossover: false,
+        }
     }
 
     /// Whether any memetic operator runs (incremental pricing included).
     pub fn active(&self) -> bool {
-        self.incremental || (self.p_local > 0.0 && (self.descent_flips > 0 || self.windows > 0))
+        self.incremental
+            || self.partition_crossover
+            || (self.p_local > 0.0 && (self.descent_flips > 0 || self.windows > 0))
     }
 
     pub fn validate(&self) -> Result<(), SpecError> {
@@ -120,6 +135,7 @@ impl Default for LocalSearch {
             windows: 4,
             window_min: 6,
             window_max: 30,
+            partition_crossover: true,
         }
     }
 }

@@ -7,6 +7,7 @@
 //! | [`polygon_dp`] | the one `O(k^3)` dynamic program over the triangulations of a simple polygon (additive and bottleneck forms): the exact MWT's faces, the convex-position optimum, window moves |
 //! | [`descent`] | flip descent on an `IncrementalCost`: first-improvement (seeded order) or steepest, to a flip-local optimum or a flip budget |
 //! | [`window`] | exact window re-optimization: a patch of triangles re-triangulated by the polygon DP, placed by flips |
+//! | [`partition`] | partition crossover: per region cut by the parents' shared edges, the better parent's sub-triangulation |
 //! | `decompose` | an objective split into per-edge and per-triangle costs ([`Items`]), for the polygon DP |
 //!
 //! **Architecture invariant.** Pure and deterministic: no I/O, no clocks;
@@ -17,9 +18,11 @@
 
 mod decompose;
 pub mod descent;
+pub mod partition;
 pub mod polygon_dp;
 pub mod window;
 
 pub use decompose::{worse, Items};
 pub use descent::{flip_descent, flip_descent_at, improves, Descent, DescentOrder, DescentStats};
+pub use partition::partition_crossover;
 pub use window::{grow_patch, window_move, WindowObjective, WindowStats};

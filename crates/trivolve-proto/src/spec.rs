@@ -277,6 +277,7 @@ fn evolve_from_proto(e: &v1::Evolve) -> Result<EvolveSpec, FieldError> {
             windows: l.windows,
             window_min: l.window_min,
             window_max: l.window_max,
+            partition_crossover: l.partition_crossover,
         }),
     };
     spec.validate().map_err(|e| spec_error("evolve", e))?;
@@ -310,6 +311,7 @@ fn evolve_to_proto(e: &EvolveSpec) -> v1::Evolve {
             windows: e.local.windows,
             window_min: e.local.window_min,
             window_max: e.local.window_max,
+            partition_crossover: e.local.partition_crossover,
         }),
     }
 }
