@@ -126,13 +126,16 @@ impl LocalSearch {
 }
 
 impl Default for LocalSearch {
-    /// trivolve's memetic defaults (see the sweep in docs/quality.md).
+    /// trivolve's memetic defaults, from a sweep on uniform and circle sets of
+    /// N = 200 and 1,000 under `mw` and `0.33*mw + 0.33*mimas + 0.33*mamis`
+    /// (8 windows of 6..30 triangles per member, every member, partition
+    /// crossover: the lowest `mw` gap to the exact MWT at equal wall time).
     fn default() -> Self {
         LocalSearch {
             incremental: true,
             p_local: 1.0,
             descent_flips: 100_000,
-            windows: 4,
+            windows: 8,
             window_min: 6,
             window_max: 30,
             partition_crossover: true,

@@ -30,7 +30,9 @@ use std::collections::{BinaryHeap, VecDeque};
 use rand::seq::SliceRandom;
 use rand::Rng;
 use trivolve_criteria::{Combine, IncrementalCost, Kind};
-use trivolve_geom::{EdgeRef, Triangulation, NONE};
+use trivolve_geom::{EdgeRef, Quad, Triangulation, NONE};
+
+use crate::decompose::Items;
 
 /// Which improving flip is taken next.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -99,14 +101,59 @@ fn flip_sides(t: u32, u: u32) -> [EdgeRef; 4] {
     [EdgeRef::new(t, 0), EdgeRef::new(t, 2), EdgeRef::new(u, 0), EdgeRef::new(u, 2)]
 }
 
-/// The price of flipping `e`, when the flip is legal.
-fn price(tri: &Triangulation, cost: &IncrementalCost, e: EdgeRef, stats: &mut DescentStats) -> Option<f64> {
+/// The price of flipping `e`, when the flip is legal: the cost change and
+/// the value the descent decides on (negative: improving). They are the
+/// same except for a single extreme criterion, which decides on the
+/// lexicographic order of the sorted item values (see [`lex_gain`]).
+fn price(
+    tri: &Triangulation,
+    cost: &IncrementalCost,
+    lex: Option<&Items>,
+    e: EdgeRef,
+    stats: &mut DescentStats,
+) -> Option<(f64, f64)> {
     let q = tri.quad(e).ok()?;
     if !tri.is_flippable(e) {
         return None;
     }
     stats.priced += 1;
-    Some(cost.delta_for_quad(tri, &q))
+    let d = cost.delta_for_quad(tri, &q);
+    Some(match lex {
+        Some(items) if d <= 0.0 => (d, -lex_gain(items, &q)),
+        Some(_) => (d, f64::INFINITY),
+        None => (d, d),
+    })
+}
+
+/// For a single extreme criterion (a bottleneck: its cost is the worst item
+/// badness), how much a flip improves the items it replaces, compared from
+/// the worst down: the first difference between the sorted badness of the
+/// two old triangles and the old diagonal and that of the new ones
+/// (positive: better). Every other item is unchanged, so a positive gain is
+/// a strict improvement of the whole sorted vector of item values, which
+/// never worsens the cost and is taken on a plateau where the worst item
+/// cannot move (improving the second-worst item, and so on). Flip-local, so
+/// the work list is complete.
+fn lex_gain(items: &Items, q: &Quad) -> f64 {
+    let key = |b: Option<f64>| b.unwrap_or(f64::NEG_INFINITY);
+    let mut old = [
+        key(items.tri_badness(q.a, q.b, q.c)),
+        key(items.tri_badness(q.d, q.c, q.b)),
+        key(items.edge_badness(q.b, q.c)),
+    ];
+    let mut new = [
+        key(items.tri_badness(q.a, q.b, q.d)),
+        key(items.tri_badness(q.d, q.c, q.a)),
+        key(items.edge_badness(q.a, q.d)),
+    ];
+    old.sort_unstable_by(|x, y| y.total_cmp(x));
+    new.sort_unstable_by(|x, y| y.total_cmp(x));
+    for (o, n) in old.iter().zip(&new) {
+        if o != n {
+            return o - n;
+        }
+    }
+    0.0
 }
 
 /// Flips `e` (known legal) and records it.
@@ -156,33 +203,43 @@ pub fn flip_descent_at<R: Rng + ?Sized>(
         Some(s) => s.to_vec(),
         None => shuffled_edges(tri, rng),
     };
-    let local = is_flip_local(cost);
+    let points = tri.points().clone();
+    let lex = Items::new(cost.evaluator(), points.points()).ok().filter(|i| i.bottleneck);
+    let local = lex.is_some() || is_flip_local(cost);
+    let run = Run { level, lex: lex.as_ref(), local, max_flips: opts.max_flips };
     let confirmed = match opts.order {
-        DescentOrder::FirstImprovement => first_improvement(tri, cost, level, first, local, opts.max_flips, &mut stats),
-        DescentOrder::Steepest => steepest(tri, cost, level, first, local, opts.max_flips, &mut stats),
+        DescentOrder::FirstImprovement => first_improvement(tri, cost, &run, first, &mut stats),
+        DescentOrder::Steepest => steepest(tri, cost, &run, first, &mut stats),
     };
     stats.local_optimum = confirmed || (complete_start && local && stats.flips < opts.max_flips);
     stats
+}
+
+/// The fixed parameters of one descent.
+struct Run<'a, 'p> {
+    level: f64,
+    lex: Option<&'a Items<'p>>,
+    local: bool,
+    max_flips: usize,
 }
 
 /// Returns whether a full sweep confirmed the optimum.
 fn first_improvement(
     tri: &mut Triangulation,
     cost: &mut IncrementalCost,
-    level: f64,
+    run: &Run,
     first: Vec<EdgeRef>,
-    local: bool,
-    max_flips: usize,
     stats: &mut DescentStats,
 ) -> bool {
+    let Run { level, lex, local, max_flips } = *run;
     let mut queue: VecDeque<EdgeRef> = first.into();
     loop {
         while let Some(e) = queue.pop_front() {
             if stats.flips >= max_flips {
                 return false;
             }
-            let Some(d) = price(tri, cost, e, stats) else { continue };
-            if improves(d, level) {
+            let Some((d, j)) = price(tri, cost, lex, e, stats) else { continue };
+            if improves(j, level) {
                 let [t, u] = take(tri, cost, e, d, stats);
                 queue.extend(flip_sides(t, u));
             }
@@ -193,7 +250,7 @@ fn first_improvement(
         // Non-local objective: confirm by a sweep, which refills the queue.
         let edges: Vec<EdgeRef> = tri.inner_edges().collect();
         for e in edges {
-            if price(tri, cost, e, stats).is_some_and(|d| improves(d, level)) {
+            if price(tri, cost, lex, e, stats).is_some_and(|(_, j)| improves(j, level)) {
                 queue.push_back(e);
             }
         }
@@ -228,17 +285,16 @@ impl PartialOrd for Gain {
 fn steepest(
     tri: &mut Triangulation,
     cost: &mut IncrementalCost,
-    level: f64,
+    run: &Run,
     first: Vec<EdgeRef>,
-    local: bool,
-    max_flips: usize,
     stats: &mut DescentStats,
 ) -> bool {
+    let Run { level, lex, local, max_flips } = *run;
     let mut heap = BinaryHeap::new();
     let push = |tri: &Triangulation, cost: &IncrementalCost, heap: &mut BinaryHeap<Gain>, e, stats: &mut _| {
-        if let Some(d) = price(tri, cost, e, stats) {
-            if improves(d, level) {
-                heap.push(Gain { gain: -d, edge: e });
+        if let Some((_, j)) = price(tri, cost, lex, e, stats) {
+            if improves(j, level) {
+                heap.push(Gain { gain: -j, edge: e });
             }
         }
     };
@@ -251,12 +307,12 @@ fn steepest(
                 return false;
             }
             // Entries go stale as the mesh changes: re-price before taking.
-            let Some(d) = price(tri, cost, g.edge, stats) else { continue };
-            if !improves(d, level) {
+            let Some((d, j)) = price(tri, cost, lex, g.edge, stats) else { continue };
+            if !improves(j, level) {
                 continue;
             }
-            if -d < g.gain {
-                heap.push(Gain { gain: -d, edge: g.edge });
+            if -j < g.gain {
+                heap.push(Gain { gain: -j, edge: g.edge });
                 continue;
             }
             let [t, u] = take(tri, cost, g.edge, d, stats);
@@ -325,6 +381,30 @@ mod tests {
                     assert!((tracked - after).abs() <= 1e-9 * after.abs().max(1.0), "{o}: {tracked} vs {after}");
                 }
             }
+        }
+    }
+
+    #[test]
+    fn an_extreme_criterion_descends_lexicographically_past_a_plateau() {
+        // From random insertion, max-min angle: after the descent no flip
+        // improves the sorted item vector, and the descent took flips that
+        // did not change the cost (the second-worst item and below).
+        for c in [Criterion::Mamia, Criterion::Mimaa, Criterion::Maxe, Criterion::MinHeight] {
+            let mut tri = start(200, 4);
+            let eval = Objective::single(c).normalized_against(&tri);
+            let mut cost = IncrementalCost::new(&eval, &tri);
+            let before = cost.cost();
+            let s = flip_descent(&mut tri, &mut cost, None, &Descent::default(), &mut ChaCha8Rng::seed_from_u64(2));
+            assert!(s.local_optimum);
+            assert!(eval.cost(&tri) <= before);
+            let points = tri.points().clone();
+            let items = Items::new(&eval, points.points()).unwrap();
+            for e in tri.inner_edges().filter(|&e| tri.is_flippable(e)) {
+                let q = tri.quad(e).unwrap();
+                assert!(lex_gain(&items, &q) <= 1e-12 * before.abs(), "{c}: a lexicographic improvement is left");
+            }
+            // Many more flips than the handful that touch the worst item.
+            assert!(s.flips > 50, "{c}: {} flips", s.flips);
         }
     }
 
