@@ -80,6 +80,18 @@ impl MinTree {
         m
     }
 
+    /// A leaf holding the minimum (the leftmost among equal ones on the path).
+    fn argmin(&self) -> Option<usize> {
+        if self.n == 0 || self.root() == f64::INFINITY {
+            return None;
+        }
+        let mut i = 1;
+        while i < self.n {
+            i = if self.t[2 * i] <= self.t[2 * i + 1] { 2 * i } else { 2 * i + 1 };
+        }
+        Some(i - self.n)
+    }
+
     /// Minimum over every leaf except `a` and `b` (`a != b`).
     fn min_excluding(&self, a: usize, b: usize) -> f64 {
         let (a, b) = (a.min(b), a.max(b));
@@ -348,6 +360,18 @@ impl IncrementalCost {
         &self.eval
     }
 
+    /// The triangle slot holding the item that decides extreme term `k`
+    /// (the worst triangle, or a triangle of the worst edge), in O(log n);
+    /// `None` for a sum term or when the term counts no item. Where local
+    /// search on an extreme criterion starts (edge insertion).
+    pub fn extreme_triangle(&self, k: usize) -> Option<u32> {
+        match self.states.get(k)? {
+            State::TriExtreme { tree, .. } => tree.argmin().map(|s| s as u32),
+            State::EdgeExtreme { tree, .. } => tree.argmin().map(|s| (s / 3) as u32),
+            _ => None,
+        }
+    }
+
     /// The change of the cost if inner edge `e` of `tri` were flipped
     /// (negative: the flip improves), without flipping. Refused exactly when
     /// [`Triangulation::flip`] would refuse. O(1) for sum terms, O(log n) at
@@ -512,6 +536,8 @@ mod tests {
         }
         let one = MinTree::new(vec![3.0]);
         assert_eq!(one.root(), 3.0);
+        let m = tree.argmin().unwrap();
+        assert_eq!(vals[m], vals.iter().copied().fold(f64::INFINITY, f64::min));
     }
 
     #[test]

@@ -1,5 +1,6 @@
 //! The memetic part of a generation: a member's mutation priced by flip
-//! deltas, then flip descent and exact window moves (crate `trivolve-local`),
+//! deltas, then flip descent, exact window moves and, for extreme criteria,
+//! edge insertion at the worst triangle (crate `trivolve-local`),
 //! all on the member's own seeded generator.
 //!
 //! **Reproducibility.** A member's recorded cost is its start cost (a full
@@ -15,9 +16,9 @@
 //! leaves an island agrees bit for bit with a recomputation.
 
 use rand::Rng;
-use trivolve_criteria::{Combine, Evaluator, IncrementalCost};
+use trivolve_criteria::{Combine, Evaluator, IncrementalCost, Kind};
 use trivolve_geom::{EdgeRef, Triangulation};
-use trivolve_local::{flip_descent_at, window_move, Descent, WindowObjective};
+use trivolve_local::{edge_insertion, flip_descent_at, window_move, Descent, WindowObjective, WindowStats};
 
 use crate::LocalSearch;
 
@@ -48,17 +49,37 @@ pub(crate) fn improve<R: Rng + ?Sized>(
     if spec.descent_flips > 0 && start.is_none_or(|s| !s.is_empty()) {
         cost += flip_descent_at(tri, state, cost, start, &descent, rng).delta;
     }
-    if spec.windows > 0 && tri.num_triangles() >= 2 {
+    // The first extreme term with a weight: where edge insertion starts.
+    let extreme =
+        state.evaluator().objective().terms().iter().position(|t| {
+            t.weight != 0.0 && matches!(t.criterion.kind(), Kind::EdgeExtreme(_) | Kind::TriangleExtreme(_))
+        });
+    let insertions = if extreme.is_some() { spec.edge_insertions } else { 0 };
+    if (spec.windows > 0 || insertions > 0) && tri.num_triangles() >= 2 {
         let points = tri.points().clone();
         let objective = WindowObjective::new(state, &points);
         let mut touched: Vec<EdgeRef> = Vec::new();
+        let keep = |w: WindowStats, cost: &mut f64, touched: &mut Vec<EdgeRef>| {
+            if w.changed {
+                *cost += w.delta;
+                touched.extend(w.patch.iter().flat_map(|&t| (0..3).map(move |c| EdgeRef::new(t, c))));
+            }
+            w.changed
+        };
         for _ in 0..spec.windows {
             let seed = rng.random_range(0..tri.num_triangles() as u32);
             let k = rng.random_range(spec.window_min..=spec.window_max) as usize;
             let w = window_move(tri, state, &objective, cost, seed, k, rng);
-            if w.changed {
-                cost += w.delta;
-                touched.extend(w.patch.iter().flat_map(|&t| (0..3).map(move |c| EdgeRef::new(t, c))));
+            keep(w, &mut cost, &mut touched);
+        }
+        if let Some(term) = extreme {
+            for _ in 0..insertions {
+                let Some(root) = state.extreme_triangle(term) else { break };
+                let max = spec.window_max as usize;
+                let w = edge_insertion(tri, state, &objective, cost, root, 2, max, rng);
+                if !keep(w, &mut cost, &mut touched) {
+                    break;
+                }
             }
         }
         if spec.descent_flips > 0 && !touched.is_empty() {

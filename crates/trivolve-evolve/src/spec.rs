@@ -82,6 +82,10 @@ pub struct LocalSearch {
     /// decompose; the DeWall crossover for the others and when the parents
     /// do not differ usefully.
     pub partition_crossover: bool,
+    /// Edge insertions per member that gets the local operators, rooted at
+    /// the worst triangle of the objective's first extreme term (none
+    /// without one); stops at the first that does not improve.
+    pub edge_insertions: u32,
 }
 
 impl LocalSearch {
@@ -95,6 +99,7 @@ impl LocalSearch {
             window_min: 6,
             window_max: 6,
             partition_crossover: false,
+            edge_insertions: 0,
         }
     }
 
@@ -102,7 +107,7 @@ impl LocalSearch {
     pub fn active(&self) -> bool {
         self.incremental
             || self.partition_crossover
-            || (self.p_local > 0.0 && (self.descent_flips > 0 || self.windows > 0))
+            || (self.p_local > 0.0 && (self.descent_flips > 0 || self.windows > 0 || self.edge_insertions > 0))
     }
 
     pub fn validate(&self) -> Result<(), SpecError> {
@@ -139,6 +144,7 @@ impl Default for LocalSearch {
             window_min: 6,
             window_max: 30,
             partition_crossover: true,
+            edge_insertions: 4,
         }
     }
 }

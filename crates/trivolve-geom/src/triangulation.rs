@@ -208,6 +208,19 @@ impl Triangulation {
         vertex_tris: &[u32],
         a: u32,
         b: u32,
+        visit: impl FnMut(EdgeRef, u32, u32) -> bool,
+    ) -> SegmentWalk {
+        self.walk_segment_from(vertex_tris[a as usize], a, b, visit)
+    }
+
+    /// [`Triangulation::walk_segment`] from `start`, any triangle with corner
+    /// `a` (no vertex-to-triangle map needed: the cost is a's degree plus the
+    /// crossed edges, independent of the mesh size).
+    pub fn walk_segment_from(
+        &self,
+        start: u32,
+        a: u32,
+        b: u32,
         mut visit: impl FnMut(EdgeRef, u32, u32) -> bool,
     ) -> SegmentWalk {
         let ps = &self.points;
@@ -215,7 +228,7 @@ impl Triangulation {
         // start from the clockwise-most triangle (any one for an inner vertex)
         // and sweep counter-clockwise.
         let corner_of = |t: u32| self.tris[t as usize].iter().position(|&x| x == a).unwrap_or(0);
-        let first = vertex_tris[a as usize];
+        let first = start;
         let mut t = first;
         for _ in 0..self.tris.len() {
             let u = self.adj[t as usize][prev(corner_of(t))];

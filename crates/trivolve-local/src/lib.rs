@@ -6,7 +6,7 @@
 //! |---|---|
 //! | [`polygon_dp`] | the one `O(k^3)` dynamic program over the triangulations of a simple polygon (additive and bottleneck forms): the exact MWT's faces, the convex-position optimum, window moves |
 //! | [`descent`] | flip descent on an `IncrementalCost`: first-improvement (seeded order) or steepest, to a flip-local optimum or a flip budget |
-//! | [`window`] | exact window re-optimization: a patch of triangles re-triangulated by the polygon DP, placed by flips |
+//! | [`window`] | exact window re-optimization: a patch of triangles (grown, or the sleeve of a segment) re-triangulated by the polygon DP, placed by flips; edge insertion rooted at the worst triangle |
 //! | [`partition`] | partition crossover: per region cut by the parents' shared edges, the better parent's sub-triangulation |
 //! | `decompose` | an objective split into per-edge and per-triangle costs ([`Items`]), for the polygon DP |
 //!
@@ -25,4 +25,6 @@ pub mod window;
 pub use decompose::{worse, Items};
 pub use descent::{flip_descent, flip_descent_at, improves, Descent, DescentOrder, DescentStats};
 pub use partition::partition_crossover;
-pub use window::{grow_patch, window_move, WindowObjective, WindowStats};
+pub use window::{
+    edge_insertion, grow_patch, reoptimize_patch, sleeve_patch, window_move, WindowObjective, WindowStats,
+};

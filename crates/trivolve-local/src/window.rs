@@ -23,9 +23,10 @@
 //!   inside the patch keep its triangle slots, so the patch is found again by
 //!   its slots.
 
+use rand::seq::SliceRandom;
 use rand::Rng;
 use trivolve_criteria::IncrementalCost;
-use trivolve_geom::{EdgeRef, PointSet, Triangulation, NONE};
+use trivolve_geom::{EdgeRef, PointSet, SegmentWalk, Triangulation, NONE};
 
 use crate::decompose::{worse, Items};
 use crate::descent::improves;
@@ -214,6 +215,19 @@ pub fn window_move<R: Rng + ?Sized>(
     rng: &mut R,
 ) -> WindowStats {
     let (patch, _) = grow_patch(tri, seed, k, rng);
+    reoptimize_patch(tri, cost, objective, level, patch)
+}
+
+/// Re-triangulates `patch` (triangle slots whose union is a simple polygon
+/// with every vertex on its boundary: from [`grow_patch`] or
+/// [`sleeve_patch`]) optimally, as [`window_move`] does.
+pub fn reoptimize_patch(
+    tri: &mut Triangulation,
+    cost: &mut IncrementalCost,
+    objective: &WindowObjective,
+    level: f64,
+    patch: Vec<u32>,
+) -> WindowStats {
     if patch.len() < 2 {
         return WindowStats::default();
     }
@@ -329,6 +343,95 @@ pub fn window_move<R: Rng + ?Sized>(
         stats.flips *= 2;
     }
     stats
+}
+
+/// The triangles crossed by the segment from vertex `a` to vertex `b`
+/// (`start`: a triangle with corner `a`), with the triangle at `b`: a
+/// "sleeve", a simple polygon whose vertices are all on its boundary. `None`
+/// when the segment passes through a vertex, is already an edge, or the
+/// sleeve has more than `max` triangles. O(deg a + sleeve).
+pub fn sleeve_patch(tri: &Triangulation, start: u32, a: u32, b: u32, max: usize) -> Option<Vec<u32>> {
+    let mut patch: Vec<u32> = Vec::new();
+    let mut last = None;
+    let walk = tri.walk_segment_from(start, a, b, |e, _, _| {
+        patch.push(e.tri);
+        last = Some(e);
+        patch.len() <= max
+    });
+    if walk != SegmentWalk::Completed || patch.is_empty() {
+        return None;
+    }
+    let e = last?;
+    let u = tri.adjacency()[e.tri as usize][e.corner as usize];
+    if u == NONE {
+        return None;
+    }
+    patch.push(u);
+    let mut sorted = patch.clone();
+    sorted.sort_unstable();
+    sorted.dedup();
+    (sorted.len() == patch.len()).then_some(patch)
+}
+
+/// Edge insertion rooted at a triangle (for extreme criteria: the worst
+/// one, [`IncrementalCost::extreme_triangle`]): for each corner `p` of
+/// `root` and each vertex `q` within `rings` triangle rings of it, the
+/// sleeve of the segment `p-q` ([`sleeve_patch`]) is re-triangulated
+/// optimally by the polygon DP, which contains inserting `p-q` and
+/// re-triangulating both sides (Bern, Edelsbrunner, Eppstein, Mitchell and
+/// Tan, "Edge insertion for optimal triangulations"), and more. Stops at the
+/// first sleeve that improves; candidates are tried in an order drawn from
+/// `rng`.
+#[allow(clippy::too_many_arguments)]
+pub fn edge_insertion<R: Rng + ?Sized>(
+    tri: &mut Triangulation,
+    cost: &mut IncrementalCost,
+    objective: &WindowObjective,
+    level: f64,
+    root: u32,
+    rings: usize,
+    max: usize,
+    rng: &mut R,
+) -> WindowStats {
+    // The triangles within `rings` steps of root, and their vertices.
+    let mut near: Vec<u32> = vec![root];
+    let mut frontier = vec![root];
+    for _ in 0..rings {
+        let mut next = Vec::new();
+        for &t in &frontier {
+            for &u in &tri.adjacency()[t as usize] {
+                if u != NONE && !near.contains(&u) {
+                    near.push(u);
+                    next.push(u);
+                }
+            }
+        }
+        frontier = next;
+    }
+    let corners = tri.triangles()[root as usize];
+    let mut candidates: Vec<(u32, u32)> = Vec::new();
+    for &t in &near {
+        for &q in &tri.triangles()[t as usize] {
+            for &p in &corners {
+                if p != q && !candidates.contains(&(p, q)) {
+                    candidates.push((p, q));
+                }
+            }
+        }
+    }
+    candidates.shuffle(rng);
+    for (p, q) in candidates {
+        // Every flip keeps the root's slot, but not its corners: re-check.
+        if !tri.triangles()[root as usize].contains(&p) {
+            continue;
+        }
+        let Some(patch) = sleeve_patch(tri, root, p, q, max) else { continue };
+        let s = reoptimize_patch(tri, cost, objective, level, patch);
+        if s.changed {
+            return s;
+        }
+    }
+    WindowStats::default()
 }
 
 /// The patch's inner edge `a-b`, by name.
@@ -473,6 +576,52 @@ mod tests {
                 assert_eq!(a, b);
             }
         }
+    }
+
+    #[test]
+    fn edge_insertion_at_the_worst_triangle_never_worsens_and_improves_extreme_criteria() {
+        let mut improved = 0;
+        for (n, c) in [Criterion::Mamia, Criterion::Mimaa, Criterion::Maxe, Criterion::MinHeight, Criterion::MaxAspect]
+            .into_iter()
+            .enumerate()
+        {
+            let set = PointSet::new(generate::uniform(200, n as u64)).unwrap().points;
+            let mut rng = ChaCha8Rng::seed_from_u64(n as u64);
+            let mut tri = random_insertion(&set, &mut rng, FlipPolicy::None);
+            let eval = Objective::single(c).normalized_against(&tri);
+            let mut cost = IncrementalCost::new(&eval, &tri);
+            let w = WindowObjective::new(&cost, &set);
+            for _ in 0..20 {
+                let before = eval.cost(&tri);
+                let Some(root) = cost.extreme_triangle(0) else { break };
+                let s = edge_insertion(&mut tri, &mut cost, &w, before, root, 2, 40, &mut rng);
+                tri.validate().unwrap();
+                let after = eval.cost(&tri);
+                assert!(after <= before, "{c}: {before} -> {after}");
+                improved += usize::from(after < before);
+                if !s.changed {
+                    break;
+                }
+            }
+        }
+        assert!(improved >= 5, "{improved}");
+    }
+
+    #[test]
+    fn a_sleeve_is_a_simple_polygon_around_its_segment() {
+        let set = PointSet::new(generate::uniform(300, 8)).unwrap().points;
+        let tri = trivolve_geom::delaunay(&set);
+        let vt = tri.vertex_triangles();
+        let mut found = 0;
+        for (a, b) in [(0u32, 50u32), (3, 200), (10, 11), (100, 7)] {
+            if let Some(patch) = sleeve_patch(&tri, vt[a as usize], a, b, 1000) {
+                let cycle = boundary(&tri, &patch).unwrap();
+                assert!(cycle.contains(&a) && cycle.contains(&b));
+                assert_eq!(cycle.len(), patch.len() + 2);
+                found += 1;
+            }
+        }
+        assert!(found >= 2);
     }
 
     #[test]

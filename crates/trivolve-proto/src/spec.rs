@@ -278,6 +278,7 @@ fn evolve_from_proto(e: &v1::Evolve) -> Result<EvolveSpec, FieldError> {
             window_min: l.window_min,
             window_max: l.window_max,
             partition_crossover: l.partition_crossover,
+            edge_insertions: l.edge_insertions,
         }),
     };
     spec.validate().map_err(|e| spec_error("evolve", e))?;
@@ -312,6 +313,7 @@ fn evolve_to_proto(e: &EvolveSpec) -> v1::Evolve {
             window_min: e.local.window_min,
             window_max: e.local.window_max,
             partition_crossover: e.local.partition_crossover,
+            edge_insertions: e.local.edge_insertions,
         }),
     }
 }
