@@ -10,8 +10,8 @@ use clap::ValueEnum;
 use serde_json::{json, Map, Value};
 use trivolve_criteria::{Criterion, Normalize, Objective};
 use trivolve_evolve::{
-    optimize, ArchipelagoSpec, CrossoverKind, EvolveSpec, RunResult, RunSpec, Selection, Stagnation, Termination,
-    Topology,
+    optimize, ArchipelagoSpec, CrossoverKind, EvolveSpec, LocalSearch, RunResult, RunSpec, Selection, Stagnation,
+    Termination, Topology,
 };
 use trivolve_geom::svg::SvgOptions;
 use trivolve_geom::Triangulation;
@@ -27,7 +27,8 @@ pub enum Preset {
     /// crossover, roulette, no elitism, one island.
     Paper,
     /// trivolve's defaults: the paper's operators with one elite, a
-    /// Delaunay-seeded member, and 4 islands on a ring.
+    /// Delaunay-seeded member, the memetic operators (incremental pricing,
+    /// flip descent, exact window moves) and 4 islands on a ring.
     Default,
 }
 
@@ -95,6 +96,29 @@ pub struct RunOptions {
     /// Stop when the best cost is at most this.
     #[arg(long, allow_hyphen_values = true)]
     pub target: Option<f64>,
+    /// Memetic operators: probability that a member gets flip descent and
+    /// window moves in a generation (0 = only incremental pricing).
+    #[arg(long)]
+    pub local_p: Option<f64>,
+    /// Memetic operators: window moves per member that gets them.
+    #[arg(long)]
+    pub windows: Option<u32>,
+    /// Memetic operators: triangles per window, MIN..MAX (e.g. 6..30).
+    #[arg(long)]
+    pub window_size: Option<String>,
+    /// Memetic operators: at most this many flips per flip descent.
+    #[arg(long)]
+    pub descent_flips: Option<u32>,
+    /// Memetic operators: edge insertions per member at the worst triangle
+    /// (objectives with an extreme criterion).
+    #[arg(long)]
+    pub edge_insertions: Option<u32>,
+    /// No memetic operators at all (the paper's GA with the preset's other settings).
+    #[arg(long)]
+    pub no_local: bool,
+    /// Memetic operators: the DeWall crossover instead of partition crossover.
+    #[arg(long)]
+    pub no_partition_crossover: bool,
 }
 
 #[derive(Debug, clap::Args)]
@@ -159,6 +183,38 @@ impl RunOptions {
         if let Some(v) = self.elitism {
             evolve.elitism = v;
         }
+        if self.no_local {
+            evolve.local = LocalSearch::off();
+        }
+        if self.no_partition_crossover {
+            evolve.local.partition_crossover = false;
+        }
+        if let Some(v) = self.local_p {
+            evolve.local.p_local = v;
+        }
+        if let Some(v) = self.windows {
+            evolve.local.windows = v;
+        }
+        if let Some(v) = self.descent_flips {
+            evolve.local.descent_flips = v;
+        }
+        if let Some(v) = self.edge_insertions {
+            evolve.local.edge_insertions = v;
+        }
+        if let Some(text) = &self.window_size {
+            let bad = || CliError::input(format!("--window-size: expected MIN..MAX (e.g. 6..30), got '{text}'"));
+            let (a, b) = text.split_once("..").ok_or_else(bad)?;
+            evolve.local.window_min = a.trim().parse().map_err(|_| bad())?;
+            evolve.local.window_max = b.trim().parse().map_err(|_| bad())?;
+        }
+        if self.local_p.is_some()
+            || self.windows.is_some()
+            || self.descent_flips.is_some()
+            || self.edge_insertions.is_some()
+        {
+            // Asking for a memetic operator turns the incremental path on.
+            evolve.local.incremental = true;
+        }
         if let Some(v) = self.islands {
             archipelago.islands = v;
         }
@@ -190,6 +246,8 @@ impl RunOptions {
             "p_crossover" => "--pc".to_string(),
             "p_mutation" => "--pm".to_string(),
             "selection" => "--tournament".to_string(),
+            "local.p_local" => "--local-p".to_string(),
+            "local.window_min" => "--window-size".to_string(),
             f => format!("--{}", f.replace('_', "-")),
         };
         evolve.validate().map_err(|e| CliError::input(format!("{}: {}", flag(e.field), e.reason)))?;
