@@ -255,7 +255,13 @@ impl<P: Problem + ?Sized> Island<P> {
             }
         }
         let elites = match self.reprice(emigrants) {
-            Some(chosen) => chosen.into_iter().take(emigrants).map(|i| self.population[i].clone()).collect(),
+            Some(chosen) => {
+                // The epoch's last statistics report the re-priced best.
+                if let Some(last) = stats.last_mut() {
+                    last.best_ever = self.best.cost;
+                }
+                chosen.into_iter().take(emigrants).map(|i| self.population[i].clone()).collect()
+            }
             None => self.elites(emigrants),
         };
         Epoch { elites, stats, interrupted }

@@ -81,6 +81,8 @@ fn emigrants_and_the_best_carry_full_evaluation_costs() {
         let problem = eval(&ps, text);
         let mut island = Island::new(&ps, problem.clone(), spec(), 3, 0);
         let epoch = island.evolve(5, &[], 3);
+        // What the cluster's coordinator checks: the best equals the last statistics.
+        assert_eq!(island.best().cost.to_bits(), epoch.stats.last().unwrap().best_ever.to_bits(), "{text}");
         for m in epoch.elites.iter().chain([island.best()]) {
             assert_eq!(m.cost.to_bits(), problem.cost(&m.tri).to_bits(), "{text}");
             m.tri.validate().unwrap();
