@@ -97,17 +97,37 @@ pub struct LocalSearch {
     /// The window's number of triangles is drawn from `window_min..=window_max`.
     pub window_min: u32,
     pub window_max: u32,
+    /// Crossover by regions (the parents' shared edges cut the hull; each
+    /// region from the parent that is better there) for objectives that
+    /// decompose; the DeWall crossover for the others and when the parents
+    /// do not differ usefully.
+    pub partition_crossover: bool,
+    /// Edge insertions per member that gets the local operators, rooted at
+    /// the worst triangle of the objective's first extreme term (none
+    /// without one); stops at the first that does not improve.
+    pub edge_insertions: u32,
 }
 
 impl LocalSearch {
     /// No local search: the paper's operators alone.
     pub fn off() -> Self {
-        LocalSearch { incremental: false, p_local: 0.0, descent_flips: 0, windows: 0, window_min: 6, window_max: 6 }
+        LocalSearch {
+            incremental: false,
+            p_local: 0.0,
+            descent_flips: 0,
+            windows: 0,
+            window_min: 6,
+            window_max: 6,
+            partition_crossover: false,
+            edge_insertions: 0,
+        }
     }
 
     /// Whether any memetic operator runs (incremental pricing included).
     pub fn active(&self) -> bool {
-        self.incremental || (self.p_local > 0.0 && (self.descent_flips > 0 || self.windows > 0))
+        self.incremental
+            || self.partition_crossover
+            || (self.p_local > 0.0 && (self.descent_flips > 0 || self.windows > 0 || self.edge_insertions > 0))
     }
 
     pub fn validate(&self) -> Result<(), SpecError> {
@@ -131,15 +151,20 @@ impl LocalSearch {
 }
 
 impl Default for LocalSearch {
-    /// trivolve's memetic defaults (see the sweep in docs/quality.md).
+    /// trivolve's memetic defaults, from a sweep on uniform and circle sets of
+    /// N = 200 and 1,000 under `mw` and `0.33*mw + 0.33*mimas + 0.33*mamis`
+    /// (8 windows of 6..30 triangles per member, every member, partition
+    /// crossover: the lowest `mw` gap to the exact MWT at equal wall time).
     fn default() -> Self {
         LocalSearch {
             incremental: true,
             p_local: 1.0,
             descent_flips: 100_000,
-            windows: 4,
+            windows: 8,
             window_min: 6,
             window_max: 30,
+            partition_crossover: true,
+            edge_insertions: 4,
         }
     }
 }

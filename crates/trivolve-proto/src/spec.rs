@@ -278,6 +278,8 @@ fn evolve_from_proto(e: &v1::Evolve) -> Result<EvolveSpec, FieldError> {
             windows: l.windows,
             window_min: l.window_min,
             window_max: l.window_max,
+            partition_crossover: l.partition_crossover,
+            edge_insertions: l.edge_insertions,
         }),
     };
     spec.validate().map_err(|e| spec_error("evolve", e))?;
@@ -311,6 +313,8 @@ fn evolve_to_proto(e: &EvolveSpec) -> v1::Evolve {
             windows: e.local.windows,
             window_min: e.local.window_min,
             window_max: e.local.window_max,
+            partition_crossover: e.local.partition_crossover,
+            edge_insertions: e.local.edge_insertions,
         }),
     }
 }
@@ -675,7 +679,6 @@ mod tests {
                     // Not carried by the proto yet (wt/run's InitKind): the default round-trips.
                     init: Default::default(),
                     validate_individuals: false,
-                    init: Default::default(),
                     local: if seed_delaunay { LocalSearch::default() } else { LocalSearch::off() },
                 }
             });
