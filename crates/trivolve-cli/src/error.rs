@@ -12,6 +12,9 @@ pub enum CliError {
     /// The command ran and the answer is "no" (e.g. `validate` found a broken
     /// invariant). Exit code 1.
     Check(String),
+    /// A signal stopped the command after it wrote what it had (the best so
+    /// far). Exit code 128 + the signal's number (130 for SIGINT, 143 for SIGTERM).
+    Interrupted { signal: i32 },
 }
 
 impl CliError {
@@ -27,6 +30,7 @@ impl CliError {
         match self {
             CliError::Input(_) => 2,
             CliError::Check(_) => 1,
+            CliError::Interrupted { signal } => (128 + signal).clamp(1, 255) as u8,
         }
     }
 }
@@ -35,6 +39,9 @@ impl fmt::Display for CliError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             CliError::Input(m) | CliError::Check(m) => f.write_str(m),
+            CliError::Interrupted { signal } => {
+                write!(f, "interrupted by {}; the best so far is written", crate::run_control::signal_name(*signal))
+            }
         }
     }
 }

@@ -11,12 +11,14 @@
 //! * 2: bad input: an unreadable or malformed file, bad data (NaN, too few or
 //!   collinear points, refused duplicates) or a bad flag value.
 
+mod checkpoint;
 mod commands;
 mod error;
 mod input;
 mod output;
 mod plot;
 mod progress;
+mod run_control;
 
 use std::process::ExitCode;
 

@@ -21,8 +21,8 @@ use trivolve_criteria::{
     Axis, Cmp, Combine, Criterion, EdgeWeight, Normalize, Objective, ObjectiveError, Region, Term,
 };
 use trivolve_evolve::{
-    ArchipelagoSpec, CrossoverKind, EvolveSpec, RunSpec, Selection, SpecError, Stagnation, StopReason, Termination,
-    Topology,
+    ArchipelagoSpec, CrossoverKind, EvolveSpec, InitKind, RunSpec, Selection, SpecError, Stagnation, StopReason,
+    Termination, Topology,
 };
 use trivolve_geom::FlipPolicy;
 
@@ -268,6 +268,7 @@ fn evolve_from_proto(e: &v1::Evolve) -> Result<EvolveSpec, FieldError> {
         },
         seed_delaunay: e.seed_delaunay.unwrap_or(d.seed_delaunay),
         validate_individuals: e.validate_individuals,
+        init: init_from_proto(e.init.as_ref()),
     };
     spec.validate().map_err(|e| spec_error("evolve", e))?;
     Ok(spec)
@@ -293,7 +294,26 @@ fn evolve_to_proto(e: &EvolveSpec) -> v1::Evolve {
         } as i32,
         seed_delaunay: Some(e.seed_delaunay),
         validate_individuals: e.validate_individuals,
+        init: init_to_proto(e.init),
     }
+}
+
+/// Absent (a client from before the field) is the paper's random insertion.
+fn init_from_proto(init: Option<&v1::Init>) -> InitKind {
+    use v1::init::Kind;
+    match init.and_then(|i| i.kind.as_ref()) {
+        None | Some(Kind::RandomInsertion(_)) => InitKind::RandomInsertion,
+        Some(Kind::PerturbedDelaunay(p)) => InitKind::PerturbedDelaunay { p_flip: p.p_flip },
+    }
+}
+
+fn init_to_proto(init: InitKind) -> Option<v1::Init> {
+    use v1::init::Kind;
+    let kind = match init {
+        InitKind::RandomInsertion => Kind::RandomInsertion(v1::RandomInsertion {}),
+        InitKind::PerturbedDelaunay { p_flip } => Kind::PerturbedDelaunay(v1::PerturbedDelaunay { p_flip }),
+    };
+    Some(v1::Init { kind: Some(kind) })
 }
 
 fn archipelago_from_proto(a: &v1::Archipelago, population: usize) -> Result<ArchipelagoSpec, FieldError> {
@@ -417,6 +437,17 @@ mod tests {
     }
 
     #[test]
+    fn a_job_without_init_builds_its_members_by_random_insertion() {
+        let mut j = text_spec("mw");
+        j.evolve.get_or_insert_with(Default::default).init = None;
+        assert_eq!(run_spec_from_job_spec(&j).unwrap().evolve.init, InitKind::RandomInsertion);
+        let mut bad = text_spec("mw");
+        bad.evolve.get_or_insert_with(Default::default).init =
+            Some(v1::Init { kind: Some(v1::init::Kind::PerturbedDelaunay(v1::PerturbedDelaunay { p_flip: 2.0 })) });
+        assert_eq!(field_of(&bad), "evolve.init");
+    }
+
+    #[test]
     fn the_canonical_form_survives_encoding() {
         let s = RunSpec {
             objective: Objective::parse("mw*mimas*mamis").unwrap(),
@@ -424,6 +455,7 @@ mod tests {
                 selection: Selection::Tournament(3),
                 crossover: CrossoverKind::Full,
                 init_flips: FlipPolicy::None,
+                init: InitKind::PerturbedDelaunay { p_flip: 0.125 },
                 ..EvolveSpec::paper()
             },
             archipelago: ArchipelagoSpec { islands: 3, migration_interval: 7, migrants: 1, topology: Topology::Random },
@@ -651,6 +683,11 @@ mod tests {
                     selection: if tournament == 0 { Selection::Roulette } else { Selection::Tournament(tournament) },
                     elitism,
                     init_flips: if flips { FlipPolicy::Delaunay } else { FlipPolicy::None },
+                    init: if flips {
+                        InitKind::RandomInsertion
+                    } else {
+                        InitKind::PerturbedDelaunay { p_flip: p_crossover }
+                    },
                     seed_delaunay,
                     validate_individuals: false,
                 }

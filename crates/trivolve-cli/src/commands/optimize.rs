@@ -3,20 +3,25 @@
 //! Islands run on this machine's cores (rayon); the result depends only on
 //! the points, the objective, the options and the seed, never on `--threads`.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use clap::ValueEnum;
 use serde_json::{json, Map, Value};
 use trivolve_criteria::{Criterion, Normalize, Objective};
 use trivolve_evolve::{
-    optimize, ArchipelagoSpec, CrossoverKind, EvolveSpec, RunResult, RunSpec, Selection, Stagnation, Termination,
-    Topology,
+    ArchipelagoCheckpoint, ArchipelagoSpec, CrossoverKind, EvolveSpec, InitKind, LocalRun, RunResult, RunSpec,
+    Selection, Stagnation, StopFlag, StopReason, Termination, Topology,
 };
 use trivolve_geom::svg::SvgOptions;
-use trivolve_geom::Triangulation;
+use trivolve_geom::{PointSet, Triangulation};
 
-use crate::{input, output, plot, CliError};
+use super::cluster::LogFormat;
+use crate::progress::{Display, RunProgress};
+use crate::{checkpoint, input, output, plot, run_control, CliError};
+
+/// `--init-kind perturbed`'s flip probability when none is given.
+pub const DEFAULT_P_FLIP: f64 = 0.05;
 
 /// The objective of the paper's Tables 4-10.
 pub const PAPER_OBJECTIVE: &str = "0.33*mw + 0.33*mimas + 0.33*mamis";
@@ -35,6 +40,14 @@ pub enum Preset {
 pub enum CrossoverArg {
     Reduced,
     Full,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum InitKindArg {
+    /// The paper's random-order insertion (about a second per member at 100,000 points).
+    Insertion,
+    /// The Delaunay triangulation with random flips (linear time per member).
+    Perturbed,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -74,6 +87,12 @@ pub struct RunOptions {
     /// Members carried unchanged into the next generation.
     #[arg(long)]
     pub elitism: Option<usize>,
+    /// How the initial members are built (after the seeded ones).
+    #[arg(long, value_enum)]
+    pub init_kind: Option<InitKindArg>,
+    /// With `--init-kind perturbed`: the probability that each inner edge of Delaunay is flipped.
+    #[arg(long)]
+    pub init_p_flip: Option<f64>,
     #[arg(long)]
     pub islands: Option<usize>,
     /// Generations between migrations.
@@ -89,7 +108,7 @@ pub struct RunOptions {
     /// Stop when the best improved by less than 1 % within 0.75 x generations (the paper's rule).
     #[arg(long)]
     pub stagnation: bool,
-    /// Stop after this many seconds (checked between epochs; not reproducible).
+    /// Stop after this many seconds, initialization included (the best so far is kept; not reproducible).
     #[arg(long, allow_hyphen_values = true)]
     pub time_limit: Option<f64>,
     /// Stop when the best cost is at most this.
@@ -124,6 +143,21 @@ pub struct Args {
     /// No progress bar and no summary table.
     #[arg(long, short = 'q')]
     pub quiet: bool,
+    /// Progress when stderr is not a terminal: a text line every few seconds, or a JSON object per line.
+    #[arg(long, value_enum, default_value = "text")]
+    pub log_format: LogFormat,
+    /// Write the run's state to FILE at epoch boundaries (at most every few seconds) and when
+    /// interrupted; `--resume FILE` continues it.
+    #[arg(long, value_name = "FILE")]
+    pub checkpoint: Option<PathBuf>,
+    /// Continue the run checkpointed in FILE (same points and options; a new --time-limit), to the
+    /// same result as a run never stopped. Checkpoints go on to FILE unless --checkpoint says otherwise.
+    #[arg(long, value_name = "FILE", conflicts_with = "init")]
+    pub resume: Option<PathBuf>,
+    /// Start from this triangulation of the same points (a mesh file, e.g. an earlier BEST.json) as
+    /// member 0 of island 0: the result is never worse than it.
+    #[arg(long, value_name = "MESH")]
+    pub init: Option<PathBuf>,
 }
 
 impl RunOptions {
@@ -159,6 +193,20 @@ impl RunOptions {
         if let Some(v) = self.elitism {
             evolve.elitism = v;
         }
+        match (self.init_kind, self.init_p_flip) {
+            (Some(InitKindArg::Insertion), Some(_)) => {
+                return Err(CliError::input("--init-p-flip: only with --init-kind perturbed"));
+            }
+            (Some(InitKindArg::Insertion), None) => evolve.init = InitKind::RandomInsertion,
+            (Some(InitKindArg::Perturbed), p) | (None, p @ Some(_)) => {
+                let p_flip = p.unwrap_or(match evolve.init {
+                    InitKind::PerturbedDelaunay { p_flip } => p_flip,
+                    InitKind::RandomInsertion => DEFAULT_P_FLIP,
+                });
+                evolve.init = InitKind::PerturbedDelaunay { p_flip };
+            }
+            (None, None) => {}
+        }
         if let Some(v) = self.islands {
             archipelago.islands = v;
         }
@@ -190,6 +238,7 @@ impl RunOptions {
             "p_crossover" => "--pc".to_string(),
             "p_mutation" => "--pm".to_string(),
             "selection" => "--tournament".to_string(),
+            "init" => "--init-p-flip".to_string(),
             f => format!("--{}", f.replace('_', "-")),
         };
         evolve.validate().map_err(|e| CliError::input(format!("{}: {}", flag(e.field), e.reason)))?;
@@ -202,40 +251,154 @@ impl RunOptions {
 }
 
 pub fn run(args: Args) -> Result<(), CliError> {
+    let started = Instant::now();
     let spec = args.run.resolve()?;
+    // The limit bounds the whole run, initialization included; the islands
+    // only see the flag.
+    let stop = StopFlag::new();
+    if let Some(limit) = spec.termination.time_limit {
+        run_control::arm_time_limit(&stop, limit);
+    }
+    let interrupts = run_control::Interrupts::install(&stop)?;
     let points = input::read_point_set(&args.points, args.strict, args.quiet)?;
+    let resume = match &args.resume {
+        Some(path) => Some(checkpoint::read(path, &spec, &points)?),
+        None => None,
+    };
+    let seeded = match &args.init {
+        Some(path) => vec![vec![warm_start(path, &args.points, &points)?]],
+        None => Vec::new(),
+    };
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(args.threads.unwrap_or(0))
         .build()
         .map_err(|e| CliError::input(format!("--threads: {e}")))?;
-    let started = Instant::now();
-    let bar = crate::progress::bar(spec.termination.generations, args.quiet);
-    let (result, reference) = pool.install(|| {
-        optimize(&points, &spec, |p| {
-            bar.set_position(p.generation);
-            bar.set_message(format!("best {:.6}", p.best_cost));
+    let display = Display::choose(args.quiet, args.log_format == LogFormat::Json);
+    let progress = RunProgress::start(display, spec.termination.generations, spec.termination.time_limit, started);
+    let mut saver = args.checkpoint.as_ref().or(args.resume.as_ref()).map(|p| Saver::new(p, &spec, &points));
+    let outcome = pool.install(|| {
+        let local = match &resume {
+            Some(cp) => LocalRun::resume(&points, &spec, cp),
+            None => Ok(LocalRun::fresh(&points, &spec, seeded, &stop)),
+        };
+        progress.evolving();
+        local.map(|local| {
+            local.run(&stop, |view, p| {
+                progress.epoch(p.generation, p.best_cost);
+                if let Some(saver) = saver.as_mut() {
+                    saver.boundary(view.checkpoint());
+                }
+            })
         })
     });
-    bar.finish_and_clear();
+    progress.finish();
+    let (result, reference) = outcome.map_err(|e| {
+        let path = args.resume.as_deref().unwrap_or(Path::new("--resume"));
+        CliError::input(format!("{}: {e}", path.display()))
+    })?;
+    if let Some(saver) = saver {
+        saver.finish()?;
+    }
     let elapsed = started.elapsed();
-    let svg = best_svg_options(result.best.cost, &spec);
+    write_outputs(&args, &spec, &result, elapsed)?;
+    if !args.quiet {
+        eprint!("{}", summary(&spec, &result, &reference, elapsed));
+    }
+    match interrupts.error() {
+        Some(e) => Err(e),
+        None => Ok(()),
+    }
+}
+
+/// BEST.json, the SVG, the plot and the report, as asked. An interrupted
+/// run's say so ("stop": "interrupted", and in their titles).
+fn write_outputs(args: &Args, spec: &RunSpec, result: &RunResult, elapsed: Duration) -> Result<(), CliError> {
+    let interrupted = result.stop == StopReason::Interrupted;
+    let mark = |title: String| if interrupted { format!("{title} (interrupted)") } else { title };
+    let mut svg = best_svg_options(result.best.cost, spec);
+    svg.title = svg.title.map(mark);
     if let Some(path) = &args.output {
-        output::write_mesh(path, &result.best.tri, best_mesh_extra(&result.best.tri, result.best.cost, &spec), &svg)?;
+        let mut extra = best_mesh_extra(&result.best.tri, result.best.cost, spec);
+        if interrupted {
+            extra.insert("stop".into(), json!(result.stop));
+        }
+        output::write_mesh(path, &result.best.tri, extra, &svg)?;
     }
     if let Some(path) = &args.svg {
         output::write_file(path, &trivolve_geom::svg::render(&result.best.tri, &svg))?;
     }
     if let Some(path) = &args.plot {
-        output::write_file(path, &plot::convergence_svg(&result.stats, &spec.objective.to_string()))?;
+        output::write_file(path, &plot::convergence_svg(&result.stats, &mark(spec.objective.to_string())))?;
     }
     if let Some(path) = &args.report {
-        let report = report_json(&args, &spec, &result, elapsed);
+        let report = report_json(args, spec, result, elapsed);
         output::write_file(path, &(serde_json::to_string_pretty(&report).unwrap_or_default() + "\n"))?;
     }
-    if !args.quiet {
-        eprint!("{}", summary(&spec, &result, &reference, elapsed));
-    }
     Ok(())
+}
+
+/// `--init MESH`: a triangulation of exactly the run's points (the same
+/// points in the same order, as BEST.json of a run on the same file has them).
+fn warm_start(path: &Path, points_path: &Path, points: &PointSet) -> Result<Triangulation, CliError> {
+    let mesh = input::read_mesh(path)?;
+    let refuse = |reason: String| CliError::input(format!("{}: {reason}", path.display()));
+    if mesh.points.len() != points.len() {
+        return Err(refuse(format!(
+            "a mesh of {} points; {} has {} (after merging duplicates)",
+            mesh.points.len(),
+            points_path.display(),
+            points.len()
+        )));
+    }
+    if let Some(i) = mesh.points.iter().zip(points.points()).position(|(a, b)| a.x != b.x || a.y != b.y) {
+        return Err(refuse(format!("point {} differs from point {} of {}", i, i, points_path.display())));
+    }
+    Triangulation::from_triangles(points.clone(), mesh.triangles)
+        .map_err(|e| refuse(format!("not a valid triangulation: {e}")))
+}
+
+/// How often at most a checkpoint is written at epoch boundaries.
+const CHECKPOINT_EVERY: Duration = Duration::from_secs(5);
+
+/// `--checkpoint FILE`: the last epoch boundary's state, written when due
+/// and at the end (an interrupted run's last boundary, or the finished run).
+struct Saver<'a> {
+    path: &'a Path,
+    spec: &'a RunSpec,
+    points: &'a PointSet,
+    last_write: Option<Instant>,
+    pending: Option<ArchipelagoCheckpoint>,
+    error: Option<CliError>,
+}
+
+impl<'a> Saver<'a> {
+    fn new(path: &'a Path, spec: &'a RunSpec, points: &'a PointSet) -> Self {
+        Saver { path, spec, points, last_write: None, pending: None, error: None }
+    }
+
+    /// After an epoch: `cp` is the state at its boundary (`None` when the
+    /// epoch was interrupted: the previous boundary stays the one to write).
+    fn boundary(&mut self, cp: Option<ArchipelagoCheckpoint>) {
+        let Some(cp) = cp else { return };
+        self.pending = Some(cp);
+        if self.last_write.is_none_or(|t| t.elapsed() >= CHECKPOINT_EVERY) {
+            self.write();
+        }
+    }
+
+    fn write(&mut self) {
+        if let Some(cp) = self.pending.take() {
+            if let Err(e) = checkpoint::write(self.path, self.spec, self.points, &cp) {
+                self.error.get_or_insert(e);
+            }
+            self.last_write = Some(Instant::now());
+        }
+    }
+
+    fn finish(mut self) -> Result<(), CliError> {
+        self.write();
+        self.error.map_or(Ok(()), Err)
+    }
 }
 
 /// The keys BEST.json adds to the mesh contract. `trivolve result` writes a
