@@ -183,6 +183,7 @@ impl Line {
             (false, Some(_)) => "evolving",
         };
         let (fraction, eta) = estimate(s.generation, total, limit, elapsed, evolving);
+        let eta = eta.filter(|_| !s.done);
         Line { phase, generation: s.generation, total, best: s.best, elapsed, fraction, eta }
     }
 

@@ -44,7 +44,9 @@ pub enum InitKind {
     /// with each inner edge flipped with probability `p_flip` by the
     /// mutation operator, in linear time; members start near Delaunay, so a
     /// large set gets a complete population in a fraction of the random
-    /// insertion's time.
+    /// insertion's time. `trivolve optimize --preset default` uses it (p_flip
+    /// 0.05) from 5,000 points on, where it was measured to reach the same
+    /// best as random insertion with a population built about 5x sooner.
     PerturbedDelaunay { p_flip: f64 },
 }
 

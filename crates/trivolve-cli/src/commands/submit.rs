@@ -42,8 +42,10 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> Result<(), CliError> {
-    let spec = args.run.resolve()?;
+    // Bad flags are refused before the points are read.
+    args.run.resolve()?;
     let points = input::read_point_set(&args.points, args.strict, args.quiet)?;
+    let spec = args.run.resolve_for(points.len())?;
     let request = v1::SubmitJobRequest {
         points: Some(trivolve_proto::points_to_proto(points.points())),
         spec: Some(trivolve_proto::job_spec_from_run_spec(&spec)),
