@@ -226,7 +226,7 @@ pub fn estimate(
     elapsed: Duration,
     evolving: Option<Duration>,
 ) -> (f64, Option<Duration>) {
-    let by_generations = (total > 0).then(|| generation as f64 / total as f64).unwrap_or(0.0);
+    let by_generations = if total > 0 { generation as f64 / total as f64 } else { 0.0 };
     let by_time = limit.map(|l| (elapsed.as_secs_f64() / l.as_secs_f64().max(1e-9)).min(1.0)).unwrap_or(0.0);
     let eta_generations = evolving.filter(|_| generation > 0).map(|t| {
         let per = t.as_secs_f64() / generation as f64;
