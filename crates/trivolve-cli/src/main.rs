@@ -12,6 +12,7 @@
 //!   collinear points, refused duplicates) or a bad flag value.
 
 mod args;
+mod checkpoint;
 mod commands;
 mod error;
 mod input;
@@ -19,6 +20,7 @@ mod output;
 mod peers;
 mod plot;
 mod progress;
+mod run_control;
 
 use std::process::ExitCode;
 

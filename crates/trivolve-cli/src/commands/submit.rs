@@ -66,6 +66,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
              and the result is the same for any number",
         ));
     }
+    // Bad flags are refused before the points are read.
     let spec = args.run.resolve()?;
     // The cluster carries only the Delaunay seed (the spec's seed_delaunay)
     // for now: the default there is Delaunay alone, and greedy or mwt asked
@@ -79,6 +80,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
         }
     }
     let points = input::read_point_set(&args.points, args.strict, args.quiet)?;
+    let spec = args.run.resolve_for(points.len())?;
     let request = v1::SubmitJobRequest {
         points: Some(trivolve_proto::points_to_proto(points.points())),
         spec: Some(trivolve_proto::job_spec_from_run_spec(&spec)),
