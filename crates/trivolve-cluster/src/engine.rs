@@ -1389,9 +1389,28 @@ fn check_cost(job: &Job, tri: &trivolve_geom::Triangulation, reported: f64) -> R
     Ok(())
 }
 
+/// Members inside an island carry costs priced by flip deltas (the memetic
+/// operators' incremental path), which agree with a full evaluation to about
+/// 1e-12 relative, not bit for bit; only the best and the emigrants are
+/// re-priced at epoch boundaries. A checkpoint's members are therefore held
+/// to this relative tolerance, which leaves a dishonest worker no room that
+/// matters for selection.
+const MEMBER_COST_TOLERANCE: f64 = 1e-9;
+
+fn check_cost_close(job: &Job, tri: &trivolve_geom::Triangulation, reported: f64) -> Result<(), String> {
+    if !reported.is_finite() {
+        return Err(format!("cost: {reported} is not finite"));
+    }
+    let recomputed = job.problem.cost(tri);
+    if (reported - recomputed).abs() > MEMBER_COST_TOLERANCE * recomputed.abs().max(1.0) {
+        return Err(format!("cost: {reported} reported, the mesh costs {recomputed}"));
+    }
+    Ok(())
+}
+
 /// A checkpoint as a worker would restore it (`Island::restore`: valid
-/// meshes, the population size), every member's and the best's cost
-/// recomputed: a poisoned checkpoint is the sender's fault, found now rather
+/// meshes, the population size), every member's cost recomputed (within
+/// [`MEMBER_COST_TOLERANCE`]) and the best's bit for bit: a poisoned checkpoint is the sender's fault, found now rather
 /// than by the worker that restores it later.
 fn check_checkpoint(job: &Job, wire: &v1::IslandCheckpoint) -> Result<(), String> {
     use rayon::prelude::*;
@@ -1399,7 +1418,7 @@ fn check_checkpoint(job: &Job, wire: &v1::IslandCheckpoint) -> Result<(), String
     let island = trivolve_evolve::Island::restore(&job.points, job.problem.clone(), job.spec.evolve.clone(), &cp)
         .map_err(|e| format!("checkpoint: {e}"))?;
     island.population().par_iter().enumerate().try_for_each(|(k, m)| {
-        check_cost(job, &m.tri, m.cost).map_err(|e| format!("checkpoint.population[{k}].{e}"))
+        check_cost_close(job, &m.tri, m.cost).map_err(|e| format!("checkpoint.population[{k}].{e}"))
     })?;
     check_cost(job, &island.best().tri, island.best().cost).map_err(|e| format!("checkpoint.best.{e}"))
 }
