@@ -100,6 +100,9 @@ fn bad_options_get_one_line_naming_the_flag() {
         (vec!["--objective", "0.5*mw + 0.5*nosuch"], "--objective"),
         (vec!["--migrants", "60"], "--migrants"),
         (vec!["--time-limit", "-3"], "--time-limit"),
+        (vec!["--local-p", "2"], "--local-p"),
+        (vec!["--window-size", "30..6"], "--window-size"),
+        (vec!["--window-size", "six"], "--window-size"),
     ] {
         let mut all = vec!["optimize", points.as_str(), "--quiet"];
         all.extend(args.iter());
