@@ -183,7 +183,8 @@ fn client_commands_need_a_reachable_coordinator() {
 fn token_files_separate_clients_from_workers() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    std::fs::write(d.join("clients.txt"), "# client tokens\nclient-a\n\nclient-b\n").unwrap();
+    std::fs::write(d.join("clients.txt"), "# client tokens\nalice:client-a\n\nclient-b\nroot:client-root:admin\n")
+        .unwrap();
     std::fs::write(d.join("workers.txt"), "worker-a\n").unwrap();
     std::fs::write(d.join("my-token"), "client-b\n").unwrap();
     std::fs::write(d.join("worker-token"), "# the worker's\nworker-a\n").unwrap();
@@ -214,7 +215,23 @@ fn token_files_separate_clients_from_workers() {
     let env = [("TRIVOLVE_TOKEN", "wrong")];
     let j = run_with(d, Some(&url), &env, &["jobs", "--token-file", "my-token"]);
     assert_eq!(j.code, 0, "{}", j.stderr);
-    assert_eq!(j.stdout.lines().filter(|l| l.starts_with("job-")).count(), 1, "{}", j.stdout);
+    let rows = |r: &Run| r.stdout.lines().filter(|l| l.starts_with("job-")).count();
+    assert_eq!(rows(&j), 0, "client-b (token-4) sees none of alice's jobs: {}", j.stdout);
+    // The owner is shown by its name, never by its token.
+    for token in ["client-a", "client-root"] {
+        let j = run_with(d, Some(&url), &[("TRIVOLVE_TOKEN", token)], &["jobs"]);
+        assert_eq!((j.code, rows(&j)), (0, 1), "{token}: {}{}", j.stdout, j.stderr);
+        assert!(j.stdout.contains(" owner ") && j.stdout.contains(" alice "), "{}", j.stdout);
+        assert!(!j.stdout.contains("client-"), "no token shown: {}", j.stdout);
+    }
+    // Another client cannot delete it (no such job, for it); its owner can.
+    let d2 = run(d, Some(&url), &["delete", "job-1", "--token-file", "my-token"]);
+    assert_eq!(d2.code, 2, "{}", d2.stderr);
+    assert!(d2.stderr.contains("there is no job job-1"), "{}", d2.stderr);
+    let del = run_with(d, Some(&url), &[("TRIVOLVE_TOKEN", "client-a")], &["delete", "job-1"]);
+    assert_eq!((del.code, del.stdout.as_str()), (0, "job-1 deleted\n"), "{}", del.stderr);
+    let j = run_with(d, Some(&url), &[("TRIVOLVE_TOKEN", "client-root")], &["jobs"]);
+    assert_eq!(rows(&j), 0, "deleted: {}", j.stdout);
 }
 
 #[test]

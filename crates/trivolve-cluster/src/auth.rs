@@ -8,6 +8,11 @@
 //! The check runs as an interceptor, before tonic decodes the request body:
 //! a refused call reaches no handler, so nothing of it is processed. Health
 //! checking and reflection stay open (load balancers and grpcurl need them).
+//!
+//! Tokens have names ([`Token`]): the check passes the matched token's
+//! name and admin mark to the handlers as an [`Identity`] in the request's
+//! extensions, which is what job ownership is decided by. A name is shown
+//! in `jobs` and logs; a token's secret never is.
 
 use std::net::SocketAddr;
 use std::sync::Arc;
@@ -16,17 +21,49 @@ use tonic::metadata::{Ascii, MetadataValue};
 use tonic::service::Interceptor;
 use tonic::{Request, Status};
 
+/// One line of a token file: the secret a client or worker sends, the name
+/// it is known by, and whether it may see every owner's jobs.
+#[derive(Clone, PartialEq, Eq)]
+pub struct Token {
+    pub name: String,
+    pub secret: String,
+    /// Client tokens only: sees, cancels and deletes every owner's jobs.
+    pub admin: bool,
+}
+
+impl Token {
+    /// A non-admin token.
+    pub fn new(name: &str, secret: &str) -> Token {
+        Token { name: name.into(), secret: secret.into(), admin: false }
+    }
+}
+
+/// Never the secret.
+impl std::fmt::Debug for Token {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Token").field("name", &self.name).field("admin", &self.admin).finish_non_exhaustive()
+    }
+}
+
+/// Who made a request: the name of the token that matched and its admin
+/// mark. Absent from a request when the service has no tokens.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub(crate) struct Identity {
+    pub name: String,
+    pub admin: bool,
+}
+
 /// The coordinator side: accepts a request carrying one of the tokens
-/// (every request when there are none).
+/// (every request when there are none) and tags it with its [`Identity`].
 #[derive(Clone)]
 pub(crate) struct CheckToken {
-    tokens: Arc<Vec<String>>,
+    tokens: Arc<Vec<Token>>,
     /// Which kind of token this service wants, for the refusal message.
     kind: &'static str,
 }
 
 impl CheckToken {
-    pub(crate) fn new(tokens: Vec<String>, kind: &'static str) -> Self {
+    pub(crate) fn new(tokens: Vec<Token>, kind: &'static str) -> Self {
         CheckToken { tokens: Arc::new(tokens), kind }
     }
 }
@@ -44,14 +81,19 @@ fn same(expected: &[u8], given: &[u8]) -> bool {
     diff == 0
 }
 
-/// True when `given` equals one of `tokens`. Every token is compared, with
-/// no short circuit, so the time says nothing about which one matched.
-fn any_matches(tokens: &[String], given: &str) -> bool {
-    tokens.iter().fold(false, |found, t| found | std::hint::black_box(same(t.as_bytes(), given.as_bytes())))
+/// The token `given` equals, if any. Every token is compared, with no
+/// short circuit or branch on a comparison, so the time says nothing about
+/// which one matched (secrets are distinct, see [`parse_token_file`]).
+fn matching<'a>(tokens: &'a [Token], given: &str) -> Option<&'a Token> {
+    let hit = tokens.iter().enumerate().fold(0usize, |hit, (i, t)| {
+        let m = std::hint::black_box(same(t.secret.as_bytes(), given.as_bytes()));
+        hit | (usize::from(m) * (i + 1))
+    });
+    hit.checked_sub(1).and_then(|i| tokens.get(i))
 }
 
 impl Interceptor for CheckToken {
-    fn call(&mut self, req: Request<()>) -> Result<Request<()>, Status> {
+    fn call(&mut self, mut req: Request<()>) -> Result<Request<()>, Status> {
         if self.tokens.is_empty() {
             return Ok(req);
         }
@@ -61,9 +103,13 @@ impl Interceptor for CheckToken {
             .and_then(|v| v.to_str().ok())
             .and_then(|v| v.strip_prefix("Bearer "))
             .map(str::trim);
-        match given {
-            Some(t) if any_matches(&self.tokens, t) => Ok(req),
-            Some(_) => Err(Status::unauthenticated(format!("the bearer token is not a valid {} token", self.kind))),
+        match given.map(|t| matching(&self.tokens, t)) {
+            Some(Some(t)) => {
+                let who = Identity { name: t.name.clone(), admin: t.admin };
+                req.extensions_mut().insert(who);
+                Ok(req)
+            }
+            Some(None) => Err(Status::unauthenticated(format!("the bearer token is not a valid {} token", self.kind))),
             None => Err(Status::unauthenticated(format!(
                 "a {} bearer token is required (authorization: Bearer <token>)",
                 self.kind
@@ -98,20 +144,62 @@ impl Interceptor for AddToken {
     }
 }
 
-/// The tokens of a token file: one per line, surrounding blanks trimmed;
-/// blank lines and lines starting with `#` are ignored. An error names the
-/// first line that cannot be a token (not printable ASCII, or inner spaces).
-pub fn parse_token_file(text: &str) -> Result<Vec<String>, String> {
-    let mut tokens = Vec::new();
+/// The longest token name accepted.
+pub const MAX_TOKEN_NAME: usize = 64;
+
+/// The tokens of a token file, one per line, surrounding blanks trimmed;
+/// blank lines and lines starting with `#` are ignored. A line is
+///
+/// - `TOKEN`: a token named `token-<line number>` (so a name never reveals
+///   anything of the secret);
+/// - `NAME:TOKEN`: a named token (the name: letters, digits, `.`, `_`, `-`,
+///   at most [`MAX_TOKEN_NAME`]);
+/// - `NAME:TOKEN:admin`: a named client token that sees every owner's jobs.
+///
+/// A secret therefore cannot contain `:`. Names and secrets must be
+/// distinct. An error names the first bad line, never showing its secret.
+pub fn parse_token_file(text: &str) -> Result<Vec<Token>, String> {
+    let mut tokens: Vec<Token> = Vec::new();
     for (i, line) in text.lines().enumerate() {
         let t = line.trim();
         if t.is_empty() || t.starts_with('#') {
             continue;
         }
+        let line = i + 1;
         if !t.bytes().all(|b| b.is_ascii_graphic()) {
-            return Err(format!("line {}: a token is printable ASCII without spaces (the line is not shown)", i + 1));
+            return Err(format!("line {line}: a token is printable ASCII without spaces (the line is not shown)"));
         }
-        tokens.push(t.to_string());
+        let parts: Vec<&str> = t.split(':').collect();
+        let token = match parts.as_slice() {
+            [secret] => Token { name: format!("token-{line}"), secret: secret.to_string(), admin: false },
+            [name, secret] => Token::new(name, secret),
+            [name, secret, "admin"] => Token { admin: true, ..Token::new(name, secret) },
+            _ => {
+                return Err(format!(
+                    "line {line}: a line is TOKEN, NAME:TOKEN or NAME:TOKEN:admin (a token holds no ':'; \
+                     the line is not shown)"
+                ))
+            }
+        };
+        let name_ok = !token.name.is_empty()
+            && token.name.len() <= MAX_TOKEN_NAME
+            && token.name.bytes().all(|b| b.is_ascii_alphanumeric() || b"._-".contains(&b));
+        if !name_ok {
+            return Err(format!(
+                "line {line}: a token name is 1 to {MAX_TOKEN_NAME} letters, digits, '.', '_' or '-' \
+                 (the line is not shown)"
+            ));
+        }
+        if token.secret.is_empty() {
+            return Err(format!("line {line}: the token is empty"));
+        }
+        if let Some(other) = tokens.iter().find(|o| o.name == token.name) {
+            return Err(format!("line {line}: the name '{}' is already used by another token", other.name));
+        }
+        if tokens.iter().any(|o| o.secret == token.secret) {
+            return Err(format!("line {line}: the same token appears twice (the line is not shown)"));
+        }
+        tokens.push(token);
     }
     if tokens.is_empty() {
         return Err("holds no token (blank lines and # comments are ignored)".into());
@@ -169,17 +257,33 @@ mod tests {
     }
 
     #[test]
-    fn any_token_of_the_set_is_accepted() {
-        let set = vec!["alpha".to_string(), "beta".to_string()];
-        assert!(any_matches(&set, "alpha"));
-        assert!(any_matches(&set, "beta"));
-        assert!(!any_matches(&set, "gamma"));
-        assert!(!any_matches(&[], "alpha"));
+    fn any_token_of_the_set_is_accepted_and_the_matching_one_is_named() {
+        let set = vec![Token::new("a", "alpha"), Token::new("b", "beta")];
+        assert_eq!(matching(&set, "alpha").map(|t| t.name.as_str()), Some("a"));
+        assert_eq!(matching(&set, "beta").map(|t| t.name.as_str()), Some("b"));
+        assert!(matching(&set, "gamma").is_none());
+        assert!(matching(&[], "alpha").is_none());
+    }
+
+    #[test]
+    fn token_lines_are_plain_named_or_admin_and_plain_ones_are_named_by_line() {
+        let t = parse_token_file("# clients\nplainsecret\nalice:s3cret\nroot:r00t:admin\n").unwrap();
+        assert_eq!(t[0], Token::new("token-2", "plainsecret"));
+        assert_eq!(t[1], Token::new("alice", "s3cret"));
+        assert_eq!(t[2], Token { admin: true, ..Token::new("root", "r00t") });
+        assert!(!format!("{t:?}").contains("s3cret"), "Debug never shows a secret");
+        for bad in ["a:b:c", "a:b:admin:x", ":secret", "bad name!:x", "a:", "a:x\na:y", "a:x\nb:x"] {
+            let e = parse_token_file(bad).unwrap_err();
+            assert!(e.starts_with("line "), "{bad}: {e}");
+            assert!(!e.contains(":x") && !e.contains(":b"), "{bad}: the secret is not echoed: {e}");
+        }
     }
 
     #[test]
     fn token_files_skip_blanks_and_comments_and_refuse_empty_ones() {
-        assert_eq!(parse_token_file("# clients\n\n  alpha \nbeta\n#gamma\n").unwrap(), vec!["alpha", "beta"]);
+        let names: Vec<String> =
+            parse_token_file("# clients\n\n  alpha \nbeta\n#gamma\n").unwrap().into_iter().map(|t| t.secret).collect();
+        assert_eq!(names, vec!["alpha", "beta"]);
         assert!(parse_token_file("").unwrap_err().contains("no token"));
         assert!(parse_token_file("# only a comment\n\n").unwrap_err().contains("no token"));
         let e = parse_token_file("ok\nnot ok\n").unwrap_err();

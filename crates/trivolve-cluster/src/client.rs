@@ -105,6 +105,13 @@ impl Client {
         self.runtime.block_on(async { inner.cancel_job(req).await.map(|r| r.into_inner()) })
     }
 
+    /// Removes a finished job and all its data (a queued or running one: FAILED_PRECONDITION).
+    pub fn delete(&mut self, job_id: &str) -> Result<v1::DeleteJobResponse, Status> {
+        let inner = &mut self.inner;
+        let req = v1::DeleteJobRequest { job_id: job_id.to_string() };
+        self.runtime.block_on(async { inner.delete_job(req).await.map(|r| r.into_inner()) })
+    }
+
     /// One page of jobs, newest first.
     pub fn list(
         &mut self,

@@ -93,9 +93,9 @@ pub struct CoordinatorConfig {
     /// every island.
     pub max_worker_threads: u32,
     /// Bearer tokens the `Jobs` service accepts; empty: no client authentication.
-    pub client_tokens: Vec<String>,
+    pub client_tokens: Vec<crate::auth::Token>,
     /// Bearer tokens the `Cluster` service accepts; empty: no worker authentication.
-    pub worker_tokens: Vec<String>,
+    pub worker_tokens: Vec<crate::auth::Token>,
     /// Serve a non-loopback address without client or worker tokens (see
     /// [`crate::auth::open_access`]); without it such a coordinator refuses to start.
     pub insecure: bool,

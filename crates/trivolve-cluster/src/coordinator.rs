@@ -31,7 +31,7 @@ use trivolve_proto::{
     FieldError, PROTOCOL_VERSION,
 };
 
-use crate::auth::{open_access, CheckToken};
+use crate::auth::{open_access, CheckToken, Identity};
 use crate::config::{CoordinatorConfig, Limits};
 use crate::engine::{event_is_terminal, CancelError, Command, Engine, Live, Shared, Snapshot, Submission};
 use crate::metrics::{self, CoordinatorSample};
@@ -382,7 +382,20 @@ fn job_message(row: &JobRow, live: Live, with_spec: bool) -> v1::Job {
         created_unix_ms: row.created_ms,
         started_unix_ms: row.started_ms,
         finished_unix_ms: row.finished_ms,
+        owner: row.owner.clone(),
     }
+}
+
+/// Who sent `req`: the identity the token check attached; without client
+/// tokens there is none, and every caller is the one owner `""`, who sees
+/// every job.
+fn caller<T>(req: &Request<T>) -> Identity {
+    req.extensions().get::<Identity>().cloned().unwrap_or(Identity { name: String::new(), admin: true })
+}
+
+/// Whether `who` may see (and act on) `row`: its owner or an admin.
+fn visible(who: &Identity, row: &JobRow) -> bool {
+    who.admin || row.owner == who.name
 }
 
 /// The stored per-epoch statistics joined into one `IslandStats` per island.
@@ -518,7 +531,7 @@ fn validate_submission(req: v1::SubmitJobRequest, limits: &Limits) -> Result<Sub
             ),
         ));
     }
-    Ok(Submission { name: req.name, wire: job_spec_from_run_spec(&spec), spec, points })
+    Ok(Submission { name: req.name, owner: String::new(), wire: job_spec_from_run_spec(&spec), spec, points })
 }
 
 #[derive(Clone)]
@@ -571,8 +584,19 @@ impl JobsApi {
         self.shared.live.lock().ok().and_then(|l| l.get(&id).copied()).unwrap_or_default()
     }
 
-    async fn job(&self, id: JobId) -> Result<v1::Job, Status> {
+    /// The job's row if `who` may see it; another owner's job is NOT_FOUND,
+    /// like one that does not exist, so ids say nothing of others' jobs.
+    async fn row(&self, id: JobId, who: &Identity) -> Result<JobRow, Status> {
         let row = read(&self.reader, move |s| s.job(id)).await?.ok_or_else(|| not_found(id))?;
+        if visible(who, &row) {
+            Ok(row)
+        } else {
+            Err(not_found(id))
+        }
+    }
+
+    async fn job(&self, id: JobId, who: &Identity) -> Result<v1::Job, Status> {
+        let row = self.row(id, who).await?;
         Ok(job_message(&row, self.live(id), true))
     }
 
@@ -590,20 +614,23 @@ impl Jobs for JobsApi {
         request: Request<v1::SubmitJobRequest>,
     ) -> Result<Response<v1::SubmitJobResponse>, Status> {
         let limits = self.limits.clone();
+        let who = caller(&request);
         let req = request.into_inner();
         objective_bytes(&req, &limits)?;
-        let job = tokio::task::spawn_blocking(move || validate_submission(req, &limits)).await.map_err(internal)??;
+        let mut job =
+            tokio::task::spawn_blocking(move || validate_submission(req, &limits)).await.map_err(internal)??;
+        job.owner = who.name.clone();
         objective_size(&job.spec.objective, &self.limits)?;
         let (tx, rx) = oneshot::channel();
         self.command(Command::Submit { job: Box::new(job), reply: tx })?;
         let id = rx.await.map_err(|_| Status::unavailable("the coordinator stopped before storing the job"))??;
-        let job = self.job(id).await?;
+        let job = self.job(id, &who).await?;
         Ok(Response::new(v1::SubmitJobResponse { job_id: format_job_id(id), job: Some(job) }))
     }
 
     async fn get_job(&self, request: Request<v1::GetJobRequest>) -> Result<Response<v1::Job>, Status> {
         let id = job_id(&request.get_ref().job_id)?;
-        Ok(Response::new(self.job(id).await?))
+        Ok(Response::new(self.job(id, &caller(&request)).await?))
     }
 
     type WatchJobStream = EventStream;
@@ -613,7 +640,7 @@ impl Jobs for JobsApi {
         let after = request.get_ref().after_sequence;
         // Subscribe before reading the store, so no event falls between the two.
         let mut live = self.shared.events.subscribe();
-        read(&self.reader, move |s| s.job(id)).await?.ok_or_else(|| not_found(id))?;
+        self.row(id, &caller(&request)).await?;
         let slot = WatchSlot::take(&self.watchers, id, self.limits.max_watchers_per_job)?;
         let (tx, rx) = mpsc::channel::<Result<v1::JobEvent, Status>>(64);
         let reader = self.reader.clone();
@@ -701,8 +728,9 @@ impl Jobs for JobsApi {
         use prost::Message;
         let id = job_id(&request.get_ref().job_id)?;
         let include_stats = request.get_ref().include_stats;
+        let who = caller(&request);
         let (row, best, points, stats) = read(&self.reader, move |s| {
-            let Some(row) = s.job(id)? else { return Ok(None) };
+            let Some(row) = s.job(id)?.filter(|row| visible(&who, row)) else { return Ok(None) };
             let best = match s.result(id)? {
                 Some(r) => Some(r),
                 None => {
@@ -760,16 +788,23 @@ impl Jobs for JobsApi {
 
     async fn cancel_job(&self, request: Request<v1::CancelJobRequest>) -> Result<Response<v1::Job>, Status> {
         let id = job_id(&request.get_ref().job_id)?;
+        let who = caller(&request);
+        self.row(id, &who).await?;
         let (tx, rx) = oneshot::channel();
         self.command(Command::Cancel { id, reply: tx })?;
         match rx.await.map_err(|_| Status::unavailable("the coordinator is stopping"))? {
-            Ok(()) => Ok(Response::new(self.job(id).await?)),
+            Ok(()) => {
+                tracing::info!(job = %format_job_id(id), by = %who.name, "job cancelled");
+                Ok(Response::new(self.job(id, &who).await?))
+            }
             Err(CancelError::NotFound) => Err(not_found(id)),
             Err(CancelError::Store(e)) => Err(Status::internal(e)),
         }
     }
 
     async fn list_jobs(&self, request: Request<v1::ListJobsRequest>) -> Result<Response<v1::ListJobsResponse>, Status> {
+        let who = caller(&request);
+        let owner = (!who.admin).then_some(who.name);
         let req = request.into_inner();
         let size = match req.page_size {
             0 => 50,
@@ -789,7 +824,7 @@ impl Jobs for JobsApi {
             Ok(s) => Some(s),
             Err(_) => return Err(Status::invalid_argument(format!("state: unknown enum value {}", req.state))),
         };
-        let mut rows = read(&self.reader, move |s| s.list_jobs(before, size + 1, state)).await?;
+        let mut rows = read(&self.reader, move |s| s.list_jobs(before, size + 1, state, owner.as_deref())).await?;
         let next = if rows.len() > size {
             rows.truncate(size);
             rows.last().map(|r| r.id.to_string()).unwrap_or_default()
@@ -798,6 +833,20 @@ impl Jobs for JobsApi {
         };
         let jobs = rows.iter().map(|r| job_message(r, self.live(r.id), false)).collect();
         Ok(Response::new(v1::ListJobsResponse { jobs, next_page_token: next }))
+    }
+
+    async fn delete_job(
+        &self,
+        request: Request<v1::DeleteJobRequest>,
+    ) -> Result<Response<v1::DeleteJobResponse>, Status> {
+        let id = job_id(&request.get_ref().job_id)?;
+        let who = caller(&request);
+        self.row(id, &who).await?;
+        let (tx, rx) = oneshot::channel();
+        self.command(Command::Delete { id, reply: tx })?;
+        rx.await.map_err(|_| Status::unavailable("the coordinator is stopping"))??;
+        tracing::info!(job = %format_job_id(id), by = %who.name, "job deleted by its owner or an admin");
+        Ok(Response::new(v1::DeleteJobResponse { job_id: format_job_id(id) }))
     }
 }
 

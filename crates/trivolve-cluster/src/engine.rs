@@ -74,6 +74,8 @@ const PRUNE_EVERY: Duration = Duration::from_secs(3600);
 /// A validated job, ready to store.
 pub(crate) struct Submission {
     pub name: String,
+    /// The submitting client token's name.
+    pub owner: String,
     pub points: PointSet,
     pub spec: RunSpec,
     /// The canonical wire form of `spec`.
@@ -96,6 +98,11 @@ pub(crate) enum Command {
     Cancel {
         id: JobId,
         reply: oneshot::Sender<Result<(), CancelError>>,
+    },
+    /// Removes a finished job; a queued or running one is FAILED_PRECONDITION.
+    Delete {
+        id: JobId,
+        reply: oneshot::Sender<Result<(), tonic::Status>>,
     },
     Attached {
         worker: WorkerId,
@@ -392,6 +399,31 @@ impl Engine {
                     return Err(e);
                 }
             }
+            Command::Delete { id, reply } => {
+                if self.queue.contains(&id) || self.jobs.contains_key(&id) {
+                    let _ = reply.send(Err(tonic::Status::failed_precondition(format!(
+                        "job_id: {} is queued or running; cancel it first (trivolve cancel)",
+                        format_job_id(id)
+                    ))));
+                    return Ok(());
+                }
+                match self.store.delete_job(id) {
+                    Ok(true) => {
+                        tracing::info!(job = %format_job_id(id), "job deleted");
+                        let _ = reply.send(Ok(()));
+                    }
+                    Ok(false) => {
+                        let _ = reply.send(Err(tonic::Status::not_found(format!(
+                            "job_id: there is no job {}",
+                            format_job_id(id)
+                        ))));
+                    }
+                    Err(e) => {
+                        let _ = reply.send(Err(tonic::Status::internal(e.to_string())));
+                        return Err(e);
+                    }
+                }
+            }
             Command::Attached { worker, name, threads, tx } => {
                 let claimed = threads;
                 let threads = threads.clamp(1, self.cfg.max_worker_threads.max(1));
@@ -457,6 +489,7 @@ impl Engine {
     fn submit(&mut self, s: &Submission) -> Result<JobId, StoreError> {
         let new = NewJob {
             name: s.name.clone(),
+            owner: s.owner.clone(),
             spec: s.wire.encode_to_vec(),
             points: s.points.points().to_vec(),
             islands: s.spec.archipelago.islands as u32,
@@ -469,7 +502,7 @@ impl Engine {
             first = Some(ev);
             bytes
         })?;
-        tracing::info!(job = %format_job_id(id), points = s.points.len(), "job accepted");
+        tracing::info!(job = %format_job_id(id), owner = %s.owner, points = s.points.len(), "job accepted");
         if let Some(ev) = first {
             self.publish(id, 1, ev, false);
         }

@@ -32,7 +32,9 @@
 //! is refused like a damaged one. Either refusal names the file and the way
 //! out: restore a backup, or `--reset-store` (the old files are kept aside,
 //! renamed). Later schema changes are migrations from `user_version`: one
-//! mechanism.
+//! mechanism ([`MIGRATIONS`], run by `open_checked` in one transaction).
+//! Version 2 added `jobs.owner`, the name of the client token that
+//! submitted the job (`''` for jobs of a version-1 store and without tokens).
 
 use std::path::{Path, PathBuf};
 use std::time::Duration;
@@ -92,6 +94,8 @@ impl StoreError {
 pub struct JobRow {
     pub id: JobId,
     pub name: String,
+    /// The submitting client token's name (`''` without client tokens).
+    pub owner: String,
     pub state: JobState,
     /// The canonical `JobSpec`, protobuf-encoded.
     pub spec: Vec<u8>,
@@ -114,6 +118,7 @@ pub struct JobRow {
 /// What `SubmitJob` stores.
 pub struct NewJob {
     pub name: String,
+    pub owner: String,
     pub spec: Vec<u8>,
     pub points: Vec<Point>,
     pub islands: u32,
@@ -161,6 +166,7 @@ const SCHEMA: &str = "
 CREATE TABLE IF NOT EXISTS jobs (
     id INTEGER PRIMARY KEY AUTOINCREMENT,
     name TEXT NOT NULL,
+    owner TEXT NOT NULL DEFAULT '',
     state INTEGER NOT NULL,
     spec BLOB NOT NULL,
     points INTEGER NOT NULL,
@@ -229,7 +235,12 @@ CREATE TABLE IF NOT EXISTS results (
 pub const MAX_STATS_PER_JOB: u64 = 1_000_000;
 
 /// The schema this build reads and writes (`PRAGMA user_version`).
-pub const SCHEMA_VERSION: i64 = 1;
+pub const SCHEMA_VERSION: i64 = 2;
+
+/// `(version, SQL)`: what turns a store of `version - 1` into `version`.
+/// A store created by this build already has every column; each step
+/// applies only to a store whose `user_version` is below its version.
+const MIGRATIONS: &[(i64, &str)] = &[(2, "ALTER TABLE jobs ADD COLUMN owner TEXT NOT NULL DEFAULT ''")];
 
 /// The marker file that says the data directory holds a job store.
 pub const MARKER_FILE: &str = "trivolve.store";
@@ -264,27 +275,28 @@ fn state_from_i32(v: i32) -> Result<JobState, rusqlite::Error> {
     JobState::try_from(v).map_err(|_| rusqlite::Error::IntegralValueOutOfRange(2, i64::from(v)))
 }
 
-const JOB_COLUMNS: &str = "id, name, state, spec, points, islands, total_generations, epoch, generation, best_cost, \
+const JOB_COLUMNS: &str = "id, name, owner, state, spec, points, islands, total_generations, epoch, generation, best_cost, \
                            stop_reason, error, created_ms, started_ms, finished_ms, run_ms";
 
 fn job_row(r: &Row<'_>) -> Result<JobRow, rusqlite::Error> {
     Ok(JobRow {
         id: r.get(0)?,
         name: r.get(1)?,
-        state: state_from_i32(r.get(2)?)?,
-        spec: r.get(3)?,
-        points: r.get(4)?,
-        islands: r.get(5)?,
-        total_generations: r.get::<_, i64>(6)? as u64,
-        epoch: r.get::<_, i64>(7)? as u64,
-        generation: r.get::<_, i64>(8)? as u64,
-        best_cost: r.get(9)?,
-        stop_reason: r.get(10)?,
-        error: r.get(11)?,
-        created_ms: r.get(12)?,
-        started_ms: r.get(13)?,
-        finished_ms: r.get(14)?,
-        run_ms: r.get::<_, i64>(15)? as u64,
+        owner: r.get(2)?,
+        state: state_from_i32(r.get(3)?)?,
+        spec: r.get(4)?,
+        points: r.get(5)?,
+        islands: r.get(6)?,
+        total_generations: r.get::<_, i64>(7)? as u64,
+        epoch: r.get::<_, i64>(8)? as u64,
+        generation: r.get::<_, i64>(9)? as u64,
+        best_cost: r.get(10)?,
+        stop_reason: r.get(11)?,
+        error: r.get(12)?,
+        created_ms: r.get(13)?,
+        started_ms: r.get(14)?,
+        finished_ms: r.get(15)?,
+        run_ms: r.get::<_, i64>(16)? as u64,
     })
 }
 
@@ -352,9 +364,23 @@ impl Store {
         Self::open(dir).map_err(|e| e.to_string())
     }
 
-    /// Writes the schema version and the marker.
-    fn stamp(self, marker: &Path) -> Result<Store, StoreError> {
-        self.conn.pragma_update(None, "user_version", SCHEMA_VERSION)?;
+    /// Migrates the schema to [`SCHEMA_VERSION`], writes the version and the marker.
+    fn stamp(mut self, marker: &Path) -> Result<Store, StoreError> {
+        let version: i64 = self.conn.pragma_query_value(None, "user_version", |r| r.get(0))?;
+        let tx = self.conn.transaction()?;
+        // Version 0: a store just created from SCHEMA (it has the newest
+        // column) or one that predates versioning (a version-1 store).
+        let version = match version {
+            0 if has_column(&tx, "jobs", "owner")? => SCHEMA_VERSION,
+            0 => 1,
+            v => v,
+        };
+        for &(to, sql) in MIGRATIONS.iter().filter(|(to, _)| *to > version) {
+            tx.execute_batch(sql)?;
+            tracing::info!(to, "job store schema migrated");
+        }
+        tx.pragma_update(None, "user_version", SCHEMA_VERSION)?;
+        tx.commit()?;
         if !marker.exists() {
             std::fs::write(marker, "trivolve job store; see SECURITY.md: The job store\n")
                 .map_err(|source| StoreError::DataDir { path: marker.to_path_buf(), source })?;
@@ -384,8 +410,8 @@ impl Store {
     ) -> Result<JobId, StoreError> {
         let tx = self.conn.transaction()?;
         tx.execute(
-            "INSERT INTO jobs (name, state, spec, points, islands, total_generations, created_ms)
-             VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)",
+            "INSERT INTO jobs (name, state, spec, points, islands, total_generations, created_ms, owner)
+             VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)",
             params![
                 job.name,
                 JobState::Queued as i32,
@@ -393,7 +419,8 @@ impl Store {
                 job.points.len() as i64,
                 job.islands,
                 job.total_generations as i64,
-                now_ms
+                now_ms,
+                job.owner
             ],
         )?;
         let id = tx.last_insert_rowid();
@@ -524,19 +551,24 @@ impl Store {
         Ok(self.conn.query_row(&sql, params![id], job_row).optional()?)
     }
 
-    /// Jobs with ids below `before` (all when `None`), newest first, at most `limit`.
+    /// Jobs with ids below `before` (all when `None`), newest first, at most
+    /// `limit`; only `owner`'s when it is given.
     pub fn list_jobs(
         &self,
         before: Option<JobId>,
         limit: usize,
         state: Option<JobState>,
+        owner: Option<&str>,
     ) -> Result<Vec<JobRow>, StoreError> {
         let sql = format!(
-            "SELECT {JOB_COLUMNS} FROM jobs WHERE id < ?1 AND (?2 = 0 OR state = ?2) ORDER BY id DESC LIMIT ?3"
+            "SELECT {JOB_COLUMNS} FROM jobs WHERE id < ?1 AND (?2 = 0 OR state = ?2) AND (?4 IS NULL OR owner = ?4)
+             ORDER BY id DESC LIMIT ?3"
         );
         let mut stmt = self.conn.prepare_cached(&sql)?;
-        let rows =
-            stmt.query_map(params![before.unwrap_or(i64::MAX), state.map_or(0, |s| s as i32), limit as i64], job_row)?;
+        let rows = stmt.query_map(
+            params![before.unwrap_or(i64::MAX), state.map_or(0, |s| s as i32), limit as i64, owner],
+            job_row,
+        )?;
         Ok(rows.collect::<Result<Vec<_>, _>>()?)
     }
 
@@ -632,6 +664,25 @@ impl Store {
         Ok(seq.unwrap_or(0) as u64)
     }
 
+    /// Removes a finished job and everything stored for it. `Ok(false)`: no
+    /// such job; an unfinished one is the caller's to refuse (this refuses
+    /// it too, as a corrupt request).
+    pub fn delete_job(&mut self, id: JobId) -> Result<bool, StoreError> {
+        let tx = self.conn.transaction()?;
+        let state: Option<i32> =
+            tx.query_row("SELECT state FROM jobs WHERE id = ?1", params![id], |r| r.get(0)).optional()?;
+        let Some(state) = state else { return Ok(false) };
+        if !is_terminal(state_from_i32(state)?) {
+            return Err(StoreError::Corrupt(format!("{} is not finished; it cannot be deleted", format_job_id(id))));
+        }
+        for table in ["points", "checkpoints", "inputs", "island_best", "events", "stats", "results"] {
+            tx.execute(&format!("DELETE FROM {table} WHERE job_id = ?1"), params![id])?;
+        }
+        tx.execute("DELETE FROM jobs WHERE id = ?1", params![id])?;
+        tx.commit()?;
+        Ok(true)
+    }
+
     /// Jobs per state (states without jobs left out), for the metrics.
     pub fn jobs_by_state(&self) -> Result<Vec<(JobState, u64)>, StoreError> {
         let mut stmt = self.conn.prepare_cached("SELECT state, COUNT(*) FROM jobs GROUP BY state")?;
@@ -643,6 +694,12 @@ impl Store {
     pub fn count_jobs(&self) -> Result<u64, StoreError> {
         Ok(self.conn.query_row("SELECT COUNT(*) FROM jobs", [], |r| r.get::<_, i64>(0))? as u64)
     }
+}
+
+fn has_column(conn: &Connection, table: &str, column: &str) -> Result<bool, StoreError> {
+    let mut st = conn.prepare(&format!("PRAGMA table_info({table})"))?;
+    let names = st.query_map([], |r| r.get::<_, String>(1))?.collect::<Result<Vec<_>, _>>()?;
+    Ok(names.iter().any(|n| n == column))
 }
 
 fn finish(tx: &rusqlite::Transaction<'_>, id: JobId, f: &Finish, now_ms: i64) -> Result<(), StoreError> {
@@ -734,6 +791,7 @@ mod tests {
     fn job(n: usize) -> NewJob {
         NewJob {
             name: "t".into(),
+            owner: "alice".into(),
             spec: vec![1, 2, 3],
             points: (0..n).map(|i| Point::new(i as f64 * 0.1, -(i as f64))).collect(),
             islands: 2,
@@ -840,11 +898,58 @@ mod tests {
         let mut s = Store::open(dir.path()).unwrap();
         let ids: Vec<JobId> = (0..5).map(|_| s.insert_job(&job(3), 0, |_| vec![]).unwrap()).collect();
         s.start_job(ids[1], 0, &[], (2, vec![])).unwrap();
-        let page = s.list_jobs(None, 2, None).unwrap();
+        let page = s.list_jobs(None, 2, None, None).unwrap();
         assert_eq!(page.iter().map(|r| r.id).collect::<Vec<_>>(), vec![ids[4], ids[3]]);
-        let next = s.list_jobs(Some(ids[3]), 10, None).unwrap();
+        let next = s.list_jobs(Some(ids[3]), 10, None, None).unwrap();
         assert_eq!(next.iter().map(|r| r.id).collect::<Vec<_>>(), vec![ids[2], ids[1], ids[0]]);
-        let running = s.list_jobs(None, 10, Some(JobState::Running)).unwrap();
+        let running = s.list_jobs(None, 10, Some(JobState::Running), None).unwrap();
         assert_eq!(running.iter().map(|r| r.id).collect::<Vec<_>>(), vec![ids[1]]);
+        assert_eq!(s.list_jobs(None, 10, None, Some("alice")).unwrap().len(), 5);
+        assert!(s.list_jobs(None, 10, None, Some("bob")).unwrap().is_empty());
+    }
+
+    #[test]
+    fn deleting_a_finished_job_removes_all_its_rows_and_an_unfinished_one_is_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut s = Store::open(dir.path()).unwrap();
+        let id = s.insert_job(&job(3), 0, |_| vec![]).unwrap();
+        let other = s.insert_job(&job(3), 0, |_| vec![]).unwrap();
+        assert!(s.delete_job(id).is_err(), "queued");
+        let f = Finish { state: JobState::Cancelled, stop_reason: 0, error: String::new(), result: None };
+        s.finish_job(id, &f, 1, (2, vec![])).unwrap();
+        assert!(s.delete_job(id).unwrap());
+        assert!(s.job(id).unwrap().is_none());
+        assert!(s.events_after(id, 0, 10).unwrap().is_empty());
+        assert!(!s.delete_job(id).unwrap(), "gone");
+        assert!(s.job(other).unwrap().is_some(), "other jobs stay");
+        let left: i64 = s.conn.query_row("SELECT COUNT(*) FROM points", [], |r| r.get(0)).unwrap();
+        assert_eq!(left, 1);
+    }
+
+    #[test]
+    fn a_version_1_store_is_migrated_and_its_jobs_have_no_owner() {
+        let dir = tempfile::tempdir().unwrap();
+        {
+            // A version-1 store: the jobs table without `owner`.
+            let conn = Connection::open(database_path(dir.path())).unwrap();
+            let v1 = SCHEMA.replace("    owner TEXT NOT NULL DEFAULT '',\n", "");
+            assert_ne!(v1, SCHEMA);
+            conn.execute_batch(&v1).unwrap();
+            conn.execute(
+                "INSERT INTO jobs (name, state, spec, points, islands, total_generations, created_ms)
+                 VALUES ('old', 1, x'00', 3, 1, 10, 0)",
+                [],
+            )
+            .unwrap();
+            conn.pragma_update(None, "user_version", 1).unwrap();
+        }
+        let s = Store::open_checked(dir.path(), false, 0).unwrap();
+        let v: i64 = s.conn.pragma_query_value(None, "user_version", |r| r.get(0)).unwrap();
+        assert_eq!(v, SCHEMA_VERSION);
+        let rows = s.list_jobs(None, 10, None, None).unwrap();
+        assert_eq!((rows.len(), rows[0].name.as_str(), rows[0].owner.as_str()), (1, "old", ""));
+        drop(s);
+        // Opening again migrates nothing twice.
+        Store::open_checked(dir.path(), false, 0).unwrap();
     }
 }

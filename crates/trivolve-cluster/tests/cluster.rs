@@ -7,6 +7,7 @@ use std::path::Path;
 use std::thread::sleep;
 use std::time::{Duration, Instant};
 
+use trivolve_cluster::auth::{parse_token_file, Token};
 use trivolve_cluster::{Client, Coordinator, CoordinatorConfig, Dial, Fault, Gate, Worker, WorkerConfig};
 use trivolve_criteria::Objective;
 use trivolve_evolve::{optimize, ArchipelagoSpec, EvolveSpec, RunSpec, StopReason, Termination, Topology};
@@ -492,8 +493,8 @@ fn bad_fields_are_refused_naming_the_field_and_nothing_is_stored() {
 }
 
 fn tokens(cfg: &mut CoordinatorConfig) {
-    cfg.client_tokens = vec!["client-a".into(), "client-b".into()];
-    cfg.worker_tokens = vec!["worker-a".into()];
+    cfg.client_tokens = parse_token_file("alice:client-a\nbob:client-b\nroot:client-root:admin\n").unwrap();
+    cfg.worker_tokens = parse_token_file("worker-a").unwrap();
 }
 
 fn worker_with_token(url: &str, name: &str, token: &str) -> Worker {
@@ -530,7 +531,75 @@ fn requests_without_a_valid_client_token_are_unauthenticated() {
     assert!(client.list(10, "", None).unwrap().jobs.is_empty());
     drop(c);
     let store = trivolve_cluster::store::Store::open(dir.path()).unwrap();
-    assert!(store.list_jobs(None, 10, None).unwrap().is_empty());
+    assert!(store.list_jobs(None, 10, None, None).unwrap().is_empty());
+}
+
+#[test]
+fn a_clients_jobs_are_not_found_by_other_clients_and_visible_to_an_admin() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut cfg = config(dir.path());
+    tokens(&mut cfg);
+    // No workers: the jobs stay unfinished until cancelled.
+    let c = Coordinator::start(cfg).unwrap();
+    let mut alice = Client::connect(&c.url(), Some("client-a")).unwrap();
+    let mut bob = Client::connect(&c.url(), Some("client-b")).unwrap();
+    let mut root = Client::connect(&c.url(), Some("client-root")).unwrap();
+    let (pts, s) = (points(25, 9), spec(1, 3, 1, 4));
+    let id = submit(&mut alice, &pts, &s);
+    let job = alice.job(&id).unwrap();
+    assert_eq!(job.owner, "alice", "the token's name, never the token");
+    // To bob, alice's job does not exist: the same answer as a job that never did.
+    let absent = bob.job("job-999").unwrap_err().message().replace("job-999", &id);
+    let not_found = |what: &str, r: Result<(), tonic::Status>| {
+        let e = r.unwrap_err();
+        assert_eq!(e.code(), tonic::Code::NotFound, "{what}: {e:?}");
+        assert_eq!(e.message(), absent, "{what}");
+    };
+    not_found("get", bob.job(&id).map(drop));
+    not_found("result", bob.result(&id).map(drop));
+    not_found("watch", bob.watch(&id, 0, |_| true).map(drop));
+    not_found("cancel", bob.cancel(&id).map(drop));
+    not_found("delete", bob.delete(&id).map(drop));
+    assert!(bob.list(10, "", None).unwrap().jobs.is_empty());
+    assert_eq!(alice.job(&id).unwrap().state, job.state, "bob's cancel did nothing");
+    let bobs = submit(&mut bob, &pts, &s);
+    let ids = |r: v1::ListJobsResponse| r.jobs.into_iter().map(|j| (j.job_id, j.owner)).collect::<Vec<_>>();
+    assert_eq!(ids(alice.list(10, "", None).unwrap()), vec![(id.clone(), "alice".to_string())]);
+    assert_eq!(
+        ids(root.list(10, "", None).unwrap()),
+        vec![(bobs.clone(), "bob".to_string()), (id.clone(), "alice".to_string())],
+        "an admin sees every owner's jobs"
+    );
+    assert_eq!(root.job(&id).unwrap().owner, "alice");
+    // An unfinished job is not deleted.
+    let e = alice.delete(&id).unwrap_err();
+    assert_eq!(e.code(), tonic::Code::FailedPrecondition, "{e:?}");
+    assert!(e.message().contains("cancel it first"), "{}", e.message());
+    assert!(!terminal(alice.job(&id).unwrap().state));
+    // The admin cancels alice's job; alice deletes it, and it is gone.
+    assert_eq!(root.cancel(&id).unwrap().state, JobState::Cancelled as i32);
+    assert_eq!(alice.delete(&id).unwrap().job_id, id);
+    assert_eq!(alice.job(&id).unwrap_err().code(), tonic::Code::NotFound);
+    assert_eq!(alice.delete(&id).unwrap_err().code(), tonic::Code::NotFound);
+    assert_eq!(ids(root.list(10, "", None).unwrap()), vec![(bobs.clone(), "bob".to_string())]);
+    // An admin deletes anyone's finished job.
+    bob.cancel(&bobs).unwrap();
+    root.delete(&bobs).unwrap();
+    assert!(root.list(10, "", None).unwrap().jobs.is_empty());
+    drop(c);
+    let store = trivolve_cluster::store::Store::open(dir.path()).unwrap();
+    assert_eq!(store.count_jobs().unwrap(), 0);
+}
+
+#[test]
+fn without_client_tokens_every_job_has_one_owner() {
+    let dir = tempfile::tempdir().unwrap();
+    let c = Coordinator::start(config(dir.path())).unwrap();
+    let mut one = Client::connect(&c.url(), None).unwrap();
+    let mut two = Client::connect(&c.url(), None).unwrap();
+    let id = submit(&mut one, &points(25, 9), &spec(1, 3, 1, 4));
+    assert_eq!(two.job(&id).unwrap().owner, "");
+    assert_eq!(two.list(10, "", None).unwrap().jobs.len(), 1);
 }
 
 #[test]
@@ -558,7 +627,7 @@ fn a_non_loopback_address_without_tokens_needs_insecure() {
     let mut cfg = config(dir.path());
     cfg.listen = "0.0.0.0:0".parse().unwrap();
     cfg.insecure = false;
-    cfg.client_tokens = vec!["client-a".into()];
+    cfg.client_tokens = vec![Token::new("alice", "client-a")];
     let e = Coordinator::start(cfg.clone()).err().expect("refused");
     assert!(e.to_string().contains("--insecure"), "{e}");
     assert!(e.to_string().contains("worker tokens"), "{e}");

@@ -52,7 +52,7 @@ impl Credentials {
                     tokens.len()
                 )));
             }
-            return Ok(tokens.pop());
+            return Ok(tokens.pop().map(|t| t.secret));
         }
         match std::env::var(TOKEN_ENV) {
             Ok(t) if !t.trim().is_empty() => Ok(Some(t.trim().to_string())),
@@ -66,7 +66,7 @@ impl Credentials {
 
 /// The tokens of a token file (see `trivolve_cluster::auth::parse_token_file`);
 /// an unreadable or empty file is bad input naming it.
-pub fn read_token_file(path: &Path) -> Result<Vec<String>, CliError> {
+pub fn read_token_file(path: &Path) -> Result<Vec<trivolve_cluster::auth::Token>, CliError> {
     let text = crate::input::read_text_file(path)?;
     trivolve_cluster::auth::parse_token_file(&text).map_err(|e| CliError::input(format!("{}: {e}", path.display())))
 }

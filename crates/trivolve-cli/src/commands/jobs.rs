@@ -47,7 +47,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
         }
     }
     let mut s = format!(
-        "{:<12} {:<10} {:>7} {:>17} {:>16} {:>7} {:>8} {:<11} {:<19} {:<19} {:<19} {}\n",
+        "{:<12} {:<10} {:>7} {:>17} {:>16} {:>7} {:>8} {:<11} {:<19} {:<19} {:<19} {:<16} {}\n",
         "job",
         "state",
         "epoch",
@@ -59,11 +59,12 @@ pub fn run(args: Args) -> Result<(), CliError> {
         "submitted (UTC)",
         "started",
         "ended",
+        "owner",
         "name"
     );
     for j in &jobs {
         s.push_str(&format!(
-            "{:<12} {:<10} {:>7} {:>17} {:>16} {:>7} {:>8} {:<11} {:<19} {:<19} {:<19} {}\n",
+            "{:<12} {:<10} {:>7} {:>17} {:>16} {:>7} {:>8} {:<11} {:<19} {:<19} {:<19} {:<16} {}\n",
             j.job_id,
             state_name(j.state),
             j.epoch,
@@ -75,6 +76,8 @@ pub fn run(args: Args) -> Result<(), CliError> {
             utc_time(j.created_unix_ms),
             utc_time(j.started_unix_ms),
             utc_time(j.finished_unix_ms),
+            // A token name (the coordinator's file restricts its characters); "-" without tokens.
+            if j.owner.is_empty() { "-".to_string() } else { trivolve_cluster::text::printable(&j.owner, 64) },
             // Client-chosen: escaped, so it can forge no row and send no terminal codes.
             trivolve_cluster::text::printable(&j.name, 200)
         ));

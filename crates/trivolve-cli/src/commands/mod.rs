@@ -16,6 +16,7 @@ mod bench;
 mod cancel;
 mod cluster;
 mod coordinator;
+mod delete;
 mod eval;
 mod generate;
 mod health;
@@ -59,6 +60,8 @@ pub enum Command {
     Result(result::Args),
     /// Cancel a queued or running job.
     Cancel(cancel::Args),
+    /// Delete a finished job and all its data.
+    Delete(delete::Args),
     /// List the coordinator's jobs.
     Jobs(jobs::Args),
     /// Check a coordinator's gRPC health or a metrics endpoint (the images' HEALTHCHECK).
@@ -82,6 +85,7 @@ impl Command {
             Command::Watch(args) => watch::run(args),
             Command::Result(args) => result::run(args),
             Command::Cancel(args) => cancel::run(args),
+            Command::Delete(args) => delete::run(args),
             Command::Jobs(args) => jobs::run(args),
             Command::Health(args) => health::run(args),
         }
