@@ -275,7 +275,8 @@ fn state_from_i32(v: i32) -> Result<JobState, rusqlite::Error> {
     JobState::try_from(v).map_err(|_| rusqlite::Error::IntegralValueOutOfRange(2, i64::from(v)))
 }
 
-const JOB_COLUMNS: &str = "id, name, owner, state, spec, points, islands, total_generations, epoch, generation, best_cost, \
+const JOB_COLUMNS: &str =
+    "id, name, owner, state, spec, points, islands, total_generations, epoch, generation, best_cost, \
                            stop_reason, error, created_ms, started_ms, finished_ms, run_ms";
 
 fn job_row(r: &Row<'_>) -> Result<JobRow, rusqlite::Error> {
