@@ -16,6 +16,10 @@ pub enum BaselineError {
     NotConvex { points: usize, on_hull: usize },
     #[error("--method {method} cannot optimize '{objective}' exactly: {why}")]
     NotDecomposable { method: Method, objective: String, why: &'static str },
+    #[error(
+        "--method {method} is not in this build: rebuild with `cargo build --release -p trivolve-cli --features {feature}` (needs cmake and libclang-dev)"
+    )]
+    NotEnabled { method: Method, feature: &'static str },
     #[error("internal error in {what}: {detail} (this is a bug in trivolve-baselines)")]
     Internal { what: &'static str, detail: String },
 }

@@ -7,6 +7,7 @@
 //! | [`exhaustive`] | every triangulation enumerated, any objective, `N <=` [`EXHAUSTIVE_MAX_POINTS`] | optimal (the test oracle) |
 //! | [`convex_dp`] | the `O(n^3)` polygon dynamic program, points in convex position, decomposable objectives | optimal |
 //! | [`mwt`] | minimum weight triangulation: diamond test, LMT-skeleton, polygon DP per face | optimal when `certified` |
+//! | `ip_optimum` (feature `exact`) | integer program over the empty triangles, any weighted sum of criteria, solved by HiGHS | optimal when `certified`, else a proven bound |
 //!
 //! All of them return a validated [`Triangulation`]; [`solve`] runs any of
 //! them for an [`Objective`] and reports the objective's cost, whether the
@@ -51,6 +52,8 @@ mod exact;
 mod exhaustive;
 mod greedy;
 mod grid;
+#[cfg(feature = "exact")]
+mod ip;
 mod mwt;
 mod polygon_dp;
 mod spatial;
@@ -65,6 +68,8 @@ pub use convex::{convex_dp, is_convex_position};
 pub use error::BaselineError;
 pub use exhaustive::{exhaustive, for_each_triangulation, ExhaustiveResult, EXHAUSTIVE_MAX_POINTS};
 pub use greedy::greedy;
+#[cfg(feature = "exact")]
+pub use ip::{ip_optimum, ip_relaxation_bound, IpOptions, IpResult, IpStats, Pruning};
 pub use mwt::{mwt, mwt_with, MwtOptions, MwtResult, MwtStats};
 
 /// A reference method, as `trivolve baseline --method` names it.
@@ -74,10 +79,12 @@ pub enum Method {
     Mwt,
     Exhaustive,
     ConvexDp,
+    /// The integer program (feature `exact`).
+    Exact,
 }
 
 impl Method {
-    pub const ALL: [Method; 4] = [Method::Greedy, Method::Mwt, Method::Exhaustive, Method::ConvexDp];
+    pub const ALL: [Method; 5] = [Method::Greedy, Method::Mwt, Method::Exhaustive, Method::ConvexDp, Method::Exact];
 
     pub fn name(self) -> &'static str {
         match self {
@@ -85,6 +92,7 @@ impl Method {
             Method::Mwt => "mwt",
             Method::Exhaustive => "exhaustive",
             Method::ConvexDp => "convex-dp",
+            Method::Exact => "exact",
         }
     }
 }
@@ -101,7 +109,7 @@ impl FromStr for Method {
         Method::ALL
             .into_iter()
             .find(|m| m.name() == s)
-            .ok_or_else(|| format!("unknown method '{s}' (expected greedy, mwt, exhaustive or convex-dp)"))
+            .ok_or_else(|| format!("unknown method '{s}' (expected greedy, mwt, exhaustive, convex-dp or exact)"))
     }
 }
 
@@ -120,6 +128,20 @@ pub struct Solution {
     pub lower_bound: Option<f64>,
 }
 
+/// Limits that apply to some methods.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SolveOptions {
+    /// `Exact`: stop the solver after this many seconds with the best
+    /// triangulation found and the proven bound (uncertified). The others
+    /// ignore it.
+    pub time_limit_seconds: Option<f64>,
+}
+
+/// Runs `method` on `points` for `objective`, without limits ([`solve_with`]).
+pub fn solve(method: Method, points: &PointSet, objective: &Objective) -> Result<Solution, BaselineError> {
+    solve_with(method, points, objective, &SolveOptions::default())
+}
+
 /// Runs `method` on `points` for `objective`.
 ///
 /// - `Greedy` ignores the objective (it is the classical greedy
@@ -129,6 +151,8 @@ pub struct Solution {
 ///   scaled by a positive weight or normalized), and then its lower bound is
 ///   the MWT's.
 /// - `Exhaustive` and `ConvexDp` optimize the objective itself.
+/// - `Exact` optimizes any weighted sum by the integer program (module `ip`);
+///   without the cargo feature `exact` it is [`BaselineError::NotEnabled`].
 ///
 /// ```
 /// use trivolve_baselines::{solve, Method};
@@ -141,7 +165,12 @@ pub struct Solution {
 /// assert!(best.certified && mwt.certified);
 /// assert!(trivolve_baselines::costs_agree(best.cost, mwt.cost));
 /// ```
-pub fn solve(method: Method, points: &PointSet, objective: &Objective) -> Result<Solution, BaselineError> {
+pub fn solve_with(
+    method: Method,
+    points: &PointSet,
+    objective: &Objective,
+    options: &SolveOptions,
+) -> Result<Solution, BaselineError> {
     let eval = Evaluator::new(objective, points);
     match method {
         Method::Greedy => {
@@ -173,12 +202,52 @@ pub fn solve(method: Method, points: &PointSet, objective: &Objective) -> Result
             let (t, cost) = convex_dp(points, objective)?;
             Ok(Solution { method, triangulation: t, cost, certified: true, lower_bound: Some(cost) })
         }
+        Method::Exact => exact(points, objective, options),
     }
+}
+
+/// Whether `Method::Exact` can optimize `objective` in this build: `Err`
+/// without the cargo feature `exact` ([`BaselineError::NotEnabled`]) and for
+/// a product of criteria ([`BaselineError::NotDecomposable`]).
+pub fn check_exact(objective: &Objective) -> Result<(), BaselineError> {
+    if !cfg!(feature = "exact") {
+        return Err(BaselineError::NotEnabled { method: Method::Exact, feature: "exact" });
+    }
+    if objective.combine() == trivolve_criteria::Combine::Product {
+        return Err(BaselineError::NotDecomposable {
+            method: Method::Exact,
+            objective: objective.to_string(),
+            why: PRODUCT_NOT_LINEAR,
+        });
+    }
+    Ok(())
+}
+
+/// Why `Method::Exact` refuses a product.
+const PRODUCT_NOT_LINEAR: &str =
+    "a product of criteria is not linear in the chosen triangles and edges (use a weighted sum)";
+
+#[cfg(feature = "exact")]
+fn exact(points: &PointSet, objective: &Objective, options: &SolveOptions) -> Result<Solution, BaselineError> {
+    check_exact(objective)?;
+    let r = ip_optimum(points, objective, &IpOptions { time_limit_seconds: options.time_limit_seconds })?;
+    Ok(Solution {
+        method: Method::Exact,
+        triangulation: r.triangulation,
+        cost: r.cost,
+        certified: r.certified,
+        lower_bound: r.lower_bound,
+    })
+}
+
+#[cfg(not(feature = "exact"))]
+fn exact(_: &PointSet, _: &Objective, _: &SolveOptions) -> Result<Solution, BaselineError> {
+    Err(BaselineError::NotEnabled { method: Method::Exact, feature: "exact" })
 }
 
 /// When the objective is `c * weight` for a constant `c > 0` (a single plain
 /// `mw` term, any positive weight, normalized or not), returns `c`.
-fn plain_weight_scale(eval: &Evaluator) -> Option<f64> {
+pub(crate) fn plain_weight_scale(eval: &Evaluator) -> Option<f64> {
     let o = eval.objective();
     let [t] = o.terms() else { return None };
     let plain = t.criterion == trivolve_criteria::Criterion::Mw && t.edge_weights.is_empty() && t.region.is_empty();

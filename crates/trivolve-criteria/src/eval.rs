@@ -379,6 +379,42 @@ impl Evaluator {
     }
 }
 
+/// Per-item values, for solvers that build a triangulation item by item (the
+/// integer program of `trivolve-baselines`): a sum objective's cost is
+/// `sum_k coefficients()[k] * f_k`, where `f_k` aggregates (by the term's
+/// [`Kind`]) the values below over the triangulation's edges or triangles,
+/// an item outside the term's region not counting. The values are the ones
+/// [`Evaluator::term_values`] aggregates (the same measures, weights and
+/// region decisions).
+impl Evaluator {
+    /// `sign * weight / scale` of each term (meaningful for a sum objective).
+    pub fn coefficients(&self) -> &[f64] {
+        &self.coef
+    }
+
+    /// The value of edge `pq` for term `k`: `None` when term `k` is not an
+    /// edge term or the edge's midpoint is outside its region.
+    pub fn edge_item(&self, k: usize, p: Point, q: Point) -> Option<f64> {
+        let c = &self.compiled[k];
+        if !c.on_edges {
+            return None;
+        }
+        c.edge_value(p, q, measure::length(p, q))
+    }
+
+    /// The value of triangle `tri` (indices into `points`, counter-clockwise)
+    /// for every term, into `out`: `None` for edge terms and where the
+    /// triangle's centroid is outside the term's region.
+    pub fn triangle_items(&self, points: &[Point], tri: [u32; 3], out: &mut [Option<f64>]) {
+        let (p, _, _) = tri_points(points, tri, [0; 3]);
+        let m = measure::triangle(&p, self.needs);
+        let slots = m.by_slot();
+        for (o, c) in out.iter_mut().zip(&self.compiled) {
+            *o = if c.on_edges { None } else { c.tri_value_of(&slots, &p) };
+        }
+    }
+}
+
 /// `prod(numerator) / prod(denominator)` for non-negative factors, finite.
 fn product_ratio(factors: impl Iterator<Item = (f64, bool)> + Clone) -> f64 {
     let (mut num, mut den) = (1.0f64, 1.0f64);
@@ -412,6 +448,48 @@ fn product_ratio(factors: impl Iterator<Item = (f64, bool)> + Clone) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn per_item_values_aggregate_to_the_term_values() {
+        use crate::Kind;
+        let set = PointSet::new(trivolve_geom::generate::uniform(60, 9)).unwrap().points;
+        let tri = delaunay(&set);
+        let text = "0.3*mw[dir=30..50:0.1] + mimas{x<0.5} + mamia + maxe{box(0.1,0.1,0.9,0.9)} + mine + msr{y>=0.4} \
+                    + maxaspect + minheight{x>0.2}; normalize=reference";
+        let o = Objective::parse(text).unwrap();
+        let eval = Evaluator::new(&o, &set);
+        let want = eval.term_values(&tri);
+        let pts = set.points();
+        let mut buf = vec![None; o.terms().len()];
+        let mut tri_items: Vec<Vec<f64>> = vec![Vec::new(); o.terms().len()];
+        for &t in tri.triangles() {
+            eval.triangle_items(pts, t, &mut buf);
+            for (k, v) in buf.iter().enumerate() {
+                tri_items[k].extend(*v);
+            }
+        }
+        for (k, term) in o.terms().iter().enumerate() {
+            let items: Vec<f64> = if term.criterion.kind().on_edges() {
+                tri.edge_list().iter().filter_map(|&(a, b)| eval.edge_item(k, pts[a as usize], pts[b as usize])).collect()
+            } else {
+                assert!(tri.edge_list().iter().all(|&(a, b)| eval.edge_item(k, pts[a as usize], pts[b as usize]).is_none()));
+                tri_items[k].clone()
+            };
+            let got = match term.criterion.kind() {
+                Kind::EdgeSum | Kind::TriangleSum => items.iter().sum(),
+                Kind::EdgeExtreme(Extreme::Min) | Kind::TriangleExtreme(Extreme::Min) => {
+                    items.iter().copied().fold(f64::INFINITY, f64::min)
+                }
+                Kind::EdgeExtreme(Extreme::Max) | Kind::TriangleExtreme(Extreme::Max) => {
+                    items.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+                }
+            };
+            assert!(!items.is_empty(), "{term}");
+            assert!((got - want[k]).abs() <= 1e-12 * want[k].abs(), "{term}: items {got} vs {}", want[k]);
+        }
+        let cost: f64 = eval.coefficients().iter().zip(&want).map(|(c, v)| c * v).sum();
+        assert!((cost - eval.cost(&tri)).abs() <= 1e-12 * cost.abs().max(1.0));
+    }
 
     #[test]
     fn products_stay_finite_at_the_extremes() {

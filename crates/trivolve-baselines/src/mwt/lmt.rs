@@ -199,8 +199,9 @@ impl<'a> Lmt<'a> {
         self.side = side;
     }
 
+    /// The triangles on side `s` of edge `e` (0: left of `a -> b`, 1: right).
     #[inline]
-    fn side_tris(&self, e: u32, s: usize) -> &[u32] {
+    pub(crate) fn side_tris(&self, e: u32, s: usize) -> &[u32] {
         let h = 2 * e as usize + s;
         &self.side[self.side_start[h] as usize..self.side_start[h + 1] as usize]
     }

@@ -33,9 +33,9 @@
 //! validated by [`Triangulation::from_edges`]; the weight is the `mw`
 //! criterion of `trivolve-criteria`.
 
-mod candidates;
+pub(crate) mod candidates;
 mod faces;
-mod lmt;
+pub(crate) mod lmt;
 mod region;
 mod special;
 

@@ -1,0 +1,574 @@
+//! The optimum of any weighted sum of criteria by an integer program over
+//! triangles (Dantzig, Hoffman and Hu), solved by HiGHS (feature `exact`).
+//!
+//! # The model
+//!
+//! - One binary `x_t` per *empty triangle* (no point inside it or on its sides
+//!   other than its corners) and one binary `x_e` per candidate edge (a pair
+//!   whose open segment holds no point).
+//! - For every candidate edge `e` and each of its two sides,
+//!   `sum(x_t : t on that side of e) = x_e`: a chosen edge is covered exactly
+//!   once on each side; a hull edge is fixed to 1 and covered once on its
+//!   inner side only. The 0/1 solutions are exactly the triangulations (the
+//!   number of chosen triangles over a point is locally constant, and 1 next
+//!   to the hull).
+//! - Sum criteria are linear: an edge term puts `coef * value(e)` on `x_e`, a
+//!   triangle term `coef * value(t)` on `x_t` (regions and direction weights
+//!   only change the values: an item outside the term's region gets 0).
+//! - Each extreme criterion gets one continuous `z` with the term's
+//!   coefficient, bounded by the chosen items:
+//!   - a maximum over triangles to be minimized (`mimaa`, `mimar`,
+//!     `maxaspect`, `maxecc`): one aggregated row per edge side,
+//!     `z >= sum(value(t) x_t : t on that side)` (exactly one such triangle
+//!     is chosen when the edge is, none otherwise; this dominates the
+//!     per-triangle rows `z >= value(t) x_t` and has fewer rows);
+//!   - a minimum over triangles to be maximized (`mamia`, `mamir`,
+//!     `minheight`): per edge side, `z + sum((U - value(t)) x_t) <= U`, with
+//!     `U` an upper bound on the optimum's value (the smallest, over the hull
+//!     edges, of the largest value on the edge's inner side);
+//!   - edges: `z >= value(e) x_e` (`maxe`) or `z + (U - value(e)) x_e <= U`
+//!     (`mine`, `U` the shortest hull edge);
+//!   - with a region, a minimum over no chosen item is 0, as the criteria
+//!     crate defines it: `z <= U * sum(x_i : i in the region)`.
+//!
+//! # Pruning
+//!
+//! Only where a proof holds for the objective:
+//!
+//! | rule | removes | valid for |
+//! |---|---|---|
+//! | diamond test (module `mwt::candidates`) | pairs in no minimum weight triangulation | `c * mw`, `c > 0`, no region, no direction weights (normalized or not) |
+//! | LMT-skeleton (module `mwt::lmt`) | edges in no locally minimal triangulation; fixes the certain edges to 1 | the same |
+//!
+//! Every other objective (any other criterion, any mixture, `mw` with a region
+//! or direction weights, for which an MWT edge may not be optimal) is solved
+//! over every empty triangle: `O(N^2)` of them for uniform points, `O(N^3)`
+//! in convex position.
+//!
+//! # Determinism and certification
+//!
+//! HiGHS runs on one thread with a fixed seed, on a model built in a fixed
+//! order from the points, so the same input gives the same triangulation
+//! (unless a time limit stops the search: where it stops depends on the
+//! machine). The solver closes the gap to a relative `1e-9` (the crate's
+//! [tolerance policy](crate#tolerance-policy)); its answer is then
+//! `certified`. Stopped by the time limit, the result is the best
+//! triangulation found (at worst the better of the Delaunay and greedy
+//! triangulations given as the start) with the solver's proven bound. The
+//! reported cost is always the criteria crate's [`Evaluator::cost`] of the
+//! triangulation returned, never the solver's objective value.
+//!
+//! HiGHS reads the wall clock for its time limit; this module does not.
+
+use highs::{Col, HighsModelStatus, HighsSolutionStatus, RowProblem, Sense};
+use trivolve_criteria::{Evaluator, Extreme, Kind, Objective};
+use trivolve_geom::{convex_hull, delaunay, PointSet, Triangulation};
+
+use crate::grid::Grid;
+use crate::mwt::candidates::diamond_candidates;
+use crate::mwt::lmt::{Lmt, Status};
+use crate::{BaselineError, Method};
+
+/// Limits of the integer program.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct IpOptions {
+    /// Stop the solver after this many seconds (wall clock, measured by
+    /// HiGHS) and return the best triangulation found, uncertified.
+    pub time_limit_seconds: Option<f64>,
+}
+
+/// Which proven pruning was applied before solving.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Pruning {
+    /// Every empty triangle of the set is a variable.
+    None,
+    /// Diamond test and LMT-skeleton (the objective is a positive multiple of `mw`).
+    MinWeight,
+}
+
+/// The size of the integer program.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct IpStats {
+    pub pruning: Pruning,
+    /// Edge and triangle variables.
+    pub edges: usize,
+    pub triangles: usize,
+    /// Edges fixed to 1 (hull, and the LMT-skeleton's certain edges).
+    pub fixed_edges: usize,
+    /// Continuous variables (one per extreme term) and rows.
+    pub extremes: usize,
+    pub rows: usize,
+}
+
+/// The optimum of the integer program, or the best found with a bound.
+#[derive(Clone, Debug)]
+pub struct IpResult {
+    pub triangulation: Triangulation,
+    /// [`Evaluator::cost`] of `triangulation`.
+    pub cost: f64,
+    /// Whether the solver proved `triangulation` optimal.
+    pub certified: bool,
+    /// A proven lower bound on the optimum (`== cost` when certified; `None`
+    /// when the solver stopped before it had one).
+    pub lower_bound: Option<f64>,
+    pub stats: IpStats,
+}
+
+/// The solver's relative optimality gap for a certified answer.
+const GAP: f64 = 1e-9;
+
+fn internal(detail: impl Into<String>) -> BaselineError {
+    BaselineError::Internal { what: "integer program", detail: detail.into() }
+}
+
+fn refuse(objective: &Objective, why: &'static str) -> BaselineError {
+    BaselineError::NotDecomposable { method: Method::Exact, objective: objective.to_string(), why }
+}
+
+/// The triangulation of `points` minimizing `objective` (a weighted sum of
+/// criteria; products are refused), by the integer program above.
+///
+/// ```
+/// use trivolve_baselines::{exhaustive, ip_optimum, costs_agree, IpOptions};
+/// use trivolve_criteria::Objective;
+/// use trivolve_geom::{generate, PointSet};
+/// let set = PointSet::new(generate::uniform(10, 3)).unwrap().points;
+/// let o = Objective::parse("0.33*mw + 0.33*mimas + 0.33*mamis").unwrap();
+/// let ip = ip_optimum(&set, &o, &IpOptions::default()).unwrap();
+/// assert!(ip.certified);
+/// assert!(costs_agree(ip.cost, exhaustive(&set, &o).unwrap().cost));
+/// ```
+pub fn ip_optimum(points: &PointSet, objective: &Objective, options: &IpOptions) -> Result<IpResult, BaselineError> {
+    let eval = Evaluator::new(objective, points);
+    let grid = Grid::new(points, 2.0);
+    let model = Model::build(points, &grid, &eval)?;
+    model.solve(points, &eval, options, true)
+}
+
+/// The LP relaxation's optimum: a lower bound on the optimum of `objective`
+/// (Yousefi and Young observed it tight in practice for `mw`). Nothing is
+/// rounded; only the bound is returned.
+pub fn ip_relaxation_bound(points: &PointSet, objective: &Objective, options: &IpOptions) -> Result<f64, BaselineError> {
+    let eval = Evaluator::new(objective, points);
+    let grid = Grid::new(points, 2.0);
+    let model = Model::build(points, &grid, &eval)?;
+    let r = model.solve(points, &eval, options, false)?;
+    r.lower_bound.ok_or_else(|| internal("the LP relaxation stopped without a bound"))
+}
+
+/// The candidate graph with its empty triangles, and which variables exist.
+struct Model<'a> {
+    lmt: Lmt<'a>,
+    pruning: Pruning,
+    /// Per candidate edge: whether it is a variable, and whether it is fixed to 1.
+    edge_on: Vec<bool>,
+    edge_fixed: Vec<bool>,
+    /// Per candidate edge: which sides get a covering row (a hull edge only its inner one).
+    side_on: Vec<[bool; 2]>,
+    /// Per candidate edge: its inner side when it is a hull edge.
+    hull_inner: Vec<Option<usize>>,
+    tri_on: Vec<bool>,
+}
+
+impl<'a> Model<'a> {
+    fn build(points: &'a PointSet, grid: &'a Grid, eval: &Evaluator) -> Result<Model<'a>, BaselineError> {
+        crate::check_exact(eval.objective())?;
+        let pruning = if crate::plain_weight_scale(eval).is_some() { Pruning::MinWeight } else { Pruning::None };
+        let edges = match pruning {
+            Pruning::MinWeight => diamond_candidates(points, grid),
+            Pruning::None => empty_pairs(points, grid),
+        };
+        let mut lmt = Lmt::new(points, grid, edges);
+        if pruning == Pruning::MinWeight {
+            lmt.run();
+        }
+        let m = lmt.edges.len();
+        let edge_on: Vec<bool> = lmt.status.iter().map(|&s| s != Status::Impossible).collect();
+        let mut edge_fixed: Vec<bool> = lmt.status.iter().map(|&s| s == Status::Certain).collect();
+        let mut side_on = vec![[true; 2]; m];
+        let mut hull_inner = vec![None; m];
+        let hull = convex_hull(points);
+        for k in 0..hull.len() {
+            let (u, w) = (hull[k], hull[(k + 1) % hull.len()]);
+            let e = lmt.edge_id(u, w).ok_or_else(|| internal(format!("hull edge {u}-{w} is no candidate")))?;
+            edge_fixed[e as usize] = true;
+            // The inside is on the left of u -> w: side 0 when u < w.
+            side_on[e as usize][usize::from(u < w)] = false;
+            hull_inner[e as usize] = Some(usize::from(u > w));
+        }
+        let tri_on = lmt.tri_alive.clone();
+        Ok(Model { lmt, pruning, edge_on, edge_fixed, side_on, hull_inner, tri_on })
+    }
+
+    fn solve(
+        &self,
+        points: &PointSet,
+        eval: &Evaluator,
+        options: &IpOptions,
+        integral: bool,
+    ) -> Result<IpResult, BaselineError> {
+        let lmt = &self.lmt;
+        let pts = points.points();
+        let n_terms = eval.objective().terms().len();
+        let coef = eval.coefficients();
+
+        // Costs of the edge and triangle variables; values of extreme terms.
+        let mut edge_cost = vec![0.0; lmt.edges.len()];
+        let mut tri_cost = vec![0.0; lmt.tris.len()];
+        let mut edge_vals: Vec<Vec<Option<f64>>> = vec![Vec::new(); n_terms];
+        let mut tri_vals: Vec<Vec<Option<f64>>> = vec![Vec::new(); n_terms];
+        let kinds: Vec<Kind> = eval.objective().terms().iter().map(|t| t.criterion.kind()).collect();
+        for (k, kind) in kinds.iter().enumerate() {
+            if kind.on_edges() {
+                let vals: Vec<Option<f64>> = lmt
+                    .edges
+                    .iter()
+                    .map(|&(a, b)| eval.edge_item(k, points.point(a), points.point(b)))
+                    .collect();
+                if *kind == Kind::EdgeSum {
+                    for (c, v) in edge_cost.iter_mut().zip(&vals) {
+                        *c += coef[k] * v.unwrap_or(0.0);
+                    }
+                } else {
+                    edge_vals[k] = vals;
+                }
+            }
+        }
+        if kinds.iter().any(|k| !k.on_edges()) {
+            let mut buf = vec![None; n_terms];
+            for (vals, kind) in tri_vals.iter_mut().zip(&kinds) {
+                if matches!(kind, Kind::TriangleExtreme(_)) {
+                    *vals = vec![None; lmt.tris.len()];
+                }
+            }
+            for (t, &tv) in lmt.tris.iter().enumerate() {
+                if !self.tri_on[t] {
+                    continue;
+                }
+                eval.triangle_items(pts, tv, &mut buf);
+                for (k, v) in buf.iter().enumerate() {
+                    match kinds[k] {
+                        Kind::TriangleSum => tri_cost[t] += coef[k] * v.unwrap_or(0.0),
+                        Kind::TriangleExtreme(_) => tri_vals[k][t] = *v,
+                        _ => {}
+                    }
+                }
+            }
+        }
+
+        let mut p = RowProblem::default();
+        let var = |p: &mut RowProblem, cost: f64, lo: f64, hi: f64| {
+            if integral {
+                p.add_integer_column(cost, lo..=hi)
+            } else {
+                p.add_column(cost, lo..=hi)
+            }
+        };
+        let mut ecol: Vec<Option<Col>> = vec![None; lmt.edges.len()];
+        let mut fixed_edges = 0;
+        for e in 0..lmt.edges.len() {
+            if self.edge_on[e] {
+                let lo = if self.edge_fixed[e] { 1.0 } else { 0.0 };
+                fixed_edges += usize::from(self.edge_fixed[e]);
+                ecol[e] = Some(var(&mut p, edge_cost[e], lo, 1.0));
+            }
+        }
+        let mut tcol: Vec<Option<Col>> = vec![None; lmt.tris.len()];
+        for t in 0..lmt.tris.len() {
+            if self.tri_on[t] {
+                tcol[t] = Some(var(&mut p, tri_cost[t], 0.0, 1.0));
+            }
+        }
+        let mut rows = 0usize;
+        let side_tris = |e: usize, s: usize| lmt.side_tris(e as u32, s).iter().filter_map(|&t| tcol[t as usize].map(|c| (t as usize, c)));
+        for e in 0..lmt.edges.len() {
+            let Some(xe) = ecol[e] else { continue };
+            for s in 0..2 {
+                if !self.side_on[e][s] {
+                    // The outer side of a hull edge; its inner side must be covered once.
+                    continue;
+                }
+                let mut row: Vec<(Col, f64)> = side_tris(e, s).map(|(_, c)| (c, 1.0)).collect();
+                row.push((xe, -1.0));
+                p.add_row(0.0..=0.0, &row);
+                rows += 1;
+            }
+        }
+
+        // Extreme terms.
+        let mut extremes = 0;
+        let mut zcols: Vec<(usize, Col)> = Vec::new();
+        for k in 0..n_terms {
+            let (on_edges, ext) = match kinds[k] {
+                Kind::EdgeExtreme(x) => (true, x),
+                Kind::TriangleExtreme(x) => (false, x),
+                _ => continue,
+            };
+            if coef[k] == 0.0 {
+                continue;
+            }
+            // A max to be minimized, or a min to be maximized: anything else is
+            // not convex (no criterion of the table is).
+            let minimize_max = match (ext, coef[k] > 0.0) {
+                (Extreme::Max, true) => true,
+                (Extreme::Min, false) => false,
+                _ => return Err(refuse(eval.objective(), "an extreme criterion enters with the wrong sign")),
+            };
+            let regional = !eval.objective().terms()[k].region.is_empty();
+            let vals = if on_edges { &edge_vals[k] } else { &tri_vals[k] };
+            let live = |i: usize| if on_edges { ecol[i].is_some() } else { tcol[i].is_some() };
+            let in_region: Vec<f64> = (0..vals.len()).filter(|&i| live(i)).filter_map(|i| vals[i]).collect();
+            let upper = if minimize_max {
+                f64::INFINITY
+            } else if regional {
+                in_region.iter().copied().fold(0.0, f64::max)
+            } else {
+                self.min_upper(on_edges, vals, &tcol)
+            };
+            extremes += 1;
+            let z = if minimize_max { p.add_column(coef[k], 0.0..) } else { p.add_column(coef[k], 0.0..=upper) };
+            zcols.push((k, z));
+            if on_edges {
+                for e in 0..lmt.edges.len() {
+                    let (Some(xe), Some(v)) = (ecol[e], vals[e]) else { continue };
+                    if minimize_max {
+                        p.add_row(0.0.., [(z, 1.0), (xe, -v)]);
+                        rows += 1;
+                    } else if v < upper {
+                        p.add_row(..=upper, [(z, 1.0), (xe, upper - v)]);
+                        rows += 1;
+                    }
+                }
+            } else {
+                for e in 0..lmt.edges.len() {
+                    if ecol[e].is_none() {
+                        continue;
+                    }
+                    for s in 0..2 {
+                        if !self.side_on[e][s] {
+                            continue;
+                        }
+                        let mut row = vec![(z, 1.0)];
+                        for (t, c) in side_tris(e, s) {
+                            let Some(v) = vals[t] else { continue };
+                            if minimize_max {
+                                row.push((c, -v));
+                            } else if v < upper {
+                                row.push((c, upper - v));
+                            }
+                        }
+                        if row.len() == 1 {
+                            continue;
+                        }
+                        if minimize_max {
+                            p.add_row(0.0.., &row);
+                        } else {
+                            p.add_row(..=upper, &row);
+                        }
+                        rows += 1;
+                    }
+                }
+            }
+            if regional && !minimize_max {
+                // An empty minimum is 0.
+                let mut row = vec![(z, 1.0)];
+                for (i, v) in vals.iter().enumerate() {
+                    let c = if on_edges { ecol[i] } else { tcol[i] };
+                    if let (Some(c), Some(_)) = (c, v) {
+                        row.push((c, -upper));
+                    }
+                }
+                p.add_row(..=0.0, &row);
+                rows += 1;
+            }
+        }
+        let stats = IpStats {
+            pruning: self.pruning,
+            edges: ecol.iter().flatten().count(),
+            triangles: tcol.iter().flatten().count(),
+            fixed_edges,
+            extremes,
+            rows,
+        };
+
+        // The start: the better of Delaunay and greedy that the model can represent.
+        let start = [Some(delaunay(points)), crate::greedy(points).ok()]
+            .into_iter()
+            .flatten()
+            .filter_map(|t| self.encode(&t, eval, &ecol, &tcol, &zcols, p.num_cols()).map(|x| (eval.cost(&t), t, x)))
+            .min_by(|a, b| a.0.total_cmp(&b.0));
+
+        let mut model = p.try_optimise(Sense::Minimise).map_err(|e| internal(format!("HiGHS refused the model: {e:?}")))?;
+        let option = |r: Result<(), highs::TrySetOptionError>, name: &str| {
+            r.map_err(|_| internal(format!("HiGHS refused option {name}")))
+        };
+        option(model.try_set_option("threads", 1), "threads")?;
+        option(model.try_set_option("random_seed", 0), "random_seed")?;
+        option(model.try_set_option("mip_rel_gap", GAP), "mip_rel_gap")?;
+        option(model.try_set_option("mip_abs_gap", 0.0), "mip_abs_gap")?;
+        if let Some(s) = options.time_limit_seconds {
+            option(model.try_set_option("time_limit", s.max(0.0)), "time_limit")?;
+        }
+        if let Some((_, _, x)) = &start {
+            if integral {
+                model.try_set_solution(Some(x), None, None, None).map_err(|e| internal(format!("start: {e:?}")))?;
+            }
+        }
+        let solved = model.try_solve().map_err(|e| internal(format!("HiGHS: {e:?}")))?;
+        let status = solved.status();
+        if !integral {
+            return match status {
+                HighsModelStatus::Optimal => {
+                    let bound = solved.objective_value();
+                    let (tri, cost) = match start {
+                        Some((c, t, _)) => (t, c),
+                        None => {
+                            let t = delaunay(points);
+                            let c = eval.cost(&t);
+                            (t, c)
+                        }
+                    };
+                    Ok(IpResult { cost, triangulation: tri, certified: false, lower_bound: Some(bound), stats })
+                }
+                HighsModelStatus::ReachedTimeLimit => {
+                    Err(internal("the LP relaxation reached the time limit before it was solved"))
+                }
+                s => Err(internal(format!("the LP relaxation ended with status {s:?}"))),
+            };
+        }
+        let certified = status == HighsModelStatus::Optimal;
+        match status {
+            HighsModelStatus::Optimal
+            | HighsModelStatus::ReachedTimeLimit
+            | HighsModelStatus::ReachedIterationLimit
+            | HighsModelStatus::ReachedInterrupt
+            | HighsModelStatus::ReachedMemoryLimit => {}
+            s => return Err(internal(format!("HiGHS ended with status {s:?}"))),
+        }
+        let dual = solved.double_info_value(c"mip_dual_bound").ok().filter(|b| b.is_finite());
+        let found = solved.primal_solution_status() == HighsSolutionStatus::Feasible;
+        let triangulation = if found {
+            let x = solved.get_solution();
+            let cols = x.columns();
+            let tris: Vec<[u32; 3]> = (0..lmt.tris.len())
+                .filter(|&t| tcol[t].is_some_and(|c| cols[c.index()] > 0.5))
+                .map(|t| lmt.tris[t])
+                .collect();
+            Some(Triangulation::from_triangles(points.clone(), tris).map_err(|e| internal(e.to_string()))?)
+        } else {
+            None
+        };
+        let (triangulation, cost) = match (triangulation, start) {
+            (Some(t), _) => {
+                let c = eval.cost(&t);
+                (t, c)
+            }
+            (None, Some((c, t, _))) => (t, c),
+            (None, None) => {
+                let t = delaunay(points);
+                let c = eval.cost(&t);
+                (t, c)
+            }
+        };
+        let lower_bound = if certified { Some(cost) } else { dual.map(|b| b.min(cost)) };
+        Ok(IpResult { triangulation, cost, certified, lower_bound, stats })
+    }
+
+    /// An upper bound on a maximized minimum over the items of a plain term:
+    /// edges: the shortest hull edge (always present); triangles: the
+    /// smallest, over the hull edges, of the largest value on the edge's
+    /// inner side (one of them is chosen).
+    fn min_upper(&self, on_edges: bool, vals: &[Option<f64>], tcol: &[Option<Col>]) -> f64 {
+        let lmt = &self.lmt;
+        let mut u = f64::INFINITY;
+        for (e, inner) in self.hull_inner.iter().enumerate() {
+            let Some(s) = *inner else { continue };
+            let m = if on_edges {
+                vals[e].unwrap_or(f64::INFINITY)
+            } else {
+                lmt.side_tris(e as u32, s)
+                    .iter()
+                    .filter(|&&t| tcol[t as usize].is_some())
+                    .filter_map(|&t| vals[t as usize])
+                    .fold(0.0, f64::max)
+            };
+            u = u.min(m);
+        }
+        if u.is_finite() {
+            u
+        } else {
+            0.0
+        }
+    }
+
+    /// The column values of triangulation `t`, when all its triangles and
+    /// edges are variables.
+    fn encode(
+        &self,
+        t: &Triangulation,
+        eval: &Evaluator,
+        ecol: &[Option<Col>],
+        tcol: &[Option<Col>],
+        zcols: &[(usize, Col)],
+        n_cols: usize,
+    ) -> Option<Vec<f64>> {
+        let lmt = &self.lmt;
+        let mut x = vec![0.0; n_cols];
+        for tri in t.canonical_triangles() {
+            let e0 = lmt.edge_id(tri[0], tri[1])?;
+            let side = usize::from(tri[0] > tri[1]);
+            let t_id = lmt.side_tris(e0, side).iter().map(|&t| t as usize).find(|&t| lmt.tris[t].contains(&tri[2]))?;
+            x[tcol[t_id]?.index()] = 1.0;
+            for k in 0..3 {
+                let e = lmt.edge_id(tri[k], tri[(k + 1) % 3])? as usize;
+                x[ecol[e]?.index()] = 1.0;
+            }
+        }
+        let values = eval.term_values(t);
+        for &(k, z) in zcols {
+            x[z.index()] = values[k];
+        }
+        Some(x)
+    }
+}
+
+/// Every pair `(a, b)`, `a < b`, whose open segment holds no point, sorted.
+fn empty_pairs(ps: &PointSet, grid: &Grid) -> Vec<(u32, u32)> {
+    use rayon::prelude::*;
+    let n = ps.len() as u32;
+    let per_point: Vec<Vec<(u32, u32)>> = (0..n)
+        .into_par_iter()
+        .map(|a| {
+            let pa = ps.point(a);
+            (a + 1..n)
+                .filter(|&b| {
+                    let pb = ps.point(b);
+                    let (xmin, xmax, ymin, ymax) = (pa.x.min(pb.x), pa.x.max(pb.x), pa.y.min(pb.y), pa.y.max(pb.y));
+                    let mut blocked = false;
+                    grid.for_segment_cells(pa, pb, |c| {
+                        if blocked {
+                            return;
+                        }
+                        for &z in grid.points_at(c) {
+                            let pz = ps.point(z);
+                            if z != a
+                                && z != b
+                                && pz.x >= xmin
+                                && pz.x <= xmax
+                                && pz.y >= ymin
+                                && pz.y <= ymax
+                                && ps.orient(a, b, z) == 0.0
+                            {
+                                blocked = true;
+                                return;
+                            }
+                        }
+                    });
+                    !blocked
+                })
+                .map(|b| (a, b))
+                .collect()
+        })
+        .collect();
+    per_point.into_iter().flatten().collect()
+}
