@@ -148,7 +148,11 @@ pub fn ip_optimum(points: &PointSet, objective: &Objective, options: &IpOptions)
 /// The LP relaxation's optimum: a lower bound on the optimum of `objective`
 /// (Yousefi and Young observed it tight in practice for `mw`). Nothing is
 /// rounded; only the bound is returned.
-pub fn ip_relaxation_bound(points: &PointSet, objective: &Objective, options: &IpOptions) -> Result<f64, BaselineError> {
+pub fn ip_relaxation_bound(
+    points: &PointSet,
+    objective: &Objective,
+    options: &IpOptions,
+) -> Result<f64, BaselineError> {
     let eval = Evaluator::new(objective, points);
     let grid = Grid::new(points, 2.0);
     let model = Model::build(points, &grid, &eval)?;
@@ -220,11 +224,8 @@ impl<'a> Model<'a> {
         let kinds: Vec<Kind> = eval.objective().terms().iter().map(|t| t.criterion.kind()).collect();
         for (k, kind) in kinds.iter().enumerate() {
             if kind.on_edges() {
-                let vals: Vec<Option<f64>> = lmt
-                    .edges
-                    .iter()
-                    .map(|&(a, b)| eval.edge_item(k, points.point(a), points.point(b)))
-                    .collect();
+                let vals: Vec<Option<f64>> =
+                    lmt.edges.iter().map(|&(a, b)| eval.edge_item(k, points.point(a), points.point(b))).collect();
                 if *kind == Kind::EdgeSum {
                     for (c, v) in edge_cost.iter_mut().zip(&vals) {
                         *c += coef[k] * v.unwrap_or(0.0);
@@ -280,7 +281,9 @@ impl<'a> Model<'a> {
             }
         }
         let mut rows = 0usize;
-        let side_tris = |e: usize, s: usize| lmt.side_tris(e as u32, s).iter().filter_map(|&t| tcol[t as usize].map(|c| (t as usize, c)));
+        let side_tris = |e: usize, s: usize| {
+            lmt.side_tris(e as u32, s).iter().filter_map(|&t| tcol[t as usize].map(|c| (t as usize, c)))
+        };
         for e in 0..lmt.edges.len() {
             let Some(xe) = ecol[e] else { continue };
             for s in 0..2 {
@@ -297,7 +300,6 @@ impl<'a> Model<'a> {
 
         // Extreme terms.
         let mut extremes = 0;
-        let mut zcols: Vec<(usize, Col)> = Vec::new();
         for k in 0..n_terms {
             let (on_edges, ext) = match kinds[k] {
                 Kind::EdgeExtreme(x) => (true, x),
@@ -327,7 +329,6 @@ impl<'a> Model<'a> {
             };
             extremes += 1;
             let z = if minimize_max { p.add_column(coef[k], 0.0..) } else { p.add_column(coef[k], 0.0..=upper) };
-            zcols.push((k, z));
             if on_edges {
                 for e in 0..lmt.edges.len() {
                     let (Some(xe), Some(v)) = (ecol[e], vals[e]) else { continue };
@@ -391,14 +392,20 @@ impl<'a> Model<'a> {
             rows,
         };
 
-        // The start: the better of Delaunay and greedy that the model can represent.
+        // The fallback: the better of Delaunay and greedy that the model can
+        // represent. It is not handed to HiGHS as a start: with one (HiGHS
+        // 1.x, `Highs_setSolution`) a small mixed extreme model was reported
+        // optimal at the start's cost, above the true optimum (see the
+        // mixture test on `maxecc + mamir`).
         let start = [Some(delaunay(points)), crate::greedy(points).ok()]
             .into_iter()
             .flatten()
-            .filter_map(|t| self.encode(&t, eval, &ecol, &tcol, &zcols, p.num_cols()).map(|x| (eval.cost(&t), t, x)))
+            .filter(|t| self.representable(t, &ecol, &tcol))
+            .map(|t| (eval.cost(&t), t))
             .min_by(|a, b| a.0.total_cmp(&b.0));
 
-        let mut model = p.try_optimise(Sense::Minimise).map_err(|e| internal(format!("HiGHS refused the model: {e:?}")))?;
+        let mut model =
+            p.try_optimise(Sense::Minimise).map_err(|e| internal(format!("HiGHS refused the model: {e:?}")))?;
         let option = |r: Result<(), highs::TrySetOptionError>, name: &str| {
             r.map_err(|_| internal(format!("HiGHS refused option {name}")))
         };
@@ -409,11 +416,6 @@ impl<'a> Model<'a> {
         if let Some(s) = options.time_limit_seconds {
             option(model.try_set_option("time_limit", s.max(0.0)), "time_limit")?;
         }
-        if let Some((_, _, x)) = &start {
-            if integral {
-                model.try_set_solution(Some(x), None, None, None).map_err(|e| internal(format!("start: {e:?}")))?;
-            }
-        }
         let solved = model.try_solve().map_err(|e| internal(format!("HiGHS: {e:?}")))?;
         let status = solved.status();
         if !integral {
@@ -421,7 +423,7 @@ impl<'a> Model<'a> {
                 HighsModelStatus::Optimal => {
                     let bound = solved.objective_value();
                     let (tri, cost) = match start {
-                        Some((c, t, _)) => (t, c),
+                        Some((c, t)) => (t, c),
                         None => {
                             let t = delaunay(points);
                             let c = eval.cost(&t);
@@ -459,11 +461,15 @@ impl<'a> Model<'a> {
             None
         };
         let (triangulation, cost) = match (triangulation, start) {
-            (Some(t), _) => {
+            (Some(t), start) => {
                 let c = eval.cost(&t);
-                (t, c)
+                match start {
+                    // Stopped early with a worse incumbent than the fallback.
+                    Some((cs, ts)) if !certified && cs < c => (ts, cs),
+                    _ => (t, c),
+                }
             }
-            (None, Some((c, t, _))) => (t, c),
+            (None, Some((c, t))) => (t, c),
             (None, None) => {
                 let t = delaunay(points);
                 let c = eval.cost(&t);
@@ -501,34 +507,17 @@ impl<'a> Model<'a> {
         }
     }
 
-    /// The column values of triangulation `t`, when all its triangles and
-    /// edges are variables.
-    fn encode(
-        &self,
-        t: &Triangulation,
-        eval: &Evaluator,
-        ecol: &[Option<Col>],
-        tcol: &[Option<Col>],
-        zcols: &[(usize, Col)],
-        n_cols: usize,
-    ) -> Option<Vec<f64>> {
+    /// Whether every triangle and edge of `t` is a variable of the model
+    /// (so that `t` is one of its solutions).
+    fn representable(&self, t: &Triangulation, ecol: &[Option<Col>], tcol: &[Option<Col>]) -> bool {
         let lmt = &self.lmt;
-        let mut x = vec![0.0; n_cols];
-        for tri in t.canonical_triangles() {
-            let e0 = lmt.edge_id(tri[0], tri[1])?;
+        t.canonical_triangles().into_iter().all(|tri| {
+            let Some(e0) = lmt.edge_id(tri[0], tri[1]) else { return false };
             let side = usize::from(tri[0] > tri[1]);
-            let t_id = lmt.side_tris(e0, side).iter().map(|&t| t as usize).find(|&t| lmt.tris[t].contains(&tri[2]))?;
-            x[tcol[t_id]?.index()] = 1.0;
-            for k in 0..3 {
-                let e = lmt.edge_id(tri[k], tri[(k + 1) % 3])? as usize;
-                x[ecol[e]?.index()] = 1.0;
-            }
-        }
-        let values = eval.term_values(t);
-        for &(k, z) in zcols {
-            x[z.index()] = values[k];
-        }
-        Some(x)
+            let found = lmt.side_tris(e0, side).iter().map(|&t| t as usize).find(|&t| lmt.tris[t].contains(&tri[2]));
+            found.is_some_and(|t| tcol[t].is_some())
+                && (0..3).all(|k| lmt.edge_id(tri[k], tri[(k + 1) % 3]).is_some_and(|e| ecol[e as usize].is_some()))
+        })
     }
 }
 

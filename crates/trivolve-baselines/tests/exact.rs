@@ -13,8 +13,8 @@ mod common;
 
 use common::*;
 use trivolve_baselines::{
-    convex_dp, costs_agree, exhaustive, ip_optimum, ip_relaxation_bound, solve_with, BaselineError, IpOptions,
-    Method, Pruning, SolveOptions,
+    convex_dp, costs_agree, exhaustive, ip_optimum, ip_relaxation_bound, solve_with, BaselineError, IpOptions, Method,
+    Pruning, SolveOptions,
 };
 use trivolve_criteria::{Criterion, Objective};
 use trivolve_geom::{generate, PointSet};
@@ -68,7 +68,7 @@ fn ip_equals_exhaustive_for_mixtures_regions_and_direction_weights() {
         "mamia{x<0.3} + mw",
         "mine{box(0.2,0.2,0.8,0.8)} + 0.01*mw",
         "minheight{y>0.5} + maxe{y<0.5}",
-        "mw[dir=30..50:0.1] + mimas[dir=0..10:5]",
+        "mw[dir=30..50:0.1] + mimas{x<0.5} + mine[dir=0..45:2]",
         "maxe[dir=0..90:3] + mamis{x>=0.5}",
     ] {
         objectives.push(Objective::parse(text).unwrap());

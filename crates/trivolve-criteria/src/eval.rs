@@ -470,9 +470,15 @@ mod tests {
         }
         for (k, term) in o.terms().iter().enumerate() {
             let items: Vec<f64> = if term.criterion.kind().on_edges() {
-                tri.edge_list().iter().filter_map(|&(a, b)| eval.edge_item(k, pts[a as usize], pts[b as usize])).collect()
+                tri.edge_list()
+                    .iter()
+                    .filter_map(|&(a, b)| eval.edge_item(k, pts[a as usize], pts[b as usize]))
+                    .collect()
             } else {
-                assert!(tri.edge_list().iter().all(|&(a, b)| eval.edge_item(k, pts[a as usize], pts[b as usize]).is_none()));
+                assert!(tri
+                    .edge_list()
+                    .iter()
+                    .all(|&(a, b)| eval.edge_item(k, pts[a as usize], pts[b as usize]).is_none()));
                 tri_items[k].clone()
             };
             let got = match term.criterion.kind() {

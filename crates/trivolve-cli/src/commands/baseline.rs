@@ -83,8 +83,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
     if let Some(path) = &args.output {
         output::MeshOutput::for_path(path)?;
     }
-    let mut objective =
-        Objective::parse(&args.objective).map_err(|e| CliError::input(format!("--objective: {e}")))?;
+    let mut objective = Objective::parse(&args.objective).map_err(|e| CliError::input(format!("--objective: {e}")))?;
     if let Some(n) = &args.normalize {
         let n: Normalize = n.parse().map_err(|e: String| CliError::input(format!("--normalize: {e}")))?;
         objective = objective.with_normalize(n);
@@ -233,8 +232,16 @@ mod tests {
         normalized.normalize = Some("reference".into());
         let normalized = mesh_of(normalized);
         assert_eq!(normalized["certified"], json!(true));
-        assert!(normalized["objective"].as_str().unwrap().ends_with("normalize=reference"), "{}", normalized["objective"]);
-        assert!(normalized["cost"].as_f64().unwrap().abs() < 2.0, "normalized terms are near 1: {}", normalized["cost"]);
+        assert!(
+            normalized["objective"].as_str().unwrap().ends_with("normalize=reference"),
+            "{}",
+            normalized["objective"]
+        );
+        assert!(
+            normalized["cost"].as_f64().unwrap().abs() < 2.0,
+            "normalized terms are near 1: {}",
+            normalized["cost"]
+        );
         let e = run(args(pts.clone(), MethodArg::Exact, "mw*mimas*mamis", None)).unwrap_err();
         assert_eq!(e.exit_code(), 2);
         assert!(e.to_string().contains("product") && !e.to_string().contains('\n'), "{e}");
