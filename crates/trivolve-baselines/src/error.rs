@@ -18,6 +18,10 @@ pub enum BaselineError {
     NotDecomposable { method: Method, objective: String, why: &'static str },
     #[error("{0}")]
     BadOption(String),
+    #[error(
+        "--method {method} is not in this build: rebuild with `cargo build --release -p trivolve-cli --features {feature}` (needs cmake and libclang-dev)"
+    )]
+    NotEnabled { method: Method, feature: &'static str },
     #[error("internal error in {what}: {detail} (this is a bug in trivolve-baselines)")]
     Internal { what: &'static str, detail: String },
 }

@@ -17,7 +17,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use serde_json::{json, Map, Value};
-use trivolve_baselines::{anneal, hill_climb, solve, AnnealOptions, BaselineError, Method};
+use trivolve_baselines::{anneal, check_exact, hill_climb, solve_with, AnnealOptions, BaselineError, Method, SolveOptions};
 use trivolve_criteria::{evaluate_all, Evaluator};
 use trivolve_geom::svg::SvgOptions;
 use trivolve_geom::{delaunay, formats, Triangulation};
@@ -34,7 +34,9 @@ pub struct Args {
     /// minimum weight), exhaustive (every triangulation, at most 12 points),
     /// convex-dp (exact for points in convex position), hill-climb
     /// (improving flips from Delaunay until none improves, any objective),
-    /// anneal (simulated annealing over random flips from Delaunay, any objective).
+    /// anneal (simulated annealing over random flips from Delaunay, any objective),
+    /// exact (the integer program's optimum of any weighted sum; needs the build
+    /// feature `exact`).
     #[arg(long, value_enum)]
     method: MethodArg,
     /// The objective whose cost is reported, and which exhaustive, convex-dp
@@ -50,7 +52,9 @@ pub struct Args {
     #[arg(long, conflicts_with = "time_limit")]
     flips: Option<u64>,
     /// anneal: the budget in seconds, converted into flip attempts by a rate
-    /// measured on this input (the attempts are printed, for --flips).
+    /// measured on this input (the attempts are printed, for --flips); exact:
+    /// stop the solver then with the best triangulation found, uncertified,
+    /// and the proven lower bound.
     #[arg(long)]
     time_limit: Option<f64>,
     /// hill-climb, anneal: the generator's seed (hill-climb: the order edges are tried in).
@@ -73,6 +77,7 @@ enum MethodArg {
     ConvexDp,
     HillClimb,
     Anneal,
+    Exact,
 }
 
 impl MethodArg {
@@ -83,6 +88,7 @@ impl MethodArg {
             MethodArg::Mwt => Some(Method::Mwt),
             MethodArg::Exhaustive => Some(Method::Exhaustive),
             MethodArg::ConvexDp => Some(Method::ConvexDp),
+            MethodArg::Exact => Some(Method::Exact),
             MethodArg::HillClimb | MethodArg::Anneal => None,
         }
     }
@@ -111,12 +117,15 @@ pub fn run(args: Args) -> Result<(), CliError> {
     // The outputs first, then the flags, then the input: a typo costs nothing.
     output::OutputPlan::new().file("-o", args.output.as_deref(), output::FileKind::Mesh).check()?;
     let objective = crate::args::objective(&args.objective, args.normalize)?;
-    if args.method != MethodArg::Anneal {
-        for (given, flag) in [(args.flips.is_some(), "--flips"), (args.time_limit.is_some(), "--time-limit")] {
-            if given {
-                return Err(CliError::input(format!("{flag}: only for --method anneal")));
-            }
-        }
+    if args.method != MethodArg::Anneal && args.flips.is_some() {
+        return Err(CliError::input("--flips: only for --method anneal"));
+    }
+    if !matches!(args.method, MethodArg::Anneal | MethodArg::Exact) && args.time_limit.is_some() {
+        return Err(CliError::input("--time-limit: only for --method anneal or exact"));
+    }
+    if args.method == MethodArg::Exact {
+        // A build without the solver, or a product, is refused before any input is read.
+        check_exact(&objective).map_err(|e| CliError::input(e.to_string()))?;
     }
     if let Some(s) = args.time_limit {
         if !(s > 0.0 && s.is_finite()) {
@@ -126,13 +135,15 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let points = input::read_point_set(&args.points, args.strict, false)?;
     let failed = |e: BaselineError| match e {
         BaselineError::Internal { .. } => CliError::check(e.to_string()),
+        BaselineError::NotEnabled { .. } => CliError::input(e.to_string()),
         _ => CliError::input(format!("{}: {e}", args.points.display())),
     };
     let started = Instant::now();
     let mut extra = Map::new();
     let solution = match args.method.reference() {
         Some(method) => {
-            let s = solve(method, &points, &objective).map_err(failed)?;
+            let options = SolveOptions { time_limit_seconds: args.time_limit };
+            let s = solve_with(method, &points, &objective, &options).map_err(failed)?;
             Found { triangulation: s.triangulation, cost: s.cost, certified: s.certified, lower_bound: s.lower_bound }
         }
         None if args.method == MethodArg::HillClimb => {
@@ -336,5 +347,16 @@ mod tests {
         assert!(cost <= eval.cost(&delaunay(t.points())));
         let e = run(Args { flips: Some(3), ..args(pts, MethodArg::HillClimb, "mw", None) }).unwrap_err();
         assert_eq!(e.to_string(), "--flips: only for --method anneal");
+    }
+
+    #[cfg(not(feature = "exact"))]
+    #[test]
+    fn exact_without_the_feature_answers_one_line_saying_how_to_enable_it() {
+        let dir = tempfile::tempdir().unwrap();
+        let pts = write_points(&dir, "fig2.txt", &FIG2);
+        let e = run(args(pts, MethodArg::Exact, "mw", None)).unwrap_err();
+        assert_eq!(e.exit_code(), 2);
+        let text = e.to_string();
+        assert!(text.contains("--features exact") && !text.contains('\n'), "{text}");
     }
 }
