@@ -24,8 +24,7 @@ use trivolve_criteria::{
 };
 use trivolve_evolve::{
     ArchipelagoSpec, CrossoverKind, EvolveSpec, InitKind, LocalSearch, RunSpec, Selection, SpecError, Stagnation,
-    StopReason,
-    Termination, Topology,
+    StopReason, Termination, Topology,
 };
 use trivolve_geom::FlipPolicy;
 

@@ -17,7 +17,9 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use serde_json::{json, Map, Value};
-use trivolve_baselines::{anneal, check_exact, hill_climb, solve_with, AnnealOptions, BaselineError, Method, SolveOptions};
+use trivolve_baselines::{
+    anneal, check_exact, hill_climb, solve_with, AnnealOptions, BaselineError, Method, SolveOptions,
+};
 use trivolve_criteria::{evaluate_all, Evaluator};
 use trivolve_geom::svg::SvgOptions;
 use trivolve_geom::{delaunay, formats, Triangulation};
