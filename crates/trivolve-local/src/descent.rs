@@ -352,14 +352,7 @@ mod tests {
         tri.inner_edges().all(|e| cost.delta_for_flip(tri, e).map_or(true, |d| !improves(d, cost.cost())))
     }
 
-    fn objectives() -> Vec<Objective> {
-        let mut v: Vec<Objective> = ["mw", "0.33*mw + 0.33*mimas + 0.33*mamis", "mw*mimas*mamis", "0.5*mw + 0.5*mamia"]
-            .iter()
-            .map(|t| Objective::parse(t).unwrap())
-            .collect();
-        v.extend(Criterion::ALL.iter().map(|&c| Objective::single(c)));
-        v
-    }
+    use crate::testing::objectives;
 
     #[test]
     fn both_orders_end_at_a_flip_local_optimum_for_every_objective() {

@@ -28,3 +28,20 @@ pub use partition::partition_crossover;
 pub use window::{
     edge_insertion, grow_patch, reoptimize_patch, sleeve_patch, window_move, WindowObjective, WindowStats,
 };
+
+/// What the unit tests of several modules share.
+#[cfg(test)]
+mod testing {
+    use trivolve_criteria::{Criterion, Objective};
+
+    /// Every criterion alone, a sum, the paper's mixture, a product and a sum
+    /// with an extreme term: the objectives every operator is tested on.
+    pub(crate) fn objectives() -> Vec<Objective> {
+        let mut v: Vec<Objective> = ["mw", "0.33*mw + 0.33*mimas + 0.33*mamis", "mw*mimas*mamis", "0.5*mw + 0.5*mamia"]
+            .iter()
+            .map(|t| Objective::parse(t).unwrap())
+            .collect();
+        v.extend(Criterion::ALL.iter().map(|&c| Objective::single(c)));
+        v
+    }
+}

@@ -514,14 +514,7 @@ mod tests {
     use trivolve_criteria::{Combine, Criterion, Objective};
     use trivolve_geom::{generate, random_insertion, FlipPolicy};
 
-    fn objectives() -> Vec<Objective> {
-        let mut v: Vec<Objective> = ["mw", "0.33*mw + 0.33*mimas + 0.33*mamis", "mw*mimas*mamis", "0.5*mw + 0.5*mamia"]
-            .iter()
-            .map(|t| Objective::parse(t).unwrap())
-            .collect();
-        v.extend(Criterion::ALL.iter().map(|&c| Objective::single(c)));
-        v
-    }
+    use crate::testing::objectives;
 
     #[test]
     fn window_moves_never_worsen_the_true_cost_and_keep_the_mesh_valid() {
