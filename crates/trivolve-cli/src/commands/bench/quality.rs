@@ -311,6 +311,11 @@ fn run_ga(pool: &rayon::ThreadPool, case: &Case, objective: &str, preset: &str) 
     let stop = StopFlag::new();
     let (result, _) = pool.install(|| -> Result<_, CliError> {
         let seeded = seeded_members(&case.points, &initial, spec.archipelago.islands)?;
+        // The budget is held as `trivolve optimize` holds it: a timer raises
+        // the flag, so a run stops inside an epoch, not at its end.
+        if let Some(limit) = spec.termination.time_limit {
+            crate::run_control::arm_time_limit(&stop, limit);
+        }
         Ok(LocalRun::fresh(&case.points, &spec, seeded, &stop)
             .run(&stop, |_, p| trace.push((started.elapsed().as_secs_f64(), p.best_cost))))
     })?;
@@ -756,7 +761,7 @@ fn report(
         "Made by `{command}` ({seconds:.0} s). Every optimizer run is `trivolve optimize POINTS {} --threads 1` with \
          `--preset paper` and with `--preset default` (seeded members: on `mw` `--initial delaunay`, so the \
          table measures the evolution and not the exact MWT seeded; elsewhere every member that applies, \
-         `--initial delaunay,greedy` plus `mwt` when the objective weights `mw`), stopped by the wall-time budget B (checked between epochs; the seeded members are built \
+         `--initial delaunay,greedy` plus `mwt` when the objective weights `mw`), stopped by the wall-time budget B (a timer stops the run at its next safe point, as in `trivolve optimize`; the seeded members are built \
          before it starts, their time counts in s). \
          The peers, at equal wall time: the Delaunay and greedy triangulations (computed once), first-improvement \
          flip hill-climbing from Delaunay until no flip improves (`trivolve baseline --method hill-climb --seed S`; \
