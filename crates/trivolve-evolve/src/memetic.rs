@@ -18,7 +18,9 @@
 use rand::Rng;
 use trivolve_criteria::{Combine, Evaluator, IncrementalCost, Kind};
 use trivolve_geom::{EdgeRef, Triangulation};
-use trivolve_local::{edge_insertion, flip_descent_at, window_move, Descent, WindowObjective, WindowStats};
+use trivolve_local::{
+    edge_insertion, flip_descent_at, vertex_window_move, window_move, Descent, WindowObjective, WindowStats,
+};
 
 use crate::LocalSearch;
 
@@ -55,7 +57,7 @@ pub(crate) fn improve<R: Rng + ?Sized>(
             t.weight != 0.0 && matches!(t.criterion.kind(), Kind::EdgeExtreme(_) | Kind::TriangleExtreme(_))
         });
     let insertions = if extreme.is_some() { spec.edge_insertions } else { 0 };
-    if (spec.windows > 0 || insertions > 0) && tri.num_triangles() >= 2 {
+    if (spec.windows > 0 || spec.vertex_windows > 0 || insertions > 0) && tri.num_triangles() >= 2 {
         let points = tri.points().clone();
         let objective = WindowObjective::new(state, &points);
         let mut touched: Vec<EdgeRef> = Vec::new();
@@ -70,6 +72,13 @@ pub(crate) fn improve<R: Rng + ?Sized>(
             let seed = rng.random_range(0..tri.num_triangles() as u32);
             let k = rng.random_range(spec.window_min..=spec.window_max) as usize;
             let w = window_move(tri, state, &objective, cost, seed, k, rng);
+            keep(w, &mut cost, &mut touched);
+        }
+        for _ in 0..spec.vertex_windows {
+            let seed = rng.random_range(0..tri.num_triangles() as u32);
+            let corner = rng.random_range(0..3usize);
+            let k = rng.random_range(spec.window_min..=spec.vertex_window_max) as usize;
+            let w = vertex_window_move(tri, state, &objective, cost, seed, corner, k, rng);
             keep(w, &mut cost, &mut touched);
         }
         if let Some(term) = extreme {

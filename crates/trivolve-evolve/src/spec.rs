@@ -108,6 +108,12 @@ pub struct LocalSearch {
     /// the worst triangle of the objective's first extreme term (none
     /// without one); stops at the first that does not improve.
     pub edge_insertions: u32,
+    /// Windows around one inner vertex per member that gets the local
+    /// operators (its whole fan of edges re-chosen at once; sum objectives
+    /// and surrogates), of `window_min..=vertex_window_max` triangles.
+    pub vertex_windows: u32,
+    /// The largest window around an inner vertex (at most 200).
+    pub vertex_window_max: u32,
 }
 
 impl LocalSearch {
@@ -122,6 +128,8 @@ impl LocalSearch {
             window_max: 6,
             partition_crossover: false,
             edge_insertions: 0,
+            vertex_windows: 0,
+            vertex_window_max: 6,
         }
     }
 
@@ -129,7 +137,8 @@ impl LocalSearch {
     pub fn active(&self) -> bool {
         self.incremental
             || self.partition_crossover
-            || (self.p_local > 0.0 && (self.descent_flips > 0 || self.windows > 0 || self.edge_insertions > 0))
+            || (self.p_local > 0.0
+                && (self.descent_flips > 0 || self.windows > 0 || self.edge_insertions > 0 || self.vertex_windows > 0))
     }
 
     pub fn validate(&self) -> Result<(), SpecError> {
@@ -145,6 +154,15 @@ impl LocalSearch {
                 format!(
                     "window sizes must satisfy 2 <= window_min <= window_max <= 200, got {}..={}",
                     self.window_min, self.window_max
+                ),
+            ));
+        }
+        if self.vertex_windows > 0 && (self.vertex_window_max < self.window_min || self.vertex_window_max > 200) {
+            return Err(SpecError::new(
+                "local.vertex_window_max",
+                format!(
+                    "must satisfy window_min ({}) <= vertex_window_max <= 200, got {}",
+                    self.window_min, self.vertex_window_max
                 ),
             ));
         }
@@ -167,6 +185,8 @@ impl Default for LocalSearch {
             window_max: 30,
             partition_crossover: true,
             edge_insertions: 4,
+            vertex_windows: 1,
+            vertex_window_max: 60,
         }
     }
 }

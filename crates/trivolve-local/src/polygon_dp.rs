@@ -99,6 +99,166 @@ pub fn additive(
     Some((total, tris))
 }
 
+/// The best triangulation of polygon `0..k` with one more point, position
+/// `k`, strictly inside it, under an additive cost, in `O(k^3)`.
+///
+/// The inner point's neighbours `u_1 < ... < u_d` (polygon positions) cut
+/// the polygon into fans: each consecutive pair (cyclically) spans the
+/// triangle `(u_a, u_{a+1}, k)` and the pocket of positions `u_a ..= u_{a+1}`
+/// (counter-clockwise, wrapping past `k - 1`) cut off by the chord
+/// `(u_a, u_{a+1})`, triangulated like [`additive`]'s sub-polygons. A table
+/// over the cyclic intervals holds every pocket's optimum; a chain DP over
+/// the neighbours, started at each possible smallest neighbour, picks them.
+///
+/// `chord(i, j)` (`i < j < k`, not adjacent on the cycle) is the cost of
+/// diagonal `(i, j)` or `None`; `spoke(i)` the cost of the edge from `i` to
+/// the inner point or `None`; `tri(a, b, c)` (counter-clockwise positions,
+/// the inner point as `k`) the cost of a triangle or `None`. Returns the
+/// total of the diagonals, spokes and triangles used, and the triangles.
+/// Ties keep the smallest choice, so the result is deterministic.
+pub fn additive_around(
+    k: usize,
+    chord: impl Fn(usize, usize) -> Option<f64>,
+    spoke: impl Fn(usize) -> Option<f64>,
+    tri: impl Fn(usize, usize, usize) -> Option<f64>,
+) -> Option<(f64, Vec<[usize; 3]>)> {
+    if k < 3 {
+        return None;
+    }
+    // A cyclic interval: its first position and its length (1..k).
+    let at = |i: usize, len: usize| i * k + len;
+    let pos = |i: usize, d: usize| (i + d) % k;
+    // Chord costs by cyclic pair; NaN: unusable.
+    let mut cc = vec![f64::NAN; k * k];
+    for i in 0..k {
+        for j in i + 2..k {
+            if (i, j) != (0, k - 1) {
+                if let Some(c) = chord(i, j) {
+                    cc[i * k + j] = c;
+                    cc[j * k + i] = c;
+                }
+            }
+        }
+    }
+    let chord_of = |i: usize, j: usize| cc[i * k + j];
+    // pocket[at(i, len)]: best triangulation of positions i..=i+len (cyclic)
+    // under the chord (i, i + len), the chord not counted; +inf if none.
+    let mut pocket = vec![f64::INFINITY; k * (k + 1)];
+    let mut apex = vec![u32::MAX; k * (k + 1)];
+    for i in 0..k {
+        pocket[at(i, 1)] = 0.0;
+    }
+    // A piece from i to j (cyclic length len): 0 for a side, else the pocket
+    // and its chord; NaN or inf when unusable.
+    let piece = |pocket: &[f64], i: usize, len: usize| -> f64 {
+        if len == 1 {
+            0.0
+        } else {
+            pocket[at(i, len)] + chord_of(i, pos(i, len))
+        }
+    };
+    for len in 2..k - 1 {
+        for i in 0..k {
+            let j = pos(i, len);
+            if chord_of(i, j).is_nan() {
+                continue;
+            }
+            let (mut b, mut arg) = (f64::INFINITY, u32::MAX);
+            for d in 1..len {
+                let m = pos(i, d);
+                let lr = piece(&pocket, i, d) + piece(&pocket, m, len - d);
+                if !lr.is_finite() {
+                    continue;
+                }
+                let Some(t) = tri(i, m, j) else { continue };
+                if lr + t < b {
+                    b = lr + t;
+                    arg = m as u32;
+                }
+            }
+            pocket[at(i, len)] = b;
+            apex[at(i, len)] = arg;
+        }
+    }
+    // fan(i, len): the triangle (i, i + len, inner) with the pocket behind it.
+    let fan = |pocket: &[f64], i: usize, len: usize| -> f64 {
+        let p = piece(pocket, i, len);
+        if !p.is_finite() {
+            return f64::INFINITY;
+        }
+        match tri(i, pos(i, len), k) {
+            Some(t) => p + t,
+            None => f64::INFINITY,
+        }
+    };
+    let spokes: Vec<f64> = (0..k).map(|i| spoke(i).unwrap_or(f64::NAN)).collect();
+    let (mut best, mut best_chain): (f64, Vec<usize>) = (f64::INFINITY, Vec::new());
+    let mut g = vec![f64::INFINITY; k];
+    let mut from = vec![usize::MAX; k];
+    for s in 0..k {
+        if spokes[s].is_nan() {
+            continue;
+        }
+        // g[j]: the best chain of neighbours s < ... < j (positions), spokes included.
+        g[s] = spokes[s];
+        for j in s + 1..k {
+            g[j] = f64::INFINITY;
+            from[j] = usize::MAX;
+            if spokes[j].is_nan() {
+                continue;
+            }
+            for i in s..j {
+                if !g[i].is_finite() {
+                    continue;
+                }
+                let v = g[i] + fan(&pocket, i, j - i) + spokes[j];
+                if v < g[j] {
+                    g[j] = v;
+                    from[j] = i;
+                }
+            }
+        }
+        for (j, &gj) in g.iter().enumerate().skip(s + 1) {
+            if !gj.is_finite() {
+                continue;
+            }
+            let total = gj + fan(&pocket, j, k - (j - s));
+            if total < best {
+                best = total;
+                let mut chain = vec![j];
+                let mut at_j = j;
+                while at_j != s {
+                    at_j = from[at_j];
+                    chain.push(at_j);
+                }
+                chain.reverse();
+                best_chain = chain;
+            }
+        }
+    }
+    if !best.is_finite() {
+        return None;
+    }
+    let mut tris = Vec::with_capacity(k);
+    let mut stack: Vec<(usize, usize)> = Vec::new();
+    for (a, &i) in best_chain.iter().enumerate() {
+        let j = best_chain[(a + 1) % best_chain.len()];
+        tris.push([i, j, k]);
+        stack.push((i, (j + k - i) % k));
+    }
+    while let Some((i, len)) = stack.pop() {
+        if len <= 1 {
+            continue;
+        }
+        let m = apex[at(i, len)] as usize;
+        tris.push([i, m, pos(i, len)]);
+        let d = (m + k - i) % k;
+        stack.push((i, d));
+        stack.push((m, len - d));
+    }
+    Some((best, tris))
+}
+
 /// The badness of a piece (a triangle with its new diagonals, or the fixed
 /// boundary): the largest badness of the items it counts, or `None` when it
 /// counts no item.

@@ -209,19 +209,77 @@ pub fn polygon_diagonals(ps: &PointSet, poly: &[u32]) -> Vec<bool> {
             if u == w || !inside_angle(ps, poly, i, w) || !inside_angle(ps, poly, j, u) {
                 continue;
             }
-            let clear = (0..k).all(|s| {
-                let (a, b) = (poly[s], poly[(s + 1) % k]);
-                if a == u || a == w || b == u || b == w {
-                    // Sides at an end: only a vertex lying on the diagonal matters.
-                    let other = if a == u || a == w { b } else { a };
-                    return other == u || other == w || !crosses_or_touches(ps, u, w, other, other);
-                }
-                !crosses_or_touches(ps, u, w, a, b) && !crosses_or_touches(ps, a, b, u, w)
-            });
-            ok[i * k + j] = clear;
+            ok[i * k + j] = clear_of_sides(ps, poly, u, w);
         }
     }
     ok
+}
+
+/// Whether segment `u-w` crosses no side of `poly` and passes through none
+/// of its vertices (touching it only at `u` and `w`).
+fn clear_of_sides(ps: &PointSet, poly: &[u32], u: u32, w: u32) -> bool {
+    let k = poly.len();
+    (0..k).all(|s| {
+        let (a, b) = (poly[s], poly[(s + 1) % k]);
+        if a == u || a == w || b == u || b == w {
+            // Sides at an end: only a vertex lying on the segment matters.
+            let other = if a == u || a == w { b } else { a };
+            return other == u || other == w || !crosses_or_touches(ps, u, w, other, other);
+        }
+        !crosses_or_touches(ps, u, w, a, b) && !crosses_or_touches(ps, a, b, u, w)
+    })
+}
+
+/// Which pairs of positions `(i, j)` (`i < j`, entry `i * k + j`) of the
+/// patch's boundary cycle `poly` are diagonals of the patch, as
+/// [`polygon_diagonals`] says, but found by walking each segment through the
+/// patch's triangles: a diagonal crosses only the patch's inner edges and no
+/// vertex, so the cost is the crossed edges, not `O(k)` sides per pair (the
+/// `O(k^3)` side tests were 70 % of a window move's instructions).
+fn patch_diagonals(tri: &Triangulation, patch: &[u32], poly: &[u32]) -> Vec<bool> {
+    let k = poly.len();
+    let mut sorted = patch.to_vec();
+    sorted.sort_unstable();
+    let inner = inner_edges(tri, &sorted);
+    let mut ok = vec![false; k * k];
+    for i in 0..k {
+        for j in i + 2..k {
+            if i == 0 && j == k - 1 {
+                continue;
+            }
+            ok[i * k + j] = inside_patch(tri, &sorted, &inner, poly[i], poly[j]);
+        }
+    }
+    ok
+}
+
+/// The patch's inner edges as sorted vertex pairs `(min, max)`.
+fn inner_edges(tri: &Triangulation, sorted: &[u32]) -> Vec<(u32, u32)> {
+    let mut es: Vec<(u32, u32)> = current_edges(tri, sorted).into_iter().map(|(a, b)| (a.min(b), a.max(b))).collect();
+    es.sort_unstable();
+    es
+}
+
+/// Whether the segment between patch vertices `a` and `b` lies inside the
+/// patch (`sorted`: its triangle slots, sorted), touching its boundary only
+/// at its ends: an inner edge of the patch, or a segment whose walk crosses
+/// only edges between two patch triangles and passes through no vertex.
+fn inside_patch(tri: &Triangulation, sorted: &[u32], inner: &[(u32, u32)], a: u32, b: u32) -> bool {
+    let key = (a.min(b), a.max(b));
+    if inner.binary_search(&key).is_ok() {
+        return true;
+    }
+    let Some(&start) = sorted.iter().find(|&&t| tri.triangles()[t as usize].contains(&a)) else { return false };
+    let in_patch = |t: u32| t != NONE && sorted.binary_search(&t).is_ok();
+    let adj = tri.adjacency();
+    // Completed without crossing an edge means a-b is an edge: not an inner
+    // one (checked above), so it lies outside the patch.
+    let mut crossed = false;
+    let walk = tri.walk_segment_from(start, a, b, |e, _, _| {
+        crossed = true;
+        in_patch(e.tri) && in_patch(adj[e.tri as usize][e.corner as usize])
+    });
+    walk == SegmentWalk::Completed && crossed
 }
 
 /// Re-triangulates the patch of at most `k` triangles grown from `seed`
@@ -253,11 +311,11 @@ pub fn reoptimize_patch(
     if patch.len() < 2 {
         return WindowStats::default();
     }
-    let mut stats = WindowStats::default();
+    let stats = WindowStats::default();
     let Some(poly) = boundary(tri, &patch) else { return stats };
     let ps = tri.points().clone();
     let m = poly.len();
-    let ok = polygon_diagonals(&ps, &poly);
+    let ok = patch_diagonals(tri, &patch, &poly);
     let v = |i: usize| poly[i];
     let proper = |i: usize, mm: usize, j: usize| ps.orient(v(i), v(mm), v(j)) > 0.0;
     let current = current_edges(tri, &patch);
@@ -326,6 +384,21 @@ pub fn reoptimize_patch(
             }
         }
     }
+    let surrogate = matches!(objective.mode, Mode::Surrogate(_));
+    place(tri, cost, patch, wanted, surrogate)
+}
+
+/// Puts the patch's new inner edges `wanted` in place by flips, keeping the
+/// result when every edge was placed (and, for a surrogate, the true cost
+/// did not get worse), else undoing every flip.
+fn place(
+    tri: &mut Triangulation,
+    cost: &mut IncrementalCost,
+    patch: Vec<u32>,
+    mut wanted: Vec<(u32, u32)>,
+    surrogate: bool,
+) -> WindowStats {
+    let mut stats = WindowStats::default();
     wanted.sort_unstable();
     wanted.dedup();
     let mut done: Vec<(u32, u32)> = Vec::new();
@@ -338,11 +411,7 @@ pub fn reoptimize_patch(
         }
     }
     stats.flips = done.len();
-    let keep = placed
-        && match objective.mode {
-            Mode::Surrogate(_) => delta <= 0.0,
-            _ => true,
-        };
+    let keep = placed && (!surrogate || delta <= 0.0);
     if keep {
         stats.delta = delta;
         stats.changed = !done.is_empty();
@@ -358,6 +427,141 @@ pub fn reoptimize_patch(
         stats.flips *= 2;
     }
     stats
+}
+
+/// The triangles around vertex `p` (`seed`: one of them), grown outward to
+/// at most `k` triangles as [`grow_patch`] grows (a neighbour joins only when
+/// its third vertex is new), so the union is a simple polygon with `p` as
+/// its one inner vertex. `None` when `p` is on the hull (its triangles do
+/// not close around it) or has more than `k` triangles.
+pub fn grow_vertex_patch<R: Rng + ?Sized>(
+    tri: &Triangulation,
+    seed: u32,
+    p: u32,
+    k: usize,
+    rng: &mut R,
+) -> Option<Vec<u32>> {
+    let tris = tri.triangles();
+    let adj = tri.adjacency();
+    // Around p: from triangle t, cross the edge opposite the corner after p.
+    let mut star = vec![seed];
+    let mut t = seed;
+    loop {
+        let c = tris[t as usize].iter().position(|&x| x == p)?;
+        let u = adj[t as usize][(c + 1) % 3];
+        if u == NONE {
+            return None;
+        }
+        if u == seed {
+            break;
+        }
+        if star.len() >= k {
+            return None;
+        }
+        star.push(u);
+        t = u;
+    }
+    let mut verts: Vec<u32> = vec![p];
+    let mut frontier: Vec<EdgeRef> = Vec::new();
+    for &t in &star {
+        let c = tris[t as usize].iter().position(|&x| x == p)?;
+        verts.push(tris[t as usize][(c + 1) % 3]);
+        frontier.push(EdgeRef::new(t, c as u8));
+    }
+    let mut patch = star;
+    while patch.len() < k && !frontier.is_empty() {
+        let e = frontier.swap_remove(rng.random_range(0..frontier.len()));
+        let u = adj[e.tri as usize][e.corner as usize];
+        if u == NONE || patch.contains(&u) {
+            continue;
+        }
+        let j = (0..3).find(|&j| adj[u as usize][j] == e.tri).unwrap_or(0);
+        let w = tris[u as usize][j];
+        if verts.contains(&w) {
+            continue;
+        }
+        patch.push(u);
+        verts.push(w);
+        frontier.push(EdgeRef::new(u, ((j + 1) % 3) as u8));
+        frontier.push(EdgeRef::new(u, ((j + 2) % 3) as u8));
+    }
+    Some(patch)
+}
+
+/// A window around one inner vertex: the patch of at most `k` triangles
+/// around a corner of `seed` ([`grow_vertex_patch`]) re-triangulated
+/// optimally with that vertex inside ([`polygon_dp::additive_around`]), so
+/// the vertex's whole fan of edges can change at once, which no window
+/// without an inner vertex can do (on N - 1 points of a circle and one in
+/// it, the optimum and a local optimum of every such window can differ in
+/// every edge at the inner point). Sum objectives and surrogates only (a
+/// single extreme criterion: nothing is done). Placed and accepted as
+/// [`window_move`] does.
+#[allow(clippy::too_many_arguments)]
+pub fn vertex_window_move<R: Rng + ?Sized>(
+    tri: &mut Triangulation,
+    cost: &mut IncrementalCost,
+    objective: &WindowObjective,
+    level: f64,
+    seed: u32,
+    corner: usize,
+    k: usize,
+    rng: &mut R,
+) -> WindowStats {
+    let items = match &objective.mode {
+        Mode::Exact(items) | Mode::Surrogate(items) => items,
+        Mode::Bottleneck(_) => return WindowStats::default(),
+    };
+    let p = tri.triangles()[seed as usize][corner % 3];
+    let Some(patch) = grow_vertex_patch(tri, seed, p, k, rng) else { return WindowStats::default() };
+    let Some(poly) = boundary(tri, &patch) else { return WindowStats::default() };
+    let ps = tri.points().clone();
+    let m = poly.len();
+    let ok = patch_diagonals(tri, &patch, &poly);
+    let v = |i: usize| if i == m { p } else { poly[i] };
+    let tri_terms = items.has_tri_terms();
+    let mut sorted = patch.clone();
+    sorted.sort_unstable();
+    let inner = inner_edges(tri, &sorted);
+    let spoke_ok: Vec<bool> = (0..m).map(|i| inside_patch(tri, &sorted, &inner, poly[i], p)).collect();
+    let Some((best, target)) = polygon_dp::additive_around(
+        m,
+        |i, j| ok[i * m + j].then(|| items.edge_cost(v(i), v(j))),
+        |i| spoke_ok[i].then(|| items.edge_cost(poly[i], p)),
+        |a, b, c| {
+            (ps.orient(v(a), v(b), v(c)) > 0.0).then(|| if tri_terms { items.tri_cost(v(a), v(b), v(c)) } else { 0.0 })
+        },
+    ) else {
+        return WindowStats::default();
+    };
+    let current = current_edges(tri, &patch);
+    let now: f64 = current.iter().map(|&(a, b)| items.edge_cost(a, b)).sum::<f64>()
+        + if tri_terms {
+            patch
+                .iter()
+                .map(|&t| {
+                    let x = tri.triangles()[t as usize];
+                    items.tri_cost(x[0], x[1], x[2])
+                })
+                .sum::<f64>()
+        } else {
+            0.0
+        };
+    if !improves(best - now, now.abs().max(level.abs())) {
+        return WindowStats::default();
+    }
+    let side =
+        |a: usize, b: usize| a < m && b < m && (a + 1 == b || b + 1 == a || (a.min(b) == 0 && a.max(b) == m - 1));
+    let mut wanted: Vec<(u32, u32)> = Vec::new();
+    for t in &target {
+        for (a, b) in [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])] {
+            if !side(a, b) {
+                wanted.push((v(a).min(v(b)), v(a).max(v(b))));
+            }
+        }
+    }
+    let surrogate = matches!(objective.mode, Mode::Surrogate(_));
+    place(tri, cost, patch, wanted, surrogate)
 }
 
 /// The triangles crossed by the segment from vertex `a` to vertex `b`
@@ -630,6 +834,144 @@ mod tests {
             }
         }
         assert!(found >= 2);
+    }
+
+    /// The DP around an inner point against the plain DP on the polygon cut
+    /// open along each possible spoke (a boundary walk with a dangling edge):
+    /// the best over the cuts is the optimum, by an independent route.
+    #[test]
+    fn the_dp_around_an_inner_vertex_is_the_best_over_every_cut_along_a_spoke() {
+        let mut checked = 0;
+        for seed in 0..40u64 {
+            let set = PointSet::new(generate::uniform(60, seed)).unwrap().points;
+            let tri = trivolve_geom::delaunay(&set);
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            let o = if seed % 2 == 0 { "mw" } else { "0.5*mw + 0.5*mimas" };
+            let eval = Objective::parse(o).unwrap().normalized_against(&tri);
+            let items = Items::new(&eval, set.points()).unwrap();
+            let t0 = rng.random_range(0..tri.num_triangles() as u32);
+            let p = tri.triangles()[t0 as usize][0];
+            let Some(patch) = grow_vertex_patch(&tri, t0, p, 6 + (seed as usize % 10), &mut rng) else { continue };
+            let poly = boundary(&tri, &patch).unwrap();
+            let m = poly.len();
+            let ok = polygon_diagonals(&set, &poly);
+            let v = |i: usize| if i == m { p } else { poly[i] };
+            let spoke = |i: usize| {
+                (inside_angle(&set, &poly, i, p) && clear_of_sides(&set, &poly, poly[i], p))
+                    .then(|| items.edge_cost(poly[i], p))
+            };
+            let (best, tris) = polygon_dp::additive_around(
+                m,
+                |i, j| ok[i * m + j].then(|| items.edge_cost(v(i), v(j))),
+                spoke,
+                |a, b, c| (set.orient(v(a), v(b), v(c)) > 0.0).then(|| items.tri_cost(v(a), v(b), v(c))),
+            )
+            .unwrap();
+            assert_eq!(tris.len(), m, "{seed}");
+            // By the cuts: positions s..s+m-1, s again, then p.
+            let mut by_cuts = f64::INFINITY;
+            for s in 0..m {
+                let Some(sc) = spoke(s) else { continue };
+                let cut: Vec<u32> = (0..m).map(|d| poly[(s + d) % m]).chain([poly[s], p]).collect();
+                let c = cut.len();
+                let okc = polygon_diagonals(&set, &cut);
+                if let Some((b, _)) = polygon_dp::additive(
+                    c,
+                    |i, j| okc[i * c + j].then(|| items.edge_cost(cut[i], cut[j])),
+                    |i, mm, j| {
+                        (set.orient(cut[i], cut[mm], cut[j]) > 0.0).then(|| items.tri_cost(cut[i], cut[mm], cut[j]))
+                    },
+                ) {
+                    by_cuts = by_cuts.min(b + sc);
+                }
+            }
+            assert!((best - by_cuts).abs() <= 1e-9 * best.abs().max(1.0), "{seed}: {best} vs {by_cuts}");
+            checked += 1;
+        }
+        assert!(checked >= 20, "{checked}");
+    }
+
+    #[test]
+    fn vertex_windows_never_worsen_and_move_the_fan_of_the_centre_of_a_circle() {
+        // 39 points on a circle and one near its centre: Delaunay's fan at the
+        // centre is far from the MWT's; one window around it over the whole
+        // set finds the optimum, which the ordinary windows cannot.
+        let mut pts: Vec<trivolve_geom::Point> = (0..39)
+            .map(|i| {
+                let a = i as f64 * std::f64::consts::TAU / 39.0;
+                trivolve_geom::Point::new(a.cos(), a.sin())
+            })
+            .collect();
+        pts.push(trivolve_geom::Point::new(0.013, -0.021));
+        let set = PointSet::new(pts).unwrap().points;
+        let mut tri = trivolve_geom::delaunay(&set);
+        let eval = Objective::parse("mw").unwrap().normalized_against(&tri);
+        let mut cost = IncrementalCost::new(&eval, &tri);
+        let w = WindowObjective::new(&cost, &set);
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let before = eval.cost(&tri);
+        let centre = 39u32;
+        let seed = tri.triangles().iter().position(|t| t.contains(&centre)).unwrap() as u32;
+        let corner = tri.triangles()[seed as usize].iter().position(|&x| x == centre).unwrap();
+        let s = vertex_window_move(&mut tri, &mut cost, &w, before, seed, corner, 100, &mut rng);
+        tri.validate().unwrap();
+        let after = eval.cost(&tri);
+        assert!(s.changed && after < before, "{before} -> {after}");
+        assert!(((before + s.delta) - after).abs() <= 1e-9 * after.abs(), "tracked {} vs {after}", before + s.delta);
+        // The move was exact: the same window finds nothing more.
+        let seed = tri.triangles().iter().position(|t| t.contains(&centre)).unwrap() as u32;
+        let corner = tri.triangles()[seed as usize].iter().position(|&x| x == centre).unwrap();
+        let again = vertex_window_move(&mut tri, &mut cost, &w, after, seed, corner, 100, &mut rng);
+        assert!(!again.changed);
+        for (n, o) in objectives().iter().enumerate() {
+            let set = PointSet::new(generate::uniform(120, n as u64)).unwrap().points;
+            let mut rng = ChaCha8Rng::seed_from_u64(n as u64);
+            let mut tri = random_insertion(&set, &mut rng, FlipPolicy::None);
+            let eval = o.normalized_against(&tri);
+            let mut cost = IncrementalCost::new(&eval, &tri);
+            for step in 0..40 {
+                let before = eval.cost(&tri);
+                let w = WindowObjective::new(&cost, &set);
+                let seed = rng.random_range(0..tri.num_triangles() as u32);
+                let s = vertex_window_move(&mut tri, &mut cost, &w, before, seed, step % 3, 6 + step % 40, &mut rng);
+                tri.validate().unwrap();
+                let after = eval.cost(&tri);
+                assert!(after <= before + 1e-9 * before.abs().max(1e-9), "{o} step {step}: {before} -> {after}");
+                if s.changed && o.combine() == Combine::Sum {
+                    assert!(((before + s.delta) - after).abs() <= 1e-9 * after.abs().max(1.0), "{o}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn diagonals_by_walking_the_patch_agree_with_the_side_tests() {
+        for seed in 0..30u64 {
+            let set = PointSet::new(generate::uniform(150, seed)).unwrap().points;
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            let tri = if seed % 2 == 0 {
+                trivolve_geom::delaunay(&set)
+            } else {
+                random_insertion(&set, &mut rng, FlipPolicy::None)
+            };
+            let t0 = rng.random_range(0..tri.num_triangles() as u32);
+            let k = 4 + (seed as usize * 7) % 60;
+            let (patch, _) = grow_patch(&tri, t0, k, &mut rng);
+            let poly = boundary(&tri, &patch).unwrap();
+            assert_eq!(patch_diagonals(&tri, &patch, &poly), polygon_diagonals(&set, &poly), "{seed}");
+            // Around a vertex: the spokes by walking against the side tests.
+            let p = tri.triangles()[t0 as usize][0];
+            if let Some(patch) = grow_vertex_patch(&tri, t0, p, k + 6, &mut rng) {
+                let poly = boundary(&tri, &patch).unwrap();
+                let mut sorted = patch.clone();
+                sorted.sort_unstable();
+                let inner = inner_edges(&tri, &sorted);
+                for i in 0..poly.len() {
+                    let by_sides = inside_angle(&set, &poly, i, p) && clear_of_sides(&set, &poly, poly[i], p);
+                    assert_eq!(inside_patch(&tri, &sorted, &inner, poly[i], p), by_sides, "{seed} spoke {i}");
+                }
+            }
+        }
     }
 
     #[test]

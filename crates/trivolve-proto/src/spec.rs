@@ -354,6 +354,8 @@ fn evolve_from_proto(e: &v1::Evolve) -> Result<EvolveSpec, FieldError> {
             window_max: l.window_max,
             partition_crossover: l.partition_crossover,
             edge_insertions: l.edge_insertions,
+            vertex_windows: l.vertex_windows,
+            vertex_window_max: l.vertex_window_max,
         }),
         init: init_from_proto(e.init.as_ref()),
     };
@@ -390,6 +392,8 @@ fn evolve_to_proto(e: &EvolveSpec) -> v1::Evolve {
             window_max: e.local.window_max,
             partition_crossover: e.local.partition_crossover,
             edge_insertions: e.local.edge_insertions,
+            vertex_windows: e.local.vertex_windows,
+            vertex_window_max: e.local.vertex_window_max,
         }),
         init: init_to_proto(e.init),
     }

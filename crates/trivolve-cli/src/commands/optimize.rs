@@ -184,6 +184,13 @@ pub struct RunOptions {
     /// (objectives with an extreme criterion).
     #[arg(long)]
     pub edge_insertions: Option<u32>,
+    /// Memetic operators: windows around one inner vertex per member that
+    /// gets them (the vertex's whole fan re-chosen at once).
+    #[arg(long)]
+    pub vertex_windows: Option<u32>,
+    /// Memetic operators: the largest window around an inner vertex, in triangles.
+    #[arg(long)]
+    pub vertex_window_max: Option<u32>,
     /// No memetic operators at all (the paper's GA with the preset's other settings).
     #[arg(long)]
     pub no_local: bool,
@@ -315,6 +322,12 @@ impl RunOptions {
         if let Some(v) = self.edge_insertions {
             evolve.local.edge_insertions = v;
         }
+        if let Some(v) = self.vertex_windows {
+            evolve.local.vertex_windows = v;
+        }
+        if let Some(v) = self.vertex_window_max {
+            evolve.local.vertex_window_max = v;
+        }
         if let Some(text) = &self.window_size {
             let bad = || CliError::input(format!("--window-size: expected MIN..MAX (e.g. 6..30), got '{text}'"));
             let (a, b) = text.split_once("..").ok_or_else(bad)?;
@@ -325,6 +338,7 @@ impl RunOptions {
             || self.windows.is_some()
             || self.descent_flips.is_some()
             || self.edge_insertions.is_some()
+            || self.vertex_windows.is_some()
         {
             // Asking for a memetic operator turns the incremental path on.
             evolve.local.incremental = true;
