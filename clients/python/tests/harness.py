@@ -1,0 +1,107 @@
+"""Real trivolve servers for the tests: a coordinator and workers started
+from the built binary as child processes on 127.0.0.1 (ephemeral ports,
+read from what they print), stopped by the tests that start them.
+
+The binary is $TRIVOLVE_BIN, else the workspace's target/release/trivolve,
+else target/debug/trivolve.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import subprocess
+import tempfile
+import time
+from pathlib import Path
+from typing import List, Optional, Sequence
+
+REPO = Path(__file__).resolve().parents[3]
+
+
+def binary() -> Path:
+    env = os.environ.get("TRIVOLVE_BIN")
+    if env:
+        return Path(env)
+    for profile in ("release", "debug"):
+        path = REPO / "target" / profile / "trivolve"
+        if path.is_file():
+            return path
+    raise RuntimeError(
+        "no trivolve binary: build it (cargo build --release -p trivolve-cli) or set TRIVOLVE_BIN"
+    )
+
+
+def run(args: Sequence[str], *, cwd: Optional[Path] = None, env: Optional[dict] = None, check: bool = True):
+    """Runs the binary with `args`; the completed process (stdout, stderr as text)."""
+    full_env = dict(os.environ)
+    full_env.update(env or {})
+    proc = subprocess.run(
+        [str(binary()), *args], cwd=cwd, env=full_env, capture_output=True, text=True, timeout=600
+    )
+    if check and proc.returncode != 0:
+        raise AssertionError(f"trivolve {' '.join(args)} exited {proc.returncode}:\n{proc.stderr}")
+    return proc
+
+
+class Cluster:
+    """A coordinator with `workers` workers in a fresh data directory."""
+
+    def __init__(self, workers: int = 1, coordinator_args: Sequence[str] = (), worker_args: Sequence[str] = ()):
+        self.dir = Path(tempfile.mkdtemp(prefix="trivolve-py-"))
+        self.children: List[subprocess.Popen] = []
+        self.logs = []
+        coordinator = self._spawn(
+            "coordinator",
+            ["coordinator", "--listen", "127.0.0.1:0", "--data-dir", str(self.dir / "data"),
+             "--metrics", "127.0.0.1:0", *coordinator_args],
+        )
+        # The URL is the first line of stdout; the metrics address is logged.
+        line = coordinator.stdout.readline().strip()
+        if not line.startswith(("http://", "https://")):
+            self.stop()
+            raise RuntimeError(f"the coordinator printed {line!r}, not its URL: {self.log('coordinator')}")
+        self.url = line
+        self.metrics_url = self._metrics_url()
+        for i in range(workers):
+            self._spawn(
+                f"worker{i}",
+                ["worker", "--coordinator", self.url, "--threads", "1", "--name", f"w{i}", *worker_args],
+            )
+
+    def _spawn(self, name: str, args: Sequence[str]) -> subprocess.Popen:
+        err = open(self.dir / f"{name}.log", "w")
+        self.logs.append(err)
+        proc = subprocess.Popen(
+            [str(binary()), *args], stdout=subprocess.PIPE, stderr=err, text=True, cwd=self.dir
+        )
+        self.children.append(proc)
+        return proc
+
+    def log(self, name: str) -> str:
+        path = self.dir / f"{name}.log"
+        return path.read_text() if path.exists() else ""
+
+    def _metrics_url(self) -> str:
+        # Logged right after the server binds, before it prints its URL.
+        for _ in range(100):
+            m = re.search(r"metrics on (http://\S+/metrics)", self.log("coordinator"))
+            if m:
+                return m.group(1)
+            time.sleep(0.05)
+        raise RuntimeError("the coordinator logged no metrics address: " + self.log("coordinator"))
+
+    def stop(self) -> None:
+        for proc in reversed(self.children):
+            if proc.poll() is None:
+                proc.terminate()
+        for proc in self.children:
+            try:
+                proc.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                proc.wait()
+        for f in self.logs:
+            f.close()
+        shutil.rmtree(self.dir, ignore_errors=True)

@@ -1,0 +1,148 @@
+"""The client against a real coordinator and workers (the built binary on
+127.0.0.1): what it submits, follows, fetches, cancels and lists, checked
+against what the `trivolve` commands do with the same job."""
+
+from __future__ import annotations
+
+import pytest
+
+import trivolve
+from trivolve.v1 import jobs_pb2 as pb
+from harness import run
+
+# A small job: seconds on one thread.
+SMALL = dict(generations=12, islands=2, migration_interval=4, population=10, seed=5)
+
+
+def stored_spec(client: trivolve.Client, job_id: str) -> bytes:
+    """The spec the coordinator runs (its canonical form), as bytes."""
+    job = client.stub.GetJob(pb.GetJobRequest(job_id=job_id), metadata=client.metadata)
+    return job.spec.SerializeToString(deterministic=True)
+
+
+def test_best_json_is_byte_identical_to_trivolve_result(client, url, points_file, tmp_path):
+    job = client.submit(trivolve.read_points(points_file), "0.6*mw + 0.4*mamis", name="bytes", **SMALL)
+    assert client.wait(job.job_id).state == "succeeded"
+    result = client.result(job.job_id)
+    assert result.complete and len(result.triangles) > 0
+    result.write_best_json(tmp_path / "py" / "best.json")
+    run(["result", job.job_id, "--coordinator", url, "-o", str(tmp_path / "cli.json")])
+    assert (tmp_path / "py" / "best.json").read_bytes() == (tmp_path / "cli.json").read_bytes()
+
+
+@pytest.mark.parametrize(
+    "objective, flags, options",
+    [
+        ("0.6*mw + 0.4*mamis", [], {}),
+        ("msr", ["--generations", "30", "--seed", "9"], dict(generations=30, seed=9)),
+        (
+            "0.5*mw + 0.5*msr; normalize=reference",
+            ["--preset", "paper", "--population", "8", "--pc", "0.5", "--tournament", "3", "--stagnation"],
+            dict(preset="paper", population=8, pc=0.5, tournament=3, stagnation=True),
+        ),
+        (
+            "mw[dir=30..50:0.1]",
+            ["--normalize", "none", "--islands", "3", "--topology", "random", "--migrants", "1",
+             "--windows", "2", "--window-size", "4..9", "--init-kind", "perturbed", "--initial", "greedy",
+             "--time-limit", "30", "--target", "0.5", "--crossover", "full", "--elitism", "2"],
+            dict(normalize="none", islands=3, topology="random", migrants=1, windows=2, window_size=(4, 9),
+                 init_kind="perturbed", initial="greedy", time_limit=30, target=0.5, crossover="full", elitism=2),
+        ),
+        ("mamis", ["--no-local", "--initial", "none", "--pm", "0.01"], dict(no_local=True, initial="none", pm=0.01)),
+        ("mw", ["--no-partition-crossover", "--local-p", "0.5", "--descent-flips", "10", "--edge-insertions", "1"],
+         dict(no_partition_crossover=True, local_p=0.5, descent_flips=10, edge_insertions=1)),
+    ],
+)
+def test_submit_sends_the_spec_trivolve_submit_sends(client, url, points_file, objective, flags, options):
+    cli = run(["submit", str(points_file), "--objective", objective, "--coordinator", url, "--quiet", *flags])
+    cli_id = cli.stdout.strip().splitlines()[-1]
+    job = client.submit(trivolve.read_points(points_file), objective, **options)
+    try:
+        assert stored_spec(client, job.job_id) == stored_spec(client, cli_id)
+    finally:
+        for j in (cli_id, job.job_id):
+            client.cancel(j)
+
+
+def test_the_default_preset_perturbs_delaunay_from_5000_points():
+    big = trivolve.job_spec(5000, "mw")
+    small = trivolve.job_spec(4999, "mw")
+    assert big.evolve.init.WhichOneof("kind") == "perturbed_delaunay"
+    assert big.evolve.init.perturbed_delaunay.p_flip == 0.05
+    assert small.evolve.init.WhichOneof("kind") == "random_insertion"
+    assert trivolve.job_spec(5000, "mw", init_kind="insertion").evolve.init.WhichOneof("kind") == "random_insertion"
+
+
+def test_watch_follows_the_job_to_its_end(client, points_file):
+    job = client.submit(trivolve.read_points(points_file), "mw", **SMALL)
+    events = list(client.watch(job.job_id))
+    sequences = [e.sequence for e in events]
+    assert sequences == sorted(sequences) and len(set(sequences)) == len(sequences)
+    progress = [e for e in events if isinstance(e, trivolve.Progress)]
+    assert progress, "no progress event"
+    assert progress[-1].generation == SMALL["generations"] == progress[-1].total_generations
+    assert all(len(p.islands) >= 1 and "mw" in p.best_criteria for p in progress)
+    assert isinstance(events[-1], trivolve.StateChange)
+    assert events[-1].state == "succeeded" and events[-1].stop_reason == "generations"
+    # Resuming after the last event seen yields nothing more.
+    assert list(client.watch(job.job_id, after_sequence=events[-1].sequence)) == []
+    done = client.job(job.job_id)
+    assert done.done and done.finished is not None and done.best_cost == client.result(job.job_id).cost
+
+
+def test_result_with_stats_has_every_generation_of_every_island(client, points_file):
+    job = client.submit(trivolve.read_points(points_file), "mw", **SMALL)
+    client.wait(job.job_id)
+    result = client.result(job.job_id, include_stats=True)
+    assert len(result.islands) == SMALL["islands"]
+    for island in result.islands:
+        assert [g.generation for g in island] == list(range(1, SMALL["generations"] + 1))
+        # Up to rounding: an island prices members by cost deltas between
+        # its full evaluations (seen here: best_ever one ulp above best).
+        slack = 1e-12 * abs(result.cost)
+        assert all(g.best_ever <= g.best + slack and g.best <= g.mean + slack <= g.worst + 2 * slack for g in island)
+    assert min(island[-1].best_ever for island in result.islands) == pytest.approx(result.cost, rel=1e-12)
+
+
+def test_cancel_stops_a_running_job(client, points_file):
+    job = client.submit(trivolve.read_points(points_file), "mw", generations=1_000_000, islands=1, population=10)
+    for event in client.watch(job.job_id):
+        if isinstance(event, trivolve.Progress):
+            break
+    cancelled = client.cancel(job.job_id)
+    assert cancelled.state == "cancelled"
+    assert client.wait(job.job_id).state == "cancelled"
+    # A cancelled job keeps the best of its last finished epoch.
+    assert client.result(job.job_id).generation > 0
+
+
+def test_jobs_lists_newest_first_and_filters_by_state(client, points_file):
+    a = client.submit(trivolve.read_points(points_file), "mw", name="list-a", **SMALL)
+    b = client.submit(trivolve.read_points(points_file), "mw", name="list-b", **SMALL)
+    client.wait(a.job_id)
+    client.wait(b.job_id)
+    ids = [j.job_id for j in client.jobs()]
+    assert ids.index(b.job_id) < ids.index(a.job_id)
+    succeeded = client.jobs(state="succeeded")
+    assert {a.job_id, b.job_id} <= {j.job_id for j in succeeded}
+    assert all(j.state == "succeeded" for j in succeeded)
+    assert len(client.jobs(limit=1)) == 1
+    with pytest.raises(ValueError):
+        client.jobs(state="done")
+
+
+def test_a_refused_spec_names_the_field(client, points_file):
+    with pytest.raises(trivolve.TrivolveError) as e:
+        client.submit(trivolve.read_points(points_file), "mw", pm=1.5)
+    assert e.value.code == "INVALID_ARGUMENT"
+    assert e.value.message.startswith("spec.evolve.p_mutation"), e.value.message
+    with pytest.raises(trivolve.TrivolveError) as e:
+        client.submit(trivolve.read_points(points_file), "mamiss")
+    assert e.value.code == "INVALID_ARGUMENT" and "mamis" in e.value.message
+
+
+def test_an_unknown_job_is_not_found(client):
+    for call in (client.job, client.result, client.cancel):
+        with pytest.raises(trivolve.TrivolveError) as e:
+            call("j-999999")
+        assert e.value.code in ("NOT_FOUND", "INVALID_ARGUMENT"), e.value
