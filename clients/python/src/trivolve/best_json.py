@@ -5,9 +5,9 @@ The contract (trivolve-geom's `formats::mesh_json`): one point and one
 triangle per line, then the result keys sorted by name (`cost`, `criteria`,
 `objective`, `seed`, `trivolve_version`), each on its own line in compact
 JSON. Numbers are serde_json's: the shortest text that reads back to the
-identical float, in ryu's layout ("1e-7", "1e16", "0.00001", "100.0"), which
-differs from Python's `repr` ("1e-07", "1e+16", "1e-05"); non-finite values
-are `null`. This module writes that layout and never reads a file.
+identical float, in zmij's layout (serde_json's float writer: "1e-7",
+"1e+16", "1.5e+300", "0.00001", "100.0"), which differs from Python's
+`repr` ("1e-07", "1e+16", "1e-05"); non-finite values are `null`. This module writes that layout and never reads a file.
 """
 
 from __future__ import annotations
@@ -36,10 +36,10 @@ def format_float(x: float) -> str:
         body = text[:kk] + "." + text[kk:]
     elif -5 < kk <= 0:
         body = "0." + "0" * -kk + text
-    elif length == 1:
-        body = f"{text}e{kk - 1}"
     else:
-        body = f"{text[0]}.{text[1:]}e{kk - 1}"
+        # The exponent has its sign and no padding: e+16, e-7.
+        mantissa = text if length == 1 else f"{text[0]}.{text[1:]}"
+        body = f"{mantissa}e{kk - 1:+d}"
     return ("-" if sign else "") + body
 
 

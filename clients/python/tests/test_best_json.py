@@ -1,0 +1,65 @@
+"""BEST.json's layout: floats as serde_json writes them, and whole meshes
+as the binary writes them."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import pytest
+
+from trivolve.best_json import format_float, format_value, mesh_json
+from harness import run
+
+# serde_json's text of each f64 (its writer is the zmij crate).
+SERDE = [
+    (0.1, "0.1"),
+    (1.0, "1.0"),
+    (100.0, "100.0"),
+    (-2.5, "-2.5"),
+    (0.0, "0.0"),
+    (-0.0, "-0.0"),
+    (1e-5, "0.00001"),
+    (1.234e-5, "0.00001234"),
+    (1e-7, "1e-7"),
+    (1.5e-7, "1.5e-7"),
+    (1e15, "1000000000000000.0"),
+    (1e16, "1e+16"),
+    (1.2345678901234567e19, "1.2345678901234567e+19"),
+    (5e-324, "5e-324"),
+    (1.7976931348623157e308, "1.7976931348623157e+308"),
+    (1 / 3, "0.3333333333333333"),
+    (123456789012345.6, "123456789012345.6"),
+]
+
+
+@pytest.mark.parametrize("x, text", SERDE)
+def test_floats_are_written_as_serde_json_writes_them(x, text):
+    assert format_float(x) == text
+    assert float(text) == x or (x == 0 and math.copysign(1, float(text)) == math.copysign(1, x))
+
+
+def test_non_finite_values_are_null():
+    assert [format_float(x) for x in (math.inf, -math.inf, math.nan)] == ["null"] * 3
+
+
+def test_values_are_compact_json():
+    assert format_value({"b": [1, 2.0, None, True], "a": 'q"\n'}) == '{"b":[1,2.0,null,true],"a":"q\\"\\n"}'
+
+
+def test_meshes_are_written_as_trivolve_writes_them(tmp_path):
+    # Coordinates in every layout: exponents up and down, tiny fixed, fixed.
+    huge = [(1e16, 2e16), (3.5e16, 1.25e17), (1.0000000000000002e16, 9e16), (6e16, 3e16), (1.5e17, 1e17)]
+    tiny = [(1e-7, 2.5e-7), (3e-6, 1.5e-5), (1.2e-5, 8e-7), (0.00002, 0.000031), (5e-6, 1e-5)]
+    plain = [(0.0, 0.0), (1.0, 0.0), (0.5, 2.25), (-0.1, 0.3), (123456.789, 1e15)]
+    for n, pts in enumerate((huge, tiny, plain)):
+        (tmp_path / f"{n}.txt").write_text("".join(f"{x!r} {y!r}\n" for x, y in pts))
+        run(["triangulate", str(tmp_path / f"{n}.txt"), "--method", "delaunay", "-o", str(tmp_path / f"{n}.json")])
+        text = (tmp_path / f"{n}.json").read_text()
+        data = json.loads(text)
+        extra = {k: v for k, v in data.items() if k not in ("points", "triangles")}
+        assert mesh_json([tuple(p) for p in data["points"]], [tuple(t) for t in data["triangles"]], extra) == text
+
+
+def test_an_empty_mesh_keeps_the_layout():
+    assert mesh_json([], [], {"cost": 1.0}) == '{\n  "points": [],\n  "triangles": [],\n  "cost": 1.0\n}\n'
