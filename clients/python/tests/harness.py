@@ -63,7 +63,7 @@ class Cluster:
             self.stop()
             raise RuntimeError(f"the coordinator printed {line!r}, not its URL: {self.log('coordinator')}")
         self.url = line
-        self.metrics_url = self._metrics_url()
+        self.metrics_url = self.metrics_of("coordinator")
         for i in range(workers):
             self._spawn(
                 f"worker{i}",
@@ -83,14 +83,14 @@ class Cluster:
         path = self.dir / f"{name}.log"
         return path.read_text() if path.exists() else ""
 
-    def _metrics_url(self) -> str:
-        # Logged right after the server binds, before it prints its URL.
-        for _ in range(100):
-            m = re.search(r"metrics on (http://\S+/metrics)", self.log("coordinator"))
+    def metrics_of(self, name: str) -> str:
+        """The /metrics URL a server (started with --metrics) logged when it bound."""
+        for _ in range(200):
+            m = re.search(r"metrics on (http://\S+/metrics)", self.log(name))
             if m:
                 return m.group(1)
             time.sleep(0.05)
-        raise RuntimeError("the coordinator logged no metrics address: " + self.log("coordinator"))
+        raise RuntimeError(f"{name} logged no metrics address: {self.log(name)}")
 
     def stop(self) -> None:
         for proc in reversed(self.children):
