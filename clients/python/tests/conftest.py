@@ -7,7 +7,6 @@ from __future__ import annotations
 import os
 
 import pytest
-
 import trivolve
 from harness import Cluster, run
 

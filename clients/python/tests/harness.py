@@ -28,18 +28,14 @@ def binary() -> Path:
         path = REPO / "target" / profile / "trivolve"
         if path.is_file():
             return path
-    raise RuntimeError(
-        "no trivolve binary: build it (cargo build --release -p trivolve-cli) or set TRIVOLVE_BIN"
-    )
+    raise RuntimeError("no trivolve binary: build it (cargo build --release -p trivolve-cli) or set TRIVOLVE_BIN")
 
 
 def run(args: Sequence[str], *, cwd: Optional[Path] = None, env: Optional[dict] = None, check: bool = True):
     """Runs the binary with `args`; the completed process (stdout, stderr as text)."""
     full_env = dict(os.environ)
     full_env.update(env or {})
-    proc = subprocess.run(
-        [str(binary()), *args], cwd=cwd, env=full_env, capture_output=True, text=True, timeout=600
-    )
+    proc = subprocess.run([str(binary()), *args], cwd=cwd, env=full_env, capture_output=True, text=True, timeout=600)
     if check and proc.returncode != 0:
         raise AssertionError(f"trivolve {' '.join(args)} exited {proc.returncode}:\n{proc.stderr}")
     return proc
@@ -54,8 +50,16 @@ class Cluster:
         self.logs = []
         coordinator = self._spawn(
             "coordinator",
-            ["coordinator", "--listen", "127.0.0.1:0", "--data-dir", str(self.dir / "data"),
-             "--metrics", "127.0.0.1:0", *coordinator_args],
+            [
+                "coordinator",
+                "--listen",
+                "127.0.0.1:0",
+                "--data-dir",
+                str(self.dir / "data"),
+                "--metrics",
+                "127.0.0.1:0",
+                *coordinator_args,
+            ],
         )
         # The URL is the first line of stdout; the metrics address is logged.
         line = coordinator.stdout.readline().strip()
@@ -73,9 +77,7 @@ class Cluster:
     def _spawn(self, name: str, args: Sequence[str]) -> subprocess.Popen:
         err = open(self.dir / f"{name}.log", "w")
         self.logs.append(err)
-        proc = subprocess.Popen(
-            [str(binary()), *args], stdout=subprocess.PIPE, stderr=err, text=True, cwd=self.dir
-        )
+        proc = subprocess.Popen([str(binary()), *args], stdout=subprocess.PIPE, stderr=err, text=True, cwd=self.dir)
         self.children.append(proc)
         return proc
 

@@ -7,10 +7,9 @@ import datetime
 import ipaddress
 
 import pytest
-
 import trivolve
-from trivolve.client import check_url
 from harness import Cluster, run
+from trivolve.client import check_url
 
 SMALL = dict(generations=4, islands=1, migration_interval=2, population=6)
 POINTS = [(0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (1.0, 1.0), (0.4, 0.6), (0.7, 0.2), (0.2, 0.3)]
@@ -115,9 +114,7 @@ def _certificates(d):
     pem = serialization.Encoding.PEM
     (d / "ca.pem").write_bytes(ca.public_bytes(pem))
     (d / "cert.pem").write_bytes(cert.public_bytes(pem))
-    (d / "key.pem").write_bytes(
-        key.private_bytes(pem, serialization.PrivateFormat.PKCS8, serialization.NoEncryption())
-    )
+    (d / "key.pem").write_bytes(key.private_bytes(pem, serialization.PrivateFormat.PKCS8, serialization.NoEncryption()))
 
 
 def test_the_client_speaks_tls_verified_against_the_ca(tmp_path):

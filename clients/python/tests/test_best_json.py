@@ -7,9 +7,8 @@ import json
 import math
 
 import pytest
-
-from trivolve.best_json import format_float, format_value, mesh_json
 from harness import run
+from trivolve.best_json import format_float, format_value, mesh_json
 
 # serde_json's text of each f64 (its writer is the zmij crate).
 SERDE = [
@@ -63,3 +62,24 @@ def test_meshes_are_written_as_trivolve_writes_them(tmp_path):
 
 def test_an_empty_mesh_keeps_the_layout():
     assert mesh_json([], [], {"cost": 1.0}) == '{\n  "points": [],\n  "triangles": [],\n  "cost": 1.0\n}\n'
+
+
+def test_the_readme_example_uses_only_what_the_package_has():
+    import ast
+
+    import trivolve
+    from harness import REPO
+
+    section = (REPO / "README.md").read_text().split("### From Python", 1)[1]
+    tree = ast.parse(section.split("```python\n", 1)[1].split("```", 1)[0])
+    # What each name of the example is.
+    kinds = {"trivolve": trivolve, "c": trivolve.Client, "job": trivolve.Job, "event": trivolve.Progress}
+    used = [
+        (n.value.id, n.attr) for n in ast.walk(tree) if isinstance(n, ast.Attribute) and isinstance(n.value, ast.Name)
+    ]
+    assert used
+    fields = {k: {f.name for f in getattr(v, "__dataclass_fields__", {}).values()} for k, v in kinds.items()}
+    for owner, attr in used:
+        assert hasattr(kinds[owner], attr) or attr in fields[owner], f"{owner}.{attr}"
+    assert "write_best_json" in {n.attr for n in ast.walk(tree) if isinstance(n, ast.Attribute)}
+    assert hasattr(trivolve.Result, "write_best_json")

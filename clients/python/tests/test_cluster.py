@@ -5,10 +5,9 @@ against what the `trivolve` commands do with the same job."""
 from __future__ import annotations
 
 import pytest
-
 import trivolve
-from trivolve.v1 import jobs_pb2 as pb
 from harness import run
+from trivolve.v1 import jobs_pb2 as pb
 
 # A small job: seconds on one thread.
 SMALL = dict(generations=12, islands=2, migration_interval=4, population=10, seed=5)
@@ -42,15 +41,53 @@ def test_best_json_is_byte_identical_to_trivolve_result(client, url, points_file
         ),
         (
             "mw[dir=30..50:0.1]",
-            ["--normalize", "none", "--islands", "3", "--topology", "random", "--migrants", "1",
-             "--windows", "2", "--window-size", "4..9", "--init-kind", "perturbed", "--initial", "greedy",
-             "--time-limit", "30", "--target", "0.5", "--crossover", "full", "--elitism", "2"],
-            dict(normalize="none", islands=3, topology="random", migrants=1, windows=2, window_size=(4, 9),
-                 init_kind="perturbed", initial="greedy", time_limit=30, target=0.5, crossover="full", elitism=2),
+            [
+                "--normalize",
+                "none",
+                "--islands",
+                "3",
+                "--topology",
+                "random",
+                "--migrants",
+                "1",
+                "--windows",
+                "2",
+                "--window-size",
+                "4..9",
+                "--init-kind",
+                "perturbed",
+                "--initial",
+                "greedy",
+                "--time-limit",
+                "30",
+                "--target",
+                "0.5",
+                "--crossover",
+                "full",
+                "--elitism",
+                "2",
+            ],
+            dict(
+                normalize="none",
+                islands=3,
+                topology="random",
+                migrants=1,
+                windows=2,
+                window_size=(4, 9),
+                init_kind="perturbed",
+                initial="greedy",
+                time_limit=30,
+                target=0.5,
+                crossover="full",
+                elitism=2,
+            ),
         ),
         ("mamis", ["--no-local", "--initial", "none", "--pm", "0.01"], dict(no_local=True, initial="none", pm=0.01)),
-        ("mw", ["--no-partition-crossover", "--local-p", "0.5", "--descent-flips", "10", "--edge-insertions", "1"],
-         dict(no_partition_crossover=True, local_p=0.5, descent_flips=10, edge_insertions=1)),
+        (
+            "mw",
+            ["--no-partition-crossover", "--local-p", "0.5", "--descent-flips", "10", "--edge-insertions", "1"],
+            dict(no_partition_crossover=True, local_p=0.5, descent_flips=10, edge_insertions=1),
+        ),
     ],
 )
 def test_submit_sends_the_spec_trivolve_submit_sends(client, url, points_file, objective, flags, options):

@@ -12,7 +12,6 @@ import sys
 import urllib.request
 
 import pytest
-
 from harness import REPO, Cluster
 
 CHECK = REPO / "deploy" / "grafana" / "check.py"
@@ -80,7 +79,7 @@ def with_expr(expr):
         ("rate(trivolve_coordinator_workers_connected[$__rate_interval])", "not a counter"),
         ("histogram_quantile(0.9, sum(rate(trivolve_coordinator_island_epoch_seconds_bucket[5m])))", "without le"),
         ("histogram_quantile(0.9, rate(trivolve_coordinator_island_epoch_seconds_sum[5m]))", "not _bucket"),
-        ("sum(trivolve_coordinator_jobs{state=\"running\"}", "not PromQL"),
+        ('sum(trivolve_coordinator_jobs{state="running"}', "not PromQL"),
         ("sum(trivolve_coordinator_jobs) / $job", "Grafana variable"),
     ],
 )

@@ -207,9 +207,7 @@ def job_spec(
     return pb.JobSpec(
         objective=pb.Objective(
             text=objective,
-            normalize=_enum(
-                "normalize", normalize, {"none": pb.NORMALIZE_NONE, "reference": pb.NORMALIZE_REFERENCE}
-            ),
+            normalize=_enum("normalize", normalize, {"none": pb.NORMALIZE_NONE, "reference": pb.NORMALIZE_REFERENCE}),
         ),
         evolve=evolve,
         archipelago=archipelago,
