@@ -48,31 +48,48 @@ class Cluster:
         self.dir = Path(tempfile.mkdtemp(prefix="trivolve-py-"))
         self.children: List[subprocess.Popen] = []
         self.logs = []
-        coordinator = self._spawn(
-            "coordinator",
-            [
-                "coordinator",
-                "--listen",
-                "127.0.0.1:0",
-                "--data-dir",
-                str(self.dir / "data"),
-                "--metrics",
-                "127.0.0.1:0",
-                *coordinator_args,
-            ],
-        )
-        # The URL is the first line of stdout; the metrics address is logged.
-        line = coordinator.stdout.readline().strip()
-        if not line.startswith(("http://", "https://")):
-            self.stop()
-            raise RuntimeError(f"the coordinator printed {line!r}, not its URL: {self.log('coordinator')}")
-        self.url = line
+        self.coordinator_args = list(coordinator_args)
+        self.url = self._start_coordinator("127.0.0.1:0", "coordinator")
         self.metrics_url = self.metrics_of("coordinator")
         for i in range(workers):
             self._spawn(
                 f"worker{i}",
                 ["worker", "--coordinator", self.url, "--threads", "1", "--name", f"w{i}", *worker_args],
             )
+
+    def _start_coordinator(self, listen: str, log: str) -> str:
+        self.coordinator = self._spawn(
+            log,
+            [
+                "coordinator",
+                "--listen",
+                listen,
+                "--data-dir",
+                str(self.dir / "data"),
+                "--metrics",
+                "127.0.0.1:0",
+                *self.coordinator_args,
+            ],
+        )
+        # The URL is the first line of stdout; the metrics address is logged.
+        line = self.coordinator.stdout.readline().strip()
+        if not line.startswith(("http://", "https://")):
+            self.stop()
+            raise RuntimeError(f"the coordinator printed {line!r}, not its URL: {self.log(log)}")
+        return line
+
+    def stop_coordinator(self) -> None:
+        """Stops the coordinator (SIGTERM), keeping its data directory."""
+        self.coordinator.terminate()
+        self.coordinator.wait(timeout=30)
+
+    def start_coordinator_again(self) -> None:
+        """Starts the coordinator again on its address and data directory;
+        the workers dial back by themselves."""
+        address = self.url.split("://", 1)[1]
+        n = sum(1 for c in self.children if c.args[1] == "coordinator")
+        url = self._start_coordinator(address, f"coordinator{n}")
+        assert url == self.url, (url, self.url)
 
     def _spawn(self, name: str, args: Sequence[str]) -> subprocess.Popen:
         err = open(self.dir / f"{name}.log", "w")

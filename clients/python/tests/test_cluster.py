@@ -4,9 +4,11 @@ against what the `trivolve` commands do with the same job."""
 
 from __future__ import annotations
 
+import types
+
 import pytest
 import trivolve
-from harness import run
+from harness import Cluster, run
 from trivolve.v1 import jobs_pb2 as pb
 
 # A small job: seconds on one thread.
@@ -183,3 +185,36 @@ def test_an_unknown_job_is_not_found(client):
         with pytest.raises(trivolve.TrivolveError) as e:
             call("j-999999")
         assert e.value.code in ("NOT_FOUND", "INVALID_ARGUMENT"), e.value
+
+
+def test_watch_resumes_across_a_coordinator_restart(points_file, monkeypatch):
+    cluster = Cluster(workers=1)
+    # The coordinator comes back when the client first waits to retry: the
+    # stream has broken by then, and nothing depends on timing.
+    waits = []
+
+    def wait_and_restart(seconds):
+        if not waits:
+            cluster.start_coordinator_again()
+        waits.append(seconds)
+
+    monkeypatch.setattr(trivolve.client, "time", types.SimpleNamespace(sleep=wait_and_restart))
+    try:
+        with trivolve.Client(cluster.url) as client:
+            job = client.submit(
+                trivolve.read_points(points_file), "mw", generations=300, islands=1, migration_interval=3, population=10
+            )
+            events = []
+            for event in client.watch(job.job_id):
+                events.append(event)
+                if not waits and isinstance(event, trivolve.Progress) and cluster.coordinator.poll() is None:
+                    assert client.job(job.job_id).state == "running", "the job ended before the restart"
+                    cluster.stop_coordinator()
+            assert waits, "the watch never saw the coordinator go"
+            sequences = [e.sequence for e in events]
+            # Every event once, in order, across the restart.
+            assert sequences == sorted(set(sequences))
+            assert isinstance(events[-1], trivolve.StateChange) and events[-1].state == "succeeded"
+            assert client.result(job.job_id).generation == 300
+    finally:
+        cluster.stop()

@@ -236,25 +236,22 @@ class Client:
         while True:
             before = last
             try:
-                stream = self.stub.WatchJob(
-                    pb.WatchJobRequest(job_id=job_id, after_sequence=last), metadata=self._metadata
-                )
-                for ev in stream:
+                request = pb.WatchJobRequest(job_id=job_id, after_sequence=last)
+                for ev in self.stub.WatchJob(request, metadata=self._metadata):
                     last = ev.sequence
                     event = event_from_proto(ev)
                     if event is not None:
                         yield event
+                got = self.stub.GetJob(pb.GetJobRequest(job_id=job_id), metadata=self._metadata)
+                if Job.from_proto(got).done:
+                    return
+                # The stream ended before the job did (a coordinator stopping).
+                retries += 1
             except grpc.RpcError as e:
                 if e.code() not in _TRANSIENT or retries >= WATCH_RETRIES:
                     raise TrivolveError.from_rpc(e) from None
                 # Only failures in a row count: a stream that delivered events made progress.
                 retries = 1 if last > before else retries + 1
-                time.sleep(1)
-                continue
-            if self.job(job_id).done:
-                return
-            # The stream ended before the job did (a coordinator stopping).
-            retries += 1
             if retries >= WATCH_RETRIES:
                 raise TrivolveError("UNAVAILABLE", f"{job_id}: the coordinator keeps closing the stream")
             time.sleep(1)
