@@ -218,3 +218,41 @@ def test_watch_resumes_across_a_coordinator_restart(points_file, monkeypatch):
             assert client.result(job.job_id).generation == 300
     finally:
         cluster.stop()
+
+
+@pytest.mark.parametrize(
+    "objective, weighted",
+    [
+        ("mw", True),
+        ("0.6*mw + 0.4*mamis", True),
+        ("0*mw + mamis", False),
+        ("mw*mimas*mamis", True),
+        ("mamis{box(0,0,1,1)} + 0.5*mw[dir=30..50:0.1]", True),
+        ("mw{x>=0} + maxweight{x<0}", True),
+        ("maxweight + msr", False),
+        ("0.5*mw + 0.5*msr; normalize=reference", True),
+    ],
+)
+def test_the_mwt_member_is_seeded_only_when_mw_is_weighted(objective, weighted):
+    initial = list(trivolve.job_spec(100, objective).initial)
+    assert (pb.INITIAL_MEMBER_MWT in initial) == weighted
+    assert initial[:2] == [pb.INITIAL_MEMBER_DELAUNAY, pb.INITIAL_MEMBER_GREEDY]
+
+
+def test_submit_takes_a_numpy_array(client, points_file):
+    np = pytest.importorskip("numpy")
+    points = np.array(trivolve.read_points(points_file))
+    job = client.submit(points, "mw", **SMALL)
+    assert job.points == len(points)
+    assert client.wait(job.job_id).state == "succeeded"
+    assert client.result(job.job_id).points == [tuple(p) for p in points.tolist()]
+
+
+def test_duplicates_are_merged_unless_strict(client, points_file):
+    points = trivolve.read_points(points_file)
+    job = client.submit(points + points[:3], "mw", **SMALL)
+    assert job.points == len(points)
+    client.cancel(job.job_id)
+    with pytest.raises(trivolve.TrivolveError) as e:
+        client.submit(points + points[:3], "mw", strict=True, **SMALL)
+    assert e.value.code == "INVALID_ARGUMENT"
