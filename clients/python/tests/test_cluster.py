@@ -256,3 +256,12 @@ def test_duplicates_are_merged_unless_strict(client, points_file):
     with pytest.raises(trivolve.TrivolveError) as e:
         client.submit(points + points[:3], "mw", strict=True, **SMALL)
     assert e.value.code == "INVALID_ARGUMENT"
+
+
+def test_jobs_pages_through_every_job(client, points_file, monkeypatch):
+    for name in ("page-a", "page-b", "page-c"):
+        client.cancel(client.submit(trivolve.read_points(points_file), "mw", name=name, **SMALL).job_id)
+    everything = [j.job_id for j in client.jobs()]
+    monkeypatch.setattr(trivolve.client, "LIST_PAGE", 2)
+    assert [j.job_id for j in client.jobs()] == everything
+    assert [j.job_id for j in client.jobs(limit=3)] == everything[:3]

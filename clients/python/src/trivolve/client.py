@@ -33,6 +33,8 @@ ALLOW_PLAINTEXT_ENV = "TRIVOLVE_ALLOW_PLAINTEXT"
 MAX_MESSAGE_BYTES = 256 << 20
 #: Seconds a broken watch stream is retried for (once a second), as `trivolve watch`.
 WATCH_RETRIES = 120
+#: Jobs per ListJobs page (the coordinator's largest).
+LIST_PAGE = 1000
 
 _TRANSIENT = {
     grpc.StatusCode.UNAVAILABLE,
@@ -286,7 +288,7 @@ class Client:
         jobs: List[Job] = []
         token = ""
         while limit is None or len(jobs) < limit:
-            page = 1000 if limit is None else min(1000, limit - len(jobs))
+            page = LIST_PAGE if limit is None else min(LIST_PAGE, limit - len(jobs))
             response = self._call(self.stub.ListJobs, pb.ListJobsRequest(page_size=page, page_token=token, state=value))
             jobs.extend(Job.from_proto(j) for j in response.jobs)
             token = response.next_page_token
