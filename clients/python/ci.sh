@@ -3,7 +3,7 @@
 # builds target/release/trivolve): a fresh virtualenv, `pip install
 # ./clients/python` alone (the gRPC stubs are generated from proto/ there),
 # then pytest, tqdm, matplotlib, cryptography (the TLS test's certificates),
-# promql-parser and PyYAML (deploy/grafana/check.py);
+# promql-parser and PyYAML (deploy/grafana/check.py), ruff (lint and format);
 # a coordinator and a worker from the built binary on 127.0.0.1; the tests,
 # the example, and the Grafana dashboard checked against the metrics both
 # servers export. The servers are always stopped; any failure fails loudly.
@@ -37,8 +37,12 @@ PY=$VENV/bin/python
 # The package alone imports, stubs included, before anything else is installed.
 "$PY" -c "import trivolve, trivolve.v1.jobs_pb2_grpc; print('python: trivolve', trivolve.__version__, 'installed')" \
   || fail "the installed package does not import"
-"$PY" -m pip install --quiet pytest tqdm matplotlib cryptography promql-parser pyyaml \
+"$PY" -m pip install --quiet pytest tqdm matplotlib cryptography promql-parser pyyaml ruff \
   || fail "pip install of the test tools failed"
+
+echo "== python: ruff check, ruff format --check (settings: clients/python/pyproject.toml)"
+(cd "$ROOT/clients/python" && "$VENV/bin/ruff" check . ../../deploy/grafana && "$VENV/bin/ruff" format --check . ../../deploy/grafana) \
+  || fail "ruff: fix with: cd clients/python && ruff check --fix . ../../deploy/grafana && ruff format . ../../deploy/grafana"
 
 echo "== python: a coordinator and a worker ($BIN)"
 # The metrics address each server binds (port 0: any free one), from its log.

@@ -22,8 +22,9 @@ import matplotlib
 
 matplotlib.use("Agg")  # files only: no display needed
 import matplotlib.pyplot as plt  # noqa: E402
-import trivolve  # noqa: E402
 from tqdm import tqdm  # noqa: E402
+
+import trivolve  # noqa: E402
 
 
 def main() -> int:

@@ -7,8 +7,9 @@ from __future__ import annotations
 import os
 
 import pytest
-import trivolve
 from harness import Cluster, run
+
+import trivolve
 
 
 @pytest.fixture(scope="session")

@@ -7,8 +7,9 @@ import datetime
 import ipaddress
 
 import pytest
-import trivolve
 from harness import Cluster, run
+
+import trivolve
 from trivolve.client import check_url
 
 SMALL = dict(generations=4, islands=1, migration_interval=2, population=6)

@@ -8,6 +8,7 @@ import math
 
 import pytest
 from harness import run
+
 from trivolve.best_json import format_float, format_value, mesh_json
 
 # serde_json's text of each f64 (its writer is the zmij crate).
@@ -67,8 +68,9 @@ def test_an_empty_mesh_keeps_the_layout():
 def test_the_readme_example_uses_only_what_the_package_has():
     import ast
 
-    import trivolve
     from harness import REPO
+
+    import trivolve
 
     section = (REPO / "README.md").read_text().split("### From Python", 1)[1]
     tree = ast.parse(section.split("```python\n", 1)[1].split("```", 1)[0])

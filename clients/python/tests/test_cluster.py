@@ -7,9 +7,10 @@ from __future__ import annotations
 import types
 
 import pytest
-import trivolve
 from harness import Cluster, run
 from trivolve.v1 import jobs_pb2 as pb
+
+import trivolve
 
 # A small job: seconds on one thread.
 SMALL = dict(generations=12, islands=2, migration_interval=4, population=10, seed=5)

@@ -12,6 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from datetime import datetime, timezone
 from importlib import metadata
+from pathlib import Path
 from typing import Dict, List, Optional, Tuple
 
 from .best_json import mesh_json
@@ -225,8 +226,6 @@ class Result:
 
     def write_best_json(self, path) -> None:
         """Writes BEST.json to `path` (its directory is created when missing)."""
-        from pathlib import Path
-
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
         path.write_bytes(self.best_json().encode("utf-8"))

@@ -183,7 +183,8 @@ def job_spec(
     if init_kind == "insertion" and init_p_flip is not None:
         raise ValueError("init_p_flip: only with init_kind='perturbed'")
     if init_kind == "perturbed" or init_p_flip is not None:
-        evolve.init.CopyFrom(pb.Init(perturbed_delaunay=pb.PerturbedDelaunay(p_flip=_or(init_p_flip, DEFAULT_P_FLIP))))
+        p_flip = DEFAULT_P_FLIP if init_p_flip is None else init_p_flip
+        evolve.init.CopyFrom(pb.Init(perturbed_delaunay=pb.PerturbedDelaunay(p_flip=p_flip)))
     elif init_kind is None and default and points >= PERTURBED_FROM_POINTS:
         evolve.init.CopyFrom(pb.Init(perturbed_delaunay=pb.PerturbedDelaunay(p_flip=DEFAULT_P_FLIP)))
     for field, value in (("islands", islands), ("migration_interval", migration_interval), ("migrants", migrants)):
@@ -215,7 +216,3 @@ def job_spec(
         seed=seed,
         initial=[_SEED_PROTO[s] for s in seeds],
     )
-
-
-def _or(value, default):
-    return default if value is None else value
