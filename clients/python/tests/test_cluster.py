@@ -88,8 +88,18 @@ def test_best_json_is_byte_identical_to_trivolve_result(client, url, points_file
         ("mamis", ["--no-local", "--initial", "none", "--pm", "0.01"], dict(no_local=True, initial="none", pm=0.01)),
         (
             "mw",
-            ["--no-partition-crossover", "--local-p", "0.5", "--descent-flips", "10", "--edge-insertions", "1"],
-            dict(no_partition_crossover=True, local_p=0.5, descent_flips=10, edge_insertions=1),
+            [
+                "--no-partition-crossover",
+                "--local-p",
+                "0.5",
+                "--descent-flips",
+                "10",
+                "--edge-insertions",
+                "1",
+                "--vertex-windows",
+                "2",
+            ],
+            dict(no_partition_crossover=True, local_p=0.5, descent_flips=10, edge_insertions=1, vertex_windows=2),
         ),
     ],
 )

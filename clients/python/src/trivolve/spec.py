@@ -43,11 +43,13 @@ def _local_default() -> pb.LocalSearch:
         window_max=30,
         partition_crossover=True,
         edge_insertions=4,
+        vertex_windows=1,
+        vertex_window_max=60,
     )
 
 
 def _local_off() -> pb.LocalSearch:
-    return pb.LocalSearch(window_min=6, window_max=6)
+    return pb.LocalSearch(window_min=6, window_max=6, vertex_window_max=6)
 
 
 def weights_mw(objective: str) -> bool:
@@ -127,6 +129,8 @@ def job_spec(
     window_size: Optional[Tuple[int, int]] = None,
     descent_flips: Optional[int] = None,
     edge_insertions: Optional[int] = None,
+    vertex_windows: Optional[int] = None,
+    vertex_window_max: Optional[int] = None,
     no_local: bool = False,
     no_partition_crossover: bool = False,
 ) -> pb.JobSpec:
@@ -170,12 +174,14 @@ def job_spec(
         ("windows", windows),
         ("descent_flips", descent_flips),
         ("edge_insertions", edge_insertions),
+        ("vertex_windows", vertex_windows),
+        ("vertex_window_max", vertex_window_max),
     ):
         if value is not None:
             setattr(local, field, value)
     if window_size is not None:
         local.window_min, local.window_max = window_size
-    if any(v is not None for v in (local_p, windows, descent_flips, edge_insertions)):
+    if any(v is not None for v in (local_p, windows, descent_flips, edge_insertions, vertex_windows)):
         # Asking for a memetic operator turns the incremental path on, as in the CLI.
         local.incremental = True
     if init_kind not in (None, "insertion", "perturbed"):
