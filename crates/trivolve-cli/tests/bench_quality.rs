@@ -92,18 +92,25 @@ fn quick_scoreboard_has_every_row_and_no_gap_below_an_exact_optimum() {
         assert_eq!(hits_cell(&row[4 + DEFAULT_HITS]), (1, 1));
     }
 
-    // The figures: gaps to the best of all methods, so some method is 0 on every row.
+    // The figures: gaps to the integer program's certified optimum where a
+    // build with the feature `exact` has one (columns 4 and 5: sets certified
+    // and time, "-" without the feature), else to the best of all methods, so
+    // some method is 0 on every such row.
     for fig in ["13", "14", "16", "25"] {
         let rows = table(&written, &format!("Figure {fig} "));
         assert_eq!(rows.len(), distributions.len(), "figure {fig}");
         for row in &rows {
-            assert_eq!(row.len(), 4 + METHOD_COLUMNS, "{row:?}");
+            assert_eq!(row.len(), 6 + METHOD_COLUMNS, "{row:?}");
+            let certified = row[4] != "-" && !row[4].starts_with("0/");
+            assert_eq!(row[4] == "-", !cfg!(feature = "exact"), "{row:?}");
             for c in GAP_COLUMNS {
-                assert_gap_not_negative(&row[4 + c]);
+                assert_gap_not_negative(&row[6 + c]);
             }
-            assert!(GAP_COLUMNS.iter().any(|&c| gap_cell(&row[4 + c]).2 == 0.0), "figure {fig}: {row:?}");
+            if !certified {
+                assert!(GAP_COLUMNS.iter().any(|&c| gap_cell(&row[6 + c]).2 == 0.0), "figure {fig}: {row:?}");
+            }
             for c in [HILL_CLIMB, ANNEAL] {
-                assert!(gap_cell(&row[4 + c]).2 <= gap_cell(&row[4 + DELAUNAY]).2 + 1e-9, "{row:?}");
+                assert!(gap_cell(&row[6 + c]).2 <= gap_cell(&row[6 + DELAUNAY]).2 + 1e-9, "{row:?}");
             }
         }
     }

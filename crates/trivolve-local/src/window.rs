@@ -81,11 +81,26 @@ impl<'a> WindowObjective<'a> {
 /// Grows a patch of at most `k` triangles from `seed` (random boundary
 /// edges, drawn from `rng`) and returns its triangle slots and vertices.
 pub fn grow_patch<R: Rng + ?Sized>(tri: &Triangulation, seed: u32, k: usize, rng: &mut R) -> (Vec<u32>, Vec<u32>) {
+    let mut patch = vec![seed];
+    let mut verts: Vec<u32> = tri.triangles()[seed as usize].to_vec();
+    let frontier: Vec<EdgeRef> = (0..3).map(|c| EdgeRef::new(seed, c)).collect();
+    grow(tri, &mut patch, &mut verts, frontier, k, rng);
+    (patch, verts)
+}
+
+/// Adds neighbours across `frontier` edges (drawn from `rng`) to `patch`
+/// until it has `k` triangles, each only when its third vertex is not yet in
+/// `verts`, so the union stays a simple polygon with no new inner vertex.
+fn grow<R: Rng + ?Sized>(
+    tri: &Triangulation,
+    patch: &mut Vec<u32>,
+    verts: &mut Vec<u32>,
+    mut frontier: Vec<EdgeRef>,
+    k: usize,
+    rng: &mut R,
+) {
     let tris = tri.triangles();
     let adj = tri.adjacency();
-    let mut patch = vec![seed];
-    let mut verts: Vec<u32> = tris[seed as usize].to_vec();
-    let mut frontier: Vec<EdgeRef> = (0..3).map(|c| EdgeRef::new(seed, c)).collect();
     while patch.len() < k && !frontier.is_empty() {
         let e = frontier.swap_remove(rng.random_range(0..frontier.len()));
         let u = adj[e.tri as usize][e.corner as usize];
@@ -102,7 +117,6 @@ pub fn grow_patch<R: Rng + ?Sized>(tri: &Triangulation, seed: u32, k: usize, rng
         frontier.push(EdgeRef::new(u, ((j + 1) % 3) as u8));
         frontier.push(EdgeRef::new(u, ((j + 2) % 3) as u8));
     }
-    (patch, verts)
 }
 
 /// The boundary of a patch as a counter-clockwise cycle starting at its
@@ -469,22 +483,7 @@ pub fn grow_vertex_patch<R: Rng + ?Sized>(
         frontier.push(EdgeRef::new(t, c as u8));
     }
     let mut patch = star;
-    while patch.len() < k && !frontier.is_empty() {
-        let e = frontier.swap_remove(rng.random_range(0..frontier.len()));
-        let u = adj[e.tri as usize][e.corner as usize];
-        if u == NONE || patch.contains(&u) {
-            continue;
-        }
-        let j = (0..3).find(|&j| adj[u as usize][j] == e.tri).unwrap_or(0);
-        let w = tris[u as usize][j];
-        if verts.contains(&w) {
-            continue;
-        }
-        patch.push(u);
-        verts.push(w);
-        frontier.push(EdgeRef::new(u, ((j + 1) % 3) as u8));
-        frontier.push(EdgeRef::new(u, ((j + 2) % 3) as u8));
-    }
+    grow(tri, &mut patch, &mut verts, frontier, k, rng);
     Some(patch)
 }
 

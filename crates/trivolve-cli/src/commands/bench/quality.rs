@@ -10,9 +10,11 @@
 //!
 //! - `mw`: the certified exact minimum weight triangulation;
 //! - `mamia` (the smallest angle, maximized): Delaunay, which is optimal for it;
-//! - the mixed objectives of the paper's figures 13, 14, 16 and 25: the best
-//!   of all methods on the set (no certified optimum exists at these sizes),
-//!   labelled as such;
+//! - the mixed objectives of the paper's figures 13, 14, 16 and 25: in a
+//!   build with the feature `exact` and up to [`EXACT_MAX_N`] points, the
+//!   certified optimum of the integer program (`baseline --method exact`)
+//!   where it closes within [`EXACT_SECONDS`]; elsewhere the best of all
+//!   methods on the set, labelled as such;
 //! - N <= 12: every criterion and every figure objective against the
 //!   exhaustive optimum.
 //!
@@ -32,7 +34,9 @@ use std::time::Instant;
 use clap::Parser;
 use indicatif::ProgressBar;
 use serde::{Deserialize, Serialize};
-use trivolve_baselines::{costs_agree, for_each_triangulation, greedy, hill_climb, solve, Method, SeedList};
+use trivolve_baselines::{
+    costs_agree, for_each_triangulation, greedy, hill_climb, solve, solve_with, Method, SeedList, SolveOptions,
+};
 use trivolve_criteria::{Criterion, Evaluator, Objective};
 use trivolve_evolve::{LocalRun, StopFlag};
 use trivolve_geom::generate::Distribution;
@@ -117,6 +121,14 @@ const FIGURES: [(&str, &str); 4] = [
     ("16", PAPER_OBJECTIVE),
     ("25", "0.25*mw + 0.25*mimas + 0.25*mamis + 0.25*msr"),
 ];
+
+/// The largest set whose figure objectives get the integer program's
+/// certified optimum as their reference (feature `exact`).
+const EXACT_MAX_N: usize = 200;
+
+/// The integer program's time limit per set and objective; a solve that
+/// does not close in it leaves that set's reference the best of all methods.
+const EXACT_SECONDS: f64 = 120.0;
 
 /// `--generations` of every run: far beyond what a budget allows, so the
 /// wall-time rule is the one that stops it.
@@ -598,6 +610,25 @@ fn reference(method: Method, case: &Case, objective: &Objective) -> Result<Refer
     Ok(Reference { cost: s.cost, certified: s.certified, seconds: started.elapsed().as_secs_f64() })
 }
 
+/// The integer program's optimum of a figure's objective (feature `exact`,
+/// N <= [`EXACT_MAX_N`]; `None` otherwise), memoized in the journal.
+fn exact_reference(journal: &mut Journal, case: &Case, objective: &str) -> Result<Option<Reference>, CliError> {
+    if !cfg!(feature = "exact") || case.n > EXACT_MAX_N {
+        return Ok(None);
+    }
+    let parsed =
+        Objective::parse(objective).map_err(|e| CliError::check(format!("bench quality: {objective}: {e}")))?;
+    journal
+        .memo(&case.key(&format!("exact {objective}")), || {
+            let started = Instant::now();
+            let options = SolveOptions { time_limit_seconds: Some(EXACT_SECONDS) };
+            let s = solve_with(Method::Exact, &case.points, &parsed, &options)
+                .map_err(|e| CliError::check(format!("bench quality: {}: exact: {e}", case.name())))?;
+            Ok(Reference { cost: s.cost, certified: s.certified, seconds: started.elapsed().as_secs_f64() })
+        })
+        .map(Some)
+}
+
 /// Where the curves go: `NAME-curves.svg` beside `NAME.md`.
 fn curves_path(markdown: &Path) -> PathBuf {
     let stem = markdown.file_stem().map_or("quality".into(), |s| s.to_string_lossy().into_owned());
@@ -698,9 +729,12 @@ fn score_large(
     board.mamia.add(lead.clone(), case, "mamia", &outcomes, Some(("Delaunay", del_mamia)), None, None)?;
 
     for (table, (_, objective)) in board.figures.iter_mut().zip(FIGURES) {
-        let outcomes = runs(objective)?;
+        let outcomes = journal.memo(&case.key(objective), || run_all(pool, case, objective))?;
         bar.inc(budgeted_runs());
-        table.add(lead.clone(), case, objective, &outcomes, None, None, None)?;
+        let exact = exact_reference(journal, case, objective)?;
+        let certified = exact.as_ref().filter(|r| r.certified).map(|r| ("exact", r.cost));
+        let (other, seconds) = (exact.as_ref().map(|r| r.cost), exact.as_ref().map(|r| r.seconds));
+        table.add(lead.clone(), case, objective, &outcomes, certified, other, seconds)?;
     }
     Ok(())
 }
@@ -887,11 +921,30 @@ fn report(
         let _ = writeln!(md, "| {} | {certified} | {mwt_s:.4} | {} |", r.lead, method_cells(r));
     }
 
-    for table in std::iter::once(&board.mamia).chain(&board.figures) {
+    let _ = writeln!(md, "\n## {}\n", board.mamia.heading);
+    header(&mut md, &["N", "points", "distribution", "B (s)"]);
+    for r in &board.mamia.rows {
+        let _ = writeln!(md, "| {} | {} |", r.lead, method_cells(r));
+    }
+    for table in &board.figures {
         let _ = writeln!(md, "\n## {}\n", table.heading);
-        header(&mut md, &["N", "points", "distribution", "B (s)"]);
+        if cfg!(feature = "exact") {
+            let _ = writeln!(
+                md,
+                "exact: sets up to N = {EXACT_MAX_N} whose optimum the integer program certified within \
+                 {EXACT_SECONDS} s (their gaps are to it), and its mean time; the other rows' gaps are to the best \
+                 of all methods.\n"
+            );
+        }
+        header(&mut md, &["N", "points", "distribution", "B (s)", "exact certified", "exact (s)"]);
         for r in &table.rows {
-            let _ = writeln!(md, "| {} | {} |", r.lead, method_cells(r));
+            let (certified, seconds) = if r.reference_seconds.is_empty() {
+                ("-".to_string(), "-".to_string())
+            } else {
+                let s = r.reference_seconds.iter().sum::<f64>() / r.reference_seconds.len() as f64;
+                (format!("{}/{}", r.certified, r.sets()), format!("{s:.2}"))
+            };
+            let _ = writeln!(md, "| {} | {certified} | {seconds} | {} |", r.lead, method_cells(r));
         }
     }
 
@@ -950,7 +1003,14 @@ fn summary(md: &mut String, board: &Scoreboard) {
     let lines: [(&str, Vec<Gaps>); 4] = [
         ("`mw`, gap to exact MWT", board.mw.pooled()),
         ("`mamia`, gap to Delaunay", board.mamia.pooled()),
-        ("figures 13, 14, 16, 25, gap to the best of all methods", figures),
+        (
+            if cfg!(feature = "exact") {
+                "figures 13, 14, 16, 25, gap to the certified optimum (N <= 200, where certified) or else the best of all methods"
+            } else {
+                "figures 13, 14, 16, 25, gap to the best of all methods"
+            },
+            figures,
+        ),
         ("N <= 12, every criterion and figure, gap to exhaustive", board.small.pooled()),
     ];
     let _ = writeln!(md, "## Summary\n");
