@@ -12,7 +12,7 @@
 
 use std::fmt::Write;
 
-use super::json::{self, Json, Node};
+use super::json::{self, Node};
 use super::mesh_json::push_f64;
 use super::{MeshData, Origin, ParseError, ParsedPoints, Reason};
 use crate::{Point, Triangulation};
@@ -31,11 +31,12 @@ use crate::{Point, Triangulation};
 /// assert_eq!(read.origins[2].feature, Some(1));
 /// ```
 pub fn read_geojson(text: &str) -> Result<ParsedPoints, ParseError> {
-    let root = json::parse(text)?;
+    let doc = json::parse(text)?;
+    let root = doc.root();
     let mut read = ParsedPoints::default();
-    match type_of(&root, "root")? {
+    match type_of(&root, "root")?.as_str() {
         "FeatureCollection" => {
-            let features = root.get("features").ok_or_else(|| missing(&root, "root", "features"))?;
+            let features = root.get("features")?.ok_or_else(|| missing(&root, "root", "features"))?;
             let items = features.as_array().ok_or_else(|| features.unexpected("features", "an array of features"))?;
             for (i, feature) in items.iter().enumerate() {
                 read_feature(feature, &format!("features[{i}]"), i, &mut read)?;
@@ -47,11 +48,11 @@ pub fn read_geojson(text: &str) -> Result<ParsedPoints, ParseError> {
     Ok(read)
 }
 
-fn type_of<'n>(node: &'n Node<'_>, element: &str) -> Result<&'n str, ParseError> {
-    if !matches!(node.value, Json::Object(_)) {
+fn type_of(node: &Node<'_>, element: &str) -> Result<String, ParseError> {
+    if !node.is_object() {
         return Err(node.unexpected(element, "a GeoJSON object"));
     }
-    let ty = node.get("type").ok_or_else(|| missing(node, element, "type"))?;
+    let ty = node.get("type")?.ok_or_else(|| missing(node, element, "type"))?;
     ty.as_str().ok_or_else(|| ty.unexpected(&format!("{element}.type"), "a string"))
 }
 
@@ -62,23 +63,23 @@ fn missing(node: &Node<'_>, element: &str, key: &str) -> ParseError {
 fn read_feature(node: &Node<'_>, element: &str, index: usize, read: &mut ParsedPoints) -> Result<(), ParseError> {
     let ty = type_of(node, element)?;
     if ty != "Feature" {
-        return Err(node.error(element, Reason::Expected { expected: "a Feature".into(), found: ty.into() }));
+        return Err(node.error(element, Reason::Expected { expected: "a Feature".into(), found: ty }));
     }
-    let geometry = node.get("geometry").ok_or_else(|| missing(node, element, "geometry"))?;
-    if geometry.value == Json::Null {
+    let geometry = node.get("geometry")?.ok_or_else(|| missing(node, element, "geometry"))?;
+    if geometry.is_null() {
         return Ok(());
     }
-    read_geometry(geometry, &format!("{element}.geometry"), index, read)
+    read_geometry(&geometry, &format!("{element}.geometry"), index, read)
 }
 
 fn read_geometry(node: &Node<'_>, element: &str, feature: usize, read: &mut ParsedPoints) -> Result<(), ParseError> {
-    match type_of(node, element)? {
+    match type_of(node, element)?.as_str() {
         "Point" => {
-            let c = node.get("coordinates").ok_or_else(|| missing(node, element, "coordinates"))?;
-            push_position(c, &format!("{element}.coordinates"), feature, read)
+            let c = node.get("coordinates")?.ok_or_else(|| missing(node, element, "coordinates"))?;
+            push_position(&c, &format!("{element}.coordinates"), feature, read)
         }
         "MultiPoint" => {
-            let c = node.get("coordinates").ok_or_else(|| missing(node, element, "coordinates"))?;
+            let c = node.get("coordinates")?.ok_or_else(|| missing(node, element, "coordinates"))?;
             let name = format!("{element}.coordinates");
             let items = c.as_array().ok_or_else(|| c.unexpected(&name, "an array of positions"))?;
             for (i, p) in items.iter().enumerate() {
@@ -87,7 +88,7 @@ fn read_geometry(node: &Node<'_>, element: &str, feature: usize, read: &mut Pars
             Ok(())
         }
         "GeometryCollection" => {
-            let g = node.get("geometries").ok_or_else(|| missing(node, element, "geometries"))?;
+            let g = node.get("geometries")?.ok_or_else(|| missing(node, element, "geometries"))?;
             let name = format!("{element}.geometries");
             let items = g.as_array().ok_or_else(|| g.unexpected(&name, "an array of geometries"))?;
             for (i, child) in items.iter().enumerate() {
@@ -101,7 +102,7 @@ fn read_geometry(node: &Node<'_>, element: &str, feature: usize, read: &mut Pars
 
 /// A position `[x, y]` or `[x, y, altitude]`.
 fn position(node: &Node<'_>, element: &str) -> Result<Point, ParseError> {
-    match node.as_array() {
+    match node.as_array().as_deref() {
         Some([x, y]) | Some([x, y, _]) => Ok(Point::new(x.coordinate(element)?, y.coordinate(element)?)),
         Some(other) => {
             Err(node.error(element, Reason::ValueCount { expected: "a position [x, y]".into(), found: other.len() }))
@@ -112,7 +113,7 @@ fn position(node: &Node<'_>, element: &str) -> Result<Point, ParseError> {
 
 fn push_position(node: &Node<'_>, element: &str, feature: usize, read: &mut ParsedPoints) -> Result<(), ParseError> {
     read.points.push(position(node, element)?);
-    read.origins.push(Origin { line: node.line, feature: Some(feature) });
+    read.origins.push(Origin { line: node.line(), feature: Some(feature) });
     Ok(())
 }
 
@@ -150,36 +151,41 @@ pub(crate) fn geojson_mesh_text(points: &[Point], tris: &[[u32; 3]]) -> String {
 /// Without `vertices`, points are numbered in order of first appearance,
 /// identical coordinates being one point.
 pub fn read_geojson_mesh(text: &str) -> Result<MeshData, ParseError> {
-    let root = json::parse(text)?;
+    let doc = json::parse(text)?;
+    let root = doc.root();
     let ty = type_of(&root, "root")?;
     if ty != "FeatureCollection" {
-        return Err(root.error("root", Reason::Expected { expected: "a FeatureCollection".into(), found: ty.into() }));
+        return Err(root.error("root", Reason::Expected { expected: "a FeatureCollection".into(), found: ty }));
     }
-    let features = root.get("features").ok_or_else(|| missing(&root, "root", "features"))?;
+    let features = root.get("features")?.ok_or_else(|| missing(&root, "root", "features"))?;
     let items = features.as_array().ok_or_else(|| features.unexpected("features", "an array of features"))?;
 
     // Either every feature names its vertices or none does; mixing the two
     // numberings could make one index mean two points.
-    let named = items.first().is_some_and(|f| vertices_of(f).is_some());
+    let named = match items.first() {
+        Some(first) => vertices_of(first)?.is_some(),
+        None => false,
+    };
     let most = 3 * items.len();
     let mut by_index: Vec<Option<Point>> = Vec::new();
     let mut by_coordinates: std::collections::HashMap<(u64, u64), u32> = std::collections::HashMap::new();
     let mut triangles = Vec::with_capacity(items.len());
     for (i, feature) in items.iter().enumerate() {
         let element = format!("features[{i}]");
-        let geometry = feature.get("geometry").ok_or_else(|| missing(feature, &element, "geometry"))?;
+        let geometry = feature.get("geometry")?.ok_or_else(|| missing(feature, &element, "geometry"))?;
         let gname = format!("{element}.geometry");
-        let gty = type_of(geometry, &gname)?;
+        let gty = type_of(&geometry, &gname)?;
         if gty != "Polygon" {
-            return Err(geometry.error(&gname, Reason::Expected { expected: "a Polygon".into(), found: gty.into() }));
+            return Err(geometry.error(&gname, Reason::Expected { expected: "a Polygon".into(), found: gty }));
         }
-        let rings = geometry.get("coordinates").ok_or_else(|| missing(geometry, &gname, "coordinates"))?;
+        let rings = geometry.get("coordinates")?.ok_or_else(|| missing(&geometry, &gname, "coordinates"))?;
         let cname = format!("{gname}.coordinates");
-        let ring = match rings.as_array() {
-            Some([ring]) => ring,
+        let ring = match rings.as_array().as_deref() {
+            Some([ring]) => *ring,
             _ => return Err(rings.unexpected(&cname, "one ring")),
         };
-        let corners = match ring.as_array() {
+        let ring_items = ring.as_array();
+        let corners = match ring_items.as_deref() {
             Some(c @ [_, _, _, _]) => c,
             _ => return Err(ring.unexpected(&format!("{cname}[0]"), "a closed ring of 4 positions (a triangle)")),
         };
@@ -191,10 +197,11 @@ pub fn read_geojson_mesh(text: &str) -> Result<MeshData, ParseError> {
             return Err(ring.error(&format!("{cname}[0]"), Reason::Invalid("the ring is not closed".into())));
         }
         let mut tri = [0u32; 3];
-        match (vertices_of(feature), named) {
+        match (vertices_of(feature)?, named) {
             (Some(v), true) => {
                 let vname = format!("{element}.properties.vertices");
-                let Some(ids @ [_, _, _]) = v.as_array() else {
+                let id_items = v.as_array();
+                let Some(ids @ [_, _, _]) = id_items.as_deref() else {
                     return Err(v.unexpected(&vname, "three point indices"));
                 };
                 for k in 0..3 {
@@ -244,8 +251,11 @@ pub fn read_geojson_mesh(text: &str) -> Result<MeshData, ParseError> {
     Ok(MeshData { points, triangles, extra: serde_json::Map::new() })
 }
 
-fn vertices_of<'n, 'a>(feature: &'n Node<'a>) -> Option<&'n Node<'a>> {
-    feature.get("properties").and_then(|p| p.get("vertices"))
+fn vertices_of<'d>(feature: &Node<'d>) -> Result<Option<Node<'d>>, ParseError> {
+    match feature.get("properties")? {
+        Some(properties) => properties.get("vertices"),
+        None => Ok(None),
+    }
 }
 
 #[cfg(test)]

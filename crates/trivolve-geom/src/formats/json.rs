@@ -1,107 +1,285 @@
-//! A small JSON reader that keeps what the mesh and GeoJSON readers need and
-//! `serde_json` (with this workspace's features) drops: the line of every
-//! value, for "line 40: triangles[4]: ..." errors, and the text of every
-//! number, parsed with Rust's correctly rounded `str::parse::<f64>`.
-//! (`serde_json` rounds some 17-digit decimals to a neighbouring `f64` unless
-//! its `float_roundtrip` feature is on, which would break the bitwise
-//! round-trip of coordinates.)
+//! The JSON layer under the mesh and GeoJSON readers, on `serde_json`.
 //!
-//! It accepts exactly RFC 8259 JSON, limits nesting depth so hostile input
-//! cannot overflow the stack, and converts values to [`serde_json::Value`]
-//! where callers keep them (unknown keys of a mesh).
+//! A text is checked once as a whole (RFC 8259, and nesting limited to
+//! [`MAX_DEPTH`], so hostile input cannot overflow the stack of the walk),
+//! then walked as [`Node`]s: each one a `RawValue` borrowed from the text, so
+//! it knows where it starts. serde_json reports a line and column for its own
+//! errors but not for values, and the readers need the line of a value both
+//! for errors ("line 40: triangles[4]: ...", where the fault is found after
+//! parsing, e.g. an index past the end) and for valid input (the origin line
+//! of every GeoJSON point).
+//!
+//! Numbers are read from their own text: a coordinate with Rust's correctly
+//! rounded `str::parse::<f64>`, so it round-trips bit for bit; an index as an
+//! integer only ("3.0" is not an index); a number of a value kept as it is (a
+//! mesh's unknown keys) as `u64`, else `i64`, else `f64`. So this crate needs
+//! neither serde_json's `float_roundtrip` (which, by feature unification,
+//! would change how every crate of the workspace reads floats) nor its
+//! `arbitrary_precision`; strings are decoded by serde_json.
+
+use serde::de::{Deserializer as _, MapAccess, Visitor};
+use serde_json::value::RawValue;
 
 use super::{ParseError, Reason};
 
-/// Deeper nesting than this is refused (a mesh needs 3 levels, GeoJSON a few more).
-const MAX_DEPTH: usize = 128;
+/// Values nested deeper than this (inside more arrays and objects) are
+/// refused; a mesh needs 3 levels, GeoJSON a few more.
+pub(crate) const MAX_DEPTH: usize = 128;
 
-/// A JSON value and the 1-based line where it starts.
-#[derive(Clone, Debug, PartialEq)]
-pub(crate) struct Node<'a> {
-    pub line: usize,
-    pub value: Json<'a>,
+/// A whole JSON text, checked.
+pub(crate) struct Document<'a> {
+    text: Text<'a>,
+    root: &'a RawValue,
 }
 
-#[derive(Clone, Debug, PartialEq)]
-pub(crate) enum Json<'a> {
-    Null,
-    Bool(bool),
-    /// The number's text, already checked against the JSON grammar.
-    Number(&'a str),
-    String(String),
-    Array(Vec<Node<'a>>),
-    /// Members in document order.
-    Object(Vec<(String, Node<'a>)>),
+/// The text with the offsets of its line breaks.
+struct Text<'a> {
+    text: &'a str,
+    /// Byte offset of every `\n`, ascending: a value's line is found by bisection.
+    newlines: Vec<usize>,
 }
 
-impl<'a> Node<'a> {
-    /// The JSON type, for "expected ..., found an array" messages.
-    pub fn kind(&self) -> &'static str {
-        match self.value {
-            Json::Null => "null",
-            Json::Bool(_) => "a boolean",
-            Json::Number(_) => "a number",
-            Json::String(_) => "a string",
-            Json::Array(_) => "an array",
-            Json::Object(_) => "an object",
+/// One value of a [`Document`].
+#[derive(Clone, Copy)]
+pub(crate) struct Node<'d> {
+    text: &'d Text<'d>,
+    raw: &'d RawValue,
+}
+
+/// Checks `text` as one JSON value (surrounded only by blanks).
+pub(crate) fn parse(text: &str) -> Result<Document<'_>, ParseError> {
+    // A UTF-8 byte-order mark is not JSON, but editors write it; skip it.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let newlines = text.bytes().enumerate().filter(|&(_, b)| b == b'\n').map(|(i, _)| i).collect();
+    let text = Text { text, newlines };
+    match serde_json::from_str::<&RawValue>(text.text) {
+        Ok(root) => {
+            text.check_depth()?;
+            Ok(Document { text, root })
         }
+        Err(e) => Err(text.error(&e, 0)),
+    }
+}
+
+/// serde_json's message without its " at line L column C" suffix (the
+/// position is kept in [`ParseError`]'s own fields).
+fn message(e: &serde_json::Error) -> String {
+    let full = e.to_string();
+    let suffix = format!(" at line {} column {}", e.line(), e.column());
+    if let Some(m) = full.strip_suffix(&suffix) {
+        return m.to_string();
+    }
+    full
+}
+
+impl Document<'_> {
+    pub fn root(&self) -> Node<'_> {
+        Node { text: &self.text, raw: self.root }
+    }
+}
+
+impl Text<'_> {
+    /// Refuses a value inside more than [`MAX_DEPTH`] arrays and objects.
+    /// serde_json skips a `RawValue` without a depth limit, and each level
+    /// of the walk is a call (and a read of what it holds), so this bounds
+    /// both its stack and its time. Runs on checked JSON, where a bracket
+    /// outside a string is structure.
+    fn check_depth(&self) -> Result<(), ParseError> {
+        let (mut depth, mut in_string, mut escaped) = (0usize, false, false);
+        for (i, b) in self.text.bytes().enumerate() {
+            if in_string {
+                match b {
+                    _ if escaped => escaped = false,
+                    b'\\' => escaped = true,
+                    b'"' => in_string = false,
+                    _ => {}
+                }
+                continue;
+            }
+            match b {
+                b']' | b'}' => depth = depth.saturating_sub(1),
+                b' ' | b'\t' | b'\r' | b'\n' | b',' | b':' => {}
+                // Any other byte is (part of) a value at `depth`.
+                _ if depth > MAX_DEPTH => {
+                    let (line, column) = self.position(i);
+                    let reason = Reason::Json(format!("nested deeper than {MAX_DEPTH} levels"));
+                    return Err(ParseError::at(line, column, reason));
+                }
+                b'[' | b'{' => depth += 1,
+                b'"' => in_string = true,
+                _ => {}
+            }
+        }
+        Ok(())
+    }
+
+    /// 1-based line and column (in characters) of a byte offset.
+    fn position(&self, offset: usize) -> (usize, usize) {
+        let line = self.line_at(offset);
+        let start = self.line_start(line);
+        (line, self.text.get(start..offset).map_or(1, |s| s.chars().count() + 1))
+    }
+
+    /// Byte offset in the text of a value borrowed from it.
+    fn offset(&self, raw: &RawValue) -> usize {
+        // A RawValue parsed from `self.text` is a slice of it.
+        (raw.get().as_ptr() as usize).saturating_sub(self.text.as_ptr() as usize).min(self.text.len())
+    }
+
+    /// 1-based line of a byte offset.
+    fn line_at(&self, offset: usize) -> usize {
+        self.newlines.partition_point(|&nl| nl < offset) + 1
+    }
+
+    /// Byte offset where 1-based `line` starts.
+    fn line_start(&self, line: usize) -> usize {
+        match line {
+            0 | 1 => 0,
+            l => self.newlines.get(l - 2).map_or(self.text.len(), |nl| nl + 1),
+        }
+    }
+
+    /// A serde_json error met while reading the part of the text that starts
+    /// at byte `base`, placed in the whole text: the line and the column (in
+    /// characters, as every reader counts them) of the token at fault.
+    fn error(&self, e: &serde_json::Error, base: usize) -> ParseError {
+        let reason = Reason::Json(message(e));
+        if e.line() == 0 {
+            return ParseError::at_line(self.line_at(base), reason);
+        }
+        // serde_json's column counts the bytes of its line up to and with the
+        // token at fault; its lines are those of the part read.
+        let line = self.line_at(base) + e.line() - 1;
+        if e.column() == 0 && line > 1 && !e.is_eof() {
+            // The fault is the line break itself (`-` then a new line): it
+            // belongs to the line it ends. (An unexpected end after a last
+            // line break is on the line after it, as every reader counts.)
+            let line = line - 1;
+            let start = self.line_start(line);
+            let end = self.line_start(line + 1).saturating_sub(1).max(start);
+            let column = self.text.get(start..end).map_or(1, |s| s.chars().count() + 1);
+            return ParseError::at(line, column, reason);
+        }
+        let line_start = self.line_start(line);
+        let start = if e.line() == 1 { base } else { line_start };
+        let end = (start + e.column()).min(self.text.len());
+        let column = self.text.get(line_start..end).map_or(e.column(), |s| s.chars().count()).max(1);
+        ParseError::at(line, column, reason)
+    }
+}
+
+impl<'d> Node<'d> {
+    fn source(&self) -> &'d str {
+        self.raw.get()
+    }
+
+    /// The 1-based line where this value starts.
+    pub fn line(&self) -> usize {
+        self.text.line_at(self.text.offset(self.raw))
+    }
+
+    fn kind(&self) -> Kind {
+        // The text is one checked value, so its first byte says its type.
+        match self.source().as_bytes().first() {
+            Some(b'{') => Kind::Object,
+            Some(b'[') => Kind::Array,
+            Some(b'"') => Kind::String,
+            Some(b't' | b'f') => Kind::Bool,
+            Some(b'n') => Kind::Null,
+            _ => Kind::Number,
+        }
+    }
+
+    pub fn is_null(&self) -> bool {
+        self.source() == "null"
+    }
+
+    pub fn is_object(&self) -> bool {
+        self.source().starts_with('{')
+    }
+
+    fn is_number(&self) -> bool {
+        self.kind() == Kind::Number
+    }
+
+    /// A serde_json error while decoding this value (a string that is not
+    /// Unicode, such as a lone surrogate escape), placed in the whole text.
+    fn decode_error(&self, e: &serde_json::Error) -> ParseError {
+        self.text.error(e, self.text.offset(self.raw))
+    }
+
+    /// The members of an object in document order (repeated keys kept);
+    /// `None` for any other value.
+    pub fn members(&self) -> Result<Option<Vec<(String, Node<'d>)>>, ParseError> {
+        if !self.is_object() {
+            return Ok(None);
+        }
+        let mut de = serde_json::Deserializer::from_str(self.source());
+        let members = de.deserialize_map(MembersVisitor).map_err(|e| self.decode_error(&e))?;
+        Ok(Some(members.into_iter().map(|(k, raw)| (k, Node { text: self.text, raw })).collect()))
     }
 
     /// The value of member `key` of an object (the last one, if repeated, as
     /// `serde_json` does); `None` for a missing key or a non-object.
-    pub fn get(&self, key: &str) -> Option<&Node<'a>> {
-        match &self.value {
-            Json::Object(members) => members.iter().rev().find(|(k, _)| k == key).map(|(_, v)| v),
-            _ => None,
-        }
+    pub fn get(&self, key: &str) -> Result<Option<Node<'d>>, ParseError> {
+        Ok(self.members()?.and_then(|m| m.into_iter().rev().find(|(k, _)| k == key).map(|(_, v)| v)))
     }
 
-    pub fn as_array(&self) -> Option<&[Node<'a>]> {
-        match &self.value {
-            Json::Array(items) => Some(items),
-            _ => None,
+    /// The items of an array; `None` for any other value.
+    pub fn as_array(&self) -> Option<Vec<Node<'d>>> {
+        if !self.source().starts_with('[') {
+            return None;
         }
+        let raws: Vec<&'d RawValue> = serde_json::from_str(self.source()).ok()?;
+        Some(raws.into_iter().map(|raw| Node { text: self.text, raw }).collect())
     }
 
-    pub fn as_str(&self) -> Option<&str> {
-        match &self.value {
-            Json::String(s) => Some(s),
-            _ => None,
+    /// The string; `None` for any other value (or a string that is not Unicode).
+    pub fn as_str(&self) -> Option<String> {
+        if self.kind() != Kind::String {
+            return None;
         }
+        self.string().ok()
+    }
+
+    /// The string of a string value, decoded by serde_json: an error for a
+    /// lone surrogate escape, which no Rust string can hold.
+    fn string(&self) -> Result<String, ParseError> {
+        serde_json::from_str(self.source()).map_err(|e| self.decode_error(&e))
     }
 
     /// An error at this value's line about `element`.
     pub fn error(&self, element: &str, reason: Reason) -> ParseError {
-        ParseError::at_line(self.line, reason).in_element(element)
+        ParseError::at_line(self.line(), reason).in_element(element)
     }
 
     /// "expected `expected`, found an object" at this value.
     pub fn unexpected(&self, element: &str, expected: &str) -> ParseError {
-        let found = match &self.value {
-            Json::Number(t) => (*t).to_string(),
-            Json::String(s) => format!("\"{s}\""),
-            Json::Bool(b) => b.to_string(),
-            _ => self.kind().to_string(),
+        let found = match self.kind() {
+            Kind::String => self.as_str().map_or_else(|| self.source().to_string(), |s| format!("\"{s}\"")),
+            Kind::Number | Kind::Bool => self.source().to_string(),
+            kind => kind.name().to_string(),
         };
         self.error(element, Reason::Expected { expected: expected.into(), found })
     }
 
     /// A finite coordinate, exactly as written.
     pub fn coordinate(&self, element: &str) -> Result<f64, ParseError> {
-        match self.value {
-            Json::Number(t) => match t.parse::<f64>() {
-                Ok(v) if v.is_finite() => Ok(v),
-                _ => Err(self.error(element, Reason::NotFinite { token: t.to_string() })),
-            },
-            _ => Err(self.unexpected(element, "a number")),
+        if !self.is_number() {
+            return Err(self.unexpected(element, "a number"));
+        }
+        match self.source().parse::<f64>() {
+            Ok(v) if v.is_finite() => Ok(v),
+            _ => Err(self.error(element, Reason::NotFinite { token: self.source().to_string() })),
         }
     }
 
     /// A vertex index: a non-negative integer below `count`.
     pub fn index(&self, element: &str, count: usize, items: &'static str) -> Result<u32, ParseError> {
-        let Json::Number(t) = self.value else {
+        if !self.is_number() {
             return Err(self.unexpected(element, "a vertex index"));
-        };
+        }
+        let t = self.source();
         // Integers only; "3.0" or "3e0" is not an index.
         if !t.bytes().all(|b| b.is_ascii_digit() || b == b'-') {
             let reason = Reason::Expected { expected: "an integer vertex index".into(), found: t.to_string() };
@@ -114,14 +292,17 @@ impl<'a> Node<'a> {
         }
     }
 
-    /// The value as a `serde_json::Value`; numbers keep their integer form
-    /// when they have one and are otherwise read exactly as `f64`.
-    pub fn to_serde(&self) -> Result<serde_json::Value, ParseError> {
+    /// The value as a `serde_json::Value`, for keys kept as they are:
+    /// numbers keep their integer form when they have one (`u64`, else
+    /// `i64`) and are otherwise read exactly as `f64`. An error names the
+    /// element inside the value, e.g. `criteria.a[2]`, after `element`.
+    pub fn to_serde(self, element: &str) -> Result<serde_json::Value, ParseError> {
         use serde_json::Value;
-        Ok(match &self.value {
-            Json::Null => Value::Null,
-            Json::Bool(b) => Value::Bool(*b),
-            Json::Number(t) => {
+        Ok(match self.kind() {
+            Kind::Null => Value::Null,
+            Kind::Bool => Value::Bool(self.source() == "true"),
+            Kind::Number => {
+                let t = self.source();
                 if let Ok(u) = t.parse::<u64>() {
                     Value::from(u)
                 } else if let Ok(i) = t.parse::<i64>() {
@@ -129,16 +310,25 @@ impl<'a> Node<'a> {
                 } else {
                     match t.parse::<f64>().ok().and_then(serde_json::Number::from_f64) {
                         Some(n) => Value::Number(n),
-                        None => return Err(ParseError::at_line(self.line, Reason::NotFinite { token: t.to_string() })),
+                        None => return Err(self.error(element, Reason::NotFinite { token: t.to_string() })),
                     }
                 }
             }
-            Json::String(s) => Value::String(s.clone()),
-            Json::Array(items) => Value::Array(items.iter().map(Node::to_serde).collect::<Result<_, _>>()?),
-            Json::Object(members) => {
+            Kind::String => Value::String(self.string().map_err(|e| e.in_element(element))?),
+            Kind::Array => Value::Array(
+                self.as_array()
+                    .unwrap_or_default()
+                    .iter()
+                    .enumerate()
+                    .map(|(i, item)| item.to_serde(&format!("{element}[{i}]")))
+                    .collect::<Result<_, _>>()?,
+            ),
+            Kind::Object => {
                 let mut map = serde_json::Map::new();
-                for (k, v) in members {
-                    map.insert(k.clone(), v.to_serde()?);
+                // A repeated key: the last value wins, as in serde_json.
+                for (key, value) in self.members()?.unwrap_or_default() {
+                    let value = value.to_serde(&format!("{element}.{key}"))?;
+                    map.insert(key, value);
                 }
                 Value::Object(map)
             }
@@ -146,254 +336,47 @@ impl<'a> Node<'a> {
     }
 }
 
-/// Parses a whole JSON text (one value, surrounded only by blanks).
-pub(crate) fn parse(text: &str) -> Result<Node<'_>, ParseError> {
-    let mut p = Parser { text, bytes: text.as_bytes(), pos: 0, line: 1, line_start: 0 };
-    // A UTF-8 byte-order mark is not JSON, but editors write it; skip it.
-    if text.starts_with('\u{feff}') {
-        p.pos = 3;
-        p.line_start = 3;
-    }
-    p.skip_blanks();
-    let value = p.value(0)?;
-    p.skip_blanks();
-    if p.pos < p.bytes.len() {
-        return Err(p.error("unexpected text after the JSON value"));
-    }
-    Ok(value)
+/// The JSON type of a value.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Kind {
+    Null,
+    Bool,
+    Number,
+    String,
+    Array,
+    Object,
 }
 
-struct Parser<'a> {
-    text: &'a str,
-    bytes: &'a [u8],
-    pos: usize,
-    line: usize,
-    line_start: usize,
+impl Kind {
+    /// For "expected ..., found an array" messages.
+    fn name(self) -> &'static str {
+        match self {
+            Kind::Null => "null",
+            Kind::Bool => "a boolean",
+            Kind::Number => "a number",
+            Kind::String => "a string",
+            Kind::Array => "an array",
+            Kind::Object => "an object",
+        }
+    }
 }
 
-impl<'a> Parser<'a> {
-    fn error(&self, message: &str) -> ParseError {
-        let column = self.text.get(self.line_start..self.pos).map_or(1, |s| s.chars().count() + 1);
-        ParseError::at(self.line, column, Reason::Json(message.to_string()))
+/// An object's members as borrowed raw values, in document order.
+struct MembersVisitor;
+
+impl<'de> Visitor<'de> for MembersVisitor {
+    type Value = Vec<(String, &'de RawValue)>;
+
+    fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str("an object")
     }
 
-    fn peek(&self) -> Option<u8> {
-        self.bytes.get(self.pos).copied()
-    }
-
-    fn skip_blanks(&mut self) {
-        while let Some(b) = self.peek() {
-            match b {
-                b' ' | b'\t' | b'\r' => self.pos += 1,
-                b'\n' => {
-                    self.pos += 1;
-                    self.line += 1;
-                    self.line_start = self.pos;
-                }
-                _ => break,
-            }
-        }
-    }
-
-    fn expect_literal(&mut self, literal: &str) -> Result<(), ParseError> {
-        if self.bytes[self.pos..].starts_with(literal.as_bytes()) {
-            self.pos += literal.len();
-            Ok(())
-        } else {
-            Err(self.error("expected a value"))
-        }
-    }
-
-    fn value(&mut self, depth: usize) -> Result<Node<'a>, ParseError> {
-        if depth > MAX_DEPTH {
-            return Err(self.error(&format!("nested deeper than {MAX_DEPTH} levels")));
-        }
-        let line = self.line;
-        let value = match self.peek() {
-            None => return Err(self.error("unexpected end of text, expected a value")),
-            Some(b'{') => self.object(depth)?,
-            Some(b'[') => self.array(depth)?,
-            Some(b'"') => Json::String(self.string()?),
-            Some(b't') => {
-                self.expect_literal("true")?;
-                Json::Bool(true)
-            }
-            Some(b'f') => {
-                self.expect_literal("false")?;
-                Json::Bool(false)
-            }
-            Some(b'n') => {
-                self.expect_literal("null")?;
-                Json::Null
-            }
-            Some(b'-' | b'0'..=b'9') => Json::Number(self.number()?),
-            Some(_) => return Err(self.error("expected a value")),
-        };
-        Ok(Node { line, value })
-    }
-
-    fn array(&mut self, depth: usize) -> Result<Json<'a>, ParseError> {
-        self.pos += 1;
-        let mut items = Vec::new();
-        self.skip_blanks();
-        if self.peek() == Some(b']') {
-            self.pos += 1;
-            return Ok(Json::Array(items));
-        }
-        loop {
-            self.skip_blanks();
-            items.push(self.value(depth + 1)?);
-            self.skip_blanks();
-            match self.peek() {
-                Some(b',') => self.pos += 1,
-                Some(b']') => {
-                    self.pos += 1;
-                    return Ok(Json::Array(items));
-                }
-                _ => return Err(self.error("expected ',' or ']'")),
-            }
-        }
-    }
-
-    fn object(&mut self, depth: usize) -> Result<Json<'a>, ParseError> {
-        self.pos += 1;
+    fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Self::Value, A::Error> {
         let mut members = Vec::new();
-        self.skip_blanks();
-        if self.peek() == Some(b'}') {
-            self.pos += 1;
-            return Ok(Json::Object(members));
+        while let Some(member) = map.next_entry()? {
+            members.push(member);
         }
-        loop {
-            self.skip_blanks();
-            if self.peek() != Some(b'"') {
-                return Err(self.error("expected a member name in double quotes"));
-            }
-            let key = self.string()?;
-            self.skip_blanks();
-            if self.peek() != Some(b':') {
-                return Err(self.error("expected ':'"));
-            }
-            self.pos += 1;
-            self.skip_blanks();
-            let value = self.value(depth + 1)?;
-            members.push((key, value));
-            self.skip_blanks();
-            match self.peek() {
-                Some(b',') => self.pos += 1,
-                Some(b'}') => {
-                    self.pos += 1;
-                    return Ok(Json::Object(members));
-                }
-                _ => return Err(self.error("expected ',' or '}'")),
-            }
-        }
-    }
-
-    /// A number per the JSON grammar: `-? (0 | [1-9][0-9]*) (. [0-9]+)? ([eE] [+-]? [0-9]+)?`.
-    fn number(&mut self) -> Result<&'a str, ParseError> {
-        let start = self.pos;
-        let digits = |p: &mut Self| {
-            let from = p.pos;
-            while p.peek().is_some_and(|b| b.is_ascii_digit()) {
-                p.pos += 1;
-            }
-            p.pos - from
-        };
-        if self.peek() == Some(b'-') {
-            self.pos += 1;
-        }
-        match self.peek() {
-            Some(b'0') => self.pos += 1,
-            Some(b'1'..=b'9') => {
-                digits(self);
-            }
-            _ => return Err(self.error("expected a digit")),
-        }
-        if self.peek() == Some(b'.') {
-            self.pos += 1;
-            if digits(self) == 0 {
-                return Err(self.error("expected a digit after '.'"));
-            }
-        }
-        if matches!(self.peek(), Some(b'e' | b'E')) {
-            self.pos += 1;
-            if matches!(self.peek(), Some(b'+' | b'-')) {
-                self.pos += 1;
-            }
-            if digits(self) == 0 {
-                return Err(self.error("expected a digit in the exponent"));
-            }
-        }
-        Ok(&self.text[start..self.pos])
-    }
-
-    fn string(&mut self) -> Result<String, ParseError> {
-        self.pos += 1; // the opening quote
-        let mut out = String::new();
-        loop {
-            // Copy the run up to the next quote, backslash or control character at once.
-            let run_start = self.pos;
-            while self.peek().is_some_and(|b| b != b'"' && b != b'\\' && b >= 0x20) {
-                self.pos += 1;
-            }
-            // Quote and backslash are ASCII, so the run ends on a character boundary.
-            out.push_str(&self.text[run_start..self.pos]);
-            match self.peek() {
-                None => return Err(self.error("unterminated string")),
-                Some(b'"') => {
-                    self.pos += 1;
-                    return Ok(out);
-                }
-                Some(b'\\') => {
-                    self.pos += 1;
-                    let escaped = self.peek().ok_or_else(|| self.error("unterminated string"))?;
-                    self.pos += 1;
-                    match escaped {
-                        b'"' => out.push('"'),
-                        b'\\' => out.push('\\'),
-                        b'/' => out.push('/'),
-                        b'b' => out.push('\u{8}'),
-                        b'f' => out.push('\u{c}'),
-                        b'n' => out.push('\n'),
-                        b'r' => out.push('\r'),
-                        b't' => out.push('\t'),
-                        b'u' => out.push(self.unicode_escape()?),
-                        _ => {
-                            self.pos -= 1;
-                            return Err(self.error("invalid escape in string"));
-                        }
-                    }
-                }
-                Some(_) => return Err(self.error("control character in string")),
-            }
-        }
-    }
-
-    fn hex4(&mut self) -> Result<u32, ParseError> {
-        let hex = self.text.get(self.pos..self.pos + 4).ok_or_else(|| self.error("invalid \\u escape"))?;
-        let v = u32::from_str_radix(hex, 16).map_err(|_| self.error("invalid \\u escape"))?;
-        if !hex.bytes().all(|b| b.is_ascii_hexdigit()) {
-            return Err(self.error("invalid \\u escape"));
-        }
-        self.pos += 4;
-        Ok(v)
-    }
-
-    /// After `\u`: one code point, from a surrogate pair where needed. A lone
-    /// surrogate cannot be a Rust `char`; it becomes U+FFFD.
-    fn unicode_escape(&mut self) -> Result<char, ParseError> {
-        let first = self.hex4()?;
-        if (0xD800..0xDC00).contains(&first) && self.bytes[self.pos..].starts_with(b"\\u") {
-            let save = self.pos;
-            self.pos += 2;
-            let second = self.hex4()?;
-            if (0xDC00..0xE000).contains(&second) {
-                let c = 0x10000 + ((first - 0xD800) << 10) + (second - 0xDC00);
-                return Ok(char::from_u32(c).unwrap_or('\u{fffd}'));
-            }
-            self.pos = save;
-        }
-        Ok(char::from_u32(first).unwrap_or('\u{fffd}'))
+        Ok(members)
     }
 }
 
@@ -401,14 +384,29 @@ impl<'a> Parser<'a> {
 mod tests {
     use super::*;
 
+    #[test]
+    fn numbers_parse_correctly_rounded() {
+        // Decimal strings whose nearest f64 a two-step (round, then scale) parse can miss.
+        for t in
+            ["0.12345678901234567", "9007199254740993", "1.7976931348623157e308", "5e-324", "2.2250738585072011e-308"]
+        {
+            let doc = parse(t).unwrap();
+            assert_eq!(doc.root().coordinate("x").unwrap().to_bits(), t.parse::<f64>().unwrap().to_bits(), "{t}");
+        }
+        for x in crate::generate::uniform(2000, 5).iter().flat_map(|p| [p.x, p.y]) {
+            let text = serde_json::to_string(&x).unwrap();
+            assert_eq!(parse(&text).unwrap().root().coordinate("x").unwrap().to_bits(), x.to_bits());
+        }
+    }
+
     fn same_as_serde(text: &str) {
-        let ours = parse(text).unwrap().to_serde().unwrap();
+        let ours = parse(text).unwrap().root().to_serde("x").unwrap();
         let theirs: serde_json::Value = serde_json::from_str(text).unwrap();
         assert_eq!(ours, theirs, "{text}");
     }
 
     #[test]
-    fn reads_what_serde_json_reads() {
+    fn kept_values_read_as_serde_json_reads_them() {
         same_as_serde(r#"{"a": [1, -2, 3.5, 1e3, -0.0, true, false, null], "b": {"c": "d\n\u00e9\ud83d\ude00\"\\/"}}"#);
         same_as_serde("  [ ]  ");
         same_as_serde("{}");
@@ -416,36 +414,36 @@ mod tests {
         same_as_serde("18446744073709551615");
         same_as_serde("-9223372036854775808");
         same_as_serde(r#"{"k": 1, "k": 2}"#);
-    }
-
-    #[test]
-    fn numbers_parse_correctly_rounded() {
-        // Decimal strings whose nearest f64 a two-step (round, then scale) parse can miss.
-        for t in
-            ["0.12345678901234567", "9007199254740993", "1.7976931348623157e308", "5e-324", "2.2250738585072011e-308"]
-        {
-            let node = parse(t).unwrap();
-            assert_eq!(node.coordinate("x").unwrap().to_bits(), t.parse::<f64>().unwrap().to_bits(), "{t}");
-        }
-        for x in crate::generate::uniform(2000, 5).iter().flat_map(|p| [p.x, p.y]) {
-            let text = serde_json::to_string(&x).unwrap();
-            assert_eq!(parse(&text).unwrap().coordinate("x").unwrap().to_bits(), x.to_bits());
-        }
+        // Correctly rounded, where serde_json without `float_roundtrip` may miss by one unit.
+        let value = parse("[0.12345678901234567]").unwrap().root().to_serde("x").unwrap();
+        assert_eq!(value[0].as_f64().unwrap().to_bits(), "0.12345678901234567".parse::<f64>().unwrap().to_bits());
+        // The integer -0 stays the integer 0, as this reader has always read it.
+        assert_eq!(parse("-0").unwrap().root().to_serde("x").unwrap(), serde_json::json!(0));
+        let e = parse("{\"a\": [1,\n1e999]}").unwrap().root().to_serde("criteria").unwrap_err();
+        assert_eq!(e.to_string(), "line 2: criteria.a[1]: coordinate is not finite ('1e999')");
     }
 
     #[test]
     fn values_know_their_line() {
-        let n = parse("{\n\"a\":\n[1,\n2]}").unwrap();
-        assert_eq!(n.line, 1);
-        let a = n.get("a").unwrap();
-        assert_eq!(a.line, 3);
-        assert_eq!(a.as_array().unwrap()[1].line, 4);
+        let doc = parse("\u{feff}{\n\"a\":\n[1,\n2]}").unwrap();
+        let n = doc.root();
+        assert_eq!(n.line(), 1);
+        let a = n.get("a").unwrap().unwrap();
+        assert_eq!(a.line(), 3);
+        assert_eq!(a.as_array().unwrap()[1].line(), 4);
+    }
+
+    #[test]
+    fn repeated_keys_keep_the_last_value() {
+        let doc = parse(r#"{"k": 1, "k": 2}"#).unwrap();
+        assert_eq!(doc.root().get("k").unwrap().unwrap().source(), "2");
+        assert_eq!(doc.root().members().unwrap().unwrap().len(), 2);
     }
 
     #[test]
     fn malformed_json_is_refused_with_line_and_column() {
         for (text, line, column) in [
-            ("[1, 2", 1, 6),
+            ("[1, 2", 1, 5),
             ("{\n  \"a\": [1 2]\n}", 2, 11),
             ("[01]", 1, 3),
             ("[1.]", 1, 4),
@@ -455,27 +453,46 @@ mod tests {
             ("{\"a\" 1}", 1, 6),
             ("{a: 1}", 1, 2),
             ("[\"\\x\"]", 1, 4),
-            ("\"abc", 1, 5),
+            ("\"abc", 1, 4),
             ("[1] [2]", 1, 5),
             ("", 1, 1),
-            ("[tru]", 1, 2),
-            ("\"\\ud800\\u12\"", 1, 10),
+            ("[tru]", 1, 5),
+            ("[\"é\", x]", 1, 7),
         ] {
-            let e = parse(text).unwrap_err();
+            let e = parse(text).err().unwrap();
             assert_eq!((e.line, e.column), (Some(line), Some(column)), "{text:?}: {e}");
             assert!(matches!(e.reason, Reason::Json(_)), "{text:?}");
         }
+        assert_eq!(parse("[1, 2").err().unwrap().to_string(), "line 1: invalid JSON: EOF while parsing a list");
+    }
+
+    #[test]
+    fn strings_that_are_not_unicode_are_refused_where_they_are_read() {
+        let doc = parse("{\"a\":\n[\"\\ud800\"]}").unwrap();
+        let e = doc.root().to_serde("mesh").unwrap_err();
+        assert_eq!(e.line, Some(2));
+        assert_eq!(e.element.as_deref(), Some("mesh.a[0]"));
+        assert!(matches!(e.reason, Reason::Json(_)), "{e}");
+        let doc = parse("{\"\\udc00\": 1}").unwrap();
+        assert!(doc.root().get("a").is_err());
     }
 
     #[test]
     fn deep_nesting_is_refused_not_a_stack_overflow() {
-        let deep = "[".repeat(100_000);
-        assert!(parse(&deep).unwrap_err().to_string().contains("nested deeper"));
+        let nested = |levels: usize, inner: &str| format!("{}{inner}{}", "[".repeat(levels), "]".repeat(levels));
+        let e = parse(&nested(100_000, "")).err().unwrap();
+        assert_eq!(e.to_string(), "line 1: invalid JSON: nested deeper than 128 levels");
+        assert_eq!(e.column, Some(MAX_DEPTH + 2));
+        // As before: a value inside 128 arrays is read, one inside 129 is not.
+        assert!(parse(&nested(MAX_DEPTH, "1")).is_ok());
+        assert!(parse(&nested(MAX_DEPTH + 1, "")).is_ok());
+        assert!(parse(&nested(MAX_DEPTH + 1, "1")).is_err());
+        assert!(parse(&format!("[\"{}\"]", "[".repeat(1000))).is_ok(), "brackets in a string are not nesting");
     }
 
     #[test]
     fn indices_must_be_integers_in_range() {
-        let idx = |t: &str| parse(t).unwrap().index("triangles[4][1]", 12, "points");
+        let idx = |t: &str| parse(t).unwrap().root().index("triangles[4][1]", 12, "points");
         assert_eq!(idx("11"), Ok(11));
         assert_eq!(idx("99").unwrap_err().to_string(), "line 1: triangles[4][1]: index 99 out of range (12 points)");
         assert!(matches!(idx("-1").unwrap_err().reason, Reason::IndexOutOfRange { ref index, .. } if index == "-1"));

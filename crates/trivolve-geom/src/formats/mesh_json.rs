@@ -11,7 +11,7 @@
 
 use std::fmt::Write;
 
-use super::json::{self, Json};
+use super::json;
 use super::{MeshData, ParseError, Reason};
 use crate::{Point, Triangulation};
 
@@ -131,13 +131,15 @@ fn write_mesh_json(
 /// shape is checked here (numbers, integer indices in range); the geometry
 /// is checked by [`MeshData::into_triangulation`].
 pub fn read_mesh_json(text: &str) -> Result<MeshData, ParseError> {
-    let root = json::parse(text)?;
-    let Json::Object(members) = &root.value else {
+    let doc = json::parse(text)?;
+    let root = doc.root();
+    let Some(members) = root.members()? else {
         return Err(root.unexpected("mesh", "a JSON object with \"points\" and \"triangles\""));
     };
+    // The last of a repeated key wins, as in serde_json.
     let field = |key: &str| {
-        root.get(key).ok_or_else(|| {
-            ParseError::at_line(root.line, Reason::Invalid(format!("missing key \"{key}\""))).in_element("mesh")
+        members.iter().rev().find(|(k, _)| k == key).map(|(_, v)| *v).ok_or_else(|| {
+            ParseError::at_line(root.line(), Reason::Invalid(format!("missing key \"{key}\""))).in_element("mesh")
         })
     };
     let points_node = field("points")?;
@@ -147,7 +149,7 @@ pub fn read_mesh_json(text: &str) -> Result<MeshData, ParseError> {
     let mut points = Vec::with_capacity(point_items.len());
     for (i, item) in point_items.iter().enumerate() {
         let name = format!("points[{i}]");
-        match item.as_array() {
+        match item.as_array().as_deref() {
             Some([x, y]) => points.push(Point::new(x.coordinate(&name)?, y.coordinate(&name)?)),
             Some(other) => {
                 return Err(item.error(&name, Reason::ValueCount { expected: "[x, y]".into(), found: other.len() }))
@@ -162,23 +164,23 @@ pub fn read_mesh_json(text: &str) -> Result<MeshData, ParseError> {
     for (i, item) in triangle_items.iter().enumerate() {
         let name = format!("triangles[{i}]");
         let corners = match item.as_array() {
-            Some(c @ [_, _, _]) => c,
+            Some(c) if c.len() == 3 => c,
             Some(other) => {
                 return Err(item.error(&name, Reason::ValueCount { expected: "[a, b, c]".into(), found: other.len() }))
             }
             None => return Err(item.unexpected(&name, "[a, b, c]")),
         };
         let mut tri = [0u32; 3];
-        for (slot, corner) in tri.iter_mut().zip(corners) {
+        for (slot, corner) in tri.iter_mut().zip(&corners) {
             *slot = corner.index(&name, points.len(), "points")?;
         }
         triangles.push(tri);
     }
 
     let mut extra = serde_json::Map::new();
-    for (key, value) in members {
+    for (key, value) in &members {
         if key != "points" && key != "triangles" {
-            extra.insert(key.clone(), value.to_serde().map_err(|e| e.in_element(key.clone()))?);
+            extra.insert(key.clone(), value.to_serde(key)?);
         }
     }
     Ok(MeshData { points, triangles, extra })
@@ -273,7 +275,7 @@ mod tests {
             "mesh: expected a JSON object with \"points\" and \"triangles\", found 'an array'"
         );
         let e = err("{\"points\": [[0, 0],\n [1, 0]\n");
-        assert_eq!((e.line, e.reason.clone()), (Some(3), Reason::Json("expected ',' or ']'".into())));
+        assert_eq!((e.line, e.reason.clone()), (Some(3), Reason::Json("EOF while parsing a list".into())));
     }
 
     #[test]
