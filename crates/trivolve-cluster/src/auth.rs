@@ -17,6 +17,8 @@
 use std::net::SocketAddr;
 use std::sync::Arc;
 
+use sha2::{Digest as _, Sha256};
+use subtle::{Choice, ConditionallySelectable, ConstantTimeEq};
 use tonic::metadata::{Ascii, MetadataValue};
 use tonic::service::Interceptor;
 use tonic::{Request, Status};
@@ -57,39 +59,47 @@ pub(crate) struct Identity {
 /// (every request when there are none) and tags it with its [`Identity`].
 #[derive(Clone)]
 pub(crate) struct CheckToken {
-    tokens: Arc<Vec<Token>>,
+    tokens: Arc<Vec<Known>>,
     /// Which kind of token this service wants, for the refusal message.
     kind: &'static str,
 }
 
+/// A token with the SHA-256 digest of its secret, computed once.
+struct Known {
+    token: Token,
+    digest: Digest,
+}
+
+type Digest = [u8; 32];
+
+fn digest(secret: &str) -> Digest {
+    Sha256::digest(secret.as_bytes()).into()
+}
+
 impl CheckToken {
     pub(crate) fn new(tokens: Vec<Token>, kind: &'static str) -> Self {
+        let tokens = tokens.into_iter().map(|token| Known { digest: digest(&token.secret), token }).collect();
         CheckToken { tokens: Arc::new(tokens), kind }
     }
 }
 
-/// Equality whose time depends only on the lengths, never on where (or
-/// whether) the bytes differ.
-fn same(expected: &[u8], given: &[u8]) -> bool {
-    // Walk the whole given string even when the lengths differ, so a length
-    // mismatch is not an early exit either.
-    let mut diff = (expected.len() ^ given.len()) as u64;
-    for (i, &g) in given.iter().enumerate() {
-        let e = if expected.is_empty() { 0 } else { expected[i % expected.len()] };
-        diff |= u64::from(e ^ g);
-    }
-    diff == 0
+/// Whether `given` hashes to `expected`, in constant time. Comparing
+/// digests rather than secrets makes every comparison 32 bytes long, so the
+/// time says nothing about a secret's length either.
+fn same(expected: &Digest, given: &Digest) -> Choice {
+    expected.ct_eq(given)
 }
 
 /// The token `given` equals, if any. Every token is compared, with no
 /// short circuit or branch on a comparison, so the time says nothing about
 /// which one matched (secrets are distinct, see [`parse_token_file`]).
-fn matching<'a>(tokens: &'a [Token], given: &str) -> Option<&'a Token> {
-    let hit = tokens.iter().enumerate().fold(0usize, |hit, (i, t)| {
-        let m = std::hint::black_box(same(t.secret.as_bytes(), given.as_bytes()));
-        hit | (usize::from(m) * (i + 1))
-    });
-    hit.checked_sub(1).and_then(|i| tokens.get(i))
+fn matching<'a>(tokens: &'a [Known], given: &str) -> Option<&'a Token> {
+    let given = digest(given);
+    let mut hit = 0u64;
+    for (i, known) in (1u64..).zip(tokens) {
+        hit.conditional_assign(&i, same(&known.digest, &given));
+    }
+    usize::try_from(hit).ok()?.checked_sub(1).and_then(|i| tokens.get(i)).map(|k| &k.token)
 }
 
 impl Interceptor for CheckToken {
@@ -243,26 +253,46 @@ pub fn open_access(
 mod tests {
     use super::*;
 
+    fn equal(expected: &str, given: &str) -> bool {
+        bool::from(same(&digest(expected), &digest(given)))
+    }
+
+    fn known(tokens: &[Token]) -> Vec<Known> {
+        tokens.iter().map(|t| Known { digest: digest(&t.secret), token: t.clone() }).collect()
+    }
+
     #[test]
     fn same_is_equality() {
-        assert!(same(b"s3cret", b"s3cret"));
-        assert!(!same(b"s3cret", b"s3cre"));
-        assert!(!same(b"s3cret", b"s3cret!"));
-        assert!(!same(b"s3cret", b"s3creT"));
-        assert!(!same(b"s3cret", b""));
-        assert!(!same(b"", b"x"));
-        assert!(same(b"", b""));
+        assert!(equal("s3cret", "s3cret"));
+        assert!(!equal("s3cret", "s3cre"));
+        assert!(!equal("s3cret", "s3cret!"));
+        assert!(!equal("s3cret", "s3creT"));
+        assert!(!equal("s3cret", ""));
+        assert!(!equal("", "x"));
+        assert!(equal("", ""));
         // A given string that repeats the token is not the token.
-        assert!(!same(b"ab", b"abab"));
+        assert!(!equal("ab", "abab"));
     }
 
     #[test]
     fn any_token_of_the_set_is_accepted_and_the_matching_one_is_named() {
-        let set = vec![Token::new("a", "alpha"), Token::new("b", "beta")];
+        let set = known(&[Token::new("a", "alpha"), Token::new("b", "beta")]);
         assert_eq!(matching(&set, "alpha").map(|t| t.name.as_str()), Some("a"));
         assert_eq!(matching(&set, "beta").map(|t| t.name.as_str()), Some("b"));
         assert!(matching(&set, "gamma").is_none());
         assert!(matching(&[], "alpha").is_none());
+    }
+
+    #[test]
+    fn tokens_of_any_length_are_compared_as_digests_of_one_length() {
+        let long = "x".repeat(10_000);
+        let set = known(&[Token::new("short", "k"), Token::new("long", &long)]);
+        assert_eq!(matching(&set, &long).map(|t| t.name.as_str()), Some("long"));
+        assert_eq!(matching(&set, "k").map(|t| t.name.as_str()), Some("short"));
+        // A prefix or an extension of a secret is not it.
+        assert!(matching(&set, &long[..9_999]).is_none());
+        assert!(matching(&set, "kk").is_none());
+        assert_ne!(set[0].digest, set[1].digest);
     }
 
     #[test]
