@@ -6,10 +6,7 @@
 
 use std::net::SocketAddr;
 use std::path::PathBuf;
-use std::sync::{Arc, Condvar, Mutex};
 use std::time::Duration;
-
-use trivolve_evolve::StopFlag;
 
 /// The bounds every job and client must respect. A job outside them is
 /// refused with INVALID_ARGUMENT naming the field, the limit and the
@@ -113,18 +110,8 @@ pub struct CoordinatorConfig {
     /// Where to serve Prometheus metrics over HTTP (module `metrics`); `None`: nowhere.
     pub metrics: Option<SocketAddr>,
     /// A test hook for the building of jobs' seeded members; `None` in use.
-    pub seeds_fault: Option<SeedsFault>,
-}
-
-/// Test hooks: the coordinator's building of a job's seeded initial members
-/// (greedy, MWT) held or failing on purpose, so tests see the engine go on
-/// meanwhile and the job fail alone, without depending on timing.
-#[derive(Clone, Debug)]
-pub enum SeedsFault {
-    /// Every build waits until `gate` is opened.
-    Hold(Gate),
-    /// Every build panics, as a bug in a baseline would.
-    Panic,
+    #[cfg(feature = "fault-injection")]
+    pub seeds_fault: Option<crate::fault::SeedsFault>,
 }
 
 impl CoordinatorConfig {
@@ -149,88 +136,25 @@ impl CoordinatorConfig {
             tls: None,
             limits: Limits::default(),
             metrics: None,
+            #[cfg(feature = "fault-injection")]
             seeds_fault: None,
         }
     }
 }
 
-/// Test hooks: a worker that misbehaves on purpose at a chosen epoch, so
-/// recovery can be tested without depending on timing.
-#[derive(Clone, Debug)]
-pub enum Fault {
-    /// The worker dies (its stream closes, it does not reconnect) instead of
-    /// reporting the first island epoch numbered `epoch` or later.
-    DieBeforeReporting { epoch: u64 },
-    /// The worker keeps its stream and heartbeats but never reports the first
-    /// island epoch numbered `epoch` or later (once; it behaves afterwards), so
-    /// only the coordinator's epoch deadline can notice.
-    StallOnce { epoch: u64 },
-    /// The worker keeps its stream open but stops its heartbeats and answers
-    /// from the first island epoch numbered `epoch` or later (a hung process)
-    /// until its next connection, so only the heartbeat timeout can notice.
-    GoSilent { epoch: u64 },
-    /// Island epochs numbered `epoch` or later wait, before being reported,
-    /// until `gate` is opened (or the job is dropped): the test decides when
-    /// the job moves on.
-    Hold { epoch: u64, gate: Gate },
-    /// The first island epoch numbered `epoch` or later stops after its
-    /// first generation until `gate` is opened or the epoch is stopped (the
-    /// job dropped): a long epoch that only a stop can end early.
-    HoldMidEpoch { epoch: u64, gate: Gate },
-}
-
-/// A gate for [`Fault::Hold`]: closed until [`Gate::open`].
-#[derive(Clone, Debug, Default)]
-pub struct Gate(Arc<(Mutex<GateState>, Condvar)>);
-
-#[derive(Debug, Default)]
-struct GateState {
-    open: bool,
-    waiting: usize,
-}
-
-impl Gate {
-    pub fn new() -> Self {
-        Gate::default()
-    }
-
-    /// Lets every waiting and future epoch through.
-    pub fn open(&self) {
-        let (m, cv) = &*self.0;
-        if let Ok(mut s) = m.lock() {
-            s.open = true;
+impl CoordinatorConfig {
+    /// What the building of a job's seeded members runs first: the test
+    /// hook `seeds_fault` when one is set (feature `fault-injection`),
+    /// nothing otherwise.
+    pub(crate) fn seeds_hook(&self) -> impl FnOnce() + Send + 'static {
+        #[cfg(feature = "fault-injection")]
+        let fault = self.seeds_fault.clone();
+        move || {
+            #[cfg(feature = "fault-injection")]
+            if let Some(fault) = fault {
+                fault.fire();
+            }
         }
-        cv.notify_all();
-    }
-
-    /// Waits until at least one epoch is held at the gate (false after `timeout`).
-    pub fn wait_held(&self, timeout: Duration) -> bool {
-        let (m, cv) = &*self.0;
-        let Ok(guard) = m.lock() else { return false };
-        cv.wait_timeout_while(guard, timeout, |s| s.waiting == 0 && !s.open)
-            .map(|(s, _)| s.waiting > 0)
-            .unwrap_or(false)
-    }
-
-    /// Whether the gate has been opened.
-    pub fn is_open(&self) -> bool {
-        self.0 .0.lock().is_ok_and(|s| s.open)
-    }
-
-    /// Blocks the calling thread until the gate is open or `stop` is raised
-    /// (looked at every few milliseconds: a flag has no waker).
-    pub(crate) fn pass_until(&self, stop: &StopFlag) {
-        let (m, cv) = &*self.0;
-        let Ok(mut s) = m.lock() else { return };
-        s.waiting += 1;
-        cv.notify_all();
-        while !s.open && !stop.is_raised() {
-            s = match cv.wait_timeout(s, Duration::from_millis(10)) {
-                Ok((s, _)) => s,
-                Err(_) => return,
-            };
-        }
-        s.waiting -= 1;
     }
 }
 
@@ -254,7 +178,9 @@ pub struct WorkerConfig {
     /// Delays between reconnection attempts grow from `reconnect_min` to `reconnect_max`.
     pub reconnect_min: Duration,
     pub reconnect_max: Duration,
-    pub fault: Option<Fault>,
+    /// A test hook: the worker misbehaves on purpose; `None` in use.
+    #[cfg(feature = "fault-injection")]
+    pub fault: Option<crate::fault::Fault>,
     /// Where to serve Prometheus metrics and `/healthz`, `/readyz` over HTTP; `None`: nowhere.
     pub metrics: Option<SocketAddr>,
 }
@@ -279,6 +205,7 @@ impl WorkerConfig {
             max_message_bytes: Limits::default().max_message_bytes,
             reconnect_min: Duration::from_millis(100),
             reconnect_max: Duration::from_secs(5),
+            #[cfg(feature = "fault-injection")]
             fault: None,
             metrics: None,
         }

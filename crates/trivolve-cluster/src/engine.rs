@@ -66,7 +66,7 @@ use trivolve_proto::{
     run_and_initial_from_job_spec, stats_from_proto, stats_to_proto, stop_reason_to_proto,
 };
 
-use crate::config::{CoordinatorConfig, SeedsFault};
+use crate::config::CoordinatorConfig;
 use crate::metrics::CoordinatorMetrics;
 use crate::placement::{crowding, roomiest, Placement};
 use crate::store::{format_job_id, EpochCommit, Finish, JobId, NewJob, Store, StoreError, StoredBest};
@@ -604,10 +604,10 @@ impl Engine {
         if !job.initial.needs_building() {
             return self.launch(job, Vec::new());
         }
-        let (points, list, fault) = (job.points.clone(), job.initial.clone(), self.cfg.seeds_fault.clone());
+        let (points, list, hook) = (job.points.clone(), job.initial.clone(), self.cfg.seeds_hook());
         let commands = self.commands.clone();
         let spawned = std::thread::Builder::new().name("trivolve-seeds".into()).spawn(move || {
-            let members = build_seeds(&points, &list, fault.as_ref());
+            let members = build_seeds(&points, &list, hook);
             // A stopped engine no longer listens; the members are not needed.
             let _ = commands.send(Command::Seeded { id, members });
         });
@@ -1535,18 +1535,11 @@ pub(crate) fn event_is_terminal(ev: &v1::JobEvent) -> bool {
 
 /// Builds a job's seeded members off the engine thread (see the module
 /// docs): `(kind, Mesh)` in list order, or one line saying why not, a panic
-/// included.
-fn build_seeds(
-    points: &PointSet,
-    list: &SeedList,
-    fault: Option<&SeedsFault>,
-) -> Result<Vec<(String, v1::Mesh)>, String> {
+/// included. `before` runs first, inside the panic guard (the test hook of
+/// [`CoordinatorConfig::seeds_hook`]).
+fn build_seeds(points: &PointSet, list: &SeedList, before: impl FnOnce()) -> Result<Vec<(String, v1::Mesh)>, String> {
     let built = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        match fault {
-            Some(SeedsFault::Hold(gate)) => gate.pass_until(&trivolve_evolve::StopFlag::new()),
-            Some(SeedsFault::Panic) => panic!("the seeds fault hook"),
-            None => {}
-        }
+        before();
         island_members(points, list)
     }));
     match built {

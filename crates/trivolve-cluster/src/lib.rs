@@ -46,6 +46,8 @@ pub mod client;
 pub mod config;
 pub mod coordinator;
 mod engine;
+#[cfg(feature = "fault-injection")]
+mod fault;
 pub mod metrics;
 mod placement;
 pub mod store;
@@ -54,9 +56,11 @@ pub mod tls;
 pub mod worker;
 
 pub use client::{check_health, Client};
-pub use config::{CoordinatorConfig, Fault, Gate, Limits, SeedsFault, WorkerConfig};
+pub use config::{CoordinatorConfig, Limits, WorkerConfig};
 pub use coordinator::Coordinator;
 pub use engine::{EpochTimings, Snapshot, WorkerId, WorkerInfo};
+#[cfg(feature = "fault-injection")]
+pub use fault::{Fault, Gate, SeedsFault};
 pub use tls::{Dial, TlsIdentity};
 /// The gRPC status a [`Client`] call fails with.
 pub use tonic::{Code, Status};

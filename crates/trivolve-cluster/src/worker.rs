@@ -48,7 +48,9 @@ use trivolve_proto::{
 };
 
 use crate::auth::AddToken;
-use crate::config::{Fault, WorkerConfig};
+use crate::config::WorkerConfig;
+#[cfg(feature = "fault-injection")]
+use crate::fault::Fault;
 use crate::metrics::{self, WorkerMetrics, WorkerSample};
 use crate::ClusterError;
 
@@ -110,10 +112,12 @@ struct Shared {
     epochs_run: AtomicU64,
     restores: AtomicU64,
     replays: AtomicU64,
-    /// Set by [`Fault::GoSilent`]: no heartbeats, no answers, until the next session.
+    /// Set by the test hook `Fault::GoSilent`: no heartbeats, no answers, until the next session.
     silent: AtomicBool,
     killed: AtomicBool,
     kill: Notify,
+    /// A once-only test hook has fired.
+    #[cfg(feature = "fault-injection")]
     fault_fired: AtomicBool,
     current: Mutex<Option<Arc<Session>>>,
     queue: Mutex<TaskQueue>,
@@ -182,6 +186,7 @@ impl Worker {
             silent: AtomicBool::new(false),
             killed: AtomicBool::new(false),
             kill: Notify::new(),
+            #[cfg(feature = "fault-injection")]
             fault_fired: AtomicBool::new(false),
             current: Mutex::new(None),
             queue: Mutex::new(TaskQueue::default()),
@@ -236,7 +241,7 @@ impl Worker {
         s.map_or(0, |s| s.jobs.lock().map_or(0, |m| m.len()))
     }
 
-    /// Whether the worker has stopped (killed, or dead by a [`Fault`]).
+    /// Whether the worker has stopped (killed, or dead by a test hook).
     pub fn is_dead(&self) -> bool {
         self.shared.killed.load(Ordering::SeqCst)
     }
@@ -611,7 +616,9 @@ fn run_task(
     if shared.killed.load(Ordering::SeqCst) {
         return;
     }
+    #[cfg(feature = "fault-injection")]
     let epoch = epoch_no;
+    #[cfg(feature = "fault-injection")]
     match &shared.cfg.fault {
         Some(Fault::DieBeforeReporting { epoch: at }) if epoch >= *at => {
             if !shared.fault_fired.swap(true, Ordering::SeqCst) {
@@ -733,6 +740,9 @@ fn epoch(
     }
     let before = held.island.best().cost.to_bits();
     let started = Instant::now();
+    #[cfg(not(feature = "fault-injection"))]
+    let result = held.island.evolve_until(current.generations, &immigrants(current)?, emigrants, stop);
+    #[cfg(feature = "fault-injection")]
     let result = match &shared.cfg.fault {
         Some(Fault::HoldMidEpoch { epoch: at, gate })
             if current.epoch >= *at && current.generations > 1 && !shared.fault_fired.swap(true, Ordering::SeqCst) =>
