@@ -89,8 +89,8 @@ pub struct Checkpoint {
 
 impl Checkpoint {
     /// Compact binary form (postcard: varint indices).
-    pub fn to_bytes(&self) -> Vec<u8> {
-        postcard::to_stdvec(self).unwrap_or_default()
+    pub fn to_bytes(&self) -> Result<Vec<u8>, CheckpointError> {
+        postcard::to_stdvec(self).map_err(|e| CheckpointError::Encode(e.to_string()))
     }
 
     pub fn from_bytes(bytes: &[u8]) -> Result<Self, CheckpointError> {
@@ -103,6 +103,8 @@ impl Checkpoint {
 pub enum CheckpointError {
     #[error("checkpoint does not decode: {0}")]
     Decode(String),
+    #[error("checkpoint does not encode: {0}")]
+    Encode(String),
     #[error("checkpoint holds {found} members, the spec says {expected}")]
     PopulationSize { expected: usize, found: usize },
     #[error("checkpoint member {member} is not a triangulation of the job's points: {reason}")]

@@ -74,7 +74,7 @@ fn an_island_restored_from_a_checkpoint_continues_bit_identically() {
     let spec = EvolveSpec::default();
     let mut straight = Island::new(&ps, problem(), spec.clone(), 9, 1);
     straight.evolve(10, &[], 2);
-    let bytes = straight.checkpoint().to_bytes();
+    let bytes = straight.checkpoint().to_bytes().unwrap();
     let end = straight.evolve(10, &[], 2);
 
     let cp = Checkpoint::from_bytes(&bytes).unwrap();

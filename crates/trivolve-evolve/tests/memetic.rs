@@ -70,7 +70,7 @@ fn a_memetic_island_restored_from_a_checkpoint_continues_bit_identically() {
         let problem = eval(&ps, text);
         let mut straight = Island::new(&ps, problem.clone(), spec.clone(), 9, 1);
         straight.evolve(4, &[], 2);
-        let bytes = straight.checkpoint().to_bytes();
+        let bytes = straight.checkpoint().to_bytes().unwrap();
         let end = straight.evolve(4, &[], 2);
         let cp = Checkpoint::from_bytes(&bytes).unwrap();
         let mut resumed = Island::restore(&ps, problem, spec, &cp).unwrap();
