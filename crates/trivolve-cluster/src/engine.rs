@@ -594,7 +594,7 @@ impl Engine {
     /// members are built (see the module docs).
     fn start(&mut self, id: JobId) -> Result<(), StoreError> {
         let Some(row) = self.store.job(id)? else { return Ok(()) };
-        let job = match self.load_job(&row, None) {
+        let job = match self.load_job(&row) {
             Ok(job) => job,
             Err(reason) => {
                 let seq = self.store.last_event(id)? + 1;
@@ -648,17 +648,14 @@ impl Engine {
         Ok(())
     }
 
-    /// Rebuilds a job from its row (and, when resuming, its stored epoch state).
-    fn load_job(&self, row: &crate::store::JobRow, driver: Option<&[u8]>) -> Result<Job, String> {
+    /// Rebuilds a job from its row, before its first epoch.
+    fn load_job(&self, row: &crate::store::JobRow) -> Result<Job, String> {
         let wire_spec = v1::JobSpec::decode(row.spec.as_slice()).map_err(|e| format!("stored spec: {e}"))?;
         let (spec, initial) = run_and_initial_from_job_spec(&wire_spec).map_err(|e| format!("stored spec: {e}"))?;
         let points = self.store.points(row.id).map_err(|e| e.to_string())?;
         let points =
             PointSet::with_policy(points, DuplicatePolicy::Refuse).map_err(|e| format!("stored points: {e}"))?.points;
-        let driver = match driver {
-            Some(bytes) => postcard::from_bytes(bytes).map_err(|e| format!("stored epoch driver: {e}"))?,
-            None => EpochDriver::new(spec.archipelago.clone(), spec.termination.clone(), spec.seed),
-        };
+        let driver = EpochDriver::new(spec.archipelago.clone(), spec.termination.clone(), spec.seed);
         let k = spec.archipelago.islands;
         Ok(Job {
             id: row.id,
@@ -701,11 +698,16 @@ impl Engine {
     }
 
     fn resume_running(&self, row: &crate::store::JobRow) -> Result<Result<Job, String>, StoreError> {
-        let driver = self.store.driver(row.id)?;
-        let mut job = match self.load_job(row, driver.as_deref()) {
+        let mut job = match self.load_job(row) {
             Ok(j) => j,
             Err(e) => return Ok(Err(e)),
         };
+        match self.store.driver(row.id, &job.spec) {
+            Ok(Some(driver)) => job.driver = driver,
+            Ok(None) => {}
+            Err(StoreError::Envelope(e)) => return Ok(Err(e.to_string())),
+            Err(e) => return Err(e),
+        }
         let e = job.epoch();
         for (k, (kind, bytes)) in self.store.seeds(row.id)?.into_iter().enumerate() {
             // Checked as when they were built: a damaged row fails the job, not a worker.
@@ -1364,8 +1366,7 @@ impl Engine {
             epoch: job.driver.epoch(),
             generation: job.driver.generation(),
             best_cost: job.driver.best_cost(),
-            driver: postcard::to_stdvec(&job.driver)
-                .map_err(|e| StoreError::Corrupt(format!("cannot encode the epoch driver: {e}")))?,
+            driver: job.driver.clone(),
             run_ms: job.elapsed().as_millis() as u64,
             checkpoints: new_checkpoints
                 .iter()

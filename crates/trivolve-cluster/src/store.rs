@@ -17,7 +17,10 @@
 //!
 //! Everything an epoch changes is written in one transaction, so the store
 //! always holds the state after some whole number of epochs. Blobs are the
-//! protocol's own messages (exact doubles), except the driver (postcard).
+//! protocol's own messages (exact doubles), the points and the driver, each
+//! in a versioned envelope ([`envelope`]: magic, kind, encoding version):
+//! callers hand in and get back the bare messages, the store seals and
+//! opens them, and the driver is stored in the store's own format.
 //!
 //! Only the coordinator's engine writes (one connection); readers open their
 //! own connection and see committed states only (WAL).
@@ -37,14 +40,29 @@
 //! Version 2 added `jobs.owner`, the name of the client token that
 //! submitted the job (`''` for jobs of a version-1 store and without tokens).
 //! Version 3 added the table `seeds` (empty for the jobs of older stores,
-//! which seeded Delaunay alone, built by each island).
+//! which seeded Delaunay alone, built by each island). Version 4 put every
+//! blob in its envelope (the migration marks each blob of an older store
+//! with the version it was written in: 1 for all, the driver's being the
+//! postcard of the whole `EpochDriver`).
+//!
+//! A store written by a newer trivolve is refused, nothing changed, with
+//! [`StoreError::Newer`]: a `user_version` above [`SCHEMA_VERSION`], or any
+//! blob whose encoding version is above what this build writes (every
+//! blob's header is checked when the store opens, so such a store never
+//! gets as far as failing a job it cannot read).
 
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use rusqlite::{params, Connection, OptionalExtension, Row};
+use trivolve_evolve::{EpochDriver, RunSpec};
 use trivolve_geom::Point;
 use trivolve_proto::v1::JobState;
+
+pub mod envelope;
+
+use envelope::{seal, unseal};
+pub use envelope::{BlobKind, EnvelopeError};
 
 /// A job's number in the store; shown as `job-<n>`.
 pub type JobId = i64;
@@ -75,6 +93,24 @@ pub enum StoreError {
         path.display()
     )]
     Damaged { path: PathBuf, why: String },
+    /// A stored blob cannot be read (see [`envelope`]).
+    #[error("job store: {0}")]
+    Envelope(#[from] EnvelopeError),
+    /// The store was written by a newer trivolve; it is left as it is.
+    #[error(
+        "{}: {found}; this data directory was written by a newer trivolve: run that release (or a newer one) on it",
+        path.display()
+    )]
+    Newer { path: PathBuf, found: NewerPart },
+}
+
+/// What a newer trivolve wrote.
+#[derive(Debug, thiserror::Error)]
+pub enum NewerPart {
+    #[error("schema version {found} is newer than this build's {SCHEMA_VERSION}")]
+    Schema { found: i64 },
+    #[error(transparent)]
+    Blob(EnvelopeError),
 }
 
 impl StoreError {
@@ -151,7 +187,7 @@ pub struct EpochCommit {
     pub epoch: u64,
     pub generation: u64,
     pub best_cost: f64,
-    pub driver: Vec<u8>,
+    pub driver: EpochDriver,
     pub run_ms: u64,
     /// `(island, epochs finished when taken, IslandCheckpoint)`: replaces the
     /// island's checkpoint and drops the inputs it makes unnecessary.
@@ -245,21 +281,90 @@ CREATE TABLE IF NOT EXISTS results (
 pub const MAX_STATS_PER_JOB: u64 = 1_000_000;
 
 /// The schema this build reads and writes (`PRAGMA user_version`).
-pub const SCHEMA_VERSION: i64 = 3;
+pub const SCHEMA_VERSION: i64 = 4;
 
-/// `(version, SQL)`: what turns a store of `version - 1` into `version`.
+/// One migration step.
+enum Step {
+    Sql(&'static str),
+    /// A rewrite SQL cannot say (blobs are rewritten in Rust, byte-exact).
+    Rust(fn(&rusqlite::Transaction<'_>) -> Result<(), StoreError>),
+}
+
+/// `(version, step)`: what turns a store of `version - 1` into `version`.
 /// A store created by this build already has every column; each step
 /// applies only to a store whose `user_version` is below its version.
-const MIGRATIONS: &[(i64, &str)] = &[
-    (2, "ALTER TABLE jobs ADD COLUMN owner TEXT NOT NULL DEFAULT ''"),
+const MIGRATIONS: &[(i64, Step)] = &[
+    (2, Step::Sql("ALTER TABLE jobs ADD COLUMN owner TEXT NOT NULL DEFAULT ''")),
     // `Store::open` creates the table already (CREATE TABLE IF NOT EXISTS);
     // the step says when it came.
     (
         3,
-        "CREATE TABLE IF NOT EXISTS seeds (job_id INTEGER NOT NULL REFERENCES jobs (id), member INTEGER NOT NULL, \
-         kind TEXT NOT NULL, mesh BLOB NOT NULL, PRIMARY KEY (job_id, member))",
+        Step::Sql(
+            "CREATE TABLE IF NOT EXISTS seeds (job_id INTEGER NOT NULL REFERENCES jobs (id), member INTEGER NOT NULL, \
+             kind TEXT NOT NULL, mesh BLOB NOT NULL, PRIMARY KEY (job_id, member))",
+        ),
     ),
+    (4, Step::Rust(envelope_every_blob)),
 ];
+
+/// `(table, its job id column, blob column, kind)`: every blob the store keeps.
+const BLOB_COLUMNS: &[(&str, &str, &str, BlobKind)] = &[
+    ("jobs", "id", "spec", BlobKind::Spec),
+    ("jobs", "id", "driver", BlobKind::Driver),
+    ("points", "job_id", "xy", BlobKind::Points),
+    ("checkpoints", "job_id", "data", BlobKind::Checkpoint),
+    ("inputs", "job_id", "data", BlobKind::Input),
+    ("island_best", "job_id", "member", BlobKind::Member),
+    ("events", "job_id", "data", BlobKind::Event),
+    ("stats", "job_id", "data", BlobKind::Stats),
+    ("seeds", "job_id", "mesh", BlobKind::Mesh),
+    ("results", "job_id", "member", BlobKind::Member),
+];
+
+/// Version 4: every blob of a version-3 store, in its envelope marked
+/// version 1 (what each kind's encoding was until then).
+fn envelope_every_blob(tx: &rusqlite::Transaction<'_>) -> Result<(), StoreError> {
+    for &(table, _, column, kind) in BLOB_COLUMNS {
+        let rowids: Vec<i64> = tx
+            .prepare(&format!("SELECT rowid FROM {table} WHERE {column} IS NOT NULL"))?
+            .query_map([], |r| r.get(0))?
+            .collect::<Result<_, _>>()?;
+        let mut read = tx.prepare(&format!("SELECT {column} FROM {table} WHERE rowid = ?1"))?;
+        let mut write = tx.prepare(&format!("UPDATE {table} SET {column} = ?2 WHERE rowid = ?1"))?;
+        for rowid in rowids {
+            let blob: Vec<u8> = read.query_row(params![rowid], |r| r.get(0))?;
+            write.execute(params![rowid, envelope::seal_version(kind, 1, &blob)])?;
+        }
+    }
+    Ok(())
+}
+
+/// Every blob's header is one this build reads: the first that is not,
+/// as [`StoreError::Newer`] (a newer trivolve wrote it) or
+/// [`StoreError::Damaged`].
+fn check_blob_headers(conn: &Connection, db: &Path) -> Result<(), StoreError> {
+    for &(table, job_column, column, kind) in BLOB_COLUMNS {
+        let mut st = conn.prepare(&format!(
+            "SELECT {job_column}, substr({column}, 1, {len}) AS h FROM {table} WHERE {column} IS NOT NULL \
+             GROUP BY h ORDER BY h",
+            len = envelope::HEADER_LEN
+        ))?;
+        let headers = st.query_map([], |r| Ok((r.get::<_, JobId>(0)?, r.get::<_, Vec<u8>>(1)?)))?;
+        for row in headers {
+            let (job, header) = row?;
+            match envelope::open(kind, job, &header) {
+                Ok(_) => {}
+                Err(e) if e.is_newer() => {
+                    return Err(StoreError::Newer { path: db.to_path_buf(), found: NewerPart::Blob(e) })
+                }
+                Err(e) => {
+                    return Err(StoreError::Damaged { path: db.to_path_buf(), why: format!("{table}.{column}: {e}") })
+                }
+            }
+        }
+    }
+    Ok(())
+}
 
 /// The marker file that says the data directory holds a job store.
 pub const MARKER_FILE: &str = "trivolve.store";
@@ -275,7 +380,8 @@ pub fn database_path(dir: &Path) -> PathBuf {
 }
 
 fn encode_points(points: &[Point]) -> Vec<u8> {
-    points.iter().flat_map(|p| p.x.to_le_bytes().into_iter().chain(p.y.to_le_bytes())).collect()
+    let xy: Vec<u8> = points.iter().flat_map(|p| p.x.to_le_bytes().into_iter().chain(p.y.to_le_bytes())).collect();
+    seal(BlobKind::Points, &xy)
 }
 
 fn decode_points(bytes: &[u8]) -> Result<Vec<Point>, StoreError> {
@@ -320,6 +426,17 @@ fn job_row(r: &Row<'_>) -> Result<JobRow, rusqlite::Error> {
     })
 }
 
+/// The row with its spec out of the envelope.
+fn opened(mut row: JobRow) -> Result<JobRow, StoreError> {
+    row.spec = unseal(BlobKind::Spec, row.id, std::mem::take(&mut row.spec))?;
+    Ok(row)
+}
+
+fn opened_best(id: JobId, mut b: StoredBest) -> Result<StoredBest, StoreError> {
+    b.member = unseal(BlobKind::Member, id, std::mem::take(&mut b.member))?;
+    Ok(b)
+}
+
 fn is_terminal(s: JobState) -> bool {
     matches!(s, JobState::Succeeded | JobState::Failed | JobState::Cancelled)
 }
@@ -334,9 +451,12 @@ impl Store {
         let db = database_path(dir);
         let marker = dir.join(MARKER_FILE);
         let damaged = |why: String| StoreError::Damaged { path: db.clone(), why };
-        let problem = match Self::check(dir) {
-            Ok(store) => return store.stamp(&marker),
-            Err(e) => e,
+        // Damage can be set aside (--reset-store); a newer store cannot: it
+        // is another release's, not broken.
+        let problem = match Self::check(dir).and_then(|store| store.stamp(&db, &marker)) {
+            Ok(store) => return Ok(store),
+            Err(StoreError::Damaged { why, .. }) => why,
+            Err(e) => return Err(e),
         };
         if !reset {
             return Err(damaged(problem));
@@ -350,21 +470,27 @@ impl Store {
             }
         }
         let _ = std::fs::remove_file(&marker);
-        Self::open(dir)?.stamp(&marker)
+        Self::open(dir)?.stamp(&db, &marker)
     }
 
-    /// Why the store in `dir` cannot be used as it is, if it cannot.
-    fn check(dir: &Path) -> Result<Store, String> {
+    /// The store in `dir`, or why it cannot be used as it is
+    /// ([`StoreError::Damaged`], [`StoreError::Newer`]).
+    fn check(dir: &Path) -> Result<Store, StoreError> {
         let db = database_path(dir);
+        let damaged = |why: String| StoreError::Damaged { path: db.clone(), why };
         let size = std::fs::metadata(&db).map(|m| m.len()).ok();
         let marked = dir.join(MARKER_FILE).exists();
         match size {
-            None if marked => return Err("the database is missing, yet this data directory held a job store".into()),
-            Some(0) if marked => return Err("the database is empty, yet this data directory held a job store".into()),
-            None | Some(0) => return Self::open(dir).map_err(|e| e.to_string()),
+            None if marked => {
+                return Err(damaged("the database is missing, yet this data directory held a job store".into()))
+            }
+            Some(0) if marked => {
+                return Err(damaged("the database is empty, yet this data directory held a job store".into()))
+            }
+            None | Some(0) => return Self::open(dir).map_err(|e| damaged(e.to_string())),
             Some(_) => {}
         }
-        let conn = Connection::open(&db).map_err(|e| e.to_string())?;
+        let conn = Connection::open(&db).map_err(|e| damaged(e.to_string()))?;
         let check: Result<Vec<String>, rusqlite::Error> = conn
             .prepare("PRAGMA quick_check")
             .and_then(|mut st| st.query_map([], |r| r.get::<_, String>(0))?.collect());
@@ -372,20 +498,23 @@ impl Store {
             Ok(rows) if rows.len() == 1 && rows[0] == "ok" => {}
             Ok(rows) => {
                 let first: String = rows.first().map_or("", String::as_str).chars().take(200).collect();
-                return Err(format!("the integrity check failed ({} problems, first: {first})", rows.len()));
+                return Err(damaged(format!("the integrity check failed ({} problems, first: {first})", rows.len())));
             }
-            Err(e) => return Err(format!("the integrity check failed: {e}")),
+            Err(e) => return Err(damaged(format!("the integrity check failed: {e}"))),
         }
-        let version: i64 = conn.pragma_query_value(None, "user_version", |r| r.get(0)).map_err(|e| e.to_string())?;
+        let version: i64 =
+            conn.pragma_query_value(None, "user_version", |r| r.get(0)).map_err(|e| damaged(e.to_string()))?;
         if version > SCHEMA_VERSION {
-            return Err(format!("schema version {version} is newer than this build's {SCHEMA_VERSION}"));
+            return Err(StoreError::Newer { path: db, found: NewerPart::Schema { found: version } });
         }
         drop(conn);
-        Self::open(dir).map_err(|e| e.to_string())
+        Self::open(dir).map_err(|e| damaged(e.to_string()))
     }
 
-    /// Migrates the schema to [`SCHEMA_VERSION`], writes the version and the marker.
-    fn stamp(mut self, marker: &Path) -> Result<Store, StoreError> {
+    /// Migrates the schema to [`SCHEMA_VERSION`], checks every blob's
+    /// header (before committing: a refused store is left as it was), writes
+    /// the version and the marker.
+    fn stamp(mut self, db: &Path, marker: &Path) -> Result<Store, StoreError> {
         let version: i64 = self.conn.pragma_query_value(None, "user_version", |r| r.get(0))?;
         let tx = self.conn.transaction()?;
         // Version 0: a store just created from SCHEMA (it has the newest
@@ -395,10 +524,14 @@ impl Store {
             0 => 1,
             v => v,
         };
-        for &(to, sql) in MIGRATIONS.iter().filter(|(to, _)| *to > version) {
-            tx.execute_batch(sql)?;
+        for (to, step) in MIGRATIONS.iter().filter(|(to, _)| *to > version) {
+            match step {
+                Step::Sql(sql) => tx.execute_batch(sql)?,
+                Step::Rust(f) => f(&tx)?,
+            }
             tracing::info!(to, "job store schema migrated");
         }
+        check_blob_headers(&tx, db)?;
         tx.pragma_update(None, "user_version", SCHEMA_VERSION)?;
         tx.commit()?;
         if !marker.exists() {
@@ -444,7 +577,7 @@ impl Store {
             params![
                 job.name,
                 JobState::Queued as i32,
-                job.spec,
+                seal(BlobKind::Spec, &job.spec),
                 job.points.len() as i64,
                 job.islands,
                 job.total_generations as i64,
@@ -454,7 +587,10 @@ impl Store {
         )?;
         let id = tx.last_insert_rowid();
         tx.execute("INSERT INTO points (job_id, xy) VALUES (?1, ?2)", params![id, encode_points(&job.points)])?;
-        tx.execute("INSERT INTO events (job_id, seq, data) VALUES (?1, 1, ?2)", params![id, first_event(id)])?;
+        tx.execute(
+            "INSERT INTO events (job_id, seq, data) VALUES (?1, 1, ?2)",
+            params![id, seal(BlobKind::Event, &first_event(id))],
+        )?;
         tx.commit()?;
         Ok(id)
     }
@@ -479,7 +615,7 @@ impl Store {
             let mut ins =
                 tx.prepare_cached("INSERT INTO seeds (job_id, member, kind, mesh) VALUES (?1, ?2, ?3, ?4)")?;
             for (member, (kind, mesh)) in seeds.iter().enumerate() {
-                ins.execute(params![id, member as i64, kind, mesh])?;
+                ins.execute(params![id, member as i64, kind, seal(BlobKind::Mesh, mesh)])?;
             }
         }
         {
@@ -487,10 +623,13 @@ impl Store {
                 "INSERT OR REPLACE INTO inputs (job_id, island, epoch, data) VALUES (?1, ?2, ?3, ?4)",
             )?;
             for (island, epoch, data) in inputs {
-                ins.execute(params![id, island, *epoch as i64, data])?;
+                ins.execute(params![id, island, *epoch as i64, seal(BlobKind::Input, data)])?;
             }
         }
-        tx.execute("INSERT INTO events (job_id, seq, data) VALUES (?1, ?2, ?3)", params![id, event.0 as i64, event.1])?;
+        tx.execute(
+            "INSERT INTO events (job_id, seq, data) VALUES (?1, ?2, ?3)",
+            params![id, event.0 as i64, seal(BlobKind::Event, &event.1)],
+        )?;
         tx.commit()?;
         Ok(())
     }
@@ -500,7 +639,14 @@ impl Store {
         let tx = self.conn.transaction()?;
         tx.execute(
             "UPDATE jobs SET epoch = ?2, generation = ?3, best_cost = ?4, driver = ?5, run_ms = ?6 WHERE id = ?1",
-            params![c.job, c.epoch as i64, c.generation as i64, c.best_cost, c.driver, c.run_ms as i64],
+            params![
+                c.job,
+                c.epoch as i64,
+                c.generation as i64,
+                c.best_cost,
+                envelope::seal_driver(&c.driver),
+                c.run_ms as i64
+            ],
         )?;
         {
             let mut cp = tx.prepare_cached(
@@ -508,29 +654,29 @@ impl Store {
             )?;
             let mut prune = tx.prepare_cached("DELETE FROM inputs WHERE job_id = ?1 AND island = ?2 AND epoch < ?3")?;
             for (island, epoch, data) in &c.checkpoints {
-                cp.execute(params![c.job, island, *epoch as i64, data])?;
+                cp.execute(params![c.job, island, *epoch as i64, seal(BlobKind::Checkpoint, data)])?;
                 prune.execute(params![c.job, island, *epoch as i64])?;
             }
             let mut ins = tx.prepare_cached(
                 "INSERT OR REPLACE INTO inputs (job_id, island, epoch, data) VALUES (?1, ?2, ?3, ?4)",
             )?;
             for (island, epoch, data) in &c.inputs {
-                ins.execute(params![c.job, island, *epoch as i64, data])?;
+                ins.execute(params![c.job, island, *epoch as i64, seal(BlobKind::Input, data)])?;
             }
             let mut best = tx.prepare_cached(
                 "INSERT OR REPLACE INTO island_best (job_id, island, cost, member) VALUES (?1, ?2, ?3, ?4)",
             )?;
             for b in &c.bests {
-                best.execute(params![c.job, b.island, b.cost, b.member])?;
+                best.execute(params![c.job, b.island, b.cost, seal(BlobKind::Member, &b.member)])?;
             }
             let mut ev = tx.prepare_cached("INSERT INTO events (job_id, seq, data) VALUES (?1, ?2, ?3)")?;
             for (seq, data) in &c.events {
-                ev.execute(params![c.job, *seq as i64, data])?;
+                ev.execute(params![c.job, *seq as i64, seal(BlobKind::Event, data)])?;
             }
             let mut st = tx
                 .prepare_cached("INSERT OR REPLACE INTO stats (job_id, island, epoch, data) VALUES (?1, ?2, ?3, ?4)")?;
             for (island, epoch, data) in &c.stats {
-                st.execute(params![c.job, island, *epoch as i64, data])?;
+                st.execute(params![c.job, island, *epoch as i64, seal(BlobKind::Stats, data)])?;
             }
         }
         if let Some(f) = &c.finish {
@@ -573,13 +719,20 @@ impl Store {
         let mut st =
             self.conn.prepare_cached("SELECT island, data FROM stats WHERE job_id = ?1 ORDER BY island, epoch")?;
         let rows = st.query_map(params![id], |r| Ok((r.get(0)?, r.get(1)?)))?;
-        Ok(rows.collect::<Result<_, _>>()?)
+        let rows: Vec<(u32, Vec<u8>)> = rows.collect::<Result<_, _>>()?;
+        Ok(rows
+            .into_iter()
+            .map(|(i, b)| Ok((i, unseal(BlobKind::Stats, id, b)?)))
+            .collect::<Result<_, EnvelopeError>>()?)
     }
 
     /// Ends a job outside an epoch commit (cancelled, failed) with its event.
     pub fn finish_job(&mut self, id: JobId, f: &Finish, now_ms: i64, event: (u64, Vec<u8>)) -> Result<(), StoreError> {
         let tx = self.conn.transaction()?;
-        tx.execute("INSERT INTO events (job_id, seq, data) VALUES (?1, ?2, ?3)", params![id, event.0 as i64, event.1])?;
+        tx.execute(
+            "INSERT INTO events (job_id, seq, data) VALUES (?1, ?2, ?3)",
+            params![id, event.0 as i64, seal(BlobKind::Event, &event.1)],
+        )?;
         finish(&tx, id, f, now_ms)?;
         tx.commit()?;
         Ok(())
@@ -587,7 +740,7 @@ impl Store {
 
     pub fn job(&self, id: JobId) -> Result<Option<JobRow>, StoreError> {
         let sql = format!("SELECT {JOB_COLUMNS} FROM jobs WHERE id = ?1");
-        Ok(self.conn.query_row(&sql, params![id], job_row).optional()?)
+        self.conn.query_row(&sql, params![id], job_row).optional()?.map(opened).transpose()
     }
 
     /// Jobs with ids below `before` (all when `None`), newest first, at most
@@ -608,7 +761,7 @@ impl Store {
             params![before.unwrap_or(i64::MAX), state.map_or(0, |s| s as i32), limit as i64, owner],
             job_row,
         )?;
-        Ok(rows.collect::<Result<Vec<_>, _>>()?)
+        rows.map(|r| opened(r?)).collect()
     }
 
     /// Queued and running jobs, oldest first.
@@ -616,25 +769,32 @@ impl Store {
         let sql = format!("SELECT {JOB_COLUMNS} FROM jobs WHERE state IN (?1, ?2) ORDER BY id");
         let mut stmt = self.conn.prepare(&sql)?;
         let rows = stmt.query_map(params![JobState::Queued as i32, JobState::Running as i32], job_row)?;
-        Ok(rows.collect::<Result<Vec<_>, _>>()?)
+        rows.map(|r| opened(r?)).collect()
     }
 
     pub fn points(&self, id: JobId) -> Result<Vec<Point>, StoreError> {
         let blob: Vec<u8> =
             self.conn.query_row("SELECT xy FROM points WHERE job_id = ?1", params![id], |r| r.get(0))?;
-        decode_points(&blob)
+        decode_points(&unseal(BlobKind::Points, id, blob)?)
     }
 
     /// The seeded initial members of a running job (`(kind, Mesh)`), in order.
     pub fn seeds(&self, id: JobId) -> Result<Vec<(String, Vec<u8>)>, StoreError> {
         let mut stmt = self.conn.prepare_cached("SELECT kind, mesh FROM seeds WHERE job_id = ?1 ORDER BY member")?;
         let rows = stmt.query_map(params![id], |r| Ok((r.get(0)?, r.get(1)?)))?;
-        Ok(rows.collect::<Result<Vec<_>, _>>()?)
+        let rows: Vec<(String, Vec<u8>)> = rows.collect::<Result<_, _>>()?;
+        Ok(rows
+            .into_iter()
+            .map(|(k, b)| Ok((k, unseal(BlobKind::Mesh, id, b)?)))
+            .collect::<Result<_, EnvelopeError>>()?)
     }
 
-    /// The driver after the job's last finished epoch (`None` before the first).
-    pub fn driver(&self, id: JobId) -> Result<Option<Vec<u8>>, StoreError> {
-        Ok(self.conn.query_row("SELECT driver FROM jobs WHERE id = ?1", params![id], |r| r.get(0))?)
+    /// The driver after the job's last finished epoch (`None` before the
+    /// first), rebuilt with the job's `spec`.
+    pub fn driver(&self, id: JobId, spec: &RunSpec) -> Result<Option<EpochDriver>, StoreError> {
+        let blob: Option<Vec<u8>> =
+            self.conn.query_row("SELECT driver FROM jobs WHERE id = ?1", params![id], |r| r.get(0))?;
+        Ok(blob.map(|b| envelope::open_driver(id, &b, spec)).transpose()?)
     }
 
     /// `(island, epochs finished when taken)` of every stored checkpoint.
@@ -646,14 +806,15 @@ impl Store {
 
     /// The island's checkpoint and the epochs finished when it was taken.
     pub fn checkpoint(&self, id: JobId, island: u32) -> Result<Option<(u64, Vec<u8>)>, StoreError> {
-        Ok(self
+        let row: Option<(u64, Vec<u8>)> = self
             .conn
             .query_row(
                 "SELECT epoch, data FROM checkpoints WHERE job_id = ?1 AND island = ?2",
                 params![id, island],
                 |r| Ok((r.get::<_, i64>(0)? as u64, r.get(1)?)),
             )
-            .optional()?)
+            .optional()?;
+        Ok(row.map(|(e, b)| Ok::<_, EnvelopeError>((e, unseal(BlobKind::Checkpoint, id, b)?))).transpose()?)
     }
 
     /// The island's inputs for epochs `from..=to`, in order; an error if one is missing.
@@ -671,7 +832,7 @@ impl Store {
                 format_job_id(id)
             )));
         }
-        Ok(rows.into_iter().map(|(_, d)| d).collect())
+        Ok(rows.into_iter().map(|(_, d)| unseal(BlobKind::Input, id, d)).collect::<Result<_, _>>()?)
     }
 
     /// Every island's best so far, by island.
@@ -681,17 +842,18 @@ impl Store {
             .prepare_cached("SELECT island, cost, member FROM island_best WHERE job_id = ?1 ORDER BY island")?;
         let rows =
             stmt.query_map(params![id], |r| Ok(StoredBest { island: r.get(0)?, cost: r.get(1)?, member: r.get(2)? }))?;
-        Ok(rows.collect::<Result<Vec<_>, _>>()?)
+        rows.map(|b| opened_best(id, b?)).collect()
     }
 
     /// The final result of a succeeded job.
     pub fn result(&self, id: JobId) -> Result<Option<StoredBest>, StoreError> {
-        Ok(self
-            .conn
+        self.conn
             .query_row("SELECT island, cost, member FROM results WHERE job_id = ?1", params![id], |r| {
                 Ok(StoredBest { island: r.get(0)?, cost: r.get(1)?, member: r.get(2)? })
             })
-            .optional()?)
+            .optional()?
+            .map(|b| opened_best(id, b))
+            .transpose()
     }
 
     /// Up to `limit` events after `seq`, in order.
@@ -701,7 +863,11 @@ impl Store {
             .prepare_cached("SELECT seq, data FROM events WHERE job_id = ?1 AND seq > ?2 ORDER BY seq LIMIT ?3")?;
         let rows =
             stmt.query_map(params![id, seq as i64, limit as i64], |r| Ok((r.get::<_, i64>(0)? as u64, r.get(1)?)))?;
-        Ok(rows.collect::<Result<Vec<_>, _>>()?)
+        let rows: Vec<(u64, Vec<u8>)> = rows.collect::<Result<_, _>>()?;
+        Ok(rows
+            .into_iter()
+            .map(|(q, b)| Ok((q, unseal(BlobKind::Event, id, b)?)))
+            .collect::<Result<_, EnvelopeError>>()?)
     }
 
     pub fn last_event(&self, id: JobId) -> Result<u64, StoreError> {
@@ -757,7 +923,7 @@ fn finish(tx: &rusqlite::Transaction<'_>, id: JobId, f: &Finish, now_ms: i64) ->
     if let Some(r) = &f.result {
         tx.execute(
             "INSERT INTO results (job_id, island, cost, member) VALUES (?1, ?2, ?3, ?4)",
-            params![id, r.island, r.cost, r.member],
+            params![id, r.island, r.cost, seal(BlobKind::Member, &r.member)],
         )?;
     }
     // What only a running job needs.
@@ -771,6 +937,25 @@ fn finish(tx: &rusqlite::Transaction<'_>, id: JobId, f: &Finish, now_ms: i64) ->
 #[cfg(test)]
 mod tests {
     use super::*;
+    use trivolve_criteria::Objective;
+    use trivolve_evolve::{ArchipelagoSpec, EvolveSpec, Termination};
+
+    fn run_spec() -> RunSpec {
+        RunSpec {
+            objective: Objective::parse("mw").unwrap(),
+            evolve: EvolveSpec::default(),
+            archipelago: ArchipelagoSpec::default(),
+            termination: Termination::generations(40),
+            seed: 3,
+        }
+    }
+
+    /// `run_spec()`'s driver after `epochs` epochs of 5 generations.
+    fn driver(epochs: u64) -> EpochDriver {
+        let s = run_spec();
+        let history = (0..epochs * 5).map(|g| 1.0 / (g + 1) as f64).collect();
+        EpochDriver::resume(s.archipelago, s.termination, s.seed, epochs, history)
+    }
 
     /// A store in `dir` holding three jobs of 2,000 points, closed (its WAL
     /// folded into the database file).
@@ -832,7 +1017,103 @@ mod tests {
         assert_eq!(v, SCHEMA_VERSION);
         s.conn.pragma_update(None, "user_version", SCHEMA_VERSION + 1).unwrap();
         drop(s);
-        damaged(Store::open_checked(dir.path(), false, 0).err().expect("refused"), "newer");
+        let bytes = std::fs::read(database_path(dir.path())).unwrap();
+        // Refused even with --reset-store: it is another release's store, not a damaged one.
+        for reset in [false, true] {
+            let e = Store::open_checked(dir.path(), reset, 0).err().expect("refused");
+            let msg = e.to_string();
+            assert!(matches!(e, StoreError::Newer { found: NewerPart::Schema { found: 5 }, .. }), "{msg}");
+            assert!(msg.contains("trivolve.db: schema version 5 is newer than this build's 4"), "{msg}");
+            assert!(msg.contains("written by a newer trivolve") && !msg.contains('\n'), "{msg}");
+        }
+        assert_eq!(std::fs::read(database_path(dir.path())).unwrap(), bytes, "left as it was");
+    }
+
+    #[test]
+    fn a_store_holding_a_blob_of_a_newer_encoding_version_is_refused_naming_it() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut s = Store::open_checked(dir.path(), false, 0).unwrap();
+        let id = s.insert_job(&job(3), 0, |_| vec![]).unwrap();
+        s.start_job(id, 1, &[], &[(0, 0, vec![1])], (2, vec![])).unwrap();
+        s.conn
+            .execute(
+                "UPDATE inputs SET data = ?2 WHERE job_id = ?1",
+                params![id, envelope::seal_version(BlobKind::Input, 9, &[1])],
+            )
+            .unwrap();
+        drop(s);
+        let e = Store::open_checked(dir.path(), true, 0).err().expect("refused");
+        let msg = e.to_string();
+        assert!(matches!(&e, StoreError::Newer { found: NewerPart::Blob(b), .. } if b.is_newer()), "{msg}");
+        assert!(
+            msg.contains(
+                "trivolve.db: job-1: the stored epoch input is in encoding version 9, newer than this build's 1"
+            ),
+            "{msg}"
+        );
+        assert!(!dir.path().join("trivolve.db.reset-0").exists(), "not set aside");
+    }
+
+    #[test]
+    fn a_blob_without_its_envelope_is_damage() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut s = Store::open_checked(dir.path(), false, 0).unwrap();
+        let id = s.insert_job(&job(3), 0, |_| vec![5]).unwrap();
+        s.conn.execute("UPDATE events SET data = x'0805' WHERE job_id = ?1", params![id]).unwrap();
+        drop(s);
+        damaged(
+            Store::open_checked(dir.path(), false, 0).err().expect("refused"),
+            "events.data: job-1: the stored job event has no version header",
+        );
+    }
+
+    #[test]
+    fn a_version_3_store_is_migrated_every_blob_reads_back_bare_and_its_driver_resumes() {
+        let dir = tempfile::tempdir().unwrap();
+        let legacy = envelope::tests::unhex(envelope::tests::LEGACY_DRIVER);
+        {
+            // A version-3 store: today's tables, every blob bare.
+            let conn = Connection::open(database_path(dir.path())).unwrap();
+            conn.execute_batch(SCHEMA).unwrap();
+            conn.execute(
+                "INSERT INTO jobs (name, state, spec, points, islands, total_generations, created_ms, driver)
+                 VALUES ('old', 2, x'0a01', 1, 3, 40, 0, ?1)",
+                params![legacy],
+            )
+            .unwrap();
+            let xy: Vec<u8> = [0.5f64, -1.25].iter().flat_map(|v| v.to_le_bytes()).collect();
+            conn.execute("INSERT INTO points (job_id, xy) VALUES (1, ?1)", params![xy]).unwrap();
+            for (table, cols) in [
+                ("checkpoints", "(job_id, island, epoch, data) VALUES (1, 0, 2, x'c0')"),
+                ("inputs", "(job_id, island, epoch, data) VALUES (1, 0, 2, x'01')"),
+                ("island_best", "(job_id, island, cost, member) VALUES (1, 0, 0.5, x'b0')"),
+                ("events", "(job_id, seq, data) VALUES (1, 1, x'e1')"),
+                ("stats", "(job_id, island, epoch, data) VALUES (1, 0, 1, x'50')"),
+                ("seeds", "(job_id, member, kind, mesh) VALUES (1, 0, 'greedy', x'00ff00')"),
+            ] {
+                conn.execute(&format!("INSERT INTO {table} {cols}"), []).unwrap();
+            }
+            conn.pragma_update(None, "user_version", 3).unwrap();
+        }
+        let s = Store::open_checked(dir.path(), false, 0).unwrap();
+        let v: i64 = s.conn.pragma_query_value(None, "user_version", |r| r.get(0)).unwrap();
+        assert_eq!(v, SCHEMA_VERSION);
+        let raw: Vec<u8> = s.conn.query_row("SELECT driver FROM jobs", [], |r| r.get(0)).unwrap();
+        assert_eq!(raw, envelope::seal_version(BlobKind::Driver, 1, &legacy), "marked as what it is");
+        assert_eq!(s.job(1).unwrap().unwrap().spec, vec![0x0a, 0x01]);
+        assert_eq!(s.points(1).unwrap(), vec![Point::new(0.5, -1.25)]);
+        assert_eq!(s.checkpoint(1, 0).unwrap(), Some((2, vec![0xc0])));
+        assert_eq!(s.inputs(1, 0, 2, 2).unwrap(), vec![vec![0x01]]);
+        assert_eq!(s.bests(1).unwrap()[0].member, vec![0xb0]);
+        assert_eq!(s.events_after(1, 0, 10).unwrap(), vec![(1, vec![0xe1])]);
+        assert_eq!(s.stats(1).unwrap(), vec![(0, vec![0x50])]);
+        assert_eq!(s.seeds(1).unwrap(), vec![("greedy".to_string(), vec![0, 0xff, 0])]);
+        let resumed = s.driver(1, &envelope::tests::spec()).unwrap();
+        assert_eq!(resumed, Some(envelope::tests::legacy_driver()));
+        drop(s);
+        // Opening again wraps nothing twice.
+        let s = Store::open_checked(dir.path(), false, 0).unwrap();
+        assert_eq!(s.events_after(1, 0, 10).unwrap(), vec![(1, vec![0xe1])]);
     }
 
     fn job(n: usize) -> NewJob {
@@ -896,7 +1177,7 @@ mod tests {
                 epoch: e,
                 generation: e * 5,
                 best_cost: 1.0 / e as f64,
-                driver: vec![e as u8],
+                driver: driver(e),
                 run_ms: e,
                 checkpoints,
                 inputs: vec![(0, e, vec![e as u8]), (1, e, vec![10 + e as u8])],
@@ -916,7 +1197,7 @@ mod tests {
         assert_eq!(s.inputs(id, 0, 3, 4).unwrap(), vec![vec![3], vec![4]]);
         assert!(s.inputs(id, 0, 2, 4).is_err(), "pruned below the checkpoint");
         assert_eq!(s.inputs(id, 1, 0, 4).unwrap().len(), 5);
-        assert_eq!(s.driver(id).unwrap(), Some(vec![4]));
+        assert_eq!(s.driver(id, &run_spec()).unwrap(), Some(driver(4)));
         assert_eq!(s.job(id).unwrap().unwrap().generation, 20);
         assert_eq!(s.last_event(id).unwrap(), 6);
         let result = StoredBest { island: 1, cost: 0.25, member: vec![4] };
@@ -1018,7 +1299,7 @@ mod tests {
     }
 
     #[test]
-    fn a_version_2_store_is_migrated_to_version_3_with_no_seeds() {
+    fn a_version_2_store_is_migrated_with_no_seeds() {
         let dir = tempfile::tempdir().unwrap();
         {
             let conn = Connection::open(database_path(dir.path())).unwrap();
@@ -1036,7 +1317,7 @@ mod tests {
         }
         let s = Store::open_checked(dir.path(), false, 0).unwrap();
         let v: i64 = s.conn.pragma_query_value(None, "user_version", |r| r.get(0)).unwrap();
-        assert_eq!(v, 3);
+        assert_eq!(v, SCHEMA_VERSION);
         let id = s.list_jobs(None, 10, None, None).unwrap()[0].id;
         assert!(s.seeds(id).unwrap().is_empty(), "a job from before the table seeded Delaunay alone");
     }

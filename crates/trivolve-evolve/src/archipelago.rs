@@ -431,6 +431,14 @@ impl EpochDriver {
         EpochDriver { spec, termination, seed, generation: 0, epoch: 0, history: Vec::new() }
     }
 
+    /// The driver of `spec`, `termination` and `seed` after `epoch` epochs
+    /// whose best-ever costs were `history` (one per generation): what
+    /// [`EpochDriver::epoch`] and [`EpochDriver::history`] show, so a store
+    /// can keep just those beside the run's spec and rebuild it bit for bit.
+    pub fn resume(spec: ArchipelagoSpec, termination: Termination, seed: u64, epoch: u64, history: Vec<f64>) -> Self {
+        EpochDriver { spec, termination, seed, generation: history.len() as u64, epoch, history }
+    }
+
     /// Generations evolved so far.
     pub fn generation(&self) -> u64 {
         self.generation
