@@ -1,0 +1,189 @@
+//! A data directory written by an earlier release opens, and its running
+//! job resumes to the result of the same job run without interruption;
+//! a data directory of a newer release is refused.
+//!
+//! `fixtures/v3-sigkilled/` is a store of schema version 3 (blobs without
+//! envelopes, the driver postcard-encoded), taken from a coordinator of the
+//! commit its README names that was SIGKILLed while job-2 ran; job-1, the
+//! same job, had finished uninterrupted before. Every wait is bounded;
+//! nothing asserted depends on timing.
+
+use std::path::{Path, PathBuf};
+use std::thread::sleep;
+use std::time::{Duration, Instant};
+
+use prost::Message;
+use rusqlite::Connection;
+use trivolve_baselines::island_members;
+use trivolve_cluster::store::{BlobKind, NewerPart, StoreError, SCHEMA_VERSION};
+use trivolve_cluster::{Client, ClusterError, Coordinator, CoordinatorConfig, Worker, WorkerConfig};
+use trivolve_evolve::{LocalRun, StopFlag};
+use trivolve_geom::DuplicatePolicy;
+use trivolve_proto::v1::{self, JobState};
+use trivolve_proto::{point_set_from_proto, run_and_initial_from_job_spec, triangles_from_proto};
+
+const LIMIT: Duration = Duration::from_secs(120);
+
+fn fixture() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/v3-sigkilled")
+}
+
+/// A copy of the fixture's store files in `to` (the fixture stays as committed).
+fn copy_fixture(to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for name in ["trivolve.db", "trivolve.db-wal", "trivolve.db-shm", "trivolve.store"] {
+        let from = fixture().join(name);
+        if from.exists() {
+            std::fs::copy(&from, to.join(name)).unwrap();
+        }
+    }
+}
+
+fn config(dir: &Path) -> CoordinatorConfig {
+    let mut c = CoordinatorConfig::new("127.0.0.1:0".parse().unwrap(), dir);
+    c.heartbeat_interval = Duration::from_millis(200);
+    c.checkpoint_interval = 2;
+    c
+}
+
+fn worker(url: &str) -> Worker {
+    let mut c = WorkerConfig::new(url);
+    c.threads = 1;
+    c.name = "upgrade".into();
+    c.reconnect_min = Duration::from_millis(20);
+    c.reconnect_max = Duration::from_millis(200);
+    Worker::start(c).unwrap()
+}
+
+fn wait_done(client: &mut Client, id: &str) -> v1::Job {
+    let deadline = Instant::now() + LIMIT;
+    loop {
+        let job = client.job(id).unwrap();
+        if matches!(JobState::try_from(job.state), Ok(JobState::Succeeded | JobState::Failed | JobState::Cancelled)) {
+            return job;
+        }
+        assert!(Instant::now() < deadline, "{id} did not finish: {job:?}");
+        sleep(Duration::from_millis(20));
+    }
+}
+
+/// The fixture as committed: schema version 3, job-1 finished, job-2 running
+/// after some epochs (what the test below relies on, checked first).
+#[test]
+fn the_fixture_is_a_version_3_store_killed_while_its_second_job_ran() {
+    let dir = tempfile::tempdir().unwrap();
+    copy_fixture(dir.path());
+    let conn = Connection::open(dir.path().join("trivolve.db")).unwrap();
+    let version: i64 = conn.pragma_query_value(None, "user_version", |r| r.get(0)).unwrap();
+    assert_eq!(version, 3);
+    let jobs: Vec<(i64, i32, i64, bool)> = conn
+        .prepare("SELECT id, state, epoch, driver IS NOT NULL FROM jobs ORDER BY id")
+        .unwrap()
+        .query_map([], |r| Ok((r.get(0)?, r.get(1)?, r.get(2)?, r.get(3)?)))
+        .unwrap()
+        .collect::<Result<_, _>>()
+        .unwrap();
+    assert_eq!(jobs.len(), 2, "{jobs:?}");
+    assert_eq!(jobs[0].1, JobState::Succeeded as i32, "{jobs:?}");
+    assert_eq!(jobs[1].1, JobState::Running as i32, "{jobs:?}");
+    assert!(jobs[1].2 >= 1 && jobs[1].3, "job-2 has finished epochs and a stored driver: {jobs:?}");
+    let checkpoints: i64 =
+        conn.query_row("SELECT COUNT(*) FROM checkpoints WHERE job_id = 2", [], |r| r.get(0)).unwrap();
+    assert!(checkpoints > 0, "job-2 has checkpoints to resume from");
+}
+
+#[test]
+fn a_job_running_when_an_earlier_release_was_sigkilled_resumes_to_its_uninterrupted_result() {
+    let dir = tempfile::tempdir().unwrap();
+    copy_fixture(dir.path());
+    let coordinator = Coordinator::start(config(dir.path())).unwrap();
+    let worker = worker(&coordinator.url());
+    let mut client = Client::connect(&coordinator.url(), None).unwrap();
+
+    let resumed = wait_done(&mut client, "job-2");
+    assert_eq!(resumed.state, JobState::Succeeded as i32, "{resumed:?}");
+    // Resumed, not restarted: both islands came back from their checkpoints
+    // after epoch 2, and no epoch before them ran again.
+    assert_eq!(worker.restores(), 2);
+    assert_eq!(worker.replays(), 0);
+    let uninterrupted = client.job("job-1").unwrap();
+    assert_eq!(resumed.spec, uninterrupted.spec, "the same job");
+    assert_eq!(resumed.generation, uninterrupted.generation);
+
+    // The results, statistics included, are the same bytes.
+    let unbroken = client.result_with("job-1", true).unwrap();
+    let mut after = client.result_with("job-2", true).unwrap();
+    assert!(unbroken.complete && after.complete);
+    assert!(!after.islands.is_empty(), "statistics of every generation");
+    after.job_id = unbroken.job_id.clone();
+    assert_eq!(after.cost.to_bits(), unbroken.cost.to_bits(), "cost {} vs {}", after.cost, unbroken.cost);
+    assert_eq!(after, unbroken);
+    assert_eq!(after.encode_to_vec(), unbroken.encode_to_vec());
+
+    // And they are `trivolve optimize`'s, run here from the stored points and spec.
+    let (spec, initial) = run_and_initial_from_job_spec(resumed.spec.as_ref().unwrap()).unwrap();
+    let points = point_set_from_proto(after.points.as_ref().unwrap(), DuplicatePolicy::Refuse).unwrap();
+    let members: Vec<_> = island_members(&points, &initial).unwrap().into_iter().map(|(_, t)| t).collect();
+    let stop = StopFlag::new();
+    let (local, _) =
+        LocalRun::fresh(&points, &spec, vec![members; spec.archipelago.islands], &stop).run(&stop, |_, _| {});
+    assert_eq!(after.cost.to_bits(), local.best.cost.to_bits());
+    assert_eq!(triangles_from_proto(after.mesh.as_ref().unwrap()).unwrap(), local.best.tri.triangles());
+    assert_eq!(after.island as usize, local.best_island);
+    assert_eq!(after.generation, local.generations);
+    coordinator.shutdown();
+
+    // The store is now of this build's schema.
+    let conn = Connection::open(dir.path().join("trivolve.db")).unwrap();
+    let version: i64 = conn.pragma_query_value(None, "user_version", |r| r.get(0)).unwrap();
+    assert_eq!(version, SCHEMA_VERSION);
+}
+
+/// The store error a coordinator refused to start with.
+fn refusal(dir: &Path) -> StoreError {
+    match Coordinator::start(config(dir)) {
+        Err(ClusterError::Store(e)) => e,
+        Err(e) => panic!("refused for another reason: {e}"),
+        Ok(_) => panic!("a newer store was opened"),
+    }
+}
+
+#[test]
+fn a_data_directory_of_a_newer_release_is_refused_and_left_as_it_is() {
+    // The fixture, upgraded by this build, then as a newer one would leave it.
+    let dir = tempfile::tempdir().unwrap();
+    copy_fixture(dir.path());
+    Coordinator::start(config(dir.path())).unwrap().shutdown();
+    let db = dir.path().join("trivolve.db");
+
+    let conn = Connection::open(&db).unwrap();
+    conn.pragma_update(None, "user_version", SCHEMA_VERSION + 1).unwrap();
+    drop(conn);
+    let e = refusal(dir.path());
+    let msg = e.to_string();
+    assert!(matches!(e, StoreError::Newer { found: NewerPart::Schema { .. }, .. }), "{msg}");
+    assert!(msg.contains(&format!("schema version {} is newer than this build's {SCHEMA_VERSION}", SCHEMA_VERSION + 1)));
+    assert!(msg.contains("trivolve.db") && msg.contains("written by a newer trivolve"), "{msg}");
+
+    // The schema this build knows, but one blob in an encoding it does not.
+    let conn = Connection::open(&db).unwrap();
+    conn.pragma_update(None, "user_version", SCHEMA_VERSION).unwrap();
+    let newer = BlobKind::Checkpoint.current() + 1;
+    let mut blob: Vec<u8> =
+        conn.query_row("SELECT data FROM checkpoints WHERE job_id = 2 LIMIT 1", [], |r| r.get(0)).unwrap();
+    assert_eq!(&blob[..4], b"TVB\x04", "the migration put the checkpoint in its envelope");
+    blob[4] = newer;
+    conn.execute("UPDATE checkpoints SET data = ?1 WHERE job_id = 2", [&blob]).unwrap();
+    drop(conn);
+    let before = std::fs::read(&db).unwrap();
+    let e = refusal(dir.path());
+    let msg = e.to_string();
+    assert!(matches!(e, StoreError::Newer { found: NewerPart::Blob(_), .. }), "{msg}");
+    assert!(
+        msg.contains(&format!(
+            "job-2: the stored island checkpoint is in encoding version {newer}, newer than this build's"
+        )),
+        "{msg}"
+    );
+    assert_eq!(std::fs::read(&db).unwrap(), before, "left as it was");
+}
