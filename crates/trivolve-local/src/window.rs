@@ -343,18 +343,7 @@ pub fn reoptimize_patch(
             ) else {
                 return stats;
             };
-            let now: f64 = current.iter().map(|&(a, b)| items.edge_cost(a, b)).sum::<f64>()
-                + if tri_terms {
-                    patch
-                        .iter()
-                        .map(|&t| {
-                            let x = tri.triangles()[t as usize];
-                            items.tri_cost(x[0], x[1], x[2])
-                        })
-                        .sum::<f64>()
-                } else {
-                    0.0
-                };
+            let now = patch_cost(tri, items, &patch, &current);
             if !improves(best - now, now.abs().max(level.abs())) {
                 return stats;
             }
@@ -400,6 +389,23 @@ pub fn reoptimize_patch(
     }
     let surrogate = matches!(objective.mode, Mode::Surrogate(_));
     place(tri, cost, patch, wanted, surrogate)
+}
+
+/// The additive cost of what the patch has now: its inner edges `current`
+/// and, when the objective has triangle terms, its triangles.
+fn patch_cost(tri: &Triangulation, items: &Items, patch: &[u32], current: &[(u32, u32)]) -> f64 {
+    let edges: f64 = current.iter().map(|&(a, b)| items.edge_cost(a, b)).sum();
+    if !items.has_tri_terms() {
+        return edges;
+    }
+    edges
+        + patch
+            .iter()
+            .map(|&t| {
+                let x = tri.triangles()[t as usize];
+                items.tri_cost(x[0], x[1], x[2])
+            })
+            .sum::<f64>()
 }
 
 /// Puts the patch's new inner edges `wanted` in place by flips, keeping the
@@ -534,18 +540,7 @@ pub fn vertex_window_move<R: Rng + ?Sized>(
         return WindowStats::default();
     };
     let current = current_edges(tri, &patch);
-    let now: f64 = current.iter().map(|&(a, b)| items.edge_cost(a, b)).sum::<f64>()
-        + if tri_terms {
-            patch
-                .iter()
-                .map(|&t| {
-                    let x = tri.triangles()[t as usize];
-                    items.tri_cost(x[0], x[1], x[2])
-                })
-                .sum::<f64>()
-        } else {
-            0.0
-        };
+    let now = patch_cost(tri, items, &patch, &current);
     if !improves(best - now, now.abs().max(level.abs())) {
         return WindowStats::default();
     }
