@@ -10,7 +10,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 ROOT=$PWD
-BIN=${TRIVOLVE_BIN:-$ROOT/target/release/trivolve}
+BIN=${TRIVOLVE_BIN:-${CARGO_TARGET_DIR:-$ROOT/target}/release/trivolve}
 [[ -x $BIN ]] || { echo "python: no $BIN (cargo build --release -p trivolve-cli, or set TRIVOLVE_BIN)" >&2; exit 1; }
 export TRIVOLVE_BIN=$BIN
 
