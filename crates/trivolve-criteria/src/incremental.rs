@@ -126,7 +126,13 @@ impl Sum {
 
 #[derive(Clone, Debug)]
 enum State {
-    EdgeSum(Sum),
+    EdgeSum {
+        sum: Sum,
+        /// Per half-edge slot `3 * t + e` (e a corner in canonical order):
+        /// the edge's value seen from triangle t, NaN where the term counts
+        /// no value. What a spliced state sums again without measuring.
+        half: Vec<f64>,
+    },
     TriSum {
         sum: Sum,
         cache: Vec<f64>,
@@ -254,10 +260,17 @@ impl IncrementalCost {
     /// Evaluates `tri` in full and keeps what later flips need: O(n) time, and
     /// O(n) memory per extreme or triangle-sum term.
     pub fn new(eval: &Evaluator, tri: &Triangulation) -> IncrementalCost {
+        let mut s = IncrementalCost::new_empty(eval);
+        s.resync(tri);
+        s
+    }
+
+    /// A state with no terms yet (filled by `resync` or `splice`).
+    fn new_empty(eval: &Evaluator) -> IncrementalCost {
         let any_edges = eval.compiled.iter().any(|c| c.on_edges);
         let needs = Needs { lengths: eval.needs.lengths || any_edges, ..eval.needs };
         let needs_delta = Needs { lengths: false, ..eval.needs };
-        let mut s = IncrementalCost {
+        IncrementalCost {
             eval: eval.clone(),
             needs,
             needs_delta,
@@ -265,9 +278,7 @@ impl IncrementalCost {
             states: Vec::new(),
             values: Vec::new(),
             cost: 0.0,
-        };
-        s.resync(tri);
-        s
+        }
     }
 
     /// Recomputes everything from `tri` (after changes not made through this state).
@@ -278,7 +289,7 @@ impl IncrementalCost {
             .compiled
             .iter()
             .map(|c| match (c.on_edges, c.agg) {
-                (true, Agg::Sum) => State::EdgeSum(Sum::default()),
+                (true, Agg::Sum) => State::EdgeSum { sum: Sum::default(), half: vec![f64::NAN; 3 * nt] },
                 (false, Agg::Sum) => State::TriSum { sum: Sum::default(), cache: vec![0.0; nt] },
                 (true, _) => State::EdgeExtreme { tree: MinTree::new(Vec::new()), sign: sign_of(c.agg) },
                 (false, _) => State::TriExtreme { tree: MinTree::new(Vec::new()), sign: sign_of(c.agg) },
@@ -299,10 +310,12 @@ impl IncrementalCost {
             let m = measure::triangle(&p, self.needs);
             for ((state, leaf), c) in states.iter_mut().zip(leaves.iter_mut()).zip(&self.eval.compiled) {
                 match state {
-                    State::EdgeSum(sum) => {
+                    State::EdgeSum { sum, half } => {
                         for e in 0..3 {
+                            let v = c.edge_value(p[(e + 1) % 3], p[(e + 2) % 3], m.sides[e]);
+                            half[3 * t + e] = v.unwrap_or(f64::NAN);
                             if a[e] == NONE || (t as u32) < a[e] {
-                                if let Some(v) = c.edge_value(p[(e + 1) % 3], p[(e + 2) % 3], m.sides[e]) {
+                                if let Some(v) = v {
                                     sum.add(v);
                                 }
                             }
@@ -333,12 +346,156 @@ impl IncrementalCost {
         self.refresh();
     }
 
+    /// The state of `tri`, a triangulation spliced from whole triangles of
+    /// other triangulations and new triangles, in the order of
+    /// [`Triangulation::splice_trusted`] with the same pieces, each given here
+    /// by its source's state and keep mask. The kept triangles' values are
+    /// copied from their sources' states and only the new triangles are
+    /// measured, so a crossover child costs a fraction of
+    /// [`IncrementalCost::new`], whose result this is bit for bit: the same
+    /// values, summed in the same order. Falls back to `new` when a source
+    /// state was made for another objective.
+    pub fn splice(eval: &Evaluator, tri: &Triangulation, pieces: &[(&IncrementalCost, &[bool])]) -> IncrementalCost {
+        let nt = tri.num_triangles();
+        let same_terms = |s: &IncrementalCost| {
+            s.states.len() == eval.compiled.len()
+                && s.states.iter().zip(&eval.compiled).all(|(st, c)| {
+                    matches!(
+                        (st, c.on_edges, c.agg),
+                        (State::EdgeSum { .. }, true, Agg::Sum)
+                            | (State::TriSum { .. }, false, Agg::Sum)
+                            | (State::EdgeExtreme { .. }, true, Agg::Min | Agg::Max)
+                            | (State::TriExtreme { .. }, false, Agg::Min | Agg::Max)
+                    )
+                })
+        };
+        let kept: usize = pieces.iter().map(|(_, keep)| keep.iter().filter(|&&k| k).count()).sum();
+        if kept > nt || !pieces.iter().all(|(s, _)| same_terms(s)) {
+            return IncrementalCost::new(eval, tri);
+        }
+        // Where each child triangle comes from: (piece, source slot), NEW for new ones.
+        const NEW: u32 = u32::MAX;
+        let mut origin: Vec<(u32, u32)> = Vec::with_capacity(nt);
+        for (k, (_, keep)) in pieces.iter().enumerate() {
+            origin.extend(keep.iter().enumerate().filter(|(_, &x)| x).map(|(t, _)| (k as u32, t as u32)));
+        }
+        origin.resize(nt, (NEW, NEW));
+        let mut s = IncrementalCost::new_empty(eval);
+        let pts = tri.points().points();
+        let mut states: Vec<State> = Vec::with_capacity(eval.compiled.len());
+        // Measures of the new triangles, computed once for every term.
+        let fresh: Vec<([Point; 3], TriangleMeasures)> = (kept..nt)
+            .map(|t| {
+                let (p, _, _) = tri_points(pts, tri.triangles()[t], tri.adjacency()[t]);
+                (p, measure::triangle(&p, s.needs))
+            })
+            .collect();
+        // A triangle's measures: the new ones from `fresh`; a kept one's only
+        // when its source state cannot give its value (never, once the terms
+        // matched above).
+        let measured = |t: usize| -> ([Point; 3], TriangleMeasures) {
+            if t >= kept {
+                fresh[t - kept]
+            } else {
+                let (p, _, _) = tri_points(pts, tri.triangles()[t], tri.adjacency()[t]);
+                (p, measure::triangle(&p, s.needs))
+            }
+        };
+        for (k, c) in eval.compiled.iter().enumerate() {
+            // The state of term k in the source of child triangle t, if kept.
+            let source = |t: usize| {
+                let (piece, from) = origin[t];
+                (piece != NEW).then(|| (&pieces[piece as usize].0.states[k], from as usize))
+            };
+            let state = match (c.on_edges, c.agg) {
+                (true, Agg::Sum) => {
+                    let mut sum = Sum::default();
+                    let mut half = vec![f64::NAN; 3 * nt];
+                    for (t, (tv, av)) in tri.triangles().iter().zip(tri.adjacency()).enumerate() {
+                        let (_, a) = measure::canonical(*tv, *av);
+                        match source(t) {
+                            Some((State::EdgeSum { half: src, .. }, from)) => {
+                                half[3 * t..3 * t + 3].copy_from_slice(&src[3 * from..3 * from + 3]);
+                            }
+                            _ => {
+                                let (p, m) = measured(t);
+                                for e in 0..3 {
+                                    half[3 * t + e] =
+                                        c.edge_value(p[(e + 1) % 3], p[(e + 2) % 3], m.sides[e]).unwrap_or(f64::NAN);
+                                }
+                            }
+                        }
+                        for e in 0..3 {
+                            let v = half[3 * t + e];
+                            if (a[e] == NONE || (t as u32) < a[e]) && !v.is_nan() {
+                                sum.add(v);
+                            }
+                        }
+                    }
+                    State::EdgeSum { sum, half }
+                }
+                (false, Agg::Sum) => {
+                    let mut sum = Sum::default();
+                    let mut cache = vec![0.0; nt];
+                    for (t, slot) in cache.iter_mut().enumerate() {
+                        let v = match source(t) {
+                            Some((State::TriSum { cache: src, .. }, from)) => src[from],
+                            _ => {
+                                let (p, m) = measured(t);
+                                c.tri_value(&m, &p).unwrap_or(0.0)
+                            }
+                        };
+                        *slot = v;
+                        sum.add(v);
+                    }
+                    State::TriSum { sum, cache }
+                }
+                (true, agg) => {
+                    let sign = sign_of(agg);
+                    let mut leaf = vec![f64::INFINITY; 3 * nt];
+                    for t in 0..nt {
+                        if let Some((State::EdgeExtreme { tree, .. }, from)) = source(t) {
+                            for j in 0..3 {
+                                leaf[3 * t + j] = tree.leaf(3 * from + j);
+                            }
+                        } else {
+                            let (p, m) = measured(t);
+                            let r = rotation(tri.triangles()[t]);
+                            for e in 0..3 {
+                                let v = c.edge_value(p[(e + 1) % 3], p[(e + 2) % 3], m.sides[e]);
+                                leaf[3 * t + (e + r) % 3] = key(v, sign);
+                            }
+                        }
+                    }
+                    State::EdgeExtreme { tree: MinTree::new(leaf), sign }
+                }
+                (false, agg) => {
+                    let sign = sign_of(agg);
+                    let leaf: Vec<f64> = (0..nt)
+                        .map(|t| match source(t) {
+                            Some((State::TriExtreme { tree, .. }, from)) => tree.leaf(from),
+                            _ => {
+                                let (p, m) = measured(t);
+                                key(c.tri_value(&m, &p), sign)
+                            }
+                        })
+                        .collect();
+                    State::TriExtreme { tree: MinTree::new(leaf), sign }
+                }
+            };
+            states.push(state);
+        }
+        s.states = states;
+        s.refresh();
+        s
+    }
+
     fn refresh(&mut self) {
         self.values = self
             .states
             .iter()
             .map(|s| match s {
-                State::EdgeSum(sum) | State::TriSum { sum, .. } => sum.value(),
+                State::EdgeSum { sum, .. } | State::TriSum { sum, .. } => sum.value(),
                 State::EdgeExtreme { tree, sign } | State::TriExtreme { tree, sign } => from_key(tree.root(), *sign),
             })
             .collect();
@@ -405,7 +562,7 @@ impl IncrementalCost {
         let delta_f = |k: usize| -> f64 {
             let c = &self.eval.compiled[k];
             match &self.states[k] {
-                State::EdgeSum(_) => {
+                State::EdgeSum { .. } => {
                     c.edge_value(pa, pd, new_len).unwrap_or(0.0) - c.edge_value(pb, pc, old_len).unwrap_or(0.0)
                 }
                 State::TriSum { cache, .. } => {
@@ -469,9 +626,15 @@ impl IncrementalCost {
         });
         for (state, c) in self.states.iter_mut().zip(&self.eval.compiled) {
             match state {
-                State::EdgeSum(sum) => {
+                State::EdgeSum { sum, half } => {
                     sum.add(c.edge_value(pa, pd, new_len).unwrap_or(0.0));
                     sum.add(-c.edge_value(pb, pc, old_len).unwrap_or(0.0));
+                    for (&s, (p, _, m)) in slots.iter().zip(&geo) {
+                        for e in 0..3 {
+                            half[3 * s + e] =
+                                c.edge_value(p[(e + 1) % 3], p[(e + 2) % 3], m.sides[e]).unwrap_or(f64::NAN);
+                        }
+                    }
                 }
                 State::TriSum { sum, cache } => {
                     for (&s, (p, _, m)) in slots.iter().zip(&geo) {

@@ -179,3 +179,46 @@ fn an_empty_region_gives_zero_and_an_undivided_term() {
     assert_eq!(eval.scales(), [1.0, 1.0, 1.0]);
     assert_eq!(eval.cost(&t), 0.0);
 }
+
+/// A state spliced from the states of two sources (one of them after flips
+/// made through it) is bit for bit the state a full build of the spliced
+/// triangulation gives, for every objective.
+#[test]
+fn a_spliced_state_is_the_state_of_a_full_build() {
+    let t = common::random_tri(150, 12);
+    let reference = trivolve_geom::delaunay(t.points());
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(4);
+    for (k, objective) in objectives().iter().enumerate() {
+        let eval = objective.normalized_against(&reference);
+        let a = t.clone();
+        let state_a = IncrementalCost::new(&eval, &a);
+        let mut b = t.clone();
+        let mut state_b = IncrementalCost::new(&eval, &b);
+        for _ in 0..30 {
+            let e = random_flippable(&b, &mut rng);
+            state_b.flip(&mut b, e).unwrap();
+        }
+        let keep_a: Vec<bool> = (0..a.num_triangles()).map(|_| rng.random_bool(0.5)).collect();
+        let keep_b: Vec<bool> = (0..b.num_triangles())
+            .map(|s| !keep_a[s] && b.triangles()[s] == a.triangles()[s] && rng.random_bool(0.5))
+            .collect();
+        let new: Vec<[u32; 3]> =
+            (0..a.num_triangles()).rev().filter(|&s| !keep_a[s] && !keep_b[s]).map(|s| a.triangles()[s]).collect();
+        let child = Triangulation::splice_trusted(t.points().clone(), &[(&a, &keep_a), (&b, &keep_b)], new).unwrap();
+        child.validate().unwrap();
+        let spliced = IncrementalCost::splice(&eval, &child, &[(&state_a, &keep_a), (&state_b, &keep_b)]);
+        let full = IncrementalCost::new(&eval, &child);
+        assert_eq!(spliced.values(), full.values(), "objective {k}");
+        assert_eq!(spliced.cost(), full.cost(), "objective {k}");
+        // And it keeps working under flips like a full build.
+        let (mut c1, mut c2) = (child.clone(), child);
+        let (mut s1, mut s2) = (spliced, full);
+        for _ in 0..20 {
+            let e = random_flippable(&c1, &mut rng);
+            assert_eq!(s1.delta_for_flip(&c1, e).unwrap(), s2.delta_for_flip(&c2, e).unwrap());
+            s1.flip(&mut c1, e).unwrap();
+            s2.flip(&mut c2, e).unwrap();
+        }
+        assert_eq!(s1.values(), s2.values(), "objective {k}");
+    }
+}

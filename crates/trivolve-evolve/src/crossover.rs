@@ -23,9 +23,30 @@ use crate::CrossoverKind;
 pub struct CrossoverOutcome {
     /// (left of the first parent + right of the second, left of the second +
     /// right of the first); `None` where the child was abandoned.
-    pub children: [Option<Triangulation>; 2],
+    pub children: [Option<Child>; 2],
     /// Children that were incomplete (abandoned by `Reduced`, completed by `Full`).
     pub incomplete: u32,
+}
+
+/// One child of a crossover.
+#[derive(Debug)]
+pub struct Child {
+    pub tri: Triangulation,
+    /// When the child is made of whole triangles of its parents and new
+    /// triangles across the line, in the order of
+    /// [`Triangulation::splice_trusted`]: which triangles of the parent it
+    /// takes the left side from, and of the one it takes the right side
+    /// from, it kept. (`None`: completed otherwise.) What lets a child's
+    /// incremental state be derived from its parents'
+    /// (`trivolve_criteria::IncrementalCost::splice`).
+    pub kept: Option<[Vec<bool>; 2]>,
+}
+
+impl Child {
+    /// A child with no known provenance.
+    pub fn new(tri: Triangulation) -> Self {
+        Child { tri, kept: None }
+    }
 }
 
 /// Attempts at drawing a line with no point on it and points on both sides.
@@ -44,8 +65,10 @@ pub fn crossover<R: Rng + ?Sized>(
     };
     let vt_f = f.vertex_triangles();
     let vt_m = m.vertex_triangles();
-    let a = child(f, m, &vt_f, &vt_m, &left, kind);
-    let b = child(m, f, &vt_m, &vt_f, &left, kind);
+    // Every triangulation of the points has the same hull.
+    let hull = f.hull_edge_count();
+    let a = child(f, m, &vt_f, &vt_m, &left, hull, kind);
+    let b = child(m, f, &vt_m, &vt_f, &left, hull, kind);
     let incomplete = u32::from(a.1) + u32::from(b.1);
     CrossoverOutcome { children: [a.0, b.0], incomplete }
 }
@@ -89,11 +112,12 @@ fn child(
     vt_x: &[u32],
     vt_y: &[u32],
     left: &[bool],
+    hull: usize,
     kind: CrossoverKind,
-) -> (Option<Triangulation>, bool) {
+) -> (Option<Child>, bool) {
     let ps = x.points();
     let n = ps.len();
-    let target = 3 * n - x.hull_edge_count() - 3;
+    let target = 3 * n - hull - 3;
     let mut one_sided = 0usize;
     let mut x_cut = Vec::new();
     for e in x.edges() {
@@ -147,13 +171,13 @@ fn child(
     }
     let complete = one_sided + accepted.len() == target;
     if complete {
-        if let Some(t) = assemble(x, y, vt_x, vt_y, left, &accepted) {
+        if let Some(t) = assemble(x, y, vt_x, vt_y, left, hull, &accepted) {
             return (Some(t), false);
         }
     }
     match kind {
         CrossoverKind::Reduced => (None, true),
-        CrossoverKind::Full => (complete_with_cdt(x, y, left, &accepted), true),
+        CrossoverKind::Full => (complete_with_cdt(x, y, left, &accepted).map(Child::new), true),
     }
 }
 
@@ -197,13 +221,14 @@ fn assemble(
     vt_x: &[u32],
     vt_y: &[u32],
     left: &[bool],
+    hull: usize,
     accepted: &[(u32, u32)],
-) -> Option<Triangulation> {
+) -> Option<Child> {
     let ps = x.points();
     let side = |v: u32| left[v as usize];
-    let mut tris: Vec<[u32; 3]> = Vec::with_capacity(x.num_triangles());
-    tris.extend(x.triangles().iter().filter(|t| t.iter().all(|&v| side(v))));
-    tris.extend(y.triangles().iter().filter(|t| t.iter().all(|&v| !side(v))));
+    let keep_x: Vec<bool> = x.triangles().iter().map(|t| t.iter().all(|&v| side(v))).collect();
+    let keep_y: Vec<bool> = y.triangles().iter().map(|t| t.iter().all(|&v| !side(v))).collect();
+    let kept = keep_x.iter().chain(&keep_y).filter(|&&k| k).count();
     // Sorted neighbour lists of the vertices of cut edges, in the child.
     let mut zone: Vec<u32> = accepted.iter().flat_map(|&(a, b)| [a, b]).collect();
     zone.sort_unstable();
@@ -247,11 +272,13 @@ fn assemble(
     }
     cut_tris.sort_unstable();
     cut_tris.dedup();
-    tris.extend(cut_tris);
-    if tris.len() != 2 * ps.len() - x.hull_edge_count() - 2 {
+    if kept + cut_tris.len() != 2 * ps.len() - hull - 2 {
         return None;
     }
-    Triangulation::from_triangles_trusted(ps.clone(), tris).ok()
+    // The kept triangles tile the two sides (each is a face of the child:
+    // its edges are all taken and it is empty), so their adjacency carries over.
+    let tri = Triangulation::splice_trusted(ps.clone(), &[(x, &keep_x), (y, &keep_y)], cut_tris).ok()?;
+    Some(Child { tri, kept: Some([keep_x, keep_y]) })
 }
 
 fn rotate_min_first(t: [u32; 3]) -> [u32; 3] {
@@ -331,7 +358,7 @@ mod tests {
                     let out = crossover(&f, &m, kind, &mut rng);
                     incomplete += out.incomplete;
                     for c in out.children.iter().flatten() {
-                        c.validate().unwrap_or_else(|e| panic!("{dist}: {e}"));
+                        c.tri.validate().unwrap_or_else(|e| panic!("{dist}: {e}"));
                         made += 1;
                     }
                     if kind == CrossoverKind::Full {
@@ -344,6 +371,35 @@ mod tests {
         }
     }
 
+    /// A child's spliced adjacency is the one a full rebuild of its
+    /// triangles gives (so deriving it from the parents changes no result).
+    #[test]
+    fn children_have_the_adjacency_of_a_full_rebuild() {
+        for (dist, n) in [("uniform", 300), ("gaussian", 200), ("circle", 50), ("grid", 100)] {
+            let d: generate::Distribution = dist.parse().unwrap();
+            let ps = PointSet::new(d.generate(n, 8)).unwrap().points;
+            let mut rng = ChaCha8Rng::seed_from_u64(4);
+            let mut checked = 0;
+            for _ in 0..40 {
+                // Parents that differ in a few percent of their edges, as an
+                // evolving population does (most reduced children of unrelated
+                // parents are abandoned).
+                let f = random_insertion(&ps, &mut rng, FlipPolicy::Delaunay);
+                let mut m = f.clone();
+                crate::mutation::mutate(&mut m, 0.05, &mut rng);
+                for c in crossover(&f, &m, CrossoverKind::Reduced, &mut rng).children.iter().flatten() {
+                    let rebuilt =
+                        Triangulation::from_triangles_trusted(ps.clone(), c.tri.triangles().to_vec()).unwrap();
+                    assert_eq!(c.tri.adjacency(), rebuilt.adjacency(), "{dist}");
+                    c.tri.validate().unwrap();
+                    assert!(c.kept.is_some());
+                    checked += 1;
+                }
+            }
+            assert!(checked > 10, "{dist}: only {checked} children");
+        }
+    }
+
     #[test]
     fn crossing_a_triangulation_with_itself_gives_itself() {
         let ps = PointSet::new(generate::uniform(300, 1)).unwrap().points;
@@ -353,7 +409,7 @@ mod tests {
             let out = crossover(&f, &f, CrossoverKind::Reduced, &mut rng);
             assert_eq!(out.incomplete, 0);
             for c in out.children.iter().flatten() {
-                assert_eq!(c.canonical_triangles(), f.canonical_triangles());
+                assert_eq!(c.tri.canonical_triangles(), f.canonical_triangles());
             }
         }
     }

@@ -25,7 +25,7 @@ use trivolve_criteria::{Evaluator, IncrementalCost};
 
 use trivolve_local::{partition_crossover, Items};
 
-use crate::crossover::{crossover, CrossoverOutcome};
+use crate::crossover::{crossover, Child, CrossoverOutcome};
 use crate::memetic::{improve, keeps_state};
 use crate::mutation::{mutate, mutate_priced};
 use crate::selection::select;
@@ -374,7 +374,7 @@ impl<P: Problem + ?Sized> Island<P> {
                 let (f, m) = (&population[parents[k1]].tri, &population[parents[k2]].tri);
                 if let Some(child) = partition.as_ref().and_then(|items| partition_crossover(f, m, items)) {
                     // One child; the second parent survives.
-                    return Some(CrossoverOutcome { children: [Some(child), None], incomplete: 0 });
+                    return Some(CrossoverOutcome { children: [Some(Child::new(child)), None], incomplete: 0 });
                 }
                 Some(crossover(f, m, spec.crossover, &mut member_rng(seeds[k1], 1)))
             })
@@ -383,14 +383,15 @@ impl<P: Problem + ?Sized> Island<P> {
             self.rng = rng_before;
             return None;
         };
-        let mut children: Vec<Option<Triangulation>> = vec![None; n];
+        // Per member: its child, and the members its left and right sides come from.
+        let mut children: Vec<Option<(Child, [usize; 2])>> = (0..n).map(|_| None).collect();
         let (mut crossovers, mut incomplete) = (0u32, 0u32);
         for (&(k1, k2), out) in pairs.iter().zip(outcomes) {
             crossovers += 2;
             incomplete += out.incomplete;
             let [c1, c2] = out.children;
-            children[k1] = c1;
-            children[k2] = c2;
+            children[k1] = c1.map(|c| (c, [parents[k1], parents[k2]]));
+            children[k2] = c2.map(|c| (c, [parents[k2], parents[k1]]));
         }
         let problem = &*self.problem;
         let eval = memetic_evaluator(problem, spec);
@@ -405,7 +406,10 @@ impl<P: Problem + ?Sized> Island<P> {
                 }
                 let crossed = child.is_some();
                 let parent = &population[parents[k]];
-                let mut tri = child.unwrap_or_else(|| parent.tri.clone());
+                let (mut tri, provenance) = match child {
+                    Some((c, sides)) => (c.tri, c.kept.map(|kept| (kept, sides))),
+                    None => (parent.tri.clone(), None),
+                };
                 let mutation_rng = &mut member_rng(seeds[k], MUTATION_STREAM);
                 let (ind, flips, state) = match eval {
                     Some(eval) => {
@@ -413,7 +417,19 @@ impl<P: Problem + ?Sized> Island<P> {
                             (false, Some(s)) => (s.clone(), parent.cost),
                             (false, None) => (IncrementalCost::new(eval, &tri), parent.cost),
                             (true, _) => {
-                                let s = IncrementalCost::new(eval, &tri);
+                                // From the parents' states when the child is
+                                // made of their triangles (the same bits).
+                                let s = match &provenance {
+                                    Some(([kx, ky], [x, y])) => match (&states[*x], &states[*y]) {
+                                        (Some(sx), Some(sy)) => IncrementalCost::splice(
+                                            eval,
+                                            &tri,
+                                            &[(sx, kx.as_slice()), (sy, ky.as_slice())],
+                                        ),
+                                        _ => IncrementalCost::new(eval, &tri),
+                                    },
+                                    None => IncrementalCost::new(eval, &tri),
+                                };
                                 let c = s.cost();
                                 (s, c)
                             }
@@ -534,9 +550,13 @@ impl<P: Problem + ?Sized> Island<P> {
     }
 }
 
-/// The problem's incremental path when the spec's memetic operators run.
+/// The problem's incremental path when the spec's memetic operators run, or
+/// when it asks only for mutations priced by deltas and the objective keeps a
+/// state between generations (a sum: a product is re-priced in full after
+/// every change, so a state would only double the work).
 fn memetic_evaluator<'p, P: Problem + ?Sized>(problem: &'p P, spec: &EvolveSpec) -> Option<&'p Evaluator> {
-    spec.local.active().then(|| problem.evaluator()).flatten()
+    let eval = problem.evaluator()?;
+    (spec.local.operators_active() || (spec.local.incremental && keeps_state(eval))).then_some(eval)
 }
 
 /// A member's recorded cost and the state it keeps (see `memetic`): a

@@ -3,7 +3,7 @@
 
 use rand::Rng;
 use trivolve_criteria::IncrementalCost;
-use trivolve_geom::{EdgeRef, Triangulation};
+use trivolve_geom::{EdgeRef, Triangulation, NONE};
 
 /// Flips each inner edge of `tri` with probability `p`, in edge order; returns
 /// the number of flips done. Which edges are tried is drawn with geometric
@@ -45,7 +45,8 @@ pub fn mutate_priced<R: Rng + ?Sized>(
 }
 
 /// The edge choice of the paper's mutation, flipping through `flip` (which
-/// says whether the flip was done).
+/// says whether the flip was done): the edges are chosen on the
+/// triangulation as it was before any flip, then tried in edge order.
 fn mutate_with<R: Rng + ?Sized>(
     tri: &mut Triangulation,
     p: f64,
@@ -55,16 +56,37 @@ fn mutate_with<R: Rng + ?Sized>(
     if p <= 0.0 {
         return 0;
     }
-    let edges: Vec<_> = tri.inner_edges().collect();
+    let chosen = sampled_inner_edges(tri, p, rng);
     let mut flips = 0;
-    let mut k = next_gap(p, rng);
-    while k < edges.len() {
-        if flip(tri, edges[k]) {
+    for e in chosen {
+        if flip(tri, e) {
             flips += 1;
         }
-        k = k.saturating_add(1).saturating_add(next_gap(p, rng));
     }
     flips
+}
+
+/// The inner edges chosen by one Bernoulli(p) coin per half-edge slot
+/// `3 * t + corner` (in slot order), kept when the slot names an inner edge
+/// from its lower-numbered triangle: every inner edge has exactly one such
+/// slot, so each is chosen with probability p, independently. The coins are
+/// drawn as geometric gaps, so the work is the number of edges chosen, not
+/// the number of edges (at the paper's p = 0.001 a pass over every edge
+/// cost more than the flips and their pricing).
+fn sampled_inner_edges<R: Rng + ?Sized>(tri: &Triangulation, p: f64, rng: &mut R) -> Vec<EdgeRef> {
+    let adj = tri.adjacency();
+    let slots = 3 * adj.len();
+    let mut chosen = Vec::new();
+    let mut slot = next_gap(p, rng);
+    while slot < slots {
+        let (t, i) = (slot / 3, slot % 3);
+        let u = adj[t][i];
+        if u != NONE && (t as u32) < u {
+            chosen.push(EdgeRef::new(t as u32, i as u8));
+        }
+        slot = slot.saturating_add(1).saturating_add(next_gap(p, rng));
+    }
+    chosen
 }
 
 /// The number of failures before the next success of a Bernoulli(p) sequence.
@@ -109,6 +131,36 @@ mod tests {
         let mut t = base.clone();
         assert_eq!(mutate(&mut t, 0.0, &mut rng), 0);
         assert_eq!(t.triangles(), base.triangles());
+    }
+
+    /// Each inner edge is chosen with probability p, independently of the
+    /// others: over many draws every edge's frequency is near p, and pairs
+    /// of edges are chosen together near p^2 of the time.
+    #[test]
+    fn sampling_chooses_each_inner_edge_with_probability_p() {
+        let ps = PointSet::new(generate::uniform(60, 4)).unwrap().points;
+        let tri = delaunay(&ps);
+        let edges: Vec<EdgeRef> = tri.inner_edges().collect();
+        let (p, draws) = (0.2, 20_000);
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let mut count = vec![0u32; 3 * tri.num_triangles()];
+        let mut both = 0u32;
+        for _ in 0..draws {
+            let chosen = sampled_inner_edges(&tri, p, &mut rng);
+            assert!(chosen.windows(2).all(|w| w[0].index() < w[1].index()), "in edge order");
+            for e in &chosen {
+                assert!(edges.contains(e), "{e:?} is not an inner edge named from its lower triangle");
+                count[e.index()] += 1;
+            }
+            both += u32::from(chosen.contains(&edges[0]) && chosen.contains(&edges[1]));
+        }
+        for e in &edges {
+            let f = f64::from(count[e.index()]) / f64::from(draws);
+            assert!((f - p).abs() < 0.02, "{e:?}: {f}");
+        }
+        let f2 = f64::from(both) / f64::from(draws);
+        assert!((f2 - p * p).abs() < 0.01, "pairs: {f2}");
+        assert!(sampled_inner_edges(&tri, 1.0, &mut rng).len() == edges.len());
     }
 
     #[test]

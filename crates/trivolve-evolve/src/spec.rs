@@ -135,8 +135,12 @@ impl LocalSearch {
 
     /// Whether any memetic operator runs (incremental pricing included).
     pub fn active(&self) -> bool {
-        self.incremental
-            || self.partition_crossover
+        self.incremental || self.operators_active()
+    }
+
+    /// Whether an operator beyond incremental pricing runs.
+    pub fn operators_active(&self) -> bool {
+        self.partition_crossover
             || (self.p_local > 0.0
                 && (self.descent_flips > 0 || self.windows > 0 || self.edge_insertions > 0 || self.vertex_windows > 0))
     }
@@ -194,7 +198,9 @@ impl Default for LocalSearch {
 impl EvolveSpec {
     /// The paper's setting: 50 members, p_c 0.25, p_m 0.001, reduced DeWall
     /// crossover, roulette, no elitism, initial population by random insertion
-    /// with local (Delaunay) flips, nothing seeded.
+    /// with local (Delaunay) flips, nothing seeded. Mutations are priced by
+    /// their flips' cost changes (`local.incremental`), which changes how a
+    /// cost is computed (to 1e-9 relative), not what the algorithm does.
     pub fn paper() -> Self {
         EvolveSpec {
             population: 50,
@@ -207,7 +213,7 @@ impl EvolveSpec {
             init_flips: FlipPolicy::Delaunay,
             seed_delaunay: false,
             validate_individuals: false,
-            local: LocalSearch::off(),
+            local: LocalSearch { incremental: true, ..LocalSearch::off() },
         }
     }
 

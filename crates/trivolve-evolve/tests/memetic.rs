@@ -97,18 +97,44 @@ fn emigrants_and_the_best_carry_full_evaluation_costs() {
 }
 
 #[test]
-fn the_paper_preset_ignores_the_incremental_path() {
-    // The paper's spec priced through the evaluator and through a plain
-    // closure (no incremental path) must give the same bytes.
+fn the_paper_operators_without_pricing_ignore_the_incremental_path() {
+    // The paper's operators with full evaluations, through the evaluator and
+    // through a plain closure (no incremental path): the same bytes.
     let ps = set(70, 6);
     let problem = eval(&ps, "0.33*mw + 0.33*mimas + 0.33*mamis");
     let p2 = problem.clone();
     let closure: Arc<dyn Problem> = Arc::new(move |t: &Triangulation| p2.cost(t));
-    let mut a = Island::new(&ps, problem, EvolveSpec::paper(), 8, 0);
-    let mut b = Island::new(&ps, closure, EvolveSpec::paper(), 8, 0);
+    let spec = EvolveSpec { local: LocalSearch::off(), ..EvolveSpec::paper() };
+    let mut a = Island::new(&ps, problem, spec.clone(), 8, 0);
+    let mut b = Island::new(&ps, closure, spec, 8, 0);
     assert_eq!(a.evolve(10, &[], 2).stats, b.evolve(10, &[], 2).stats);
     assert_eq!(a.best().tri.triangles(), b.best().tri.triangles());
-    assert_eq!(EvolveSpec::paper().local, LocalSearch::off());
+    // The preset prices mutations by deltas and runs no operator.
+    assert_eq!(EvolveSpec::paper().local, LocalSearch { incremental: true, ..LocalSearch::off() });
+    assert!(!EvolveSpec::paper().local.operators_active());
+}
+
+#[test]
+fn the_paper_preset_prices_members_like_a_full_evaluation() {
+    // Priced by deltas, every member's recorded cost is its full evaluation
+    // to 1e-9 relative, and what leaves an epoch (best, elites) is re-priced
+    // exactly; the same seed gives the same bytes.
+    let ps = set(120, 2);
+    let problem = eval(&ps, "0.33*mw + 0.33*mimas + 0.33*mamis");
+    let run = || {
+        let mut island = Island::new(&ps, problem.clone(), EvolveSpec::paper(), 3, 0);
+        let epoch = island.evolve(20, &[], 3);
+        for m in island.population() {
+            let full = problem.cost(&m.tri);
+            assert!((m.cost - full).abs() <= 1e-9 * full.abs(), "{} vs {full}", m.cost);
+        }
+        for e in &epoch.elites {
+            assert_eq!(e.cost, problem.cost(&e.tri));
+        }
+        assert_eq!(island.best().cost, problem.cost(&island.best().tri));
+        (epoch.stats, island.best().tri.triangles().to_vec())
+    };
+    assert_eq!(run(), run());
 }
 
 #[test]

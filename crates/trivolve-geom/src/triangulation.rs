@@ -185,6 +185,103 @@ impl Triangulation {
         Ok(Triangulation { points, tris, adj })
     }
 
+    /// A triangulation made of whole triangles of other triangulations of the
+    /// same points and of new triangles, in that order: for each
+    /// `(source, keep)` the source's triangles with `keep[t]` set, in source
+    /// order, then `new` as given. The result has the arrays
+    /// [`Triangulation::from_triangles_trusted`] would build from the same
+    /// triangles, but adjacency between two kept triangles of one source is
+    /// taken from that source; only the edges around the new triangles and
+    /// the hull are matched. So a crossover child costs O(kept + new) simple
+    /// steps, not a bucket sort of every half-edge. The caller guarantees
+    /// what `from_triangles_trusted` trusts: the pieces tile one
+    /// triangulation (a kept-kept edge of one source is never an edge of a
+    /// new triangle); the edge structure around the new triangles is checked.
+    pub fn splice_trusted(
+        points: PointSet,
+        kept: &[(&Triangulation, &[bool])],
+        new: Vec<[u32; 3]>,
+    ) -> Result<Self, ValidationError> {
+        let n = points.len();
+        let total = kept.iter().map(|(_, keep)| keep.iter().filter(|&&k| k).count()).sum::<usize>() + new.len();
+        let mut tris: Vec<[u32; 3]> = Vec::with_capacity(total);
+        let mut adj: Vec<[u32; 3]> = Vec::with_capacity(total);
+        // Half-edges whose partner is not known from a source: (low vertex,
+        // high vertex, triangle, corner).
+        let mut open: Vec<(u32, u32, u32, u8)> = Vec::new();
+        let mut index = Vec::new();
+        for (source, keep) in kept {
+            debug_assert_eq!(keep.len(), source.tris.len());
+            index.clear();
+            let mut next_index = tris.len() as u32;
+            index.extend(keep.iter().map(|&k| {
+                if k {
+                    next_index += 1;
+                    next_index - 1
+                } else {
+                    NONE
+                }
+            }));
+            for (t, &k) in keep.iter().enumerate() {
+                if !k {
+                    continue;
+                }
+                let new_t = tris.len() as u32;
+                let tri = source.tris[t];
+                let mut a = [NONE; 3];
+                for i in 0..3 {
+                    let u = source.adj[t][i];
+                    let mapped = if u == NONE { NONE } else { index[u as usize] };
+                    if mapped == NONE {
+                        // A hull edge, or one whose other side is not kept.
+                        let (p, q) = (tri[next(i)], tri[prev(i)]);
+                        open.push((p.min(q), p.max(q), new_t, i as u8));
+                    } else {
+                        a[i] = mapped;
+                    }
+                }
+                tris.push(tri);
+                adj.push(a);
+            }
+        }
+        for tri in new {
+            if let Some(&v) = tri.iter().find(|&&v| v as usize >= n) {
+                return Err(ValidationError::VertexOutOfRange { tri: tris.len(), vertex: v, points: n });
+            }
+            let new_t = tris.len() as u32;
+            for i in 0..3 {
+                let (p, q) = (tri[next(i)], tri[prev(i)]);
+                open.push((p.min(q), p.max(q), new_t, i as u8));
+            }
+            tris.push(tri);
+            adj.push([NONE; 3]);
+        }
+        open.sort_unstable();
+        let mut k = 0;
+        while k < open.len() {
+            let (lo, hi, t1, i1) = open[k];
+            let mut end = k + 1;
+            while end < open.len() && (open[end].0, open[end].1) == (lo, hi) {
+                end += 1;
+            }
+            match end - k {
+                1 => {}
+                2 => {
+                    let (_, _, t2, i2) = open[k + 1];
+                    let (t1, i1, t2, i2) = (t1 as usize, i1 as usize, t2 as usize, i2 as usize);
+                    if tris[t1][next(i1)] == tris[t2][next(i2)] {
+                        return Err(ValidationError::AdjacencyAsymmetric { tri: t2, corner: i2 });
+                    }
+                    adj[t1][i1] = t2 as u32;
+                    adj[t2][i2] = t1 as u32;
+                }
+                _ => return Err(ValidationError::EdgeOverused { a: lo, b: hi }),
+            }
+            k = end;
+        }
+        Ok(Triangulation { points, tris, adj })
+    }
+
     /// For every vertex, one triangle that has it as a corner.
     pub fn vertex_triangles(&self) -> Vec<u32> {
         let mut vt = vec![NONE; self.points.len()];

@@ -326,3 +326,48 @@ fn subnormal_and_near_overflow_sets_triangulate() {
         random_insertion(&ps, &mut ChaCha8Rng::seed_from_u64(1), FlipPolicy::None).validate().unwrap();
     }
 }
+
+/// Splicing kept triangles and new ones gives the arrays a full rebuild of
+/// the same triangles gives: a random subset of one triangulation's
+/// triangles is kept, the rest come back as new triangles (reversed, so their
+/// order differs), and a second source keeps nothing.
+#[test]
+fn splice_gives_the_arrays_of_a_full_rebuild() {
+    for (n, seed) in [(3, 1), (10, 2), (200, 3), (500, 4)] {
+        let ps = set(generate::uniform(n, seed));
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let whole = random_insertion(&ps, &mut rng, FlipPolicy::None);
+        let other = random_insertion(&ps, &mut rng, FlipPolicy::Delaunay);
+        for _ in 0..10 {
+            let keep: Vec<bool> = (0..whole.num_triangles()).map(|_| rng.random_bool(0.7)).collect();
+            let new: Vec<[u32; 3]> =
+                whole.triangles().iter().zip(&keep).filter(|(_, &k)| !k).map(|(t, _)| *t).rev().collect();
+            // A second source keeping nothing must change nothing.
+            let none = vec![false; other.num_triangles()];
+            let spliced = Triangulation::splice_trusted(ps.clone(), &[(&whole, &keep), (&other, &none)], new.clone())
+                .expect("the pieces tile");
+            let mut tris: Vec<[u32; 3]> =
+                whole.triangles().iter().zip(&keep).filter(|(_, &k)| k).map(|(t, _)| *t).collect();
+            tris.extend(new);
+            let rebuilt = Triangulation::from_triangles_trusted(ps.clone(), tris).expect("valid");
+            assert_eq!(spliced.triangles(), rebuilt.triangles());
+            assert_eq!(spliced.adjacency(), rebuilt.adjacency(), "n = {n}");
+            spliced.validate().expect("valid");
+        }
+    }
+}
+
+#[test]
+fn splice_refuses_an_edge_used_three_times() {
+    let ps = set(generate::uniform(30, 7));
+    let whole = random_insertion(&ps, &mut ChaCha8Rng::seed_from_u64(1), FlipPolicy::None);
+    let keep = vec![false; whole.num_triangles()];
+    let mut new = whole.triangles().to_vec();
+    // A triangle twice: each of its inner edges is now used three times.
+    new.push(new[0]);
+    let err = Triangulation::splice_trusted(ps.clone(), &[(&whole, &keep)], new).unwrap_err();
+    assert!(
+        matches!(err, ValidationError::EdgeOverused { .. } | ValidationError::AdjacencyAsymmetric { .. }),
+        "{err:?}"
+    );
+}
