@@ -64,8 +64,11 @@ fn every_generation_keeps_the_best_ever_and_valid_members() {
     spec.evolve.validate_individuals = true;
     spec.termination.generations = 40;
     let (r, _) = optimize(&ps, &spec, |_| {});
+    // Costs priced by deltas are re-priced in full at every epoch's end,
+    // which can move the best by a few ulps (1e-9 relative at most).
     for w in r.stats[0].windows(2) {
-        assert!(w[1].best_ever <= w[0].best_ever);
+        assert!(w[1].best_ever <= w[0].best_ever + 1e-9 * w[0].best_ever.abs(), "{w:?}");
     }
+    assert!(r.stats[0].last().unwrap().best_ever < r.stats[0][0].best_ever, "the best improves");
     r.best.tri.validate().unwrap();
 }

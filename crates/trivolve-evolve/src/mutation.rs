@@ -66,25 +66,36 @@ fn mutate_with<R: Rng + ?Sized>(
     flips
 }
 
-/// The inner edges chosen by one Bernoulli(p) coin per half-edge slot
-/// `3 * t + corner` (in slot order), kept when the slot names an inner edge
-/// from its lower-numbered triangle: every inner edge has exactly one such
-/// slot, so each is chosen with probability p, independently. The coins are
-/// drawn as geometric gaps, so the work is the number of edges chosen, not
-/// the number of edges (at the paper's p = 0.001 a pass over every edge
-/// cost more than the flips and their pricing).
+/// The inner edges at positions g0, g0 + 1 + g1, ... of
+/// [`Triangulation::inner_edges`], the gaps drawn by [`next_gap`] until one
+/// passes the last edge: the edges and the generator's state a walk over a
+/// list of every inner edge gives (so a job keeps its bytes across releases),
+/// found in one pass over the adjacency that skips whole triangles, with no
+/// list (at the paper's p = 0.001 listing every edge cost more than the flips
+/// and their pricing).
 fn sampled_inner_edges<R: Rng + ?Sized>(tri: &Triangulation, p: f64, rng: &mut R) -> Vec<EdgeRef> {
-    let adj = tri.adjacency();
-    let slots = 3 * adj.len();
     let mut chosen = Vec::new();
-    let mut slot = next_gap(p, rng);
-    while slot < slots {
-        let (t, i) = (slot / 3, slot % 3);
-        let u = adj[t][i];
-        if u != NONE && (t as u32) < u {
-            chosen.push(EdgeRef::new(t as u32, i as u8));
+    let mut skip = next_gap(p, rng);
+    for (t, a) in tri.adjacency().iter().enumerate() {
+        let t32 = t as u32;
+        // Inner edges named from this triangle (NONE is u32::MAX, never below).
+        let owned = a.map(|u| u != NONE && t32 < u);
+        let count = owned.iter().filter(|&&o| o).count();
+        if skip >= count {
+            skip -= count;
+            continue;
         }
-        slot = slot.saturating_add(1).saturating_add(next_gap(p, rng));
+        for (i, &o) in owned.iter().enumerate() {
+            if !o {
+                continue;
+            }
+            if skip > 0 {
+                skip -= 1;
+                continue;
+            }
+            chosen.push(EdgeRef::new(t32, i as u8));
+            skip = next_gap(p, rng);
+        }
     }
     chosen
 }
@@ -107,7 +118,7 @@ fn next_gap<R: Rng + ?Sized>(p: f64, rng: &mut R) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use rand::SeedableRng;
+    use rand::{RngCore, SeedableRng};
     use rand_chacha::ChaCha8Rng;
     use trivolve_geom::{delaunay, generate, PointSet};
 
@@ -133,34 +144,25 @@ mod tests {
         assert_eq!(t.triangles(), base.triangles());
     }
 
-    /// Each inner edge is chosen with probability p, independently of the
-    /// others: over many draws every edge's frequency is near p, and pairs
-    /// of edges are chosen together near p^2 of the time.
+    /// The sampled edges are those a walk over the list of every inner edge
+    /// picks, and the generator ends in the same state.
     #[test]
-    fn sampling_chooses_each_inner_edge_with_probability_p() {
-        let ps = PointSet::new(generate::uniform(60, 4)).unwrap().points;
+    fn sampling_matches_a_walk_over_every_edge() {
+        let ps = PointSet::new(generate::uniform(300, 4)).unwrap().points;
         let tri = delaunay(&ps);
         let edges: Vec<EdgeRef> = tri.inner_edges().collect();
-        let (p, draws) = (0.2, 20_000);
-        let mut rng = ChaCha8Rng::seed_from_u64(7);
-        let mut count = vec![0u32; 3 * tri.num_triangles()];
-        let mut both = 0u32;
-        for _ in 0..draws {
-            let chosen = sampled_inner_edges(&tri, p, &mut rng);
-            assert!(chosen.windows(2).all(|w| w[0].index() < w[1].index()), "in edge order");
-            for e in &chosen {
-                assert!(edges.contains(e), "{e:?} is not an inner edge named from its lower triangle");
-                count[e.index()] += 1;
+        for (seed, p) in [(1, 0.001), (2, 0.01), (3, 0.3), (4, 0.999), (5, 1.0)] {
+            let mut walk_rng = ChaCha8Rng::seed_from_u64(seed);
+            let mut expected = Vec::new();
+            let mut k = next_gap(p, &mut walk_rng);
+            while k < edges.len() {
+                expected.push(edges[k]);
+                k = k.saturating_add(1).saturating_add(next_gap(p, &mut walk_rng));
             }
-            both += u32::from(chosen.contains(&edges[0]) && chosen.contains(&edges[1]));
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            assert_eq!(sampled_inner_edges(&tri, p, &mut rng), expected, "p = {p}");
+            assert_eq!(rng.next_u64(), walk_rng.next_u64(), "p = {p}: the generators diverged");
         }
-        for e in &edges {
-            let f = f64::from(count[e.index()]) / f64::from(draws);
-            assert!((f - p).abs() < 0.02, "{e:?}: {f}");
-        }
-        let f2 = f64::from(both) / f64::from(draws);
-        assert!((f2 - p * p).abs() < 0.01, "pairs: {f2}");
-        assert!(sampled_inner_edges(&tri, 1.0, &mut rng).len() == edges.len());
     }
 
     #[test]
