@@ -64,10 +64,22 @@ impl Client {
         &mut self,
         job_id: &str,
         after_sequence: u64,
+        on_event: impl FnMut(&v1::JobEvent) -> bool,
+    ) -> Result<Option<v1::JobEvent>, Status> {
+        self.watch_with(job_id, after_sequence, false, on_event)
+    }
+
+    /// [`Client::watch`], with the cluster's events too (`WorkerLost`,
+    /// `IslandsMoved`, `CoordinatorRestarted`) when `include_cluster_events`.
+    pub fn watch_with(
+        &mut self,
+        job_id: &str,
+        after_sequence: u64,
+        include_cluster_events: bool,
         mut on_event: impl FnMut(&v1::JobEvent) -> bool,
     ) -> Result<Option<v1::JobEvent>, Status> {
         let inner = &mut self.inner;
-        let req = v1::WatchJobRequest { job_id: job_id.to_string(), after_sequence };
+        let req = v1::WatchJobRequest { job_id: job_id.to_string(), after_sequence, include_cluster_events };
         self.runtime.block_on(async {
             let mut stream = inner.watch_job(req).await?.into_inner();
             let mut last = None;
@@ -123,6 +135,13 @@ impl Client {
         let req =
             v1::ListJobsRequest { page_size, page_token: page_token.to_string(), state: state.map_or(0, |s| s as i32) };
         self.runtime.block_on(async { inner.list_jobs(req).await.map(|r| r.into_inner()) })
+    }
+
+    /// The workers attached now, sorted by name, naming only the islands of
+    /// jobs this client may see.
+    pub fn workers(&mut self) -> Result<v1::ListWorkersResponse, Status> {
+        let inner = &mut self.inner;
+        self.runtime.block_on(async { inner.list_workers(v1::ListWorkersRequest {}).await.map(|r| r.into_inner()) })
     }
 }
 

@@ -33,7 +33,9 @@ use trivolve_proto::{
 
 use crate::auth::{open_access, CheckToken, Identity};
 use crate::config::{CoordinatorConfig, Limits};
-use crate::engine::{event_is_terminal, CancelError, Command, Engine, Live, Shared, Snapshot, Submission};
+use crate::engine::{
+    event_is_terminal, is_cluster_event, CancelError, Command, Engine, Live, Shared, Snapshot, Submission, WorkerId,
+};
 use crate::metrics::{self, CoordinatorSample};
 use crate::store::{format_job_id, parse_job_id, JobId, JobRow, Store, StoreError};
 use crate::ClusterError;
@@ -398,7 +400,41 @@ fn caller<T>(req: &Request<T>) -> Identity {
 
 /// Whether `who` may see (and act on) `row`: its owner or an admin.
 fn visible(who: &Identity, row: &JobRow) -> bool {
-    who.admin || row.owner == who.name
+    may_see(who, &row.owner)
+}
+
+/// Whether `who` may see the jobs of `owner`: its own, or any as an admin.
+fn may_see(who: &Identity, owner: &str) -> bool {
+    who.admin || owner == who.name
+}
+
+/// `ListWorkers`' answer: every attached worker, sorted by name (then
+/// session), naming only the islands of jobs `who` may see.
+fn workers_message(snap: &Snapshot, who: &Identity) -> v1::ListWorkersResponse {
+    let mut workers: Vec<(&str, WorkerId, v1::WorkerInfo)> = snap
+        .workers
+        .iter()
+        .map(|w| {
+            let islands = w
+                .islands
+                .iter()
+                .filter(|(job, _)| snap.job_owners.get(job).is_some_and(|owner| may_see(who, owner)))
+                .map(|(job, island)| v1::IslandRef { job_id: job.clone(), island: *island })
+                .collect();
+            let info = v1::WorkerInfo {
+                name: w.name.clone(),
+                threads: w.threads,
+                islands_held: w.islands.len() as u32,
+                islands,
+                epochs_done: w.epochs_done,
+                last_heartbeat_unix_ms: w.last_heartbeat_unix_ms,
+                attached_unix_ms: w.attached_unix_ms,
+            };
+            (w.name.as_str(), w.id, info)
+        })
+        .collect();
+    workers.sort_by(|a, b| (a.0, a.1).cmp(&(b.0, b.1)));
+    v1::ListWorkersResponse { workers: workers.into_iter().map(|(_, _, w)| w).collect() }
 }
 
 /// The stored per-epoch statistics joined into one `IslandStats` per island.
@@ -647,6 +683,7 @@ impl Jobs for JobsApi {
     async fn watch_job(&self, request: Request<v1::WatchJobRequest>) -> Result<Response<EventStream>, Status> {
         let id = job_id(&request.get_ref().job_id)?;
         let after = request.get_ref().after_sequence;
+        let include_cluster = request.get_ref().include_cluster_events;
         // Subscribe before reading the store, so no event falls between the two.
         let mut live = self.shared.events.subscribe();
         self.row(id, &caller(&request)).await?;
@@ -669,6 +706,10 @@ impl Jobs for JobsApi {
                 let more = stored.len() == 256;
                 for (seq, bytes) in stored {
                     let Ok(ev) = v1::JobEvent::decode(bytes.as_slice()) else { continue };
+                    if !include_cluster && is_cluster_event(&ev) {
+                        last = seq; // counted, not sent
+                        continue;
+                    }
                     let terminal = event_is_terminal(&ev);
                     if tx.send(Ok(ev)).await.is_err() {
                         return;
@@ -711,6 +752,10 @@ impl Jobs for JobsApi {
                             }
                             if p.seq != last + 1 {
                                 break; // a gap: read it from the store
+                            }
+                            if !include_cluster && is_cluster_event(&p.event) {
+                                last = p.seq; // counted, not sent
+                                continue;
                             }
                             if tx.send(Ok(p.event.clone())).await.is_err() {
                                 return;
@@ -856,6 +901,17 @@ impl Jobs for JobsApi {
         rx.await.map_err(|_| Status::unavailable("the coordinator is stopping"))??;
         tracing::info!(job = %format_job_id(id), by = %who.name, "job deleted by its owner or an admin");
         Ok(Response::new(v1::DeleteJobResponse { job_id: format_job_id(id) }))
+    }
+
+    async fn list_workers(
+        &self,
+        request: Request<v1::ListWorkersRequest>,
+    ) -> Result<Response<v1::ListWorkersResponse>, Status> {
+        let who = caller(&request);
+        let (tx, rx) = oneshot::channel();
+        self.command(Command::Snapshot { reply: tx })?;
+        let snap = rx.await.map_err(|_| Status::unavailable("the coordinator is stopping"))?;
+        Ok(Response::new(workers_message(&snap, &who)))
     }
 }
 

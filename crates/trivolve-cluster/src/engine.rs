@@ -170,6 +170,9 @@ pub struct Snapshot {
     pub running_jobs: Vec<String>,
     pub queued_jobs: Vec<String>,
     pub timings: EpochTimings,
+    /// The owner (client token name) of every running job, by job id: who
+    /// may see the islands `WorkerInfo::islands` names.
+    pub job_owners: BTreeMap<String, String>,
 }
 
 /// Island epochs answered since the coordinator started, and their times.
@@ -208,6 +211,11 @@ pub struct WorkerInfo {
     pub capacity: f64,
     /// `(job id, island)` assigned to the worker.
     pub islands: Vec<(String, u32)>,
+    /// Island epochs it answered (and the engine accepted) since it attached.
+    pub epochs_done: u64,
+    /// When it last sent anything, and when it attached (Unix ms).
+    pub last_heartbeat_unix_ms: i64,
+    pub attached_unix_ms: i64,
 }
 
 struct Worker {
@@ -215,6 +223,11 @@ struct Worker {
     threads: u32,
     tx: WorkerTx,
     last_seen: Instant,
+    /// `last_seen` and the attach time as Unix ms, for `ListWorkers`.
+    last_seen_ms: i64,
+    attached_ms: i64,
+    /// Island epochs answered and accepted since it attached.
+    epochs_done: u64,
     /// Jobs whose points and spec the worker has been sent.
     loaded: BTreeSet<JobId>,
 }
@@ -271,6 +284,8 @@ struct Slot {
 struct Job {
     id: JobId,
     wire_id: String,
+    /// The submitting client token's name (who may see its islands).
+    owner: String,
     spec: RunSpec,
     /// The seeded initial members `wire_spec` lists.
     initial: SeedList,
@@ -480,7 +495,17 @@ impl Engine {
                 let claimed = threads;
                 let threads = threads.clamp(1, self.cfg.max_worker_threads.max(1));
                 tracing::info!(worker, %name, threads, claimed, "worker attached");
-                let w = Worker { name, threads, tx, last_seen: Instant::now(), loaded: BTreeSet::new() };
+                let now = now_ms();
+                let w = Worker {
+                    name,
+                    threads,
+                    tx,
+                    last_seen: Instant::now(),
+                    last_seen_ms: now,
+                    attached_ms: now,
+                    epochs_done: 0,
+                    loaded: BTreeSet::new(),
+                };
                 self.workers.insert(worker, w);
                 self.placement.attach(worker, threads);
                 self.assign_all();
@@ -489,6 +514,7 @@ impl Engine {
             Command::FromWorker { worker, msg } => {
                 let Some(w) = self.workers.get_mut(&worker) else { return Ok(()) };
                 w.last_seen = Instant::now();
+                w.last_seen_ms = now_ms();
                 match *msg {
                     worker_message::Msg::EpochDone(done) => self.on_epoch_done(worker, done)?,
                     worker_message::Msg::TaskFailed(f) => self.on_task_failed(worker, f)?,
@@ -540,6 +566,9 @@ impl Engine {
                             .map(move |(i, _)| (j.wire_id.clone(), i as u32))
                     })
                     .collect(),
+                epochs_done: w.epochs_done,
+                last_heartbeat_unix_ms: w.last_seen_ms,
+                attached_unix_ms: w.attached_ms,
             })
             .collect();
         Snapshot {
@@ -547,6 +576,7 @@ impl Engine {
             running_jobs: self.jobs.values().map(|j| j.wire_id.clone()).collect(),
             queued_jobs: self.building.keys().chain(&self.queue).map(|&id| format_job_id(id)).collect(),
             timings: self.timings,
+            job_owners: self.jobs.values().map(|j| (j.wire_id.clone(), j.owner.clone())).collect(),
         }
     }
 
@@ -660,6 +690,7 @@ impl Engine {
         Ok(Job {
             id: row.id,
             wire_id: format_job_id(row.id),
+            owner: row.owner.clone(),
             wire_points: points_to_proto(points.points()),
             problem: Arc::new(spec.problem(&delaunay(&points))),
             points,
@@ -685,7 +716,10 @@ impl Engine {
                 _ => match self.resume_running(&row)? {
                     Ok(job) => {
                         tracing::info!(job = %job.wire_id, epoch = job.epoch(), "job resumed");
+                        let resumed_epoch = job.epoch();
                         self.jobs.insert(row.id, job);
+                        let event = job_event::Event::CoordinatorRestarted(v1::CoordinatorRestarted { resumed_epoch });
+                        self.record_cluster_event(row.id, event)?;
                     }
                     Err(reason) => {
                         let seq = self.store.last_event(row.id)? + 1;
@@ -1002,11 +1036,17 @@ impl Engine {
         tracing::warn!(worker = w, name = %worker.name, why, "worker lost");
         self.placement.detach(w);
         self.shared.metrics.worker_lost();
+        let name = worker.name.clone();
         drop(worker); // closes the stream
         let mut failed = Vec::new();
+        let mut lost: Vec<(JobId, Vec<u32>)> = Vec::new();
         for job in self.jobs.values_mut() {
             for (i, s) in job.islands.iter_mut().enumerate() {
                 if s.worker == Some(w) {
+                    match lost.last_mut() {
+                        Some((id, islands)) if *id == job.id => islands.push(i as u32),
+                        _ => lost.push((job.id, vec![i as u32])),
+                    }
                     s.worker = None;
                     s.held = None;
                     if s.task.take().is_some() {
@@ -1024,6 +1064,11 @@ impl Engine {
                     }
                 }
             }
+        }
+        for (id, islands) in lost {
+            let event =
+                job_event::Event::WorkerLost(v1::WorkerLost { worker: name.clone(), islands, reason: why.to_string() });
+            self.record_cluster_event(id, event)?;
         }
         for (id, reason) in failed {
             self.end_running(id, JobState::Failed, &reason)?;
@@ -1175,6 +1220,9 @@ impl Engine {
             Some(Ok(done)) => {
                 let at = self.clock();
                 self.placement.answered(task, at);
+                if let Some(wk) = self.workers.get_mut(&w) {
+                    wk.epochs_done += 1;
+                }
                 let Some(job) = self.jobs.get_mut(&id) else { return Ok(()) };
                 let e = job.epoch();
                 let slot = &mut job.islands[i];
@@ -1276,7 +1324,7 @@ impl Engine {
         let costs: Vec<Vec<f64>> = done.iter().map(|d| d.costs.clone()).collect();
         let outcome = job.driver.finish_epoch(&stats, &costs, job.elapsed());
         self.shared.metrics.job_epoch(&outcome);
-        let (mut new_bests, mut new_checkpoints) = (Vec::new(), Vec::new());
+        let (mut new_bests, mut new_checkpoints, mut moves) = (Vec::new(), Vec::new(), Vec::new());
         for (i, d) in done.iter_mut().enumerate() {
             if let Some(b) = d.best.take() {
                 job.bests[i] = Some(b);
@@ -1308,7 +1356,7 @@ impl Engine {
             // what it is about to commit (if the commit fails the coordinator
             // stops, and its successor replays from the store), and clients
             // hear of the epoch only after the commit.
-            self.rebalance(id);
+            moves = self.rebalance(id);
             self.dispatch(id)?;
             let t = &mut self.timings;
             t.boundaries += 1;
@@ -1322,6 +1370,14 @@ impl Engine {
             .best()
             .map(|(island, b)| (island, b.individual.cost, b.member.clone(), evaluate_all(&b.individual.tri)));
         let live = job.live();
+        let first_seq = job.next_seq;
+        // Islands that changed worker at this boundary: an event before the progress.
+        let moved = (!moves.is_empty()).then(|| {
+            let seq = job.next_seq;
+            job.next_seq += 1;
+            let event = job_event::Event::IslandsMoved(v1::IslandsMoved { moves });
+            v1::JobEvent { job_id: job.wire_id.clone(), sequence: seq, unix_ms: now_ms(), event: Some(event) }
+        });
         let seq = job.next_seq;
         job.next_seq += 1;
         let progress = v1::JobEvent {
@@ -1383,7 +1439,11 @@ impl Engine {
                     })
                 })
                 .collect(),
-            events: vec![(seq, progress.encode_to_vec())],
+            events: moved
+                .iter()
+                .map(|ev| (ev.sequence, ev.encode_to_vec()))
+                .chain([(seq, progress.encode_to_vec())])
+                .collect(),
             stats: {
                 let keep = crate::store::MAX_STATS_PER_JOB / (done.len().max(1) as u64);
                 done.iter()
@@ -1405,10 +1465,13 @@ impl Engine {
                     job.inputs.iter().enumerate().map(|(i, inp)| (i as u32, e + 1, inp.encode_to_vec())).collect();
                 tracing::debug!(job = %job.wire_id, epoch = e + 1, best = job.driver.best_cost(), "epoch finished");
                 if let Err(err) = self.store.commit_epoch(&commit, now_ms()) {
-                    return self.input_failure(id, seq, err);
+                    return self.input_failure(id, first_seq, err);
                 }
                 self.timings.commits += 1;
                 self.timings.commit_time += t.elapsed();
+                if let Some(ev) = moved {
+                    self.publish(id, ev.sequence, ev, false);
+                }
                 self.publish(id, seq, progress, false);
                 Ok(())
             }
@@ -1428,10 +1491,13 @@ impl Engine {
                 });
                 tracing::info!(job = %job.wire_id, generations = job.driver.generation(), cost, ?reason, "job succeeded");
                 if let Err(err) = self.store.commit_epoch(&commit, now_ms()) {
-                    return self.input_failure(id, seq, err);
+                    return self.input_failure(id, first_seq, err);
                 }
                 self.timings.commits += 1;
                 self.timings.commit_time += t.elapsed();
+                if let Some(ev) = moved {
+                    self.publish(id, ev.sequence, ev, false);
+                }
                 self.publish(id, seq, progress, false);
                 self.publish(id, fseq, fin, true);
                 self.forget(id, drop_job::Reason::Finished);
@@ -1457,14 +1523,16 @@ impl Engine {
     /// roomier ones (a worker that joined mid-run gets its share here). An
     /// island moves only right after a checkpoint, so nothing is replayed; one
     /// that should move asks for a checkpoint after its next epoch instead.
-    fn rebalance(&mut self, id: JobId) {
+    /// Returns the moves made (for the job's `IslandsMoved` event).
+    fn rebalance(&mut self, id: JobId) -> Vec<v1::IslandMove> {
+        let mut moves = Vec::new();
         let mut loads = self.loads();
         let k = self.jobs.get(&id).map_or(0, |j| j.islands.len());
         for i in 0..k {
-            let Some(job) = self.jobs.get(&id) else { return };
+            let Some(job) = self.jobs.get(&id) else { break };
             let e = job.epoch();
             let Some(from) = job.islands[i].worker else { continue };
-            let Some(to) = self.least_loaded(&loads) else { return };
+            let Some(to) = self.least_loaded(&loads) else { break };
             if to == from {
                 continue;
             }
@@ -1476,7 +1544,7 @@ impl Engine {
                 continue;
             }
             let fresh_checkpoint = job.islands[i].checkpoint_epoch == e;
-            let Some(job) = self.jobs.get_mut(&id) else { return };
+            let Some(job) = self.jobs.get_mut(&id) else { break };
             let slot = &mut job.islands[i];
             if !fresh_checkpoint {
                 slot.want_checkpoint = true;
@@ -1489,6 +1557,8 @@ impl Engine {
             *loads.entry(from).or_default() -= 1;
             *loads.entry(to).or_default() += 1;
             tracing::info!(job = %wire, island = i, from, to, "island moved");
+            let name = |w: WorkerId| self.workers.get(&w).map(|wk| wk.name.clone()).unwrap_or_default();
+            moves.push(v1::IslandMove { island: i as u32, from_worker: name(from), to_worker: name(to) });
             let islands = if still_there { vec![i as u32] } else { vec![] };
             if !still_there {
                 if let Some(wk) = self.workers.get_mut(&from) {
@@ -1498,6 +1568,19 @@ impl Engine {
             let drop = v1::DropJob { job_id: wire, islands, reason: drop_job::Reason::Moved as i32 };
             self.send(from, coordinator_message::Msg::DropJob(drop));
         }
+        moves
+    }
+
+    /// Stores and publishes a cluster event of a running job (see
+    /// [`is_cluster_event`]) under the job's next sequence number.
+    fn record_cluster_event(&mut self, id: JobId, event: job_event::Event) -> Result<(), StoreError> {
+        let Some(job) = self.jobs.get_mut(&id) else { return Ok(()) };
+        let seq = job.next_seq;
+        job.next_seq += 1;
+        let ev = v1::JobEvent { job_id: job.wire_id.clone(), sequence: seq, unix_ms: now_ms(), event: Some(event) };
+        self.store.append_event(id, (seq, ev.encode_to_vec()))?;
+        self.publish(id, seq, ev, false);
+        Ok(())
     }
 
     fn publish(&self, job: JobId, seq: u64, event: v1::JobEvent, terminal: bool) {
@@ -1525,6 +1608,21 @@ fn state_event(id: JobId, seq: u64, state: JobState, stop: Option<StopReason>, e
             error: error.to_string(),
         })),
     }
+}
+
+/// Whether `ev` is one of the cluster's events (a worker lost, islands
+/// moved, a coordinator restarted), which `WatchJob` sends only when asked
+/// (`include_cluster_events`): a client built before they existed never
+/// receives an event it cannot decode.
+pub(crate) fn is_cluster_event(ev: &v1::JobEvent) -> bool {
+    matches!(
+        ev.event,
+        Some(
+            job_event::Event::WorkerLost(_)
+                | job_event::Event::IslandsMoved(_)
+                | job_event::Event::CoordinatorRestarted(_)
+        )
+    )
 }
 
 pub(crate) fn event_is_terminal(ev: &v1::JobEvent) -> bool {

@@ -726,6 +726,16 @@ impl Store {
             .collect::<Result<_, EnvelopeError>>()?)
     }
 
+    /// Stores one event of a job that goes on (a cluster event: a worker
+    /// lost, a coordinator restarted), outside an epoch commit.
+    pub fn append_event(&mut self, id: JobId, event: (u64, Vec<u8>)) -> Result<(), StoreError> {
+        self.conn.execute(
+            "INSERT INTO events (job_id, seq, data) VALUES (?1, ?2, ?3)",
+            params![id, event.0 as i64, seal(BlobKind::Event, &event.1)],
+        )?;
+        Ok(())
+    }
+
     /// Ends a job outside an epoch commit (cancelled, failed) with its event.
     pub fn finish_job(&mut self, id: JobId, f: &Finish, now_ms: i64, event: (u64, Vec<u8>)) -> Result<(), StoreError> {
         let tx = self.conn.transaction()?;

@@ -1476,3 +1476,218 @@ fn a_malformed_protobuf_body_sent_raw_to_submit_job_is_invalid_argument() {
     let mut client = Client::connect(&c.url(), None).unwrap();
     assert!(client.list(10, "", None).unwrap().jobs.is_empty());
 }
+
+// ---- the cluster's events (WatchJob with include_cluster_events) and ListWorkers ----
+
+/// Every stored event of a finished job, the cluster's included or not.
+fn all_events(client: &mut Client, id: &str, include_cluster_events: bool) -> Vec<v1::JobEvent> {
+    let mut events = Vec::new();
+    client
+        .watch_with(id, 0, include_cluster_events, |e| {
+            events.push(e.clone());
+            true
+        })
+        .unwrap();
+    events
+}
+
+fn is_cluster(e: &v1::JobEvent) -> bool {
+    matches!(
+        e.event,
+        Some(
+            job_event::Event::WorkerLost(_)
+                | job_event::Event::IslandsMoved(_)
+                | job_event::Event::CoordinatorRestarted(_)
+        )
+    )
+}
+
+/// With the cluster's events every sequence number is sent, 1, 2, ...;
+/// without them exactly those of the other events, in the same order.
+fn assert_cluster_events_are_counted_and_only_sent_when_asked(client: &mut Client, id: &str) -> Vec<v1::JobEvent> {
+    let with = all_events(client, id, true);
+    assert_eq!(with.iter().map(|e| e.sequence).collect::<Vec<_>>(), (1..=with.len() as u64).collect::<Vec<_>>());
+    let without = all_events(client, id, false);
+    assert!(without.iter().all(|e| !is_cluster(e)));
+    let expected: Vec<&v1::JobEvent> = with.iter().filter(|e| !is_cluster(e)).collect();
+    assert_eq!(without.iter().collect::<Vec<_>>(), expected);
+    with
+}
+
+fn progress_of(e: &v1::JobEvent) -> Option<&v1::Progress> {
+    match &e.event {
+        Some(job_event::Event::Progress(p)) => Some(p),
+        _ => None,
+    }
+}
+
+#[test]
+fn a_lost_worker_is_a_worker_lost_event_naming_the_islands_it_held() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut cfg = config(dir.path());
+    cfg.checkpoint_interval = 100;
+    let c = Coordinator::start(cfg).unwrap();
+    let _a = worker(&c.url(), "a", None);
+    let b = worker(&c.url(), "b", Some(Fault::DieBeforeReporting { epoch: 3 }));
+    wait_workers(&c, 2);
+    let (pts, s) = (points(40, 2), spec(4, 18, 3, 5));
+    let mut client = Client::connect(&c.url(), None).unwrap();
+    let id = submit(&mut client, &pts, &s);
+    assert_same_as_local(&mut client, &id, &pts, &s);
+    assert!(b.is_dead());
+    let events = assert_cluster_events_are_counted_and_only_sent_when_asked(&mut client, &id);
+    let lost: Vec<(usize, &v1::WorkerLost)> = events
+        .iter()
+        .enumerate()
+        .filter_map(|(k, e)| match &e.event {
+            Some(job_event::Event::WorkerLost(l)) => Some((k, l)),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(lost.len(), 1, "{events:?}");
+    let (at, lost) = lost[0];
+    assert_eq!(lost.worker, "b");
+    assert!(!lost.reason.is_empty());
+    // Its islands: those b answered in the last epoch before it died.
+    let before = events[..at].iter().rev().find_map(progress_of).expect("a progress before the loss");
+    let held: Vec<u32> = before.islands.iter().filter(|i| i.worker == "b").map(|i| i.island).collect();
+    assert!(!held.is_empty(), "{before:?}");
+    assert_eq!(lost.islands, held);
+    // After it, every island runs on a.
+    let after = events[at..].iter().find_map(progress_of).expect("a progress after the loss");
+    assert!(after.islands.iter().all(|i| i.worker == "a"), "{after:?}");
+}
+
+#[test]
+fn a_worker_joining_mid_run_is_an_islands_moved_event() {
+    let dir = tempfile::tempdir().unwrap();
+    let c = Coordinator::start(config(dir.path())).unwrap();
+    let gate = Gate::new();
+    let _first = worker(&c.url(), "first", Some(Fault::Hold { epoch: 2, gate: gate.clone() }));
+    wait_workers(&c, 1);
+    let (pts, s) = (points(40, 6), spec(4, 36, 3, 2));
+    let mut client = Client::connect(&c.url(), None).unwrap();
+    let id = submit(&mut client, &pts, &s);
+    assert!(gate.wait_held(LIMIT));
+    let late = worker(&c.url(), "late", None);
+    wait_workers(&c, 2);
+    gate.open();
+    assert_same_as_local(&mut client, &id, &pts, &s);
+    assert!(late.epochs_run() > 0);
+    let events = assert_cluster_events_are_counted_and_only_sent_when_asked(&mut client, &id);
+    let moved: Vec<(usize, &v1::IslandsMoved)> = events
+        .iter()
+        .enumerate()
+        .filter_map(|(k, e)| match &e.event {
+            Some(job_event::Event::IslandsMoved(m)) => Some((k, m)),
+            _ => None,
+        })
+        .collect();
+    assert!(!moved.is_empty(), "{events:?}");
+    let (at, first_move) = moved[0];
+    assert!(!first_move.moves.is_empty());
+    assert!(first_move.moves.iter().all(|m| m.from_worker == "first" && m.to_worker == "late"), "{first_move:?}");
+    // The moved islands' next epoch is answered by the late worker (the
+    // progress right after the event is the epoch that was just finished).
+    let next = events[at..].iter().filter_map(progress_of).nth(1).expect("two progresses after the move");
+    for m in &first_move.moves {
+        assert_eq!(next.islands[m.island as usize].worker, "late", "{next:?}");
+    }
+    assert!(events.iter().all(|e| !matches!(e.event, Some(job_event::Event::WorkerLost(_)))));
+}
+
+#[test]
+fn a_restarted_coordinator_records_coordinator_restarted_with_the_epoch_it_resumed_from() {
+    let dir = tempfile::tempdir().unwrap();
+    let first = Coordinator::start(config(dir.path())).unwrap();
+    let addr = first.addr();
+    let gate = Gate::new();
+    let _held = worker(&first.url(), "held", Some(Fault::Hold { epoch: 3, gate: gate.clone() }));
+    wait_workers(&first, 1);
+    let (pts, s) = (points(40, 5), spec(2, 18, 3, 21));
+    let mut client = Client::connect(&first.url(), None).unwrap();
+    let id = submit(&mut client, &pts, &s);
+    assert!(gate.wait_held(LIMIT));
+    eventually("epoch 2 to be committed", || client.job(&id).unwrap().epoch == 3);
+    drop(client);
+    first.shutdown();
+    let mut second = None;
+    eventually("the address to be free again", || {
+        let mut cfg = config(dir.path());
+        cfg.listen = addr;
+        second = Coordinator::start(cfg).ok();
+        second.is_some()
+    });
+    let second = second.unwrap();
+    gate.open();
+    let mut client = Client::connect(&second.url(), None).unwrap();
+    assert_same_as_local(&mut client, &id, &pts, &s);
+    let events = assert_cluster_events_are_counted_and_only_sent_when_asked(&mut client, &id);
+    let restarts: Vec<(usize, u64)> = events
+        .iter()
+        .enumerate()
+        .filter_map(|(k, e)| match &e.event {
+            Some(job_event::Event::CoordinatorRestarted(r)) => Some((k, r.resumed_epoch)),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(restarts.len(), 1, "{events:?}");
+    let (at, epoch) = restarts[0];
+    assert_eq!(epoch, 3);
+    // Right after the last epoch the first coordinator committed.
+    assert_eq!(progress_of(&events[at - 1]).map(|p| p.epoch), Some(3), "{:?}", events[at - 1]);
+}
+
+fn held_worker_with_token(url: &str, name: &str, gate: &Gate) -> Worker {
+    let mut wc = WorkerConfig::new(url);
+    wc.threads = 1;
+    wc.name = name.into();
+    wc.reconnect_min = Duration::from_millis(20);
+    wc.reconnect_max = Duration::from_millis(200);
+    wc.token = Some("worker-a".into());
+    wc.fault = Some(Fault::Hold { epoch: 1, gate: gate.clone() });
+    Worker::start(wc).unwrap()
+}
+
+#[test]
+fn list_workers_counts_every_island_and_names_only_those_the_caller_may_see() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut cfg = config(dir.path());
+    tokens(&mut cfg);
+    let c = Coordinator::start(cfg).unwrap();
+    let gate = Gate::new();
+    let _y = held_worker_with_token(&c.url(), "y", &gate);
+    let _x = held_worker_with_token(&c.url(), "x", &gate);
+    wait_workers(&c, 2);
+    let mut alice = Client::connect(&c.url(), Some("client-a")).unwrap();
+    let mut bob = Client::connect(&c.url(), Some("client-b")).unwrap();
+    let mut root = Client::connect(&c.url(), Some("client-root")).unwrap();
+    let pts = points(25, 9);
+    let a_job = submit(&mut alice, &pts, &spec(2, 30, 1, 4));
+    let b_job = submit(&mut bob, &pts, &spec(3, 30, 1, 4));
+    assert!(gate.wait_held(LIMIT));
+    eventually("every island assigned", || c.snapshot().workers.iter().map(|w| w.islands.len()).sum::<usize>() == 5);
+    eventually("an epoch answered", || root.workers().unwrap().workers.iter().any(|w| w.epochs_done > 0));
+    let all = root.workers().unwrap().workers;
+    assert_eq!(all.iter().map(|w| w.name.as_str()).collect::<Vec<_>>(), ["x", "y"], "sorted by name");
+    assert_eq!(all.iter().map(|w| w.islands_held).sum::<u32>(), 5);
+    assert_eq!(all.iter().map(|w| w.islands.len()).sum::<usize>(), 5, "an admin sees every island");
+    for w in &all {
+        assert_eq!(w.threads, 1);
+        assert_eq!(w.islands_held as usize, w.islands.len());
+        assert!(w.attached_unix_ms > 0 && w.last_heartbeat_unix_ms >= w.attached_unix_ms, "{w:?}");
+    }
+    for (client, job, n) in [(&mut alice, &a_job, 2), (&mut bob, &b_job, 3)] {
+        let seen = client.workers().unwrap().workers;
+        assert_eq!(
+            seen.iter().map(|w| w.islands_held).collect::<Vec<_>>(),
+            all.iter().map(|w| w.islands_held).collect::<Vec<_>>()
+        );
+        let named: Vec<&v1::IslandRef> = seen.iter().flat_map(|w| &w.islands).collect();
+        assert_eq!(named.len(), n, "{seen:?}");
+        assert!(named.iter().all(|r| &r.job_id == job), "only the caller's own job: {seen:?}");
+    }
+    root.cancel(&a_job).unwrap();
+    root.cancel(&b_job).unwrap();
+    gate.open();
+}
