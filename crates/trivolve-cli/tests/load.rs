@@ -142,7 +142,7 @@ fn run(jobs: u64, clients: u64) -> Report {
     }
     report.peak_kib = peak_rss_kib(pid);
     let mut client = Client::connect(&url, None).unwrap();
-    let listed = client.list(1000, "", Some(JobState::Succeeded)).unwrap().jobs.len() as u64;
+    let listed = client.list(1000, "", Some(trivolve_cluster::JobState::Succeeded)).unwrap().jobs.len() as u64;
     assert_eq!(listed, jobs, "every job succeeded");
     report.submit.sort();
     report.get.sort();

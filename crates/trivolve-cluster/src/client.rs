@@ -6,11 +6,12 @@ use std::time::Duration;
 use tonic::service::interceptor::InterceptedService;
 use tonic::transport::Channel;
 use tonic::Status;
+use trivolve_proto::v1;
 use trivolve_proto::v1::jobs_client::JobsClient;
-use trivolve_proto::v1::{self, JobState};
 
 use crate::auth::AddToken;
 use crate::config::Limits;
+use crate::job::JobState;
 use crate::tls::Dial;
 use crate::ClusterError;
 
@@ -132,8 +133,11 @@ impl Client {
         state: Option<JobState>,
     ) -> Result<v1::ListJobsResponse, Status> {
         let inner = &mut self.inner;
-        let req =
-            v1::ListJobsRequest { page_size, page_token: page_token.to_string(), state: state.map_or(0, |s| s as i32) };
+        let req = v1::ListJobsRequest {
+            page_size,
+            page_token: page_token.to_string(),
+            state: state.map_or(0, |s| v1::JobState::from(s) as i32),
+        };
         self.runtime.block_on(async { inner.list_jobs(req).await.map(|r| r.into_inner()) })
     }
 

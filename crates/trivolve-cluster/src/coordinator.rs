@@ -25,7 +25,7 @@ use trivolve_criteria::evaluate_all;
 use trivolve_geom::{DuplicatePolicy, PointSet};
 use trivolve_proto::v1::cluster_server::{Cluster, ClusterServer};
 use trivolve_proto::v1::jobs_server::{Jobs, JobsServer};
-use trivolve_proto::v1::{self, coordinator_message, worker_message, JobState};
+use trivolve_proto::v1::{self, coordinator_message, worker_message};
 use trivolve_proto::{
     job_spec_from_run_and_initial, member_from_proto, point_set_from_proto, points_to_proto,
     run_and_initial_from_job_spec, run_spec_from_job_spec, FieldError, PROTOCOL_VERSION,
@@ -36,6 +36,7 @@ use crate::config::{CoordinatorConfig, Limits};
 use crate::engine::{
     event_is_terminal, is_cluster_event, CancelError, Command, Engine, Live, Shared, Snapshot, Submission, WorkerId,
 };
+use crate::job::JobState;
 use crate::metrics::{self, CoordinatorSample};
 use crate::store::{format_job_id, parse_job_id, JobId, JobRow, Store, StoreError};
 use crate::ClusterError;
@@ -373,7 +374,7 @@ fn job_message(row: &JobRow, live: Live, with_spec: bool) -> v1::Job {
     v1::Job {
         job_id: format_job_id(row.id),
         name: row.name.clone(),
-        state: row.state as i32,
+        state: v1::JobState::from(row.state) as i32,
         spec: if with_spec { v1::JobSpec::decode(row.spec.as_slice()).ok() } else { None },
         points: row.points,
         epoch: row.epoch,
@@ -724,9 +725,7 @@ impl Jobs for JobsApi {
                 }
                 // A finished job whose events were all sent before `after`.
                 match read(&reader, move |s| s.job(id)).await {
-                    Ok(Some(row))
-                        if matches!(row.state, JobState::Succeeded | JobState::Failed | JobState::Cancelled) =>
-                    {
+                    Ok(Some(row)) if row.state.is_terminal() => {
                         if read(&reader, move |s| s.last_event(id)).await.is_ok_and(|l| l <= last) {
                             return;
                         }
@@ -817,7 +816,7 @@ impl Jobs for JobsApi {
             let run = run_spec_from_job_spec(&spec).map_err(internal)?;
             Ok(v1::JobResult {
                 job_id: format_job_id(id),
-                state: row.state as i32,
+                state: v1::JobState::from(row.state) as i32,
                 complete: row.state == JobState::Succeeded,
                 epoch: row.epoch,
                 generation: row.generation,
@@ -873,10 +872,10 @@ impl Jobs for JobsApi {
                 ))
             })?),
         };
-        let state = match JobState::try_from(req.state) {
-            Ok(JobState::Unspecified) => None,
-            Ok(s) => Some(s),
-            Err(_) => return Err(Status::invalid_argument(format!("state: unknown enum value {}", req.state))),
+        let state = match crate::wire::state_from_wire(req.state) {
+            _ if req.state == 0 => None, // UNSPECIFIED: every state
+            Some(s) => Some(s),
+            None => return Err(Status::invalid_argument(format!("state: unknown enum value {}", req.state))),
         };
         let mut rows = read(&self.reader, move |s| s.list_jobs(before, size + 1, state, owner.as_deref())).await?;
         let next = if rows.len() > size {

@@ -58,15 +58,14 @@ use trivolve_baselines::{island_members, SeedList};
 use trivolve_criteria::{evaluate_all, Evaluator};
 use trivolve_evolve::{EpochDriver, EpochOutcome, GenerationStats, Individual, RunSpec, StopReason};
 use trivolve_geom::{delaunay, DuplicatePolicy, PointSet};
-use trivolve_proto::v1::{
-    self, coordinator_message, drop_job, job_event, run_epoch, task_failed, worker_message, JobState,
-};
+use trivolve_proto::v1::{self, coordinator_message, drop_job, job_event, run_epoch, task_failed, worker_message};
 use trivolve_proto::{
     checkpoint_from_proto, member_from_proto, mesh_from_proto, mesh_to_proto, points_to_proto,
     run_and_initial_from_job_spec, stats_from_proto, stats_to_proto, stop_reason_to_proto,
 };
 
 use crate::config::CoordinatorConfig;
+use crate::job::JobState;
 use crate::metrics::CoordinatorMetrics;
 use crate::placement::{crowding, roomiest, Placement};
 use crate::store::{format_job_id, EpochCommit, Finish, JobId, NewJob, Store, StoreError, StoredBest};
@@ -350,10 +349,6 @@ enum Overtime {
 
 pub(crate) fn now_ms() -> i64 {
     SystemTime::now().duration_since(UNIX_EPOCH).map_or(0, |d| d.as_millis() as i64)
-}
-
-fn is_terminal(s: JobState) -> bool {
-    matches!(s, JobState::Succeeded | JobState::Failed | JobState::Cancelled)
 }
 
 pub(crate) struct Engine {
@@ -1603,7 +1598,7 @@ fn state_event(id: JobId, seq: u64, state: JobState, stop: Option<StopReason>, e
         sequence: seq,
         unix_ms: now_ms(),
         event: Some(job_event::Event::State(v1::StateChange {
-            state: state as i32,
+            state: v1::JobState::from(state) as i32,
             stop_reason: stop.map_or(0, |r| stop_reason_to_proto(r) as i32),
             error: error.to_string(),
         })),
@@ -1627,7 +1622,7 @@ pub(crate) fn is_cluster_event(ev: &v1::JobEvent) -> bool {
 
 pub(crate) fn event_is_terminal(ev: &v1::JobEvent) -> bool {
     match &ev.event {
-        Some(job_event::Event::State(s)) => JobState::try_from(s.state).is_ok_and(is_terminal),
+        Some(job_event::Event::State(s)) => crate::wire::state_from_wire(s.state).is_some_and(JobState::is_terminal),
         _ => false,
     }
 }

@@ -48,11 +48,13 @@ pub mod coordinator;
 mod engine;
 #[cfg(feature = "fault-injection")]
 mod fault;
+pub mod job;
 pub mod metrics;
 mod placement;
 pub mod store;
 pub mod text;
 pub mod tls;
+mod wire;
 pub mod worker;
 
 pub use client::{check_health, Client};
@@ -61,6 +63,7 @@ pub use coordinator::Coordinator;
 pub use engine::{EpochTimings, Snapshot, WorkerId, WorkerInfo};
 #[cfg(feature = "fault-injection")]
 pub use fault::{Fault, Gate, SeedsFault};
+pub use job::JobState;
 pub use tls::{Dial, TlsIdentity};
 /// The gRPC status a [`Client`] call fails with.
 pub use tonic::{Code, Status};

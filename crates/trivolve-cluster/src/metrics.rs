@@ -33,24 +33,16 @@ use prometheus_client::metrics::histogram::{exponential_buckets, Histogram};
 use prometheus_client::metrics::MetricType;
 use prometheus_client::registry::{Registry, Unit};
 use trivolve_evolve::EpochOutcome;
-use trivolve_proto::v1::{self, worker_message, JobState};
+use trivolve_proto::v1::{self, worker_message};
 
 use crate::engine::Snapshot;
+use crate::job::JobState;
 use crate::ClusterError;
 
 /// Epoch latency buckets: 1 ms doubling to about 9 minutes.
 fn latency_buckets() -> impl Iterator<Item = f64> {
     exponential_buckets(0.001, 2.0, 20)
 }
-
-/// The job states as metric labels (the names `trivolve jobs` shows).
-const STATES: [(JobState, &str); 5] = [
-    (JobState::Queued, "queued"),
-    (JobState::Running, "running"),
-    (JobState::Succeeded, "succeeded"),
-    (JobState::Failed, "failed"),
-    (JobState::Cancelled, "cancelled"),
-];
 
 /// What the coordinator's engine counts as it goes.
 #[derive(Debug)]
@@ -245,7 +237,9 @@ impl Collector for Scraped<CoordinatorSample> {
         let s = (self.0)();
         if let Some(jobs) = &s.jobs {
             let mut m = e.encode_descriptor("trivolve_coordinator_jobs", "Jobs by state", None, MetricType::Gauge)?;
-            for (state, label) in STATES {
+            // Labelled with the names `trivolve jobs` shows.
+            for state in JobState::ALL {
+                let label = state.name();
                 let n = jobs.iter().find(|(st, _)| *st == state).map_or(0, |(_, n)| *n);
                 ConstGauge::new(n as i64).encode(m.encode_family(&[("state", label)])?)?;
             }

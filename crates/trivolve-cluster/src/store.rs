@@ -57,7 +57,8 @@ use std::time::Duration;
 use rusqlite::{params, Connection, OptionalExtension, Row};
 use trivolve_evolve::{EpochDriver, RunSpec};
 use trivolve_geom::Point;
-use trivolve_proto::v1::JobState;
+
+use crate::job::JobState;
 
 pub mod envelope;
 
@@ -397,7 +398,7 @@ fn decode_points(bytes: &[u8]) -> Result<Vec<Point>, StoreError> {
 }
 
 fn state_from_i32(v: i32) -> Result<JobState, rusqlite::Error> {
-    JobState::try_from(v).map_err(|_| rusqlite::Error::IntegralValueOutOfRange(2, i64::from(v)))
+    JobState::from_code(v).ok_or_else(|| ()).map_err(|_| rusqlite::Error::IntegralValueOutOfRange(2, i64::from(v)))
 }
 
 const JOB_COLUMNS: &str =
@@ -435,10 +436,6 @@ fn opened(mut row: JobRow) -> Result<JobRow, StoreError> {
 fn opened_best(id: JobId, mut b: StoredBest) -> Result<StoredBest, StoreError> {
     b.member = unseal(BlobKind::Member, id, std::mem::take(&mut b.member))?;
     Ok(b)
-}
-
-fn is_terminal(s: JobState) -> bool {
-    matches!(s, JobState::Succeeded | JobState::Failed | JobState::Cancelled)
 }
 
 impl Store {
@@ -576,7 +573,7 @@ impl Store {
              VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8)",
             params![
                 job.name,
-                JobState::Queued as i32,
+                JobState::Queued.code(),
                 seal(BlobKind::Spec, &job.spec),
                 job.points.len() as i64,
                 job.islands,
@@ -608,7 +605,7 @@ impl Store {
         let tx = self.conn.transaction()?;
         tx.execute(
             "UPDATE jobs SET state = ?2, started_ms = ?3 WHERE id = ?1",
-            params![id, JobState::Running as i32, now_ms],
+            params![id, JobState::Running.code(), now_ms],
         )?;
         tx.execute("DELETE FROM seeds WHERE job_id = ?1", params![id])?;
         {
@@ -768,7 +765,7 @@ impl Store {
         );
         let mut stmt = self.conn.prepare_cached(&sql)?;
         let rows = stmt.query_map(
-            params![before.unwrap_or(i64::MAX), state.map_or(0, |s| s as i32), limit as i64, owner],
+            params![before.unwrap_or(i64::MAX), state.map_or(0, JobState::code), limit as i64, owner],
             job_row,
         )?;
         rows.map(|r| opened(r?)).collect()
@@ -778,7 +775,7 @@ impl Store {
     pub fn unfinished_jobs(&self) -> Result<Vec<JobRow>, StoreError> {
         let sql = format!("SELECT {JOB_COLUMNS} FROM jobs WHERE state IN (?1, ?2) ORDER BY id");
         let mut stmt = self.conn.prepare(&sql)?;
-        let rows = stmt.query_map(params![JobState::Queued as i32, JobState::Running as i32], job_row)?;
+        let rows = stmt.query_map(params![JobState::Queued.code(), JobState::Running.code()], job_row)?;
         rows.map(|r| opened(r?)).collect()
     }
 
@@ -894,7 +891,7 @@ impl Store {
         let state: Option<i32> =
             tx.query_row("SELECT state FROM jobs WHERE id = ?1", params![id], |r| r.get(0)).optional()?;
         let Some(state) = state else { return Ok(false) };
-        if !is_terminal(state_from_i32(state)?) {
+        if !state_from_i32(state)?.is_terminal() {
             return Err(StoreError::Corrupt(format!("{} is not finished; it cannot be deleted", format_job_id(id))));
         }
         for table in ["points", "checkpoints", "inputs", "island_best", "events", "stats", "results", "seeds"] {
@@ -925,10 +922,10 @@ fn has_column(conn: &Connection, table: &str, column: &str) -> Result<bool, Stor
 }
 
 fn finish(tx: &rusqlite::Transaction<'_>, id: JobId, f: &Finish, now_ms: i64) -> Result<(), StoreError> {
-    debug_assert!(is_terminal(f.state));
+    debug_assert!(f.state.is_terminal());
     tx.execute(
         "UPDATE jobs SET state = ?2, stop_reason = ?3, error = ?4, finished_ms = ?5 WHERE id = ?1",
-        params![id, f.state as i32, f.stop_reason, f.error, now_ms],
+        params![id, f.state.code(), f.stop_reason, f.error, now_ms],
     )?;
     if let Some(r) = &f.result {
         tx.execute(

@@ -519,7 +519,7 @@ fn fifty_concurrent_small_jobs_all_finish_with_the_local_results() {
     let mut seen = 0;
     let mut token = String::new();
     for _ in 0..10 {
-        let page = client.list(20, &token, Some(JobState::Succeeded)).unwrap();
+        let page = client.list(20, &token, Some(trivolve_cluster::JobState::Succeeded)).unwrap();
         seen += page.jobs.len();
         token = page.next_page_token;
         if token.is_empty() {

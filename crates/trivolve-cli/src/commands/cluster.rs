@@ -7,10 +7,10 @@ use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use clap::ValueEnum;
-use trivolve_cluster::Client;
+use trivolve_cluster::{Client, JobState};
 use trivolve_evolve::RunSpec;
 use trivolve_geom::{DuplicatePolicy, Triangulation};
-use trivolve_proto::v1::{self, JobState};
+use trivolve_proto::v1;
 
 use crate::commands::optimize::{best_mesh_extra, best_svg_options};
 use crate::{output, CliError};
@@ -155,15 +155,10 @@ pub fn init_logging(format: LogFormat) {
     };
 }
 
+/// A state as the coordinator sends it, by its name ("unknown" for a value
+/// this build does not know).
 pub fn state_name(state: i32) -> &'static str {
-    match JobState::try_from(state) {
-        Ok(JobState::Queued) => "queued",
-        Ok(JobState::Running) => "running",
-        Ok(JobState::Succeeded) => "succeeded",
-        Ok(JobState::Failed) => "failed",
-        Ok(JobState::Cancelled) => "cancelled",
-        _ => "unknown",
-    }
+    JobState::from_code(state).map_or("unknown", JobState::name)
 }
 
 /// A proto stop reason as `trivolve optimize` names it
@@ -197,8 +192,9 @@ pub fn utc_time(unix_ms: i64) -> String {
     format!("{year:04}-{month:02}-{day:02} {:02}:{:02}:{:02}", rem / 3600, rem % 3600 / 60, rem % 60)
 }
 
+/// Whether a state as the coordinator sends it is an end ([`JobState::is_terminal`]).
 pub fn is_terminal(state: i32) -> bool {
-    matches!(JobState::try_from(state), Ok(JobState::Succeeded | JobState::Failed | JobState::Cancelled))
+    JobState::from_code(state).is_some_and(JobState::is_terminal)
 }
 
 /// The job's spec as the coordinator runs it.

@@ -1,7 +1,7 @@
 //! `trivolve jobs`: the coordinator's jobs, newest first.
 
 use clap::ValueEnum;
-use trivolve_proto::v1::JobState;
+use trivolve_cluster::JobState;
 
 use super::cluster::{state_name, status_error, stop_name, utc_time, ClientArgs};
 use crate::{output, CliError};

@@ -4,8 +4,8 @@
 use std::thread::sleep;
 use std::time::Duration;
 
-use trivolve_cluster::Client;
-use trivolve_proto::v1::{self, job_event, JobState};
+use trivolve_cluster::{Client, JobState};
+use trivolve_proto::v1::{self, job_event};
 
 use super::cluster::{is_terminal, state_name, status_error, stop_name, ClientArgs};
 use crate::CliError;
@@ -29,8 +29,8 @@ pub fn run(args: Args) -> Result<(), CliError> {
 
 /// Exit 0 for a job that succeeded, 1 for one that failed or was cancelled.
 pub fn outcome(job: &v1::Job) -> Result<(), CliError> {
-    match JobState::try_from(job.state) {
-        Ok(JobState::Succeeded) => Ok(()),
+    match JobState::from_code(job.state) {
+        Some(JobState::Succeeded) => Ok(()),
         _ if job.error.is_empty() => Err(CliError::check(format!("{} {}", job.job_id, state_name(job.state)))),
         _ => Err(CliError::check(format!("{} {}: {}", job.job_id, state_name(job.state), job.error))),
     }
