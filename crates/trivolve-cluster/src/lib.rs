@@ -1,5 +1,4 @@
-//! `trivolve-cluster`: the distributed island model of trivolve (DESIGN.md
-//! section 6). One [`Coordinator`] keeps jobs in a SQLite store and drives
+//! `trivolve-cluster`: the distributed island model of trivolve. One [`Coordinator`] keeps jobs in a SQLite store and drives
 //! their islands in epochs; any number of [`Worker`]s dial it, hold one
 //! bidirectional stream each, and run island epochs on their cores. The
 //! protocol is `proto/trivolve/v1/` (crate `trivolve-proto`).
@@ -24,6 +23,8 @@
 //!
 //! - [`coordinator`]: the gRPC services (`Jobs`, `Cluster`, health,
 //!   reflection) and the [`Coordinator`] handle.
+//! - [`job`]: the cluster's own model of a job (`JobState`); `wire`: its
+//!   conversions to and from protobuf, for the gRPC edge only.
 //! - `engine`: the single thread that owns jobs, islands and workers, and
 //!   runs the epochs (see its docs for the scheduling rules).
 //! - `placement`: how many islands each worker is given, from its claim and
