@@ -398,7 +398,7 @@ fn decode_points(bytes: &[u8]) -> Result<Vec<Point>, StoreError> {
 }
 
 fn state_from_i32(v: i32) -> Result<JobState, rusqlite::Error> {
-    JobState::from_code(v).ok_or_else(|| ()).map_err(|_| rusqlite::Error::IntegralValueOutOfRange(2, i64::from(v)))
+    JobState::from_code(v).ok_or(rusqlite::Error::IntegralValueOutOfRange(2, i64::from(v)))
 }
 
 const JOB_COLUMNS: &str =
