@@ -67,7 +67,8 @@ use trivolve_proto::{
 use crate::config::CoordinatorConfig;
 use crate::job::JobState;
 use crate::metrics::CoordinatorMetrics;
-use crate::placement::{crowding, roomiest, Placement};
+use crate::placement::Placement;
+use crate::schedule::{self, Loads, Placed, Rebalance};
 use crate::store::{format_job_id, EpochCommit, Finish, JobId, NewJob, Store, StoreError, StoredBest};
 
 /// A worker session's number (a new one per connection).
@@ -861,47 +862,25 @@ impl Engine {
 
     // ---- workers and islands ----
 
-    /// Islands assigned to each worker, over all jobs.
-    fn loads(&self) -> BTreeMap<WorkerId, usize> {
-        let mut loads: BTreeMap<WorkerId, usize> = self.workers.keys().map(|&w| (w, 0)).collect();
+    /// Every worker's islands (over all jobs) and capacity, for [`crate::schedule`].
+    fn loads(&self) -> Loads {
+        let mut loads = Loads::new(self.workers.keys().map(|&w| (w, self.placement.capacity(w))));
         for job in self.jobs.values() {
-            for s in &job.islands {
-                if let Some(n) = s.worker.and_then(|w| loads.get_mut(&w)) {
-                    *n += 1;
-                }
+            for w in job.islands.iter().filter_map(|s| s.worker) {
+                loads.hold(w);
             }
         }
         loads
     }
 
-    /// The worker with the most room: fewest islands per threads' worth
-    /// after taking one more (ties: fewer islands, then the oldest session).
-    fn least_loaded(&self, loads: &BTreeMap<WorkerId, usize>) -> Option<WorkerId> {
-        self.least_loaded_where(loads, |_| true)
-    }
-
-    /// [`Engine::least_loaded`] among the workers `ok` accepts.
-    fn least_loaded_where(&self, loads: &BTreeMap<WorkerId, usize>, ok: impl Fn(&Worker) -> bool) -> Option<WorkerId> {
-        roomiest(
-            loads
-                .iter()
-                .filter(|&(&w, _)| self.workers.get(&w).is_some_and(&ok))
-                .map(|(&w, &n)| (w, n, self.placement.capacity(w))),
-        )
-    }
-
+    /// Places the job's islands that have no worker ([`schedule::place`]).
     fn assign(&mut self, id: JobId) {
         let mut loads = self.loads();
-        let k = self.jobs.get(&id).map_or(0, |j| j.islands.len());
-        for i in 0..k {
-            if self.jobs.get(&id).is_some_and(|j| j.islands[i].worker.is_none()) {
-                let Some(w) = self.least_loaded(&loads) else { return };
-                *loads.entry(w).or_default() += 1;
-                if let Some(job) = self.jobs.get_mut(&id) {
-                    job.islands[i].worker = Some(w);
-                    job.islands[i].held = None;
-                }
-            }
+        let Some(job) = self.jobs.get_mut(&id) else { return };
+        let islands: Vec<Option<WorkerId>> = job.islands.iter().map(|s| s.worker).collect();
+        for (i, w) in schedule::place(&mut loads, &islands) {
+            job.islands[i].worker = Some(w);
+            job.islands[i].held = None;
         }
     }
 
@@ -1296,8 +1275,8 @@ impl Engine {
             return self.end_running(id, JobState::Failed, &why);
         }
         let refusers: Vec<String> = slot.refused.iter().map(|(n, _)| n.clone()).collect();
-        let loads = self.loads();
-        let other = self.least_loaded_where(&loads, |wk| !refusers.contains(&wk.name));
+        let workers = &self.workers;
+        let other = self.loads().roomiest(|w| workers.get(&w).is_some_and(|wk| !refusers.contains(&wk.name)));
         match other {
             Some(to) => {
                 if let Some(job) = self.jobs.get_mut(&id) {
@@ -1515,42 +1494,35 @@ impl Engine {
     }
 
     /// At an epoch boundary: moves islands of `id` from crowded workers to
-    /// roomier ones (a worker that joined mid-run gets its share here). An
-    /// island moves only right after a checkpoint, so nothing is replayed; one
-    /// that should move asks for a checkpoint after its next epoch instead.
-    /// Returns the moves made (for the job's `IslandsMoved` event).
+    /// roomier ones (a worker that joined mid-run gets its share here), as
+    /// [`schedule::rebalance`] decides. An island moves only right after a
+    /// checkpoint, so nothing is replayed; one that should move asks for a
+    /// checkpoint after its next epoch instead. Returns the moves made (for
+    /// the job's `IslandsMoved` event).
     fn rebalance(&mut self, id: JobId) -> Vec<v1::IslandMove> {
-        let mut moves = Vec::new();
         let mut loads = self.loads();
-        let k = self.jobs.get(&id).map_or(0, |j| j.islands.len());
-        for i in 0..k {
-            let Some(job) = self.jobs.get(&id) else { break };
-            let e = job.epoch();
-            let Some(from) = job.islands[i].worker else { continue };
-            let Some(to) = self.least_loaded(&loads) else { break };
-            if to == from {
-                continue;
-            }
-            let ratio = |w: WorkerId, extra: usize, loads: &BTreeMap<WorkerId, usize>| {
-                crowding(loads.get(&w).copied().unwrap_or(0) + extra, self.placement.capacity(w))
-            };
-            // Moving must leave the island strictly less crowded than it was.
-            if ratio(to, 1, &loads) >= ratio(from, 0, &loads) {
-                continue;
-            }
-            let fresh_checkpoint = job.islands[i].checkpoint_epoch == e;
+        let Some(job) = self.jobs.get(&id) else { return Vec::new() };
+        let e = job.epoch();
+        let islands: Vec<Placed> = job
+            .islands
+            .iter()
+            .map(|s| Placed { worker: s.worker, fresh_checkpoint: s.checkpoint_epoch == e })
+            .collect();
+        let mut moves = Vec::new();
+        for decision in schedule::rebalance(&mut loads, &islands) {
             let Some(job) = self.jobs.get_mut(&id) else { break };
+            let (i, from, to) = match decision {
+                Rebalance::WantCheckpoint { island } => {
+                    job.islands[island].want_checkpoint = true;
+                    continue;
+                }
+                Rebalance::Move { island, from, to } => (island, from, to),
+            };
             let slot = &mut job.islands[i];
-            if !fresh_checkpoint {
-                slot.want_checkpoint = true;
-                continue;
-            }
             slot.worker = Some(to);
             slot.held = None;
             let wire = job.wire_id.clone();
             let still_there = job.islands.iter().any(|s| s.worker == Some(from));
-            *loads.entry(from).or_default() -= 1;
-            *loads.entry(to).or_default() += 1;
             tracing::info!(job = %wire, island = i, from, to, "island moved");
             let name = |w: WorkerId| self.workers.get(&w).map(|wk| wk.name.clone()).unwrap_or_default();
             moves.push(v1::IslandMove { island: i as u32, from_worker: name(from), to_worker: name(to) });

@@ -27,6 +27,8 @@
 //!   conversions to and from protobuf, for the gRPC edge only.
 //! - `engine`: the single thread that owns jobs, islands and workers, and
 //!   runs the epochs (see its docs for the scheduling rules).
+//! - `schedule`: where islands run (placing, rebalancing at epoch
+//!   boundaries), pure functions of loads and capacities.
 //! - `placement`: how many islands each worker is given, from its claim and
 //!   its measured throughput (a pure state machine the engine feeds).
 //! - [`store`]: the SQLite job store.
@@ -52,6 +54,7 @@ mod fault;
 pub mod job;
 pub mod metrics;
 mod placement;
+mod schedule;
 pub mod store;
 pub mod text;
 pub mod tls;
