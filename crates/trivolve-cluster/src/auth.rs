@@ -134,15 +134,22 @@ pub struct AddToken(Option<MetadataValue<Ascii>>);
 
 impl AddToken {
     /// `None` for no token; an error if the token cannot be a header value.
-    pub fn new(token: Option<&str>) -> Result<Self, String> {
+    pub fn new(token: Option<&str>) -> Result<Self, TokenError> {
         match token {
             None => Ok(AddToken(None)),
             Some(t) => format!("Bearer {t}")
                 .parse::<MetadataValue<Ascii>>()
                 .map(|v| AddToken(Some(v)))
-                .map_err(|_| "the token must be printable ASCII".to_string()),
+                .map_err(|_| TokenError::NotAscii),
         }
     }
+}
+
+/// A client's or worker's own token that cannot be sent.
+#[derive(Debug, thiserror::Error)]
+pub enum TokenError {
+    #[error("the token must be printable ASCII")]
+    NotAscii,
 }
 
 impl Interceptor for AddToken {

@@ -34,14 +34,11 @@ impl Client {
         let runtime =
             tokio::runtime::Builder::new_current_thread().enable_all().build().map_err(ClusterError::Runtime)?;
         let dial = Dial { token: token.is_some(), ..*dial };
-        let endpoint = crate::tls::endpoint(url, &dial)
-            .map_err(|e| ClusterError::Connect(url.to_string(), e))?
-            .connect_timeout(Duration::from_secs(10));
-        let channel = runtime
-            .block_on(endpoint.connect())
-            .map_err(|e| ClusterError::Connect(url.to_string(), error_chain(&e)))?;
+        let connect = |source| ClusterError::Connect { url: url.to_string(), source };
+        let endpoint = crate::tls::endpoint(url, &dial).map_err(connect)?.connect_timeout(Duration::from_secs(10));
+        let channel = runtime.block_on(endpoint.connect()).map_err(|e| connect(crate::tls::DialError::Transport(e)))?;
         let max = Limits::default().max_message_bytes;
-        let inner = JobsClient::with_interceptor(channel, AddToken::new(token).map_err(ClusterError::Token)?)
+        let inner = JobsClient::with_interceptor(channel, AddToken::new(token)?)
             .max_decoding_message_size(max)
             .max_encoding_message_size(max);
         Ok(Client { runtime, inner })
@@ -154,23 +151,24 @@ impl Client {
 /// answer within `timeout`). Health checking needs no token; an `https://`
 /// URL is verified against `ca_pem` as [`Client::connect_with`] does.
 pub fn check_health(url: &str, ca_pem: Option<&[u8]>, service: &str, timeout: Duration) -> Result<(), ClusterError> {
+    use crate::tls::DialError;
     use tonic_health::pb::health_check_response::ServingStatus;
     use tonic_health::pb::{health_client::HealthClient, HealthCheckRequest};
-    let fail = |why: String| ClusterError::Connect(url.to_string(), why);
+    let fail = |source: DialError| ClusterError::Connect { url: url.to_string(), source };
     let runtime = tokio::runtime::Builder::new_current_thread().enable_all().build().map_err(ClusterError::Runtime)?;
     let dial = Dial { ca_pem, ..Dial::default() };
     let endpoint = crate::tls::endpoint(url, &dial).map_err(fail)?.connect_timeout(timeout);
     let status = runtime.block_on(async {
         let check = async {
-            let channel = endpoint.connect().await.map_err(|e| fail(error_chain(&e)))?;
+            let channel = endpoint.connect().await.map_err(|e| fail(DialError::Transport(e)))?;
             let req = HealthCheckRequest { service: service.to_string() };
-            HealthClient::new(channel).check(req).await.map_err(|s| fail(format!("health check: {}", s.message())))
+            HealthClient::new(channel).check(req).await.map_err(|s| fail(DialError::HealthCheck(s)))
         };
-        tokio::time::timeout(timeout, check).await.map_err(|_| fail(format!("no answer within {timeout:?}")))?
+        tokio::time::timeout(timeout, check).await.map_err(|_| fail(DialError::Timeout(timeout)))?
     })?;
     match status.into_inner().status() {
         ServingStatus::Serving => Ok(()),
-        other => Err(fail(format!("health: {}", other.as_str_name()))),
+        other => Err(fail(DialError::NotServing(other.as_str_name()))),
     }
 }
 

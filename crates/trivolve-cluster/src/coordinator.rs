@@ -148,12 +148,12 @@ impl Coordinator {
             .register_encoded_file_descriptor_set(trivolve_proto::FILE_DESCRIPTOR_SET)
             .register_encoded_file_descriptor_set(tonic_health::pb::FILE_DESCRIPTOR_SET)
             .build_v1()
-            .map_err(|e| ClusterError::Reflection(e.to_string()))?;
+            .map_err(ClusterError::Reflection)?;
         let reflection_alpha = tonic_reflection::server::Builder::configure()
             .register_encoded_file_descriptor_set(trivolve_proto::FILE_DESCRIPTOR_SET)
             .register_encoded_file_descriptor_set(tonic_health::pb::FILE_DESCRIPTOR_SET)
             .build_v1alpha()
-            .map_err(|e| ClusterError::Reflection(e.to_string()))?;
+            .map_err(ClusterError::Reflection)?;
         let _server = runtime.spawn(async move {
             let (reporter, health) = tonic_health::server::health_reporter();
             reporter.set_serving::<JobsServer<JobsApi>>().await;

@@ -83,13 +83,13 @@ pub enum ClusterError {
     #[error("cannot start the runtime: {0}")]
     Runtime(std::io::Error),
     #[error("cannot start the thread pool: {0}")]
-    Pool(String),
+    Pool(#[source] rayon::ThreadPoolBuildError),
     #[error("server reflection: {0}")]
-    Reflection(String),
-    #[error("cannot reach the coordinator at {0}: {1}")]
-    Connect(String, String),
+    Reflection(#[source] tonic_reflection::server::Error),
+    #[error("cannot reach the coordinator at {url}: {source}")]
+    Connect { url: String, source: tls::DialError },
     #[error("the token: {0}")]
-    Token(String),
+    Token(#[from] auth::TokenError),
     #[error("{0}")]
     Insecure(String),
     #[error("TLS: {0}")]

@@ -47,33 +47,25 @@ pub struct Dial<'a> {
 /// `url` with its scheme checked and lowercased: only `http://` and
 /// `https://` (any case); and whether it is TLS. A token is sent over
 /// plaintext only to a loopback address, or when `dial.allow_plaintext`.
-pub fn check_url(url: &str, dial: &Dial<'_>) -> Result<(String, bool), String> {
+pub fn check_url(url: &str, dial: &Dial<'_>) -> Result<(String, bool), UrlError> {
     let shown: String = url.chars().take(200).collect();
-    let (scheme, rest) = url.split_once("://").ok_or_else(|| {
-        format!("{shown}: not a URL; a coordinator URL starts with http:// or https://, e.g. http://127.0.0.1:7070")
-    })?;
+    let Some((scheme, rest)) = url.split_once("://") else { return Err(UrlError::NotAUrl { url: shown }) };
     let https = match scheme.to_ascii_lowercase().as_str() {
         "http" => false,
         "https" => true,
         _ => {
             let scheme: String = scheme.chars().take(40).collect();
-            return Err(format!(
-                "{shown}: the scheme {scheme}:// is not accepted; a coordinator URL starts with http:// (plaintext) or \
-                 https:// (TLS)"
-            ));
+            return Err(UrlError::Scheme { url: shown, scheme });
         }
     };
     let normalized = format!("{}://{rest}", if https { "https" } else { "http" });
     if !https && dial.token && !dial.allow_plaintext {
-        let uri: http::Uri = normalized.parse().map_err(|e| format!("{shown}: {e}"))?;
+        let uri: http::Uri = normalized.parse().map_err(|source| UrlError::Invalid { url: shown.clone(), source })?;
         let host = uri.host().unwrap_or("").trim_start_matches('[').trim_end_matches(']');
         let loopback =
             host.eq_ignore_ascii_case("localhost") || host.parse::<std::net::IpAddr>().is_ok_and(|ip| ip.is_loopback());
         if !loopback {
-            return Err(format!(
-                "{shown}: the token would travel in plaintext to a non-loopback address; use https://, or \
-                 --allow-plaintext ({ALLOW_PLAINTEXT_ENV}=1) on a private network"
-            ));
+            return Err(UrlError::PlaintextToken { url: shown });
         }
     }
     Ok((normalized, https))
@@ -84,24 +76,62 @@ pub fn check_url(url: &str, dial: &Dial<'_>) -> Result<(String, bool), String> {
 /// it), large flow-control windows, no Nagle. The URL is checked by
 /// [`check_url`]; `http://` with a CA is refused: the caller asked for TLS
 /// and would not get it.
-pub(crate) fn endpoint(url: &str, dial: &Dial<'_>) -> Result<Endpoint, String> {
+pub(crate) fn endpoint(url: &str, dial: &Dial<'_>) -> Result<Endpoint, DialError> {
     let (url, https) = check_url(url, dial)?;
     let endpoint = Endpoint::from_shared(url)
-        .map_err(|e| e.to_string())?
+        .map_err(DialError::Transport)?
         .tcp_nodelay(true)
         .initial_stream_window_size(crate::coordinator::STREAM_WINDOW)
         .initial_connection_window_size(crate::coordinator::CONNECTION_WINDOW);
     match (https, dial.ca_pem) {
         (false, None) => Ok(endpoint),
-        (false, Some(_)) => Err("a CA certificate was given but the URL is not https://".into()),
+        (false, Some(_)) => Err(DialError::CaWithoutTls),
         (true, ca) => {
             let tls = match ca {
                 Some(pem) => ClientTlsConfig::new().ca_certificate(Certificate::from_pem(pem)),
                 None => ClientTlsConfig::new().with_native_roots(),
             };
-            endpoint.tls_config(tls).map_err(|e| crate::client::error_chain(&e))
+            endpoint.tls_config(tls).map_err(DialError::Transport)
         }
     }
+}
+
+/// A coordinator URL refused before it is dialled ([`check_url`]).
+#[derive(Debug, thiserror::Error)]
+pub enum UrlError {
+    #[error("{url}: not a URL; a coordinator URL starts with http:// or https://, e.g. http://127.0.0.1:7070")]
+    NotAUrl { url: String },
+    #[error(
+        "{url}: the scheme {scheme}:// is not accepted; a coordinator URL starts with http:// (plaintext) or \
+         https:// (TLS)"
+    )]
+    Scheme { url: String, scheme: String },
+    #[error("{url}: {source}")]
+    Invalid { url: String, source: http::uri::InvalidUri },
+    #[error(
+        "{url}: the token would travel in plaintext to a non-loopback address; use https://, or \
+         --allow-plaintext ({ALLOW_PLAINTEXT_ENV}=1) on a private network"
+    )]
+    PlaintextToken { url: String },
+}
+
+/// Why a coordinator could not be reached (or asked whether it serves).
+#[derive(Debug, thiserror::Error)]
+pub enum DialError {
+    #[error(transparent)]
+    Url(#[from] UrlError),
+    #[error("a CA certificate was given but the URL is not https://")]
+    CaWithoutTls,
+    /// tonic's own message is often just "transport error": its sources are
+    /// shown too (the part of the chain that says something new).
+    #[error("{}", crate::client::error_chain(.0))]
+    Transport(#[source] tonic::transport::Error),
+    #[error("health check: {}", .0.message())]
+    HealthCheck(#[source] tonic::Status),
+    #[error("health: {0}")]
+    NotServing(&'static str),
+    #[error("no answer within {0:?}")]
+    Timeout(std::time::Duration),
 }
 
 #[cfg(test)]
@@ -114,7 +144,7 @@ mod tests {
         assert_eq!(check_url("HTTPS://example.org:7070", &d).unwrap(), ("https://example.org:7070".into(), true));
         assert_eq!(check_url("Http://10.0.0.1:1", &d).unwrap(), ("http://10.0.0.1:1".into(), false));
         for bad in ["grpcs://example.org:7070", "tls://example.org:1", "ftp://x:1", "example.org:7070"] {
-            let e = check_url(bad, &d).unwrap_err();
+            let e = check_url(bad, &d).unwrap_err().to_string();
             assert!(e.contains("http:// or https://") || e.contains("http:// (plaintext)"), "{bad}: {e}");
         }
     }
@@ -125,7 +155,7 @@ mod tests {
         for ok in ["http://127.0.0.1:7070", "http://localhost:1", "http://[::1]:7070", "https://10.1.2.3:1"] {
             assert!(check_url(ok, &token).is_ok(), "{ok}");
         }
-        let e = check_url("http://10.1.2.3:7070", &token).unwrap_err();
+        let e = check_url("http://10.1.2.3:7070", &token).unwrap_err().to_string();
         assert!(e.contains("--allow-plaintext") && e.contains(ALLOW_PLAINTEXT_ENV), "{e}");
         assert!(check_url("http://10.1.2.3:7070", &Dial { allow_plaintext: true, ..token }).is_ok());
         assert!(check_url("http://10.1.2.3:7070", &Dial::default()).is_ok(), "no token, nothing to protect");

@@ -162,17 +162,17 @@ impl Worker {
             .num_threads(threads)
             .thread_name(|i| format!("trivolve-island-{i}"))
             .build()
-            .map_err(|e| ClusterError::Pool(e.to_string()))?;
+            .map_err(ClusterError::Pool)?;
         let runtime = tokio::runtime::Builder::new_multi_thread()
             .worker_threads(1)
             .thread_name("trivolve-worker-io")
             .enable_all()
             .build()
             .map_err(ClusterError::Runtime)?;
-        AddToken::new(cfg.token.as_deref()).map_err(ClusterError::Token)?;
+        AddToken::new(cfg.token.as_deref())?;
         // A URL or CA that can never work is an error now, not a retry loop.
         crate::tls::endpoint(&cfg.coordinator, &cfg.dial())
-            .map_err(|e| ClusterError::Connect(cfg.coordinator.clone(), e))?;
+            .map_err(|source| ClusterError::Connect { url: cfg.coordinator.clone(), source })?;
         let handle = runtime.handle().clone();
         let shared = Arc::new(Shared {
             cfg,
@@ -349,7 +349,7 @@ async fn session(shared: Arc<Shared>) -> Result<(), String> {
         .connect()
         .await
         .map_err(|e| format!("cannot connect to {}: {}", cfg.coordinator, crate::client::error_chain(&e)))?;
-    let token = AddToken::new(cfg.token.as_deref())?;
+    let token = AddToken::new(cfg.token.as_deref()).map_err(|e| e.to_string())?;
     let mut client = ClusterClient::with_interceptor(channel, token)
         .max_decoding_message_size(cfg.max_message_bytes)
         .max_encoding_message_size(cfg.max_message_bytes);

@@ -999,10 +999,8 @@ fn a_job_runs_over_tls_and_a_client_trusting_another_ca_is_refused() {
     assert!(e.to_string().contains("cannot reach the coordinator"), "{e}");
     // Plain HTTP/2 to the TLS port gets no answer either.
     let plain = c.url().replace("https://", "http://");
-    let refused = Client::connect(&plain, Some("client-a")).and_then(|mut cl| {
-        cl.list(1, "", None).map_err(|s| trivolve_cluster::ClusterError::Connect(plain.clone(), s.to_string()))
-    });
-    assert!(refused.is_err());
+    let refused = Client::connect(&plain, Some("client-a")).map_or(true, |mut cl| cl.list(1, "", None).is_err());
+    assert!(refused);
     // A CA with an http:// URL is a mistake, said at once.
     let e = Client::connect_with(&plain, None, &Dial { ca_pem: Some(ca.as_bytes()), ..Dial::default() })
         .err()

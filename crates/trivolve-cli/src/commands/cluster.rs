@@ -7,7 +7,8 @@ use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use clap::ValueEnum;
-use trivolve_cluster::{Client, JobState};
+use trivolve_cluster::tls::DialError;
+use trivolve_cluster::{Client, ClusterError, JobState};
 use trivolve_evolve::RunSpec;
 use trivolve_geom::{DuplicatePolicy, Triangulation};
 use trivolve_proto::v1;
@@ -100,12 +101,10 @@ impl ClientArgs {
             token: token.is_some(),
             allow_plaintext: self.credentials.allow_plaintext,
         };
-        Client::connect_with(&self.coordinator, token.as_deref(), &dial).map_err(|e| {
+        Client::connect_with(&self.coordinator, token.as_deref(), &dial).map_err(|e| match &e {
             // A URL refused before dialing is the user's input.
-            match trivolve_cluster::tls::check_url(&self.coordinator, &dial) {
-                Err(why) => CliError::input(why),
-                Ok(_) => CliError::check(e.to_string()),
-            }
+            ClusterError::Connect { source: DialError::Url(why), .. } => CliError::input(why.to_string()),
+            _ => CliError::check(e.to_string()),
         })
     }
 }
