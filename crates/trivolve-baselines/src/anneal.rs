@@ -66,7 +66,7 @@ pub struct AnnealOptions {
 }
 
 impl AnnealOptions {
-    /// The tuned schedule (see the [module](self) documentation) with `flips` attempts.
+    /// The tuned schedule (see the module documentation) with `flips` attempts.
     pub fn new(flips: u64, seed: u64) -> AnnealOptions {
         AnnealOptions { flips, seed, start_acceptance: 0.5, end_acceptance: 1e-120, samples: 1000 }
     }
@@ -104,7 +104,7 @@ pub struct AnnealResult {
 /// How often (in attempts) [`anneal_observed`] reports.
 pub const OBSERVE_EVERY: u64 = 1 << 12;
 
-/// Anneals `start` under `eval`'s objective; see the [module](self).
+/// Anneals `start` under `eval`'s objective; see the module's documentation.
 ///
 /// ```
 /// use trivolve_baselines::{anneal, AnnealOptions};

@@ -3,14 +3,14 @@
 //! without tokens.
 //!
 //! The `Jobs` service accepts only client tokens, the `Cluster` service only
-//! worker tokens (two [`CheckToken`]s, one per service), so a worker token
+//! worker tokens (two `CheckToken`s, one per service), so a worker token
 //! cannot submit or read jobs and a client token cannot attach as a worker.
 //! The check runs as an interceptor, before tonic decodes the request body:
 //! a refused call reaches no handler, so nothing of it is processed. Health
 //! checking and reflection stay open (load balancers and grpcurl need them).
 //!
 //! Tokens have names ([`Token`]): the check passes the matched token's
-//! name and admin mark to the handlers as an [`Identity`] in the request's
+//! name and admin mark to the handlers as an `Identity` in the request's
 //! extensions, which is what job ownership is decided by. A name is shown
 //! in `jobs` and logs; a token's secret never is.
 

@@ -36,7 +36,7 @@
 //! is refused like a damaged one. Either refusal names the file and the way
 //! out: restore a backup, or `--reset-store` (the old files are kept aside,
 //! renamed). Later schema changes are migrations from `user_version`: one
-//! mechanism ([`MIGRATIONS`], run by `open_checked` in one transaction).
+//! mechanism (`MIGRATIONS`, run by `open_checked` in one transaction).
 //! Version 2 added `jobs.owner`, the name of the client token that
 //! submitted the job (`''` for jobs of a version-1 store and without tokens).
 //! Version 3 added the table `seeds` (empty for the jobs of older stores,

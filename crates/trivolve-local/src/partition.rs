@@ -115,7 +115,7 @@ fn regions(t: &Triangulation, shared: &[[bool; 3]]) -> (Vec<u32>, usize) {
 /// in every region).
 ///
 /// O(N) beside the child's construction: edge membership through
-/// [`DirectedEdges`], and only the triangles of regions where the parents
+/// `DirectedEdges`, and only the triangles of regions where the parents
 /// differ are priced (a triangle whose three sides are shared is a region
 /// of its own, the same triangle in both parents).
 pub fn partition_crossover(f: &Triangulation, m: &Triangulation, items: &Items) -> Option<Triangulation> {

@@ -15,7 +15,7 @@
 //! pairs). The driver is the exception that needed the envelope: version 1 is
 //! the postcard encoding of `trivolve_evolve::EpochDriver` as schema
 //! versions 1 to 3 stored it (read here through a frozen copy of that
-//! layout, [`LegacyDriver`], so a change to the driver's private fields
+//! layout, `LegacyDriver`, so a change to the driver's private fields
 //! cannot make old stores unreadable); version 2, written since, holds only
 //! what the driver learned (its epoch count and best-cost history, exact
 //! doubles) and takes everything else from the job's spec, so it no longer
