@@ -529,3 +529,115 @@ pub fn check_termination(t: &Termination, history: &[f64], elapsed: Duration) ->
     }
     None
 }
+
+#[cfg(test)]
+mod epoch_driver_tests {
+    //! `EpochDriver` alone: synthetic statistics in, decisions out (no islands).
+
+    use super::*;
+
+    fn spec(islands: usize, interval: u64) -> ArchipelagoSpec {
+        ArchipelagoSpec { islands, migration_interval: interval, migrants: 1, topology: Topology::Ring }
+    }
+
+    /// One island's statistics for `len` generations after `from`, its best-ever cost `best(g)`.
+    fn stats(from: u64, len: u64, best: impl Fn(u64) -> f64) -> Vec<GenerationStats> {
+        (from..from + len)
+            .map(|g| GenerationStats { generation: g + 1, best_ever: best(g), best: best(g), ..Default::default() })
+            .collect()
+    }
+
+    /// Runs an epoch in which island `i`'s best-ever cost is `best(i, g)`.
+    fn epoch(d: &mut EpochDriver, islands: usize, best: impl Fn(usize, u64) -> f64, elapsed: Duration) -> EpochOutcome {
+        let (from, len) = (d.generation(), d.next_len());
+        let per: Vec<Vec<GenerationStats>> = (0..islands).map(|i| stats(from, len, |g| best(i, g))).collect();
+        let refs: Vec<&[GenerationStats]> = per.iter().map(Vec::as_slice).collect();
+        let elites: Vec<Vec<f64>> = (0..islands).map(|i| vec![best(i, from + len - 1)]).collect();
+        d.finish_epoch(&refs, &elites, elapsed)
+    }
+
+    #[test]
+    fn epochs_follow_the_migration_interval_and_stop_at_the_generation_budget() {
+        let mut d = EpochDriver::new(spec(3, 3), Termination::generations(10), 7);
+        let mut lens = Vec::new();
+        let outcome = loop {
+            lens.push(d.next_len());
+            match epoch(&mut d, 3, |i, g| 100.0 - g as f64 - i as f64, Duration::ZERO) {
+                EpochOutcome::Continue { .. } => {}
+                stop => break stop,
+            }
+        };
+        assert_eq!(lens, [3, 3, 3, 1], "the last epoch is what the budget leaves");
+        assert_eq!(outcome, EpochOutcome::Stop(StopReason::Generations));
+        assert_eq!((d.generation(), d.epoch()), (10, 4));
+    }
+
+    #[test]
+    fn a_single_island_has_epochs_of_one_generation() {
+        let d = EpochDriver::new(spec(1, 5), Termination::generations(10), 1);
+        assert_eq!(d.next_len(), 1);
+    }
+
+    #[test]
+    fn the_history_is_the_best_over_islands_of_each_generation() {
+        let mut d = EpochDriver::new(spec(2, 2), Termination::generations(6), 3);
+        assert_eq!(d.best_cost(), f64::INFINITY, "before the first epoch");
+        // Island 1 is better at even generations, island 0 at odd ones.
+        let best = |i: usize, g: u64| if g.is_multiple_of(2) == (i == 1) { 10.0 - g as f64 } else { 20.0 };
+        epoch(&mut d, 2, best, Duration::ZERO);
+        assert_eq!(d.history(), [10.0, 9.0]);
+        assert_eq!(d.best_cost(), 9.0);
+    }
+
+    #[test]
+    fn reaching_the_target_or_the_time_limit_stops_at_that_epoch() {
+        let mut t = Termination::generations(100);
+        t.target = Some(5.0);
+        let mut d = EpochDriver::new(spec(2, 4), t, 1);
+        assert!(matches!(epoch(&mut d, 2, |_, g| 10.0 - g as f64, Duration::ZERO), EpochOutcome::Continue { .. }));
+        assert_eq!(epoch(&mut d, 2, |_, g| 10.0 - g as f64, Duration::ZERO), EpochOutcome::Stop(StopReason::Target));
+        let mut t = Termination::generations(100);
+        t.time_limit = Some(Duration::from_secs(2));
+        let mut d = EpochDriver::new(spec(2, 4), t, 1);
+        let same = |_: usize, _: u64| 1.0;
+        assert!(matches!(epoch(&mut d, 2, same, Duration::from_secs(1)), EpochOutcome::Continue { .. }));
+        assert_eq!(epoch(&mut d, 2, same, Duration::from_secs(2)), EpochOutcome::Stop(StopReason::TimeLimit));
+    }
+
+    #[test]
+    fn migration_plans_are_the_topologys_and_the_same_for_the_same_seed() {
+        let run = |seed: u64| {
+            let mut d = EpochDriver::new(
+                ArchipelagoSpec { islands: 4, migration_interval: 2, migrants: 2, topology: Topology::Random },
+                Termination::generations(20),
+                seed,
+            );
+            (0..5)
+                .map(|_| match epoch(&mut d, 4, |i, g| 50.0 - g as f64 + i as f64, Duration::ZERO) {
+                    EpochOutcome::Continue { immigrants } => immigrants,
+                    stop => panic!("stopped early: {stop:?}"),
+                })
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(run(9), run(9));
+        // Ring: island i receives island i - 1's elites, best first.
+        let mut d = EpochDriver::new(spec(3, 2), Termination::generations(20), 9);
+        match epoch(&mut d, 3, |_, _| 1.0, Duration::ZERO) {
+            EpochOutcome::Continue { immigrants } => assert_eq!(immigrants, [vec![(2, 0)], vec![(0, 0)], vec![(1, 0)]]),
+            stop => panic!("{stop:?}"),
+        }
+    }
+
+    #[test]
+    fn a_resumed_driver_equals_the_one_that_ran_and_decides_the_same() {
+        let t = Termination::generations(12);
+        let mut ran = EpochDriver::new(spec(3, 3), t.clone(), 5);
+        let best = |i: usize, g: u64| 40.0 - g as f64 * 0.5 - i as f64;
+        for _ in 0..2 {
+            epoch(&mut ran, 3, best, Duration::ZERO);
+        }
+        let mut resumed = EpochDriver::resume(spec(3, 3), t, 5, ran.epoch(), ran.history().to_vec());
+        assert_eq!(resumed, ran);
+        assert_eq!(epoch(&mut resumed, 3, best, Duration::ZERO), epoch(&mut ran, 3, best, Duration::ZERO));
+    }
+}
