@@ -372,40 +372,65 @@ async fn answer(e: Arc<Exposition>, req: Request<Incoming>) -> Result<Response<F
 
 /// GETs `url` (`http://HOST:PORT/PATH`) and returns the body if the status is
 /// 200; the error says what went wrong. For `trivolve health` and tests.
-pub fn check_http(url: &str, timeout: Duration) -> Result<String, String> {
-    let uri: hyper::Uri = url.parse().map_err(|e| format!("{url}: not a URL: {e}"))?;
+pub fn check_http(url: &str, timeout: Duration) -> Result<String, HttpCheckError> {
+    let at = || url.to_string();
+    let uri: hyper::Uri = url.parse().map_err(|source| HttpCheckError::NotAUrl { url: at(), source })?;
     if uri.scheme_str() != Some("http") {
-        return Err(format!("{url}: only http:// URLs"));
+        return Err(HttpCheckError::NotHttp { url: at() });
     }
-    let host = uri.host().ok_or_else(|| format!("{url}: no host"))?.to_string();
+    let host = uri.host().ok_or_else(|| HttpCheckError::NoHost { url: at() })?.to_string();
     let port = uri.port_u16().unwrap_or(80);
     let path = uri.path_and_query().map_or("/", |p| p.as_str()).to_string();
-    let runtime = tokio::runtime::Builder::new_current_thread()
-        .enable_all()
-        .build()
-        .map_err(|e| format!("cannot start the runtime: {e}"))?;
+    let runtime =
+        tokio::runtime::Builder::new_current_thread().enable_all().build().map_err(HttpCheckError::Runtime)?;
     let fetch = async {
         let stream = tokio::net::TcpStream::connect((host.as_str(), port))
             .await
-            .map_err(|e| format!("{url}: cannot connect: {e}"))?;
-        let (mut sender, conn) =
-            hyper::client::conn::http1::handshake(TokioIo::new(stream)).await.map_err(|e| format!("{url}: {e}"))?;
+            .map_err(|source| HttpCheckError::Connect { url: at(), source })?;
+        let (mut sender, conn) = hyper::client::conn::http1::handshake(TokioIo::new(stream))
+            .await
+            .map_err(|source| HttpCheckError::Http { url: at(), source })?;
         tokio::spawn(conn);
         let req = Request::get(path)
             .header(hyper::header::HOST, format!("{host}:{port}"))
             .body(Empty::<Bytes>::new())
-            .map_err(|e| format!("{url}: {e}"))?;
-        let resp = sender.send_request(req).await.map_err(|e| format!("{url}: {e}"))?;
+            .map_err(|source| HttpCheckError::Request { url: at(), source })?;
+        let resp = sender.send_request(req).await.map_err(|source| HttpCheckError::Http { url: at(), source })?;
         let status = resp.status();
-        let body = resp.into_body().collect().await.map_err(|e| format!("{url}: {e}"))?.to_bytes();
+        let body =
+            resp.into_body().collect().await.map_err(|source| HttpCheckError::Http { url: at(), source })?.to_bytes();
         let body = String::from_utf8_lossy(&body).into_owned();
         if status == StatusCode::OK {
             Ok(body)
         } else {
-            Err(format!("{url}: {status}: {}", body.trim()))
+            Err(HttpCheckError::Status { url: at(), status, body: body.trim().to_string() })
         }
     };
     runtime.block_on(async {
-        tokio::time::timeout(timeout, fetch).await.map_err(|_| format!("{url}: no answer within {timeout:?}"))?
+        tokio::time::timeout(timeout, fetch).await.map_err(|_| HttpCheckError::Timeout { url: at(), timeout })?
     })
+}
+
+/// Why [`check_http`] got no 200 answer.
+#[derive(Debug, thiserror::Error)]
+pub enum HttpCheckError {
+    #[error("{url}: not a URL: {source}")]
+    NotAUrl { url: String, source: hyper::http::uri::InvalidUri },
+    #[error("{url}: only http:// URLs")]
+    NotHttp { url: String },
+    #[error("{url}: no host")]
+    NoHost { url: String },
+    #[error("cannot start the runtime: {0}")]
+    Runtime(#[source] std::io::Error),
+    #[error("{url}: cannot connect: {source}")]
+    Connect { url: String, source: std::io::Error },
+    #[error("{url}: {source}")]
+    Http { url: String, source: hyper::Error },
+    #[error("{url}: {source}")]
+    Request { url: String, source: hyper::http::Error },
+    /// An answer other than 200 (`status`), with its body.
+    #[error("{url}: {status}: {body}")]
+    Status { url: String, status: StatusCode, body: String },
+    #[error("{url}: no answer within {timeout:?}")]
+    Timeout { url: String, timeout: Duration },
 }

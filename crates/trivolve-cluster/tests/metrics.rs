@@ -6,7 +6,7 @@ use std::collections::HashMap;
 use std::thread::sleep;
 use std::time::{Duration, Instant};
 
-use trivolve_cluster::metrics::check_http;
+use trivolve_cluster::metrics::{check_http, HttpCheckError};
 use trivolve_cluster::{Client, Coordinator, CoordinatorConfig, Worker, WorkerConfig};
 use trivolve_criteria::Objective;
 use trivolve_evolve::{ArchipelagoSpec, EvolveSpec, RunSpec, Termination, Topology};
@@ -124,14 +124,15 @@ fn metrics_count_a_finished_job_and_its_epochs() {
     assert_eq!(check_http(&format!("http://{wm}/readyz"), TIMEOUT).unwrap(), "ready\n");
     assert_eq!(check_http(&format!("http://{cm}/readyz"), TIMEOUT).unwrap(), "ready\n");
     let missing = check_http(&format!("http://{cm}/nothing"), TIMEOUT).unwrap_err();
-    assert!(missing.contains("404"), "{missing}");
+    assert!(matches!(missing, HttpCheckError::Status { status: http::StatusCode::NOT_FOUND, .. }), "{missing}");
+    assert!(missing.to_string().contains("404"), "{missing}");
 
     // Without its coordinator the worker is alive but not ready.
     coordinator.shutdown();
     let deadline = Instant::now() + Duration::from_secs(60);
     loop {
         match check_http(&format!("http://{wm}/readyz"), TIMEOUT) {
-            Err(e) if e.contains("503") => break,
+            Err(HttpCheckError::Status { status: http::StatusCode::SERVICE_UNAVAILABLE, .. }) => break,
             r => assert!(Instant::now() < deadline, "still ready: {r:?}"),
         }
         sleep(Duration::from_millis(20));

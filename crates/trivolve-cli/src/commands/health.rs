@@ -35,7 +35,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
             .map_err(|e| CliError::check(e.to_string()))?;
     }
     if let Some(url) = &args.http {
-        trivolve_cluster::metrics::check_http(url, timeout).map_err(CliError::check)?;
+        trivolve_cluster::metrics::check_http(url, timeout).map_err(|e| CliError::check(e.to_string()))?;
     }
     Ok(())
 }
