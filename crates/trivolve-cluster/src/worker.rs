@@ -44,14 +44,15 @@ use trivolve_proto::v1::cluster_client::ClusterClient;
 use trivolve_proto::v1::{self, coordinator_message, drop_job, run_epoch, task_failed, worker_message};
 use trivolve_proto::{
     checkpoint_from_proto, checkpoint_to_proto, member_from_proto, member_to_proto, mesh_from_proto,
-    point_set_from_proto, run_spec_from_job_spec, stats_to_proto, PROTOCOL_VERSION,
+    point_set_from_proto, run_spec_from_job_spec, stats_to_proto, FieldError, PROTOCOL_VERSION,
 };
 
-use crate::auth::AddToken;
+use crate::auth::{AddToken, TokenError};
 use crate::config::WorkerConfig;
 #[cfg(feature = "fault-injection")]
 use crate::fault::Fault;
 use crate::metrics::{self, WorkerMetrics, WorkerSample};
+use crate::tls::DialError;
 use crate::ClusterError;
 
 type Out = mpsc::UnboundedSender<v1::WorkerMessage>;
@@ -86,7 +87,7 @@ type TaskKey = (String, u32, u64);
 /// What one connection to the coordinator holds; a new session starts empty.
 #[derive(Default)]
 struct Session {
-    jobs: Mutex<HashMap<String, Result<Arc<JobCtx>, String>>>,
+    jobs: Mutex<HashMap<String, Result<Arc<JobCtx>, FieldError>>>,
     /// Islands between epochs. `DropJob` takes this lock while it raises
     /// stop flags, so a task that saw no flag puts its island back before
     /// the drop removes it.
@@ -312,7 +313,8 @@ async fn main_loop(shared: Arc<Shared>) {
         if shared.killed.load(Ordering::SeqCst) {
             return;
         }
-        match outcome {
+        // Failures are told apart by what they say.
+        match outcome.map_err(|e| e.to_string()) {
             Ok(()) => {
                 last_error = None;
                 tracing::warn!(coordinator = %shared.cfg.coordinator, "stream to the coordinator ended");
@@ -340,16 +342,34 @@ async fn main_loop(shared: Arc<Shared>) {
 }
 
 /// One connection: hello, welcome, then work until the stream ends.
-async fn session(shared: Arc<Shared>) -> Result<(), String> {
+/// Why a session ended or never began (the worker dials again).
+#[derive(Debug, thiserror::Error)]
+enum SessionError {
+    #[error("{url}: {source}")]
+    Dial { url: String, source: DialError },
+    #[error("cannot connect to {url}: {}", crate::client::error_chain(source))]
+    Connect { url: String, source: tonic::transport::Error },
+    #[error(transparent)]
+    Token(#[from] TokenError),
+    #[error("attach refused: {}", .0.message())]
+    Refused(#[source] tonic::Status),
+    #[error("{}", .0.message())]
+    Stream(#[source] tonic::Status),
+    #[error("the coordinator did not welcome the worker")]
+    NoWelcome,
+}
+
+async fn session(shared: Arc<Shared>) -> Result<(), SessionError> {
     let cfg = &shared.cfg;
+    let url = || cfg.coordinator.clone();
     let channel: Channel = crate::tls::endpoint(&cfg.coordinator, &cfg.dial())
-        .map_err(|e| format!("{}: {e}", cfg.coordinator))?
+        .map_err(|source| SessionError::Dial { url: url(), source })?
         .connect_timeout(Duration::from_secs(5))
         .http2_keep_alive_interval(Duration::from_secs(20))
         .connect()
         .await
-        .map_err(|e| format!("cannot connect to {}: {}", cfg.coordinator, crate::client::error_chain(&e)))?;
-    let token = AddToken::new(cfg.token.as_deref()).map_err(|e| e.to_string())?;
+        .map_err(|source| SessionError::Connect { url: url(), source })?;
+    let token = AddToken::new(cfg.token.as_deref())?;
     let mut client = ClusterClient::with_interceptor(channel, token)
         .max_decoding_message_size(cfg.max_message_bytes)
         .max_encoding_message_size(cfg.max_message_bytes);
@@ -360,14 +380,11 @@ async fn session(shared: Arc<Shared>) -> Result<(), String> {
     let hello =
         v1::Hello { name: cfg.name.clone(), threads: shared.threads as u32, protocol_version: PROTOCOL_VERSION };
     let _ = out.send(v1::WorkerMessage { msg: Some(worker_message::Msg::Hello(hello)) });
-    let mut inbound = client
-        .attach(Outbound { rx: out_rx, over: session_over })
-        .await
-        .map_err(|s| format!("attach refused: {}", s.message()))?
-        .into_inner();
-    let welcome = match inbound.message().await.map_err(|s| s.message().to_string())? {
+    let mut inbound =
+        client.attach(Outbound { rx: out_rx, over: session_over }).await.map_err(SessionError::Refused)?.into_inner();
+    let welcome = match inbound.message().await.map_err(SessionError::Stream)? {
         Some(v1::CoordinatorMessage { msg: Some(coordinator_message::Msg::Welcome(w)) }) => w,
-        _ => return Err("the coordinator did not welcome the worker".into()),
+        _ => return Err(SessionError::NoWelcome),
     };
     shared.sessions.fetch_add(1, Ordering::Relaxed);
     shared.silent.store(false, Ordering::SeqCst);
@@ -397,7 +414,7 @@ async fn session(shared: Arc<Shared>) -> Result<(), String> {
         let msg = match inbound.message().await {
             Ok(Some(m)) => m,
             Ok(None) => break Ok(()),
-            Err(s) => break Err(s.message().to_string()),
+            Err(s) => break Err(SessionError::Stream(s)),
         };
         match msg.msg {
             Some(coordinator_message::Msg::LoadJob(load)) => {
@@ -454,7 +471,7 @@ impl Drop for AbortOnDrop {
 /// One `RunEpoch` waiting for, or running on, the pool.
 struct Task {
     session: Arc<Session>,
-    ctx: Option<Result<Arc<JobCtx>, String>>,
+    ctx: Option<Result<Arc<JobCtx>, FieldError>>,
     run: v1::RunEpoch,
     /// Raised by `DropJob` (of the job, or of this island).
     stop: StopFlag,
@@ -508,16 +525,19 @@ fn spawn_task(shared: Arc<Shared>, task: Task) {
     });
 }
 
-fn load_job(load: &v1::LoadJob) -> Result<JobCtx, String> {
-    let points = load.points.as_ref().ok_or("load_job.points: required")?;
-    let points = point_set_from_proto(points, DuplicatePolicy::Refuse).map_err(|e| format!("load_job.points.{e}"))?;
-    let spec = load.spec.as_ref().ok_or("load_job.spec: required")?;
-    let spec = run_spec_from_job_spec(spec).map_err(|e| format!("load_job.spec.{e}"))?;
+/// A job's context from its `LoadJob`; an error names the bad field's path
+/// (`load_job.spec.evolve.population`), which the worker sends back.
+fn load_job(load: &v1::LoadJob) -> Result<JobCtx, FieldError> {
+    let required = |field: &str| FieldError::new(format!("load_job.{field}"), "required");
+    let points = load.points.as_ref().ok_or_else(|| required("points"))?;
+    let points = point_set_from_proto(points, DuplicatePolicy::Refuse).map_err(|e| e.under("load_job.points"))?;
+    let spec = load.spec.as_ref().ok_or_else(|| required("spec"))?;
+    let spec = run_spec_from_job_spec(spec).map_err(|e| e.under("load_job.spec"))?;
     let initial = load
         .initial
         .iter()
         .enumerate()
-        .map(|(k, m)| mesh_from_proto(&points, m).map_err(|e| format!("load_job.initial[{k}].{e}")))
+        .map(|(k, m)| mesh_from_proto(&points, m).map_err(|e| e.under(&format!("load_job.initial[{k}]"))))
         .collect::<Result<Vec<_>, _>>()?;
     Ok(JobCtx { points, spec, initial, problem: OnceLock::new(), stop: StopFlag::new() })
 }
@@ -583,7 +603,7 @@ fn failed(run: &v1::RunEpoch, kind: task_failed::Kind, reason: String) -> v1::Wo
 fn run_task(
     shared: &Shared,
     session: &Arc<Session>,
-    ctx: Option<Result<Arc<JobCtx>, String>>,
+    ctx: Option<Result<Arc<JobCtx>, FieldError>>,
     run: &v1::RunEpoch,
     stop: &StopFlag,
     out: &Out,
@@ -594,7 +614,7 @@ fn run_task(
     };
     let reply = match ctx {
         None => failed(run, task_failed::Kind::MissingState, format!("{} was never loaded", run.job_id)),
-        Some(Err(e)) => failed(run, task_failed::Kind::JobError, e),
+        Some(Err(e)) => failed(run, task_failed::Kind::JobError, e.to_string()),
         Some(Ok(ctx)) => {
             if stop.is_raised() || ctx.stop.is_raised() {
                 return stopped();
