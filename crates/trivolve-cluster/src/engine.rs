@@ -1211,7 +1211,7 @@ impl Engine {
                 Ok(())
             }
             Some(Err(reason)) => {
-                tracing::warn!(job = %format_job_id(id), island = i, reason, "invalid epoch result");
+                tracing::warn!(job = %format_job_id(id), island = i, reason = %reason, "invalid epoch result");
                 self.lose_worker(w, "it sent an invalid epoch result")
             }
             None => Ok(()),
@@ -1615,28 +1615,96 @@ fn build_seeds(points: &PointSet, list: &SeedList, before: impl FnOnce()) -> Res
     }
 }
 
-fn decode_best(points: &PointSet, bytes: &[u8]) -> Result<Best, String> {
-    let member = v1::Member::decode(bytes).map_err(|e| e.to_string())?;
-    let individual = member_from_proto(points, &member).map_err(|e| e.to_string())?;
+/// What is wrong with a value a worker sent (or the store holds): the path
+/// of the bad value in its message (`elites[1].cost`, empty for the message
+/// as a whole) and why.
+#[derive(Debug, thiserror::Error)]
+#[error("{}{why}", if path.is_empty() { String::new() } else { format!("{path}: ") })]
+pub(crate) struct Unsound {
+    pub path: String,
+    pub why: Why,
+}
+
+/// Why a value is [`Unsound`].
+#[derive(Debug, thiserror::Error)]
+pub(crate) enum Why {
+    #[error("{0}")]
+    Field(String),
+    #[error("{0} is not finite")]
+    NotFinite(f64),
+    #[error("a cost is not finite")]
+    StatNotFinite,
+    #[error("{reported} reported, the mesh costs {recomputed}")]
+    Cost { reported: f64, recomputed: f64 },
+    #[error("{0}")]
+    Restore(#[source] trivolve_evolve::CheckpointError),
+    #[error("{0}")]
+    Decode(#[source] prost::DecodeError),
+    #[error("epoch {reported} reported, {asked} was asked")]
+    Epoch { reported: u64, asked: u64 },
+    #[error("{reported} statistics for {asked} generations")]
+    Statistics { reported: usize, asked: u64 },
+    #[error("{reported} elites, {asked} were asked")]
+    Elites { reported: usize, asked: usize },
+    #[error("elites are not best first")]
+    ElitesOrder,
+    #[error("the island's best was asked and not sent")]
+    BestMissing,
+    #[error("best costs {best} but the statistics say {stats}")]
+    BestDisagrees { best: f64, stats: f64 },
+    #[error("the checkpoint is not of this island")]
+    NotThisIsland,
+}
+
+impl Unsound {
+    fn new(path: impl Into<String>, why: Why) -> Unsound {
+        Unsound { path: path.into(), why }
+    }
+
+    /// The same error inside the field `prefix` (`elites[1]` + `cost`).
+    fn under(self, prefix: &str) -> Unsound {
+        let path = if self.path.is_empty() { prefix.to_string() } else { format!("{prefix}.{}", self.path) };
+        Unsound { path, why: self.why }
+    }
+}
+
+impl From<trivolve_proto::FieldError> for Unsound {
+    fn from(e: trivolve_proto::FieldError) -> Unsound {
+        Unsound::new(e.field, Why::Field(e.reason))
+    }
+}
+
+/// Why the coordinator's own check confirms a worker's `JOB_ERROR` ([`own_check`]).
+#[derive(Debug, thiserror::Error)]
+pub(crate) enum JobFault {
+    #[error("the stored checkpoint is unsound: {0}")]
+    Checkpoint(#[source] Unsound),
+    #[error("immigrants[{0}] are unsound: {1}")]
+    Immigrant(usize, #[source] Unsound),
+}
+
+fn decode_best(points: &PointSet, bytes: &[u8]) -> Result<Best, Unsound> {
+    let member = v1::Member::decode(bytes).map_err(|e| Unsound::new("", Why::Decode(e)))?;
+    let individual = member_from_proto(points, &member)?;
     Ok(Best { member, individual })
 }
 
 /// A member from a worker: a valid mesh of the job's points whose cost is
 /// finite and is, bit for bit, the cost the coordinator computes for it (a
 /// full evaluation with the job's objective, as the worker's island prices it).
-fn checked_member(job: &Job, m: &v1::Member) -> Result<Individual, String> {
-    let individual = member_from_proto(&job.points, m).map_err(|e| e.to_string())?;
+fn checked_member(job: &Job, m: &v1::Member) -> Result<Individual, Unsound> {
+    let individual = member_from_proto(&job.points, m)?;
     check_cost(job, &individual.tri, m.cost)?;
     Ok(individual)
 }
 
-fn check_cost(job: &Job, tri: &trivolve_geom::Triangulation, reported: f64) -> Result<(), String> {
+fn check_cost(job: &Job, tri: &trivolve_geom::Triangulation, reported: f64) -> Result<(), Unsound> {
     if !reported.is_finite() {
-        return Err(format!("cost: {reported} is not finite"));
+        return Err(Unsound::new("cost", Why::NotFinite(reported)));
     }
     let recomputed = job.problem.cost(tri);
     if recomputed.to_bits() != reported.to_bits() {
-        return Err(format!("cost: {reported} reported, the mesh costs {recomputed}"));
+        return Err(Unsound::new("cost", Why::Cost { reported, recomputed }));
     }
     Ok(())
 }
@@ -1649,13 +1717,13 @@ fn check_cost(job: &Job, tri: &trivolve_geom::Triangulation, reported: f64) -> R
 /// matters for selection.
 const MEMBER_COST_TOLERANCE: f64 = 1e-9;
 
-fn check_cost_close(job: &Job, tri: &trivolve_geom::Triangulation, reported: f64) -> Result<(), String> {
+fn check_cost_close(job: &Job, tri: &trivolve_geom::Triangulation, reported: f64) -> Result<(), Unsound> {
     if !reported.is_finite() {
-        return Err(format!("cost: {reported} is not finite"));
+        return Err(Unsound::new("cost", Why::NotFinite(reported)));
     }
     let recomputed = job.problem.cost(tri);
     if (reported - recomputed).abs() > MEMBER_COST_TOLERANCE * recomputed.abs().max(1.0) {
-        return Err(format!("cost: {reported} reported, the mesh costs {recomputed}"));
+        return Err(Unsound::new("cost", Why::Cost { reported, recomputed }));
     }
     Ok(())
 }
@@ -1664,25 +1732,25 @@ fn check_cost_close(job: &Job, tri: &trivolve_geom::Triangulation, reported: f64
 /// meshes, the population size), every member's cost recomputed (within
 /// [`MEMBER_COST_TOLERANCE`]) and the best's bit for bit: a poisoned checkpoint is the sender's fault, found now rather
 /// than by the worker that restores it later.
-fn check_checkpoint(job: &Job, wire: &v1::IslandCheckpoint) -> Result<(), String> {
+fn check_checkpoint(job: &Job, wire: &v1::IslandCheckpoint) -> Result<(), Unsound> {
     use rayon::prelude::*;
-    let cp = checkpoint_from_proto(wire).map_err(|e| format!("checkpoint.{e}"))?;
+    let cp = checkpoint_from_proto(wire).map_err(|e| Unsound::from(e).under("checkpoint"))?;
     let island = trivolve_evolve::Island::restore(&job.points, job.problem.clone(), job.spec.evolve.clone(), &cp)
-        .map_err(|e| format!("checkpoint: {e}"))?;
+        .map_err(|e| Unsound::new("checkpoint", Why::Restore(e)))?;
     island.population().par_iter().enumerate().try_for_each(|(k, m)| {
-        check_cost_close(job, &m.tri, m.cost).map_err(|e| format!("checkpoint.population[{k}].{e}"))
+        check_cost_close(job, &m.tri, m.cost).map_err(|e| e.under(&format!("checkpoint.population[{k}]")))
     })?;
-    check_cost(job, &island.best().tri, island.best().cost).map_err(|e| format!("checkpoint.best.{e}"))
+    check_cost(job, &island.best().tri, island.best().cost).map_err(|e| e.under("checkpoint.best"))
 }
 
 /// The coordinator's own check of what it sends island `i` (its checkpoint
 /// and current immigrants), when a worker blames the job: `Err` confirms it.
-fn own_check(job: &Job, i: usize) -> Result<(), String> {
+fn own_check(job: &Job, i: usize) -> Result<(), JobFault> {
     if let Some(cp) = &job.islands[i].checkpoint {
-        check_checkpoint(job, cp).map_err(|e| format!("the stored checkpoint is unsound: {e}"))?;
+        check_checkpoint(job, cp).map_err(JobFault::Checkpoint)?;
     }
     for (k, m) in job.inputs[i].immigrants.iter().enumerate() {
-        checked_member(job, m).map_err(|e| format!("immigrants[{k}] are unsound: {e}"))?;
+        checked_member(job, m).map_err(|e| JobFault::Immigrant(k, e))?;
     }
     Ok(())
 }
@@ -1691,47 +1759,48 @@ fn own_check(job: &Job, i: usize) -> Result<(), String> {
 /// finite statistic per generation, `migrants` valid elites best first, and
 /// the best and checkpoint when they were requested, every cost recomputed
 /// (see [`checked_member`]). Nothing from the network is used before this.
-fn check_epoch(job: &Job, i: usize, msg: v1::EpochDone, worker: String) -> Result<Done, String> {
+fn check_epoch(job: &Job, i: usize, msg: v1::EpochDone, worker: String) -> Result<Done, Unsound> {
+    let whole = |why: Why| Unsound::new("", why);
     let e = job.epoch();
     if msg.epoch != e {
-        return Err(format!("epoch {} reported, {e} was asked", msg.epoch));
+        return Err(whole(Why::Epoch { reported: msg.epoch, asked: e }));
     }
     let generations = job.inputs[i].generations;
     if msg.stats.len() as u64 != generations {
-        return Err(format!("{} statistics for {generations} generations", msg.stats.len()));
+        return Err(whole(Why::Statistics { reported: msg.stats.len(), asked: generations }));
     }
     for (k, st) in msg.stats.iter().enumerate() {
         if ![st.best_ever, st.best, st.mean, st.worst].iter().all(|v| v.is_finite()) {
-            return Err(format!("stats[{k}]: a cost is not finite"));
+            return Err(Unsound::new(format!("stats[{k}]"), Why::StatNotFinite));
         }
     }
     let migrants = job.spec.archipelago.migrants;
     if msg.elites.len() != migrants {
-        return Err(format!("{} elites, {migrants} were asked", msg.elites.len()));
+        return Err(whole(Why::Elites { reported: msg.elites.len(), asked: migrants }));
     }
     for (k, m) in msg.elites.iter().enumerate() {
-        checked_member(job, m).map_err(|err| format!("elites[{k}].{err}"))?;
+        checked_member(job, m).map_err(|err| err.under(&format!("elites[{k}]")))?;
     }
     let costs: Vec<f64> = msg.elites.iter().map(|m| m.cost).collect();
     if costs.windows(2).any(|w| w[0].total_cmp(&w[1]).is_gt()) {
-        return Err("elites are not best first".into());
+        return Err(whole(Why::ElitesOrder));
     }
     let best = match msg.best {
         Some(member) => {
-            let individual = checked_member(job, &member).map_err(|err| format!("best.{err}"))?;
+            let individual = checked_member(job, &member).map_err(|err| err.under("best"))?;
             Some(Best { member, individual })
         }
-        None if job.bests[i].is_none() => return Err("the island's best was asked and not sent".into()),
+        None if job.bests[i].is_none() => return Err(whole(Why::BestMissing)),
         None => None,
     };
     if let (Some(b), Some(last)) = (&best, msg.stats.last()) {
         if b.individual.cost.to_bits() != last.best_ever.to_bits() {
-            return Err(format!("best costs {} but the statistics say {}", b.individual.cost, last.best_ever));
+            return Err(whole(Why::BestDisagrees { best: b.individual.cost, stats: last.best_ever }));
         }
     }
     if let Some(cp) = &msg.checkpoint {
         if cp.population.len() != job.spec.evolve.population || cp.island as usize != i || cp.rng_seed.len() != 32 {
-            return Err("the checkpoint is not of this island".into());
+            return Err(whole(Why::NotThisIsland));
         }
         check_checkpoint(job, cp)?;
     }
@@ -1743,4 +1812,23 @@ fn check_epoch(job: &Job, i: usize, msg: v1::EpochDone, worker: String) -> Resul
         checkpoint: msg.checkpoint,
         worker,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Unsound, Why};
+
+    #[test]
+    fn an_unsound_value_is_named_by_its_path_in_the_message() {
+        let e = Unsound::new("cost", Why::Cost { reported: 1.5, recomputed: 2.0 }).under("elites[1]");
+        assert_eq!(e.to_string(), "elites[1].cost: 1.5 reported, the mesh costs 2");
+        let field = trivolve_proto::FieldError::new("mesh.triangles", "3 indices, a multiple of 3 expected");
+        let e = Unsound::from(field).under("checkpoint.population[4]");
+        assert_eq!(e.to_string(), "checkpoint.population[4].mesh.triangles: 3 indices, a multiple of 3 expected");
+        assert_eq!(Unsound::new("", Why::ElitesOrder).to_string(), "elites are not best first");
+        assert_eq!(
+            Unsound::new("", Why::BestMissing).under("best").to_string(),
+            "best: the island's best was asked and not sent"
+        );
+    }
 }
