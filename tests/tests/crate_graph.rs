@@ -39,7 +39,6 @@ const CRATES: &[(&str, &[&str], Wire)] = &[
         &[
             "trivolve-geom",
             "trivolve-criteria",
-            "trivolve-local",
             "trivolve-evolve",
             "trivolve-baselines",
             "trivolve-proto",
