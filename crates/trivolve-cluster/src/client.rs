@@ -6,11 +6,12 @@ use std::time::Duration;
 use tonic::service::interceptor::InterceptedService;
 use tonic::transport::Channel;
 use tonic::Status;
+use trivolve_proto::v1;
 use trivolve_proto::v1::jobs_client::JobsClient;
-use trivolve_proto::v1::{self, JobState};
 
 use crate::auth::AddToken;
 use crate::config::Limits;
+use crate::job::JobState;
 use crate::tls::Dial;
 use crate::ClusterError;
 
@@ -33,14 +34,11 @@ impl Client {
         let runtime =
             tokio::runtime::Builder::new_current_thread().enable_all().build().map_err(ClusterError::Runtime)?;
         let dial = Dial { token: token.is_some(), ..*dial };
-        let endpoint = crate::tls::endpoint(url, &dial)
-            .map_err(|e| ClusterError::Connect(url.to_string(), e))?
-            .connect_timeout(Duration::from_secs(10));
-        let channel = runtime
-            .block_on(endpoint.connect())
-            .map_err(|e| ClusterError::Connect(url.to_string(), error_chain(&e)))?;
+        let connect = |source| ClusterError::Connect { url: url.to_string(), source };
+        let endpoint = crate::tls::endpoint(url, &dial).map_err(connect)?.connect_timeout(Duration::from_secs(10));
+        let channel = runtime.block_on(endpoint.connect()).map_err(|e| connect(crate::tls::DialError::Transport(e)))?;
         let max = Limits::default().max_message_bytes;
-        let inner = JobsClient::with_interceptor(channel, AddToken::new(token).map_err(ClusterError::Token)?)
+        let inner = JobsClient::with_interceptor(channel, AddToken::new(token)?)
             .max_decoding_message_size(max)
             .max_encoding_message_size(max);
         Ok(Client { runtime, inner })
@@ -64,10 +62,22 @@ impl Client {
         &mut self,
         job_id: &str,
         after_sequence: u64,
+        on_event: impl FnMut(&v1::JobEvent) -> bool,
+    ) -> Result<Option<v1::JobEvent>, Status> {
+        self.watch_with(job_id, after_sequence, false, on_event)
+    }
+
+    /// [`Client::watch`], with the cluster's events too (`WorkerLost`,
+    /// `IslandsMoved`, `CoordinatorRestarted`) when `include_cluster_events`.
+    pub fn watch_with(
+        &mut self,
+        job_id: &str,
+        after_sequence: u64,
+        include_cluster_events: bool,
         mut on_event: impl FnMut(&v1::JobEvent) -> bool,
     ) -> Result<Option<v1::JobEvent>, Status> {
         let inner = &mut self.inner;
-        let req = v1::WatchJobRequest { job_id: job_id.to_string(), after_sequence };
+        let req = v1::WatchJobRequest { job_id: job_id.to_string(), after_sequence, include_cluster_events };
         self.runtime.block_on(async {
             let mut stream = inner.watch_job(req).await?.into_inner();
             let mut last = None;
@@ -120,9 +130,19 @@ impl Client {
         state: Option<JobState>,
     ) -> Result<v1::ListJobsResponse, Status> {
         let inner = &mut self.inner;
-        let req =
-            v1::ListJobsRequest { page_size, page_token: page_token.to_string(), state: state.map_or(0, |s| s as i32) };
+        let req = v1::ListJobsRequest {
+            page_size,
+            page_token: page_token.to_string(),
+            state: state.map_or(0, |s| v1::JobState::from(s) as i32),
+        };
         self.runtime.block_on(async { inner.list_jobs(req).await.map(|r| r.into_inner()) })
+    }
+
+    /// The workers attached now, sorted by name, naming only the islands of
+    /// jobs this client may see.
+    pub fn workers(&mut self) -> Result<v1::ListWorkersResponse, Status> {
+        let inner = &mut self.inner;
+        self.runtime.block_on(async { inner.list_workers(v1::ListWorkersRequest {}).await.map(|r| r.into_inner()) })
     }
 }
 
@@ -131,23 +151,24 @@ impl Client {
 /// answer within `timeout`). Health checking needs no token; an `https://`
 /// URL is verified against `ca_pem` as [`Client::connect_with`] does.
 pub fn check_health(url: &str, ca_pem: Option<&[u8]>, service: &str, timeout: Duration) -> Result<(), ClusterError> {
+    use crate::tls::DialError;
     use tonic_health::pb::health_check_response::ServingStatus;
     use tonic_health::pb::{health_client::HealthClient, HealthCheckRequest};
-    let fail = |why: String| ClusterError::Connect(url.to_string(), why);
+    let fail = |source: DialError| ClusterError::Connect { url: url.to_string(), source };
     let runtime = tokio::runtime::Builder::new_current_thread().enable_all().build().map_err(ClusterError::Runtime)?;
     let dial = Dial { ca_pem, ..Dial::default() };
     let endpoint = crate::tls::endpoint(url, &dial).map_err(fail)?.connect_timeout(timeout);
     let status = runtime.block_on(async {
         let check = async {
-            let channel = endpoint.connect().await.map_err(|e| fail(error_chain(&e)))?;
+            let channel = endpoint.connect().await.map_err(|e| fail(DialError::Transport(e)))?;
             let req = HealthCheckRequest { service: service.to_string() };
-            HealthClient::new(channel).check(req).await.map_err(|s| fail(format!("health check: {}", s.message())))
+            HealthClient::new(channel).check(req).await.map_err(|s| fail(DialError::HealthCheck(s)))
         };
-        tokio::time::timeout(timeout, check).await.map_err(|_| fail(format!("no answer within {timeout:?}")))?
+        tokio::time::timeout(timeout, check).await.map_err(|_| fail(DialError::Timeout(timeout)))?
     })?;
     match status.into_inner().status() {
         ServingStatus::Serving => Ok(()),
-        other => Err(fail(format!("health: {}", other.as_str_name()))),
+        other => Err(fail(DialError::NotServing(other.as_str_name()))),
     }
 }
 

@@ -25,7 +25,7 @@ use trivolve_criteria::evaluate_all;
 use trivolve_geom::{DuplicatePolicy, PointSet};
 use trivolve_proto::v1::cluster_server::{Cluster, ClusterServer};
 use trivolve_proto::v1::jobs_server::{Jobs, JobsServer};
-use trivolve_proto::v1::{self, coordinator_message, worker_message, JobState};
+use trivolve_proto::v1::{self, coordinator_message, worker_message};
 use trivolve_proto::{
     job_spec_from_run_and_initial, member_from_proto, point_set_from_proto, points_to_proto,
     run_and_initial_from_job_spec, run_spec_from_job_spec, FieldError, PROTOCOL_VERSION,
@@ -33,7 +33,10 @@ use trivolve_proto::{
 
 use crate::auth::{open_access, CheckToken, Identity};
 use crate::config::{CoordinatorConfig, Limits};
-use crate::engine::{event_is_terminal, CancelError, Command, Engine, Live, Shared, Snapshot, Submission};
+use crate::engine::{
+    event_is_terminal, is_cluster_event, CancelError, Command, Engine, Live, Shared, Snapshot, Submission, WorkerId,
+};
+use crate::job::JobState;
 use crate::metrics::{self, CoordinatorSample};
 use crate::store::{format_job_id, parse_job_id, JobId, JobRow, Store, StoreError};
 use crate::ClusterError;
@@ -145,12 +148,12 @@ impl Coordinator {
             .register_encoded_file_descriptor_set(trivolve_proto::FILE_DESCRIPTOR_SET)
             .register_encoded_file_descriptor_set(tonic_health::pb::FILE_DESCRIPTOR_SET)
             .build_v1()
-            .map_err(|e| ClusterError::Reflection(e.to_string()))?;
+            .map_err(ClusterError::Reflection)?;
         let reflection_alpha = tonic_reflection::server::Builder::configure()
             .register_encoded_file_descriptor_set(trivolve_proto::FILE_DESCRIPTOR_SET)
             .register_encoded_file_descriptor_set(tonic_health::pb::FILE_DESCRIPTOR_SET)
             .build_v1alpha()
-            .map_err(|e| ClusterError::Reflection(e.to_string()))?;
+            .map_err(ClusterError::Reflection)?;
         let _server = runtime.spawn(async move {
             let (reporter, health) = tonic_health::server::health_reporter();
             reporter.set_serving::<JobsServer<JobsApi>>().await;
@@ -371,7 +374,7 @@ fn job_message(row: &JobRow, live: Live, with_spec: bool) -> v1::Job {
     v1::Job {
         job_id: format_job_id(row.id),
         name: row.name.clone(),
-        state: row.state as i32,
+        state: v1::JobState::from(row.state) as i32,
         spec: if with_spec { v1::JobSpec::decode(row.spec.as_slice()).ok() } else { None },
         points: row.points,
         epoch: row.epoch,
@@ -398,7 +401,41 @@ fn caller<T>(req: &Request<T>) -> Identity {
 
 /// Whether `who` may see (and act on) `row`: its owner or an admin.
 fn visible(who: &Identity, row: &JobRow) -> bool {
-    who.admin || row.owner == who.name
+    may_see(who, &row.owner)
+}
+
+/// Whether `who` may see the jobs of `owner`: its own, or any as an admin.
+fn may_see(who: &Identity, owner: &str) -> bool {
+    who.admin || owner == who.name
+}
+
+/// `ListWorkers`' answer: every attached worker, sorted by name (then
+/// session), naming only the islands of jobs `who` may see.
+fn workers_message(snap: &Snapshot, who: &Identity) -> v1::ListWorkersResponse {
+    let mut workers: Vec<(&str, WorkerId, v1::WorkerInfo)> = snap
+        .workers
+        .iter()
+        .map(|w| {
+            let islands = w
+                .islands
+                .iter()
+                .filter(|(job, _)| snap.job_owners.get(job).is_some_and(|owner| may_see(who, owner)))
+                .map(|(job, island)| v1::IslandRef { job_id: job.clone(), island: *island })
+                .collect();
+            let info = v1::WorkerInfo {
+                name: w.name.clone(),
+                threads: w.threads,
+                islands_held: w.islands.len() as u32,
+                islands,
+                epochs_done: w.epochs_done,
+                last_heartbeat_unix_ms: w.last_heartbeat_unix_ms,
+                attached_unix_ms: w.attached_unix_ms,
+            };
+            (w.name.as_str(), w.id, info)
+        })
+        .collect();
+    workers.sort_by(|a, b| (a.0, a.1).cmp(&(b.0, b.1)));
+    v1::ListWorkersResponse { workers: workers.into_iter().map(|(_, _, w)| w).collect() }
 }
 
 /// The stored per-epoch statistics joined into one `IslandStats` per island.
@@ -647,6 +684,7 @@ impl Jobs for JobsApi {
     async fn watch_job(&self, request: Request<v1::WatchJobRequest>) -> Result<Response<EventStream>, Status> {
         let id = job_id(&request.get_ref().job_id)?;
         let after = request.get_ref().after_sequence;
+        let include_cluster = request.get_ref().include_cluster_events;
         // Subscribe before reading the store, so no event falls between the two.
         let mut live = self.shared.events.subscribe();
         self.row(id, &caller(&request)).await?;
@@ -669,6 +707,10 @@ impl Jobs for JobsApi {
                 let more = stored.len() == 256;
                 for (seq, bytes) in stored {
                     let Ok(ev) = v1::JobEvent::decode(bytes.as_slice()) else { continue };
+                    if !include_cluster && is_cluster_event(&ev) {
+                        last = seq; // counted, not sent
+                        continue;
+                    }
                     let terminal = event_is_terminal(&ev);
                     if tx.send(Ok(ev)).await.is_err() {
                         return;
@@ -683,9 +725,7 @@ impl Jobs for JobsApi {
                 }
                 // A finished job whose events were all sent before `after`.
                 match read(&reader, move |s| s.job(id)).await {
-                    Ok(Some(row))
-                        if matches!(row.state, JobState::Succeeded | JobState::Failed | JobState::Cancelled) =>
-                    {
+                    Ok(Some(row)) if row.state.is_terminal() => {
                         if read(&reader, move |s| s.last_event(id)).await.is_ok_and(|l| l <= last) {
                             return;
                         }
@@ -711,6 +751,10 @@ impl Jobs for JobsApi {
                             }
                             if p.seq != last + 1 {
                                 break; // a gap: read it from the store
+                            }
+                            if !include_cluster && is_cluster_event(&p.event) {
+                                last = p.seq; // counted, not sent
+                                continue;
                             }
                             if tx.send(Ok(p.event.clone())).await.is_err() {
                                 return;
@@ -772,7 +816,7 @@ impl Jobs for JobsApi {
             let run = run_spec_from_job_spec(&spec).map_err(internal)?;
             Ok(v1::JobResult {
                 job_id: format_job_id(id),
-                state: row.state as i32,
+                state: v1::JobState::from(row.state) as i32,
                 complete: row.state == JobState::Succeeded,
                 epoch: row.epoch,
                 generation: row.generation,
@@ -828,10 +872,10 @@ impl Jobs for JobsApi {
                 ))
             })?),
         };
-        let state = match JobState::try_from(req.state) {
-            Ok(JobState::Unspecified) => None,
-            Ok(s) => Some(s),
-            Err(_) => return Err(Status::invalid_argument(format!("state: unknown enum value {}", req.state))),
+        let state = match crate::wire::state_from_wire(req.state) {
+            _ if req.state == 0 => None, // UNSPECIFIED: every state
+            Some(s) => Some(s),
+            None => return Err(Status::invalid_argument(format!("state: unknown enum value {}", req.state))),
         };
         let mut rows = read(&self.reader, move |s| s.list_jobs(before, size + 1, state, owner.as_deref())).await?;
         let next = if rows.len() > size {
@@ -856,6 +900,17 @@ impl Jobs for JobsApi {
         rx.await.map_err(|_| Status::unavailable("the coordinator is stopping"))??;
         tracing::info!(job = %format_job_id(id), by = %who.name, "job deleted by its owner or an admin");
         Ok(Response::new(v1::DeleteJobResponse { job_id: format_job_id(id) }))
+    }
+
+    async fn list_workers(
+        &self,
+        request: Request<v1::ListWorkersRequest>,
+    ) -> Result<Response<v1::ListWorkersResponse>, Status> {
+        let who = caller(&request);
+        let (tx, rx) = oneshot::channel();
+        self.command(Command::Snapshot { reply: tx })?;
+        let snap = rx.await.map_err(|_| Status::unavailable("the coordinator is stopping"))?;
+        Ok(Response::new(workers_message(&snap, &who)))
     }
 }
 

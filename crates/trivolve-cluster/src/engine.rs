@@ -58,17 +58,17 @@ use trivolve_baselines::{island_members, SeedList};
 use trivolve_criteria::{evaluate_all, Evaluator};
 use trivolve_evolve::{EpochDriver, EpochOutcome, GenerationStats, Individual, RunSpec, StopReason};
 use trivolve_geom::{delaunay, DuplicatePolicy, PointSet};
-use trivolve_proto::v1::{
-    self, coordinator_message, drop_job, job_event, run_epoch, task_failed, worker_message, JobState,
-};
+use trivolve_proto::v1::{self, coordinator_message, drop_job, job_event, run_epoch, task_failed, worker_message};
 use trivolve_proto::{
     checkpoint_from_proto, member_from_proto, mesh_from_proto, mesh_to_proto, points_to_proto,
     run_and_initial_from_job_spec, stats_from_proto, stats_to_proto, stop_reason_to_proto,
 };
 
 use crate::config::CoordinatorConfig;
+use crate::job::JobState;
 use crate::metrics::CoordinatorMetrics;
-use crate::placement::{crowding, roomiest, Placement};
+use crate::placement::Placement;
+use crate::schedule::{self, Loads, Placed, Rebalance};
 use crate::store::{format_job_id, EpochCommit, Finish, JobId, NewJob, Store, StoreError, StoredBest};
 
 /// A worker session's number (a new one per connection).
@@ -170,6 +170,9 @@ pub struct Snapshot {
     pub running_jobs: Vec<String>,
     pub queued_jobs: Vec<String>,
     pub timings: EpochTimings,
+    /// The owner (client token name) of every running job, by job id: who
+    /// may see the islands `WorkerInfo::islands` names.
+    pub job_owners: BTreeMap<String, String>,
 }
 
 /// Island epochs answered since the coordinator started, and their times.
@@ -208,6 +211,11 @@ pub struct WorkerInfo {
     pub capacity: f64,
     /// `(job id, island)` assigned to the worker.
     pub islands: Vec<(String, u32)>,
+    /// Island epochs it answered (and the engine accepted) since it attached.
+    pub epochs_done: u64,
+    /// When it last sent anything, and when it attached (Unix ms).
+    pub last_heartbeat_unix_ms: i64,
+    pub attached_unix_ms: i64,
 }
 
 struct Worker {
@@ -215,6 +223,11 @@ struct Worker {
     threads: u32,
     tx: WorkerTx,
     last_seen: Instant,
+    /// `last_seen` and the attach time as Unix ms, for `ListWorkers`.
+    last_seen_ms: i64,
+    attached_ms: i64,
+    /// Island epochs answered and accepted since it attached.
+    epochs_done: u64,
     /// Jobs whose points and spec the worker has been sent.
     loaded: BTreeSet<JobId>,
 }
@@ -271,6 +284,8 @@ struct Slot {
 struct Job {
     id: JobId,
     wire_id: String,
+    /// The submitting client token's name (who may see its islands).
+    owner: String,
     spec: RunSpec,
     /// The seeded initial members `wire_spec` lists.
     initial: SeedList,
@@ -335,10 +350,6 @@ enum Overtime {
 
 pub(crate) fn now_ms() -> i64 {
     SystemTime::now().duration_since(UNIX_EPOCH).map_or(0, |d| d.as_millis() as i64)
-}
-
-fn is_terminal(s: JobState) -> bool {
-    matches!(s, JobState::Succeeded | JobState::Failed | JobState::Cancelled)
 }
 
 pub(crate) struct Engine {
@@ -480,7 +491,17 @@ impl Engine {
                 let claimed = threads;
                 let threads = threads.clamp(1, self.cfg.max_worker_threads.max(1));
                 tracing::info!(worker, %name, threads, claimed, "worker attached");
-                let w = Worker { name, threads, tx, last_seen: Instant::now(), loaded: BTreeSet::new() };
+                let now = now_ms();
+                let w = Worker {
+                    name,
+                    threads,
+                    tx,
+                    last_seen: Instant::now(),
+                    last_seen_ms: now,
+                    attached_ms: now,
+                    epochs_done: 0,
+                    loaded: BTreeSet::new(),
+                };
                 self.workers.insert(worker, w);
                 self.placement.attach(worker, threads);
                 self.assign_all();
@@ -489,6 +510,7 @@ impl Engine {
             Command::FromWorker { worker, msg } => {
                 let Some(w) = self.workers.get_mut(&worker) else { return Ok(()) };
                 w.last_seen = Instant::now();
+                w.last_seen_ms = now_ms();
                 match *msg {
                     worker_message::Msg::EpochDone(done) => self.on_epoch_done(worker, done)?,
                     worker_message::Msg::TaskFailed(f) => self.on_task_failed(worker, f)?,
@@ -540,6 +562,9 @@ impl Engine {
                             .map(move |(i, _)| (j.wire_id.clone(), i as u32))
                     })
                     .collect(),
+                epochs_done: w.epochs_done,
+                last_heartbeat_unix_ms: w.last_seen_ms,
+                attached_unix_ms: w.attached_ms,
             })
             .collect();
         Snapshot {
@@ -547,6 +572,7 @@ impl Engine {
             running_jobs: self.jobs.values().map(|j| j.wire_id.clone()).collect(),
             queued_jobs: self.building.keys().chain(&self.queue).map(|&id| format_job_id(id)).collect(),
             timings: self.timings,
+            job_owners: self.jobs.values().map(|j| (j.wire_id.clone(), j.owner.clone())).collect(),
         }
     }
 
@@ -660,6 +686,7 @@ impl Engine {
         Ok(Job {
             id: row.id,
             wire_id: format_job_id(row.id),
+            owner: row.owner.clone(),
             wire_points: points_to_proto(points.points()),
             problem: Arc::new(spec.problem(&delaunay(&points))),
             points,
@@ -685,7 +712,10 @@ impl Engine {
                 _ => match self.resume_running(&row)? {
                     Ok(job) => {
                         tracing::info!(job = %job.wire_id, epoch = job.epoch(), "job resumed");
+                        let resumed_epoch = job.epoch();
                         self.jobs.insert(row.id, job);
+                        let event = job_event::Event::CoordinatorRestarted(v1::CoordinatorRestarted { resumed_epoch });
+                        self.record_cluster_event(row.id, event)?;
                     }
                     Err(reason) => {
                         let seq = self.store.last_event(row.id)? + 1;
@@ -832,47 +862,25 @@ impl Engine {
 
     // ---- workers and islands ----
 
-    /// Islands assigned to each worker, over all jobs.
-    fn loads(&self) -> BTreeMap<WorkerId, usize> {
-        let mut loads: BTreeMap<WorkerId, usize> = self.workers.keys().map(|&w| (w, 0)).collect();
+    /// Every worker's islands (over all jobs) and capacity, for [`crate::schedule`].
+    fn loads(&self) -> Loads {
+        let mut loads = Loads::new(self.workers.keys().map(|&w| (w, self.placement.capacity(w))));
         for job in self.jobs.values() {
-            for s in &job.islands {
-                if let Some(n) = s.worker.and_then(|w| loads.get_mut(&w)) {
-                    *n += 1;
-                }
+            for w in job.islands.iter().filter_map(|s| s.worker) {
+                loads.hold(w);
             }
         }
         loads
     }
 
-    /// The worker with the most room: fewest islands per threads' worth
-    /// after taking one more (ties: fewer islands, then the oldest session).
-    fn least_loaded(&self, loads: &BTreeMap<WorkerId, usize>) -> Option<WorkerId> {
-        self.least_loaded_where(loads, |_| true)
-    }
-
-    /// [`Engine::least_loaded`] among the workers `ok` accepts.
-    fn least_loaded_where(&self, loads: &BTreeMap<WorkerId, usize>, ok: impl Fn(&Worker) -> bool) -> Option<WorkerId> {
-        roomiest(
-            loads
-                .iter()
-                .filter(|&(&w, _)| self.workers.get(&w).is_some_and(&ok))
-                .map(|(&w, &n)| (w, n, self.placement.capacity(w))),
-        )
-    }
-
+    /// Places the job's islands that have no worker ([`schedule::place`]).
     fn assign(&mut self, id: JobId) {
         let mut loads = self.loads();
-        let k = self.jobs.get(&id).map_or(0, |j| j.islands.len());
-        for i in 0..k {
-            if self.jobs.get(&id).is_some_and(|j| j.islands[i].worker.is_none()) {
-                let Some(w) = self.least_loaded(&loads) else { return };
-                *loads.entry(w).or_default() += 1;
-                if let Some(job) = self.jobs.get_mut(&id) {
-                    job.islands[i].worker = Some(w);
-                    job.islands[i].held = None;
-                }
-            }
+        let Some(job) = self.jobs.get_mut(&id) else { return };
+        let islands: Vec<Option<WorkerId>> = job.islands.iter().map(|s| s.worker).collect();
+        for (i, w) in schedule::place(&mut loads, &islands) {
+            job.islands[i].worker = Some(w);
+            job.islands[i].held = None;
         }
     }
 
@@ -1002,11 +1010,17 @@ impl Engine {
         tracing::warn!(worker = w, name = %worker.name, why, "worker lost");
         self.placement.detach(w);
         self.shared.metrics.worker_lost();
+        let name = worker.name.clone();
         drop(worker); // closes the stream
         let mut failed = Vec::new();
+        let mut lost: Vec<(JobId, Vec<u32>)> = Vec::new();
         for job in self.jobs.values_mut() {
             for (i, s) in job.islands.iter_mut().enumerate() {
                 if s.worker == Some(w) {
+                    match lost.last_mut() {
+                        Some((id, islands)) if *id == job.id => islands.push(i as u32),
+                        _ => lost.push((job.id, vec![i as u32])),
+                    }
                     s.worker = None;
                     s.held = None;
                     if s.task.take().is_some() {
@@ -1024,6 +1038,11 @@ impl Engine {
                     }
                 }
             }
+        }
+        for (id, islands) in lost {
+            let event =
+                job_event::Event::WorkerLost(v1::WorkerLost { worker: name.clone(), islands, reason: why.to_string() });
+            self.record_cluster_event(id, event)?;
         }
         for (id, reason) in failed {
             self.end_running(id, JobState::Failed, &reason)?;
@@ -1175,6 +1194,9 @@ impl Engine {
             Some(Ok(done)) => {
                 let at = self.clock();
                 self.placement.answered(task, at);
+                if let Some(wk) = self.workers.get_mut(&w) {
+                    wk.epochs_done += 1;
+                }
                 let Some(job) = self.jobs.get_mut(&id) else { return Ok(()) };
                 let e = job.epoch();
                 let slot = &mut job.islands[i];
@@ -1189,7 +1211,7 @@ impl Engine {
                 Ok(())
             }
             Some(Err(reason)) => {
-                tracing::warn!(job = %format_job_id(id), island = i, reason, "invalid epoch result");
+                tracing::warn!(job = %format_job_id(id), island = i, reason = %reason, "invalid epoch result");
                 self.lose_worker(w, "it sent an invalid epoch result")
             }
             None => Ok(()),
@@ -1253,8 +1275,8 @@ impl Engine {
             return self.end_running(id, JobState::Failed, &why);
         }
         let refusers: Vec<String> = slot.refused.iter().map(|(n, _)| n.clone()).collect();
-        let loads = self.loads();
-        let other = self.least_loaded_where(&loads, |wk| !refusers.contains(&wk.name));
+        let workers = &self.workers;
+        let other = self.loads().roomiest(|w| workers.get(&w).is_some_and(|wk| !refusers.contains(&wk.name)));
         match other {
             Some(to) => {
                 if let Some(job) = self.jobs.get_mut(&id) {
@@ -1276,7 +1298,7 @@ impl Engine {
         let costs: Vec<Vec<f64>> = done.iter().map(|d| d.costs.clone()).collect();
         let outcome = job.driver.finish_epoch(&stats, &costs, job.elapsed());
         self.shared.metrics.job_epoch(&outcome);
-        let (mut new_bests, mut new_checkpoints) = (Vec::new(), Vec::new());
+        let (mut new_bests, mut new_checkpoints, mut moves) = (Vec::new(), Vec::new(), Vec::new());
         for (i, d) in done.iter_mut().enumerate() {
             if let Some(b) = d.best.take() {
                 job.bests[i] = Some(b);
@@ -1308,7 +1330,7 @@ impl Engine {
             // what it is about to commit (if the commit fails the coordinator
             // stops, and its successor replays from the store), and clients
             // hear of the epoch only after the commit.
-            self.rebalance(id);
+            moves = self.rebalance(id);
             self.dispatch(id)?;
             let t = &mut self.timings;
             t.boundaries += 1;
@@ -1322,6 +1344,14 @@ impl Engine {
             .best()
             .map(|(island, b)| (island, b.individual.cost, b.member.clone(), evaluate_all(&b.individual.tri)));
         let live = job.live();
+        let first_seq = job.next_seq;
+        // Islands that changed worker at this boundary: an event before the progress.
+        let moved = (!moves.is_empty()).then(|| {
+            let seq = job.next_seq;
+            job.next_seq += 1;
+            let event = job_event::Event::IslandsMoved(v1::IslandsMoved { moves });
+            v1::JobEvent { job_id: job.wire_id.clone(), sequence: seq, unix_ms: now_ms(), event: Some(event) }
+        });
         let seq = job.next_seq;
         job.next_seq += 1;
         let progress = v1::JobEvent {
@@ -1383,7 +1413,11 @@ impl Engine {
                     })
                 })
                 .collect(),
-            events: vec![(seq, progress.encode_to_vec())],
+            events: moved
+                .iter()
+                .map(|ev| (ev.sequence, ev.encode_to_vec()))
+                .chain([(seq, progress.encode_to_vec())])
+                .collect(),
             stats: {
                 let keep = crate::store::MAX_STATS_PER_JOB / (done.len().max(1) as u64);
                 done.iter()
@@ -1405,10 +1439,13 @@ impl Engine {
                     job.inputs.iter().enumerate().map(|(i, inp)| (i as u32, e + 1, inp.encode_to_vec())).collect();
                 tracing::debug!(job = %job.wire_id, epoch = e + 1, best = job.driver.best_cost(), "epoch finished");
                 if let Err(err) = self.store.commit_epoch(&commit, now_ms()) {
-                    return self.input_failure(id, seq, err);
+                    return self.input_failure(id, first_seq, err);
                 }
                 self.timings.commits += 1;
                 self.timings.commit_time += t.elapsed();
+                if let Some(ev) = moved {
+                    self.publish(id, ev.sequence, ev, false);
+                }
                 self.publish(id, seq, progress, false);
                 Ok(())
             }
@@ -1428,10 +1465,13 @@ impl Engine {
                 });
                 tracing::info!(job = %job.wire_id, generations = job.driver.generation(), cost, ?reason, "job succeeded");
                 if let Err(err) = self.store.commit_epoch(&commit, now_ms()) {
-                    return self.input_failure(id, seq, err);
+                    return self.input_failure(id, first_seq, err);
                 }
                 self.timings.commits += 1;
                 self.timings.commit_time += t.elapsed();
+                if let Some(ev) = moved {
+                    self.publish(id, ev.sequence, ev, false);
+                }
                 self.publish(id, seq, progress, false);
                 self.publish(id, fseq, fin, true);
                 self.forget(id, drop_job::Reason::Finished);
@@ -1454,41 +1494,38 @@ impl Engine {
     }
 
     /// At an epoch boundary: moves islands of `id` from crowded workers to
-    /// roomier ones (a worker that joined mid-run gets its share here). An
-    /// island moves only right after a checkpoint, so nothing is replayed; one
-    /// that should move asks for a checkpoint after its next epoch instead.
-    fn rebalance(&mut self, id: JobId) {
+    /// roomier ones (a worker that joined mid-run gets its share here), as
+    /// [`schedule::rebalance`] decides. An island moves only right after a
+    /// checkpoint, so nothing is replayed; one that should move asks for a
+    /// checkpoint after its next epoch instead. Returns the moves made (for
+    /// the job's `IslandsMoved` event).
+    fn rebalance(&mut self, id: JobId) -> Vec<v1::IslandMove> {
         let mut loads = self.loads();
-        let k = self.jobs.get(&id).map_or(0, |j| j.islands.len());
-        for i in 0..k {
-            let Some(job) = self.jobs.get(&id) else { return };
-            let e = job.epoch();
-            let Some(from) = job.islands[i].worker else { continue };
-            let Some(to) = self.least_loaded(&loads) else { return };
-            if to == from {
-                continue;
-            }
-            let ratio = |w: WorkerId, extra: usize, loads: &BTreeMap<WorkerId, usize>| {
-                crowding(loads.get(&w).copied().unwrap_or(0) + extra, self.placement.capacity(w))
+        let Some(job) = self.jobs.get(&id) else { return Vec::new() };
+        let e = job.epoch();
+        let islands: Vec<Placed> = job
+            .islands
+            .iter()
+            .map(|s| Placed { worker: s.worker, fresh_checkpoint: s.checkpoint_epoch == e })
+            .collect();
+        let mut moves = Vec::new();
+        for decision in schedule::rebalance(&mut loads, &islands) {
+            let Some(job) = self.jobs.get_mut(&id) else { break };
+            let (i, from, to) = match decision {
+                Rebalance::WantCheckpoint { island } => {
+                    job.islands[island].want_checkpoint = true;
+                    continue;
+                }
+                Rebalance::Move { island, from, to } => (island, from, to),
             };
-            // Moving must leave the island strictly less crowded than it was.
-            if ratio(to, 1, &loads) >= ratio(from, 0, &loads) {
-                continue;
-            }
-            let fresh_checkpoint = job.islands[i].checkpoint_epoch == e;
-            let Some(job) = self.jobs.get_mut(&id) else { return };
             let slot = &mut job.islands[i];
-            if !fresh_checkpoint {
-                slot.want_checkpoint = true;
-                continue;
-            }
             slot.worker = Some(to);
             slot.held = None;
             let wire = job.wire_id.clone();
             let still_there = job.islands.iter().any(|s| s.worker == Some(from));
-            *loads.entry(from).or_default() -= 1;
-            *loads.entry(to).or_default() += 1;
             tracing::info!(job = %wire, island = i, from, to, "island moved");
+            let name = |w: WorkerId| self.workers.get(&w).map(|wk| wk.name.clone()).unwrap_or_default();
+            moves.push(v1::IslandMove { island: i as u32, from_worker: name(from), to_worker: name(to) });
             let islands = if still_there { vec![i as u32] } else { vec![] };
             if !still_there {
                 if let Some(wk) = self.workers.get_mut(&from) {
@@ -1498,6 +1535,19 @@ impl Engine {
             let drop = v1::DropJob { job_id: wire, islands, reason: drop_job::Reason::Moved as i32 };
             self.send(from, coordinator_message::Msg::DropJob(drop));
         }
+        moves
+    }
+
+    /// Stores and publishes a cluster event of a running job (see
+    /// [`is_cluster_event`]) under the job's next sequence number.
+    fn record_cluster_event(&mut self, id: JobId, event: job_event::Event) -> Result<(), StoreError> {
+        let Some(job) = self.jobs.get_mut(&id) else { return Ok(()) };
+        let seq = job.next_seq;
+        job.next_seq += 1;
+        let ev = v1::JobEvent { job_id: job.wire_id.clone(), sequence: seq, unix_ms: now_ms(), event: Some(event) };
+        self.store.append_event(id, (seq, ev.encode_to_vec()))?;
+        self.publish(id, seq, ev, false);
+        Ok(())
     }
 
     fn publish(&self, job: JobId, seq: u64, event: v1::JobEvent, terminal: bool) {
@@ -1520,16 +1570,31 @@ fn state_event(id: JobId, seq: u64, state: JobState, stop: Option<StopReason>, e
         sequence: seq,
         unix_ms: now_ms(),
         event: Some(job_event::Event::State(v1::StateChange {
-            state: state as i32,
+            state: v1::JobState::from(state) as i32,
             stop_reason: stop.map_or(0, |r| stop_reason_to_proto(r) as i32),
             error: error.to_string(),
         })),
     }
 }
 
+/// Whether `ev` is one of the cluster's events (a worker lost, islands
+/// moved, a coordinator restarted), which `WatchJob` sends only when asked
+/// (`include_cluster_events`): a client built before they existed never
+/// receives an event it cannot decode.
+pub(crate) fn is_cluster_event(ev: &v1::JobEvent) -> bool {
+    matches!(
+        ev.event,
+        Some(
+            job_event::Event::WorkerLost(_)
+                | job_event::Event::IslandsMoved(_)
+                | job_event::Event::CoordinatorRestarted(_)
+        )
+    )
+}
+
 pub(crate) fn event_is_terminal(ev: &v1::JobEvent) -> bool {
     match &ev.event {
-        Some(job_event::Event::State(s)) => JobState::try_from(s.state).is_ok_and(is_terminal),
+        Some(job_event::Event::State(s)) => crate::wire::state_from_wire(s.state).is_some_and(JobState::is_terminal),
         _ => false,
     }
 }
@@ -1550,28 +1615,96 @@ fn build_seeds(points: &PointSet, list: &SeedList, before: impl FnOnce()) -> Res
     }
 }
 
-fn decode_best(points: &PointSet, bytes: &[u8]) -> Result<Best, String> {
-    let member = v1::Member::decode(bytes).map_err(|e| e.to_string())?;
-    let individual = member_from_proto(points, &member).map_err(|e| e.to_string())?;
+/// What is wrong with a value a worker sent (or the store holds): the path
+/// of the bad value in its message (`elites[1].cost`, empty for the message
+/// as a whole) and why.
+#[derive(Debug, thiserror::Error)]
+#[error("{}{why}", if path.is_empty() { String::new() } else { format!("{path}: ") })]
+pub(crate) struct Unsound {
+    pub path: String,
+    pub why: Why,
+}
+
+/// Why a value is [`Unsound`].
+#[derive(Debug, thiserror::Error)]
+pub(crate) enum Why {
+    #[error("{0}")]
+    Field(String),
+    #[error("{0} is not finite")]
+    NotFinite(f64),
+    #[error("a cost is not finite")]
+    StatNotFinite,
+    #[error("{reported} reported, the mesh costs {recomputed}")]
+    Cost { reported: f64, recomputed: f64 },
+    #[error("{0}")]
+    Restore(#[source] trivolve_evolve::CheckpointError),
+    #[error("{0}")]
+    Decode(#[source] prost::DecodeError),
+    #[error("epoch {reported} reported, {asked} was asked")]
+    Epoch { reported: u64, asked: u64 },
+    #[error("{reported} statistics for {asked} generations")]
+    Statistics { reported: usize, asked: u64 },
+    #[error("{reported} elites, {asked} were asked")]
+    Elites { reported: usize, asked: usize },
+    #[error("elites are not best first")]
+    ElitesOrder,
+    #[error("the island's best was asked and not sent")]
+    BestMissing,
+    #[error("best costs {best} but the statistics say {stats}")]
+    BestDisagrees { best: f64, stats: f64 },
+    #[error("the checkpoint is not of this island")]
+    NotThisIsland,
+}
+
+impl Unsound {
+    fn new(path: impl Into<String>, why: Why) -> Unsound {
+        Unsound { path: path.into(), why }
+    }
+
+    /// The same error inside the field `prefix` (`elites[1]` + `cost`).
+    fn under(self, prefix: &str) -> Unsound {
+        let path = if self.path.is_empty() { prefix.to_string() } else { format!("{prefix}.{}", self.path) };
+        Unsound { path, why: self.why }
+    }
+}
+
+impl From<trivolve_proto::FieldError> for Unsound {
+    fn from(e: trivolve_proto::FieldError) -> Unsound {
+        Unsound::new(e.field, Why::Field(e.reason))
+    }
+}
+
+/// Why the coordinator's own check confirms a worker's `JOB_ERROR` ([`own_check`]).
+#[derive(Debug, thiserror::Error)]
+pub(crate) enum JobFault {
+    #[error("the stored checkpoint is unsound: {0}")]
+    Checkpoint(#[source] Unsound),
+    #[error("immigrants[{0}] are unsound: {1}")]
+    Immigrant(usize, #[source] Unsound),
+}
+
+fn decode_best(points: &PointSet, bytes: &[u8]) -> Result<Best, Unsound> {
+    let member = v1::Member::decode(bytes).map_err(|e| Unsound::new("", Why::Decode(e)))?;
+    let individual = member_from_proto(points, &member)?;
     Ok(Best { member, individual })
 }
 
 /// A member from a worker: a valid mesh of the job's points whose cost is
 /// finite and is, bit for bit, the cost the coordinator computes for it (a
 /// full evaluation with the job's objective, as the worker's island prices it).
-fn checked_member(job: &Job, m: &v1::Member) -> Result<Individual, String> {
-    let individual = member_from_proto(&job.points, m).map_err(|e| e.to_string())?;
+fn checked_member(job: &Job, m: &v1::Member) -> Result<Individual, Unsound> {
+    let individual = member_from_proto(&job.points, m)?;
     check_cost(job, &individual.tri, m.cost)?;
     Ok(individual)
 }
 
-fn check_cost(job: &Job, tri: &trivolve_geom::Triangulation, reported: f64) -> Result<(), String> {
+fn check_cost(job: &Job, tri: &trivolve_geom::Triangulation, reported: f64) -> Result<(), Unsound> {
     if !reported.is_finite() {
-        return Err(format!("cost: {reported} is not finite"));
+        return Err(Unsound::new("cost", Why::NotFinite(reported)));
     }
     let recomputed = job.problem.cost(tri);
     if recomputed.to_bits() != reported.to_bits() {
-        return Err(format!("cost: {reported} reported, the mesh costs {recomputed}"));
+        return Err(Unsound::new("cost", Why::Cost { reported, recomputed }));
     }
     Ok(())
 }
@@ -1584,13 +1717,13 @@ fn check_cost(job: &Job, tri: &trivolve_geom::Triangulation, reported: f64) -> R
 /// matters for selection.
 const MEMBER_COST_TOLERANCE: f64 = 1e-9;
 
-fn check_cost_close(job: &Job, tri: &trivolve_geom::Triangulation, reported: f64) -> Result<(), String> {
+fn check_cost_close(job: &Job, tri: &trivolve_geom::Triangulation, reported: f64) -> Result<(), Unsound> {
     if !reported.is_finite() {
-        return Err(format!("cost: {reported} is not finite"));
+        return Err(Unsound::new("cost", Why::NotFinite(reported)));
     }
     let recomputed = job.problem.cost(tri);
     if (reported - recomputed).abs() > MEMBER_COST_TOLERANCE * recomputed.abs().max(1.0) {
-        return Err(format!("cost: {reported} reported, the mesh costs {recomputed}"));
+        return Err(Unsound::new("cost", Why::Cost { reported, recomputed }));
     }
     Ok(())
 }
@@ -1599,25 +1732,25 @@ fn check_cost_close(job: &Job, tri: &trivolve_geom::Triangulation, reported: f64
 /// meshes, the population size), every member's cost recomputed (within
 /// [`MEMBER_COST_TOLERANCE`]) and the best's bit for bit: a poisoned checkpoint is the sender's fault, found now rather
 /// than by the worker that restores it later.
-fn check_checkpoint(job: &Job, wire: &v1::IslandCheckpoint) -> Result<(), String> {
+fn check_checkpoint(job: &Job, wire: &v1::IslandCheckpoint) -> Result<(), Unsound> {
     use rayon::prelude::*;
-    let cp = checkpoint_from_proto(wire).map_err(|e| format!("checkpoint.{e}"))?;
+    let cp = checkpoint_from_proto(wire).map_err(|e| Unsound::from(e).under("checkpoint"))?;
     let island = trivolve_evolve::Island::restore(&job.points, job.problem.clone(), job.spec.evolve.clone(), &cp)
-        .map_err(|e| format!("checkpoint: {e}"))?;
+        .map_err(|e| Unsound::new("checkpoint", Why::Restore(e)))?;
     island.population().par_iter().enumerate().try_for_each(|(k, m)| {
-        check_cost_close(job, &m.tri, m.cost).map_err(|e| format!("checkpoint.population[{k}].{e}"))
+        check_cost_close(job, &m.tri, m.cost).map_err(|e| e.under(&format!("checkpoint.population[{k}]")))
     })?;
-    check_cost(job, &island.best().tri, island.best().cost).map_err(|e| format!("checkpoint.best.{e}"))
+    check_cost(job, &island.best().tri, island.best().cost).map_err(|e| e.under("checkpoint.best"))
 }
 
 /// The coordinator's own check of what it sends island `i` (its checkpoint
 /// and current immigrants), when a worker blames the job: `Err` confirms it.
-fn own_check(job: &Job, i: usize) -> Result<(), String> {
+fn own_check(job: &Job, i: usize) -> Result<(), JobFault> {
     if let Some(cp) = &job.islands[i].checkpoint {
-        check_checkpoint(job, cp).map_err(|e| format!("the stored checkpoint is unsound: {e}"))?;
+        check_checkpoint(job, cp).map_err(JobFault::Checkpoint)?;
     }
     for (k, m) in job.inputs[i].immigrants.iter().enumerate() {
-        checked_member(job, m).map_err(|e| format!("immigrants[{k}] are unsound: {e}"))?;
+        checked_member(job, m).map_err(|e| JobFault::Immigrant(k, e))?;
     }
     Ok(())
 }
@@ -1626,47 +1759,48 @@ fn own_check(job: &Job, i: usize) -> Result<(), String> {
 /// finite statistic per generation, `migrants` valid elites best first, and
 /// the best and checkpoint when they were requested, every cost recomputed
 /// (see [`checked_member`]). Nothing from the network is used before this.
-fn check_epoch(job: &Job, i: usize, msg: v1::EpochDone, worker: String) -> Result<Done, String> {
+fn check_epoch(job: &Job, i: usize, msg: v1::EpochDone, worker: String) -> Result<Done, Unsound> {
+    let whole = |why: Why| Unsound::new("", why);
     let e = job.epoch();
     if msg.epoch != e {
-        return Err(format!("epoch {} reported, {e} was asked", msg.epoch));
+        return Err(whole(Why::Epoch { reported: msg.epoch, asked: e }));
     }
     let generations = job.inputs[i].generations;
     if msg.stats.len() as u64 != generations {
-        return Err(format!("{} statistics for {generations} generations", msg.stats.len()));
+        return Err(whole(Why::Statistics { reported: msg.stats.len(), asked: generations }));
     }
     for (k, st) in msg.stats.iter().enumerate() {
         if ![st.best_ever, st.best, st.mean, st.worst].iter().all(|v| v.is_finite()) {
-            return Err(format!("stats[{k}]: a cost is not finite"));
+            return Err(Unsound::new(format!("stats[{k}]"), Why::StatNotFinite));
         }
     }
     let migrants = job.spec.archipelago.migrants;
     if msg.elites.len() != migrants {
-        return Err(format!("{} elites, {migrants} were asked", msg.elites.len()));
+        return Err(whole(Why::Elites { reported: msg.elites.len(), asked: migrants }));
     }
     for (k, m) in msg.elites.iter().enumerate() {
-        checked_member(job, m).map_err(|err| format!("elites[{k}].{err}"))?;
+        checked_member(job, m).map_err(|err| err.under(&format!("elites[{k}]")))?;
     }
     let costs: Vec<f64> = msg.elites.iter().map(|m| m.cost).collect();
     if costs.windows(2).any(|w| w[0].total_cmp(&w[1]).is_gt()) {
-        return Err("elites are not best first".into());
+        return Err(whole(Why::ElitesOrder));
     }
     let best = match msg.best {
         Some(member) => {
-            let individual = checked_member(job, &member).map_err(|err| format!("best.{err}"))?;
+            let individual = checked_member(job, &member).map_err(|err| err.under("best"))?;
             Some(Best { member, individual })
         }
-        None if job.bests[i].is_none() => return Err("the island's best was asked and not sent".into()),
+        None if job.bests[i].is_none() => return Err(whole(Why::BestMissing)),
         None => None,
     };
     if let (Some(b), Some(last)) = (&best, msg.stats.last()) {
         if b.individual.cost.to_bits() != last.best_ever.to_bits() {
-            return Err(format!("best costs {} but the statistics say {}", b.individual.cost, last.best_ever));
+            return Err(whole(Why::BestDisagrees { best: b.individual.cost, stats: last.best_ever }));
         }
     }
     if let Some(cp) = &msg.checkpoint {
         if cp.population.len() != job.spec.evolve.population || cp.island as usize != i || cp.rng_seed.len() != 32 {
-            return Err("the checkpoint is not of this island".into());
+            return Err(whole(Why::NotThisIsland));
         }
         check_checkpoint(job, cp)?;
     }
@@ -1678,4 +1812,23 @@ fn check_epoch(job: &Job, i: usize, msg: v1::EpochDone, worker: String) -> Resul
         checkpoint: msg.checkpoint,
         worker,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Unsound, Why};
+
+    #[test]
+    fn an_unsound_value_is_named_by_its_path_in_the_message() {
+        let e = Unsound::new("cost", Why::Cost { reported: 1.5, recomputed: 2.0 }).under("elites[1]");
+        assert_eq!(e.to_string(), "elites[1].cost: 1.5 reported, the mesh costs 2");
+        let field = trivolve_proto::FieldError::new("mesh.triangles", "3 indices, a multiple of 3 expected");
+        let e = Unsound::from(field).under("checkpoint.population[4]");
+        assert_eq!(e.to_string(), "checkpoint.population[4].mesh.triangles: 3 indices, a multiple of 3 expected");
+        assert_eq!(Unsound::new("", Why::ElitesOrder).to_string(), "elites are not best first");
+        assert_eq!(
+            Unsound::new("", Why::BestMissing).under("best").to_string(),
+            "best: the island's best was asked and not sent"
+        );
+    }
 }

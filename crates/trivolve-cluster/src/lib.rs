@@ -1,5 +1,4 @@
-//! `trivolve-cluster`: the distributed island model of trivolve (DESIGN.md
-//! section 6). One [`Coordinator`] keeps jobs in a SQLite store and drives
+//! `trivolve-cluster`: the distributed island model of trivolve. One [`Coordinator`] keeps jobs in a SQLite store and drives
 //! their islands in epochs; any number of [`Worker`]s dial it, hold one
 //! bidirectional stream each, and run island epochs on their cores. The
 //! protocol is `proto/trivolve/v1/` (crate `trivolve-proto`).
@@ -24,8 +23,12 @@
 //!
 //! - [`coordinator`]: the gRPC services (`Jobs`, `Cluster`, health,
 //!   reflection) and the [`Coordinator`] handle.
+//! - [`job`]: the cluster's own model of a job (`JobState`); `wire`: its
+//!   conversions to and from protobuf, for the gRPC edge only.
 //! - `engine`: the single thread that owns jobs, islands and workers, and
 //!   runs the epochs (see its docs for the scheduling rules).
+//! - `schedule`: where islands run (placing, rebalancing at epoch
+//!   boundaries), pure functions of loads and capacities.
 //! - `placement`: how many islands each worker is given, from its claim and
 //!   its measured throughput (a pure state machine the engine feeds).
 //! - [`store`]: the SQLite job store.
@@ -48,11 +51,14 @@ pub mod coordinator;
 mod engine;
 #[cfg(feature = "fault-injection")]
 mod fault;
+pub mod job;
 pub mod metrics;
 mod placement;
+mod schedule;
 pub mod store;
 pub mod text;
 pub mod tls;
+mod wire;
 pub mod worker;
 
 pub use client::{check_health, Client};
@@ -61,6 +67,7 @@ pub use coordinator::Coordinator;
 pub use engine::{EpochTimings, Snapshot, WorkerId, WorkerInfo};
 #[cfg(feature = "fault-injection")]
 pub use fault::{Fault, Gate, SeedsFault};
+pub use job::JobState;
 pub use tls::{Dial, TlsIdentity};
 /// The gRPC status a [`Client`] call fails with.
 pub use tonic::{Code, Status};
@@ -76,13 +83,13 @@ pub enum ClusterError {
     #[error("cannot start the runtime: {0}")]
     Runtime(std::io::Error),
     #[error("cannot start the thread pool: {0}")]
-    Pool(String),
+    Pool(#[source] rayon::ThreadPoolBuildError),
     #[error("server reflection: {0}")]
-    Reflection(String),
-    #[error("cannot reach the coordinator at {0}: {1}")]
-    Connect(String, String),
+    Reflection(#[source] tonic_reflection::server::Error),
+    #[error("cannot reach the coordinator at {url}: {source}")]
+    Connect { url: String, source: tls::DialError },
     #[error("the token: {0}")]
-    Token(String),
+    Token(#[from] auth::TokenError),
     #[error("{0}")]
     Insecure(String),
     #[error("TLS: {0}")]

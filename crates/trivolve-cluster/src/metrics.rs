@@ -33,24 +33,16 @@ use prometheus_client::metrics::histogram::{exponential_buckets, Histogram};
 use prometheus_client::metrics::MetricType;
 use prometheus_client::registry::{Registry, Unit};
 use trivolve_evolve::EpochOutcome;
-use trivolve_proto::v1::{self, worker_message, JobState};
+use trivolve_proto::v1::{self, worker_message};
 
 use crate::engine::Snapshot;
+use crate::job::JobState;
 use crate::ClusterError;
 
 /// Epoch latency buckets: 1 ms doubling to about 9 minutes.
 fn latency_buckets() -> impl Iterator<Item = f64> {
     exponential_buckets(0.001, 2.0, 20)
 }
-
-/// The job states as metric labels (the names `trivolve jobs` shows).
-const STATES: [(JobState, &str); 5] = [
-    (JobState::Queued, "queued"),
-    (JobState::Running, "running"),
-    (JobState::Succeeded, "succeeded"),
-    (JobState::Failed, "failed"),
-    (JobState::Cancelled, "cancelled"),
-];
 
 /// What the coordinator's engine counts as it goes.
 #[derive(Debug)]
@@ -245,7 +237,9 @@ impl Collector for Scraped<CoordinatorSample> {
         let s = (self.0)();
         if let Some(jobs) = &s.jobs {
             let mut m = e.encode_descriptor("trivolve_coordinator_jobs", "Jobs by state", None, MetricType::Gauge)?;
-            for (state, label) in STATES {
+            // Labelled with the names `trivolve jobs` shows.
+            for state in JobState::ALL {
+                let label = state.name();
                 let n = jobs.iter().find(|(st, _)| *st == state).map_or(0, |(_, n)| *n);
                 ConstGauge::new(n as i64).encode(m.encode_family(&[("state", label)])?)?;
             }
@@ -378,40 +372,65 @@ async fn answer(e: Arc<Exposition>, req: Request<Incoming>) -> Result<Response<F
 
 /// GETs `url` (`http://HOST:PORT/PATH`) and returns the body if the status is
 /// 200; the error says what went wrong. For `trivolve health` and tests.
-pub fn check_http(url: &str, timeout: Duration) -> Result<String, String> {
-    let uri: hyper::Uri = url.parse().map_err(|e| format!("{url}: not a URL: {e}"))?;
+pub fn check_http(url: &str, timeout: Duration) -> Result<String, HttpCheckError> {
+    let at = || url.to_string();
+    let uri: hyper::Uri = url.parse().map_err(|source| HttpCheckError::NotAUrl { url: at(), source })?;
     if uri.scheme_str() != Some("http") {
-        return Err(format!("{url}: only http:// URLs"));
+        return Err(HttpCheckError::NotHttp { url: at() });
     }
-    let host = uri.host().ok_or_else(|| format!("{url}: no host"))?.to_string();
+    let host = uri.host().ok_or_else(|| HttpCheckError::NoHost { url: at() })?.to_string();
     let port = uri.port_u16().unwrap_or(80);
     let path = uri.path_and_query().map_or("/", |p| p.as_str()).to_string();
-    let runtime = tokio::runtime::Builder::new_current_thread()
-        .enable_all()
-        .build()
-        .map_err(|e| format!("cannot start the runtime: {e}"))?;
+    let runtime =
+        tokio::runtime::Builder::new_current_thread().enable_all().build().map_err(HttpCheckError::Runtime)?;
     let fetch = async {
         let stream = tokio::net::TcpStream::connect((host.as_str(), port))
             .await
-            .map_err(|e| format!("{url}: cannot connect: {e}"))?;
-        let (mut sender, conn) =
-            hyper::client::conn::http1::handshake(TokioIo::new(stream)).await.map_err(|e| format!("{url}: {e}"))?;
+            .map_err(|source| HttpCheckError::Connect { url: at(), source })?;
+        let (mut sender, conn) = hyper::client::conn::http1::handshake(TokioIo::new(stream))
+            .await
+            .map_err(|source| HttpCheckError::Http { url: at(), source })?;
         tokio::spawn(conn);
         let req = Request::get(path)
             .header(hyper::header::HOST, format!("{host}:{port}"))
             .body(Empty::<Bytes>::new())
-            .map_err(|e| format!("{url}: {e}"))?;
-        let resp = sender.send_request(req).await.map_err(|e| format!("{url}: {e}"))?;
+            .map_err(|source| HttpCheckError::Request { url: at(), source })?;
+        let resp = sender.send_request(req).await.map_err(|source| HttpCheckError::Http { url: at(), source })?;
         let status = resp.status();
-        let body = resp.into_body().collect().await.map_err(|e| format!("{url}: {e}"))?.to_bytes();
+        let body =
+            resp.into_body().collect().await.map_err(|source| HttpCheckError::Http { url: at(), source })?.to_bytes();
         let body = String::from_utf8_lossy(&body).into_owned();
         if status == StatusCode::OK {
             Ok(body)
         } else {
-            Err(format!("{url}: {status}: {}", body.trim()))
+            Err(HttpCheckError::Status { url: at(), status, body: body.trim().to_string() })
         }
     };
     runtime.block_on(async {
-        tokio::time::timeout(timeout, fetch).await.map_err(|_| format!("{url}: no answer within {timeout:?}"))?
+        tokio::time::timeout(timeout, fetch).await.map_err(|_| HttpCheckError::Timeout { url: at(), timeout })?
     })
+}
+
+/// Why [`check_http`] got no 200 answer.
+#[derive(Debug, thiserror::Error)]
+pub enum HttpCheckError {
+    #[error("{url}: not a URL: {source}")]
+    NotAUrl { url: String, source: hyper::http::uri::InvalidUri },
+    #[error("{url}: only http:// URLs")]
+    NotHttp { url: String },
+    #[error("{url}: no host")]
+    NoHost { url: String },
+    #[error("cannot start the runtime: {0}")]
+    Runtime(#[source] std::io::Error),
+    #[error("{url}: cannot connect: {source}")]
+    Connect { url: String, source: std::io::Error },
+    #[error("{url}: {source}")]
+    Http { url: String, source: hyper::Error },
+    #[error("{url}: {source}")]
+    Request { url: String, source: hyper::http::Error },
+    /// An answer other than 200 (`status`), with its body.
+    #[error("{url}: {status}: {body}")]
+    Status { url: String, status: StatusCode, body: String },
+    #[error("{url}: no answer within {timeout:?}")]
+    Timeout { url: String, timeout: Duration },
 }
