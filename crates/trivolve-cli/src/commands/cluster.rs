@@ -155,27 +155,8 @@ pub fn init_logging(format: LogFormat) {
     };
 }
 
-pub fn state_name(state: i32) -> &'static str {
-    match JobState::try_from(state) {
-        Ok(JobState::Queued) => "queued",
-        Ok(JobState::Running) => "running",
-        Ok(JobState::Succeeded) => "succeeded",
-        Ok(JobState::Failed) => "failed",
-        Ok(JobState::Cancelled) => "cancelled",
-        _ => "unknown",
-    }
-}
-
-/// A proto stop reason as `trivolve optimize` names it
-/// ([`StopReason::name`](trivolve_evolve::StopReason::name));
-/// the coordinator's own wall-time limit in the same style, "-" for none.
-pub fn stop_name(reason: i32) -> &'static str {
-    match trivolve_proto::stop_reason_from_proto(reason) {
-        Some(r) => r.name(),
-        None if reason == v1::StopReason::WallTimeLimit as i32 => "wall-time-limit",
-        None => "-",
-    }
-}
+/// Job states and stop reasons as people read them: the dashboard's names.
+pub use trivolve_dashboard::export::{state_name, stop_name};
 
 /// A Unix time in milliseconds as `YYYY-MM-DD HH:MM:SS` (UTC); `-` for 0 (not yet).
 pub fn utc_time(unix_ms: i64) -> String {
@@ -203,19 +184,12 @@ pub fn is_terminal(state: i32) -> bool {
 
 /// The job's spec as the coordinator runs it.
 pub fn run_spec(job: &v1::Job) -> Result<RunSpec, CliError> {
-    let spec =
-        job.spec.as_ref().ok_or_else(|| CliError::check(format!("{}: the coordinator sent no spec", job.job_id)))?;
-    trivolve_proto::run_spec_from_job_spec(spec).map_err(|e| CliError::check(format!("{}: spec.{e}", job.job_id)))
+    trivolve_dashboard::export::job_run_spec(job).map_err(|e| CliError::check(e.to_string()))
 }
 
 /// The result's mesh, rebuilt and validated.
 pub fn result_mesh(r: &v1::JobResult) -> Result<Triangulation, CliError> {
-    let bad = |what: String| CliError::check(format!("{}: the coordinator sent {what}", r.job_id));
-    let points = r.points.as_ref().ok_or_else(|| bad("no points".into()))?;
-    let points = trivolve_proto::point_set_from_proto(points, DuplicatePolicy::Refuse)
-        .map_err(|e| bad(format!("unusable points: {e}")))?;
-    let mesh = r.mesh.as_ref().ok_or_else(|| bad("no mesh".into()))?;
-    trivolve_proto::mesh_from_proto(&points, mesh).map_err(|e| bad(format!("an invalid mesh: {e}")))
+    trivolve_dashboard::export::result_mesh(r).map_err(|e| CliError::check(e.to_string()))
 }
 
 /// Writes the best mesh as `trivolve optimize -o` / `--svg` write theirs.
@@ -267,23 +241,7 @@ pub fn write_curves(
         output::write_file(path, &crate::plot::convergence_svg(&input))?;
     }
     if let Some(path) = report_path {
-        let report = serde_json::json!({
-            "trivolve_version": env!("CARGO_PKG_VERSION"),
-            "job_id": r.job_id,
-            "name": job.name,
-            "state": state_name(r.state),
-            "objective": spec.objective.to_string(),
-            "seed": spec.seed,
-            "evolve": spec.evolve,
-            "archipelago": spec.archipelago,
-            "termination": spec.termination,
-            "stop": trivolve_proto::stop_reason_from_proto(r.stop_reason)
-                .map_or_else(|| serde_json::json!(stop_name(r.stop_reason)), |s| serde_json::json!(s)),
-            "generations": r.generation,
-            "best_cost": r.cost,
-            "best_island": r.island,
-            "islands": stats,
-        });
+        let report = trivolve_dashboard::export::job_report(r, job, spec);
         output::write_file(path, &(serde_json::to_string_pretty(&report).unwrap_or_default() + "\n"))?;
     }
     Ok(())

@@ -3,12 +3,15 @@
 //! attach, and serves the Jobs API, health checking and reflection on one
 //! address. Stopped (Ctrl-C, SIGTERM, or killed), it loses no accepted job:
 //! started again on the same directory, it resumes every running one.
+//! With `--ui ADDR` it also serves the web dashboard (`trivolve-dashboard`),
+//! which calls this coordinator's Jobs API with each person's own token.
 
 use std::io::Write;
 use std::net::SocketAddr;
 use std::path::PathBuf;
 
 use trivolve_cluster::{Coordinator, CoordinatorConfig, TlsIdentity};
+use trivolve_dashboard::{Dashboard, DashboardConfig, ServeTls};
 
 use super::cluster::{init_logging, read_pem_file, read_token_file, seconds, LogFormat};
 use crate::CliError;
@@ -104,6 +107,20 @@ pub struct Args {
     /// Serve Prometheus metrics (GET /metrics, /healthz, /readyz) over HTTP on this address.
     #[arg(long, value_name = "ADDR")]
     pub metrics: Option<SocketAddr>,
+    /// Serve the web dashboard (jobs, convergence, best mesh, workers) over
+    /// HTTP on this address (HTTPS with --tls-cert). Without --client-tokens
+    /// only a loopback address is accepted.
+    #[arg(long, value_name = "ADDR")]
+    pub ui: Option<SocketAddr>,
+    /// The CA certificate (PEM) that signed --tls-cert, for the dashboard's
+    /// own calls to this coordinator when the --tls-cert file holds no chain
+    /// up to a trusted root (default: the --tls-cert file and the system's roots).
+    #[arg(long, value_name = "FILE", requires = "ui")]
+    pub ui_ca: Option<PathBuf>,
+    /// The name the dashboard checks in --tls-cert when it calls this
+    /// coordinator on a loopback address.
+    #[arg(long, value_name = "NAME", default_value = "localhost", requires = "ui")]
+    pub ui_tls_name: String,
     /// How log lines on stderr look (their level: RUST_LOG, default info).
     #[arg(long, value_enum, default_value = "text")]
     pub log_format: LogFormat,
@@ -138,10 +155,62 @@ pub fn run(args: Args) -> Result<(), CliError> {
     cfg.limits.max_objective_terms = args.max_objective_terms;
     cfg.limits.max_region_vertices = args.max_region_vertices;
     cfg.metrics = args.metrics;
+    let ui = args.ui.map(|listen| dashboard_config(&args, &cfg, listen)).transpose()?;
+    if let Some(ui) = &ui {
+        // Before anything starts: a refused address is a flag error.
+        ui.check().map_err(|e| CliError::input(e.to_string()))?;
+    }
     let coordinator = Coordinator::start(cfg).map_err(|e| CliError::input(e.to_string()))?;
+    let _dashboard = match ui {
+        Some(mut ui) => {
+            ui.coordinator_url = dial_url(coordinator.addr(), &ui);
+            let d = Dashboard::start(ui).map_err(|e| CliError::input(e.to_string()))?;
+            eprintln!("dashboard: {}", d.url());
+            Some(d)
+        }
+        None => None,
+    };
     // The URL on stdout, so a script that asked for port 0 learns the port.
     let mut out = std::io::stdout().lock();
     let _ = writeln!(out, "{}", coordinator.url()).and_then(|()| out.flush());
     drop(out);
     coordinator.run_until_signal().map_err(|e| CliError::check(e.to_string()))
+}
+
+/// The dashboard in front of this coordinator: the same TLS identity, tokens
+/// required exactly when the coordinator has client tokens.
+fn dashboard_config(args: &Args, cfg: &CoordinatorConfig, listen: SocketAddr) -> Result<DashboardConfig, CliError> {
+    let mut ui = DashboardConfig::new(listen, String::new());
+    ui.tokens_required = !cfg.client_tokens.is_empty();
+    ui.max_message_bytes = cfg.limits.max_message_bytes;
+    if let Some(tls) = &cfg.tls {
+        ui.tls = Some(ServeTls { cert_pem: tls.cert_pem.clone(), key_pem: tls.key_pem.clone() });
+        ui.coordinator_ca_pem = Some(match &args.ui_ca {
+            Some(path) => read_pem_file(path)?,
+            None => tls.cert_pem.clone(),
+        });
+        if cfg.listen.ip().is_loopback() || cfg.listen.ip().is_unspecified() {
+            ui.coordinator_tls_domain = Some(args.ui_tls_name.clone());
+        }
+    }
+    Ok(ui)
+}
+
+/// Where the dashboard dials the coordinator: its own address, over
+/// loopback when it listens on every interface (checking `--ui-tls-name`
+/// in its certificate there).
+fn dial_url(addr: SocketAddr, ui: &DashboardConfig) -> String {
+    let mut dial = addr;
+    if addr.ip().is_unspecified() {
+        dial.set_ip(if addr.is_ipv4() {
+            std::net::Ipv4Addr::LOCALHOST.into()
+        } else {
+            std::net::Ipv6Addr::LOCALHOST.into()
+        });
+    }
+    if ui.tls.is_some() {
+        format!("https://{dial}")
+    } else {
+        format!("http://{dial}")
+    }
 }

@@ -618,24 +618,9 @@ impl<'a> Saver<'a> {
     }
 }
 
-/// The keys BEST.json adds to the mesh contract. `trivolve result` writes a
-/// cluster job's best with this same function, so both files are identical.
-pub(crate) fn best_mesh_extra(t: &Triangulation, cost: f64, spec: &RunSpec) -> Map<String, Value> {
-    let criteria: Map<String, Value> =
-        Criterion::ALL.iter().map(|c| (c.code().to_string(), json!(c.evaluate(t)))).collect();
-    let mut extra = Map::new();
-    extra.insert("trivolve_version".into(), json!(env!("CARGO_PKG_VERSION")));
-    extra.insert("cost".into(), json!(cost));
-    extra.insert("objective".into(), json!(spec.objective.to_string()));
-    extra.insert("seed".into(), json!(spec.seed));
-    extra.insert("criteria".into(), Value::Object(criteria));
-    extra
-}
-
-/// How the best mesh is drawn (`--svg`, `-o BEST.svg`); shared with `trivolve result`.
-pub(crate) fn best_svg_options(cost: f64, spec: &RunSpec) -> SvgOptions<'static> {
-    SvgOptions { title: Some(format!("{}  cost {:.6}", spec.objective, cost)), ..SvgOptions::default() }
-}
+/// BEST.json's result keys and the best mesh's SVG options: one
+/// implementation, shared with `trivolve result` and the dashboard's downloads.
+pub(crate) use trivolve_dashboard::export::{best_mesh_extra, best_svg_options};
 
 fn report_json(args: &Args, spec: &RunSpec, r: &RunResult, elapsed: Duration) -> Value {
     json!({

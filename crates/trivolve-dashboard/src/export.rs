@@ -1,0 +1,191 @@
+//! The files a job's result is downloaded as, and the names of its states:
+//! one implementation for the dashboard and the CLI (`trivolve optimize -o`,
+//! `trivolve result -o/--svg/--report` call these), so BEST.json, the SVG and
+//! REPORT.json are the same bytes whichever wrote them.
+
+use serde_json::{json, Map, Value};
+use trivolve_criteria::Criterion;
+use trivolve_evolve::RunSpec;
+use trivolve_geom::svg::SvgOptions;
+use trivolve_geom::{DuplicatePolicy, Triangulation};
+use trivolve_proto::v1::{self, JobState};
+
+/// The result keys of a BEST.json (the mesh-JSON contract:
+/// `trivolve_geom::formats::mesh_json(t, best_mesh_extra(..))`).
+pub fn best_mesh_extra(t: &Triangulation, cost: f64, spec: &RunSpec) -> Map<String, Value> {
+    let criteria: Map<String, Value> =
+        Criterion::ALL.iter().map(|c| (c.code().to_string(), json!(c.evaluate(t)))).collect();
+    let mut extra = Map::new();
+    extra.insert("trivolve_version".into(), json!(env!("CARGO_PKG_VERSION")));
+    extra.insert("cost".into(), json!(cost));
+    extra.insert("objective".into(), json!(spec.objective.to_string()));
+    extra.insert("seed".into(), json!(spec.seed));
+    extra.insert("criteria".into(), Value::Object(criteria));
+    extra
+}
+
+/// How the best mesh is drawn as SVG.
+pub fn best_svg_options(cost: f64, spec: &RunSpec) -> SvgOptions<'static> {
+    SvgOptions { title: Some(format!("{}  cost {:.6}", spec.objective, cost)), ..SvgOptions::default() }
+}
+
+/// The report of a cluster job (REPORT.json): the fields of `trivolve
+/// optimize --report` the cluster knows (no initial best; the coordinator
+/// keeps a bounded number of generation statistics per job). `r` must have
+/// been fetched with its statistics.
+pub fn job_report(r: &v1::JobResult, job: &v1::Job, spec: &RunSpec) -> Value {
+    let stats: Vec<Vec<trivolve_evolve::GenerationStats>> =
+        r.islands.iter().map(|i| i.generations.iter().map(trivolve_proto::stats_from_proto).collect()).collect();
+    json!({
+        "trivolve_version": env!("CARGO_PKG_VERSION"),
+        "job_id": r.job_id,
+        "name": job.name,
+        "state": state_name(r.state),
+        "objective": spec.objective.to_string(),
+        "seed": spec.seed,
+        "evolve": spec.evolve,
+        "archipelago": spec.archipelago,
+        "termination": spec.termination,
+        "stop": trivolve_proto::stop_reason_from_proto(r.stop_reason)
+            .map_or_else(|| json!(stop_name(r.stop_reason)), |s| json!(s)),
+        "generations": r.generation,
+        "best_cost": r.cost,
+        "best_island": r.island,
+        "islands": stats,
+    })
+}
+
+/// A job state as people read it (`running`).
+pub fn state_name(state: i32) -> &'static str {
+    match JobState::try_from(state) {
+        Ok(JobState::Queued) => "queued",
+        Ok(JobState::Running) => "running",
+        Ok(JobState::Succeeded) => "succeeded",
+        Ok(JobState::Failed) => "failed",
+        Ok(JobState::Cancelled) => "cancelled",
+        _ => "unknown",
+    }
+}
+
+/// A state name back (`all`: none).
+pub fn state_from_name(name: &str) -> Option<JobState> {
+    [JobState::Queued, JobState::Running, JobState::Succeeded, JobState::Failed, JobState::Cancelled]
+        .into_iter()
+        .find(|s| state_name(*s as i32) == name)
+}
+
+/// A proto stop reason as `trivolve optimize` names it
+/// ([`StopReason::name`](trivolve_evolve::StopReason::name)); the
+/// coordinator's own wall-time limit in the same style, "-" for none.
+pub fn stop_name(reason: i32) -> &'static str {
+    match trivolve_proto::stop_reason_from_proto(reason) {
+        Some(r) => r.name(),
+        None if reason == v1::StopReason::WallTimeLimit as i32 => "wall-time-limit",
+        None => "-",
+    }
+}
+
+/// Why a result from the coordinator cannot be used.
+#[derive(Debug, thiserror::Error)]
+pub enum ResultError {
+    /// A field is missing or invalid.
+    #[error("{job}: the coordinator sent {what}")]
+    Invalid {
+        /// The job id.
+        job: String,
+        /// What was wrong.
+        what: String,
+    },
+    /// The job's spec is unusable.
+    #[error("{job}: spec.{error}")]
+    Spec {
+        /// The job id.
+        job: String,
+        /// The field and what is wrong with it.
+        error: String,
+    },
+}
+
+/// The result's mesh, rebuilt and validated.
+pub fn result_mesh(r: &v1::JobResult) -> Result<Triangulation, ResultError> {
+    let bad = |what: String| ResultError::Invalid { job: r.job_id.clone(), what };
+    let points = r.points.as_ref().ok_or_else(|| bad("no points".into()))?;
+    let points = trivolve_proto::point_set_from_proto(points, DuplicatePolicy::Refuse)
+        .map_err(|e| bad(format!("unusable points: {e}")))?;
+    let mesh = r.mesh.as_ref().ok_or_else(|| bad("no mesh".into()))?;
+    trivolve_proto::mesh_from_proto(&points, mesh).map_err(|e| bad(format!("an invalid mesh: {e}")))
+}
+
+/// The job's spec as the coordinator runs it.
+pub fn job_run_spec(job: &v1::Job) -> Result<RunSpec, ResultError> {
+    let spec =
+        job.spec.as_ref().ok_or_else(|| ResultError::Invalid { job: job.job_id.clone(), what: "no spec".into() })?;
+    trivolve_proto::run_spec_from_job_spec(spec)
+        .map_err(|e| ResultError::Spec { job: job.job_id.clone(), error: e.to_string() })
+}
+
+/// The mesh as the page's canvas reads it: little-endian `u32` point count,
+/// `u32` triangle count, the points as `f64` x, y pairs, then three `u32`
+/// vertex indices per triangle. Checked so the page never indexes past
+/// the points.
+pub fn mesh_binary(r: &v1::JobResult) -> Result<Vec<u8>, ResultError> {
+    let bad = |what: &str| ResultError::Invalid { job: r.job_id.clone(), what: what.into() };
+    let xy = r.points.as_ref().map(|p| p.xy.as_slice()).unwrap_or(&[]);
+    let tris = r.mesh.as_ref().map(|m| m.triangles.as_slice()).unwrap_or(&[]);
+    if xy.len() % 2 != 0 || tris.len() % 3 != 0 {
+        return Err(bad("a mesh with a partial point or triangle"));
+    }
+    let n = xy.len() / 2;
+    let (Ok(n32), Ok(m32)) = (u32::try_from(n), u32::try_from(tris.len() / 3)) else {
+        return Err(bad("a mesh too large to draw"));
+    };
+    if tris.iter().any(|&v| v as usize >= n) {
+        return Err(bad("a mesh whose triangles name missing points"));
+    }
+    let mut out = Vec::with_capacity(8 + xy.len() * 8 + tris.len() * 4);
+    out.extend_from_slice(&n32.to_le_bytes());
+    out.extend_from_slice(&m32.to_le_bytes());
+    for v in xy {
+        out.extend_from_slice(&v.to_le_bytes());
+    }
+    for v in tris {
+        out.extend_from_slice(&v.to_le_bytes());
+    }
+    Ok(out)
+}
+
+/// Every criterion on `t`, in [`Criterion::ALL`] order: (code, paper's name, value).
+pub fn criteria_table(t: &Triangulation) -> Vec<(&'static str, &'static str, f64)> {
+    Criterion::ALL.iter().map(|c| (c.code(), c.name(), c.evaluate(t))).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn state_names_round_trip() {
+        for s in ["queued", "running", "succeeded", "failed", "cancelled"] {
+            assert_eq!(state_from_name(s).map(|s| state_name(s as i32)), Some(s));
+        }
+        assert_eq!(state_from_name("all"), None);
+        assert_eq!(state_name(99), "unknown");
+    }
+
+    #[test]
+    fn the_binary_mesh_refuses_indices_past_the_points() {
+        let mut r = v1::JobResult {
+            job_id: "job-1".into(),
+            points: Some(v1::Points { xy: vec![0.0, 0.0, 1.0, 0.0, 0.0, 1.0] }),
+            mesh: Some(v1::Mesh { triangles: vec![0, 1, 2] }),
+            ..v1::JobResult::default()
+        };
+        let b = mesh_binary(&r).unwrap();
+        assert_eq!(b.len(), 8 + 6 * 8 + 3 * 4);
+        assert_eq!(&b[..8], &[3, 0, 0, 0, 1, 0, 0, 0]);
+        r.mesh = Some(v1::Mesh { triangles: vec![0, 1, 3] });
+        assert!(mesh_binary(&r).unwrap_err().to_string().contains("missing points"));
+        r.mesh = Some(v1::Mesh { triangles: vec![0, 1] });
+        assert!(mesh_binary(&r).is_err());
+    }
+}
