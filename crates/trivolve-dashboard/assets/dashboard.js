@@ -195,7 +195,7 @@ class Chart {
       for (const p of s) {
         gMax = Math.max(gMax, p.g);
         for (const v of [p.best, p.mean]) {
-          if (isFinite(v)) { lo = Math.min(lo, v); hi = Math.max(hi, v); }
+          if (Number.isFinite(v)) { lo = Math.min(lo, v); hi = Math.max(hi, v); }
         }
       }
     }
@@ -217,7 +217,12 @@ class Chart {
         ctx.setLineDash(key === "mean" ? [2, 3] : []);
         ctx.strokeStyle = colour(island);
         ctx.lineWidth = key === "best" ? 2 : 1;
-        s.forEach((p, k) => (k ? ctx.lineTo(x(p.g), y(p[key])) : ctx.moveTo(x(p.g), y(p[key]))));
+        let open = false;
+        for (const p of s) {
+          if (!Number.isFinite(p[key])) { open = false; continue; }
+          if (open) ctx.lineTo(x(p.g), y(p[key])); else ctx.moveTo(x(p.g), y(p[key]));
+          open = true;
+        }
         ctx.stroke();
       }
     }
