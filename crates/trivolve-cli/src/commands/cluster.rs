@@ -9,7 +9,7 @@ use std::time::Duration;
 use clap::ValueEnum;
 use trivolve_cluster::Client;
 use trivolve_evolve::RunSpec;
-use trivolve_geom::{DuplicatePolicy, Triangulation};
+use trivolve_geom::Triangulation;
 use trivolve_proto::v1::{self, JobState};
 
 use crate::commands::optimize::{best_mesh_extra, best_svg_options};

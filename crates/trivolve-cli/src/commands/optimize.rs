@@ -7,14 +7,13 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use clap::ValueEnum;
-use serde_json::{json, Map, Value};
+use serde_json::{json, Value};
 use trivolve_baselines::{island_members, Seed, SeedList};
 use trivolve_criteria::{Criterion, Objective};
 use trivolve_evolve::{
     ArchipelagoCheckpoint, ArchipelagoSpec, CrossoverKind, EvolveSpec, InitKind, LocalRun, LocalSearch, RunResult,
     RunSpec, Selection, Stagnation, StopFlag, StopReason, Termination, Topology,
 };
-use trivolve_geom::svg::SvgOptions;
 use trivolve_geom::{PointSet, Triangulation};
 
 use super::cluster::LogFormat;
