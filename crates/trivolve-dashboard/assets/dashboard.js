@@ -22,6 +22,10 @@ function colour(i) {
   return COLOURS[i % COLOURS.length];
 }
 
+function count(n, noun) {
+  return n + " " + noun + (n === 1 ? "" : "s");
+}
+
 function fmt(x) {
   return typeof x === "number" && isFinite(x) ? x.toPrecision(7) : "-";
 }
@@ -59,7 +63,7 @@ function followJob(page) {
     setText("total", String(p.total_generations));
     setText("best", fmt(p.best_cost));
     logLine(p.sequence, p.unix_ms, "epoch " + p.epoch + ": generation " + p.generation + "/" + p.total_generations +
-      ", best " + fmt(p.best_cost) + ", " + p.islands_running + " islands on " + p.workers + " workers");
+      ", best " + fmt(p.best_cost) + ", " + count(p.islands_running, "island") + " on " + count(p.workers, "worker"));
     if (p.best_cost !== lastBest) {
       lastBest = p.best_cost;
       mesh.refresh();

@@ -103,7 +103,7 @@ fn a_person_logs_in_watches_a_job_converge_and_cancels_it_in_chromium() {
         caps.insert(
             "goog:chromeOptions".into(),
             json!({"binary": binary, "args": ["--headless=new", "--no-sandbox", "--disable-gpu",
-                  "--disable-dev-shm-usage", "--window-size=1400,1700"]}),
+                  "--disable-dev-shm-usage", "--window-size=1400,2300"]}),
         );
         ClientBuilder::new(hyper_util::client::legacy::connect::HttpConnector::new())
             .capabilities(caps)
@@ -182,6 +182,17 @@ fn a_person_logs_in_watches_a_job_converge_and_cancels_it_in_chromium() {
             v.as_str() == Some("cancelled")
         })
         .await;
+        // The page after the cancel rebuilds everything from the stored events.
+        until(&browser, "the cancel in the event log", "return document.getElementById('log').innerText", |v| {
+            v.as_str().is_some_and(|s| s.contains("state cancelled"))
+        })
+        .await;
+        until(&browser, "the chart again", points, |v| number(v) >= later).await;
+        until(&browser, "the criteria again", "return document.querySelectorAll('#criteria tbody tr').length", |v| {
+            number(v) == 16.0
+        })
+        .await;
+        assert!(browser.find_all(Locator::Css("form.cancel")).await.unwrap().is_empty(), "no cancel button any more");
         shot(&browser, "05-job-cancelled.png").await;
     });
     assert_eq!(cluster.job(ALICE, &id).state, JobState::Cancelled as i32);
