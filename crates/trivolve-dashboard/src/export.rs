@@ -132,7 +132,7 @@ pub fn mesh_binary(r: &v1::JobResult) -> Result<Vec<u8>, ResultError> {
     let bad = |what: &str| ResultError::Invalid { job: r.job_id.clone(), what: what.into() };
     let xy = r.points.as_ref().map(|p| p.xy.as_slice()).unwrap_or(&[]);
     let tris = r.mesh.as_ref().map(|m| m.triangles.as_slice()).unwrap_or(&[]);
-    if xy.len() % 2 != 0 || tris.len() % 3 != 0 {
+    if !xy.len().is_multiple_of(2) || !tris.len().is_multiple_of(3) {
         return Err(bad("a mesh with a partial point or triangle"));
     }
     let n = xy.len() / 2;

@@ -358,7 +358,7 @@ async fn events(
         .or(q.get("after").map(String::as_str))
         .and_then(|v| v.trim().parse::<u64>().ok())
         .unwrap_or(0);
-    let req = v1::WatchJobRequest { job_id: id, after_sequence: after, ..v1::WatchJobRequest::default() };
+    let req = v1::WatchJobRequest { job_id: id, after_sequence: after };
     let req = match request(req, caller.token.as_deref()) {
         Ok(r) => r,
         Err(s) => return app.refusal(&caller, &s),

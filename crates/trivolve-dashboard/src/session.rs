@@ -108,7 +108,7 @@ pub(crate) fn encode_hex(s: &str) -> String {
 }
 
 pub(crate) fn decode_hex(s: &str) -> Option<String> {
-    if s.len() % 2 != 0 || s.is_empty() {
+    if !s.len().is_multiple_of(2) || s.is_empty() {
         return None;
     }
     let bytes: Option<Vec<u8>> =
