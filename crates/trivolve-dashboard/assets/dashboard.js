@@ -248,6 +248,7 @@ class MeshView {
     this.tris = null;
     this.view = null;
     this.draws = 0;
+    this.frame = 0;
     let drag = null;
     canvas.addEventListener("wheel", (e) => {
       e.preventDefault();
@@ -257,7 +258,7 @@ class MeshView {
       this.view.tx = mx - (mx - this.view.tx) * k;
       this.view.ty = my - (my - this.view.ty) * k;
       this.view.s *= k;
-      this.draw();
+      this.schedule();
     }, { passive: false });
     canvas.addEventListener("pointerdown", (e) => {
       drag = this.mouse(e);
@@ -269,10 +270,20 @@ class MeshView {
       this.view.tx += mx - drag[0];
       this.view.ty += my - drag[1];
       drag = [mx, my];
-      this.draw();
+      this.schedule();
     });
     canvas.addEventListener("pointerup", () => { drag = null; });
-    canvas.addEventListener("dblclick", () => { this.fit(); this.draw(); });
+    canvas.addEventListener("dblclick", () => { this.fit(); this.schedule(); });
+  }
+
+  // One redraw per animation frame however many wheel or pointer events
+  // arrive, so a large mesh never queues redraws behind the pointer.
+  schedule() {
+    if (this.frame) return;
+    this.frame = requestAnimationFrame(() => {
+      this.frame = 0;
+      this.draw();
+    });
   }
 
   mouse(e) {

@@ -173,6 +173,21 @@ fn a_person_logs_in_watches_a_job_converge_and_cancels_it_in_chromium() {
         assert!(islands.as_str().unwrap_or("").contains("worker-one"));
         shot(&browser, "04-job-running.png").await;
 
+        // 100,000 points: the page's own mesh view on a synthetic mesh of a
+        // jittered grid (about 200,000 triangles), drawn whole, then zoomed.
+        let big = browser
+            .execute(
+                "const side = 317, n = side * side, m = 2 * (side - 1) * (side - 1);                  const buf = new ArrayBuffer(8 + 16 * n + 12 * m); const head = new DataView(buf, 0, 8);                  head.setUint32(0, n, true); head.setUint32(4, m, true);                  const xy = new Float64Array(buf, 8, 2 * n);                  for (let i = 0; i < n; i++) { xy[2 * i] = i % side + 0.3 * Math.sin(i);                    xy[2 * i + 1] = Math.floor(i / side) + 0.3 * Math.cos(i); }                  const t = new Uint32Array(buf, 8 + 16 * n, 3 * m); let k = 0;                  for (let r = 0; r + 1 < side; r++) for (let c = 0; c + 1 < side; c++) { const a = r * side + c;                    t.set([a, a + 1, a + side + 1], k); t.set([a, a + side + 1, a + side], k + 3); k += 6; }                  const canvas = document.createElement('canvas'); canvas.width = 640; canvas.height = 560;                  canvas.id = 'big-mesh'; document.body.appendChild(canvas);                  const view = new MeshView(canvas, '/nowhere');                  const t0 = performance.now(); view.take(buf); const whole = performance.now() - t0;                  view.view.s *= 8; const t1 = performance.now(); view.draw(); const zoomed = performance.now() - t1;                  return {points: n, triangles: Number(canvas.dataset.triangles),                          visible: Number(canvas.dataset.visible), whole_ms: whole, zoomed_ms: zoomed};",
+                vec![],
+            )
+            .await
+            .unwrap();
+        eprintln!("100,000-point mesh in chromium: {big}");
+        assert!(big["points"].as_f64().unwrap_or(0.0) >= 100_000.0, "{big}");
+        assert_eq!(big["triangles"].as_f64(), Some(2.0 * 316.0 * 316.0), "{big}");
+        let visible = big["visible"].as_f64().unwrap_or(0.0);
+        assert!(visible > 0.0 && visible < 199_712.0 / 10.0, "zoomed in, most triangles are skipped: {big}");
+
         // Cancel, through the confirmation.
         browser.find(Locator::Css("form.cancel button")).await.unwrap().click().await.unwrap();
         let question = browser.get_alert_text().await.unwrap();
