@@ -209,6 +209,41 @@ pub(crate) fn job(j: &v1::Job, now_ms: i64, nav: &Nav<'_>) -> String {
     layout(&j.job_id, nav, &body)
 }
 
+pub(crate) fn workers(workers: &[v1::WorkerInfo], now_ms: i64, nav: &Nav<'_>) -> String {
+    let mut body = String::from("<h1>Workers</h1>");
+    if workers.is_empty() {
+        body.push_str(r#"<p id="no-workers">No worker is attached.</p>"#);
+        return layout("Workers", nav, &body);
+    }
+    body.push_str(
+        r#"<table id="workers"><thead><tr><th>name</th><th>threads</th><th>islands held</th><th>your islands</th><th>epochs done</th><th>last heartbeat</th><th>attached</th></tr></thead><tbody>"#,
+    );
+    for w in workers {
+        let mut yours: Vec<String> = w
+            .islands
+            .iter()
+            .map(|i| format!(r#"<a href="/jobs/{id}">{id}</a>#{n}"#, id = escape(&i.job_id), n = i.island))
+            .collect();
+        if yours.is_empty() {
+            yours.push("-".into());
+        }
+        let ago = |ms: i64| if ms <= 0 { "-".to_string() } else { format!("{} ago", duration((now_ms - ms).max(1))) };
+        let _ = write!(
+            body,
+            r#"<tr class="worker"><td>{name}</td><td>{threads}</td><td>{held}</td><td>{yours}</td><td>{epochs}</td><td>{beat}</td><td>{attached}</td></tr>"#,
+            name = escape(&w.name),
+            threads = w.threads,
+            held = w.islands_held,
+            yours = yours.join(", "),
+            epochs = w.epochs_done,
+            beat = ago(w.last_heartbeat_unix_ms),
+            attached = ago(w.attached_unix_ms),
+        );
+    }
+    body.push_str("</tbody></table>");
+    layout("Workers", nav, &body)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

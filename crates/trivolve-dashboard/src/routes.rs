@@ -305,6 +305,8 @@ async fn cancel(
 }
 
 /// One event as the page's script reads it (`event:` is the kind, `data:` JSON, `id:` the sequence).
+/// The page asks for the cluster's events too (worker lost, islands moved,
+/// coordinator restarted): it knows them all.
 fn event_json(ev: &v1::JobEvent) -> (&'static str, Value) {
     let (kind, body) = match &ev.event {
         Some(job_event::Event::State(s)) => {
@@ -326,6 +328,20 @@ fn event_json(ev: &v1::JobEvent) -> (&'static str, Value) {
                        "best_cost": p.best_cost, "best_criteria": criteria, "islands": islands,
                        "islands_running": p.islands_running, "workers": p.workers}),
             )
+        }
+        Some(job_event::Event::WorkerLost(w)) => {
+            ("worker_lost", json!({"worker": w.worker, "islands": w.islands, "reason": w.reason}))
+        }
+        Some(job_event::Event::IslandsMoved(m)) => {
+            let moves: Vec<Value> = m
+                .moves
+                .iter()
+                .map(|x| json!({"island": x.island, "from_worker": x.from_worker, "to_worker": x.to_worker}))
+                .collect();
+            ("islands_moved", json!({"moves": moves}))
+        }
+        Some(job_event::Event::CoordinatorRestarted(r)) => {
+            ("coordinator_restarted", json!({"resumed_epoch": r.resumed_epoch}))
         }
         None => ("other", json!({})),
     };
@@ -358,7 +374,7 @@ async fn events(
         .or(q.get("after").map(String::as_str))
         .and_then(|v| v.trim().parse::<u64>().ok())
         .unwrap_or(0);
-    let req = v1::WatchJobRequest { job_id: id, after_sequence: after };
+    let req = v1::WatchJobRequest { job_id: id, after_sequence: after, include_cluster_events: true };
     let req = match request(req, caller.token.as_deref()) {
         Ok(r) => r,
         Err(s) => return app.refusal(&caller, &s),
@@ -525,11 +541,14 @@ async fn workers_page(State(app): State<App>, headers: HeaderMap) -> Response {
     if let Some(r) = app.login_required(&caller) {
         return r;
     }
-    if let Err(r) = app.check_token(&caller).await {
-        return r;
+    let req = match request(v1::ListWorkersRequest {}, caller.token.as_deref()) {
+        Ok(r) => r,
+        Err(s) => return app.refusal(&caller, &s),
+    };
+    match app.0.upstream.jobs().list_workers(req).await {
+        Ok(r) => app.page(&caller, StatusCode::OK, html::workers(&r.into_inner().workers, now_ms(), &app.nav(&caller))),
+        Err(s) => app.refusal(&caller, &s),
     }
-    let body = r#"<h1>Workers</h1><p id="no-workers">This coordinator does not list its workers yet (it has no ListWorkers call).</p>"#;
-    app.page(&caller, StatusCode::OK, html::layout("Workers", &app.nav(&caller), body))
 }
 
 async fn login_page(State(app): State<App>, headers: HeaderMap) -> Response {
@@ -767,5 +786,29 @@ mod tests {
         };
         let (kind, body) = event_json(&st);
         assert_eq!((kind, body["state"].as_str()), ("state", Some("cancelled")));
+        let lost = v1::JobEvent {
+            sequence: 9,
+            event: Some(job_event::Event::WorkerLost(v1::WorkerLost {
+                worker: "w2".into(),
+                islands: vec![0, 3],
+                reason: "missed heartbeats".into(),
+            })),
+            ..Default::default()
+        };
+        let (kind, body) = event_json(&lost);
+        assert_eq!((kind, &body["islands"]), ("worker_lost", &json!([0, 3])));
+        let moved = v1::JobEvent {
+            event: Some(job_event::Event::IslandsMoved(v1::IslandsMoved {
+                moves: vec![v1::IslandMove { island: 1, from_worker: String::new(), to_worker: "w1".into() }],
+            })),
+            ..Default::default()
+        };
+        let (kind, body) = event_json(&moved);
+        assert_eq!((kind, body["moves"][0]["to_worker"].as_str()), ("islands_moved", Some("w1")));
+        let restarted = v1::JobEvent {
+            event: Some(job_event::Event::CoordinatorRestarted(v1::CoordinatorRestarted { resumed_epoch: 4 })),
+            ..Default::default()
+        };
+        assert_eq!(event_json(&restarted).1["resumed_epoch"], 4);
     }
 }

@@ -123,6 +123,12 @@ fn a_person_logs_in_follows_a_job_downloads_its_result_and_cancels_another() {
     assert_eq!(r.header("location"), Some("/jobs"));
     eventually("the cancel", || c.job(ALICE, &running).state == JobState::Cancelled as i32);
 
+    // The workers: the one worker, its threads and epochs; alice's islands named.
+    let w = http(addr, "GET", "/workers", &[("Cookie", &cookies)], "");
+    assert_eq!(w.status, 200, "{w:?}");
+    assert!(w.body.contains("<td>worker-one</td><td>1</td>"), "{}", w.body);
+    assert!(w.body.contains("ago</td>"), "a last heartbeat: {}", w.body);
+
     // Log out: the cookie is cleared.
     let r = http(addr, "POST", "/logout", &[("Cookie", &cookies)], &format!("csrf={csrf}"));
     assert_eq!(r.status, 303);
