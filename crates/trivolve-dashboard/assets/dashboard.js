@@ -249,6 +249,8 @@ class MeshView {
     this.view = null;
     this.draws = 0;
     this.frame = 0;
+    this.full = false;
+    this.last = null;
     let drag = null;
     canvas.addEventListener("wheel", (e) => {
       e.preventDefault();
@@ -270,19 +272,26 @@ class MeshView {
       this.view.tx += mx - drag[0];
       this.view.ty += my - drag[1];
       drag = [mx, my];
-      this.schedule();
+      this.schedule(true);
     });
-    canvas.addEventListener("pointerup", () => { drag = null; });
+    canvas.addEventListener("pointerup", () => {
+      if (drag) this.schedule();
+      drag = null;
+    });
     canvas.addEventListener("dblclick", () => { this.fit(); this.schedule(); });
   }
 
   // One redraw per animation frame however many wheel or pointer events
-  // arrive, so a large mesh never queues redraws behind the pointer.
-  schedule() {
+  // arrive, so a large mesh never queues redraws behind the pointer. A pan
+  // (`quick`) moves the last full drawing; the full one follows on release.
+  schedule(quick) {
+    this.full = this.full || !quick;
     if (this.frame) return;
     this.frame = requestAnimationFrame(() => {
       this.frame = 0;
-      this.draw();
+      const full = this.full;
+      this.full = false;
+      this.draw(!full);
     });
   }
 
@@ -328,11 +337,18 @@ class MeshView {
     this.view = { s, tx: (W - s * (x0 + x1)) / 2, ty: (H + s * (y0 + y1)) / 2 };
   }
 
-  draw() {
+  draw(quick) {
     const c = this.canvas, ctx = c.getContext("2d"), xy = this.xy, t = this.tris, v = this.view;
     ctx.clearRect(0, 0, c.width, c.height);
     if (!xy || !t || !v) return;
     const W = c.width, H = c.height;
+    const last = this.last;
+    if (quick && last && last.s === v.s) {
+      ctx.drawImage(last.canvas, v.tx - last.tx, v.ty - last.ty);
+      this.draws += 1;
+      c.dataset.draws = String(this.draws);
+      return;
+    }
     ctx.strokeStyle = "#2457c5";
     ctx.lineWidth = t.length / 3 > 20000 ? 0.4 : 0.8;
     ctx.beginPath();
@@ -348,8 +364,20 @@ class MeshView {
       ctx.lineTo(dx, dy);
       ctx.closePath();
       drawn += 1;
+      // Stroked in batches: one path of 200,000 triangles is far slower
+      // to rasterize than fifty of 4,096.
+      if (drawn % 4096 === 0) {
+        ctx.stroke();
+        ctx.beginPath();
+      }
     }
     ctx.stroke();
+    // Kept for panning at this scale.
+    if (!this.last) this.last = { canvas: document.createElement("canvas") };
+    this.last.canvas.width = W;
+    this.last.canvas.height = H;
+    this.last.canvas.getContext("2d").drawImage(c, 0, 0);
+    Object.assign(this.last, { s: v.s, tx: v.tx, ty: v.ty });
     this.draws += 1;
     c.dataset.triangles = String(t.length / 3);
     c.dataset.visible = String(drawn);

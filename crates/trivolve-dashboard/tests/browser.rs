@@ -100,6 +100,8 @@ fn a_person_logs_in_watches_a_job_converge_and_cancels_it_in_chromium() {
     let browser = rt.block_on(async {
         let mut caps = serde_json::Map::new();
         let binary = std::env::var("CHROMIUM").unwrap_or_else(|_| "/usr/bin/chromium".into());
+        // Scripts get the test's own bound (the 100,000-point draw under load).
+        caps.insert("timeouts".into(), json!({"script": LIMIT.as_millis() as u64}));
         caps.insert(
             "goog:chromeOptions".into(),
             json!({"binary": binary, "args": ["--headless=new", "--no-sandbox", "--disable-gpu",
@@ -122,14 +124,16 @@ fn a_person_logs_in_watches_a_job_converge_and_cancels_it_in_chromium() {
         // A wrong token is refused with a clear message.
         browser.find(Locator::Css("#token")).await.unwrap().send_keys("not-a-token").await.unwrap();
         browser.find(Locator::Css("#login-submit")).await.unwrap().click().await.unwrap();
-        let error = browser.find(Locator::Css("#login-error")).await.unwrap().text().await.unwrap();
-        assert!(error.contains("refused the token"), "{error}");
+        let error = "const e = document.getElementById('login-error'); return e && e.textContent";
+        until(&browser, "the refusal", error, |v| v.as_str().is_some_and(|s| s.contains("refused the token"))).await;
         assert!(!browser.source().await.unwrap().contains(&id));
         shot(&browser, "02-wrong-token.png").await;
 
         // The right one: the jobs list with the job.
         browser.find(Locator::Css("#token")).await.unwrap().send_keys(ALICE).await.unwrap();
         browser.find(Locator::Css("#login-submit")).await.unwrap().click().await.unwrap();
+        let row_exists = format!("return document.getElementById('row-{id}') !== null");
+        until(&browser, "the job in the list", &row_exists, |v| v.as_bool() == Some(true)).await;
         let row = browser.find(Locator::Css(&format!("#row-{id}"))).await.unwrap();
         assert_eq!(row.attr("data-state").await.unwrap().as_deref(), Some("running"));
         shot(&browser, "03-jobs.png").await;
@@ -177,7 +181,25 @@ fn a_person_logs_in_watches_a_job_converge_and_cancels_it_in_chromium() {
         // jittered grid (about 200,000 triangles), drawn whole, then zoomed.
         let big = browser
             .execute(
-                "const side = 317, n = side * side, m = 2 * (side - 1) * (side - 1);                  const buf = new ArrayBuffer(8 + 16 * n + 12 * m); const head = new DataView(buf, 0, 8);                  head.setUint32(0, n, true); head.setUint32(4, m, true);                  const xy = new Float64Array(buf, 8, 2 * n);                  for (let i = 0; i < n; i++) { xy[2 * i] = i % side + 0.3 * Math.sin(i);                    xy[2 * i + 1] = Math.floor(i / side) + 0.3 * Math.cos(i); }                  const t = new Uint32Array(buf, 8 + 16 * n, 3 * m); let k = 0;                  for (let r = 0; r + 1 < side; r++) for (let c = 0; c + 1 < side; c++) { const a = r * side + c;                    t.set([a, a + 1, a + side + 1], k); t.set([a, a + side + 1, a + side], k + 3); k += 6; }                  const canvas = document.createElement('canvas'); canvas.width = 640; canvas.height = 560;                  canvas.id = 'big-mesh'; document.body.appendChild(canvas);                  const view = new MeshView(canvas, '/nowhere');                  const t0 = performance.now(); view.take(buf); const whole = performance.now() - t0;                  view.view.s *= 8; const t1 = performance.now(); view.draw(); const zoomed = performance.now() - t1;                  return {points: n, triangles: Number(canvas.dataset.triangles),                          visible: Number(canvas.dataset.visible), whole_ms: whole, zoomed_ms: zoomed};",
+                concat!(
+                    "const side = 317, n = side * side, m = 2 * (side - 1) * (side - 1);",
+                    "const buf = new ArrayBuffer(8 + 16 * n + 12 * m); const head = new DataView(buf, 0, 8);",
+                    "head.setUint32(0, n, true); head.setUint32(4, m, true);",
+                    "const xy = new Float64Array(buf, 8, 2 * n);",
+                    "for (let i = 0; i < n; i++) { xy[2 * i] = i % side + 0.3 * Math.sin(i);",
+                    "  xy[2 * i + 1] = Math.floor(i / side) + 0.3 * Math.cos(i); }",
+                    "const t = new Uint32Array(buf, 8 + 16 * n, 3 * m); let k = 0;",
+                    "for (let r = 0; r + 1 < side; r++) for (let c = 0; c + 1 < side; c++) { const a = r * side + c;",
+                    "  t.set([a, a + 1, a + side + 1], k); t.set([a, a + side + 1, a + side], k + 3); k += 6; }",
+                    "const canvas = document.createElement('canvas'); canvas.width = 640; canvas.height = 560;",
+                    "document.body.appendChild(canvas);",
+                    "const view = new MeshView(canvas, '/nowhere');",
+                    "const t0 = performance.now(); view.take(buf); const whole = performance.now() - t0;",
+                    "const t2 = performance.now(); view.view.tx += 40; view.draw(true); const panned = performance.now() - t2;",
+                    "view.view.s *= 8; const t1 = performance.now(); view.draw(); const zoomed = performance.now() - t1;",
+                    "return {points: n, triangles: Number(canvas.dataset.triangles), visible: Number(canvas.dataset.visible),",
+                    "  whole_ms: whole, panned_ms: panned, zoomed_ms: zoomed};",
+                ),
                 vec![],
             )
             .await
