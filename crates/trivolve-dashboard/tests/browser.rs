@@ -210,6 +210,20 @@ fn a_person_logs_in_watches_a_job_converge_and_cancels_it_in_chromium() {
         let visible = big["visible"].as_f64().unwrap_or(0.0);
         assert!(visible > 0.0 && visible < 199_712.0 / 10.0, "zoomed in, most triangles are skipped: {big}");
 
+        // The workers, while the job runs: the worker holds both its islands.
+        browser.goto(&format!("{base}/workers")).await.unwrap();
+        let held = "return document.getElementById('workers')?.innerText ?? ''";
+        until(&browser, "the islands on the workers page", held, |v| {
+            v.as_str().is_some_and(|s| s.contains("worker-one") && s.contains(&format!("{id}#0")) && s.contains(&format!("{id}#1")))
+        })
+        .await;
+        shot(&browser, "05-workers.png").await;
+        browser.goto(&format!("{base}/jobs/{id}")).await.unwrap();
+        until(&browser, "the job page again", "return document.querySelector('form.cancel button') !== null", |v| {
+            v.as_bool() == Some(true)
+        })
+        .await;
+
         // Cancel, through the confirmation.
         browser.find(Locator::Css("form.cancel button")).await.unwrap().click().await.unwrap();
         let question = browser.get_alert_text().await.unwrap();
@@ -230,12 +244,8 @@ fn a_person_logs_in_watches_a_job_converge_and_cancels_it_in_chromium() {
         })
         .await;
         assert!(browser.find_all(Locator::Css("form.cancel")).await.unwrap().is_empty(), "no cancel button any more");
-        shot(&browser, "05-job-cancelled.png").await;
+        shot(&browser, "06-job-cancelled.png").await;
     });
     assert_eq!(cluster.job(ALICE, &id).state, JobState::Cancelled as i32);
-    rt.block_on(async {
-        browser.goto(&format!("{base}/workers")).await.unwrap();
-        shot(&browser, "06-workers.png").await;
-        browser.close().await.unwrap();
-    });
+    rt.block_on(async { browser.close().await.unwrap() });
 }
