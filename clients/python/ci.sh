@@ -1,10 +1,13 @@
 #!/usr/bin/env bash
-# CI of the Python client (called by .ci/run after the quick start, which
+# CI of the Python package (called by .ci/run after the quick start, which
 # builds target/release/trivolve): a fresh virtualenv, `pip install
-# ./clients/python` alone (the gRPC stubs are generated from proto/ there),
+# ./clients/python` alone (the gRPC stubs are generated from proto/ there, and
+# setuptools-rust compiles the in-process optimizer, crates/trivolve-python,
+# into the workspace's target directory, reusing what the quick start built),
 # then pytest, tqdm, matplotlib, cryptography (the TLS test's certificates),
 # promql-parser and PyYAML (deploy/grafana/check.py), ruff (lint and format);
-# a coordinator and a worker from the built binary on 127.0.0.1; the tests,
+# a coordinator and a worker from the built binary on 127.0.0.1; the tests
+# (the client's against them, the in-process optimizer's against the CLI),
 # the example, and the Grafana dashboard checked against the metrics both
 # servers export. The servers are always stopped; any failure fails loudly.
 set -euo pipefail
@@ -33,9 +36,10 @@ VENV=$WORK/venv
 python3 -m venv "$VENV"
 PY=$VENV/bin/python
 "$PY" -m pip install --quiet --upgrade pip
-"$PY" -m pip install --quiet "$ROOT/clients/python" || fail "pip install ./clients/python failed"
-# The package alone imports, stubs included, before anything else is installed.
-"$PY" -c "import trivolve, trivolve.v1.jobs_pb2_grpc; print('python: trivolve', trivolve.__version__, 'installed')" \
+CARGO_TARGET_DIR=${CARGO_TARGET_DIR:-$ROOT/target} "$PY" -m pip install --quiet "$ROOT/clients/python" \
+  || fail "pip install ./clients/python failed"
+# The package alone imports, stubs and bindings included, before anything else is installed.
+"$PY" -c "import trivolve, trivolve.v1.jobs_pb2_grpc, trivolve._native; print('python: trivolve', trivolve.__version__, 'installed')" \
   || fail "the installed package does not import"
 "$PY" -m pip install --quiet pytest tqdm matplotlib cryptography promql-parser pyyaml ruff \
   || fail "pip install of the test tools failed"
@@ -85,4 +89,4 @@ echo "== python: Grafana dashboard and Prometheus config against the exported me
 "$PY" "$ROOT/deploy/grafana/check.py" --metrics "$COORDINATOR_METRICS" --metrics "$WORKER_METRICS" \
   || fail "deploy/grafana/check.py failed"
 
-echo "python: client, tests, example and dashboard passed"
+echo "python: client, in-process optimizer, tests, example and dashboard passed"

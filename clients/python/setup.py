@@ -1,4 +1,9 @@
-"""Builds the trivolve client with its gRPC stubs generated at build time.
+"""Builds the trivolve package: the in-process optimizer and the client, with
+its gRPC stubs generated at build time.
+
+The optimizer is the Rust crate crates/trivolve-python (PyO3), compiled by
+setuptools-rust into `trivolve._native`: cargo builds it from the checkout
+this directory is in, so building needs a Rust toolchain besides Python.
 
 The stubs come from a copy of the workspace's proto/ (or, in an sdist, the
 copy it carries) compiled by grpcio-tools into the package as `trivolve.v1`;
@@ -15,6 +20,7 @@ from pathlib import Path
 from setuptools import setup
 from setuptools.command.build_py import build_py
 from setuptools.command.sdist import sdist
+from setuptools_rust import Binding, RustExtension
 
 HERE = Path(__file__).resolve().parent
 # The client uses the Jobs service only; cluster.proto is the workers' API.
@@ -65,6 +71,8 @@ def requirements() -> list:
     else:
         reqs.append("protobuf")
     reqs.append(f"grpcio>={grpc_version.group(1) if grpc_version else metadata.version('grpcio-tools')}")
+    # The in-process optimizer's arrays.
+    reqs.append("numpy")
     return reqs
 
 
@@ -87,4 +95,21 @@ class SdistWithProtos(sdist):
             shutil.copyfile(root / p, dest)
 
 
-setup(install_requires=requirements(), cmdclass={"build_py": BuildWithStubs, "sdist": SdistWithProtos})
+# The bindings' crate is its own cargo workspace with its own Cargo.lock (not
+# in the root workspace: building PyO3 needs a Python interpreter). An sdist
+# does not carry the Rust sources: build from a checkout.
+NATIVE = RustExtension(
+    "trivolve._native",
+    path=str(HERE.parent.parent / "crates" / "trivolve-python" / "Cargo.toml"),
+    binding=Binding.PyO3,
+    args=["--locked"],
+)
+
+setup(
+    install_requires=requirements(),
+    rust_extensions=[NATIVE],
+    cmdclass={"build_py": BuildWithStubs, "sdist": SdistWithProtos},
+    # The stable ABI (abi3) from Python 3.9 on, as the crate's pyo3 feature says.
+    options={"bdist_wheel": {"py_limited_api": "cp39"}},
+    zip_safe=False,
+)

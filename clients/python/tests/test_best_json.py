@@ -65,23 +65,38 @@ def test_an_empty_mesh_keeps_the_layout():
     assert mesh_json([], [], {"cost": 1.0}) == '{\n  "points": [],\n  "triangles": [],\n  "cost": 1.0\n}\n'
 
 
-def test_the_readme_example_uses_only_what_the_package_has():
+def test_the_readme_examples_use_only_what_the_package_has():
     import ast
 
+    import numpy as np
     from harness import REPO
 
     import trivolve
 
-    section = (REPO / "README.md").read_text().split("### From Python", 1)[1]
-    tree = ast.parse(section.split("```python\n", 1)[1].split("```", 1)[0])
-    # What each name of the example is.
-    kinds = {"trivolve": trivolve, "c": trivolve.Client, "job": trivolve.Job, "event": trivolve.Progress}
-    used = [
-        (n.value.id, n.attr) for n in ast.walk(tree) if isinstance(n, ast.Attribute) and isinstance(n.value, ast.Name)
-    ]
-    assert used
+    section = (REPO / "README.md").read_text().split("### From Python", 1)[1].split("\n### ", 1)[0]
+    blocks = [block.split("```", 1)[0] for block in section.split("```python\n")[1:]]
+    assert len(blocks) == 2, "the in-process example, then the client's"
+    # What each name of the examples is.
+    kinds = {
+        "trivolve": trivolve,
+        "np": np,
+        "result": trivolve.OptimizeResult,
+        "c": trivolve.Client,
+        "job": trivolve.Job,
+        "event": trivolve.Progress,
+    }
     fields = {k: {f.name for f in getattr(v, "__dataclass_fields__", {}).values()} for k, v in kinds.items()}
-    for owner, attr in used:
-        assert hasattr(kinds[owner], attr) or attr in fields[owner], f"{owner}.{attr}"
-    assert "write_best_json" in {n.attr for n in ast.walk(tree) if isinstance(n, ast.Attribute)}
+    attributes = set()
+    for block in blocks:
+        tree = ast.parse(block)
+        used = [
+            (n.value.id, n.attr)
+            for n in ast.walk(tree)
+            if isinstance(n, ast.Attribute) and isinstance(n.value, ast.Name) and n.value.id in kinds
+        ]
+        assert used
+        for owner, attr in used:
+            assert hasattr(kinds[owner], attr) or attr in fields[owner], f"{owner}.{attr}"
+        attributes |= {n.attr for n in ast.walk(tree) if isinstance(n, ast.Attribute)}
+    assert {"write_best_json", "optimize", "evaluate", "write"} <= attributes
     assert hasattr(trivolve.Result, "write_best_json")

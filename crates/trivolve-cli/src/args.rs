@@ -2,40 +2,14 @@
 //! with its normalization (`optimize`, `submit`, `eval`, `baseline`) and the
 //! fill of a mesh picture (`--color-by` of `render` and `optimize`).
 
+#[cfg(test)]
 use trivolve_criteria::{Normalize, Objective};
 use trivolve_geom::svg::SvgOptions;
 use trivolve_geom::{Point, Triangulation};
 
-use crate::CliError;
-
-/// `--normalize`: given or not. Not given, the expression's own
-/// `;normalize=` decides (none when it has none).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum NormalizeArg {
-    /// Raw criterion values, as in the paper.
-    None,
-    /// Divide each criterion by its value on the Delaunay triangulation of the same points.
-    Reference,
-}
-
-impl From<NormalizeArg> for Normalize {
-    fn from(n: NormalizeArg) -> Normalize {
-        match n {
-            NormalizeArg::None => Normalize::None,
-            NormalizeArg::Reference => Normalize::Reference,
-        }
-    }
-}
-
-/// The objective a command works with: `text` parsed, its own `;normalize=`
-/// honoured unless `--normalize` was given, which then wins.
-pub fn objective(text: &str, normalize: Option<NormalizeArg>) -> Result<Objective, CliError> {
-    let o = Objective::parse(text).map_err(|e| CliError::input(format!("--objective: {e}")))?;
-    Ok(match normalize {
-        Some(n) => o.with_normalize(n.into()),
-        None => o,
-    })
-}
+/// `--normalize` and the objective with its normalization: the one rule
+/// lives beside the run options (`trivolve-run`).
+pub use trivolve_run::{objective, NormalizeArg};
 
 /// Examples of `--objective`, each with what it means; `optimize --help`
 /// and README show them, and a test parses every one.

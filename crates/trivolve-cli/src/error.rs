@@ -47,3 +47,14 @@ impl fmt::Display for CliError {
 }
 
 impl std::error::Error for CliError {}
+
+impl From<trivolve_run::RunError> for CliError {
+    /// A refused option is bad input (exit 2); seeded members that cannot be
+    /// built are a "no" from a command that ran (exit 1).
+    fn from(e: trivolve_run::RunError) -> Self {
+        match e {
+            trivolve_run::RunError::Seeds(_) => CliError::Check(e.to_string()),
+            e => CliError::Input(e.to_string()),
+        }
+    }
+}

@@ -1,7 +1,8 @@
-//! What stops a local run from outside the optimizer: the wall-time limit (a
-//! timer thread) and SIGINT / SIGTERM (a signal thread). Both only raise the
-//! run's [`StopFlag`]; the islands stop at their next safe point and the run
-//! ends with the best so far, so the optimizer itself never reads a clock.
+//! What stops a local run from outside the optimizer besides its wall-time
+//! limit (`trivolve_run::TimeLimit`): SIGINT / SIGTERM (a signal thread).
+//! It only raises the run's [`StopFlag`]; the islands stop at their next
+//! safe point and the run ends with the best so far, so the optimizer
+//! itself never reads a clock.
 //!
 //! Signals come through `signal-hook` (its iterator: a self-pipe read by a
 //! thread of ours, so nothing but an atomic write happens in the handler). It
@@ -10,23 +11,12 @@
 
 use std::sync::atomic::{AtomicI32, Ordering};
 use std::sync::Arc;
-use std::time::Duration;
 
 use signal_hook::consts::{SIGINT, SIGTERM};
 use signal_hook::iterator::Signals;
 use trivolve_evolve::{StopFlag, StopReason};
 
 use crate::CliError;
-
-/// Raises `stop` with [`StopReason::TimeLimit`] after `limit`, from a thread
-/// that ends with the process.
-pub fn arm_time_limit(stop: &StopFlag, limit: Duration) {
-    let stop = stop.clone();
-    std::thread::spawn(move || {
-        std::thread::sleep(limit);
-        stop.raise(StopReason::TimeLimit);
-    });
-}
 
 /// SIGINT and SIGTERM for the rest of the process: the first raises the stop
 /// flag with [`StopReason::Interrupted`]; a second one exits at once with

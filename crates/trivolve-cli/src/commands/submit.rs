@@ -7,9 +7,9 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use trivolve_proto::v1;
+use trivolve_run::RunOptions;
 
 use super::cluster::{result_summary, run_spec, status_error, write_best, write_curves, ClientArgs};
-use super::optimize::RunOptions;
 use super::watch::follow;
 use crate::{input, output, CliError};
 

@@ -14,8 +14,8 @@ use trivolve_criteria::Objective;
 use trivolve_evolve::{optimize, RunSpec, Termination};
 use trivolve_geom::{generate, PointSet};
 
-use crate::commands::optimize::PAPER_OBJECTIVE;
 use crate::{output, CliError};
+use trivolve_run::PAPER_OBJECTIVE;
 
 #[derive(Debug, clap::Args)]
 pub struct PaperArgs {

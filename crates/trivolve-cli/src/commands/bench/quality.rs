@@ -43,9 +43,9 @@ use trivolve_geom::generate::Distribution;
 use trivolve_geom::{delaunay, PointSet, Triangulation};
 
 use super::journal::Journal;
-use crate::commands::optimize::{seeded_members, RunOptions, PAPER_OBJECTIVE};
 use crate::plot::{gap_curves_svg, CurvePanel};
 use crate::{output, peers, CliError};
+use trivolve_run::{seeded_members, RunOptions, TimeLimit, PAPER_OBJECTIVE};
 
 #[derive(Debug, clap::Args)]
 pub struct QualityArgs {
@@ -347,9 +347,7 @@ fn run_ga(pool: &rayon::ThreadPool, case: &Case, objective: &str, preset: &str) 
         let seeded = seeded_members(&case.points, &initial, spec.archipelago.islands)?;
         // The budget is held as `trivolve optimize` holds it: a timer raises
         // the flag, so a run stops inside an epoch, not at its end.
-        if let Some(limit) = spec.termination.time_limit {
-            crate::run_control::arm_time_limit(&stop, limit);
-        }
+        let _time_limit = spec.termination.time_limit.map(|limit| TimeLimit::arm(&stop, limit));
         Ok(LocalRun::fresh(&case.points, &spec, seeded, &stop)
             .run(&stop, |_, p| trace.push((started.elapsed().as_secs_f64(), p.best_cost))))
     })?;

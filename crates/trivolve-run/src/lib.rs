@@ -1,0 +1,30 @@
+//! `trivolve-run`: a run of `trivolve optimize` as a library, shared by the
+//! CLI (`optimize`, `submit`, `result`, `bench quality`) and the Python
+//! bindings (`trivolve.optimize`), so that both turn the same options into
+//! the same [`RunSpec`](trivolve_evolve::RunSpec), run it the same way and
+//! write the same BEST.json bytes.
+//!
+//! - [`RunOptions`]: every option of a run, the preset they override, and
+//!   [`RunOptions::resolve_for`] into a validated spec (feature `clap`: it is
+//!   also the CLI's flag set).
+//! - [`Plan`]: a resolved spec with its seeded initial members, run by
+//!   [`Plan::execute`] on a thread pool of its own, stoppable by a
+//!   [`StopFlag`](trivolve_evolve::StopFlag) ([`TimeLimit`] raises it at the
+//!   wall-time limit).
+//! - [`best_json`]: BEST.json of a finished run ([`best_mesh_extra`] is the
+//!   map of keys it adds to the mesh contract; a cluster job's result uses it too).
+//!
+//! Pure: nothing here prints, reads or writes files; errors are [`RunError`].
+
+mod best;
+mod error;
+mod options;
+mod plan;
+
+pub use best::{best_json, best_mesh_extra, run_best_extra};
+pub use error::RunError;
+pub use options::{
+    objective, Choice, CrossoverArg, InitKindArg, NormalizeArg, Preset, RunOptions, TopologyArg, DEFAULT_P_FLIP,
+    PAPER_OBJECTIVE, PERTURBED_FROM_POINTS,
+};
+pub use plan::{seeded_members, Outcome, Plan, Start, TimeLimit};

@@ -1,0 +1,580 @@
+//! Every option of a run (`trivolve optimize`'s flags, `trivolve.optimize`'s
+//! keyword arguments), the presets they override, and their resolution into
+//! a validated [`RunSpec`]. With the feature `clap`, [`RunOptions`] is also
+//! the CLI's flag set (clap reads the same doc comments as help), so the
+//! defaults below are the ones `--help` prints; [`RunOptions::default`]
+//! holds them for callers without clap.
+
+use std::time::Duration;
+
+use trivolve_baselines::{Seed, SeedList};
+use trivolve_criteria::{Normalize, Objective};
+use trivolve_evolve::{
+    ArchipelagoSpec, CrossoverKind, EvolveSpec, InitKind, LocalSearch, RunSpec, Selection, Stagnation, Termination,
+    Topology,
+};
+
+use crate::RunError;
+
+/// `--init-kind perturbed`'s flip probability when none is given.
+pub const DEFAULT_P_FLIP: f64 = 0.05;
+
+/// From this many points on, `--preset default` builds its initial members as
+/// perturbed Delaunay triangulations instead of by random insertion. Measured
+/// (uniform points, the paper's objective, 2 shared cores): at 10,000 points
+/// random insertion took 5.4 s of a 20 s run to build 4 x 50 members, the
+/// perturbed ones 1.1 s, for the same best after 20 s; at 100,000 points
+/// random insertion cannot finish the population inside a 10 s limit (about
+/// 140 s unloaded), the perturbed one can. Below it, random insertion costs
+/// little and keeps the paper's diversity.
+pub const PERTURBED_FROM_POINTS: usize = 5_000;
+
+/// The objective of the paper's Tables 4-10.
+pub const PAPER_OBJECTIVE: &str = "0.33*mw + 0.33*mimas + 0.33*mamis";
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+pub enum Preset {
+    /// The paper: population 50, 100 generations, p_c 0.25, p_m 0.001, reduced
+    /// crossover, roulette, no elitism, one island.
+    Paper,
+    /// trivolve's defaults: the paper's operators with one elite, seeded
+    /// members (Delaunay, greedy, the exact MWT for mw; see --initial), the memetic operators
+    /// (incremental pricing, flip descent, exact window moves) and 4 islands on a ring.
+    Default,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+pub enum CrossoverArg {
+    /// The paper's: a child that cannot be completed is abandoned (its parent survives).
+    Reduced,
+    /// A child that cannot be completed is completed by a constrained Delaunay triangulation.
+    Full,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+pub enum InitKindArg {
+    /// The paper's random-order insertion (about a second per member at 100,000 points).
+    Insertion,
+    /// The Delaunay triangulation with random flips (linear time per member).
+    Perturbed,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+pub enum TopologyArg {
+    /// Island i receives from island i - 1.
+    Ring,
+    /// Every island receives the best elites of all the others.
+    Full,
+    /// Each epoch, each island receives from one other drawn at random (seeded).
+    Random,
+}
+
+impl Preset {
+    /// The operators and the islands this preset starts from.
+    pub fn specs(self) -> (EvolveSpec, ArchipelagoSpec) {
+        match self {
+            Preset::Paper => (EvolveSpec::paper(), ArchipelagoSpec::single()),
+            Preset::Default => (EvolveSpec::default(), ArchipelagoSpec::default()),
+        }
+    }
+}
+
+/// A flag's help with its default under each preset, read from the presets
+/// themselves so the text cannot drift: "[default: 50]" when they agree,
+/// "[default: 1; --preset paper: 0]" when they differ.
+#[cfg(feature = "clap")]
+fn per_preset(text: &str, value: fn(&EvolveSpec, &ArchipelagoSpec) -> String) -> String {
+    let (e, a) = Preset::Default.specs();
+    let default = value(&e, &a);
+    let (e, a) = Preset::Paper.specs();
+    let paper = value(&e, &a);
+    if paper == default {
+        format!("{text} [default: {default}]")
+    } else {
+        format!("{text} [default: {default}; --preset paper: {paper}]")
+    }
+}
+
+/// Every option of a run; `trivolve submit` takes the same ones.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "clap", derive(clap::Args))]
+pub struct RunOptions {
+    /// The objective to minimize: a weighted sum or a product of criteria,
+    /// with optional direction weights, regions and ";normalize=" (grammar
+    /// and examples at the end of --help).
+    #[cfg_attr(feature = "clap", arg(long, value_name = "EXPR", default_value = PAPER_OBJECTIVE, allow_hyphen_values = true))]
+    pub objective: String,
+    /// Divide each criterion by its value on the Delaunay triangulation of the
+    /// points (reference) or not (none). Given, it overrides the objective's own
+    /// ";normalize="; not given, the objective's own decides (default none).
+    #[cfg_attr(feature = "clap", arg(long, value_enum, value_name = "MODE"))]
+    pub normalize: Option<NormalizeArg>,
+    /// Start from this setting; the flags below override it.
+    #[cfg_attr(feature = "clap", arg(long, value_enum, default_value = "default"))]
+    pub preset: Preset,
+    #[cfg_attr(feature = "clap", arg(long, value_name = "N", help = per_preset("Triangulations per island", |e, _| e.population.to_string())))]
+    pub population: Option<usize>,
+    /// Generations to run, at most (--stagnation, --time-limit and --target can stop earlier).
+    #[cfg_attr(feature = "clap", arg(long, value_name = "N", default_value_t = Termination::default().generations))]
+    pub generations: u64,
+    #[cfg_attr(feature = "clap", arg(long, value_name = "P", help = per_preset("Probability of crossover per member", |e, _| e.p_crossover.to_string())))]
+    pub pc: Option<f64>,
+    #[cfg_attr(feature = "clap", arg(long, value_name = "P", help = per_preset("Probability of flipping each inner edge (mutation)", |e, _| e.p_mutation.to_string())))]
+    pub pm: Option<f64>,
+    #[cfg_attr(feature = "clap", arg(long, value_enum, help = per_preset("The crossover operator", |e, _| crossover_name(e.crossover).to_string())))]
+    pub crossover: Option<CrossoverArg>,
+    /// Tournament selection of this size instead of the roulette wheel [default: roulette].
+    #[cfg_attr(feature = "clap", arg(long, value_name = "K"))]
+    pub tournament: Option<u32>,
+    #[cfg_attr(feature = "clap", arg(long, value_name = "N", help = per_preset("Members carried unchanged into the next generation", |e, _| e.elitism.to_string())))]
+    pub elitism: Option<usize>,
+    /// How the initial members are built (after the seeded ones).
+    #[cfg_attr(feature = "clap", arg(long, value_enum))]
+    pub init_kind: Option<InitKindArg>,
+    /// With `--init-kind perturbed`: the probability that each inner edge of Delaunay is flipped.
+    #[cfg_attr(feature = "clap", arg(long))]
+    pub init_p_flip: Option<f64>,
+    #[cfg_attr(feature = "clap", arg(long, value_name = "K", help = per_preset("Islands: populations evolving side by side, exchanging migrants", |_, a| a.islands.to_string())))]
+    pub islands: Option<usize>,
+    #[cfg_attr(feature = "clap", arg(long, value_name = "GENERATIONS", help = per_preset("Generations between migrations (an epoch)", |_, a| a.migration_interval.to_string())))]
+    pub migration_interval: Option<u64>,
+    #[cfg_attr(feature = "clap", arg(long, value_name = "N", help = per_preset("Elites each island receives per migration", |_, a| a.migrants.to_string())))]
+    pub migrants: Option<usize>,
+    #[cfg_attr(feature = "clap", arg(long, value_enum, help = per_preset("Which islands send migrants to which", |_, a| topology_name(a.topology).to_string())))]
+    pub topology: Option<TopologyArg>,
+    /// Seed of every random choice: the same points, options and seed give the same result.
+    #[cfg_attr(feature = "clap", arg(long, default_value_t = 1))]
+    pub seed: u64,
+    /// Stop when the best improved by less than 1 % within 0.75 x generations (the paper's rule).
+    #[cfg_attr(feature = "clap", arg(long))]
+    pub stagnation: bool,
+    /// Stop after this many seconds, initialization included (the best so far is kept; not reproducible).
+    #[cfg_attr(feature = "clap", arg(long, value_name = "SECONDS", allow_hyphen_values = true))]
+    pub time_limit: Option<f64>,
+    /// Stop when the best cost is at most this.
+    #[cfg_attr(feature = "clap", arg(long, value_name = "COST", allow_hyphen_values = true))]
+    pub target: Option<f64>,
+    /// Seeded initial members of every island, comma-separated: delaunay,
+    /// greedy, mwt (the exact minimum weight triangulation, when it certifies
+    /// within its work bounds; objectives that weight mw only), or none.
+    /// Default: every one that applies (delaunay,greedy, and mwt when the
+    /// objective weights mw); none with --preset paper. `trivolve submit`
+    /// has the coordinator build them, with the same result.
+    #[cfg_attr(feature = "clap", arg(long, value_name = "LIST"))]
+    pub initial: Option<String>,
+    /// Memetic operators: probability that a member gets flip descent and
+    /// window moves in a generation (0 = only incremental pricing).
+    #[cfg_attr(feature = "clap", arg(long))]
+    pub local_p: Option<f64>,
+    /// Memetic operators: window moves per member that gets them.
+    #[cfg_attr(feature = "clap", arg(long))]
+    pub windows: Option<u32>,
+    /// Memetic operators: triangles per window, MIN..MAX (e.g. 6..30).
+    #[cfg_attr(feature = "clap", arg(long))]
+    pub window_size: Option<String>,
+    /// Memetic operators: at most this many flips per flip descent.
+    #[cfg_attr(feature = "clap", arg(long))]
+    pub descent_flips: Option<u32>,
+    /// Memetic operators: edge insertions per member at the worst triangle
+    /// (objectives with an extreme criterion).
+    #[cfg_attr(feature = "clap", arg(long))]
+    pub edge_insertions: Option<u32>,
+    /// Memetic operators: windows around one inner vertex per member that
+    /// gets them (the vertex's whole fan re-chosen at once).
+    #[cfg_attr(feature = "clap", arg(long))]
+    pub vertex_windows: Option<u32>,
+    /// Memetic operators: the largest window around an inner vertex, in triangles.
+    #[cfg_attr(feature = "clap", arg(long))]
+    pub vertex_window_max: Option<u32>,
+    /// No memetic operators at all (the paper's GA with the preset's other settings).
+    #[cfg_attr(feature = "clap", arg(long))]
+    pub no_local: bool,
+    /// Memetic operators: the DeWall crossover instead of partition crossover.
+    #[cfg_attr(feature = "clap", arg(long))]
+    pub no_partition_crossover: bool,
+}
+
+#[cfg(feature = "clap")]
+fn crossover_name(c: CrossoverKind) -> &'static str {
+    match c {
+        CrossoverKind::Reduced => "reduced",
+        CrossoverKind::Full => "full",
+    }
+}
+
+#[cfg(feature = "clap")]
+fn topology_name(t: Topology) -> &'static str {
+    match t {
+        Topology::Ring => "ring",
+        Topology::Full => "full",
+        Topology::Random => "random",
+    }
+}
+
+/// `--normalize`: given or not. Not given, the expression's own
+/// `;normalize=` decides (none when it has none).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+pub enum NormalizeArg {
+    /// Raw criterion values, as in the paper.
+    None,
+    /// Divide each criterion by its value on the Delaunay triangulation of the same points.
+    Reference,
+}
+
+impl From<NormalizeArg> for Normalize {
+    fn from(n: NormalizeArg) -> Normalize {
+        match n {
+            NormalizeArg::None => Normalize::None,
+            NormalizeArg::Reference => Normalize::Reference,
+        }
+    }
+}
+
+/// The objective a command works with: `text` parsed, its own `;normalize=`
+/// honoured unless `--normalize` was given, which then wins.
+pub fn objective(text: &str, normalize: Option<NormalizeArg>) -> Result<Objective, RunError> {
+    let o = Objective::parse(text).map_err(|e| RunError::option("--objective", e.to_string()))?;
+    Ok(match normalize {
+        Some(n) => o.with_normalize(n.into()),
+        None => o,
+    })
+}
+
+/// The spellings of a choice option's values (as clap spells the variants),
+/// for callers without clap: [`Choice::from_name`] reads one.
+pub trait Choice: Sized + Copy + 'static {
+    /// The option's flag, for errors (`--preset`).
+    const OPTION: &'static str;
+    /// Every value with its spelling.
+    const NAMES: &'static [(&'static str, Self)];
+
+    /// The value spelt `name`, or the error naming the valid spellings.
+    fn from_name(name: &str) -> Result<Self, RunError> {
+        Self::NAMES.iter().find(|(n, _)| *n == name).map(|&(_, v)| v).ok_or_else(|| {
+            let valid: Vec<&str> = Self::NAMES.iter().map(|(n, _)| *n).collect();
+            RunError::option(Self::OPTION, format!("expected one of {}, got '{name}'", valid.join(", ")))
+        })
+    }
+}
+
+impl Choice for Preset {
+    const OPTION: &'static str = "--preset";
+    const NAMES: &'static [(&'static str, Self)] = &[("paper", Preset::Paper), ("default", Preset::Default)];
+}
+
+impl Choice for CrossoverArg {
+    const OPTION: &'static str = "--crossover";
+    const NAMES: &'static [(&'static str, Self)] = &[("reduced", CrossoverArg::Reduced), ("full", CrossoverArg::Full)];
+}
+
+impl Choice for InitKindArg {
+    const OPTION: &'static str = "--init-kind";
+    const NAMES: &'static [(&'static str, Self)] =
+        &[("insertion", InitKindArg::Insertion), ("perturbed", InitKindArg::Perturbed)];
+}
+
+impl Choice for TopologyArg {
+    const OPTION: &'static str = "--topology";
+    const NAMES: &'static [(&'static str, Self)] =
+        &[("ring", TopologyArg::Ring), ("full", TopologyArg::Full), ("random", TopologyArg::Random)];
+}
+
+impl Choice for NormalizeArg {
+    const OPTION: &'static str = "--normalize";
+    const NAMES: &'static [(&'static str, Self)] =
+        &[("none", NormalizeArg::None), ("reference", NormalizeArg::Reference)];
+}
+
+impl Default for RunOptions {
+    /// The flags' defaults: the paper's objective, `--preset default`,
+    /// `--generations 100`, `--seed 1`, nothing else given.
+    fn default() -> Self {
+        RunOptions {
+            objective: PAPER_OBJECTIVE.to_string(),
+            normalize: None,
+            preset: Preset::Default,
+            population: None,
+            generations: Termination::default().generations,
+            pc: None,
+            pm: None,
+            crossover: None,
+            tournament: None,
+            elitism: None,
+            init_kind: None,
+            init_p_flip: None,
+            islands: None,
+            migration_interval: None,
+            migrants: None,
+            topology: None,
+            seed: 1,
+            stagnation: false,
+            time_limit: None,
+            target: None,
+            initial: None,
+            local_p: None,
+            windows: None,
+            window_size: None,
+            descent_flips: None,
+            edge_insertions: None,
+            vertex_windows: None,
+            vertex_window_max: None,
+            no_local: false,
+            no_partition_crossover: false,
+        }
+    }
+}
+
+impl RunOptions {
+    /// [`RunOptions::resolve`] for a set of `points` points: the default
+    /// preset's initial members follow [`PERTURBED_FROM_POINTS`] unless
+    /// `--init-kind` or `--init-p-flip` says otherwise. `submit` resolves
+    /// the same way, so a cluster job stays identical to the local run.
+    pub fn resolve_for(&self, points: usize) -> Result<RunSpec, RunError> {
+        let mut spec = self.resolve()?;
+        let chosen = self.init_kind.is_some() || self.init_p_flip.is_some();
+        if self.preset == Preset::Default && !chosen && points >= PERTURBED_FROM_POINTS {
+            spec.evolve.init = InitKind::PerturbedDelaunay { p_flip: DEFAULT_P_FLIP };
+        }
+        Ok(spec)
+    }
+
+    /// Resolves preset and overrides, validating every value.
+    pub fn resolve(&self) -> Result<RunSpec, RunError> {
+        let objective = objective(&self.objective, self.normalize)?;
+        let (mut evolve, mut archipelago) = self.preset.specs();
+        if let Some(v) = self.population {
+            evolve.population = v;
+        }
+        if let Some(v) = self.pc {
+            evolve.p_crossover = v;
+        }
+        if let Some(v) = self.pm {
+            evolve.p_mutation = v;
+        }
+        if let Some(v) = self.crossover {
+            evolve.crossover = match v {
+                CrossoverArg::Reduced => CrossoverKind::Reduced,
+                CrossoverArg::Full => CrossoverKind::Full,
+            };
+        }
+        if let Some(k) = self.tournament {
+            evolve.selection = Selection::Tournament(k);
+        }
+        if let Some(v) = self.elitism {
+            evolve.elitism = v;
+        }
+        if self.no_local {
+            evolve.local = LocalSearch::off();
+        }
+        if self.no_partition_crossover {
+            evolve.local.partition_crossover = false;
+        }
+        if let Some(v) = self.local_p {
+            evolve.local.p_local = v;
+        }
+        if let Some(v) = self.windows {
+            evolve.local.windows = v;
+        }
+        if let Some(v) = self.descent_flips {
+            evolve.local.descent_flips = v;
+        }
+        if let Some(v) = self.edge_insertions {
+            evolve.local.edge_insertions = v;
+        }
+        if let Some(v) = self.vertex_windows {
+            evolve.local.vertex_windows = v;
+        }
+        if let Some(v) = self.vertex_window_max {
+            evolve.local.vertex_window_max = v;
+        }
+        if let Some(text) = &self.window_size {
+            let bad = || RunError::option("--window-size", format!("expected MIN..MAX (e.g. 6..30), got '{text}'"));
+            let (a, b) = text.split_once("..").ok_or_else(bad)?;
+            evolve.local.window_min = a.trim().parse().map_err(|_| bad())?;
+            evolve.local.window_max = b.trim().parse().map_err(|_| bad())?;
+        }
+        if self.local_p.is_some()
+            || self.windows.is_some()
+            || self.descent_flips.is_some()
+            || self.edge_insertions.is_some()
+            || self.vertex_windows.is_some()
+        {
+            // Asking for a memetic operator turns the incremental path on.
+            evolve.local.incremental = true;
+        }
+        match (self.init_kind, self.init_p_flip) {
+            (Some(InitKindArg::Insertion), Some(_)) => {
+                return Err(RunError::option("--init-p-flip", "only with --init-kind perturbed"));
+            }
+            (Some(InitKindArg::Insertion), None) => evolve.init = InitKind::RandomInsertion,
+            (Some(InitKindArg::Perturbed), p) | (None, p @ Some(_)) => {
+                let p_flip = p.unwrap_or(match evolve.init {
+                    InitKind::PerturbedDelaunay { p_flip } => p_flip,
+                    InitKind::RandomInsertion => DEFAULT_P_FLIP,
+                });
+                evolve.init = InitKind::PerturbedDelaunay { p_flip };
+            }
+            (None, None) => {}
+        }
+        if let Some(v) = self.islands {
+            archipelago.islands = v;
+        }
+        if let Some(v) = self.migration_interval {
+            archipelago.migration_interval = v;
+        }
+        if let Some(v) = self.migrants {
+            archipelago.migrants = v;
+        }
+        if let Some(v) = self.topology {
+            archipelago.topology = match v {
+                TopologyArg::Ring => Topology::Ring,
+                TopologyArg::Full => Topology::Full,
+                TopologyArg::Random => Topology::Random,
+            };
+        }
+        evolve.seed_delaunay = self.initial(&objective)?.contains(Seed::Delaunay);
+        let mut termination = Termination::generations(self.generations);
+        if self.stagnation {
+            termination.stagnation = Some(Stagnation::default());
+        }
+        if let Some(s) = self.time_limit {
+            if !(s > 0.0 && s.is_finite()) {
+                return Err(RunError::option("--time-limit", format!("must be a positive number of seconds, got {s}")));
+            }
+            termination.time_limit = Some(Duration::from_secs_f64(s));
+        }
+        termination.target = self.target;
+        let flag = |field: &str| match field {
+            "p_crossover" => "--pc".to_string(),
+            "p_mutation" => "--pm".to_string(),
+            "selection" => "--tournament".to_string(),
+            "local.p_local" => "--local-p".to_string(),
+            "local.window_min" => "--window-size".to_string(),
+            "init" => "--init-p-flip".to_string(),
+            f => format!("--{}", f.replace('_', "-")),
+        };
+        evolve.validate().map_err(|e| RunError::option(flag(e.field), e.reason))?;
+        archipelago.validate(evolve.population).map_err(|e| RunError::option(flag(e.field), e.reason))?;
+        termination.validate().map_err(|e| RunError::option(flag(e.field), e.reason))?;
+        Ok(RunSpec { objective, evolve, archipelago, termination, seed: self.seed })
+    }
+
+    /// The seeded initial members: `--initial`, else every member that
+    /// applies to the objective ([`SeedList::all_for`]; none for `--preset
+    /// paper`). `mwt` for an objective without `mw` is bad input.
+    /// `trivolve submit` sends the same list in the job spec.
+    pub fn initial(&self, objective: &Objective) -> Result<SeedList, RunError> {
+        match (&self.initial, self.preset) {
+            (Some(text), _) => {
+                SeedList::parse(text, objective).map_err(|e| RunError::option("--initial", e.to_string()))
+            }
+            (None, Preset::Paper) => Ok(SeedList::none()),
+            (None, Preset::Default) => Ok(SeedList::all_for(objective)),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use trivolve_geom::PointSet;
+
+    use super::*;
+    use crate::seeded_members;
+
+    fn options(objective: &str) -> RunOptions {
+        RunOptions { objective: objective.into(), ..RunOptions::default() }
+    }
+
+    fn initial(o: RunOptions) -> String {
+        o.initial(&o.resolve().unwrap().objective).unwrap().to_string()
+    }
+
+    #[test]
+    fn the_default_options_are_the_default_preset_for_100_generations() {
+        let spec = RunOptions::default().resolve().unwrap();
+        let (evolve, archipelago) = Preset::Default.specs();
+        assert_eq!(spec.objective, Objective::parse(PAPER_OBJECTIVE).unwrap());
+        assert_eq!((spec.archipelago, spec.termination.generations, spec.seed), (archipelago, 100, 1));
+        assert_eq!(spec.evolve, EvolveSpec { seed_delaunay: true, ..evolve });
+    }
+
+    #[test]
+    fn initial_members_default_to_all_that_apply_and_to_none_in_the_paper_preset() {
+        let with = |objective: &str, preset: Preset, list: Option<&str>| RunOptions {
+            preset,
+            initial: list.map(str::to_string),
+            ..options(objective)
+        };
+        assert_eq!(initial(with("mw", Preset::Default, None)), "delaunay,greedy,mwt");
+        assert_eq!(initial(with("0.5*mamis + 0.5*msr", Preset::Default, None)), "delaunay,greedy");
+        assert_eq!(initial(with("mw", Preset::Default, Some("delaunay"))), "delaunay");
+        assert_eq!(initial(with("mw", Preset::Default, Some("mwt,greedy"))), "mwt,greedy");
+        assert_eq!(initial(with("mw", Preset::Paper, None)), "none");
+        assert_eq!(initial(with("mw", Preset::Paper, Some("greedy"))), "greedy");
+        assert_eq!(initial(with(PAPER_OBJECTIVE, Preset::Default, Some("none"))), "none");
+    }
+
+    #[test]
+    fn the_delaunay_member_is_the_specs_seed_delaunay() {
+        for (preset, list, seeded) in [
+            (Preset::Default, Some("delaunay"), true),
+            (Preset::Default, Some("greedy,mwt"), false),
+            (Preset::Default, Some("none"), false),
+            (Preset::Default, None, true),
+            (Preset::Paper, None, false),
+        ] {
+            let o = RunOptions { preset, initial: list.map(str::to_string), ..RunOptions::default() };
+            assert_eq!(o.resolve().unwrap().evolve.seed_delaunay, seeded, "{preset:?} {list:?}");
+        }
+    }
+
+    #[test]
+    fn refused_options_name_the_flag_and_the_keyword() {
+        let e = RunOptions { initial: Some("mwt".into()), ..options("mamis") }.resolve().unwrap_err();
+        assert!(e.to_string().starts_with("--initial: mwt needs") && !e.to_string().contains('\n'), "{e}");
+        let e = RunOptions { time_limit: Some(-1.0), ..RunOptions::default() }.resolve().unwrap_err();
+        assert_eq!(e.to_string(), "--time-limit: must be a positive number of seconds, got -1");
+        assert_eq!(e.keyword_message(), "time_limit: must be a positive number of seconds, got -1");
+        let e = RunOptions { pc: Some(1.5), ..RunOptions::default() }.resolve().unwrap_err();
+        assert!(e.to_string().starts_with("--pc: ") && e.keyword_message().starts_with("pc: "), "{e}");
+        let e = options("mamiss").resolve().unwrap_err();
+        assert!(e.keyword_message().starts_with("objective: unknown criterion 'mamiss'"), "{e}");
+        let e = RunOptions { window_size: Some("6-30".into()), ..RunOptions::default() }.resolve().unwrap_err();
+        assert_eq!(e.keyword_message(), "window_size: expected MIN..MAX (e.g. 6..30), got '6-30'");
+    }
+
+    #[test]
+    fn choices_read_their_spellings_and_name_the_valid_ones() {
+        assert_eq!(Preset::from_name("paper"), Ok(Preset::Paper));
+        assert_eq!(TopologyArg::from_name("random"), Ok(TopologyArg::Random));
+        let e = Preset::from_name("papr").unwrap_err();
+        assert_eq!(e.to_string(), "--preset: expected one of paper, default, got 'papr'");
+    }
+
+    #[test]
+    fn large_point_sets_get_perturbed_members_unless_the_kind_is_chosen() {
+        let o = RunOptions::default();
+        assert_eq!(o.resolve_for(PERTURBED_FROM_POINTS - 1).unwrap().evolve.init, InitKind::RandomInsertion);
+        let perturbed = InitKind::PerturbedDelaunay { p_flip: DEFAULT_P_FLIP };
+        assert_eq!(o.resolve_for(PERTURBED_FROM_POINTS).unwrap().evolve.init, perturbed);
+        let chosen = RunOptions { init_kind: Some(InitKindArg::Insertion), ..RunOptions::default() };
+        assert_eq!(chosen.resolve_for(PERTURBED_FROM_POINTS).unwrap().evolve.init, InitKind::RandomInsertion);
+        let paper = RunOptions { preset: Preset::Paper, ..RunOptions::default() };
+        assert_eq!(paper.resolve_for(PERTURBED_FROM_POINTS).unwrap().evolve.init, InitKind::RandomInsertion);
+    }
+
+    #[test]
+    fn seeded_members_leave_delaunay_to_the_spec_and_repeat_on_every_island() {
+        let points = PointSet::new(trivolve_geom::generate::uniform(40, 3)).unwrap().points;
+        let list = SeedList::parse("delaunay,greedy,mwt", &Objective::parse("mw").unwrap()).unwrap();
+        let members = seeded_members(&points, &list, 3).unwrap();
+        assert_eq!(members.len(), 3);
+        assert!(members.iter().all(|m| m.len() == 2), "greedy and the certified MWT");
+        assert_eq!(members[0][1].canonical_triangles(), members[2][1].canonical_triangles());
+    }
+}

@@ -1,0 +1,204 @@
+//! Running a resolved run: its seeded initial members, the islands on a
+//! thread pool of the run's own size, and what stops it from outside.
+
+use std::sync::mpsc;
+use std::time::Duration;
+
+use trivolve_baselines::{island_members, SeedList};
+use trivolve_criteria::Evaluator;
+use trivolve_evolve::{ArchipelagoCheckpoint, LocalRun, Progress, RunResult, RunSpec, RunView, StopFlag, StopReason};
+use trivolve_geom::{PointSet, Triangulation};
+
+use crate::{RunError, RunOptions};
+
+/// A run ready to start: the spec resolved for its points and the seeded
+/// members every island starts with.
+#[derive(Clone, Debug)]
+pub struct Plan {
+    pub spec: RunSpec,
+    pub initial: SeedList,
+}
+
+/// How a run starts.
+pub enum Start<'a> {
+    /// New islands; `warm` (a triangulation of the same points) becomes
+    /// member 0 of island 0, so the result is never worse than it.
+    Fresh { warm: Option<Triangulation> },
+    /// The islands of a checkpoint taken with the same points and spec.
+    Resume(&'a ArchipelagoCheckpoint),
+}
+
+/// A finished (or stopped) run.
+pub struct Outcome {
+    pub result: RunResult,
+    /// The Delaunay triangulation of the points (the normalization reference).
+    pub reference: Triangulation,
+}
+
+impl Plan {
+    /// `options` resolved for `points` points ([`RunOptions::resolve_for`])
+    /// with their seeded-member list ([`RunOptions::initial`]).
+    pub fn new(options: &RunOptions, points: usize) -> Result<Plan, RunError> {
+        let spec = options.resolve_for(points)?;
+        let initial = options.initial(&spec.objective)?;
+        Ok(Plan { spec, initial })
+    }
+
+    /// Runs on `threads` threads (None: all cores; the result is the same
+    /// for any number) until termination or `stop`. `evolving` is called
+    /// once the islands are built, `epoch` after every epoch (with the view
+    /// that can take a checkpoint).
+    pub fn execute(
+        &self,
+        points: &PointSet,
+        start: Start<'_>,
+        threads: Option<usize>,
+        stop: &StopFlag,
+        evolving: impl FnOnce() + Send,
+        epoch: impl FnMut(&RunView<'_, Evaluator>, &Progress) + Send,
+    ) -> Result<Outcome, RunError> {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads.unwrap_or(0))
+            .build()
+            .map_err(|e| RunError::option("--threads", e.to_string()))?;
+        pool.install(|| {
+            let local = match start {
+                Start::Fresh { warm } => {
+                    let mut seeded = seeded_members(points, &self.initial, self.spec.archipelago.islands)?;
+                    if let (Some(warm), Some(first)) = (warm, seeded.first_mut()) {
+                        // The warm start goes first, on island 0.
+                        first.insert(0, warm);
+                    }
+                    LocalRun::fresh(points, &self.spec, seeded, stop)
+                }
+                Start::Resume(cp) => {
+                    LocalRun::resume(points, &self.spec, cp).map_err(|e| RunError::Resume(e.to_string()))?
+                }
+            };
+            evolving();
+            let (result, reference) = local.run(stop, epoch);
+            Ok(Outcome { result, reference })
+        })
+    }
+}
+
+/// The members every island starts with besides its own
+/// ([`island_members`]: Delaunay is the spec's `seed_delaunay`), the same
+/// on every island, as the coordinator hands them to a cluster job's islands.
+pub fn seeded_members(points: &PointSet, list: &SeedList, islands: usize) -> Result<Vec<Vec<Triangulation>>, RunError> {
+    let members: Vec<Triangulation> =
+        island_members(points, list).map_err(|e| RunError::Seeds(e.to_string()))?.into_iter().map(|(_, t)| t).collect();
+    Ok(vec![members; islands])
+}
+
+/// The wall-time limit of a run: raises its stop flag with
+/// [`StopReason::TimeLimit`] after the limit, from a thread of its own
+/// (the optimizer never reads a clock). Dropping it disarms the timer and
+/// ends the thread, so a finished run leaves nothing behind.
+pub struct TimeLimit {
+    _disarm: mpsc::Sender<()>,
+}
+
+impl TimeLimit {
+    pub fn arm(stop: &StopFlag, limit: Duration) -> TimeLimit {
+        let (disarm, disarmed) = mpsc::channel::<()>();
+        let stop = stop.clone();
+        std::thread::spawn(move || {
+            // Nothing is ever sent: the wait ends at the limit, or early when
+            // the sender is dropped (disconnected).
+            if let Err(mpsc::RecvTimeoutError::Timeout) = disarmed.recv_timeout(limit) {
+                stop.raise(StopReason::TimeLimit);
+            }
+        });
+        TimeLimit { _disarm: disarm }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use trivolve_evolve::StopReason;
+    use trivolve_geom::{delaunay, PointSet};
+
+    use super::*;
+    use crate::best_json;
+
+    fn points() -> PointSet {
+        PointSet::new(trivolve_geom::generate::uniform(30, 7)).unwrap().points
+    }
+
+    fn small() -> RunOptions {
+        RunOptions {
+            objective: "0.6*mw + 0.4*mamis".into(),
+            population: Some(8),
+            generations: 6,
+            islands: Some(2),
+            migration_interval: Some(3),
+            seed: 5,
+            ..RunOptions::default()
+        }
+    }
+
+    fn run(options: &RunOptions, threads: usize, start: Start<'_>, stop: &StopFlag) -> Outcome {
+        let points = points();
+        let plan = Plan::new(options, points.len()).unwrap();
+        plan.execute(&points, start, Some(threads), stop, || {}, |_, _| {}).unwrap()
+    }
+
+    #[test]
+    fn the_same_options_give_the_same_best_json_on_any_number_of_threads() {
+        let plan = Plan::new(&small(), 30).unwrap();
+        let one = run(&small(), 1, Start::Fresh { warm: None }, &StopFlag::new());
+        let two = run(&small(), 2, Start::Fresh { warm: None }, &StopFlag::new());
+        assert_eq!(one.result.stop, StopReason::Generations);
+        assert_eq!(one.result.generations, 6);
+        assert_eq!(best_json(&one.result, &plan.spec), best_json(&two.result, &plan.spec));
+        let other = run(&RunOptions { seed: 6, ..small() }, 1, Start::Fresh { warm: None }, &StopFlag::new());
+        assert_ne!(best_json(&one.result, &plan.spec), best_json(&other.result, &plan.spec));
+    }
+
+    #[test]
+    fn the_run_calls_back_once_evolving_and_after_every_epoch() {
+        let points = points();
+        let plan = Plan::new(&small(), points.len()).unwrap();
+        let (mut evolving, mut epochs) = (0, Vec::new());
+        let stop = StopFlag::new();
+        plan.execute(
+            &points,
+            Start::Fresh { warm: None },
+            Some(1),
+            &stop,
+            || evolving += 1,
+            |_, p| epochs.push(p.generation),
+        )
+        .unwrap();
+        assert_eq!((evolving, epochs), (1, vec![3, 6]));
+    }
+
+    #[test]
+    fn a_warm_start_bounds_the_result_and_an_interrupted_run_says_so() {
+        let stop = StopFlag::new();
+        stop.raise(StopReason::Interrupted);
+        let warm = delaunay(&points());
+        let options = RunOptions { initial: Some("none".into()), ..small() };
+        let out = run(&options, 1, Start::Fresh { warm: Some(warm.clone()) }, &stop);
+        assert_eq!(out.result.stop, StopReason::Interrupted);
+        let plan = Plan::new(&options, 30).unwrap();
+        assert!(out.result.best.cost <= plan.spec.problem(&out.reference).cost(&warm));
+        let text = best_json(&out.result, &plan.spec);
+        assert!(text.contains("\n  \"stop\": \"interrupted\""), "{text}");
+    }
+
+    #[test]
+    fn a_time_limit_raises_the_stop_flag_with_its_reason() {
+        let stop = StopFlag::new();
+        let _limit = TimeLimit::arm(&stop, Duration::ZERO);
+        // Bounded only as a guard against a hang: the timer fires at once.
+        for _ in 0..10_000 {
+            if stop.is_raised() {
+                break;
+            }
+            std::thread::sleep(Duration::from_millis(1));
+        }
+        assert_eq!(stop.reason(), Some(StopReason::TimeLimit));
+    }
+}
