@@ -21,7 +21,12 @@ OBJECTIVE = "0.6*mw + 0.4*mamis"
 
 
 def flags(options: dict) -> list:
-    return [arg for key, value in options.items() for arg in (f"--{key.replace('_', '-')}", str(value))]
+    """`trivolve optimize`'s flags for keyword options (True: the bare flag)."""
+    out = []
+    for key, value in options.items():
+        flag = f"--{key.replace('_', '-')}"
+        out += [flag] if value is True else [flag, str(value)]
+    return out
 
 
 def cli_best_json(points_file, tmp_path, objective: str, options: dict, extra=()) -> bytes:

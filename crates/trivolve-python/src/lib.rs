@@ -35,7 +35,7 @@ fn value_error(e: RunError) -> PyErr {
 
 /// `bytes` as points: consecutive native-endian f64 pairs.
 fn points_from_bytes(bytes: &[u8]) -> PyResult<Vec<Point>> {
-    if bytes.len() % 16 != 0 {
+    if !bytes.len().is_multiple_of(16) {
         return Err(PyValueError::new_err("points: expected pairs of 8-byte floats"));
     }
     let f = |b: &[u8]| f64::from_ne_bytes(b.try_into().unwrap_or_default());
@@ -272,7 +272,7 @@ fn evaluate(
     // The triangles index the points as given: duplicates cannot be merged away.
     let points = point_set(points.as_bytes(), DuplicatePolicy::Refuse)?;
     let bytes = triangles.as_bytes();
-    if bytes.len() % 12 != 0 {
+    if !bytes.len().is_multiple_of(12) {
         return Err(PyValueError::new_err("triangles: expected triples of 4-byte vertex indices"));
     }
     let u = |b: &[u8]| u32::from_ne_bytes(b.try_into().unwrap_or_default());
