@@ -142,8 +142,8 @@ def test_bad_points_and_choices_are_value_errors():
         trivolve.optimize(square, preset="papr")
     with pytest.raises(ValueError, match=r"^population: "):
         trivolve.optimize(square, population=-1)
-    with pytest.raises(ValueError, match=r"^threads: "):
-        trivolve.optimize(square, threads=0)
+    with pytest.raises(ValueError, match=r"^generations: "):
+        trivolve.optimize(square, generations=1.5)
     with pytest.raises(TypeError):
         trivolve.optimize(square, generation=5)
     with pytest.raises(ValueError, match=r"^objective: unknown criterion 'mamiss' .*did you mean 'mamis'"):

@@ -149,7 +149,7 @@ fn run_options(dict: &Bound<'_, PyDict>) -> PyResult<RunOptions> {
 }
 
 /// Optimizes `points` (native-endian f64 pairs) with `options` (see
-/// `run_options`) on `threads` threads (None: all cores), calling
+/// `run_options`) on `threads` threads (None or 0: all cores, as `--threads`), calling
 /// `progress(generation, best_cost)` after every epoch. Returns a dict of
 /// the result; its `"error"` is the exception (KeyboardInterrupt, or one
 /// the callback raised) that stopped the run early, else None.
@@ -166,9 +166,6 @@ fn optimize<'py>(
     // Bad options are refused before the points are looked at, as in the CLI.
     let spec = options.resolve().map_err(value_error)?;
     options.initial(&spec.objective).map_err(value_error)?;
-    if threads == Some(0) {
-        return Err(PyValueError::new_err("threads: must be at least 1 (None: all cores)"));
-    }
     let stop = StopFlag::new();
     let _time_limit = spec.termination.time_limit.map(|limit| TimeLimit::arm(&stop, limit));
     let points = point_set(points.as_bytes(), DuplicatePolicy::Merge)?;

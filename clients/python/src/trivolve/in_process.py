@@ -148,7 +148,7 @@ def optimize(
 
     Every option is the `trivolve optimize` flag of the same name (None: the
     preset's value; `trivolve optimize --help` lists them with their
-    defaults). `threads` (None: all cores) never changes the result.
+    defaults). `threads` (None or 0: all cores) never changes the result.
     `progress(generation, best_cost)` is called after every epoch; an
     exception it raises stops the run and propagates. `time_limit` bounds
     the whole run, initialization included, and ends it with its best

@@ -2,7 +2,7 @@
 
 Options are `trivolve optimize`'s flags as keyword arguments (`--pc` is
 `pc`, `--window-size 6..30` is `window_size=(6, 30)`), resolved over a
-preset exactly as the CLI resolves them (crates/trivolve-cli, `RunOptions`),
+preset exactly as the CLI resolves them (crates/trivolve-run, `RunOptions`),
 so a job submitted from Python runs what `trivolve submit` runs and gives the
 same BEST.json. tests/test_cluster.py submits both ways and compares the
 specs the coordinator stores. Values are checked by the coordinator, which
