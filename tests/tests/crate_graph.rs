@@ -33,6 +33,13 @@ const CRATES: &[(&str, &[&str], Wire)] = &[
         &["trivolve-geom", "trivolve-criteria", "trivolve-evolve", "trivolve-baselines", "trivolve-proto"],
         Wire::Edge,
     ),
+    ("trivolve-run", &["trivolve-geom", "trivolve-criteria", "trivolve-evolve", "trivolve-baselines"], Wire::Never),
+    // A web front of the Jobs API: its calls are gRPC calls.
+    (
+        "trivolve-dashboard",
+        &["trivolve-geom", "trivolve-criteria", "trivolve-evolve", "trivolve-proto", "trivolve-run"],
+        Wire::Edge,
+    ),
     // An edge until `trivolve_cluster::Client` returns domain types (issue 16 item 1).
     (
         "trivolve-cli",
@@ -43,6 +50,8 @@ const CRATES: &[(&str, &[&str], Wire)] = &[
             "trivolve-baselines",
             "trivolve-proto",
             "trivolve-cluster",
+            "trivolve-dashboard",
+            "trivolve-run",
         ],
         Wire::Edge,
     ),

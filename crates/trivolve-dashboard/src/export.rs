@@ -3,31 +3,15 @@
 //! `trivolve result -o/--svg/--report` call these), so BEST.json, the SVG and
 //! REPORT.json are the same bytes whichever wrote them.
 
-use serde_json::{json, Map, Value};
+use serde_json::{json, Value};
 use trivolve_criteria::Criterion;
 use trivolve_evolve::RunSpec;
-use trivolve_geom::svg::SvgOptions;
 use trivolve_geom::{DuplicatePolicy, Triangulation};
 use trivolve_proto::v1::{self, JobState};
 
-/// The result keys of a BEST.json (the mesh-JSON contract:
-/// `trivolve_geom::formats::mesh_json(t, best_mesh_extra(..))`).
-pub fn best_mesh_extra(t: &Triangulation, cost: f64, spec: &RunSpec) -> Map<String, Value> {
-    let criteria: Map<String, Value> =
-        Criterion::ALL.iter().map(|c| (c.code().to_string(), json!(c.evaluate(t)))).collect();
-    let mut extra = Map::new();
-    extra.insert("trivolve_version".into(), json!(env!("CARGO_PKG_VERSION")));
-    extra.insert("cost".into(), json!(cost));
-    extra.insert("objective".into(), json!(spec.objective.to_string()));
-    extra.insert("seed".into(), json!(spec.seed));
-    extra.insert("criteria".into(), Value::Object(criteria));
-    extra
-}
-
-/// How the best mesh is drawn as SVG.
-pub fn best_svg_options(cost: f64, spec: &RunSpec) -> SvgOptions<'static> {
-    SvgOptions { title: Some(format!("{}  cost {:.6}", spec.objective, cost)), ..SvgOptions::default() }
-}
+/// The result keys of a BEST.json and the best mesh's SVG options: the ones
+/// `trivolve optimize` writes (one implementation, in trivolve-run).
+pub use trivolve_run::{best_mesh_extra, best_svg_options};
 
 /// The report of a cluster job (REPORT.json): the fields of `trivolve
 /// optimize --report` the cluster knows (no initial best; the coordinator

@@ -2,7 +2,7 @@
 
 Options are `trivolve optimize`'s flags as keyword arguments (`--pc` is
 `pc`, `--window-size 6..30` is `window_size=(6, 30)`), resolved over a
-preset exactly as the CLI resolves them (crates/trivolve-cli, `RunOptions`),
+preset exactly as the CLI resolves them (crates/trivolve-run, `RunOptions`),
 so a job submitted from Python runs what `trivolve submit` runs and gives the
 same BEST.json. tests/test_cluster.py submits both ways and compares the
 specs the coordinator stores. Values are checked by the coordinator, which
@@ -50,6 +50,11 @@ def _local_default() -> pb.LocalSearch:
 
 def _local_off() -> pb.LocalSearch:
     return pb.LocalSearch(window_min=6, window_max=6, vertex_window_max=6)
+
+
+def _local_paper() -> pb.LocalSearch:
+    # The paper's operators, mutations priced by deltas (EvolveSpec::paper).
+    return pb.LocalSearch(incremental=True, window_min=6, window_max=6, vertex_window_max=6)
 
 
 def weights_mw(objective: str) -> bool:
@@ -149,7 +154,7 @@ def job_spec(
         validate_individuals=False,
         init=pb.Init(random_insertion=pb.RandomInsertion()),
     )
-    evolve.local.CopyFrom(_local_default() if default else _local_off())
+    evolve.local.CopyFrom(_local_default() if default else _local_paper())
     archipelago = (
         pb.Archipelago(islands=4, migration_interval=10, migrants=2, topology=pb.TOPOLOGY_RING)
         if default

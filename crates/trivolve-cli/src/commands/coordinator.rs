@@ -26,7 +26,7 @@ pub struct Args {
     pub data_dir: PathBuf,
     /// Start on an empty store when the one in --data-dir is damaged, or its
     /// database emptied or missing (refused otherwise). The old files are
-    /// renamed aside (trivolve.db.reset-<unix ms>), not deleted.
+    /// renamed aside (`trivolve.db.reset-<unix ms>`), not deleted.
     #[arg(long)]
     pub reset_store: bool,
     /// Islands send a checkpoint every this many epochs.
