@@ -9,6 +9,7 @@
 use std::fmt::Write;
 
 use trivolve_evolve::GenerationStats;
+use trivolve_geom::svg::escape;
 
 const W: f64 = 900.0;
 const LEFT: f64 = 90.0;
@@ -304,10 +305,6 @@ fn number(v: f64) -> String {
     } else {
         format!("{v:.4}")
     }
-}
-
-fn escape(t: &str) -> String {
-    t.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
 }
 
 #[cfg(test)]

@@ -20,22 +20,8 @@ pub(crate) struct Nav<'a> {
     pub script: bool,
 }
 
-/// Text for HTML content and attribute values.
-pub(crate) fn escape(text: &str) -> String {
-    let mut out = String::with_capacity(text.len());
-    for c in text.chars() {
-        match c {
-            '&' => out.push_str("&amp;"),
-            '<' => out.push_str("&lt;"),
-            '>' => out.push_str("&gt;"),
-            '"' => out.push_str("&quot;"),
-            '\'' => out.push_str("&#39;"),
-            c if c.is_control() && c != '\n' && c != '\t' => out.push(' '),
-            c => out.push(c),
-        }
-    }
-    out
-}
+/// Text for HTML content and attribute values (`&apos;` is HTML5's too).
+pub(crate) use trivolve_geom::svg::escape;
 
 pub(crate) fn layout(title: &str, nav: &Nav<'_>, body: &str) -> String {
     let logout = if nav.logout {
@@ -250,7 +236,10 @@ mod tests {
 
     #[test]
     fn client_text_cannot_open_a_tag() {
-        assert_eq!(escape(r#"<script>"a"&'b'</script>"#), "&lt;script&gt;&quot;a&quot;&amp;&#39;b&#39;&lt;/script&gt;");
+        assert_eq!(
+            escape(r#"<script>"a"&'b'</script>"#),
+            "&lt;script&gt;&quot;a&quot;&amp;&apos;b&apos;&lt;/script&gt;"
+        );
         let nav = Nav { logout: true, csrf: "c", script: true };
         let job = v1::Job { job_id: "job-1".into(), name: "<img src=x onerror=alert(1)>".into(), ..v1::Job::default() };
         let page = jobs(&[job], "all", false, 0, &nav);

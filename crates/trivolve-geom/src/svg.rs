@@ -399,7 +399,10 @@ fn trim_zeros(s: &str) -> &str {
     }
 }
 
-fn escape(text: &str) -> String {
+/// Text made safe for XML and HTML content and attribute values (the five
+/// special characters as entities, control characters as spaces). The one
+/// escape of the project: SVG pictures, plots and the dashboard's pages.
+pub fn escape(text: &str) -> String {
     let mut out = String::with_capacity(text.len());
     for c in text.chars() {
         match c {
