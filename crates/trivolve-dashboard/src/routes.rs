@@ -18,6 +18,7 @@ use http::header::{CACHE_CONTROL, CONTENT_DISPOSITION, CONTENT_TYPE, LOCATION, S
 use http::{HeaderMap, HeaderValue, StatusCode};
 use serde_json::{json, Value};
 use tonic::{Code, Status};
+use trivolve_evolve::RunSpec;
 use trivolve_proto::v1::{self, job_event};
 
 use crate::export::{self, state_from_name, state_name, stop_name};
@@ -486,54 +487,64 @@ async fn criteria(State(app): State<App>, headers: HeaderMap, Path(id): Path<Str
     run.await.unwrap_or_else(|r| r)
 }
 
-async fn best_json(State(app): State<App>, headers: HeaderMap, Path(id): Path<String>) -> Response {
-    let caller = Caller::from_headers(&headers);
+/// What every download of a job's result needs: its result (with the
+/// generation statistics when `stats`), the job, and the spec it ran.
+async fn job_result(
+    app: &App,
+    caller: &Caller,
+    id: &str,
+    stats: bool,
+) -> Result<(v1::JobResult, v1::Job, RunSpec), Response> {
+    let id = app.job_id(caller, id)?;
+    let r = app.get_result(caller, &id, stats).await?;
+    let job = app.get_job(caller, &id).await?;
+    let spec = export::job_run_spec(&job).map_err(|e| app.bad_result(caller, &e))?;
+    Ok((r, job, spec))
+}
+
+/// A download of a job's result: `make` builds the file from the result,
+/// the job and its spec (an error is the answer itself).
+async fn download_result(
+    app: App,
+    headers: &HeaderMap,
+    id: &str,
+    stats: bool,
+    make: impl FnOnce(&App, &Caller, v1::JobResult, v1::Job, RunSpec) -> Result<Response, Response>,
+) -> Response {
+    let caller = Caller::from_headers(headers);
     if let Some(r) = app.login_required(&caller) {
         return r;
     }
-    let run = async {
-        let id = app.job_id(&caller, &id)?;
-        let r = app.get_result(&caller, &id, false).await?;
-        let job = app.get_job(&caller, &id).await?;
-        let spec = export::job_run_spec(&job).map_err(|e| app.bad_result(&caller, &e))?;
-        let tri = export::result_mesh(&r).map_err(|e| app.bad_result(&caller, &e))?;
+    match job_result(&app, &caller, id, stats).await {
+        Ok((r, job, spec)) => make(&app, &caller, r, job, spec).unwrap_or_else(|r| r),
+        Err(r) => r,
+    }
+}
+
+async fn best_json(State(app): State<App>, headers: HeaderMap, Path(id): Path<String>) -> Response {
+    download_result(app, &headers, &id, false, |app, caller, r, _, spec| {
+        let tri = export::result_mesh(&r).map_err(|e| app.bad_result(caller, &e))?;
         let body = trivolve_geom::formats::mesh_json(&tri, export::best_mesh_extra(&tri, r.cost, &spec));
-        Ok::<_, Response>(download("application/json", "BEST.json", body.into_bytes()))
-    };
-    run.await.unwrap_or_else(|r| r)
+        Ok(download("application/json", "BEST.json", body.into_bytes()))
+    })
+    .await
 }
 
 async fn best_svg(State(app): State<App>, headers: HeaderMap, Path(id): Path<String>) -> Response {
-    let caller = Caller::from_headers(&headers);
-    if let Some(r) = app.login_required(&caller) {
-        return r;
-    }
-    let run = async {
-        let id = app.job_id(&caller, &id)?;
-        let r = app.get_result(&caller, &id, false).await?;
-        let job = app.get_job(&caller, &id).await?;
-        let spec = export::job_run_spec(&job).map_err(|e| app.bad_result(&caller, &e))?;
-        let tri = export::result_mesh(&r).map_err(|e| app.bad_result(&caller, &e))?;
+    download_result(app, &headers, &id, false, |app, caller, r, _, spec| {
+        let tri = export::result_mesh(&r).map_err(|e| app.bad_result(caller, &e))?;
         let body = trivolve_geom::svg::render(&tri, &export::best_svg_options(r.cost, &spec));
-        Ok::<_, Response>(download("image/svg+xml", "BEST.svg", body.into_bytes()))
-    };
-    run.await.unwrap_or_else(|r| r)
+        Ok(download("image/svg+xml", "BEST.svg", body.into_bytes()))
+    })
+    .await
 }
 
 async fn report(State(app): State<App>, headers: HeaderMap, Path(id): Path<String>) -> Response {
-    let caller = Caller::from_headers(&headers);
-    if let Some(r) = app.login_required(&caller) {
-        return r;
-    }
-    let run = async {
-        let id = app.job_id(&caller, &id)?;
-        let r = app.get_result(&caller, &id, true).await?;
-        let job = app.get_job(&caller, &id).await?;
-        let spec = export::job_run_spec(&job).map_err(|e| app.bad_result(&caller, &e))?;
+    download_result(app, &headers, &id, true, |_, _, r, job, spec| {
         let body = serde_json::to_string_pretty(&export::job_report(&r, &job, &spec)).unwrap_or_default() + "\n";
-        Ok::<_, Response>(download("application/json", "REPORT.json", body.into_bytes()))
-    };
-    run.await.unwrap_or_else(|r| r)
+        Ok(download("application/json", "REPORT.json", body.into_bytes()))
+    })
+    .await
 }
 
 async fn workers_page(State(app): State<App>, headers: HeaderMap) -> Response {
