@@ -44,6 +44,11 @@ impl MinTree {
         self.t[self.n + i]
     }
 
+    /// Every leaf, in slot order.
+    fn leaves(&self) -> &[f64] {
+        &self.t[self.n..]
+    }
+
     fn set(&mut self, i: usize, v: f64) {
         let mut i = i + self.n;
         if self.t[i] == v {
@@ -162,6 +167,16 @@ fn from_key(k: f64, sign: f64) -> f64 {
         0.0
     } else {
         sign * k
+    }
+}
+
+/// Appends, piece by piece, the `per` values of every kept source slot:
+/// the kept triangles of a spliced child, in its slot order.
+fn copy_kept(out: &mut Vec<f64>, per: usize, sources: &[(&[f64], &[bool])]) {
+    for (src, keep) in sources {
+        for (from, _) in keep.iter().enumerate().filter(|(_, &k)| k) {
+            out.extend_from_slice(&src[per * from..per * from + per]);
+        }
     }
 }
 
@@ -373,113 +388,106 @@ impl IncrementalCost {
         if kept > nt || !pieces.iter().all(|(s, _)| same_terms(s)) {
             return IncrementalCost::new(eval, tri);
         }
-        // Where each child triangle comes from: (piece, source slot), NEW for new ones.
-        const NEW: u32 = u32::MAX;
-        let mut origin: Vec<(u32, u32)> = Vec::with_capacity(nt);
-        for (k, (_, keep)) in pieces.iter().enumerate() {
-            origin.extend(keep.iter().enumerate().filter(|(_, &x)| x).map(|(t, _)| (k as u32, t as u32)));
-        }
-        origin.resize(nt, (NEW, NEW));
         let mut s = IncrementalCost::new_empty(eval);
         let pts = tri.points().points();
-        let mut states: Vec<State> = Vec::with_capacity(eval.compiled.len());
-        // Measures of the new triangles, computed once for every term.
+        // Measures of the new triangles (slots kept..nt), computed once for every term.
         let fresh: Vec<([Point; 3], TriangleMeasures)> = (kept..nt)
             .map(|t| {
                 let (p, _, _) = tri_points(pts, tri.triangles()[t], tri.adjacency()[t]);
                 (p, measure::triangle(&p, s.needs))
             })
             .collect();
-        // A triangle's measures: the new ones from `fresh`; a kept one's only
-        // when its source state cannot give its value (never, once the terms
-        // matched above).
-        let measured = |t: usize| -> ([Point; 3], TriangleMeasures) {
-            if t >= kept {
-                fresh[t - kept]
-            } else {
-                let (p, _, _) = tri_points(pts, tri.triangles()[t], tri.adjacency()[t]);
-                (p, measure::triangle(&p, s.needs))
-            }
+        // The kept triangles come first, piece by piece, in source order:
+        // each term copies their values in runs and measures only `fresh`.
+        // The values of term k kept from each piece (the matched terms above
+        // make every source the right kind).
+        let sources = |k: usize, values: fn(&State) -> &[f64]| -> Vec<(&[f64], &[bool])> {
+            pieces.iter().map(|(st, keep)| (values(&st.states[k]), *keep)).collect()
         };
+        let mut states: Vec<State> = Vec::with_capacity(eval.compiled.len());
         for (k, c) in eval.compiled.iter().enumerate() {
-            // The state of term k in the source of child triangle t, if kept.
-            let source = |t: usize| {
-                let (piece, from) = origin[t];
-                (piece != NEW).then(|| (&pieces[piece as usize].0.states[k], from as usize))
-            };
             let state = match (c.on_edges, c.agg) {
                 (true, Agg::Sum) => {
+                    let mut half = Vec::with_capacity(3 * nt);
+                    copy_kept(
+                        &mut half,
+                        3,
+                        &sources(k, |st| match st {
+                            State::EdgeSum { half, .. } => half,
+                            _ => &[],
+                        }),
+                    );
+                    for (p, m) in &fresh {
+                        half.extend(
+                            (0..3)
+                                .map(|e| c.edge_value(p[(e + 1) % 3], p[(e + 2) % 3], m.sides[e]).unwrap_or(f64::NAN)),
+                        );
+                    }
+                    // Summed in slot order, as `resync` does: each edge once,
+                    // from the side that names it.
                     let mut sum = Sum::default();
-                    let mut half = vec![f64::NAN; 3 * nt];
-                    for (t, (tv, av)) in tri.triangles().iter().zip(tri.adjacency()).enumerate() {
+                    for (t, ((tv, av), h)) in
+                        tri.triangles().iter().zip(tri.adjacency()).zip(half.chunks_exact(3)).enumerate()
+                    {
                         let (_, a) = measure::canonical(*tv, *av);
-                        match source(t) {
-                            Some((State::EdgeSum { half: src, .. }, from)) => {
-                                half[3 * t..3 * t + 3].copy_from_slice(&src[3 * from..3 * from + 3]);
-                            }
-                            _ => {
-                                let (p, m) = measured(t);
-                                for e in 0..3 {
-                                    half[3 * t + e] =
-                                        c.edge_value(p[(e + 1) % 3], p[(e + 2) % 3], m.sides[e]).unwrap_or(f64::NAN);
-                                }
-                            }
-                        }
                         for e in 0..3 {
-                            let v = half[3 * t + e];
-                            if (a[e] == NONE || (t as u32) < a[e]) && !v.is_nan() {
-                                sum.add(v);
+                            if (a[e] == NONE || (t as u32) < a[e]) && !h[e].is_nan() {
+                                sum.add(h[e]);
                             }
                         }
                     }
                     State::EdgeSum { sum, half }
                 }
                 (false, Agg::Sum) => {
+                    let mut cache = Vec::with_capacity(nt);
+                    copy_kept(
+                        &mut cache,
+                        1,
+                        &sources(k, |st| match st {
+                            State::TriSum { cache, .. } => cache,
+                            _ => &[],
+                        }),
+                    );
+                    cache.extend(fresh.iter().map(|(p, m)| c.tri_value(m, p).unwrap_or(0.0)));
                     let mut sum = Sum::default();
-                    let mut cache = vec![0.0; nt];
-                    for (t, slot) in cache.iter_mut().enumerate() {
-                        let v = match source(t) {
-                            Some((State::TriSum { cache: src, .. }, from)) => src[from],
-                            _ => {
-                                let (p, m) = measured(t);
-                                c.tri_value(&m, &p).unwrap_or(0.0)
-                            }
-                        };
-                        *slot = v;
+                    for &v in &cache {
                         sum.add(v);
                     }
                     State::TriSum { sum, cache }
                 }
                 (true, agg) => {
                     let sign = sign_of(agg);
-                    let mut leaf = vec![f64::INFINITY; 3 * nt];
-                    for t in 0..nt {
-                        if let Some((State::EdgeExtreme { tree, .. }, from)) = source(t) {
-                            for j in 0..3 {
-                                leaf[3 * t + j] = tree.leaf(3 * from + j);
-                            }
-                        } else {
-                            let (p, m) = measured(t);
-                            let r = rotation(tri.triangles()[t]);
-                            for e in 0..3 {
-                                let v = c.edge_value(p[(e + 1) % 3], p[(e + 2) % 3], m.sides[e]);
-                                leaf[3 * t + (e + r) % 3] = key(v, sign);
-                            }
+                    let mut leaf = Vec::with_capacity(3 * nt);
+                    copy_kept(
+                        &mut leaf,
+                        3,
+                        &sources(k, |st| match st {
+                            State::EdgeExtreme { tree, .. } => tree.leaves(),
+                            _ => &[],
+                        }),
+                    );
+                    for (t, (p, m)) in (kept..nt).zip(&fresh) {
+                        let r = rotation(tri.triangles()[t]);
+                        let mut slots = [f64::INFINITY; 3];
+                        for e in 0..3 {
+                            slots[(e + r) % 3] = key(c.edge_value(p[(e + 1) % 3], p[(e + 2) % 3], m.sides[e]), sign);
                         }
+                        leaf.extend_from_slice(&slots);
                     }
                     State::EdgeExtreme { tree: MinTree::new(leaf), sign }
                 }
                 (false, agg) => {
                     let sign = sign_of(agg);
-                    let leaf: Vec<f64> = (0..nt)
-                        .map(|t| match source(t) {
-                            Some((State::TriExtreme { tree, .. }, from)) => tree.leaf(from),
-                            _ => {
-                                let (p, m) = measured(t);
-                                key(c.tri_value(&m, &p), sign)
-                            }
-                        })
-                        .collect();
+                    let mut leaf = Vec::with_capacity(nt);
+                    copy_kept(
+                        &mut leaf,
+                        1,
+                        &sources(k, |st| match st {
+                            State::TriExtreme { tree, .. } => tree.leaves(),
+                            _ => &[],
+                        }),
+                    );
+                    leaf.extend(fresh.iter().map(|(p, m)| key(c.tri_value(m, p), sign)));
                     State::TriExtreme { tree: MinTree::new(leaf), sign }
                 }
             };

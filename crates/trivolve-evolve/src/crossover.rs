@@ -12,9 +12,15 @@
 //! The line is drawn through two random points of the bounding box until no
 //! input point lies exactly on it (exact test) and both sides hold points, so
 //! every point is strictly left or right.
+//!
+//! A parent's cut edges are found by walking the line through it, from the
+//! hull edge where it enters to the one where it leaves: the walk needs only
+//! the points' sides, and costs the triangles the line crosses, not O(N).
+//! How many edges lie wholly on each side follows from Euler's formula (see
+//! [`Cut::walk`]), so no child looks at every edge of its parents.
 
 use rand::Rng;
-use trivolve_geom::{Point, PointSet, SegmentWalk, Triangulation, NONE};
+use trivolve_geom::{EdgeRef, Point, PointSet, SegmentWalk, Triangulation, NONE};
 
 use crate::CrossoverKind;
 
@@ -65,10 +71,12 @@ pub fn crossover<R: Rng + ?Sized>(
     };
     let vt_f = f.vertex_triangles();
     let vt_m = m.vertex_triangles();
+    let lefts = left.iter().filter(|&&l| l).count();
+    let (cut_f, cut_m) = (Cut::of(f, &left, lefts), Cut::of(m, &left, lefts));
     // Every triangulation of the points has the same hull.
-    let hull = f.hull_edge_count();
-    let a = child(f, m, &vt_f, &vt_m, &left, hull, kind);
-    let b = child(m, f, &vt_m, &vt_f, &left, hull, kind);
+    let hull = cut_f.hull;
+    let a = child(f, m, &vt_f, &vt_m, &cut_f, &cut_m, &left, hull, kind);
+    let b = child(m, f, &vt_m, &vt_f, &cut_m, &cut_f, &left, hull, kind);
     let incomplete = u32::from(a.1) + u32::from(b.1);
     CrossoverOutcome { children: [a.0, b.0], incomplete }
 }
@@ -104,13 +112,110 @@ fn draw_split<R: Rng + ?Sized>(ps: &PointSet, rng: &mut R) -> Option<Vec<bool>> 
     None
 }
 
+/// A parent's edges against the split line.
+#[derive(Debug, PartialEq, Eq)]
+struct Cut {
+    /// The edges with an end on each side, in the order of
+    /// [`Triangulation::edges`] (each as the half-edge that order yields).
+    edges: Vec<EdgeRef>,
+    /// How many edges lie wholly left, and wholly right.
+    left: usize,
+    right: usize,
+    /// How many hull edges the triangulation has.
+    hull: usize,
+}
+
+impl Cut {
+    /// `t`'s cut, for the sides `left` (`lefts` of them true).
+    fn of(t: &Triangulation, left: &[bool], lefts: usize) -> Cut {
+        Cut::walk(t, left, lefts).unwrap_or_else(|| Cut::classify(t, left))
+    }
+
+    /// The cut found by walking the line across `t`: from a hull edge it
+    /// crosses, each triangle is left through its other edge with an end on
+    /// each side, up to the hull again. Then, on the left (the right is the
+    /// mirror image), with `V` points, `H` hull edges and `K` crossed
+    /// triangles having two left corners: the part of the hull left of the
+    /// line is a polygon subdivided by the left edges, the left halves of
+    /// the cut edges and the line's pieces in the crossed triangles, so
+    /// Euler's formula gives `V - E + T = 1` for its `E` left edges and `T`
+    /// wholly left triangles; counting left edges by their triangles gives
+    /// `2E - H = 3T + K`; so `E = 3V - 3 - H - K`. `None` if the walk does
+    /// not close (an invalid triangulation).
+    fn walk(t: &Triangulation, left: &[bool], lefts: usize) -> Option<Cut> {
+        let (tris, adj) = (t.triangles(), t.adjacency());
+        let side = |v: u32| left[v as usize];
+        let (mut hull_left, mut hull_right, mut hull, mut start) = (0usize, 0usize, 0usize, None);
+        for (k, a) in adj.iter().enumerate() {
+            for i in 0..3 {
+                if a[i] == NONE {
+                    hull += 1;
+                    match (side(tris[k][(i + 1) % 3]), side(tris[k][(i + 2) % 3])) {
+                        (true, true) => hull_left += 1,
+                        (false, false) => hull_right += 1,
+                        _ => {
+                            start.get_or_insert((k, i));
+                        }
+                    }
+                }
+            }
+        }
+        let (mut k, mut i) = start?;
+        let mut edges = vec![EdgeRef::new(k as u32, i as u8)];
+        let (mut two_left, mut two_right) = (0usize, 0usize);
+        for _ in 0..tris.len() {
+            let tri = tris[k];
+            if tri.iter().filter(|&&v| side(v)).count() == 2 {
+                two_left += 1;
+            } else {
+                two_right += 1;
+            }
+            let j = (i + 1) % 3;
+            let exit = if side(tri[(j + 1) % 3]) != side(tri[(j + 2) % 3]) { j } else { (i + 2) % 3 };
+            let u = adj[k][exit];
+            if u == NONE {
+                edges.push(EdgeRef::new(k as u32, exit as u8));
+                edges.sort_unstable_by_key(|e| e.index());
+                let on_side = |v: usize, h: usize, two: usize| (3 * v).checked_sub(3 + h + two);
+                return Some(Cut {
+                    edges,
+                    left: on_side(lefts, hull_left, two_left)?,
+                    right: on_side(left.len() - lefts, hull_right, two_right)?,
+                    hull,
+                });
+            }
+            let back = adj[u as usize].iter().position(|&w| w == k as u32)?;
+            edges.push(if (k as u32) < u { EdgeRef::new(k as u32, exit as u8) } else { EdgeRef::new(u, back as u8) });
+            (k, i) = (u as usize, back);
+        }
+        None
+    }
+
+    /// The cut found by looking at every edge (what the walk must agree with).
+    fn classify(t: &Triangulation, left: &[bool]) -> Cut {
+        let mut cut = Cut { edges: Vec::new(), left: 0, right: 0, hull: t.hull_edge_count() };
+        for e in t.edges() {
+            let (a, b) = t.edge_vertices(e);
+            match (left[a as usize], left[b as usize]) {
+                (true, true) => cut.left += 1,
+                (false, false) => cut.right += 1,
+                _ => cut.edges.push(e),
+            }
+        }
+        cut
+    }
+}
+
 /// The child taking `x`'s edges left of L and `y`'s right of L. Returns the
 /// child (if complete or completed) and whether it was incomplete.
+#[allow(clippy::too_many_arguments)]
 fn child(
     x: &Triangulation,
     y: &Triangulation,
     vt_x: &[u32],
     vt_y: &[u32],
+    cut_x: &Cut,
+    cut_y: &Cut,
     left: &[bool],
     hull: usize,
     kind: CrossoverKind,
@@ -118,29 +223,12 @@ fn child(
     let ps = x.points();
     let n = ps.len();
     let target = 3 * n - hull - 3;
-    let mut one_sided = 0usize;
-    let mut x_cut = Vec::new();
-    for e in x.edges() {
-        let (a, b) = x.edge_vertices(e);
-        match (left[a as usize], left[b as usize]) {
-            (true, true) => one_sided += 1,
-            (false, false) => {}
-            _ => x_cut.push(e),
-        }
-    }
-    let mut y_cut = Vec::new();
-    for e in y.edges() {
-        let (a, b) = y.edge_vertices(e);
-        match (left[a as usize], left[b as usize]) {
-            (false, false) => one_sided += 1,
-            (true, true) => {}
-            _ => y_cut.push(e),
-        }
-    }
+    let one_sided = cut_x.left + cut_y.right;
+    let (x_cut, y_cut) = (&cut_x.edges, &cut_y.edges);
     // x's cut edges that cross none of y's right edges.
     let mut accepted: Vec<(u32, u32)> = Vec::new();
     let mut x_taken = vec![false; 3 * x.num_triangles()];
-    for &e in &x_cut {
+    for &e in x_cut {
         let (a, b) = x.edge_vertices(e);
         let walk = y.walk_segment(vt_y, a, b, |_, p, q| left[p as usize] || left[q as usize]);
         if walk == SegmentWalk::Completed {
@@ -154,7 +242,7 @@ fn child(
     accepted.sort_unstable();
     let from_x = accepted.len();
     // y's cut edges that cross none of x's left edges nor an accepted cut edge.
-    for &e in &y_cut {
+    for &e in y_cut {
         let (a, b) = y.edge_vertices(e);
         let key = (a.min(b), a.max(b));
         if accepted[..from_x].binary_search(&key).is_ok() {
@@ -398,6 +486,28 @@ mod tests {
             }
             assert!(checked > 10, "{dist}: only {checked} children");
         }
+    }
+
+    /// The walk along the line finds exactly the edges a look at every
+    /// edge finds, and Euler's formula the same counts on each side.
+    #[test]
+    fn the_walk_along_the_line_agrees_with_classifying_every_edge() {
+        let mut checked = 0;
+        for (dist, n) in [("uniform", 300), ("gaussian", 200), ("circle", 40), ("grid", 100), ("clusters", 150)] {
+            let d: generate::Distribution = dist.parse().unwrap();
+            let ps = PointSet::new(d.generate(n, 3)).unwrap().points;
+            let mut rng = ChaCha8Rng::seed_from_u64(11);
+            for round in 0..30 {
+                let policy = if round % 2 == 0 { FlipPolicy::Delaunay } else { FlipPolicy::None };
+                let t = random_insertion(&ps, &mut rng, policy);
+                let Some(left) = draw_split(&ps, &mut rng) else { continue };
+                let lefts = left.iter().filter(|&&l| l).count();
+                let walked = Cut::walk(&t, &left, lefts).expect("a valid triangulation's walk closes");
+                assert_eq!(walked, Cut::classify(&t, &left), "{dist} round {round}");
+                checked += 1;
+            }
+        }
+        assert!(checked > 100, "{checked}");
     }
 
     #[test]

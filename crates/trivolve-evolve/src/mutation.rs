@@ -66,6 +66,9 @@ fn mutate_with<R: Rng + ?Sized>(
     flips
 }
 
+// What the one-compare ownership test in `sampled_inner_edges` relies on.
+const _: () = assert!(NONE == u32::MAX);
+
 /// The inner edges at positions g0, g0 + 1 + g1, ... of
 /// [`Triangulation::inner_edges`], the gaps drawn by [`next_gap`] until one
 /// passes the last edge: the edges and the generator's state a walk over a
@@ -78,9 +81,10 @@ fn sampled_inner_edges<R: Rng + ?Sized>(tri: &Triangulation, p: f64, rng: &mut R
     let mut skip = next_gap(p, rng);
     for (t, a) in tri.adjacency().iter().enumerate() {
         let t32 = t as u32;
-        // Inner edges named from this triangle (NONE is u32::MAX, never below).
-        let owned = a.map(|u| u != NONE && t32 < u);
-        let count = owned.iter().filter(|&&o| o).count();
+        // Inner edges named from this triangle: t < u, u not NONE. NONE is
+        // u32::MAX, so `u + 1` wraps to 0 exactly for it: one compare each.
+        let owned = a.map(|u| u.wrapping_add(1) > t32 + 1);
+        let count = usize::from(owned[0]) + usize::from(owned[1]) + usize::from(owned[2]);
         if skip >= count {
             skip -= count;
             continue;
