@@ -222,22 +222,15 @@ impl Triangulation {
                     NONE
                 }
             }));
-            for (t, &k) in keep.iter().enumerate() {
-                if !k {
-                    continue;
-                }
+            for ((&tri, src), _) in source.tris.iter().zip(&source.adj).zip(keep.iter()).filter(|(_, k)| **k) {
                 let new_t = tris.len() as u32;
-                let tri = source.tris[t];
-                let mut a = [NONE; 3];
-                for i in 0..3 {
-                    let u = source.adj[t][i];
-                    let mapped = if u == NONE { NONE } else { index[u as usize] };
+                // NONE (a hull edge) is out of range of `index` too.
+                let a = src.map(|u| index.get(u as usize).copied().unwrap_or(NONE));
+                for (i, &mapped) in a.iter().enumerate() {
                     if mapped == NONE {
                         // A hull edge, or one whose other side is not kept.
                         let (p, q) = (tri[next(i)], tri[prev(i)]);
                         open.push((p.min(q), p.max(q), new_t, i as u8));
-                    } else {
-                        a[i] = mapped;
                     }
                 }
                 tris.push(tri);
