@@ -317,32 +317,37 @@ fn assemble(
     let keep_x: Vec<bool> = x.triangles().iter().map(|t| t.iter().all(|&v| side(v))).collect();
     let keep_y: Vec<bool> = y.triangles().iter().map(|t| t.iter().all(|&v| !side(v))).collect();
     let kept = keep_x.iter().chain(&keep_y).filter(|&&k| k).count();
-    // Sorted neighbour lists of the vertices of cut edges, in the child.
-    let mut zone: Vec<u32> = accepted.iter().flat_map(|&(a, b)| [a, b]).collect();
-    zone.sort_unstable();
-    zone.dedup();
-    let mut nbrs: Vec<Vec<u32>> = Vec::with_capacity(zone.len());
+    // The child's neighbours of each vertex of a cut edge, counter-clockwise
+    // (cyclically: the tracing below reads only a neighbour's predecessor).
+    // A vertex keeps its side's parent's fan, minus the cut edges not taken;
+    // only when it also gets a cut edge of the other parent are its
+    // neighbours ordered by angle.
+    let mut partners: Vec<(u32, u32)> = accepted.iter().flat_map(|&(a, b)| [(a, b), (b, a)]).collect();
+    partners.sort_unstable();
+    let (mut zone, mut flat, mut starts) = (Vec::new(), Vec::new(), Vec::new());
     let mut buf = Vec::new();
-    for &z in &zone {
+    for run in partners.chunk_by(|p, q| p.0 == q.0) {
+        let z = run[0].0;
+        let (t, vt) = if side(z) { (x, vt_x) } else { (y, vt_y) };
         buf.clear();
-        if side(z) {
-            fan(x, vt_x, z, &mut buf);
-            buf.retain(|&w| side(w));
-        } else {
-            fan(y, vt_y, z, &mut buf);
-            buf.retain(|&w| !side(w));
+        fan(t, vt, z, &mut buf);
+        let mut taken = 0;
+        buf.retain(|&w| {
+            let keep = side(w) == side(z) || run.binary_search(&(z, w)).is_ok();
+            taken += usize::from(keep && side(w) != side(z));
+            keep
+        });
+        if taken != run.len() {
+            buf.retain(|&w| side(w) == side(z));
+            buf.extend(run.iter().map(|&(_, w)| w));
+            buf.sort_unstable_by(|&p, &q| ps.angle_cmp(z, p, q));
         }
-        for &(a, b) in accepted {
-            if a == z {
-                buf.push(b);
-            } else if b == z {
-                buf.push(a);
-            }
-        }
-        buf.sort_unstable_by(|&p, &q| ps.angle_cmp(z, p, q));
-        nbrs.push(buf.clone());
+        zone.push(z);
+        starts.push(flat.len());
+        flat.extend_from_slice(&buf);
     }
-    let list = |v: u32| zone.binary_search(&v).ok().map(|k| &nbrs[k]);
+    starts.push(flat.len());
+    let list = |v: u32| zone.binary_search(&v).ok().map(|k| &flat[starts[k]..starts[k + 1]]);
     let mut cut_tris: Vec<[u32; 3]> = Vec::with_capacity(2 * accepted.len());
     for &(a, b) in accepted {
         for (u, v) in [(a, b), (b, a)] {
