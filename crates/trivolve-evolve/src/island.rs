@@ -50,7 +50,15 @@ impl Individual {
 pub struct GenerationStats {
     pub generation: u64,
     /// Best cost of all generations so far (never increases).
+    ///
+    /// With the memetic operators, member costs are sums of priced changes
+    /// and the best is re-priced by a full evaluation at each epoch's last
+    /// generation, so there `best_ever` can lie a few ulps (about 1e-15
+    /// relative) above `best`. Left so on purpose: the statistics are part
+    /// of a job's stored result, which a job resumed across releases must
+    /// reproduce to the bit.
     pub best_ever: f64,
+    /// The best cost of this generation's members.
     pub best: f64,
     pub mean: f64,
     pub worst: f64,
