@@ -7,8 +7,10 @@
 
 use std::path::{Path, PathBuf};
 
-use trivolve_geom::formats::{self, Format, MeshData, MeshFormat, Origin, ParseError, ParsedPoints};
-use trivolve_geom::{Deduplicated, Duplicate, DuplicatePolicy, PointSet, PointSetError};
+use trivolve_geom::formats::{self, Format, MeshData, MeshFormat, Origin, ParseError, ParsedDomain, ParsedPoints};
+use trivolve_geom::{
+    constrained_delaunay, Deduplicated, DomainError, Duplicate, DuplicatePolicy, PointSet, PointSetError, Triangulation,
+};
 
 use crate::CliError;
 
@@ -56,13 +58,88 @@ fn locate(path: &Path, origin: &Origin) -> String {
     }
 }
 
-/// Reads a point file; the format follows the extension (`.node`,
-/// `.geojson`/`.json`, anything else is text).
-pub fn read_points(path: &Path) -> Result<PointFile, CliError> {
+/// A domain read from a file: its points (as a [`PointFile`], for messages)
+/// and its segments and holes.
+#[derive(Debug)]
+pub struct DomainFile {
+    pub file: PointFile,
+    pub domain: ParsedDomain,
+}
+
+/// Reads a point file, which may describe a domain; the format follows the
+/// extension: `.poly` (segments, holes), `.node`, `.geojson`/`.json` (points,
+/// polygons with holes, line breaklines), anything else is text (`x y` or
+/// `x y z`).
+pub fn read_domain(path: &Path) -> Result<DomainFile, CliError> {
     let text = read_text_file(path)?;
     let format = Format::from_path_extension(&path.to_string_lossy()).unwrap_or(Format::Text);
-    let parsed = formats::read_points(&text, format).map_err(|e| parse_error(path, &e))?;
-    Ok(PointFile { path: path.to_path_buf(), parsed })
+    let domain = formats::read_domain(&text, format).map_err(|e| parse_error(path, &e))?;
+    Ok(DomainFile { file: PointFile { path: path.to_path_buf(), parsed: domain.points.clone() }, domain })
+}
+
+/// The point set of a domain file, with its heights when the file gives them.
+pub fn domain_point_set(file: &DomainFile, policy: DuplicatePolicy) -> Result<Deduplicated, CliError> {
+    let mut set = point_set(&file.file, policy)?;
+    if let Some(z) = &file.file.parsed.heights {
+        set.points = set.with_input_heights(z).map_err(|e| point_set_error(&file.file, &e))?;
+    }
+    Ok(set)
+}
+
+/// The constrained Delaunay triangulation of a domain file, errors naming
+/// the lines of the segments, holes and points at fault.
+pub fn triangulate_domain(file: &DomainFile, set: &Deduplicated) -> Result<Triangulation, CliError> {
+    let spec = file.domain.spec(&set.index_map);
+    constrained_delaunay(&set.points, &spec).map_err(|e| domain_error(file, set, &e))
+}
+
+fn domain_error(file: &DomainFile, set: &Deduplicated, e: &DomainError) -> CliError {
+    let path = file.file.path.display();
+    let segment = |k: usize| match file.domain.segment_origins.get(k) {
+        Some(o) => format!("segment {k} ({})", locate(&file.file.path, o)),
+        None => format!("segment {k}"),
+    };
+    let hole = |k: usize| match file.domain.hole_origins.get(k) {
+        Some(o) => format!("hole {k} ({})", locate(&file.file.path, o)),
+        None => format!("hole {k}"),
+    };
+    // A point of the set back to its first input index, for its line.
+    let point = |v: u32| match set.index_map.iter().position(|&k| k == v) {
+        Some(input) => file.file.locate(input),
+        None => format!("{path}: point {v}"),
+    };
+    CliError::input(match e {
+        DomainError::SegmentsCross { first, second, .. } => format!(
+            "{path}: {} crosses {} at a point interior to both; crossing segments are refused \
+             (no point is added to the input): split them at a common vertex in the input",
+            segment(*first),
+            segment(*second)
+        ),
+        DomainError::DegenerateSegment { segment: k, .. } => {
+            format!("{path}: {} joins a point to itself (or to a duplicate of it)", segment(*k))
+        }
+        DomainError::SegmentVertexOutOfRange { segment: k, .. } => format!("{path}: {}: {e}", segment(*k)),
+        DomainError::SegmentNotInserted { segment: k, .. } => format!("{path}: {} could not be inserted", segment(*k)),
+        DomainError::HoleOnSegment { hole: k, a, b, .. } => format!(
+            "{path}: {} lies on the segment between {} and {}: a hole point must lie inside the region it removes",
+            hole(*k),
+            point(*a),
+            point(*b)
+        ),
+        DomainError::HoleOnVertex { hole: k, vertex, .. } => format!(
+            "{path}: {} lies on the point of {}: a hole point must lie inside the region it removes",
+            hole(*k),
+            point(*vertex)
+        ),
+        DomainError::PointOutsideDomain { point: v, .. } => {
+            format!("{}: this point lies outside the domain (outside its boundary or in a hole)", point(*v))
+        }
+        DomainError::CoordinateRange { point: v } => {
+            format!("{}: coordinate too small or too large for the constrained triangulation", point(*v))
+        }
+        DomainError::HoleNotFinite { hole: k } => format!("{path}: {} is not finite", hole(*k)),
+        DomainError::Empty | DomainError::Internal(_) => format!("{path}: {e}"),
+    })
 }
 
 /// Validates the points as a [`PointSet`], naming points by their lines.
@@ -83,6 +160,10 @@ fn point_set_error(file: &PointFile, e: &PointSetError) -> CliError {
         PointSetError::DuplicateRefused { kept, dropped } => {
             format!("{}: duplicates {} (refused because of --strict)", file.locate(dropped), file.locate(kept))
         }
+        PointSetError::HeightNotFinite { index, .. } => format!("{}: height is not finite", file.locate(index)),
+        PointSetError::HeightCount { found, points } => {
+            format!("{path}: {found} heights for {points} points")
+        }
         PointSetError::DynamicRange { index } => format!(
             "{}: this point is too close to zero relative to the extent of the set \
              (more than 2^110 apart in magnitude) for exact predicates; rescale the data",
@@ -96,8 +177,20 @@ pub const DUPLICATES_NAMED: usize = 20;
 
 /// Reads a point file and validates it: duplicates are merged with a warning
 /// on stderr naming their lines (unless `quiet`), or refused when `strict`.
+///
+/// Segments and holes (a `.poly`, GeoJSON polygons or lines) are refused: the
+/// optimizer's operators do not respect constraints yet (issue 20 item 3).
 pub fn read_point_set(path: &Path, strict: bool, quiet: bool) -> Result<PointSet, CliError> {
-    let file = read_points(path)?;
+    let read = read_domain(path)?;
+    if !read.domain.is_plain() {
+        return Err(CliError::input(format!(
+            "{}: the input has segments or holes (a domain); optimizing under constraints is not \
+             supported yet (the flips and crossovers do not respect segments): use `trivolve triangulate` \
+             for its constrained Delaunay triangulation",
+            path.display()
+        )));
+    }
+    let file = read.file;
     let policy = if strict { DuplicatePolicy::Refuse } else { DuplicatePolicy::Merge };
     let set = point_set(&file, policy)?;
     if !quiet {
@@ -136,7 +229,28 @@ pub fn read_mesh(path: &Path) -> Result<MeshData, CliError> {
             let node = formats::read_node(&read_text_file(&node_path)?).map_err(|e| parse_error(&node_path, &e))?;
             let (triangles, _) = formats::read_ele(&text, node.first_index, node.points.points.len())
                 .map_err(|e| parse_error(path, &e))?;
-            return Ok(MeshData { points: node.points.points, triangles, extra: Default::default() });
+            // Triangle writes the segments and holes of a domain's mesh to
+            // the .poly beside the .ele.
+            let poly_path = path.with_extension("poly");
+            let (segments, holes) = if poly_path.exists() {
+                let poly = formats::read_poly_for_node(
+                    &read_text_file(&poly_path)?,
+                    node.first_index,
+                    node.points.points.len(),
+                )
+                .map_err(|e| parse_error(&poly_path, &e))?;
+                (poly.segments, poly.holes)
+            } else {
+                (Vec::new(), Vec::new())
+            };
+            return Ok(MeshData {
+                points: node.points.points,
+                triangles,
+                heights: node.points.heights,
+                segments,
+                holes,
+                ..Default::default()
+            });
         }
     };
     read.map_err(|e| parse_error(path, &e))

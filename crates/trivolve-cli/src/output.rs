@@ -232,6 +232,13 @@ pub fn write_mesh(
         MeshOutput::Data(MeshFormat::NodeEle) => {
             let (node, ele) = formats::write_node_ele(t);
             write_file(&path.with_extension("node"), &node)?;
+            if t.domain().is_some() {
+                // As Triangle does for a domain: its segments and holes, the
+                // edges (marked constrained) and the neighbours.
+                write_file(&path.with_extension("poly"), &formats::write_poly(t))?;
+                write_file(&path.with_extension("edge"), &formats::write_edge(t))?;
+                write_file(&path.with_extension("neigh"), &formats::write_neigh(t))?;
+            }
             write_file(path, &ele)
         }
         MeshOutput::Svg => write_file(path, &svg::render(t, svg)),

@@ -152,7 +152,8 @@ fn bad_point_files_give_one_line_with_file_and_line_and_exit_2() {
         (
             "lines.geojson",
             "{\"type\": \"FeatureCollection\", \"features\": [\n{\"type\": \"Feature\", \"geometry\": {\"type\": \"LineString\", \"coordinates\": []}}]}",
-            "lines.geojson:2: features[0].geometry: unsupported geometry type 'LineString'",
+            // A LineString is a breakline now (issue 20); an empty one is refused.
+            "lines.geojson:2: features[0].geometry.coordinates: a LineString needs at least 2 positions, found 0",
         ),
         ("broken.json", "{\"type\": \"Point\",\n \"coordinates\": [0, ]}", "broken.json:2: invalid JSON"),
         ("tiny.txt", "1e300 0\n0 1e300\n1e-300 1e-300\n-1e300 -1e300\n", "tiny.txt:3: this point is too close to zero"),

@@ -69,6 +69,10 @@ pub enum PointSetError {
     AllCollinear { count: usize },
     #[error("point {dropped} duplicates point {kept} (duplicates are refused)")]
     DuplicateRefused { kept: usize, dropped: usize },
+    #[error("height {index} is not a finite number ({z})")]
+    HeightNotFinite { index: usize, z: f64 },
+    #[error("{found} heights given for {points} points")]
+    HeightCount { found: usize, points: usize },
     #[error(
         "point {index} is too close to zero relative to the extent of the set \
          (the largest coordinate magnitude exceeds it by far more than 2^110): \
@@ -95,6 +99,9 @@ pub struct PointSet {
     /// predicates can neither overflow nor underflow; 1 for ordinary data.
     /// Multiplying by a power of two is exact, so predicate signs are unchanged.
     pred_scale: f64,
+    /// Optional heights (`z`), one per point, for terrains: the geometry is
+    /// planar and never reads them; criteria and renderers may.
+    heights: Option<Arc<[f64]>>,
 }
 
 /// The result of building a [`PointSet`] with duplicates merged.
@@ -170,7 +177,7 @@ impl PointSet {
             return Err(PointSetError::TooFewPoints { found: kept_points.len() });
         }
         let pred_scale = predicate_scale(&kept_points, &index_map_inverse(&index_map, kept_points.len()))?;
-        let set = PointSet { points: kept_points.into(), pred_scale };
+        let set = PointSet { points: kept_points.into(), pred_scale, heights: None };
         if set.all_collinear() {
             return Err(PointSetError::AllCollinear { count: set.len() });
         }
@@ -196,6 +203,30 @@ impl PointSet {
     #[inline]
     pub fn point(&self, i: u32) -> Point {
         self.points[i as usize]
+    }
+
+    /// The heights (`z`) of the points, when the input gave them.
+    pub fn heights(&self) -> Option<&[f64]> {
+        self.heights.as_deref()
+    }
+
+    /// The same points with heights `z[i]` for point `i` (one per point, all
+    /// finite), replacing any heights it had. The coordinates stay shared.
+    pub fn with_heights(&self, z: Vec<f64>) -> Result<PointSet, PointSetError> {
+        if z.len() != self.len() {
+            return Err(PointSetError::HeightCount { found: z.len(), points: self.len() });
+        }
+        if let Some(index) = z.iter().position(|h| !h.is_finite()) {
+            return Err(PointSetError::HeightNotFinite { index, z: z[index] });
+        }
+        Ok(PointSet { points: self.points.clone(), pred_scale: self.pred_scale, heights: Some(z.into()) })
+    }
+
+    /// An arbitrary point as the predicates see it (same exact scaling as
+    /// the set's own points), for tests against points outside the set.
+    #[inline]
+    pub(crate) fn pred_of(&self, p: Point) -> robust::Coord<f64> {
+        robust::Coord { x: p.x * self.pred_scale, y: p.y * self.pred_scale }
     }
 
     /// Whether two sets share the same coordinate storage.
@@ -254,6 +285,28 @@ impl PointSet {
     fn all_collinear(&self) -> bool {
         // Points are distinct, so 0 and 1 define a line.
         (2..self.len() as u32).all(|c| self.orient(0, 1, c) == 0.0)
+    }
+}
+
+impl Deduplicated {
+    /// The point set with heights given per *input* point (`z[i]` for input
+    /// index `i`): a merged duplicate keeps the height of its first occurrence.
+    pub fn with_input_heights(&self, z: &[f64]) -> Result<PointSet, PointSetError> {
+        if z.len() != self.index_map.len() {
+            return Err(PointSetError::HeightCount { found: z.len(), points: self.index_map.len() });
+        }
+        if let Some(index) = z.iter().position(|h| !h.is_finite()) {
+            return Err(PointSetError::HeightNotFinite { index, z: z[index] });
+        }
+        let mut kept = vec![f64::NAN; self.points.len()];
+        let mut set = vec![false; self.points.len()];
+        for (i, &k) in self.index_map.iter().enumerate() {
+            if !set[k as usize] {
+                set[k as usize] = true;
+                kept[k as usize] = z[i];
+            }
+        }
+        self.points.with_heights(kept)
     }
 }
 

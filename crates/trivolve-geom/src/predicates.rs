@@ -8,7 +8,7 @@ use robust::Coord;
 
 /// Whether `c`, known to be collinear with `a` and `b`, lies strictly between them.
 #[inline]
-fn strictly_between(a: Coord<f64>, b: Coord<f64>, c: Coord<f64>) -> bool {
+pub(crate) fn strictly_between(a: Coord<f64>, b: Coord<f64>, c: Coord<f64>) -> bool {
     let same = |p: Coord<f64>, q: Coord<f64>| p.x == q.x && p.y == q.y;
     !same(a, c)
         && !same(b, c)

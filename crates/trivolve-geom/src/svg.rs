@@ -56,6 +56,7 @@ const FILL_BANDS: usize = 64;
 const NO_VALUE_COLOUR: &str = "#cccccc";
 const EDGE_COLOUR: &str = "#1f1f1f";
 const POINT_COLOUR: &str = "#d62728";
+const CONSTRAINED_COLOUR: &str = "#08306b";
 
 /// The viridis colour at `t` in [0, 1] (clamped), as `#rrggbb`.
 pub fn viridis(t: f64) -> String {
@@ -68,7 +69,8 @@ pub fn viridis(t: f64) -> String {
     format!("#{:02x}{:02x}{:02x}", mix(0), mix(1), mix(2))
 }
 
-/// Renders a triangulation: filled triangles (if asked), edges, points.
+/// Renders a triangulation: filled triangles (if asked), edges, the
+/// constrained segments of a domain (heavier), points.
 ///
 /// ```
 /// use trivolve_geom::{delaunay, generate, svg, PointSet};
@@ -99,6 +101,23 @@ pub fn render(t: &Triangulation, options: &SvgOptions<'_>) -> String {
         frame.push_xy(&mut out, points[b as usize]);
     }
     out.push_str("\"/>\n");
+    if let Some(domain) = t.domain() {
+        // Constrained segments (the domain's boundary, its holes' rings and
+        // its breaklines) over the edges, heavier; holes have no triangles,
+        // so they stay empty.
+        let _ = write!(
+            out,
+            "<path fill=\"none\" stroke=\"{CONSTRAINED_COLOUR}\" stroke-width=\"{}\" stroke-linecap=\"round\" d=\"",
+            num(3.0 * edge_width, 3)
+        );
+        for &[a, b] in domain.segments() {
+            out.push('M');
+            frame.push_xy(&mut out, points[a as usize]);
+            out.push('L');
+            frame.push_xy(&mut out, points[b as usize]);
+        }
+        out.push_str("\"/>\n");
+    }
     draw_points(&mut out, &frame, points, options);
     if let Some(values) = options.fill {
         draw_legend(&mut out, &frame, values, options);

@@ -6,7 +6,9 @@
 //! named by an [`EdgeRef`] (a triangle and a corner); an inner edge has two names,
 //! one per side. Cloning is a `memcpy` of the two arrays; the points are shared.
 
-use crate::PointSet;
+use std::sync::Arc;
+
+use crate::{Domain, PointSet};
 
 /// The sentinel neighbour across a convex-hull edge.
 pub const NONE: u32 = u32::MAX;
@@ -111,6 +113,23 @@ pub enum ValidationError {
     NonManifoldVertex { vertex: u32 },
     #[error("edges cross: the triangles around vertex {vertex} wind {winding} times around it")]
     EdgesCross { vertex: u32, winding: usize },
+    #[error("the triangles around boundary vertex {vertex} overlap")]
+    FansOverlap { vertex: u32 },
+    #[error("constrained segment {a}-{b} is not an edge of the mesh")]
+    MissingConstraint { a: u32, b: u32 },
+    #[error("boundary edge {a}-{b} of the mesh is not a constrained segment (the mesh leaves its domain there)")]
+    BoundaryNotConstrained { a: u32, b: u32 },
+    #[error("triangle {tri} {vertices:?} covers hole point {hole}")]
+    TriangleInHole { tri: usize, vertices: [u32; 3], hole: usize },
+    #[error(
+        "Euler characteristic: V - E + T = {found}, but {components} component(s) with \
+         {loops} boundary loop(s) need 2 C - L = {expected}"
+    )]
+    WrongEuler { found: i64, expected: i64, components: usize, loops: usize },
+    #[error("constrained segment {a}-{b} names a vertex beyond the {points} points")]
+    SegmentOutOfRange { a: u32, b: u32, points: usize },
+    #[error("the mesh has no triangle")]
+    NoTriangles,
 }
 
 /// A triangulation of a [`PointSet`]: every point is a vertex and the
@@ -132,6 +151,10 @@ pub struct Triangulation {
     points: PointSet,
     tris: Vec<[u32; 3]>,
     adj: Vec<[u32; 3]>,
+    /// The constrained segments and holes when this triangulates a domain
+    /// (see [`crate::domain`]); `None` for the convex hull of a point set, so
+    /// ordinary triangulations pay one null pointer and nothing else.
+    domain: Option<Arc<Domain>>,
 }
 
 impl Triangulation {
@@ -140,7 +163,7 @@ impl Triangulation {
     /// through [`Triangulation::from_triangles`], which validates.
     pub(crate) fn from_parts(points: PointSet, tris: Vec<[u32; 3]>, adj: Vec<[u32; 3]>) -> Self {
         debug_assert_eq!(tris.len(), adj.len());
-        Triangulation { points, tris, adj }
+        Triangulation { points, tris, adj, domain: None }
     }
 
     /// Builds a triangulation from counter-clockwise triangles (vertex indices
@@ -163,7 +186,7 @@ impl Triangulation {
             }
         }
         let adj = build_adjacency(&tris)?;
-        let t = Triangulation { points, tris, adj };
+        let t = Triangulation { points, tris, adj, domain: None };
         t.validate()?;
         Ok(t)
     }
@@ -182,7 +205,7 @@ impl Triangulation {
             }
         }
         let adj = build_adjacency(&tris)?;
-        Ok(Triangulation { points, tris, adj })
+        Ok(Triangulation { points, tris, adj, domain: None })
     }
 
     /// A triangulation made of whole triangles of other triangulations of the
@@ -279,7 +302,7 @@ impl Triangulation {
             }
             k = end;
         }
-        Ok(Triangulation { points, tris, adj })
+        Ok(Triangulation { points, tris, adj, domain: None })
     }
 
     /// For every vertex, one triangle that has it as a corner.
@@ -396,6 +419,62 @@ impl Triangulation {
 
     pub fn points(&self) -> &PointSet {
         &self.points
+    }
+
+    /// The domain this triangulates (constrained segments and holes), or
+    /// `None` for a triangulation of the convex hull.
+    pub fn domain(&self) -> Option<&Arc<Domain>> {
+        self.domain.as_ref()
+    }
+
+    /// Whether edge `e` is a constrained segment of the domain (always false
+    /// without a domain). O(1) for the handful of segments at a vertex.
+    #[inline]
+    pub fn is_constrained(&self, e: EdgeRef) -> bool {
+        match &self.domain {
+            None => false,
+            Some(d) => {
+                let (a, b) = self.edge_vertices(e);
+                d.is_constrained(a, b)
+            }
+        }
+    }
+
+    /// Attaches `domain` without checking it (the builders of this crate,
+    /// which produced the triangles from it).
+    pub(crate) fn with_domain_unchecked(mut self, domain: Arc<Domain>) -> Self {
+        self.domain = Some(domain);
+        self
+    }
+
+    /// Builds a triangulation of a domain from counter-clockwise triangles,
+    /// computing the adjacency, and validates it against the domain (every
+    /// segment an edge, every boundary edge a segment, no triangle over a hole
+    /// point; see [`Triangulation::validate`]).
+    pub fn from_triangles_in_domain(
+        points: PointSet,
+        tris: Vec<[u32; 3]>,
+        domain: Arc<Domain>,
+    ) -> Result<Self, ValidationError> {
+        let n = points.len();
+        if let Some(&[a, b]) = domain.segments().iter().find(|s| s[0].max(s[1]) as usize >= n) {
+            return Err(ValidationError::SegmentOutOfRange { a, b, points: n });
+        }
+        for (t, tri) in tris.iter().enumerate() {
+            if let Some(&v) = tri.iter().find(|&&v| v as usize >= n) {
+                return Err(ValidationError::VertexOutOfRange { tri: t, vertex: v, points: n });
+            }
+            if tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2] {
+                return Err(ValidationError::RepeatedVertex { tri: t, vertices: *tri });
+            }
+            if points.orient(tri[0], tri[1], tri[2]) <= 0.0 {
+                return Err(ValidationError::NotCounterClockwise { tri: t, vertices: *tri });
+            }
+        }
+        let adj = build_adjacency(&tris)?;
+        let t = Triangulation { points, tris, adj, domain: Some(domain) };
+        t.validate()?;
+        Ok(t)
     }
 
     /// Triangles as counter-clockwise vertex triples.
@@ -586,6 +665,9 @@ impl Triangulation {
     /// edges: the mesh is then an embedding of a disk onto the hull).
     /// O(N) apart from the hull computation.
     pub fn validate(&self) -> Result<(), ValidationError> {
+        if let Some(domain) = &self.domain {
+            return crate::domain::validate_domain(self, domain);
+        }
         let n = self.points.len();
         let ps = &self.points;
         for (t, tri) in self.tris.iter().enumerate() {
@@ -698,7 +780,7 @@ impl Triangulation {
 
     /// Walks the fan of `v` from `start` and checks it is one fan holding all
     /// `incident` triangles; for an inner vertex, that it winds around `v` once.
-    fn check_fan(&self, v: u32, start: u32, incident: u32, boundary: bool) -> Result<(), ValidationError> {
+    pub(crate) fn check_fan(&self, v: u32, start: u32, incident: u32, boundary: bool) -> Result<(), ValidationError> {
         let corner_of = |t: u32| self.tris[t as usize].iter().position(|&x| x == v).unwrap_or(0);
         // Rotate counter-clockwise around v: across the edge from v to the
         // next vertex... the edge opposite corner prev(i) is (v, tris[next(i)]).

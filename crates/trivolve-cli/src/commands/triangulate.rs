@@ -1,5 +1,8 @@
 //! `trivolve triangulate`: a point file in, a mesh out (Delaunay, or the
-//! paper's random-order insertion).
+//! paper's random-order insertion). A domain (a `.poly` with segments and
+//! holes, GeoJSON polygons with holes and line breaklines) gets its
+//! constrained Delaunay triangulation; heights (`x y z`, `.node` attributes,
+//! GeoJSON altitudes) are carried to the mesh.
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -14,7 +17,8 @@ use crate::{input, output, CliError};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Point file: text ("x y" or "x,y" per line), Triangle .node, or GeoJSON.
+    /// Point file: text ("x y" or "x y z" per line), Triangle .node or .poly
+    /// (segments, holes), or GeoJSON (points, polygons with holes, lines).
     #[arg(value_name = "POINTS")]
     points: PathBuf,
     /// Triangulation method.
@@ -64,16 +68,28 @@ pub fn run(args: Args) -> Result<(), CliError> {
     if args.method == Method::Delaunay && args.flips.is_some() {
         return Err(CliError::input("--flips applies to --method random-insertion only"));
     }
-    let file = input::read_points(&args.points)?;
+    let read = input::read_domain(&args.points)?;
     let policy = if args.strict { DuplicatePolicy::Refuse } else { DuplicatePolicy::Merge };
-    let set = input::point_set(&file, policy)?;
-    for warning in input::duplicate_warnings(&file, &set.duplicates, input::DUPLICATES_NAMED) {
+    let set = input::domain_point_set(&read, policy)?;
+    for warning in input::duplicate_warnings(&read.file, &set.duplicates, input::DUPLICATES_NAMED) {
         eprintln!("{warning}");
+    }
+    let constrained = !read.domain.is_plain();
+    if constrained && args.method == Method::RandomInsertion {
+        return Err(CliError::input(format!(
+            "{}: the input has segments or holes; --method random-insertion does not respect them yet \
+             (use the default, the constrained Delaunay triangulation)",
+            args.points.display()
+        )));
     }
 
     let started = Instant::now();
     let mut extra = serde_json::Map::new();
     let t = match args.method {
+        Method::Delaunay if constrained => {
+            extra.insert("method".into(), "constrained-delaunay".into());
+            input::triangulate_domain(&read, &set)?
+        }
         Method::Delaunay => {
             extra.insert("method".into(), "delaunay".into());
             delaunay(&set.points)
@@ -97,13 +113,22 @@ pub fn run(args: Args) -> Result<(), CliError> {
         0 => String::new(),
         k => format!(" ({} merged)", output::count(k as u64, "duplicate")),
     };
+    let edges = match t.domain() {
+        Some(d) => format!(
+            "{}, {}, {}",
+            output::count(t.hull_edge_count() as u64, "boundary edge"),
+            output::count(d.segments().len() as u64, "constrained segment"),
+            output::count(d.holes().len() as u64, "hole")
+        ),
+        None => output::count(t.hull_edge_count() as u64, "hull edge"),
+    };
     eprintln!(
-        "{}: {}{merged}, {}, {}, {} in {:.1} ms",
+        "{}: {}{merged}, {}, {edges}, {} in {:.1} ms",
         args.points.display(),
         output::count(t.points().len() as u64, "point"),
         output::count(t.num_triangles() as u64, "triangle"),
-        output::count(t.hull_edge_count() as u64, "hull edge"),
         match args.method {
+            Method::Delaunay if constrained => "constrained delaunay",
             Method::Delaunay => "delaunay",
             Method::RandomInsertion => "random insertion",
         },

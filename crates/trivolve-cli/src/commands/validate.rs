@@ -12,7 +12,8 @@ use crate::{input, CliError};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Mesh file: JSON mesh (default), .off, .ele (with its .node), or .geojson.
+    /// Mesh file: JSON mesh (default; with "segments" and "holes" for a
+    /// domain), .off, .ele (with its .node, and the .poly of a domain), or .geojson.
     #[arg(value_name = "MESH")]
     mesh: PathBuf,
 }
@@ -20,11 +21,22 @@ pub struct Args {
 pub fn run(args: Args) -> Result<(), CliError> {
     let mesh = input::read_mesh(&args.mesh)?;
     let t = mesh.into_triangulation().map_err(|e| CliError::check(format!("{}: invalid: {e}", args.mesh.display())))?;
-    println!(
-        "valid: {}, {}, {}",
-        count(t.points().len() as u64, "point"),
-        count(t.num_triangles() as u64, "triangle"),
-        count(t.hull_edge_count() as u64, "hull edge")
-    );
+    match t.domain() {
+        // A domain's mesh: its boundary is the segments', not the hull's.
+        Some(d) => println!(
+            "valid: {}, {}, {}, {}, {}",
+            count(t.points().len() as u64, "point"),
+            count(t.num_triangles() as u64, "triangle"),
+            count(t.hull_edge_count() as u64, "boundary edge"),
+            count(d.segments().len() as u64, "constrained segment"),
+            count(d.holes().len() as u64, "hole")
+        ),
+        None => println!(
+            "valid: {}, {}, {}",
+            count(t.points().len() as u64, "point"),
+            count(t.num_triangles() as u64, "triangle"),
+            count(t.hull_edge_count() as u64, "hull edge")
+        ),
+    }
     Ok(())
 }

@@ -248,7 +248,7 @@ pub fn read_geojson_mesh(text: &str) -> Result<MeshData, ParseError> {
             features.error("features", Reason::Invalid(format!("point {id} is a vertex of no triangle")))
         })?);
     }
-    Ok(MeshData { points, triangles, extra: serde_json::Map::new() })
+    Ok(MeshData { points, triangles, ..MeshData::default() })
 }
 
 fn vertices_of<'d>(feature: &Node<'d>) -> Result<Option<Node<'d>>, ParseError> {
@@ -402,4 +402,212 @@ mod tests {
             "root: expected a FeatureCollection, found 'Feature'"
         );
     }
+}
+
+/// A position `[x, y]` or `[x, y, z]`, with its altitude if given.
+fn position_z(node: &Node<'_>, element: &str) -> Result<(Point, Option<f64>), ParseError> {
+    match node.as_array().as_deref() {
+        Some([x, y]) => Ok((Point::new(x.coordinate(element)?, y.coordinate(element)?), None)),
+        Some([x, y, z]) => {
+            Ok((Point::new(x.coordinate(element)?, y.coordinate(element)?), Some(z.coordinate(element)?)))
+        }
+        Some(other) => Err(node.error(
+            element,
+            Reason::ValueCount { expected: "a position [x, y] or [x, y, z]".into(), found: other.len() },
+        )),
+        None => Err(node.unexpected(element, "a position [x, y]")),
+    }
+}
+
+/// What [`read_geojson_domain`] collects: points with optional heights, ring
+/// and breakline segments (by input point index) with their origins.
+#[derive(Default)]
+struct DomainParts {
+    points: ParsedPoints,
+    z: Vec<Option<f64>>,
+    /// The element of every point, for an error about a missing altitude.
+    lines: Vec<(usize, String)>,
+    rings: Vec<[u32; 2]>,
+    ring_origins: Vec<Origin>,
+    breaklines: Vec<[u32; 2]>,
+    breakline_origins: Vec<Origin>,
+    polygons: usize,
+}
+
+impl DomainParts {
+    fn push(&mut self, node: &Node<'_>, element: &str, feature: usize) -> Result<u32, ParseError> {
+        let (p, z) = position_z(node, element)?;
+        self.points.points.push(p);
+        self.points.origins.push(Origin { line: node.line(), feature: Some(feature) });
+        self.z.push(z);
+        self.lines.push((node.line(), element.to_string()));
+        Ok(self.points.points.len() as u32 - 1)
+    }
+
+    /// The positions of a LineString (`closed`: a polygon ring, whose last
+    /// position repeats the first and is not a new point), as segments.
+    fn path(&mut self, node: &Node<'_>, element: &str, feature: usize, ring: bool) -> Result<(), ParseError> {
+        let items = node.as_array().ok_or_else(|| node.unexpected(element, "an array of positions"))?;
+        let least = if ring { 4 } else { 2 };
+        if items.len() < least {
+            return Err(node.error(
+                element,
+                Reason::Invalid(if ring {
+                    format!("a ring needs at least 4 positions (closed), found {}", items.len())
+                } else {
+                    format!("a LineString needs at least 2 positions, found {}", items.len())
+                }),
+            ));
+        }
+        let take = if ring { items.len() - 1 } else { items.len() };
+        if ring {
+            let first = position_z(&items[0], &format!("{element}[0]"))?.0;
+            let last = position_z(&items[take], &format!("{element}[{take}]"))?.0;
+            if first != last {
+                return Err(node.error(
+                    element,
+                    Reason::Invalid("the ring is not closed (last position differs from the first)".into()),
+                ));
+            }
+        }
+        let mut ids = Vec::with_capacity(take);
+        for (k, item) in items[..take].iter().enumerate() {
+            ids.push(self.push(item, &format!("{element}[{k}]"), feature)?);
+        }
+        let origin = Origin { line: node.line(), feature: Some(feature) };
+        let count = if ring { ids.len() } else { ids.len() - 1 };
+        for k in 0..count {
+            let seg = [ids[k], ids[(k + 1) % ids.len()]];
+            if ring {
+                self.rings.push(seg);
+                self.ring_origins.push(origin);
+            } else {
+                self.breaklines.push(seg);
+                self.breakline_origins.push(origin);
+            }
+        }
+        Ok(())
+    }
+
+    fn polygon(&mut self, node: &Node<'_>, element: &str, feature: usize) -> Result<(), ParseError> {
+        let rings = node.as_array().ok_or_else(|| node.unexpected(element, "an array of rings"))?;
+        if rings.is_empty() {
+            return Err(node.error(element, Reason::Invalid("a Polygon needs an exterior ring".into())));
+        }
+        self.polygons += 1;
+        for (k, ring) in rings.iter().enumerate() {
+            self.path(ring, &format!("{element}[{k}]"), feature, true)?;
+        }
+        Ok(())
+    }
+
+    fn geometry(&mut self, node: &Node<'_>, element: &str, feature: usize) -> Result<(), ParseError> {
+        let ty = type_of(node, element)?;
+        if ty == "GeometryCollection" {
+            let g = node.get("geometries")?.ok_or_else(|| missing(node, element, "geometries"))?;
+            let name = format!("{element}.geometries");
+            let items = g.as_array().ok_or_else(|| g.unexpected(&name, "an array of geometries"))?;
+            for (i, child) in items.iter().enumerate() {
+                self.geometry(child, &format!("{name}[{i}]"), feature)?;
+            }
+            return Ok(());
+        }
+        let c = node.get("coordinates")?.ok_or_else(|| missing(node, element, "coordinates"))?;
+        let name = format!("{element}.coordinates");
+        let list = |what: &str| c.as_array().ok_or_else(|| c.unexpected(&name, what));
+        match ty.as_str() {
+            "Point" => self.push(&c, &name, feature).map(|_| ()),
+            "MultiPoint" => {
+                for (i, p) in list("an array of positions")?.iter().enumerate() {
+                    self.push(p, &format!("{name}[{i}]"), feature)?;
+                }
+                Ok(())
+            }
+            "LineString" => self.path(&c, &name, feature, false),
+            "MultiLineString" => {
+                for (i, l) in list("an array of LineStrings")?.iter().enumerate() {
+                    self.path(l, &format!("{name}[{i}]"), feature, false)?;
+                }
+                Ok(())
+            }
+            "Polygon" => self.polygon(&c, &name, feature),
+            "MultiPolygon" => {
+                for (i, p) in list("an array of Polygons")?.iter().enumerate() {
+                    self.polygon(p, &format!("{name}[{i}]"), feature)?;
+                }
+                Ok(())
+            }
+            other => Err(node.error(
+                element,
+                Reason::Invalid(format!(
+                    "unsupported geometry type '{other}' (expected Point, MultiPoint, LineString, \
+                     MultiLineString, Polygon, MultiPolygon or GeometryCollection)"
+                )),
+            )),
+        }
+    }
+}
+
+/// Reads a domain from GeoJSON: `Polygon` and `MultiPolygon` rings (exterior
+/// and interior: holes) bound the region, `LineString` and `MultiLineString`
+/// are breaklines that must be edges, `Point` and `MultiPoint` add points;
+/// bare, in a `Feature` or a `FeatureCollection`. Positions may carry an
+/// altitude, which becomes the point's height: then every position must.
+/// Without any polygon the region is the convex hull. A ring's closing
+/// position is not a new point; positions shared by several geometries are
+/// one point once duplicates are merged.
+pub fn read_geojson_domain(text: &str) -> Result<super::ParsedDomain, ParseError> {
+    let doc = json::parse(text)?;
+    let root = doc.root();
+    let mut parts = DomainParts::default();
+    match type_of(&root, "root")?.as_str() {
+        "FeatureCollection" => {
+            let features = root.get("features")?.ok_or_else(|| missing(&root, "root", "features"))?;
+            let items = features.as_array().ok_or_else(|| features.unexpected("features", "an array of features"))?;
+            for (i, feature) in items.iter().enumerate() {
+                let element = format!("features[{i}]");
+                let ty = type_of(feature, &element)?;
+                if ty != "Feature" {
+                    return Err(feature.error(&element, Reason::Expected { expected: "a Feature".into(), found: ty }));
+                }
+                let geometry = feature.get("geometry")?.ok_or_else(|| missing(feature, &element, "geometry"))?;
+                if !geometry.is_null() {
+                    parts.geometry(&geometry, &format!("{element}.geometry"), i)?;
+                }
+            }
+        }
+        "Feature" => {
+            let geometry = root.get("geometry")?.ok_or_else(|| missing(&root, "feature", "geometry"))?;
+            if !geometry.is_null() {
+                parts.geometry(&geometry, "feature.geometry", 0)?;
+            }
+        }
+        _ => parts.geometry(&root, "geometry", 0)?,
+    }
+    let with_z = parts.z.iter().filter(|z| z.is_some()).count();
+    if with_z > 0 && with_z < parts.z.len() {
+        let k = parts.z.iter().position(|z| z.is_none()).unwrap_or(0);
+        let (line, element) = &parts.lines[k];
+        return Err(ParseError::at_line(
+            *line,
+            Reason::Invalid(format!("{element}: this position has no altitude, but others have (heights need all)")),
+        ));
+    }
+    if with_z > 0 {
+        parts.points.heights = Some(parts.z.iter().map(|z| z.unwrap_or(0.0)).collect());
+    }
+    let rings = parts.rings.len();
+    let fill = if parts.polygons > 0 { crate::Fill::EvenOdd { rings } } else { crate::Fill::ConvexHull };
+    let mut segments = parts.rings;
+    segments.extend(parts.breaklines);
+    let mut segment_origins = parts.ring_origins;
+    segment_origins.extend(parts.breakline_origins);
+    Ok(super::ParsedDomain {
+        points: parts.points,
+        segments,
+        segment_origins,
+        holes: Vec::new(),
+        hole_origins: Vec::new(),
+        fill,
+    })
 }

@@ -7,7 +7,9 @@
 //! `points` are coordinates, `triangles` 0-based counter-clockwise vertex
 //! triples; any other top-level key is kept as is ([`MeshData::extra`]), so
 //! other tools can add results ("cost", "objective", "criteria") without a
-//! new format.
+//! new format. A terrain's points are `[x, y, z]`; the mesh of a domain adds
+//! `"segments": [[a, b], ...]` (its constrained edges) and `"holes": [[x, y],
+//! ...]`. A plain mesh is written exactly as before.
 
 use std::fmt::Write;
 
@@ -33,12 +35,37 @@ use crate::{Point, Triangulation};
 /// assert_eq!(back.extra["cost"], 1.5);
 /// ```
 pub fn mesh_json(t: &Triangulation, extra: serde_json::Map<String, serde_json::Value>) -> String {
-    write_mesh_json(t.points().points(), t.triangles(), &extra)
+    write_mesh_json(&Parts::of(t), &extra)
 }
 
 /// Writes a [`MeshData`] (points, triangles and its extra keys) as a JSON mesh.
 pub fn mesh_data_json(mesh: &MeshData) -> String {
-    write_mesh_json(&mesh.points, &mesh.triangles, &mesh.extra)
+    let parts = Parts {
+        points: &mesh.points,
+        heights: mesh.heights.as_deref(),
+        triangles: &mesh.triangles,
+        domain: (!mesh.segments.is_empty() || !mesh.holes.is_empty()).then_some((&mesh.segments[..], &mesh.holes[..])),
+    };
+    write_mesh_json(&parts, &mesh.extra)
+}
+
+/// What a JSON mesh holds besides the extra keys.
+struct Parts<'a> {
+    points: &'a [Point],
+    heights: Option<&'a [f64]>,
+    triangles: &'a [[u32; 3]],
+    domain: Option<(&'a [[u32; 2]], &'a [Point])>,
+}
+
+impl<'a> Parts<'a> {
+    fn of(t: &'a Triangulation) -> Self {
+        Parts {
+            points: t.points().points(),
+            heights: t.points().heights(),
+            triangles: t.triangles(),
+            domain: t.domain().map(|d| (d.segments(), d.holes())),
+        }
+    }
 }
 
 /// A JSON mesh being assembled: the triangulation plus result keys that
@@ -79,7 +106,7 @@ impl<'a> MeshOut<'a> {
     }
 
     pub fn to_json(&self) -> String {
-        write_mesh_json(self.triangulation.points().points(), self.triangulation.triangles(), &self.extra)
+        write_mesh_json(&Parts::of(self.triangulation), &self.extra)
     }
 }
 
@@ -92,11 +119,11 @@ pub(crate) fn push_f64(out: &mut String, x: f64) {
     }
 }
 
-fn write_mesh_json(
-    points: &[Point],
-    triangles: &[[u32; 3]],
-    extra: &serde_json::Map<String, serde_json::Value>,
-) -> String {
+/// The keys the mesh itself writes, never taken from the extra keys.
+const MESH_KEYS: [&str; 4] = ["points", "triangles", "segments", "holes"];
+
+fn write_mesh_json(parts: &Parts<'_>, extra: &serde_json::Map<String, serde_json::Value>) -> String {
+    let (points, triangles) = (parts.points, parts.triangles);
     let mut out = String::with_capacity(48 * points.len() + 24 * triangles.len() + 64);
     out.push_str("{\n  \"points\": [");
     for (i, p) in points.iter().enumerate() {
@@ -104,6 +131,10 @@ fn write_mesh_json(
         push_f64(&mut out, p.x);
         out.push_str(", ");
         push_f64(&mut out, p.y);
+        if let Some(z) = parts.heights.and_then(|h| h.get(i)) {
+            out.push_str(", ");
+            push_f64(&mut out, *z);
+        }
         out.push(']');
     }
     out.push_str(if points.is_empty() { "],\n" } else { "\n  ],\n" });
@@ -113,8 +144,23 @@ fn write_mesh_json(
         let _ = write!(out, "{sep}[{}, {}, {}]", t[0], t[1], t[2]);
     }
     out.push_str(if triangles.is_empty() { "]" } else { "\n  ]" });
+    if let Some((segments, holes)) = parts.domain {
+        out.push_str(",\n  \"segments\": [");
+        for (i, [a, b]) in segments.iter().enumerate() {
+            let _ = write!(out, "{}[{a}, {b}]", if i == 0 { "" } else { ", " });
+        }
+        out.push_str("],\n  \"holes\": [");
+        for (i, h) in holes.iter().enumerate() {
+            out.push_str(if i == 0 { "[" } else { ", [" });
+            push_f64(&mut out, h.x);
+            out.push_str(", ");
+            push_f64(&mut out, h.y);
+            out.push(']');
+        }
+        out.push(']');
+    }
     for (key, value) in extra {
-        if key == "points" || key == "triangles" {
+        if MESH_KEYS.contains(&key.as_str()) {
             continue;
         }
         // Serializing a String key and a Value cannot fail.
@@ -147,14 +193,22 @@ pub fn read_mesh_json(text: &str) -> Result<MeshData, ParseError> {
 
     let point_items = points_node.as_array().ok_or_else(|| points_node.unexpected("points", "an array of [x, y]"))?;
     let mut points = Vec::with_capacity(point_items.len());
+    // The first point decides: [x, y] everywhere, or [x, y, z] everywhere.
+    let mut heights: Option<Vec<f64>> = None;
     for (i, item) in point_items.iter().enumerate() {
         let name = format!("points[{i}]");
-        match item.as_array().as_deref() {
-            Some([x, y]) => points.push(Point::new(x.coordinate(&name)?, y.coordinate(&name)?)),
-            Some(other) => {
-                return Err(item.error(&name, Reason::ValueCount { expected: "[x, y]".into(), found: other.len() }))
+        let with_z = i == 0 && matches!(item.as_array().as_deref(), Some([_, _, _])) || heights.is_some();
+        match (item.as_array().as_deref(), with_z) {
+            (Some([x, y]), false) => points.push(Point::new(x.coordinate(&name)?, y.coordinate(&name)?)),
+            (Some([x, y, z]), true) => {
+                points.push(Point::new(x.coordinate(&name)?, y.coordinate(&name)?));
+                heights.get_or_insert_with(Vec::new).push(z.coordinate(&name)?);
             }
-            None => return Err(item.unexpected(&name, "[x, y]")),
+            (Some(other), _) => {
+                let expected = if with_z { "[x, y, z] (as points[0])" } else { "[x, y]" };
+                return Err(item.error(&name, Reason::ValueCount { expected: expected.into(), found: other.len() }));
+            }
+            (None, _) => return Err(item.unexpected(&name, "[x, y]")),
         }
     }
 
@@ -177,13 +231,44 @@ pub fn read_mesh_json(text: &str) -> Result<MeshData, ParseError> {
         triangles.push(tri);
     }
 
+    let last = |key: &str| members.iter().rev().find(|(k, _)| k == key).map(|(_, v)| *v);
+    let mut segments = Vec::new();
+    if let Some(node) = last("segments") {
+        let items = node.as_array().ok_or_else(|| node.unexpected("segments", "an array of [a, b]"))?;
+        for (i, item) in items.iter().enumerate() {
+            let name = format!("segments[{i}]");
+            match item.as_array().as_deref() {
+                Some([a, b]) => {
+                    segments.push([a.index(&name, points.len(), "points")?, b.index(&name, points.len(), "points")?])
+                }
+                Some(other) => {
+                    return Err(item.error(&name, Reason::ValueCount { expected: "[a, b]".into(), found: other.len() }))
+                }
+                None => return Err(item.unexpected(&name, "[a, b]")),
+            }
+        }
+    }
+    let mut holes = Vec::new();
+    if let Some(node) = last("holes") {
+        let items = node.as_array().ok_or_else(|| node.unexpected("holes", "an array of [x, y]"))?;
+        for (i, item) in items.iter().enumerate() {
+            let name = format!("holes[{i}]");
+            match item.as_array().as_deref() {
+                Some([x, y]) => holes.push(Point::new(x.coordinate(&name)?, y.coordinate(&name)?)),
+                Some(other) => {
+                    return Err(item.error(&name, Reason::ValueCount { expected: "[x, y]".into(), found: other.len() }))
+                }
+                None => return Err(item.unexpected(&name, "[x, y]")),
+            }
+        }
+    }
     let mut extra = serde_json::Map::new();
     for (key, value) in &members {
-        if key != "points" && key != "triangles" {
+        if !MESH_KEYS.contains(&key.as_str()) {
             extra.insert(key.clone(), value.to_serde(key)?);
         }
     }
-    Ok(MeshData { points, triangles, extra })
+    Ok(MeshData { points, triangles, extra, heights, segments, holes })
 }
 
 #[cfg(test)]

@@ -34,14 +34,17 @@ mod text;
 mod triangle;
 
 pub use error::{Origin, ParseError, Reason};
-pub use geojson::{read_geojson, read_geojson_mesh, write_geojson_mesh};
+pub use geojson::{read_geojson, read_geojson_domain, read_geojson_mesh, write_geojson_mesh};
 pub use mesh::{MeshData, MeshError};
 pub use mesh_json::{mesh_data_json, mesh_json, read_mesh_json, MeshOut};
 pub use off::{read_off, write_off};
-pub use text::{read_text, write_points_text};
-pub use triangle::{read_ele, read_node, read_node_ele, write_ele, write_node, write_node_ele, NodeEleError, NodeFile};
+pub use text::{read_text, write_points_text, write_points_text_z};
+pub use triangle::{
+    poly_text, read_ele, read_node, read_node_ele, read_poly, read_poly_for_node, write_edge, write_ele, write_neigh,
+    write_node, write_node_ele, write_poly, NodeEleError, NodeFile, PolyFile,
+};
 
-use crate::Point;
+use crate::{DomainSpec, Fill, Point};
 
 /// Points as read from a source, each with where it came from
 /// (`origins[i]` is the origin of `points[i]`).
@@ -49,6 +52,74 @@ use crate::Point;
 pub struct ParsedPoints {
     pub points: Vec<Point>,
     pub origins: Vec<Origin>,
+    /// One height (`z`) per point, when the source gives them (`x y z` text,
+    /// the first attribute of a `.node` or `.poly` vertex, GeoJSON positions
+    /// with three coordinates).
+    pub heights: Option<Vec<f64>>,
+}
+
+/// A domain as read from a source (`.poly`, GeoJSON polygons and lines, or
+/// just points): points, segments between them (input indices, before
+/// duplicates are merged), hole points and the region rule, each segment and
+/// hole with its origin for messages.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ParsedDomain {
+    pub points: ParsedPoints,
+    pub segments: Vec<[u32; 2]>,
+    pub segment_origins: Vec<Origin>,
+    pub holes: Vec<Point>,
+    pub hole_origins: Vec<Origin>,
+    pub fill: Fill,
+}
+
+impl ParsedDomain {
+    /// Points only: no segment, no hole (triangulate the convex hull as always).
+    pub fn is_plain(&self) -> bool {
+        self.segments.is_empty() && self.holes.is_empty()
+    }
+
+    /// The [`DomainSpec`] over the deduplicated points, given the input to
+    /// point-set index map ([`crate::Deduplicated::index_map`]). Segment `k`
+    /// of the spec is segment `k` here.
+    pub fn spec(&self, index_map: &[u32]) -> DomainSpec {
+        DomainSpec {
+            segments: self.segments.iter().map(|s| s.map(|v| index_map[v as usize])).collect(),
+            holes: self.holes.clone(),
+            fill: self.fill,
+        }
+    }
+}
+
+impl From<ParsedPoints> for ParsedDomain {
+    fn from(points: ParsedPoints) -> Self {
+        ParsedDomain { points, fill: Fill::ConvexHull, ..ParsedDomain::default() }
+    }
+}
+
+impl From<PolyFile> for ParsedDomain {
+    /// Triangle's convention: the segments enclose the region (a `.poly`
+    /// without segments is its convex hull).
+    fn from(poly: PolyFile) -> Self {
+        let fill = if poly.segments.is_empty() { Fill::ConvexHull } else { Fill::Enclosed };
+        ParsedDomain {
+            points: poly.points,
+            segments: poly.segments,
+            segment_origins: poly.segment_origins,
+            holes: poly.holes,
+            hole_origins: poly.hole_origins,
+            fill,
+        }
+    }
+}
+
+/// Reads a domain: `.poly` ([`read_poly`]), GeoJSON ([`read_geojson_domain`]),
+/// or any point format as a plain point set.
+pub fn read_domain(text: &str, format: Format) -> Result<ParsedDomain, ParseError> {
+    match format {
+        Format::Poly => read_poly(text).map(ParsedDomain::from),
+        Format::GeoJson => read_geojson_domain(text),
+        other => read_points(text, other).map(ParsedDomain::from),
+    }
 }
 
 /// The point formats [`read_points`] understands.
@@ -60,11 +131,13 @@ pub enum Format {
     Node,
     /// GeoJSON points.
     GeoJson,
+    /// Triangle's `.poly` (points, segments, holes; [`read_domain`]).
+    Poly,
 }
 
 impl Format {
     /// The format a file name's extension stands for (case-insensitive):
-    /// `.txt`, `.xy`, `.csv`, `.pts` are text, `.node` is Triangle's,
+    /// `.txt`, `.xy`, `.xyz`, `.csv`, `.pts` are text, `.node` and `.poly` are Triangle's,
     /// `.geojson` and `.json` are GeoJSON. `None` for anything else, or no
     /// extension.
     ///
@@ -76,8 +149,9 @@ impl Format {
     /// ```
     pub fn from_path_extension(path: &str) -> Option<Format> {
         match extension(path)?.as_str() {
-            "txt" | "xy" | "csv" | "pts" => Some(Format::Text),
+            "txt" | "xy" | "xyz" | "csv" | "pts" => Some(Format::Text),
             "node" => Some(Format::Node),
+            "poly" => Some(Format::Poly),
             "geojson" | "json" => Some(Format::GeoJson),
             _ => None,
         }
@@ -88,6 +162,7 @@ impl Format {
             Format::Text => "text",
             Format::Node => ".node",
             Format::GeoJson => "GeoJSON",
+            Format::Poly => ".poly",
         }
     }
 }
@@ -131,6 +206,7 @@ pub fn read_points(text: &str, format: Format) -> Result<ParsedPoints, ParseErro
         Format::Text => read_text(text),
         Format::Node => read_node(text).map(|n| n.points),
         Format::GeoJson => read_geojson(text),
+        Format::Poly => read_poly(text).map(|p| p.points),
     }
 }
 

@@ -1,8 +1,10 @@
 //! Object File Format (OFF), as read by Geomview, MeshLab and CGAL: a line
 //! `OFF`, a line `<#vertices> <#faces> <#edges>`, vertices `x y z` and faces
-//! `3 a b c` (0-based). We write z = 0 and read planar triangle meshes only:
-//! a vertex with z != 0 or a face that is not a triangle is refused rather
-//! than projected or split.
+//! `3 a b c` (0-based). z is the point's height: 0 for a planar mesh, the
+//! terrain's heights when the points have them. Reading, the mesh is the
+//! triangulation of the (x, y) projection and a nonzero z anywhere makes the
+//! z column the heights; a face that is not a triangle is refused rather
+//! than split.
 
 use std::fmt::Write;
 
@@ -11,19 +13,31 @@ use super::mesh_json::push_f64;
 use super::{MeshData, ParseError, Reason};
 use crate::{Point, Triangulation};
 
-/// Writes `t` as OFF (z = 0).
+/// Writes `t` as OFF (z = its heights, or 0).
 pub fn write_off(t: &Triangulation) -> String {
-    off_text(t.points().points(), t.triangles())
+    off_text_z(t.points().points(), t.points().heights(), t.triangles())
 }
 
+#[cfg(test)]
 pub(crate) fn off_text(points: &[Point], tris: &[[u32; 3]]) -> String {
+    off_text_z(points, None, tris)
+}
+
+pub(crate) fn off_text_z(points: &[Point], heights: Option<&[f64]>, tris: &[[u32; 3]]) -> String {
     let mut out = String::with_capacity(48 * points.len() + 24 * tris.len() + 32);
     let _ = writeln!(out, "OFF\n{} {} 0", points.len(), tris.len());
-    for p in points {
+    for (i, p) in points.iter().enumerate() {
         push_f64(&mut out, p.x);
         out.push(' ');
         push_f64(&mut out, p.y);
-        out.push_str(" 0\n");
+        match heights.and_then(|h| h.get(i)) {
+            Some(&z) => {
+                out.push(' ');
+                push_f64(&mut out, z);
+                out.push('\n');
+            }
+            None => out.push_str(" 0\n"),
+        }
     }
     for [a, b, c] in tris {
         let _ = writeln!(out, "3 {a} {b} {c}");
@@ -61,6 +75,7 @@ pub fn read_off(text: &str) -> Result<MeshData, ParseError> {
     counts_line.unsigned(counts[2], "the number of edges")?;
 
     let mut mesh = MeshData::default();
+    let mut z_column = Vec::new();
     for line in lines {
         let tokens = line.tokens();
         if mesh.points.len() < vertices {
@@ -72,10 +87,7 @@ pub fn read_off(text: &str) -> Result<MeshData, ParseError> {
             let x = line.coordinate(tokens[0])?;
             let y = line.coordinate(tokens[1])?;
             let z = line.coordinate(tokens[2])?;
-            if z != 0.0 {
-                return Err(line
-                    .error_at(tokens[2], Reason::Invalid(format!("z = {z}: only planar meshes (z = 0) can be read"))));
-            }
+            z_column.push(z);
             mesh.points.push(Point::new(x, y));
         } else if mesh.triangles.len() < faces {
             let k = line.unsigned(tokens[0], "the number of face vertices")?;
@@ -116,6 +128,9 @@ pub fn read_off(text: &str) -> Result<MeshData, ParseError> {
         };
         return Err(counts_line.error(Reason::CountMismatch { header: "OFF header", declared, found, items }));
     }
+    if z_column.iter().any(|&z| z != 0.0) {
+        mesh.heights = Some(z_column);
+    }
     Ok(mesh)
 }
 
@@ -136,12 +151,22 @@ mod tests {
     }
 
     #[test]
+    fn z_is_the_height() {
+        let mesh = read_off("OFF\n3 1 0\n0 0 1\n1 0 2.5\n0 1 0\n3 0 1 2\n").unwrap();
+        assert_eq!(mesh.heights, Some(vec![1.0, 2.5, 0.0]));
+        assert_eq!(read_off("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n").unwrap().heights, None);
+        let pts = [Point::new(0.0, 0.0), Point::new(1.0, 0.0), Point::new(0.0, 1.0)];
+        let back = read_off(&off_text_z(&pts, Some(&[0.5, -1e-300, 7.0]), &[[0, 1, 2]])).unwrap();
+        assert_eq!(back.heights, Some(vec![0.5, -1e-300, 7.0]));
+    }
+
+    #[test]
     fn refuses_what_it_cannot_represent() {
         assert_eq!(err(""), "empty OFF file");
         assert_eq!(err("PLY\n"), "line 1: expected the keyword OFF, found 'PLY'");
         assert_eq!(err("OFF\n"), "OFF file ends before the line of counts");
         assert_eq!(err("OFF\n3 1\n"), "line 2: expected 3 counts (#vertices #faces #edges), found 2 values");
-        assert_eq!(err("OFF\n3 1 0\n0 0 0\n1 0 2.5\n"), "line 4: z = 2.5: only planar meshes (z = 0) can be read");
+        assert_eq!(err("OFF\n3 1 0\n0 0 0\n1 0 2.5\n"), "line 2: OFF header says 3 vertices but 2 found");
         assert_eq!(err("OFF\n3 1 0\n0 0 0\n1 0\n"), "line 4: expected 3 coordinates (x y z), found 2 values");
         assert_eq!(err("OFF\n3 1 0\n0 0 0\n1 0 0\ninf 1 0\n"), "line 5: coordinate is not finite ('inf')");
         assert_eq!(

@@ -102,6 +102,7 @@ fn subnormal_and_signed_zero_coordinates_round_trip_through_every_writer() {
         points: vec![p(-0.0, 0.0), p(5e-324, -0.0), p(0.0, 5e-324), p(1e-323, 1e-323), p(0.1, f64::MAX)],
         triangles: vec![[0, 1, 3], [0, 3, 2]],
         extra: serde_json::Map::new(),
+        ..MeshData::default()
     };
     for (name, round_trip) in writers() {
         let back = round_trip(&mesh);
@@ -122,6 +123,7 @@ fn negative_zero_survives_json_and_text() {
         points: vec![p(-0.0, 0.0), p(1.0, -0.0), p(0.0, 1.0)],
         triangles: vec![[0, 1, 2]],
         extra: serde_json::Map::new(),
+        ..MeshData::default()
     };
     let back = read_mesh_json(&mesh_data_json(&mesh)).unwrap();
     assert_eq!(back.points[0].x.to_bits(), (-0.0f64).to_bits());

@@ -1,6 +1,8 @@
 //! Plain-text point lists: one point per line as `x y` (blanks or tabs) or
 //! `x,y`, `#` comments, blank lines, and an optional header of words
-//! (`x,y`, `lon lat`) on the first line that holds something.
+//! (`x,y`, `lon lat`) on the first line that holds something. A terrain
+//! gives `x y z` on every line: the first point decides whether the file has
+//! heights, and every other line must then have as many values.
 
 use std::fmt::Write;
 
@@ -18,20 +20,38 @@ use crate::Point;
 /// ```
 pub fn read_text(text: &str) -> Result<ParsedPoints, ParseError> {
     let mut read = ParsedPoints::default();
+    // 2 or 3 values per line, decided by the first point.
+    let mut width: Option<usize> = None;
+    let mut heights = Vec::new();
     for (k, line) in significant_lines(text).enumerate() {
         let fields = fields(&line);
         if k == 0 && is_header(&fields) {
             continue;
         }
-        if fields.len() != 2 {
+        let expected = match width {
+            Some(w) => w,
+            // "1,,2" is a miscount of two numbers, not a point with heights.
+            None if fields.len() == 3 && fields.iter().all(|f| !f.is_empty()) => 3,
+            None => 2,
+        };
+        if fields.len() != expected {
             // A lone word reads better as "found 'abc'" than as "found 1 values".
             return Err(match fields.as_slice() {
                 [one] if one.parse::<f64>().is_err() => line.error_at(one, expected_two(one)),
+                _ if expected == 3 => line.error(Reason::ValueCount {
+                    expected: "three numbers (x y z), as on the first point's line".into(),
+                    found: fields.len(),
+                }),
+                _ if width.is_none() && fields.len() > 3 => line.error(Reason::ValueCount {
+                    expected: "two numbers (x y) or three (x y z)".into(),
+                    found: fields.len(),
+                }),
                 _ => line.error(Reason::ValueCount { expected: "two numbers (x y)".into(), found: fields.len() }),
             });
         }
-        let mut xy = [0.0; 2];
-        for (slot, token) in xy.iter_mut().zip(&fields) {
+        width = Some(expected);
+        let mut xyz = [0.0; 3];
+        for (slot, token) in xyz.iter_mut().zip(&fields) {
             *slot = match line.coordinate(token) {
                 Err(e) if matches!(e.reason, Reason::Expected { .. }) => {
                     return Err(line.error_at(token, expected_two(token)))
@@ -39,8 +59,14 @@ pub fn read_text(text: &str) -> Result<ParsedPoints, ParseError> {
                 other => other?,
             };
         }
-        read.points.push(Point::new(xy[0], xy[1]));
+        read.points.push(Point::new(xyz[0], xyz[1]));
         read.origins.push(Origin::line(line.number));
+        if expected == 3 {
+            heights.push(xyz[2]);
+        }
+    }
+    if width == Some(3) {
+        read.heights = Some(heights);
     }
     Ok(read)
 }
@@ -75,11 +101,21 @@ fn is_header(fields: &[&str]) -> bool {
 /// assert_eq!(read_text(&write_points_text(&pts)).unwrap().points, pts);
 /// ```
 pub fn write_points_text(points: &[Point]) -> String {
+    write_points_text_z(points, None)
+}
+
+/// [`write_points_text`] with a third column of heights when `heights` is
+/// given (one per point): `x y z` lines, read back by [`read_text`].
+pub fn write_points_text_z(points: &[Point], heights: Option<&[f64]>) -> String {
     let mut out = String::with_capacity(points.len() * 40);
-    for p in points {
+    for (i, p) in points.iter().enumerate() {
         // `{:?}` is Rust's shortest round-trip form (with an exponent for very
         // large or small magnitudes), unlike `{}`, which spells out 1e-300 in full.
-        let _ = writeln!(out, "{:?} {:?}", p.x, p.y);
+        let _ = write!(out, "{:?} {:?}", p.x, p.y);
+        if let Some(z) = heights.and_then(|h| h.get(i)) {
+            let _ = write!(out, " {z:?}");
+        }
+        out.push('\n');
     }
     out
 }
@@ -134,6 +170,24 @@ mod tests {
         assert_eq!(e.line, Some(1));
         assert!(matches!(e.reason, Reason::ValueCount { found: 3, .. }));
         assert!(matches!(err("1,\n").reason, Reason::Expected { .. }));
+    }
+
+    #[test]
+    fn x_y_z_lines_carry_heights() {
+        let r = read_text("x y z\n0 0 1.5\n1,0,2\n0 1 -3 # c\n").unwrap();
+        assert_eq!(r.points.len(), 3);
+        assert_eq!(r.heights, Some(vec![1.5, 2.0, -3.0]));
+        assert_eq!(read_text("0 0\n1 0\n").unwrap().heights, None);
+        assert_eq!(
+            err("0 0 1\n1 0\n").to_string(),
+            "line 2: expected three numbers (x y z), as on the first point's line, found 2 values"
+        );
+        assert_eq!(err("0 0 1 2\n").to_string(), "line 1: expected two numbers (x y) or three (x y z), found 4 values");
+        assert_eq!(err("0 0 nan\n").reason, Reason::NotFinite { token: "nan".into() });
+        let pts = vec![Point::new(0.1, 2.0), Point::new(-1.0, 1e-300)];
+        let z = [0.3, -7.25];
+        let back = read_text(&write_points_text_z(&pts, Some(&z))).unwrap();
+        assert_eq!((back.points, back.heights), (pts, Some(z.to_vec())));
     }
 
     #[test]
