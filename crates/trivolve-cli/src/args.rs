@@ -75,6 +75,11 @@ pub enum ColorBy {
     Area,
     /// Smallest interior angle, in degrees.
     MinAngle,
+    /// Mean height of the three corners (terrains: points with z).
+    Height,
+    /// Slope of the triangle's plane against the horizontal, in degrees
+    /// (terrains: points with z).
+    Slope,
     /// No fill.
     #[default]
     None,
@@ -93,9 +98,22 @@ impl ColorBy {
             values: match self {
                 ColorBy::Area => Some((per_triangle(t, area), "area")),
                 ColorBy::MinAngle => Some((per_triangle(t, min_angle_degrees), "min angle (degrees)")),
+                // Without heights there is nothing to show: no fill (the
+                // commands that offer these refuse such a mesh first).
+                ColorBy::Height => t.points().heights().map(|z| (per_triangle_z(t, z, mean_height), "height")),
+                ColorBy::Slope => {
+                    t.points().heights().map(|z| (per_triangle_z(t, z, slope_degrees), "slope (degrees)"))
+                }
                 ColorBy::None => None,
             },
         }
+    }
+}
+
+impl ColorBy {
+    /// Whether this measure reads the points' heights.
+    pub fn needs_heights(self) -> bool {
+        matches!(self, ColorBy::Height | ColorBy::Slope)
     }
 }
 
@@ -114,6 +132,27 @@ impl Fill {
 fn per_triangle(t: &Triangulation, measure: fn([Point; 3]) -> f64) -> Vec<f64> {
     let ps = t.points();
     t.triangles().iter().map(|&[a, b, c]| measure([ps.point(a), ps.point(b), ps.point(c)])).collect()
+}
+
+fn per_triangle_z(t: &Triangulation, z: &[f64], measure: fn([[f64; 3]; 3]) -> f64) -> Vec<f64> {
+    let ps = t.points();
+    let corner = |v: u32| {
+        let p = ps.point(v);
+        [p.x, p.y, z[v as usize]]
+    };
+    t.triangles().iter().map(|&[a, b, c]| measure([corner(a), corner(b), corner(c)])).collect()
+}
+
+fn mean_height(corners: [[f64; 3]; 3]) -> f64 {
+    (corners[0][2] + corners[1][2] + corners[2][2]) / 3.0
+}
+
+/// The angle between the triangle's plane and the horizontal: of its normal
+/// `(b - a) x (c - a)` against the vertical axis.
+fn slope_degrees([a, b, c]: [[f64; 3]; 3]) -> f64 {
+    let (u, v) = ([b[0] - a[0], b[1] - a[1], b[2] - a[2]], [c[0] - a[0], c[1] - a[1], c[2] - a[2]]);
+    let n = [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]];
+    n[0].hypot(n[1]).atan2(n[2].abs()).to_degrees()
 }
 
 fn area([a, b, c]: [Point; 3]) -> f64 {
@@ -141,6 +180,15 @@ mod tests {
         assert!((min_angle_degrees(tri) - 45.0).abs() < 1e-12);
         let equilateral = [Point::new(0.0, 0.0), Point::new(1.0, 0.0), Point::new(0.5, 3f64.sqrt() / 2.0)];
         assert!((min_angle_degrees(equilateral) - 60.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn height_and_slope_of_a_tilted_triangle() {
+        // The plane z = x: slope 45 degrees; mean height (0 + 1 + 0) / 3.
+        let tri = [[0.0, 0.0, 0.0], [1.0, 0.0, 1.0], [0.0, 1.0, 0.0]];
+        assert!((slope_degrees(tri) - 45.0).abs() < 1e-12);
+        assert!((mean_height(tri) - 1.0 / 3.0).abs() < 1e-15);
+        assert_eq!(slope_degrees([[0.0, 0.0, 2.0], [1.0, 0.0, 2.0], [0.0, 1.0, 2.0]]), 0.0);
     }
 
     #[test]

@@ -68,11 +68,21 @@ fn a_terrain_keeps_its_heights() {
     assert!(mesh.contains("[0.0, 0.0, 0.000019]"), "{}", &mesh[..200]);
     let r = trivolve(d, &["validate", "ridge.json"]);
     assert_eq!(r.code, 0, "{}", r.stderr);
+    for by in ["height", "slope"] {
+        let r = trivolve(d, &["render", "ridge.json", "-o", "ridge.svg", "--color-by", by]);
+        assert_eq!(r.code, 0, "{}", r.stderr);
+        let svg = std::fs::read_to_string(d.join("ridge.svg")).unwrap();
+        assert!(svg.contains("linearGradient") && svg.contains(by), "{by}");
+    }
     // A plain two-column file still writes [x, y] points.
     write(d, "flat.txt", "0 0\n1 0\n0 1\n1 1\n");
     let r = trivolve(d, &["triangulate", "flat.txt"]);
     assert_eq!(r.code, 0, "{}", r.stderr);
     assert!(r.stdout.contains("[0.0, 0.0],") && !r.stdout.contains("segments"), "{}", r.stdout);
+    std::fs::write(d.join("flat.json"), &r.stdout).unwrap();
+    let r = trivolve(d, &["render", "flat.json", "-o", "flat.svg", "--color-by", "slope"]);
+    assert_eq!(r.code, 2, "{}", r.stderr);
+    assert!(r.stderr.contains("--color-by slope needs heights"), "{}", r.stderr);
 }
 
 #[test]

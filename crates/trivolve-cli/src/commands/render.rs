@@ -1,5 +1,6 @@
 //! `trivolve render`: a mesh file as an SVG picture, optionally coloured by a
-//! per-triangle measure.
+//! per-triangle measure (area, min angle, and for terrains height or slope).
+//! A domain's constrained segments are drawn heavier; its holes stay empty.
 
 use std::path::PathBuf;
 
@@ -30,6 +31,13 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let t = mesh
         .into_triangulation()
         .map_err(|e| CliError::input(format!("{}: not a valid triangulation: {e}", args.mesh.display())))?;
+    if args.color_by.needs_heights() && t.points().heights().is_none() {
+        return Err(CliError::input(format!(
+            "{}: --color-by {} needs heights, and this mesh has none (give points as [x, y, z] or x y z)",
+            args.mesh.display(),
+            if args.color_by == ColorBy::Height { "height" } else { "slope" }
+        )));
+    }
     let fill = args.color_by.fill(&t);
     let options = fill.apply(SvgOptions { title: args.title, ..SvgOptions::default() });
     output::write_file(&args.output, &svg::render(&t, &options))
