@@ -21,7 +21,7 @@
 //! (`orient2d`, `incircle`), the same ones [`PointSet::orient`] uses, fed
 //! with the coordinates scaled by the same exact power of two, so its
 //! decisions are the ones ours would be. Removing the outside and the holes
-//! (flood fill across unconstrained edges) and [`validate_domain`] use our
+//! (flood fill across unconstrained edges) and [`Triangulation::validate`] use our
 //! own predicates.
 
 use std::sync::Arc;
