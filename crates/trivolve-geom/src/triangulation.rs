@@ -664,6 +664,13 @@ impl Triangulation {
     /// winds around it exactly once (which, with the rest, rules out crossing
     /// edges: the mesh is then an embedding of a disk onto the hull).
     /// O(N) apart from the hull computation.
+    ///
+    /// A triangulation of a [`Domain`] is checked against the domain instead:
+    /// every segment an edge, every boundary edge a segment, no triangle over
+    /// a hole point, Euler's `V - E + T = 2 C - L` (components, boundary
+    /// loops) and non-overlapping fans at every vertex (holes may touch the
+    /// boundary at a vertex). Two components stacked over each other without
+    /// a shared vertex are not detected.
     pub fn validate(&self) -> Result<(), ValidationError> {
         if let Some(domain) = &self.domain {
             return crate::domain::validate_domain(self, domain);
