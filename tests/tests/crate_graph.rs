@@ -40,7 +40,7 @@ const CRATES: &[(&str, &[&str], Wire)] = &[
         &["trivolve-geom", "trivolve-criteria", "trivolve-evolve", "trivolve-proto", "trivolve-run"],
         Wire::Edge,
     ),
-    // An edge until `trivolve_cluster::Client` returns domain types (issue 16 item 1).
+    // The cluster commands speak `trivolve_cluster::Client`'s domain types.
     (
         "trivolve-cli",
         &[
@@ -48,12 +48,11 @@ const CRATES: &[(&str, &[&str], Wire)] = &[
             "trivolve-criteria",
             "trivolve-evolve",
             "trivolve-baselines",
-            "trivolve-proto",
             "trivolve-cluster",
             "trivolve-dashboard",
             "trivolve-run",
         ],
-        Wire::Edge,
+        Wire::Never,
     ),
     ("trivolve-tests", &[], Wire::Never),
 ];

@@ -48,6 +48,23 @@ impl fmt::Display for CliError {
 
 impl std::error::Error for CliError {}
 
+/// An error and its sources on one line, `outer: inner: innermost`: the one
+/// place a library's error chain is formatted. A source whose message is
+/// already said is left out (hyper's "tcp connect error" wraps another).
+pub fn chain(e: &dyn std::error::Error) -> String {
+    let mut s = e.to_string();
+    let mut cur = e.source();
+    while let Some(c) = cur {
+        let m = c.to_string();
+        if !s.contains(&m) {
+            s.push_str(": ");
+            s.push_str(&m);
+        }
+        cur = c.source();
+    }
+    s
+}
+
 impl From<trivolve_run::RunError> for CliError {
     /// A refused option is bad input (exit 2); seeded members that cannot be
     /// built are a "no" from a command that ran (exit 1).

@@ -13,8 +13,8 @@ use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
 use rand::{Rng, SeedableRng};
-use trivolve_cluster::Client;
-use trivolve_proto::v1::{self, JobState};
+use trivolve_cluster::{Client, JobState};
+use trivolve_proto::v1;
 
 const LIMIT: Duration = Duration::from_secs(120);
 
@@ -76,9 +76,9 @@ fn every_acknowledged_job_survives_sigkill_and_finishes() {
             while acked.len() < 20 {
                 attempts += 1;
                 assert!(attempts < 1000, "too many failed submissions");
-                match client.submit(request(i)) {
-                    Ok(r) => {
-                        acked.push(r.job_id);
+                match client.submit_request(request(i)) {
+                    Ok(id) => {
+                        acked.push(id);
                         i += 1;
                     }
                     Err(_) => client = connect(&url),
@@ -110,11 +110,11 @@ fn every_acknowledged_job_survives_sigkill_and_finishes() {
     for id in &acked {
         loop {
             let job = client.job(id).unwrap_or_else(|e| panic!("{id} is missing after the kills: {e}"));
-            if job.state == JobState::Succeeded as i32 {
+            if job.state == JobState::Succeeded {
                 assert_eq!(job.generation, 6, "{job:?}");
                 break;
             }
-            assert!(matches!(JobState::try_from(job.state), Ok(JobState::Queued | JobState::Running)), "{id}: {job:?}");
+            assert!(matches!(job.state, JobState::Queued | JobState::Running), "{id}: {job:?}");
             assert!(Instant::now() < deadline, "{id} did not finish: {job:?}");
             std::thread::sleep(Duration::from_millis(20));
         }

@@ -17,9 +17,9 @@
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
-use trivolve_cluster::Client;
-use trivolve_geom::DuplicatePolicy;
-use trivolve_proto::v1::{self, JobState};
+use trivolve_cluster::job::EventKind;
+use trivolve_cluster::{Client, JobEvent, JobState};
+use trivolve_proto::v1;
 
 mod common;
 
@@ -97,7 +97,7 @@ fn run(jobs: u64, clients: u64) -> Report {
                 let mut ids = Vec::new();
                 for &i in &mine {
                     let t = Instant::now();
-                    let id = client.submit(request(i)).expect("submit").job_id;
+                    let id = client.submit_request(request(i)).expect("submit");
                     submit.push(t.elapsed());
                     ids_tx.send(id.clone()).unwrap();
                     ids.push((i, id));
@@ -108,24 +108,18 @@ fn run(jobs: u64, clients: u64) -> Report {
                         let t = Instant::now();
                         let job = client.job(id).expect("get");
                         get.push(t.elapsed());
-                        if job.state == JobState::Succeeded as i32 {
+                        if job.state == JobState::Succeeded {
                             break;
                         }
-                        assert!(
-                            matches!(JobState::try_from(job.state), Ok(JobState::Queued | JobState::Running)),
-                            "{id}: {job:?}"
-                        );
+                        assert!(matches!(job.state, JobState::Queued | JobState::Running), "{id}: {job:?}");
                         assert!(Instant::now() < deadline, "{id} did not finish in time");
                         std::thread::sleep(Duration::from_millis(10));
                     }
                     let r = client.result(id).expect("result");
                     assert!(r.complete, "{id}");
-                    let points =
-                        trivolve_proto::point_set_from_proto(r.points.as_ref().unwrap(), DuplicatePolicy::Refuse)
-                            .expect("result points");
-                    assert_eq!(points.len(), 20, "{id} (job {i})");
-                    let tri = trivolve_proto::mesh_from_proto(&points, r.mesh.as_ref().unwrap()).expect("a valid mesh");
-                    assert_eq!(tri.validate(), Ok(()));
+                    // The client rebuilt the mesh on the result's points and validated it.
+                    assert_eq!(r.mesh.points().len(), 20, "{id} (job {i})");
+                    assert_eq!(r.mesh.validate(), Ok(()));
                     assert_eq!(r.generation, 4);
                 }
                 let events = watcher.join().expect("the watcher");
@@ -149,8 +143,8 @@ fn run(jobs: u64, clients: u64) -> Report {
     report
 }
 
-fn succeeded(ev: &v1::JobEvent) -> bool {
-    matches!(&ev.event, Some(v1::job_event::Event::State(s)) if s.state == JobState::Succeeded as i32)
+fn succeeded(ev: &JobEvent) -> bool {
+    matches!(&ev.kind, Some(EventKind::State { state: JobState::Succeeded, .. }))
 }
 
 #[test]

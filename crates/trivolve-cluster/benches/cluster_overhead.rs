@@ -12,12 +12,13 @@
 use std::time::{Duration, Instant};
 
 use prost::Message;
+use trivolve_cluster::JobState;
 use trivolve_cluster::{Client, Coordinator, CoordinatorConfig, Worker, WorkerConfig};
 use trivolve_criteria::Objective;
 use trivolve_evolve::{optimize, ArchipelagoSpec, EvolveSpec, RunSpec, Termination};
 use trivolve_geom::{generate, PointSet};
-use trivolve_proto::v1::{self, JobState};
-use trivolve_proto::{job_spec_from_run_spec, points_to_proto, triangles_from_proto};
+use trivolve_proto::v1;
+use trivolve_proto::{job_spec_from_run_spec, points_to_proto};
 
 fn arg(name: &str, default: u64) -> u64 {
     let args: Vec<String> = std::env::args().collect();
@@ -91,19 +92,15 @@ fn main() {
         local_cpu.push(cpu_seconds() - cpu);
 
         let (t, cpu) = (Instant::now(), cpu_seconds());
-        let id = client.submit(request.clone()).expect("submit").job_id;
+        let id = client.submit_request(request.clone()).expect("submit");
         let job = client.wait(&id).expect("wait");
         let result = client.result(&id).expect("result");
         cluster_s.push(t.elapsed().as_secs_f64());
         cluster_cpu.push(cpu_seconds() - cpu);
-        assert_eq!(job.state, JobState::Succeeded as i32);
+        assert_eq!(job.state, JobState::Succeeded);
         let best = &local.best;
         assert_eq!(result.cost.to_bits(), best.cost.to_bits(), "same cost");
-        assert_eq!(
-            triangles_from_proto(result.mesh.as_ref().expect("mesh")).expect("triangles"),
-            best.tri.triangles(),
-            "same mesh"
-        );
+        assert_eq!(result.mesh.triangles(), best.tri.triangles(), "same mesh");
         println!(
             "  rep {rep}: local {:.3} s, cluster {:.3} s (same best: cost {})",
             local_s[rep as usize], cluster_s[rep as usize], result.cost
@@ -178,7 +175,7 @@ fn main() {
         name: "latency".into(),
     };
     let t0 = Instant::now();
-    let id = client.submit(tiny_req).expect("submit").job_id;
+    let id = client.submit_request(tiny_req).expect("submit");
     let job = client.wait(&id).expect("wait");
     let t = t0.elapsed();
     let local = optimize(&tiny, &tiny_spec, |_| {}).0;

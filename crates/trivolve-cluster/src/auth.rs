@@ -175,7 +175,7 @@ pub const MAX_TOKEN_NAME: usize = 64;
 ///
 /// A secret therefore cannot contain `:`. Names and secrets must be
 /// distinct. An error names the first bad line, never showing its secret.
-pub fn parse_token_file(text: &str) -> Result<Vec<Token>, String> {
+pub fn parse_token_file(text: &str) -> Result<Vec<Token>, TokenFileError> {
     let mut tokens: Vec<Token> = Vec::new();
     for (i, line) in text.lines().enumerate() {
         let t = line.trim();
@@ -184,44 +184,86 @@ pub fn parse_token_file(text: &str) -> Result<Vec<Token>, String> {
         }
         let line = i + 1;
         if !t.bytes().all(|b| b.is_ascii_graphic()) {
-            return Err(format!("line {line}: a token is printable ASCII without spaces (the line is not shown)"));
+            return Err(TokenFileError::NotPrintable { line });
         }
         let parts: Vec<&str> = t.split(':').collect();
         let token = match parts.as_slice() {
             [secret] => Token { name: format!("token-{line}"), secret: secret.to_string(), admin: false },
             [name, secret] => Token::new(name, secret),
             [name, secret, "admin"] => Token { admin: true, ..Token::new(name, secret) },
-            _ => {
-                return Err(format!(
-                    "line {line}: a line is TOKEN, NAME:TOKEN or NAME:TOKEN:admin (a token holds no ':'; \
-                     the line is not shown)"
-                ))
-            }
+            _ => return Err(TokenFileError::Shape { line }),
         };
         let name_ok = !token.name.is_empty()
             && token.name.len() <= MAX_TOKEN_NAME
             && token.name.bytes().all(|b| b.is_ascii_alphanumeric() || b"._-".contains(&b));
         if !name_ok {
-            return Err(format!(
-                "line {line}: a token name is 1 to {MAX_TOKEN_NAME} letters, digits, '.', '_' or '-' \
-                 (the line is not shown)"
-            ));
+            return Err(TokenFileError::Name { line });
         }
         if token.secret.is_empty() {
-            return Err(format!("line {line}: the token is empty"));
+            return Err(TokenFileError::Empty { line });
         }
         if let Some(other) = tokens.iter().find(|o| o.name == token.name) {
-            return Err(format!("line {line}: the name '{}' is already used by another token", other.name));
+            return Err(TokenFileError::NameUsed { line, name: other.name.clone() });
         }
         if tokens.iter().any(|o| o.secret == token.secret) {
-            return Err(format!("line {line}: the same token appears twice (the line is not shown)"));
+            return Err(TokenFileError::Repeated { line });
         }
         tokens.push(token);
     }
     if tokens.is_empty() {
-        return Err("holds no token (blank lines and # comments are ignored)".into());
+        return Err(TokenFileError::NoToken);
     }
     Ok(tokens)
+}
+
+/// Why a token file is refused: the first bad line, never showing a secret.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum TokenFileError {
+    /// A character outside printable ASCII, or a space.
+    #[error("line {line}: a token is printable ASCII without spaces (the line is not shown)")]
+    NotPrintable {
+        /// The line's number, from 1.
+        line: usize,
+    },
+    /// Not one of the three forms.
+    #[error(
+        "line {line}: a line is TOKEN, NAME:TOKEN or NAME:TOKEN:admin (a token holds no ':'; the line is not shown)"
+    )]
+    Shape {
+        /// The line's number, from 1.
+        line: usize,
+    },
+    /// A name that is empty, too long or has other characters.
+    #[error(
+        "line {line}: a token name is 1 to {MAX_TOKEN_NAME} letters, digits, '.', '_' or '-' (the line is not shown)"
+    )]
+    Name {
+        /// The line's number, from 1.
+        line: usize,
+    },
+    /// `NAME:` with nothing after it.
+    #[error("line {line}: the token is empty")]
+    Empty {
+        /// The line's number, from 1.
+        line: usize,
+    },
+    /// A name an earlier line has.
+    #[error("line {line}: the name '{name}' is already used by another token")]
+    NameUsed {
+        /// The line's number, from 1.
+        line: usize,
+        /// The name.
+        name: String,
+    },
+    /// A secret an earlier line has.
+    #[error("line {line}: the same token appears twice (the line is not shown)")]
+    Repeated {
+        /// The line's number, from 1.
+        line: usize,
+    },
+    /// Only blank lines and comments.
+    #[error("holds no token (blank lines and # comments are ignored)")]
+    NoToken,
 }
 
 /// Whether a coordinator on `listen` may serve without some of its tokens.
@@ -235,7 +277,7 @@ pub fn open_access(
     client_tokens: bool,
     worker_tokens: bool,
     insecure: bool,
-) -> Result<Option<String>, String> {
+) -> Result<Option<String>, InsecureListen> {
     let missing = match (client_tokens, worker_tokens) {
         (true, true) => return Ok(None),
         (false, false) => "client and worker tokens",
@@ -249,11 +291,22 @@ pub fn open_access(
             "no {missing} on the non-loopback address {listen} (--insecure): anyone who can reach it can use it"
         )))
     } else {
-        Err(format!(
-            "refusing to listen on {listen} without {missing}: give --client-tokens FILE and --worker-tokens FILE, \
-             listen on a loopback address, or pass --insecure"
-        ))
+        Err(InsecureListen { listen, missing })
     }
+}
+
+/// A coordinator refused to start: a non-loopback address, tokens
+/// missing, and no `insecure`.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error(
+    "refusing to listen on {listen} without {missing}: give --client-tokens FILE and --worker-tokens FILE, \
+     listen on a loopback address, or pass --insecure"
+)]
+pub struct InsecureListen {
+    /// The address it was to listen on.
+    pub listen: SocketAddr,
+    /// Which tokens are missing ("client tokens", "worker tokens", or both).
+    pub missing: &'static str,
 }
 
 #[cfg(test)]
@@ -310,7 +363,7 @@ mod tests {
         assert_eq!(t[2], Token { admin: true, ..Token::new("root", "r00t") });
         assert!(!format!("{t:?}").contains("s3cret"), "Debug never shows a secret");
         for bad in ["a:b:c", "a:b:admin:x", ":secret", "bad name!:x", "a:", "a:x\na:y", "a:x\nb:x"] {
-            let e = parse_token_file(bad).unwrap_err();
+            let e = parse_token_file(bad).unwrap_err().to_string();
             assert!(e.starts_with("line "), "{bad}: {e}");
             assert!(!e.contains(":x") && !e.contains(":b"), "{bad}: the secret is not echoed: {e}");
         }
@@ -321,9 +374,10 @@ mod tests {
         let names: Vec<String> =
             parse_token_file("# clients\n\n  alpha \nbeta\n#gamma\n").unwrap().into_iter().map(|t| t.secret).collect();
         assert_eq!(names, vec!["alpha", "beta"]);
-        assert!(parse_token_file("").unwrap_err().contains("no token"));
-        assert!(parse_token_file("# only a comment\n\n").unwrap_err().contains("no token"));
-        let e = parse_token_file("ok\nnot ok\n").unwrap_err();
+        assert_eq!(parse_token_file(""), Err(TokenFileError::NoToken));
+        assert!(parse_token_file("# only a comment\n\n").unwrap_err().to_string().contains("no token"));
+        assert_eq!(parse_token_file("ok\nnot ok\n"), Err(TokenFileError::NotPrintable { line: 2 }));
+        let e = parse_token_file("ok\nnot ok\n").unwrap_err().to_string();
         assert!(e.starts_with("line 2: "), "{e}");
         assert!(!e.contains("not ok"), "the secret-ish line is not echoed: {e}");
     }
@@ -337,8 +391,10 @@ mod tests {
         assert!(open_access(lo, false, false, false).unwrap().unwrap().contains("client and worker tokens"));
         assert!(open_access(lo6, true, false, false).unwrap().unwrap().contains("worker tokens"));
         let e = open_access(any, true, false, false).unwrap_err();
+        assert_eq!(e, InsecureListen { listen: any, missing: "worker tokens" });
+        let e = e.to_string();
         assert!(e.contains("--insecure") && e.contains("worker tokens"), "{e}");
-        assert!(open_access(any, false, true, false).unwrap_err().contains("client tokens"));
+        assert!(open_access(any, false, true, false).unwrap_err().to_string().contains("client tokens"));
         assert!(open_access(any, false, false, true).unwrap().unwrap().contains("--insecure"));
     }
 }

@@ -1,19 +1,21 @@
 //! A blocking client of the `Jobs` API, for the command line and for tests:
-//! one small tokio runtime inside, nothing async outside.
+//! one small tokio runtime inside, nothing async outside. It speaks the
+//! cluster's own types ([`crate::job`]): replies are converted and checked
+//! at this edge, and a failure is a [`ClientError`].
 
 use std::time::Duration;
 
 use tonic::service::interceptor::InterceptedService;
 use tonic::transport::Channel;
-use tonic::Status;
-use trivolve_proto::v1;
+use tonic::{Code, Status};
 use trivolve_proto::v1::jobs_client::JobsClient;
+use trivolve_proto::{v1, FieldError};
 
 use crate::auth::AddToken;
 use crate::config::Limits;
-use crate::job::JobState;
+use crate::job::{JobEvent, JobPage, JobResult, JobState, JobView, NewJob, WorkerView};
 use crate::tls::Dial;
-use crate::ClusterError;
+use crate::{wire, ClusterError};
 
 /// A connection to a coordinator's `Jobs` service.
 pub struct Client {
@@ -44,15 +46,26 @@ impl Client {
         Ok(Client { runtime, inner })
     }
 
-    pub fn submit(&mut self, req: v1::SubmitJobRequest) -> Result<v1::SubmitJobResponse, Status> {
-        let inner = &mut self.inner;
-        self.runtime.block_on(async { inner.submit_job(req).await.map(|r| r.into_inner()) })
+    /// Submits `job`; returns its id once the coordinator has stored it.
+    pub fn submit(&mut self, job: &NewJob<'_>) -> Result<String, ClientError> {
+        self.submit_request(wire::new_job_to_wire(job))
     }
 
-    pub fn job(&mut self, job_id: &str) -> Result<v1::Job, Status> {
+    /// Submits a request already in its wire form, as a client in another
+    /// language builds it (the coordinator's checks of what arrives are
+    /// tested through this); returns the job's id.
+    pub fn submit_request(&mut self, req: v1::SubmitJobRequest) -> Result<String, ClientError> {
+        let inner = &mut self.inner;
+        let reply = self.runtime.block_on(async { inner.submit_job(req).await.map(|r| r.into_inner()) })?;
+        Ok(reply.job_id)
+    }
+
+    /// The job's state and progress, with its spec.
+    pub fn job(&mut self, job_id: &str) -> Result<JobView, ClientError> {
         let inner = &mut self.inner;
         let req = v1::GetJobRequest { job_id: job_id.to_string() };
-        self.runtime.block_on(async { inner.get_job(req).await.map(|r| r.into_inner()) })
+        let reply = self.runtime.block_on(async { inner.get_job(req).await.map(|r| r.into_inner()) })?;
+        Ok(wire::job_from_wire(reply)?)
     }
 
     /// Calls `on_event` for every event of the job after `after_sequence`
@@ -62,8 +75,8 @@ impl Client {
         &mut self,
         job_id: &str,
         after_sequence: u64,
-        on_event: impl FnMut(&v1::JobEvent) -> bool,
-    ) -> Result<Option<v1::JobEvent>, Status> {
+        on_event: impl FnMut(&JobEvent) -> bool,
+    ) -> Result<Option<JobEvent>, ClientError> {
         self.watch_with(job_id, after_sequence, false, on_event)
     }
 
@@ -74,14 +87,15 @@ impl Client {
         job_id: &str,
         after_sequence: u64,
         include_cluster_events: bool,
-        mut on_event: impl FnMut(&v1::JobEvent) -> bool,
-    ) -> Result<Option<v1::JobEvent>, Status> {
+        mut on_event: impl FnMut(&JobEvent) -> bool,
+    ) -> Result<Option<JobEvent>, ClientError> {
         let inner = &mut self.inner;
         let req = v1::WatchJobRequest { job_id: job_id.to_string(), after_sequence, include_cluster_events };
         self.runtime.block_on(async {
             let mut stream = inner.watch_job(req).await?.into_inner();
             let mut last = None;
             while let Some(ev) = stream.message().await? {
+                let ev = wire::event_from_wire(ev)?;
                 let go_on = on_event(&ev);
                 last = Some(ev);
                 if !go_on {
@@ -93,56 +107,138 @@ impl Client {
     }
 
     /// Watches until the job ends; returns its final state.
-    pub fn wait(&mut self, job_id: &str) -> Result<v1::Job, Status> {
+    pub fn wait(&mut self, job_id: &str) -> Result<JobView, ClientError> {
         self.watch(job_id, 0, |_| true)?;
         self.job(job_id)
     }
 
-    pub fn result(&mut self, job_id: &str) -> Result<v1::JobResult, Status> {
+    /// The job's best triangulation (final once it has succeeded, the best so far before).
+    pub fn result(&mut self, job_id: &str) -> Result<JobResult, ClientError> {
         self.result_with(job_id, false)
     }
 
     /// The result, with every island's per-generation statistics when `include_stats`.
-    pub fn result_with(&mut self, job_id: &str, include_stats: bool) -> Result<v1::JobResult, Status> {
+    pub fn result_with(&mut self, job_id: &str, include_stats: bool) -> Result<JobResult, ClientError> {
         let inner = &mut self.inner;
         let req = v1::GetResultRequest { job_id: job_id.to_string(), include_stats };
-        self.runtime.block_on(async { inner.get_result(req).await.map(|r| r.into_inner()) })
+        let reply = self.runtime.block_on(async { inner.get_result(req).await.map(|r| r.into_inner()) })?;
+        Ok(wire::result_from_wire(reply)?)
     }
 
-    pub fn cancel(&mut self, job_id: &str) -> Result<v1::Job, Status> {
+    /// Stops a queued or running job (a finished one is left as it is); returns its state after.
+    pub fn cancel(&mut self, job_id: &str) -> Result<JobView, ClientError> {
         let inner = &mut self.inner;
         let req = v1::CancelJobRequest { job_id: job_id.to_string() };
-        self.runtime.block_on(async { inner.cancel_job(req).await.map(|r| r.into_inner()) })
+        let reply = self.runtime.block_on(async { inner.cancel_job(req).await.map(|r| r.into_inner()) })?;
+        Ok(wire::job_from_wire(reply)?)
     }
 
-    /// Removes a finished job and all its data (a queued or running one: FAILED_PRECONDITION).
-    pub fn delete(&mut self, job_id: &str) -> Result<v1::DeleteJobResponse, Status> {
+    /// Removes a finished job and all its data (a queued or running one:
+    /// FAILED_PRECONDITION); returns its id.
+    pub fn delete(&mut self, job_id: &str) -> Result<String, ClientError> {
         let inner = &mut self.inner;
         let req = v1::DeleteJobRequest { job_id: job_id.to_string() };
-        self.runtime.block_on(async { inner.delete_job(req).await.map(|r| r.into_inner()) })
+        let reply = self.runtime.block_on(async { inner.delete_job(req).await.map(|r| r.into_inner()) })?;
+        Ok(reply.job_id)
     }
 
     /// One page of jobs, newest first.
-    pub fn list(
-        &mut self,
-        page_size: u32,
-        page_token: &str,
-        state: Option<JobState>,
-    ) -> Result<v1::ListJobsResponse, Status> {
+    pub fn list(&mut self, page_size: u32, page_token: &str, state: Option<JobState>) -> Result<JobPage, ClientError> {
         let inner = &mut self.inner;
         let req = v1::ListJobsRequest {
             page_size,
             page_token: page_token.to_string(),
             state: state.map_or(0, |s| v1::JobState::from(s) as i32),
         };
-        self.runtime.block_on(async { inner.list_jobs(req).await.map(|r| r.into_inner()) })
+        let reply = self.runtime.block_on(async { inner.list_jobs(req).await.map(|r| r.into_inner()) })?;
+        Ok(wire::page_from_wire(reply)?)
     }
 
     /// The workers attached now, sorted by name, naming only the islands of
     /// jobs this client may see.
-    pub fn workers(&mut self) -> Result<v1::ListWorkersResponse, Status> {
+    pub fn workers(&mut self) -> Result<Vec<WorkerView>, ClientError> {
         let inner = &mut self.inner;
-        self.runtime.block_on(async { inner.list_workers(v1::ListWorkersRequest {}).await.map(|r| r.into_inner()) })
+        let reply = self
+            .runtime
+            .block_on(async { inner.list_workers(v1::ListWorkersRequest {}).await.map(|r| r.into_inner()) })?;
+        Ok(reply.workers.into_iter().map(wire::worker_from_wire).collect())
+    }
+}
+
+/// Why a [`Client`] call failed.
+#[derive(Debug, thiserror::Error)]
+pub enum ClientError {
+    /// No answer came: the connection could not be made or broke (its
+    /// cause is the source).
+    #[error("the connection to the coordinator failed")]
+    Transport(#[source] TransportError),
+    /// The coordinator answered with an error.
+    #[error("{}", if message.is_empty() { format!("{code:?}") } else { message.clone() })]
+    Status {
+        /// The gRPC status code (NOT_FOUND, INVALID_ARGUMENT, ...).
+        code: Code,
+        /// The coordinator's message (it names the field of a refused request).
+        message: String,
+    },
+    /// The coordinator answered something this client cannot use (a newer
+    /// coordinator's state, a mesh that is no triangulation of its points).
+    #[error("the coordinator sent an unusable {field}: {reason}")]
+    BadReply {
+        /// The field's path in the reply (`job.state`, `result.mesh.triangles`).
+        field: String,
+        /// What is wrong with it.
+        reason: String,
+    },
+}
+
+impl ClientError {
+    /// The gRPC status code of a failed call (UNAVAILABLE and the like for
+    /// a broken connection); `None` for an unusable reply.
+    pub fn code(&self) -> Option<Code> {
+        match self {
+            ClientError::Transport(t) => Some(t.0.code()),
+            ClientError::Status { code, .. } => Some(*code),
+            ClientError::BadReply { .. } => None,
+        }
+    }
+}
+
+impl From<Status> for ClientError {
+    /// A status tonic made from a local failure (it has a source: an I/O or
+    /// HTTP/2 error) is a transport failure; any other is the coordinator's answer.
+    fn from(s: Status) -> Self {
+        if std::error::Error::source(&s).is_some() {
+            ClientError::Transport(TransportError(s))
+        } else {
+            ClientError::Status { code: s.code(), message: s.message().to_string() }
+        }
+    }
+}
+
+impl From<FieldError> for ClientError {
+    fn from(e: FieldError) -> Self {
+        ClientError::BadReply { field: e.field, reason: e.reason }
+    }
+}
+
+/// A connection failure as tonic reports it: its message, and the I/O or
+/// HTTP/2 error under it as its source.
+#[derive(Debug)]
+pub struct TransportError(Status);
+
+impl std::fmt::Display for TransportError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if self.0.message().is_empty() {
+            write!(f, "{:?}", self.0.code())
+        } else {
+            f.write_str(self.0.message())
+        }
+    }
+}
+
+impl std::error::Error for TransportError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        std::error::Error::source(&self.0)
     }
 }
 

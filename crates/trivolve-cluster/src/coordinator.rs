@@ -73,16 +73,15 @@ impl Coordinator {
     /// Opens the store in `cfg.data_dir`, resumes its unfinished jobs, and
     /// serves on `cfg.listen` (port 0: an ephemeral port, see [`Coordinator::addr`]).
     pub fn start(cfg: CoordinatorConfig) -> Result<Coordinator, ClusterError> {
-        let open = open_access(cfg.listen, !cfg.client_tokens.is_empty(), !cfg.worker_tokens.is_empty(), cfg.insecure)
-            .map_err(ClusterError::Insecure)?;
+        let open = open_access(cfg.listen, !cfg.client_tokens.is_empty(), !cfg.worker_tokens.is_empty(), cfg.insecure)?;
         if let Some(warning) = open {
             tracing::warn!("{warning}");
         }
         // A bad certificate or key is refused before anything else is done.
         let builder = match &cfg.tls {
-            Some(identity) => tonic::transport::Server::builder()
-                .tls_config(identity.server_config())
-                .map_err(|e| ClusterError::Tls(crate::client::error_chain(&e)))?,
+            Some(identity) => {
+                tonic::transport::Server::builder().tls_config(identity.server_config()).map_err(ClusterError::Tls)?
+            }
             None => tonic::transport::Server::builder(),
         };
         let scheme = if cfg.tls.is_some() { "https" } else { "http" };

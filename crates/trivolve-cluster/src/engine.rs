@@ -56,7 +56,7 @@ use tokio::sync::{broadcast, mpsc, oneshot};
 use tonic::Status;
 use trivolve_baselines::{island_members, SeedList};
 use trivolve_criteria::{evaluate_all, Evaluator};
-use trivolve_evolve::{EpochDriver, EpochOutcome, GenerationStats, Individual, RunSpec, StopReason};
+use trivolve_evolve::{EpochDriver, EpochOutcome, GenerationStats, Individual, RunSpec};
 use trivolve_geom::{delaunay, DuplicatePolicy, PointSet};
 use trivolve_proto::v1::{self, coordinator_message, drop_job, job_event, run_epoch, task_failed, worker_message};
 use trivolve_proto::{
@@ -64,8 +64,10 @@ use trivolve_proto::{
     run_and_initial_from_job_spec, stats_from_proto, stats_to_proto, stop_reason_to_proto,
 };
 
+use crate::client::error_chain;
 use crate::config::CoordinatorConfig;
 use crate::job::JobState;
+use crate::lifecycle::{self, DropWhy, End, Outstanding, Overtime, Phase};
 use crate::metrics::CoordinatorMetrics;
 use crate::placement::Placement;
 use crate::schedule::{self, Loads, Placed, Rebalance};
@@ -135,7 +137,7 @@ pub(crate) enum Command {
     /// A job's seeded members are built (`(kind, Mesh)` in order), or why not.
     Seeded {
         id: JobId,
-        members: Result<Vec<(String, v1::Mesh)>, String>,
+        members: Result<Vec<(String, v1::Mesh)>, SeedsError>,
     },
     Stop,
 }
@@ -339,15 +341,6 @@ impl Job {
     }
 }
 
-/// Whose time limit a job ran past.
-#[derive(Clone, Copy, Debug)]
-enum Overtime {
-    /// `--max-job-seconds`.
-    Coordinator,
-    /// The job's `termination.time_limit`.
-    Job,
-}
-
 pub(crate) fn now_ms() -> i64 {
     SystemTime::now().duration_since(UNIX_EPOCH).map_or(0, |d| d.as_millis() as i64)
 }
@@ -532,7 +525,7 @@ impl Engine {
                     Ok(members) => self.launch(job, members)?,
                     Err(reason) => {
                         let seq = self.store.last_event(id)? + 1;
-                        self.fail_unloaded(id, seq, &format!("initial members: {reason}"))?;
+                        self.fail_unloaded(id, seq, &format!("initial members: {}", error_chain(&reason)))?;
                     }
                 }
                 self.admit()?;
@@ -589,7 +582,7 @@ impl Engine {
         };
         let mut first = None;
         let id = self.store.insert_job(&new, now_ms(), |id| {
-            let ev = state_event(id, 1, JobState::Queued, None, "");
+            let ev = state_event(id, 1, JobState::Queued, 0, "");
             let bytes = ev.encode_to_vec();
             first = Some(ev);
             bytes
@@ -624,7 +617,7 @@ impl Engine {
             Ok(job) => job,
             Err(reason) => {
                 let seq = self.store.last_event(id)? + 1;
-                return self.fail_unloaded(id, seq, &reason);
+                return self.fail_unloaded(id, seq, &error_chain(&reason));
             }
         };
         if !job.initial.needs_building() {
@@ -659,7 +652,7 @@ impl Engine {
             job.inputs.iter().enumerate().map(|(i, inp)| (i as u32, 0, inp.encode_to_vec())).collect();
         let seq = job.next_seq;
         job.next_seq += 1;
-        let ev = state_event(id, seq, JobState::Running, None, "");
+        let ev = state_event(id, seq, JobState::Running, 0, "");
         if let Err(e) = self.store.start_job(id, now_ms(), &stored, &inputs, (seq, ev.encode_to_vec())) {
             if !e.caused_by_input() {
                 return Err(e);
@@ -675,12 +668,11 @@ impl Engine {
     }
 
     /// Rebuilds a job from its row, before its first epoch.
-    fn load_job(&self, row: &crate::store::JobRow) -> Result<Job, String> {
-        let wire_spec = v1::JobSpec::decode(row.spec.as_slice()).map_err(|e| format!("stored spec: {e}"))?;
-        let (spec, initial) = run_and_initial_from_job_spec(&wire_spec).map_err(|e| format!("stored spec: {e}"))?;
-        let points = self.store.points(row.id).map_err(|e| e.to_string())?;
-        let points =
-            PointSet::with_policy(points, DuplicatePolicy::Refuse).map_err(|e| format!("stored points: {e}"))?.points;
+    fn load_job(&self, row: &crate::store::JobRow) -> Result<Job, LoadError> {
+        let wire_spec = v1::JobSpec::decode(row.spec.as_slice()).map_err(LoadError::SpecBytes)?;
+        let (spec, initial) = run_and_initial_from_job_spec(&wire_spec).map_err(LoadError::Spec)?;
+        let points = self.store.points(row.id).map_err(LoadError::Store)?;
+        let points = PointSet::with_policy(points, DuplicatePolicy::Refuse).map_err(LoadError::Points)?.points;
         let driver = EpochDriver::new(spec.archipelago.clone(), spec.termination.clone(), spec.seed);
         let k = spec.archipelago.islands;
         Ok(Job {
@@ -700,7 +692,7 @@ impl Engine {
             bests: (0..k).map(|_| None).collect(),
             run_before: Duration::from_millis(row.run_ms),
             resumed: Instant::now(),
-            next_seq: self.store.last_event(row.id).map_err(|e| e.to_string())? + 1,
+            next_seq: self.store.last_event(row.id).map_err(LoadError::Store)? + 1,
         })
     }
 
@@ -719,7 +711,7 @@ impl Engine {
                     }
                     Err(reason) => {
                         let seq = self.store.last_event(row.id)? + 1;
-                        self.fail_unloaded(row.id, seq, &format!("cannot resume: {reason}"))?;
+                        self.fail_unloaded(row.id, seq, &format!("cannot resume: {}", error_chain(&reason)))?;
                     }
                 },
             }
@@ -727,7 +719,7 @@ impl Engine {
         Ok(())
     }
 
-    fn resume_running(&self, row: &crate::store::JobRow) -> Result<Result<Job, String>, StoreError> {
+    fn resume_running(&self, row: &crate::store::JobRow) -> Result<Result<Job, LoadError>, StoreError> {
         let mut job = match self.load_job(row) {
             Ok(j) => j,
             Err(e) => return Ok(Err(e)),
@@ -735,18 +727,18 @@ impl Engine {
         match self.store.driver(row.id, &job.spec) {
             Ok(Some(driver)) => job.driver = driver,
             Ok(None) => {}
-            Err(StoreError::Envelope(e)) => return Ok(Err(e.to_string())),
+            Err(e @ StoreError::Envelope(_)) => return Ok(Err(LoadError::Store(e))),
             Err(e) => return Err(e),
         }
         let e = job.epoch();
         for (k, (kind, bytes)) in self.store.seeds(row.id)?.into_iter().enumerate() {
             // Checked as when they were built: a damaged row fails the job, not a worker.
-            match v1::Mesh::decode(bytes.as_slice())
-                .map_err(|e| e.to_string())
-                .and_then(|m| mesh_from_proto(&job.points, &m).map(|_| m).map_err(|e| e.to_string()))
-            {
+            let member = v1::Mesh::decode(bytes.as_slice())
+                .map_err(StoredMeshError::Decode)
+                .and_then(|m| mesh_from_proto(&job.points, &m).map(|_| m).map_err(StoredMeshError::Invalid));
+            match member {
                 Ok(m) => job.seeds.push(m),
-                Err(err) => return Ok(Err(format!("stored initial member {k} ({kind}): {err}"))),
+                Err(source) => return Ok(Err(LoadError::Seed { index: k, kind, source })),
             }
         }
         for (island, epoch) in self.store.checkpoint_epochs(row.id)? {
@@ -757,25 +749,25 @@ impl Engine {
                     slot.checkpoint_epoch = epoch;
                     slot.checkpoint = Some(Arc::new(cp));
                 }
-                Err(err) => return Ok(Err(format!("stored checkpoint of island {island}: {err}"))),
+                Err(source) => return Ok(Err(LoadError::Checkpoint { island, source })),
             }
         }
         for b in self.store.bests(row.id)? {
             let Some(slot) = job.bests.get_mut(b.island as usize) else { continue };
             match decode_best(&job.points, &b.member) {
                 Ok(best) => *slot = Some(best),
-                Err(reason) => return Ok(Err(format!("stored best of island {}: {reason}", b.island))),
+                Err(source) => return Ok(Err(LoadError::Best { island: b.island, source })),
             }
         }
         let mut inputs = Vec::with_capacity(job.islands.len());
         for i in 0..job.islands.len() as u32 {
             let bytes = match self.store.inputs(row.id, i, e, e) {
                 Ok(mut v) => v.pop().unwrap_or_default(),
-                Err(err) => return Ok(Err(err.to_string())),
+                Err(err) => return Ok(Err(LoadError::Store(err))),
             };
             match v1::EpochInput::decode(bytes.as_slice()) {
                 Ok(inp) => inputs.push(inp),
-                Err(err) => return Ok(Err(format!("stored input of island {i}: {err}"))),
+                Err(source) => return Ok(Err(LoadError::Input { island: i, source })),
             }
         }
         job.inputs = inputs;
@@ -783,60 +775,89 @@ impl Engine {
     }
 
     fn cancel(&mut self, id: JobId) -> Result<Result<(), CancelError>, StoreError> {
-        if self.building.remove(&id).is_some() {
+        let phase = if self.building.remove(&id).is_some() {
             // Its members' thread finishes alone; what it sends is ignored.
-            let seq = self.store.last_event(id)? + 1;
-            self.end_unloaded(id, seq, JobState::Cancelled, "")?;
-            self.admit()?;
-            return Ok(Ok(()));
-        }
-        if let Some(pos) = self.queue.iter().position(|&q| q == id) {
+            Phase::Building
+        } else if let Some(pos) = self.queue.iter().position(|&q| q == id) {
             self.queue.remove(pos);
-            let seq = self.store.last_event(id)? + 1;
-            self.end_unloaded(id, seq, JobState::Cancelled, "")?;
-            return Ok(Ok(()));
-        }
-        if self.jobs.contains_key(&id) {
-            self.end_running(id, JobState::Cancelled, "")?;
-            return Ok(Ok(()));
-        }
-        Ok(match self.store.job(id)? {
-            Some(_) => Ok(()), // already finished: nothing to do
-            None => Err(CancelError::NotFound),
-        })
-    }
-
-    fn fail_unloaded(&mut self, id: JobId, seq: u64, reason: &str) -> Result<(), StoreError> {
-        tracing::warn!(job = %format_job_id(id), reason, "job failed");
-        self.end_unloaded(id, seq, JobState::Failed, reason)
-    }
-
-    /// Ends a job that is not in memory (queued, or unloadable).
-    fn end_unloaded(&mut self, id: JobId, seq: u64, state: JobState, error: &str) -> Result<(), StoreError> {
-        let ev = state_event(id, seq, state, None, error);
-        let f = Finish { state, stop_reason: 0, error: error.to_string(), result: None };
-        self.store.finish_job(id, &f, now_ms(), (seq, ev.encode_to_vec()))?;
-        self.publish(id, seq, ev, true);
-        Ok(())
-    }
-
-    /// Ends a running job (cancelled or failed): stored, then its islands dropped.
-    fn end_running(&mut self, id: JobId, state: JobState, error: &str) -> Result<(), StoreError> {
-        let Some(job) = self.jobs.get_mut(&id) else { return Ok(()) };
-        if state == JobState::Failed {
-            tracing::warn!(job = %job.wire_id, reason = error, "job failed");
+            Phase::Queued
+        } else if self.jobs.contains_key(&id) {
+            Phase::Running
+        } else if self.store.job(id)?.is_some() {
+            Phase::Ended
         } else {
-            tracing::info!(job = %job.wire_id, ?state, "job ended");
+            Phase::Unknown
+        };
+        match lifecycle::on_cancel(phase) {
+            Ok(Some(end)) => self.apply_end(id, end)?,
+            Ok(None) => {}
+            Err(lifecycle::NotFound) => return Ok(Err(CancelError::NotFound)),
         }
-        let seq = job.next_seq;
-        job.next_seq += 1;
-        let ev = state_event(id, seq, state, None, error);
-        let f = Finish { state, stop_reason: 0, error: error.to_string(), result: None };
+        Ok(Ok(()))
+    }
+
+    /// Fails a job that is not in memory (queued, or unloadable); its event is number `seq`.
+    fn fail_unloaded(&mut self, id: JobId, seq: u64, reason: &str) -> Result<(), StoreError> {
+        self.commit_end(id, seq, lifecycle::on_failure(Phase::Queued, reason))
+    }
+
+    /// Fails a running job: stored, then its islands dropped.
+    fn fail_running(&mut self, id: JobId, reason: &str) -> Result<(), StoreError> {
+        if !self.jobs.contains_key(&id) {
+            return Ok(());
+        }
+        self.apply_end(id, lifecycle::on_failure(Phase::Running, reason))
+    }
+
+    /// Applies a job's [`End`] (see [`crate::lifecycle`]), its state event
+    /// the job's next.
+    fn apply_end(&mut self, id: JobId, end: End) -> Result<(), StoreError> {
+        let seq = match self.jobs.get_mut(&id) {
+            Some(job) => {
+                let seq = job.next_seq;
+                job.next_seq += 1;
+                seq
+            }
+            None => self.store.last_event(id)? + 1,
+        };
+        self.commit_end(id, seq, end)
+    }
+
+    /// Commits the end with its state event (number `seq`) and the best so
+    /// far as the result if asked; publishes the event; then drops the job
+    /// from its workers and admits queued jobs, as `end` says.
+    fn commit_end(&mut self, id: JobId, seq: u64, end: End) -> Result<(), StoreError> {
+        let wire_id = format_job_id(id);
+        if end.state == JobState::Failed {
+            tracing::warn!(job = %wire_id, reason = end.error, "job failed");
+        } else {
+            tracing::info!(job = %wire_id, state = ?end.state, stop = ?end.stop, "job ended");
+        }
+        let result = match self.jobs.get(&id).and_then(Job::best) {
+            Some((island, best)) if end.with_result => {
+                Some(StoredBest { island, cost: best.individual.cost, member: best.member.encode_to_vec() })
+            }
+            _ => None,
+        };
+        let stop_reason = crate::wire::stop_to_wire(end.stop);
+        let ev = state_event(id, seq, end.state, stop_reason, &end.error);
+        let f = Finish { state: end.state, stop_reason, error: end.error, result };
         self.store.finish_job(id, &f, now_ms(), (seq, ev.encode_to_vec()))?;
         self.publish(id, seq, ev, true);
-        let why = if state == JobState::Cancelled { drop_job::Reason::Cancelled } else { drop_job::Reason::Failed };
-        self.forget(id, why);
-        self.admit()
+        if let Some(why) = end.drop {
+            self.forget(
+                id,
+                match why {
+                    DropWhy::Cancelled => drop_job::Reason::Cancelled,
+                    DropWhy::Failed => drop_job::Reason::Failed,
+                    DropWhy::TimeLimit => drop_job::Reason::TimeLimit,
+                },
+            );
+        }
+        if end.admit {
+            self.admit()?;
+        }
+        Ok(())
     }
 
     /// Removes a finished job from memory and from every worker (which stops
@@ -1045,7 +1066,7 @@ impl Engine {
             self.record_cluster_event(id, event)?;
         }
         for (id, reason) in failed {
-            self.end_running(id, JobState::Failed, &reason)?;
+            self.fail_running(id, &reason)?;
         }
         self.assign_all();
         self.dispatch_all()
@@ -1061,101 +1082,41 @@ impl Engine {
                 tracing::info!(rows = removed, "finished jobs' statistics and events pruned (--retain-finished)");
             }
         }
-        let silent: Vec<WorkerId> = self
-            .workers
-            .iter()
-            .filter(|(_, w)| now.duration_since(w.last_seen) > self.cfg.heartbeat_timeout)
-            .map(|(&k, _)| k)
-            .collect();
-        for w in silent {
+        let quiet = self.workers.iter().map(|(&k, w)| (k, now.duration_since(w.last_seen)));
+        for w in lifecycle::silent_workers(quiet, self.cfg.heartbeat_timeout) {
             self.lose_worker(w, "its heartbeats stopped")?;
         }
-        // A task is late after the epoch deadline times the epochs it runs
-        // (replays included) times the turns it may wait for one of its
-        // worker's threads (islands beyond `threads` queue on the worker).
-        let mut outstanding: BTreeMap<WorkerId, u32> = BTreeMap::new();
-        for job in self.jobs.values() {
-            for s in &job.islands {
-                if let (Some(w), Some(_)) = (s.worker, s.task) {
-                    *outstanding.entry(w).or_default() += 1;
-                }
-            }
-        }
-        let mut late = BTreeSet::new();
-        for job in self.jobs.values() {
-            for s in &job.islands {
-                if let (Some(w), Some(t)) = (s.worker, s.task) {
-                    let threads = self.workers.get(&w).map_or(1, |wk| wk.threads.max(1));
-                    let turns = outstanding.get(&w).copied().unwrap_or(1).div_ceil(threads).max(1);
-                    if now.duration_since(t.sent) > self.cfg.epoch_deadline * t.epochs * turns {
-                        late.insert(w);
-                    }
-                }
-            }
-        }
-        // A job past its own time limit or the coordinator's wall-time limit
-        // stops now, even in the middle of an epoch (the job's time limit is
-        // otherwise only read at epoch boundaries).
+        let tasks: Vec<Outstanding<WorkerId>> = self
+            .jobs
+            .values()
+            .flat_map(|job| &job.islands)
+            .filter_map(|s| {
+                let (worker, t) = (s.worker?, s.task?);
+                Some(Outstanding { worker, age: now.duration_since(t.sent), epochs: t.epochs })
+            })
+            .collect();
+        let threads: BTreeMap<WorkerId, u32> = self.workers.iter().map(|(&k, w)| (k, w.threads)).collect();
+        let late = lifecycle::late_workers(&tasks, &threads, self.cfg.epoch_deadline);
         let overtime: Vec<(JobId, Overtime)> = self
             .jobs
             .values()
             .filter_map(|job| {
-                let elapsed = job.elapsed();
-                if self.cfg.limits.max_job_time.is_some_and(|limit| elapsed > limit) {
-                    Some((job.id, Overtime::Coordinator))
-                } else if job.spec.termination.time_limit.is_some_and(|limit| elapsed > limit) {
-                    Some((job.id, Overtime::Job))
-                } else {
-                    None
-                }
+                let limits = (self.cfg.limits.max_job_time, job.spec.termination.time_limit);
+                lifecycle::overtime(job.elapsed(), limits.0, limits.1).map(|o| (job.id, o))
             })
             .collect();
         for w in late {
             self.lose_worker(w, "an epoch overran its deadline")?;
         }
         for (id, which) in overtime {
-            self.end_overtime(id, which)?;
+            // Still running (losing a worker above may not end a job, but stay safe).
+            if let Some(job) = self.jobs.get(&id) {
+                tracing::info!(job = %job.wire_id, ?which, "job stopped at its time limit");
+                let end = lifecycle::on_overtime(which, job.best().is_some());
+                self.apply_end(id, end)?;
+            }
         }
         Ok(())
-    }
-
-    /// Ends a job that ran past a time limit, its epoch in flight stopped on
-    /// the workers: SUCCEEDED with the best member of the epochs finished so
-    /// far and the reason `WALL_TIME_LIMIT` (the coordinator's) or
-    /// `TIME_LIMIT` (the job's), or FAILED when no epoch finished (there is
-    /// no result).
-    fn end_overtime(&mut self, id: JobId, which: Overtime) -> Result<(), StoreError> {
-        let Some(job) = self.jobs.get_mut(&id) else { return Ok(()) };
-        let (limit, stop) = match which {
-            Overtime::Coordinator => (self.cfg.limits.max_job_time.unwrap_or_default(), v1::StopReason::WallTimeLimit),
-            Overtime::Job => (job.spec.termination.time_limit.unwrap_or_default(), v1::StopReason::TimeLimit),
-        };
-        let Some((island, best)) = job.best() else {
-            let reason = match which {
-                Overtime::Coordinator => format!(
-                    "no epoch finished within the coordinator's wall-time limit of {} s (--max-job-seconds)",
-                    limit.as_secs_f64()
-                ),
-                Overtime::Job => {
-                    format!("no epoch finished within the job's time limit of {} s", limit.as_secs_f64())
-                }
-            };
-            return self.end_running(id, JobState::Failed, &reason);
-        };
-        let result = StoredBest { island, cost: best.individual.cost, member: best.member.encode_to_vec() };
-        tracing::info!(job = %job.wire_id, cost = result.cost, ?limit, ?stop, "job stopped at its time limit");
-        let seq = job.next_seq;
-        job.next_seq += 1;
-        let reason = stop as i32;
-        let mut ev = state_event(id, seq, JobState::Succeeded, None, "");
-        if let Some(job_event::Event::State(s)) = &mut ev.event {
-            s.stop_reason = reason;
-        }
-        let f = Finish { state: JobState::Succeeded, stop_reason: reason, error: String::new(), result: Some(result) };
-        self.store.finish_job(id, &f, now_ms(), (seq, ev.encode_to_vec()))?;
-        self.publish(id, seq, ev, true);
-        self.forget(id, drop_job::Reason::TimeLimit);
-        self.admit()
     }
 
     // ---- epochs ----
@@ -1232,7 +1193,7 @@ impl Engine {
                 });
                 if too_many {
                     let reason = format!("island {i}: worker refused the epoch repeatedly: {}", f.reason);
-                    return self.end_running(id, JobState::Failed, &reason);
+                    return self.fail_running(id, &reason);
                 }
                 self.dispatch(id)
             }
@@ -1253,7 +1214,7 @@ impl Engine {
         let name = self.workers.get(&w).map(|wk| wk.name.clone()).unwrap_or_default();
         let Some(job) = self.jobs.get_mut(&id) else { return Ok(()) };
         if let Err(why) = own_check(job, i) {
-            return self.end_running(id, JobState::Failed, &format!("island {i}: {why}"));
+            return self.fail_running(id, &format!("island {i}: {why}"));
         }
         let e = job.epoch();
         let slot = &mut job.islands[i];
@@ -1267,12 +1228,12 @@ impl Engine {
                 crate::text::printable(other, 128),
                 crate::text::printable(&name, 128)
             );
-            return self.end_running(id, JobState::Failed, &why);
+            return self.fail_running(id, &why);
         }
         slot.refused.push((name, reason.clone()));
         if slot.attempts > self.cfg.max_attempts {
             let why = format!("island {i}: epoch {e} refused {} times: {reason}", slot.attempts);
-            return self.end_running(id, JobState::Failed, &why);
+            return self.fail_running(id, &why);
         }
         let refusers: Vec<String> = slot.refused.iter().map(|(n, _)| n.clone()).collect();
         let workers = &self.workers;
@@ -1455,7 +1416,7 @@ impl Engine {
                 };
                 let fseq = job.next_seq;
                 job.next_seq += 1;
-                let fin = state_event(id, fseq, JobState::Succeeded, Some(reason), "");
+                let fin = state_event(id, fseq, JobState::Succeeded, stop_reason_to_proto(reason) as i32, "");
                 commit.events.push((fseq, fin.encode_to_vec()));
                 commit.finish = Some(Finish {
                     state: JobState::Succeeded,
@@ -1490,7 +1451,7 @@ impl Engine {
         if let Some(job) = self.jobs.get_mut(&id) {
             job.next_seq = seq; // the events of the rolled-back commit were never stored
         }
-        self.end_running(id, JobState::Failed, &format!("cannot store the epoch: {err}"))
+        self.fail_running(id, &format!("cannot store the epoch: {err}"))
     }
 
     /// At an epoch boundary: moves islands of `id` from crowded workers to
@@ -1564,14 +1525,14 @@ impl Engine {
     }
 }
 
-fn state_event(id: JobId, seq: u64, state: JobState, stop: Option<StopReason>, error: &str) -> v1::JobEvent {
+fn state_event(id: JobId, seq: u64, state: JobState, stop_reason: i32, error: &str) -> v1::JobEvent {
     v1::JobEvent {
         job_id: format_job_id(id),
         sequence: seq,
         unix_ms: now_ms(),
         event: Some(job_event::Event::State(v1::StateChange {
             state: v1::JobState::from(state) as i32,
-            stop_reason: stop.map_or(0, |r| stop_reason_to_proto(r) as i32),
+            stop_reason,
             error: error.to_string(),
         })),
     }
@@ -1600,19 +1561,83 @@ pub(crate) fn event_is_terminal(ev: &v1::JobEvent) -> bool {
 }
 
 /// Builds a job's seeded members off the engine thread (see the module
-/// docs): `(kind, Mesh)` in list order, or one line saying why not, a panic
-/// included. `before` runs first, inside the panic guard (the test hook of
+/// docs): `(kind, Mesh)` in list order, or why not, a panic included.
+/// `before` runs first, inside the panic guard (the test hook of
 /// [`CoordinatorConfig::seeds_hook`]).
-fn build_seeds(points: &PointSet, list: &SeedList, before: impl FnOnce()) -> Result<Vec<(String, v1::Mesh)>, String> {
+fn build_seeds(
+    points: &PointSet,
+    list: &SeedList,
+    before: impl FnOnce(),
+) -> Result<Vec<(String, v1::Mesh)>, SeedsError> {
     let built = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
         before();
         island_members(points, list)
     }));
     match built {
         Ok(Ok(members)) => Ok(members.iter().map(|(kind, t)| (kind.to_string(), mesh_to_proto(t))).collect()),
-        Ok(Err(e)) => Err(e.to_string()),
-        Err(panic) => Err(format!("building them panicked: {}", crate::worker::panic_message(panic.as_ref()))),
+        Ok(Err(e)) => Err(SeedsError::Build(e)),
+        Err(panic) => Err(SeedsError::Panicked(crate::worker::panic_message(panic.as_ref()))),
     }
+}
+
+/// Why a job's seeded members were not built (the job fails with it).
+#[derive(Debug, thiserror::Error)]
+pub(crate) enum SeedsError {
+    /// The greedy triangulation or the MWT could not be built.
+    #[error(transparent)]
+    Build(trivolve_baselines::BaselineError),
+    /// Building them panicked (the panic's message).
+    #[error("building them panicked: {0}")]
+    Panicked(String),
+}
+
+/// Why a stored job cannot be loaded (the job fails with it): the part of
+/// its stored data that is unusable, the cause as the source.
+#[derive(Debug, thiserror::Error)]
+pub(crate) enum LoadError {
+    #[error("stored spec")]
+    SpecBytes(#[source] prost::DecodeError),
+    #[error("stored spec")]
+    Spec(#[source] trivolve_proto::FieldError),
+    #[error("stored points")]
+    Points(#[source] trivolve_geom::PointSetError),
+    #[error("stored initial member {index} ({kind})")]
+    Seed {
+        index: usize,
+        kind: String,
+        #[source]
+        source: StoredMeshError,
+    },
+    #[error("stored checkpoint of island {island}")]
+    Checkpoint {
+        island: u32,
+        #[source]
+        source: prost::DecodeError,
+    },
+    #[error("stored best of island {island}")]
+    Best {
+        island: u32,
+        #[source]
+        source: Unsound,
+    },
+    #[error("stored input of island {island}")]
+    Input {
+        island: u32,
+        #[source]
+        source: prost::DecodeError,
+    },
+    /// Reading the job's rows failed, or its stored driver is unusable.
+    #[error(transparent)]
+    Store(StoreError),
+}
+
+/// Why a stored mesh is unusable.
+#[derive(Debug, thiserror::Error)]
+pub(crate) enum StoredMeshError {
+    #[error(transparent)]
+    Decode(prost::DecodeError),
+    #[error(transparent)]
+    Invalid(trivolve_proto::FieldError),
 }
 
 /// What is wrong with a value a worker sent (or the store holds): the path

@@ -8,6 +8,10 @@
 
 use std::fmt;
 
+use trivolve_baselines::SeedList;
+use trivolve_evolve::{GenerationStats, RunSpec, StopReason};
+use trivolve_geom::{Point, Triangulation};
+
 /// Where a job is in its life: queued, running, then one of three ends.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum JobState {
@@ -67,6 +71,263 @@ impl fmt::Display for JobState {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(self.name())
     }
+}
+
+/// Why a job stopped: one of a local run's reasons (its termination rule,
+/// its own time limit, an interruption), or the coordinator's wall-time limit.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Stop {
+    /// What stops `trivolve optimize` too.
+    Run(StopReason),
+    /// The coordinator's limit on a job's wall time (`--max-job-seconds`).
+    WallTimeLimit,
+}
+
+impl Stop {
+    /// Its one spelling, as `trivolve optimize`'s summary and REPORT.json
+    /// write it ([`StopReason::name`]), `wall-time-limit` for the coordinator's.
+    pub fn name(self) -> &'static str {
+        match self {
+            Stop::Run(r) => r.name(),
+            Stop::WallTimeLimit => "wall-time-limit",
+        }
+    }
+}
+
+impl fmt::Display for Stop {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// What a job runs: the spec of `trivolve optimize` and the seeded members
+/// its islands start with (empty: random initial populations only).
+#[derive(Clone, Debug, PartialEq)]
+pub struct JobSpec {
+    /// Objective, evolution, archipelago, termination and seed.
+    pub run: RunSpec,
+    /// The `--initial` members (Delaunay, greedy, MWT) of every island.
+    pub initial: SeedList,
+}
+
+/// A job to submit: its points, its spec and a label.
+#[derive(Clone, Copy, Debug)]
+pub struct NewJob<'a> {
+    /// The points to triangulate.
+    pub points: &'a [Point],
+    /// What to run.
+    pub spec: &'a JobSpec,
+    /// Merge duplicate points instead of refusing the job.
+    pub merge_duplicates: bool,
+    /// A label people see (`trivolve jobs`).
+    pub name: &'a str,
+}
+
+/// A job as the coordinator shows it: its state and progress.
+#[derive(Clone, Debug, PartialEq)]
+pub struct JobView {
+    /// Its id (`job-7`).
+    pub id: String,
+    /// The label it was submitted with.
+    pub name: String,
+    /// Where it is in its life.
+    pub state: JobState,
+    /// What it runs; `None` in a listing (which leaves specs out).
+    pub spec: Option<JobSpec>,
+    /// Its number of points (after merging duplicates).
+    pub points: u32,
+    /// Epochs finished.
+    pub epoch: u64,
+    /// Generations finished (every island runs the same number).
+    pub generation: u64,
+    /// The generations its termination rule allows.
+    pub total_generations: u64,
+    /// The best cost so far; `None` before the first epoch.
+    pub best_cost: Option<f64>,
+    /// Islands running now.
+    pub islands_running: u32,
+    /// Workers holding its islands now.
+    pub workers: u32,
+    /// Why it stopped; `None` while it runs (and for a failed or cancelled job).
+    pub stop: Option<Stop>,
+    /// Why it failed (empty otherwise).
+    pub error: String,
+    /// When it was submitted, started and ended, in Unix milliseconds (0: not yet).
+    pub created_unix_ms: i64,
+    /// See [`JobView::created_unix_ms`].
+    pub started_unix_ms: i64,
+    /// See [`JobView::created_unix_ms`].
+    pub finished_unix_ms: i64,
+    /// The token name that submitted it (empty without tokens).
+    pub owner: String,
+}
+
+/// One page of a job listing, newest first.
+#[derive(Clone, Debug, PartialEq)]
+pub struct JobPage {
+    /// The jobs, without their specs.
+    pub jobs: Vec<JobView>,
+    /// The token of the next page; empty on the last.
+    pub next_page_token: String,
+}
+
+/// One event of a job's event sequence.
+#[derive(Clone, Debug, PartialEq)]
+pub struct JobEvent {
+    /// The job's id.
+    pub job_id: String,
+    /// Increases by one per event of the job, from 1 (cluster events count
+    /// even when they are not sent, so a watcher may see gaps).
+    pub sequence: u64,
+    /// When it happened, in Unix milliseconds.
+    pub unix_ms: i64,
+    /// What happened; `None` for a kind of event this build does not know.
+    pub kind: Option<EventKind>,
+}
+
+/// What a [`JobEvent`] says.
+#[derive(Clone, Debug, PartialEq)]
+pub enum EventKind {
+    /// The job changed state.
+    State {
+        /// Its new state.
+        state: JobState,
+        /// Why it stopped, for an end.
+        stop: Option<Stop>,
+        /// Why it failed (empty otherwise).
+        error: String,
+    },
+    /// An epoch ended.
+    Progress(Progress),
+    /// A worker holding some of its islands went away; they re-run elsewhere
+    /// from their last checkpoint.
+    WorkerLost {
+        /// The worker's name.
+        worker: String,
+        /// The job's islands it held.
+        islands: Vec<u32>,
+        /// Why, in words ("missed heartbeats", "disconnected", ...).
+        reason: String,
+    },
+    /// Islands changed worker at an epoch boundary.
+    IslandsMoved(Vec<IslandMove>),
+    /// The coordinator started again and resumed the job from its store.
+    CoordinatorRestarted {
+        /// The epoch it resumed from.
+        resumed_epoch: u64,
+    },
+}
+
+/// The job after an epoch.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Progress {
+    /// Epochs finished.
+    pub epoch: u64,
+    /// Generations finished.
+    pub generation: u64,
+    /// The generations its termination rule allows.
+    pub total_generations: u64,
+    /// The best cost so far.
+    pub best_cost: f64,
+    /// The best mesh's criteria, by name.
+    pub best_criteria: Vec<CriterionValue>,
+    /// Every island, in island order.
+    pub islands: Vec<IslandProgress>,
+    /// Islands running now.
+    pub islands_running: u32,
+    /// Workers holding its islands now.
+    pub workers: u32,
+}
+
+/// One criterion's value on a mesh.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CriterionValue {
+    /// Its name (`mw`).
+    pub criterion: String,
+    /// Its value.
+    pub value: f64,
+}
+
+/// One island after an epoch.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct IslandProgress {
+    /// Its index.
+    pub island: u32,
+    /// Its generation.
+    pub generation: u64,
+    /// The best cost it ever had, its population's best, mean and worst now.
+    pub best_ever: f64,
+    /// See [`IslandProgress::best_ever`].
+    pub best: f64,
+    /// See [`IslandProgress::best_ever`].
+    pub mean: f64,
+    /// See [`IslandProgress::best_ever`].
+    pub worst: f64,
+    /// The worker that ran its epoch.
+    pub worker: String,
+}
+
+/// An island that changed worker.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct IslandMove {
+    /// Its index.
+    pub island: u32,
+    /// The worker it left; empty when it was not placed before.
+    pub from_worker: String,
+    /// The worker it went to.
+    pub to_worker: String,
+}
+
+/// A job's best triangulation: final once the job has succeeded, the best
+/// so far before.
+#[derive(Clone, Debug)]
+pub struct JobResult {
+    /// The job's id.
+    pub job_id: String,
+    /// The job's state.
+    pub state: JobState,
+    /// Whether the job has succeeded and this is its result for good.
+    pub complete: bool,
+    /// The epoch and generation it is from.
+    pub epoch: u64,
+    /// See [`JobResult::epoch`].
+    pub generation: u64,
+    /// Its cost, bit for bit the coordinator's.
+    pub cost: f64,
+    /// The island that found it (ties: the lowest index).
+    pub island: u32,
+    /// The best mesh, of the job's points as stored (duplicates merged), validated.
+    pub mesh: Triangulation,
+    /// Its criteria, by name.
+    pub criteria: Vec<CriterionValue>,
+    /// Why the job stopped (`None` while it runs).
+    pub stop: Option<Stop>,
+    /// The objective as text.
+    pub objective: String,
+    /// The job's seed.
+    pub seed: u64,
+    /// Per island, in island order, its generation statistics as stored
+    /// (only when asked for; bounded per job).
+    pub islands: Vec<Vec<GenerationStats>>,
+}
+
+/// A worker attached to the coordinator.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct WorkerView {
+    /// Its name.
+    pub name: String,
+    /// Threads it claims (as capped by the coordinator).
+    pub threads: u32,
+    /// Islands it holds now, of every job.
+    pub islands_held: u32,
+    /// The islands it holds of jobs the caller may see: (job id, island).
+    pub islands: Vec<(String, u32)>,
+    /// Island-epochs it has answered since it attached.
+    pub epochs_done: u64,
+    /// Its last heartbeat and when it attached, in Unix milliseconds.
+    pub last_heartbeat_unix_ms: i64,
+    /// See [`WorkerView::last_heartbeat_unix_ms`].
+    pub attached_unix_ms: i64,
 }
 
 #[cfg(test)]

@@ -23,17 +23,20 @@
 //!
 //! - [`coordinator`]: the gRPC services (`Jobs`, `Cluster`, health,
 //!   reflection) and the [`Coordinator`] handle.
-//! - [`job`]: the cluster's own model of a job (`JobState`); `wire`: its
+//! - [`job`]: the cluster's own model of a job (its state, view, events,
+//!   result and spec, as the client returns them); `wire`: its
 //!   conversions to and from protobuf, for the gRPC edge only.
 //! - `engine`: the single thread that owns jobs, islands and workers, and
 //!   runs the epochs (see its docs for the scheduling rules).
+//! - `lifecycle`: how a job ends (cancelled, failed, past a time limit) and
+//!   which workers a tick finds gone, pure functions the engine applies.
 //! - `schedule`: where islands run (placing, rebalancing at epoch
 //!   boundaries), pure functions of loads and capacities.
 //! - `placement`: how many islands each worker is given, from its claim and
 //!   its measured throughput (a pure state machine the engine feeds).
 //! - [`store`]: the SQLite job store.
 //! - [`worker`]: the [`Worker`].
-//! - [`client`]: a blocking `Jobs` client.
+//! - [`client`]: a blocking `Jobs` client speaking the types of [`job`].
 //! - [`config`]: what an operator sets.
 //! - [`auth`]: bearer tokens; [`tls`]: TLS for both services and the URLs
 //!   clients and workers accept; [`text`]: client-chosen text made printable.
@@ -52,6 +55,7 @@ mod engine;
 #[cfg(feature = "fault-injection")]
 mod fault;
 pub mod job;
+mod lifecycle;
 pub mod metrics;
 mod placement;
 mod schedule;
@@ -61,16 +65,16 @@ pub mod tls;
 mod wire;
 pub mod worker;
 
-pub use client::{check_health, Client};
+pub use client::{check_health, Client, ClientError, TransportError};
 pub use config::{CoordinatorConfig, Limits, WorkerConfig};
 pub use coordinator::Coordinator;
 pub use engine::{EpochTimings, Snapshot, WorkerId, WorkerInfo};
 #[cfg(feature = "fault-injection")]
 pub use fault::{Fault, Gate, SeedsFault};
-pub use job::JobState;
+pub use job::{JobEvent, JobResult, JobSpec, JobState, JobView, NewJob, Stop};
 pub use tls::{Dial, TlsIdentity};
-/// The gRPC status a [`Client`] call fails with.
-pub use tonic::{Code, Status};
+/// The gRPC status code of a failed [`Client`] call ([`ClientError::code`]).
+pub use tonic::Code;
 pub use worker::Worker;
 
 /// Why a coordinator, worker or client could not start or run.
@@ -90,10 +94,12 @@ pub enum ClusterError {
     Connect { url: String, source: tls::DialError },
     #[error("the token: {0}")]
     Token(#[from] auth::TokenError),
-    #[error("{0}")]
-    Insecure(String),
-    #[error("TLS: {0}")]
-    Tls(String),
+    /// A non-loopback address without tokens and without `insecure`.
+    #[error(transparent)]
+    Insecure(#[from] auth::InsecureListen),
+    /// The TLS certificate or key cannot be used (the cause is the source).
+    #[error("TLS: the certificate or key is unusable")]
+    Tls(#[source] tonic::transport::Error),
     #[error("the coordinator's engine panicked")]
     EnginePanicked,
 }

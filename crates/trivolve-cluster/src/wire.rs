@@ -1,10 +1,17 @@
 //! Conversions between the cluster's own types (`crate::job`) and their
 //! protobuf forms: the gRPC edge, used by the service handlers, the worker
 //! session and the client, and by nothing that decides.
+//!
+//! What a coordinator sends is checked here: a reply the client cannot use
+//! is a [`FieldError`] naming the field (`job.state`, `result.mesh.triangles`).
 
-use trivolve_proto::v1;
+use trivolve_geom::DuplicatePolicy;
+use trivolve_proto::{v1, FieldError};
 
-use crate::job::JobState;
+use crate::job::{
+    CriterionValue, EventKind, IslandMove, IslandProgress, JobEvent, JobPage, JobResult, JobSpec, JobState, JobView,
+    NewJob, Progress, Stop, WorkerView,
+};
 
 impl From<JobState> for v1::JobState {
     fn from(s: JobState) -> v1::JobState {
@@ -17,4 +24,222 @@ impl From<JobState> for v1::JobState {
 /// value this build does not know.
 pub(crate) fn state_from_wire(v: i32) -> Option<JobState> {
     JobState::from_code(v)
+}
+
+/// A state field as sent, which must be one this build knows.
+fn known_state(field: &str, v: i32) -> Result<JobState, FieldError> {
+    state_from_wire(v).ok_or_else(|| FieldError::new(field, format!("unknown job state {v}")))
+}
+
+/// A stop reason as sent; `None` for UNSPECIFIED (not stopped) and for a
+/// reason this build does not know (a newer coordinator's), which is shown
+/// as no reason rather than refused.
+pub(crate) fn stop_from_wire(v: i32) -> Option<Stop> {
+    if v == v1::StopReason::WallTimeLimit as i32 {
+        return Some(Stop::WallTimeLimit);
+    }
+    trivolve_proto::stop_reason_from_proto(v).map(Stop::Run)
+}
+
+/// A stop reason as sent (`None`: UNSPECIFIED).
+pub(crate) fn stop_to_wire(stop: Option<Stop>) -> i32 {
+    match stop {
+        None => v1::StopReason::Unspecified as i32,
+        Some(Stop::WallTimeLimit) => v1::StopReason::WallTimeLimit as i32,
+        Some(Stop::Run(r)) => trivolve_proto::stop_reason_to_proto(r) as i32,
+    }
+}
+
+/// The request that submits `job`.
+pub(crate) fn new_job_to_wire(job: &NewJob<'_>) -> v1::SubmitJobRequest {
+    v1::SubmitJobRequest {
+        points: Some(trivolve_proto::points_to_proto(job.points)),
+        spec: Some(trivolve_proto::job_spec_from_run_and_initial(&job.spec.run, &job.spec.initial)),
+        merge_duplicates: job.merge_duplicates,
+        name: job.name.to_string(),
+    }
+}
+
+/// A job as a `GetJob` or `CancelJob` reply holds it.
+pub(crate) fn job_from_wire(j: v1::Job) -> Result<JobView, FieldError> {
+    job_at(j, "job")
+}
+
+/// A job, its errors naming fields under `at`.
+fn job_at(j: v1::Job, at: &str) -> Result<JobView, FieldError> {
+    let spec = j
+        .spec
+        .as_ref()
+        .map(|s| {
+            trivolve_proto::run_and_initial_from_job_spec(s)
+                .map(|(run, initial)| JobSpec { run, initial })
+                .map_err(|e| e.under(&format!("{at}.spec")))
+        })
+        .transpose()?;
+    Ok(JobView {
+        state: known_state(&format!("{at}.state"), j.state)?,
+        stop: stop_from_wire(j.stop_reason),
+        spec,
+        id: j.job_id,
+        name: j.name,
+        points: j.points,
+        epoch: j.epoch,
+        generation: j.generation,
+        total_generations: j.total_generations,
+        best_cost: j.best_cost,
+        islands_running: j.islands_running,
+        workers: j.workers,
+        error: j.error,
+        created_unix_ms: j.created_unix_ms,
+        started_unix_ms: j.started_unix_ms,
+        finished_unix_ms: j.finished_unix_ms,
+        owner: j.owner,
+    })
+}
+
+/// A `ListJobs` reply.
+pub(crate) fn page_from_wire(p: v1::ListJobsResponse) -> Result<JobPage, FieldError> {
+    let jobs =
+        p.jobs.into_iter().enumerate().map(|(k, j)| job_at(j, &format!("jobs[{k}]"))).collect::<Result<_, _>>()?;
+    Ok(JobPage { jobs, next_page_token: p.next_page_token })
+}
+
+fn criteria_from_wire(c: Vec<v1::CriterionValue>) -> Vec<CriterionValue> {
+    c.into_iter().map(|c| CriterionValue { criterion: c.criterion, value: c.value }).collect()
+}
+
+/// One event of a `WatchJob` stream.
+pub(crate) fn event_from_wire(e: v1::JobEvent) -> Result<JobEvent, FieldError> {
+    use v1::job_event::Event;
+    let kind = match e.event {
+        None => None,
+        Some(Event::State(s)) => Some(EventKind::State {
+            state: known_state("event.state.state", s.state)?,
+            stop: stop_from_wire(s.stop_reason),
+            error: s.error,
+        }),
+        Some(Event::Progress(p)) => Some(EventKind::Progress(Progress {
+            epoch: p.epoch,
+            generation: p.generation,
+            total_generations: p.total_generations,
+            best_cost: p.best_cost,
+            best_criteria: criteria_from_wire(p.best_criteria),
+            islands: p
+                .islands
+                .into_iter()
+                .map(|i| IslandProgress {
+                    island: i.island,
+                    generation: i.generation,
+                    best_ever: i.best_ever,
+                    best: i.best,
+                    mean: i.mean,
+                    worst: i.worst,
+                    worker: i.worker,
+                })
+                .collect(),
+            islands_running: p.islands_running,
+            workers: p.workers,
+        })),
+        Some(Event::WorkerLost(l)) => {
+            Some(EventKind::WorkerLost { worker: l.worker, islands: l.islands, reason: l.reason })
+        }
+        Some(Event::IslandsMoved(m)) => Some(EventKind::IslandsMoved(
+            m.moves
+                .into_iter()
+                .map(|m| IslandMove { island: m.island, from_worker: m.from_worker, to_worker: m.to_worker })
+                .collect(),
+        )),
+        Some(Event::CoordinatorRestarted(r)) => {
+            Some(EventKind::CoordinatorRestarted { resumed_epoch: r.resumed_epoch })
+        }
+    };
+    Ok(JobEvent { job_id: e.job_id, sequence: e.sequence, unix_ms: e.unix_ms, kind })
+}
+
+/// A `GetResult` reply: its mesh rebuilt on its points and validated.
+pub(crate) fn result_from_wire(r: v1::JobResult) -> Result<JobResult, FieldError> {
+    let points = r.points.as_ref().ok_or_else(|| FieldError::new("result.points", "missing"))?;
+    let points =
+        trivolve_proto::point_set_from_proto(points, DuplicatePolicy::Refuse).map_err(|e| e.under("result.points"))?;
+    let mesh = r.mesh.as_ref().ok_or_else(|| FieldError::new("result.mesh", "missing"))?;
+    let mesh = trivolve_proto::mesh_from_proto(&points, mesh).map_err(|e| e.under("result.mesh"))?;
+    Ok(JobResult {
+        state: known_state("result.state", r.state)?,
+        stop: stop_from_wire(r.stop_reason),
+        mesh,
+        criteria: criteria_from_wire(r.criteria),
+        islands: r
+            .islands
+            .iter()
+            .map(|i| i.generations.iter().map(trivolve_proto::stats_from_proto).collect())
+            .collect(),
+        job_id: r.job_id,
+        complete: r.complete,
+        epoch: r.epoch,
+        generation: r.generation,
+        cost: r.cost,
+        island: r.island,
+        objective: r.objective,
+        seed: r.seed,
+    })
+}
+
+/// A worker of a `ListWorkers` reply.
+pub(crate) fn worker_from_wire(w: v1::WorkerInfo) -> WorkerView {
+    WorkerView {
+        name: w.name,
+        threads: w.threads,
+        islands_held: w.islands_held,
+        islands: w.islands.into_iter().map(|i| (i.job_id, i.island)).collect(),
+        epochs_done: w.epochs_done,
+        last_heartbeat_unix_ms: w.last_heartbeat_unix_ms,
+        attached_unix_ms: w.attached_unix_ms,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use trivolve_evolve::StopReason;
+
+    #[test]
+    fn every_stop_reason_comes_back_with_its_one_spelling() {
+        for r in StopReason::ALL {
+            let stop = stop_from_wire(trivolve_proto::stop_reason_to_proto(r) as i32);
+            assert_eq!(stop, Some(Stop::Run(r)));
+            assert_eq!(stop.map(Stop::name), Some(r.name()));
+        }
+        assert_eq!(stop_from_wire(v1::StopReason::WallTimeLimit as i32).map(Stop::name), Some("wall-time-limit"));
+        assert_eq!(stop_from_wire(0), None, "UNSPECIFIED: not stopped");
+        for stop in StopReason::ALL.map(Stop::Run).into_iter().chain([Stop::WallTimeLimit]) {
+            assert_eq!(stop_from_wire(stop_to_wire(Some(stop))), Some(stop), "{stop}");
+        }
+        assert_eq!(stop_to_wire(None), 0);
+        assert_eq!(stop_from_wire(99), None, "a newer coordinator's reason");
+    }
+
+    #[test]
+    fn a_reply_the_client_cannot_use_names_the_field() {
+        let e = job_from_wire(v1::Job { state: 0, ..v1::Job::default() }).unwrap_err();
+        assert_eq!(e.field, "job.state");
+        let page = v1::ListJobsResponse {
+            jobs: vec![v1::Job { state: 2, ..v1::Job::default() }, v1::Job { state: 9, ..v1::Job::default() }],
+            next_page_token: String::new(),
+        };
+        assert_eq!(page_from_wire(page).unwrap_err().field, "jobs[1].state");
+        let triangle = v1::Points { xy: vec![0.0, 0.0, 1.0, 0.0, 0.0, 1.0] };
+        let result = |triangles: Vec<u32>| v1::JobResult {
+            state: 3,
+            points: Some(triangle.clone()),
+            mesh: Some(v1::Mesh { triangles }),
+            ..v1::JobResult::default()
+        };
+        assert_eq!(result_from_wire(result(vec![0, 1])).unwrap_err().field, "result.mesh.triangles");
+        assert_eq!(result_from_wire(result(vec![0, 1, 5])).unwrap_err().field, "result.mesh.triangles");
+        let ok = result_from_wire(result(vec![0, 1, 2])).unwrap();
+        assert_eq!(ok.mesh.triangles().len(), 1);
+        assert_eq!(ok.state, JobState::Succeeded);
+        let no_points = v1::JobResult { points: None, ..result(vec![0, 1, 2]) };
+        assert_eq!(result_from_wire(no_points).unwrap_err().field, "result.points");
+    }
 }

@@ -9,17 +9,17 @@ use std::time::{Duration, Instant};
 
 use trivolve_baselines::{island_members, SeedList};
 use trivolve_cluster::auth::{parse_token_file, Token};
+use trivolve_cluster::job::{EventKind, IslandMove, JobPage, Progress};
 use trivolve_cluster::SeedsFault;
-use trivolve_cluster::{Client, Coordinator, CoordinatorConfig, Dial, Fault, Gate, Worker, WorkerConfig};
+use trivolve_cluster::{Client, ClientError, Coordinator, CoordinatorConfig, Dial, Fault, Gate, Worker, WorkerConfig};
+use trivolve_cluster::{JobEvent, JobResult, JobState, JobView, Stop};
 use trivolve_criteria::Objective;
 use trivolve_evolve::{
     optimize, ArchipelagoSpec, EvolveSpec, LocalRun, RunResult, RunSpec, StopFlag, StopReason, Termination, Topology,
 };
 use trivolve_geom::{generate, PointSet};
-use trivolve_proto::v1::{self, job_event, JobState};
-use trivolve_proto::{
-    job_spec_from_run_spec, mesh_from_proto, points_to_proto, stop_reason_to_proto, triangles_from_proto,
-};
+use trivolve_proto::v1;
+use trivolve_proto::{job_spec_from_run_spec, points_to_proto};
 
 const LIMIT: Duration = Duration::from_secs(120);
 
@@ -64,11 +64,25 @@ fn request(points: &PointSet, spec: &RunSpec) -> v1::SubmitJobRequest {
 }
 
 fn submit(client: &mut Client, points: &PointSet, spec: &RunSpec) -> String {
-    client.submit(request(points, spec)).unwrap().job_id
+    client.submit_request(request(points, spec)).unwrap()
 }
 
-fn terminal(state: i32) -> bool {
-    matches!(JobState::try_from(state), Ok(JobState::Succeeded | JobState::Failed | JobState::Cancelled))
+fn terminal(state: JobState) -> bool {
+    state.is_terminal()
+}
+
+/// The coordinator's message of a refused call (panics on any other error).
+fn message(e: &ClientError) -> &str {
+    match e {
+        ClientError::Status { message, .. } => message,
+        other => panic!("not the coordinator's answer: {other:?}"),
+    }
+}
+
+/// The result's mesh is a valid triangulation of exactly `points`.
+fn assert_mesh_of(r: &JobResult, points: &PointSet) {
+    r.mesh.validate().expect("a valid mesh");
+    assert_eq!(r.mesh.points().points(), points.points(), "of the job's points");
 }
 
 /// Polls until `cond` holds (panics after `LIMIT`).
@@ -80,7 +94,7 @@ fn eventually(what: &str, mut cond: impl FnMut() -> bool) {
     }
 }
 
-fn wait_done(client: &mut Client, id: &str) -> v1::Job {
+fn wait_done(client: &mut Client, id: &str) -> JobView {
     let mut job = None;
     eventually(&format!("{id} to finish"), || {
         let j = client.job(id).unwrap();
@@ -105,21 +119,19 @@ fn assert_same_as_local(client: &mut Client, id: &str, points: &PointSet, spec: 
 /// The job's result equals the local run's `local`, bit for bit.
 fn assert_same_as(client: &mut Client, id: &str, local: &RunResult) {
     let job = wait_done(client, id);
-    assert_eq!(job.state, JobState::Succeeded as i32, "{job:?}");
+    assert_eq!(job.state, JobState::Succeeded, "{job:?}");
     let r = client.result(id).unwrap();
     assert!(r.complete);
     assert_eq!(r.cost.to_bits(), local.best.cost.to_bits(), "cost {} vs local {}", r.cost, local.best.cost);
-    assert_eq!(triangles_from_proto(r.mesh.as_ref().unwrap()).unwrap(), local.best.tri.triangles());
+    assert_eq!(r.mesh.triangles(), local.best.tri.triangles());
     assert_eq!(r.island as usize, local.best_island);
     assert_eq!(r.generation, local.generations);
-    assert_eq!(r.stop_reason, stop_reason_to_proto(local.stop) as i32);
+    assert_eq!(r.stop, Some(Stop::Run(local.stop)));
     assert_eq!(job.generation, local.generations);
     // The stored statistics are the local run's, so `result --plot` draws its curves.
     let with = client.result_with(id, true).unwrap();
     assert!(r.islands.is_empty(), "statistics only when asked");
-    let stats: Vec<Vec<trivolve_evolve::GenerationStats>> =
-        with.islands.iter().map(|i| i.generations.iter().map(trivolve_proto::stats_from_proto).collect()).collect();
-    assert_eq!(stats, local.stats);
+    assert_eq!(with.islands, local.stats);
 }
 
 #[test]
@@ -143,10 +155,10 @@ fn cluster_result_equals_local_run_with_three_workers() {
         })
         .unwrap();
     assert_eq!(events.iter().map(|e| e.sequence).collect::<Vec<_>>(), (1..=11).collect::<Vec<_>>());
-    let progress: Vec<&v1::Progress> = events
+    let progress: Vec<&Progress> = events
         .iter()
-        .filter_map(|e| match &e.event {
-            Some(job_event::Event::Progress(p)) => Some(p),
+        .filter_map(|e| match &e.kind {
+            Some(EventKind::Progress(p)) => Some(p),
             _ => None,
         })
         .collect();
@@ -155,8 +167,8 @@ fn cluster_result_equals_local_run_with_three_workers() {
     assert_eq!(progress.last().unwrap().best_criteria.len(), 16);
     assert_eq!(progress[0].islands.len(), 4);
     assert!(progress.windows(2).all(|w| w[1].best_cost <= w[0].best_cost));
-    match &events.last().unwrap().event {
-        Some(job_event::Event::State(s)) => assert_eq!(s.state, JobState::Succeeded as i32),
+    match &events.last().unwrap().kind {
+        Some(EventKind::State { state, .. }) => assert_eq!(*state, JobState::Succeeded),
         other => panic!("last event {other:?}"),
     }
     // Watching from the middle gives the rest.
@@ -170,7 +182,7 @@ fn cluster_result_equals_local_run_with_three_workers() {
     assert_eq!(rest, 2);
     let listed = client.list(10, "", None).unwrap();
     assert_eq!(listed.jobs.len(), 1);
-    assert_eq!(listed.jobs[0].job_id, id);
+    assert_eq!(listed.jobs[0].id, id);
     // Workers forget a finished job.
     eventually("workers to drop the job", || ws.iter().all(|w| w.islands_held() == 0 && w.jobs_held() == 0));
 }
@@ -206,13 +218,13 @@ fn cluster_result_equals_local_run_with_greedy_and_mwt_members_after_worker_loss
     let local = local_seeded(&pts, &s, &list);
     assert_eq!(island_members(&pts, &list).unwrap().len(), 2, "greedy and the certified MWT are built");
     let mut client = Client::connect(&c.url(), None).unwrap();
-    let id = client.submit(req).unwrap().job_id;
+    let id = client.submit_request(req).unwrap();
     assert_same_as(&mut client, &id, &local);
     assert!(b.is_dead());
     assert!(a.replays() >= 2, "{} replays", a.replays());
     let job = client.job(&id).unwrap();
-    let listed: Vec<i32> = job.spec.unwrap().initial;
-    assert_eq!(listed.len(), 3, "the job's spec lists its members: {listed:?}");
+    let listed: SeedList = job.spec.unwrap().initial;
+    assert_eq!(listed, list, "the job's spec lists its members: {listed:?}");
 }
 
 #[test]
@@ -231,7 +243,7 @@ fn a_restarted_coordinator_starts_seeded_islands_from_the_stored_members() {
     let pts = points(45, 9);
     let (s, list, req) = seeded_job(&pts, &spec(2, 12, 3, 7), "greedy,mwt");
     let mut client = Client::connect(&url, None).unwrap();
-    let id = client.submit(req).unwrap().job_id;
+    let id = client.submit_request(req).unwrap();
     assert!(gate.wait_held(LIMIT), "epoch 2 reached");
     eventually("epoch 1 to be committed", || client.job(&id).unwrap().epoch == 2);
     drop(client);
@@ -263,13 +275,13 @@ fn building_seeds_holds_up_only_its_job_and_a_failed_build_fails_that_job_alone(
     let pts = points(40, 6);
     let (s, list, req) = seeded_job(&pts, &spec(2, 6, 3, 2), "delaunay,greedy");
     let mut client = Client::connect(&c.url(), None).unwrap();
-    let seeded = client.submit(req).unwrap().job_id;
+    let seeded = client.submit_request(req).unwrap();
     assert!(gate.wait_held(LIMIT), "the members are being built");
     // Meanwhile the engine runs another job to its end.
     let plain = spec(2, 6, 3, 3);
     let other = submit(&mut client, &pts, &plain);
     assert_same_as_local(&mut client, &other, &pts, &plain);
-    assert_eq!(client.job(&seeded).unwrap().state, JobState::Queued as i32);
+    assert_eq!(client.job(&seeded).unwrap().state, JobState::Queued);
     gate.open();
     assert_same_as(&mut client, &seeded, &local_seeded(&pts, &s, &list));
     drop(c);
@@ -281,9 +293,9 @@ fn building_seeds_holds_up_only_its_job_and_a_failed_build_fails_that_job_alone(
     let _w = worker(&c.url(), "w", None);
     let mut client = Client::connect(&c.url(), None).unwrap();
     let (_, _, req) = seeded_job(&pts, &spec(2, 6, 3, 2), "mwt");
-    let id = client.submit(req).unwrap().job_id;
+    let id = client.submit_request(req).unwrap();
     let failed = wait_done(&mut client, &id);
-    assert_eq!(failed.state, JobState::Failed as i32);
+    assert_eq!(failed.state, JobState::Failed);
     assert!(failed.error.starts_with("initial members: building them panicked"), "{}", failed.error);
     // The coordinator goes on.
     let id = submit(&mut client, &pts, &plain);
@@ -381,12 +393,12 @@ fn cluster_resumes_a_job_after_the_coordinator_is_killed_mid_epoch() {
     // The coordinator commits epoch 4 while epoch 5 runs; epoch 5 cannot end.
     eventually("epoch 4 to be committed", || client.job(&id).unwrap().epoch == 5);
     let before = client.job(&id).unwrap();
-    assert_eq!(before.state, JobState::Running as i32);
+    assert_eq!(before.state, JobState::Running);
     // Best so far while running.
     let partial = client.result(&id).unwrap();
     assert!(!partial.complete);
     let pset = points(50, 5);
-    mesh_from_proto(&pset, partial.mesh.as_ref().unwrap()).unwrap();
+    assert_mesh_of(&partial, &pset);
     drop(client);
     first.shutdown(); // abrupt: epoch 5 is lost
                       // A new coordinator on the same data directory and address.
@@ -444,17 +456,17 @@ fn cancel_during_a_long_epoch_stops_it_and_frees_the_worker_for_the_next_job() {
     eventually("the held epoch and the waiting one", || w.busy() == 2);
     assert_eq!(w.islands_held(), 1, "the waiting island is in memory");
     let job = client.cancel(&id).unwrap();
-    assert_eq!(job.state, JobState::Cancelled as i32);
+    assert_eq!(job.state, JobState::Cancelled);
     eventually("the worker to stop the job's epochs and forget it", || {
         w.busy() == 0 && w.islands_held() == 0 && w.jobs_held() == 0
     });
     assert!(!gate.is_open(), "the held epoch never completed");
     assert_eq!(w.epochs_run(), 4, "epochs 0 and 1 of both islands; nothing after the cancel");
     let after = client.job(&id).unwrap();
-    assert_eq!(after.state, JobState::Cancelled as i32);
+    assert_eq!(after.state, JobState::Cancelled);
     assert!(after.epoch < 100, "the job stopped");
     // Cancelling again changes nothing; the best so far stays readable.
-    assert_eq!(client.cancel(&id).unwrap().state, JobState::Cancelled as i32);
+    assert_eq!(client.cancel(&id).unwrap().state, JobState::Cancelled);
     assert!(!client.result(&id).unwrap().complete);
     // The worker is free for the next job.
     let (pts, s) = (points(30, 8), spec(2, 6, 3, 1));
@@ -479,14 +491,14 @@ fn a_jobs_time_limit_stops_its_running_epoch_and_keeps_the_best_so_far() {
     assert!(gate.wait_held(LIMIT));
     // Epoch 1 never ends by itself: only the time limit can end the job.
     let job = wait_done(&mut client, &id);
-    assert_eq!(job.state, JobState::Succeeded as i32, "{job:?}");
-    assert_eq!(job.stop_reason, v1::StopReason::TimeLimit as i32);
+    assert_eq!(job.state, JobState::Succeeded, "{job:?}");
+    assert_eq!(job.stop, Some(Stop::Run(StopReason::TimeLimit)));
     assert_eq!(job.generation, 3, "the best of epoch 0");
     let r = client.result(&id).unwrap();
     assert!(r.complete);
-    assert_eq!(r.stop_reason, v1::StopReason::TimeLimit as i32);
+    assert_eq!(r.stop, Some(Stop::Run(StopReason::TimeLimit)));
     assert_eq!(Some(r.cost.to_bits()), job.best_cost.map(f64::to_bits));
-    mesh_from_proto(&pts, r.mesh.as_ref().unwrap()).expect("a valid mesh");
+    assert_mesh_of(&r, &pts);
     eventually("the worker to stop the held epoch", || w.busy() == 0 && w.islands_held() == 0 && w.jobs_held() == 0);
     assert!(!gate.is_open());
 }
@@ -514,7 +526,7 @@ fn fifty_concurrent_small_jobs_all_finish_with_the_local_results() {
     for (id, pts, s) in &jobs {
         assert_same_as_local(&mut client, id, pts, s);
         let r = client.result(id).unwrap();
-        mesh_from_proto(pts, r.mesh.as_ref().unwrap()).unwrap();
+        assert_mesh_of(&r, pts);
     }
     let mut seen = 0;
     let mut token = String::new();
@@ -529,9 +541,9 @@ fn fifty_concurrent_small_jobs_all_finish_with_the_local_results() {
     assert_eq!(seen, 50);
 }
 
-fn code_and_message(r: Result<v1::SubmitJobResponse, tonic::Status>) -> (tonic::Code, String) {
+fn code_and_message(r: Result<String, ClientError>) -> (Option<tonic::Code>, String) {
     let e = r.unwrap_err();
-    (e.code(), e.message().to_string())
+    (e.code(), message(&e).to_string())
 }
 
 #[test]
@@ -592,12 +604,12 @@ fn bad_fields_are_refused_naming_the_field_and_nothing_is_stored() {
         ),
     ];
     for (field, edit) in &cases {
-        let (code, message) = code_and_message(client.submit(with(&**edit)));
-        assert_eq!(code, tonic::Code::InvalidArgument, "{field}: {message}");
+        let (code, message) = code_and_message(client.submit_request(with(&**edit)));
+        assert_eq!(code, Some(tonic::Code::InvalidArgument), "{field}: {message}");
         assert!(message.starts_with(&format!("{field}: ")), "expected {field}, got: {message}");
     }
     // The NaN is named by its point.
-    let (_, m) = code_and_message(client.submit(with(&*cases[0].1)));
+    let (_, m) = code_and_message(client.submit_request(with(&*cases[0].1)));
     assert!(m.contains("point 1"), "{m}");
     assert!(client.list(100, "", None).unwrap().jobs.is_empty(), "nothing was stored");
     // Duplicates are accepted when asked to merge them.
@@ -607,13 +619,13 @@ fn bad_fields_are_refused_naming_the_field_and_nothing_is_stored() {
         p.xy.extend([x, y]);
         r.merge_duplicates = true;
     });
-    let accepted = client.submit(dup).unwrap();
-    assert_eq!(accepted.job.unwrap().points, 20);
+    let accepted = client.submit_request(dup).unwrap();
+    assert_eq!(client.job(&accepted).unwrap().points, 20);
     let e = client.job("job-x").unwrap_err();
-    assert_eq!(e.code(), tonic::Code::InvalidArgument);
-    assert!(e.message().starts_with("job_id: "));
-    assert_eq!(client.job("job-999").unwrap_err().code(), tonic::Code::NotFound);
-    assert_eq!(client.list(10, "nonsense", None).unwrap_err().code(), tonic::Code::InvalidArgument);
+    assert_eq!(e.code(), Some(tonic::Code::InvalidArgument));
+    assert!(message(&e).starts_with("job_id: "));
+    assert_eq!(client.job("job-999").unwrap_err().code(), Some(tonic::Code::NotFound));
+    assert_eq!(client.list(10, "nonsense", None).unwrap_err().code(), Some(tonic::Code::InvalidArgument));
 }
 
 fn tokens(cfg: &mut CoordinatorConfig) {
@@ -641,14 +653,14 @@ fn requests_without_a_valid_client_token_are_unauthenticated() {
     // No token, a wrong one, and a worker's token: all refused, for every call.
     for token in [None, Some("guess"), Some("worker-a"), Some("client-")] {
         let mut c2 = Client::connect(&c.url(), token).unwrap();
-        assert_eq!(c2.list(1, "", None).unwrap_err().code(), tonic::Code::Unauthenticated, "{token:?}");
-        assert_eq!(c2.job("job-1").unwrap_err().code(), tonic::Code::Unauthenticated, "{token:?}");
-        assert_eq!(c2.result("job-1").unwrap_err().code(), tonic::Code::Unauthenticated, "{token:?}");
-        assert_eq!(c2.cancel("job-1").unwrap_err().code(), tonic::Code::Unauthenticated, "{token:?}");
-        assert_eq!(c2.watch("job-1", 0, |_| true).unwrap_err().code(), tonic::Code::Unauthenticated);
-        let e = c2.submit(request(&pts, &s)).unwrap_err();
-        assert_eq!(e.code(), tonic::Code::Unauthenticated, "{token:?}");
-        assert!(e.message().contains("client"), "{}", e.message());
+        assert_eq!(c2.list(1, "", None).unwrap_err().code(), Some(tonic::Code::Unauthenticated), "{token:?}");
+        assert_eq!(c2.job("job-1").unwrap_err().code(), Some(tonic::Code::Unauthenticated), "{token:?}");
+        assert_eq!(c2.result("job-1").unwrap_err().code(), Some(tonic::Code::Unauthenticated), "{token:?}");
+        assert_eq!(c2.cancel("job-1").unwrap_err().code(), Some(tonic::Code::Unauthenticated), "{token:?}");
+        assert_eq!(c2.watch("job-1", 0, |_| true).unwrap_err().code(), Some(tonic::Code::Unauthenticated));
+        let e = c2.submit_request(request(&pts, &s)).unwrap_err();
+        assert_eq!(e.code(), Some(tonic::Code::Unauthenticated), "{token:?}");
+        assert!(message(&e).contains("client"), "{}", message(&e));
     }
     // Nothing of the refused submissions was stored.
     let mut client = Client::connect(&c.url(), Some("client-b")).unwrap();
@@ -673,11 +685,11 @@ fn a_clients_jobs_are_not_found_by_other_clients_and_visible_to_an_admin() {
     let job = alice.job(&id).unwrap();
     assert_eq!(job.owner, "alice", "the token's name, never the token");
     // To bob, alice's job does not exist: the same answer as a job that never did.
-    let absent = bob.job("job-999").unwrap_err().message().replace("job-999", &id);
-    let not_found = |what: &str, r: Result<(), tonic::Status>| {
+    let absent = message(&bob.job("job-999").unwrap_err()).replace("job-999", &id);
+    let not_found = |what: &str, r: Result<(), ClientError>| {
         let e = r.unwrap_err();
-        assert_eq!(e.code(), tonic::Code::NotFound, "{what}: {e:?}");
-        assert_eq!(e.message(), absent, "{what}");
+        assert_eq!(e.code(), Some(tonic::Code::NotFound), "{what}: {e:?}");
+        assert_eq!(message(&e), absent, "{what}");
     };
     not_found("get", bob.job(&id).map(drop));
     not_found("result", bob.result(&id).map(drop));
@@ -688,7 +700,7 @@ fn a_clients_jobs_are_not_found_by_other_clients_and_visible_to_an_admin() {
     // (Queued when submitted, Running once the engine starts it: either, never Cancelled.)
     assert!(!terminal(alice.job(&id).unwrap().state), "bob's cancel did nothing");
     let bobs = submit(&mut bob, &pts, &s);
-    let ids = |r: v1::ListJobsResponse| r.jobs.into_iter().map(|j| (j.job_id, j.owner)).collect::<Vec<_>>();
+    let ids = |r: JobPage| r.jobs.into_iter().map(|j| (j.id, j.owner)).collect::<Vec<_>>();
     assert_eq!(ids(alice.list(10, "", None).unwrap()), vec![(id.clone(), "alice".to_string())]);
     assert_eq!(
         ids(root.list(10, "", None).unwrap()),
@@ -698,14 +710,14 @@ fn a_clients_jobs_are_not_found_by_other_clients_and_visible_to_an_admin() {
     assert_eq!(root.job(&id).unwrap().owner, "alice");
     // An unfinished job is not deleted.
     let e = alice.delete(&id).unwrap_err();
-    assert_eq!(e.code(), tonic::Code::FailedPrecondition, "{e:?}");
-    assert!(e.message().contains("cancel it first"), "{}", e.message());
+    assert_eq!(e.code(), Some(tonic::Code::FailedPrecondition), "{e:?}");
+    assert!(message(&e).contains("cancel it first"), "{}", message(&e));
     assert!(!terminal(alice.job(&id).unwrap().state));
     // The admin cancels alice's job; alice deletes it, and it is gone.
-    assert_eq!(root.cancel(&id).unwrap().state, JobState::Cancelled as i32);
-    assert_eq!(alice.delete(&id).unwrap().job_id, id);
-    assert_eq!(alice.job(&id).unwrap_err().code(), tonic::Code::NotFound);
-    assert_eq!(alice.delete(&id).unwrap_err().code(), tonic::Code::NotFound);
+    assert_eq!(root.cancel(&id).unwrap().state, JobState::Cancelled);
+    assert_eq!(alice.delete(&id).unwrap(), id);
+    assert_eq!(alice.job(&id).unwrap_err().code(), Some(tonic::Code::NotFound));
+    assert_eq!(alice.delete(&id).unwrap_err().code(), Some(tonic::Code::NotFound));
     assert_eq!(ids(root.list(10, "", None).unwrap()), vec![(bobs.clone(), "bob".to_string())]);
     // An admin deletes anyone's finished job.
     bob.cancel(&bobs).unwrap();
@@ -833,27 +845,27 @@ fn a_job_running_past_the_coordinators_wall_time_limit_ends_with_its_best_result
     eventually("the worker to stop the held epoch", || w.busy() == 0 && w.jobs_held() == 0);
     assert!(!gate.is_open());
     // Epoch 0 finished (3 generations), epoch 1 was held past the limit.
-    assert_eq!(job.state, JobState::Succeeded as i32, "{job:?}");
-    assert_eq!(job.stop_reason, v1::StopReason::WallTimeLimit as i32);
+    assert_eq!(job.state, JobState::Succeeded, "{job:?}");
+    assert_eq!(job.stop, Some(Stop::WallTimeLimit));
     assert_eq!(job.generation, 3);
     let r = client.result(&id).unwrap();
     assert!(r.complete);
-    assert_eq!(r.stop_reason, v1::StopReason::WallTimeLimit as i32);
+    assert_eq!(r.stop, Some(Stop::WallTimeLimit));
     assert_eq!(Some(r.cost.to_bits()), job.best_cost.map(f64::to_bits));
     let pts = points(30, 14);
-    mesh_from_proto(&pts, r.mesh.as_ref().unwrap()).expect("a valid mesh");
+    assert_mesh_of(&r, &pts);
     // The terminal event says so too.
     let last = client.watch(&id, 0, |_| true).unwrap().unwrap();
-    let Some(job_event::Event::State(state)) = last.event else { panic!("{last:?}") };
-    assert_eq!((state.state, state.stop_reason), (JobState::Succeeded as i32, v1::StopReason::WallTimeLimit as i32));
+    let Some(EventKind::State { state, stop, .. }) = last.kind else { panic!("{last:?}") };
+    assert_eq!((state, stop), (JobState::Succeeded, Some(Stop::WallTimeLimit)));
 
     // A longer time limit than the coordinator allows is refused up front.
     let mut s = spec(2, 30, 3, 1);
     s.termination.time_limit = Some(Duration::from_secs(5));
-    let e = client.submit(request(&points(30, 14), &s)).unwrap_err();
-    assert_eq!(e.code(), tonic::Code::InvalidArgument);
-    assert!(e.message().starts_with("spec.termination.time_limit_seconds: "), "{}", e.message());
-    assert!(e.message().contains("--max-job-seconds"), "{}", e.message());
+    let e = client.submit_request(request(&points(30, 14), &s)).unwrap_err();
+    assert_eq!(e.code(), Some(tonic::Code::InvalidArgument));
+    assert!(message(&e).starts_with("spec.termination.time_limit_seconds: "), "{}", message(&e));
+    assert!(message(&e).contains("--max-job-seconds"), "{}", message(&e));
 }
 
 #[test]
@@ -870,7 +882,7 @@ fn a_job_with_no_finished_epoch_at_the_wall_time_limit_fails() {
     assert!(gate.wait_held(LIMIT));
     let job = wait_done(&mut client, &id);
     gate.open();
-    assert_eq!(job.state, JobState::Failed as i32, "{job:?}");
+    assert_eq!(job.state, JobState::Failed, "{job:?}");
     assert!(job.error.contains("--max-job-seconds"), "{}", job.error);
 }
 
@@ -887,9 +899,9 @@ fn a_full_queue_refuses_submissions_naming_the_limit() {
     for _ in 0..3 {
         submit(&mut client, &pts, &s);
     }
-    let e = client.submit(request(&pts, &s)).unwrap_err();
-    assert_eq!(e.code(), tonic::Code::ResourceExhausted, "{e:?}");
-    assert!(e.message().starts_with("jobs queued: ") && e.message().contains("--max-queued-jobs"), "{}", e.message());
+    let e = client.submit_request(request(&pts, &s)).unwrap_err();
+    assert_eq!(e.code(), Some(tonic::Code::ResourceExhausted), "{e:?}");
+    assert!(message(&e).starts_with("jobs queued: ") && message(&e).contains("--max-queued-jobs"), "{}", message(&e));
     assert_eq!(client.list(10, "", None).unwrap().jobs.len(), 3, "the refused job was not stored");
     // A cancelled queued job frees its place.
     client.cancel("job-3").unwrap();
@@ -925,8 +937,8 @@ fn too_many_watchers_of_one_job_are_refused_naming_the_limit() {
         rx.recv_timeout(LIMIT).unwrap();
     }
     let e = client.watch(&id, 0, |_| true).unwrap_err();
-    assert_eq!(e.code(), tonic::Code::ResourceExhausted, "{e:?}");
-    assert!(e.message().starts_with("watchers per job: ") && e.message().contains("--max-watchers-per-job"));
+    assert_eq!(e.code(), Some(tonic::Code::ResourceExhausted), "{e:?}");
+    assert!(message(&e).starts_with("watchers per job: ") && message(&e).contains("--max-watchers-per-job"));
     client.cancel(&id).unwrap();
     for w in watchers {
         w.join().unwrap().unwrap();
@@ -942,11 +954,11 @@ fn an_oversized_message_is_refused_naming_the_limit() {
     cfg.limits.max_message_bytes = 64 << 10;
     let c = Coordinator::start(cfg).unwrap();
     let mut client = Client::connect(&c.url(), None).unwrap();
-    let e = client.submit(request(&points(10_000, 1), &spec(1, 3, 1, 1))).unwrap_err();
-    assert_eq!(e.code(), tonic::Code::ResourceExhausted, "{e:?}");
-    assert!(e.message().starts_with("message size: "), "{}", e.message());
-    assert!(e.message().contains(&format!("the limit is: {} bytes", 64 << 10)), "{}", e.message());
-    assert!(e.message().contains("--max-message-mib"), "{}", e.message());
+    let e = client.submit_request(request(&points(10_000, 1), &spec(1, 3, 1, 1))).unwrap_err();
+    assert_eq!(e.code(), Some(tonic::Code::ResourceExhausted), "{e:?}");
+    assert!(message(&e).starts_with("message size: "), "{}", message(&e));
+    assert!(message(&e).contains(&format!("the limit is: {} bytes", 64 << 10)), "{}", message(&e));
+    assert!(message(&e).contains("--max-message-mib"), "{}", message(&e));
     assert!(client.list(10, "", None).unwrap().jobs.is_empty());
 }
 
@@ -1188,7 +1200,7 @@ fn a_job_error_from_the_only_worker_is_checked_by_the_coordinator_which_drops_th
     let id = submit(&mut client, &pts, &s);
     // The coordinator finds what it sent sound: the worker goes, the job waits.
     assert!(hostile.join().unwrap() >= 1);
-    assert_eq!(client.job(&id).unwrap().state, JobState::Running as i32);
+    assert_eq!(client.job(&id).unwrap().state, JobState::Running);
     let _honest = worker(&c.url(), "honest", None);
     assert_same_as_local(&mut client, &id, &pts, &s);
 }
@@ -1240,7 +1252,7 @@ fn watchers_that_went_away_free_their_slots_before_the_jobs_next_event() {
             eventually(&format!("round {round}: a watcher slot"), || cl.watch(&id, 0, |_| false).is_ok());
         }
     }
-    assert_eq!(client.job(&id).unwrap().state, JobState::Running as i32, "no event freed the slots");
+    assert_eq!(client.job(&id).unwrap().state, JobState::Running, "no event freed the slots");
 }
 
 #[test]
@@ -1254,15 +1266,15 @@ fn an_objective_over_the_size_limits_is_resource_exhausted_naming_the_flag() {
     let pts = points(20, 1);
     let mut s = spec(1, 3, 1, 1);
     s.objective = Objective::parse("mw + mine + maxe").unwrap();
-    let e = client.submit(request(&pts, &s)).unwrap_err();
-    assert_eq!(e.code(), tonic::Code::ResourceExhausted, "{e:?}");
-    assert!(e.message().contains("3 terms") && e.message().contains("--max-objective-terms"), "{}", e.message());
+    let e = client.submit_request(request(&pts, &s)).unwrap_err();
+    assert_eq!(e.code(), Some(tonic::Code::ResourceExhausted), "{e:?}");
+    assert!(message(&e).contains("3 terms") && message(&e).contains("--max-objective-terms"), "{}", message(&e));
     let mut req = request(&pts, &spec(1, 3, 1, 1));
     req.spec.as_mut().unwrap().objective =
         Some(v1::Objective { form: Some(v1::objective::Form::Text("mw".repeat(200))), normalize: 0 });
-    let e = client.submit(req).unwrap_err();
-    assert_eq!(e.code(), tonic::Code::ResourceExhausted, "{e:?}");
-    assert!(e.message().contains("--max-objective-bytes"), "{}", e.message());
+    let e = client.submit_request(req).unwrap_err();
+    assert_eq!(e.code(), Some(tonic::Code::ResourceExhausted), "{e:?}");
+    assert!(message(&e).contains("--max-objective-bytes"), "{}", message(&e));
     assert!(client.list(10, "", None).unwrap().jobs.is_empty(), "nothing stored");
 }
 
@@ -1346,15 +1358,15 @@ fn a_job_whose_data_the_store_refuses_fails_alone_and_the_coordinator_goes_on() 
     wait_workers(&c, 1);
     let mut client = Client::connect(&c.url(), None).unwrap();
     // Points too big to store (400 x 16 bytes): refused, nothing stored.
-    let e = client.submit(request(&points(400, 31), &spec(1, 3, 3, 1))).unwrap_err();
-    assert_eq!(e.code(), tonic::Code::ResourceExhausted, "{e:?}");
-    assert!(e.message().starts_with("cannot store the job: "), "{}", e.message());
+    let e = client.submit_request(request(&points(400, 31), &spec(1, 3, 3, 1))).unwrap_err();
+    assert_eq!(e.code(), Some(tonic::Code::ResourceExhausted), "{e:?}");
+    assert!(message(&e).starts_with("cannot store the job: "), "{}", message(&e));
     assert!(client.list(10, "", None).unwrap().jobs.is_empty());
     // Stored, but its first checkpoint (10 meshes of 100 points) is too big:
     // that epoch's commit is rolled back whole and the job fails.
     let big = submit(&mut client, &points(100, 32), &spec(1, 12, 3, 2));
     let job = wait_done(&mut client, &big);
-    assert_eq!(job.state, JobState::Failed as i32, "{job:?}");
+    assert_eq!(job.state, JobState::Failed, "{job:?}");
     assert!(job.error.starts_with("cannot store the epoch: "), "{}", job.error);
     assert_eq!(job.epoch, 1, "epoch 0 was committed, epoch 1 (with the checkpoint) was not");
     eventually("the worker to drop the failed job", || w.jobs_held() == 0);
@@ -1388,14 +1400,14 @@ fn region_polygons_over_the_vertex_limit_are_resource_exhausted_naming_the_flag(
     };
     // The vertices of all the job's polygons count, over every term.
     for regions in [&[9][..], &[5, 4][..]] {
-        let e = client.submit(with_regions(regions)).unwrap_err();
-        assert_eq!(e.code(), tonic::Code::ResourceExhausted, "{regions:?}: {e:?}");
+        let e = client.submit_request(with_regions(regions)).unwrap_err();
+        assert_eq!(e.code(), Some(tonic::Code::ResourceExhausted), "{regions:?}: {e:?}");
         let n: usize = regions.iter().sum();
-        assert!(e.message().starts_with(&format!("spec.objective: {n} region polygon vertices")), "{}", e.message());
-        assert!(e.message().contains("at most 8 (--max-region-vertices)"), "{}", e.message());
+        assert!(message(&e).starts_with(&format!("spec.objective: {n} region polygon vertices")), "{}", message(&e));
+        assert!(message(&e).contains("at most 8 (--max-region-vertices)"), "{}", message(&e));
     }
     assert!(client.list(10, "", None).unwrap().jobs.is_empty(), "nothing stored");
-    client.submit(with_regions(&[4, 4])).expect("at the limit: accepted");
+    client.submit_request(with_regions(&[4, 4])).expect("at the limit: accepted");
 }
 
 /// A gRPC codec that sends and receives raw bytes, so a test can send what
@@ -1478,7 +1490,7 @@ fn a_malformed_protobuf_body_sent_raw_to_submit_job_is_invalid_argument() {
 // ---- the cluster's events (WatchJob with include_cluster_events) and ListWorkers ----
 
 /// Every stored event of a finished job, the cluster's included or not.
-fn all_events(client: &mut Client, id: &str, include_cluster_events: bool) -> Vec<v1::JobEvent> {
+fn all_events(client: &mut Client, id: &str, include_cluster_events: bool) -> Vec<JobEvent> {
     let mut events = Vec::new();
     client
         .watch_with(id, 0, include_cluster_events, |e| {
@@ -1489,32 +1501,28 @@ fn all_events(client: &mut Client, id: &str, include_cluster_events: bool) -> Ve
     events
 }
 
-fn is_cluster(e: &v1::JobEvent) -> bool {
+fn is_cluster(e: &JobEvent) -> bool {
     matches!(
-        e.event,
-        Some(
-            job_event::Event::WorkerLost(_)
-                | job_event::Event::IslandsMoved(_)
-                | job_event::Event::CoordinatorRestarted(_)
-        )
+        e.kind,
+        Some(EventKind::WorkerLost { .. } | EventKind::IslandsMoved(_) | EventKind::CoordinatorRestarted { .. })
     )
 }
 
 /// With the cluster's events every sequence number is sent, 1, 2, ...;
 /// without them exactly those of the other events, in the same order.
-fn assert_cluster_events_are_counted_and_only_sent_when_asked(client: &mut Client, id: &str) -> Vec<v1::JobEvent> {
+fn assert_cluster_events_are_counted_and_only_sent_when_asked(client: &mut Client, id: &str) -> Vec<JobEvent> {
     let with = all_events(client, id, true);
     assert_eq!(with.iter().map(|e| e.sequence).collect::<Vec<_>>(), (1..=with.len() as u64).collect::<Vec<_>>());
     let without = all_events(client, id, false);
     assert!(without.iter().all(|e| !is_cluster(e)));
-    let expected: Vec<&v1::JobEvent> = with.iter().filter(|e| !is_cluster(e)).collect();
+    let expected: Vec<&JobEvent> = with.iter().filter(|e| !is_cluster(e)).collect();
     assert_eq!(without.iter().collect::<Vec<_>>(), expected);
     with
 }
 
-fn progress_of(e: &v1::JobEvent) -> Option<&v1::Progress> {
-    match &e.event {
-        Some(job_event::Event::Progress(p)) => Some(p),
+fn progress_of(e: &JobEvent) -> Option<&Progress> {
+    match &e.kind {
+        Some(EventKind::Progress(p)) => Some(p),
         _ => None,
     }
 }
@@ -1534,23 +1542,25 @@ fn a_lost_worker_is_a_worker_lost_event_naming_the_islands_it_held() {
     assert_same_as_local(&mut client, &id, &pts, &s);
     assert!(b.is_dead());
     let events = assert_cluster_events_are_counted_and_only_sent_when_asked(&mut client, &id);
-    let lost: Vec<(usize, &v1::WorkerLost)> = events
+    let lost: Vec<(usize, &str, &[u32], &str)> = events
         .iter()
         .enumerate()
-        .filter_map(|(k, e)| match &e.event {
-            Some(job_event::Event::WorkerLost(l)) => Some((k, l)),
+        .filter_map(|(k, e)| match &e.kind {
+            Some(EventKind::WorkerLost { worker, islands, reason }) => {
+                Some((k, worker.as_str(), islands.as_slice(), reason.as_str()))
+            }
             _ => None,
         })
         .collect();
     assert_eq!(lost.len(), 1, "{events:?}");
-    let (at, lost) = lost[0];
-    assert_eq!(lost.worker, "b");
-    assert!(!lost.reason.is_empty());
+    let (at, lost_worker, lost_islands, lost_reason) = lost[0];
+    assert_eq!(lost_worker, "b");
+    assert!(!lost_reason.is_empty());
     // Its islands: those b answered in the last epoch before it died.
     let before = events[..at].iter().rev().find_map(progress_of).expect("a progress before the loss");
     let held: Vec<u32> = before.islands.iter().filter(|i| i.worker == "b").map(|i| i.island).collect();
     assert!(!held.is_empty(), "{before:?}");
-    assert_eq!(lost.islands, held);
+    assert_eq!(lost_islands, held);
     // After it, every island runs on a.
     let after = events[at..].iter().find_map(progress_of).expect("a progress after the loss");
     assert!(after.islands.iter().all(|i| i.worker == "a"), "{after:?}");
@@ -1573,25 +1583,25 @@ fn a_worker_joining_mid_run_is_an_islands_moved_event() {
     assert_same_as_local(&mut client, &id, &pts, &s);
     assert!(late.epochs_run() > 0);
     let events = assert_cluster_events_are_counted_and_only_sent_when_asked(&mut client, &id);
-    let moved: Vec<(usize, &v1::IslandsMoved)> = events
+    let moved: Vec<(usize, &Vec<IslandMove>)> = events
         .iter()
         .enumerate()
-        .filter_map(|(k, e)| match &e.event {
-            Some(job_event::Event::IslandsMoved(m)) => Some((k, m)),
+        .filter_map(|(k, e)| match &e.kind {
+            Some(EventKind::IslandsMoved(m)) => Some((k, m)),
             _ => None,
         })
         .collect();
     assert!(!moved.is_empty(), "{events:?}");
     let (at, first_move) = moved[0];
-    assert!(!first_move.moves.is_empty());
-    assert!(first_move.moves.iter().all(|m| m.from_worker == "first" && m.to_worker == "late"), "{first_move:?}");
+    assert!(!first_move.is_empty());
+    assert!(first_move.iter().all(|m| m.from_worker == "first" && m.to_worker == "late"), "{first_move:?}");
     // The moved islands' next epoch is answered by the late worker (the
     // progress right after the event is the epoch that was just finished).
     let next = events[at..].iter().filter_map(progress_of).nth(1).expect("two progresses after the move");
-    for m in &first_move.moves {
+    for m in first_move {
         assert_eq!(next.islands[m.island as usize].worker, "late", "{next:?}");
     }
-    assert!(events.iter().all(|e| !matches!(e.event, Some(job_event::Event::WorkerLost(_)))));
+    assert!(events.iter().all(|e| !matches!(e.kind, Some(EventKind::WorkerLost { .. }))));
 }
 
 #[test]
@@ -1624,8 +1634,8 @@ fn a_restarted_coordinator_records_coordinator_restarted_with_the_epoch_it_resum
     let restarts: Vec<(usize, u64)> = events
         .iter()
         .enumerate()
-        .filter_map(|(k, e)| match &e.event {
-            Some(job_event::Event::CoordinatorRestarted(r)) => Some((k, r.resumed_epoch)),
+        .filter_map(|(k, e)| match &e.kind {
+            Some(EventKind::CoordinatorRestarted { resumed_epoch }) => Some((k, *resumed_epoch)),
             _ => None,
         })
         .collect();
@@ -1665,8 +1675,8 @@ fn list_workers_counts_every_island_and_names_only_those_the_caller_may_see() {
     let b_job = submit(&mut bob, &pts, &spec(3, 30, 1, 4));
     assert!(gate.wait_held(LIMIT));
     eventually("every island assigned", || c.snapshot().workers.iter().map(|w| w.islands.len()).sum::<usize>() == 5);
-    eventually("an epoch answered", || root.workers().unwrap().workers.iter().any(|w| w.epochs_done > 0));
-    let all = root.workers().unwrap().workers;
+    eventually("an epoch answered", || root.workers().unwrap().iter().any(|w| w.epochs_done > 0));
+    let all = root.workers().unwrap();
     assert_eq!(all.iter().map(|w| w.name.as_str()).collect::<Vec<_>>(), ["x", "y"], "sorted by name");
     assert_eq!(all.iter().map(|w| w.islands_held).sum::<u32>(), 5);
     assert_eq!(all.iter().map(|w| w.islands.len()).sum::<usize>(), 5, "an admin sees every island");
@@ -1676,14 +1686,14 @@ fn list_workers_counts_every_island_and_names_only_those_the_caller_may_see() {
         assert!(w.attached_unix_ms > 0 && w.last_heartbeat_unix_ms >= w.attached_unix_ms, "{w:?}");
     }
     for (client, job, n) in [(&mut alice, &a_job, 2), (&mut bob, &b_job, 3)] {
-        let seen = client.workers().unwrap().workers;
+        let seen = client.workers().unwrap();
         assert_eq!(
             seen.iter().map(|w| w.islands_held).collect::<Vec<_>>(),
             all.iter().map(|w| w.islands_held).collect::<Vec<_>>()
         );
-        let named: Vec<&v1::IslandRef> = seen.iter().flat_map(|w| &w.islands).collect();
+        let named: Vec<&(String, u32)> = seen.iter().flat_map(|w| &w.islands).collect();
         assert_eq!(named.len(), n, "{seen:?}");
-        assert!(named.iter().all(|r| &r.job_id == job), "only the caller's own job: {seen:?}");
+        assert!(named.iter().all(|(j, _)| j == job), "only the caller's own job: {seen:?}");
     }
     root.cancel(&a_job).unwrap();
     root.cancel(&b_job).unwrap();

@@ -7,11 +7,11 @@ use std::thread::sleep;
 use std::time::{Duration, Instant};
 
 use trivolve_cluster::metrics::{check_http, HttpCheckError};
-use trivolve_cluster::{Client, Coordinator, CoordinatorConfig, Worker, WorkerConfig};
+use trivolve_cluster::{Client, Coordinator, CoordinatorConfig, JobState, Worker, WorkerConfig};
 use trivolve_criteria::Objective;
 use trivolve_evolve::{ArchipelagoSpec, EvolveSpec, RunSpec, Termination, Topology};
 use trivolve_geom::{generate, PointSet};
-use trivolve_proto::v1::{self, JobState};
+use trivolve_proto::v1;
 use trivolve_proto::{job_spec_from_run_spec, points_to_proto};
 
 const TIMEOUT: Duration = Duration::from_secs(10);
@@ -80,16 +80,15 @@ fn metrics_count_a_finished_job_and_its_epochs() {
     let points = PointSet::new(generate::uniform(40, 1)).unwrap().points;
     let mut client = Client::connect(&coordinator.url(), None).unwrap();
     let id = client
-        .submit(v1::SubmitJobRequest {
+        .submit_request(v1::SubmitJobRequest {
             points: Some(points_to_proto(points.points())),
             spec: Some(job_spec_from_run_spec(&spec())),
             merge_duplicates: false,
             name: "metrics".into(),
         })
-        .unwrap()
-        .job_id;
+        .unwrap();
     let job = client.wait(&id).unwrap();
-    assert_eq!(job.state, JobState::Succeeded as i32);
+    assert_eq!(job.state, JobState::Succeeded);
 
     let c = scrape(cm);
     assert_eq!(c.kind("trivolve_coordinator_jobs"), "gauge");

@@ -16,11 +16,11 @@ use prost::Message;
 use rusqlite::Connection;
 use trivolve_baselines::island_members;
 use trivolve_cluster::store::{BlobKind, NewerPart, StoreError, SCHEMA_VERSION};
-use trivolve_cluster::{Client, ClusterError, Coordinator, CoordinatorConfig, Worker, WorkerConfig};
+use trivolve_cluster::{Client, ClusterError, Coordinator, CoordinatorConfig, JobState, JobView, Worker, WorkerConfig};
 use trivolve_evolve::{LocalRun, StopFlag};
 use trivolve_geom::DuplicatePolicy;
-use trivolve_proto::v1::{self, JobState};
-use trivolve_proto::{point_set_from_proto, run_and_initial_from_job_spec, triangles_from_proto};
+use trivolve_proto::v1;
+use trivolve_proto::{point_set_from_proto, triangles_from_proto};
 
 const LIMIT: Duration = Duration::from_secs(120);
 
@@ -55,16 +55,26 @@ fn worker(url: &str) -> Worker {
     Worker::start(c).unwrap()
 }
 
-fn wait_done(client: &mut Client, id: &str) -> v1::Job {
+fn wait_done(client: &mut Client, id: &str) -> JobView {
     let deadline = Instant::now() + LIMIT;
     loop {
         let job = client.job(id).unwrap();
-        if matches!(JobState::try_from(job.state), Ok(JobState::Succeeded | JobState::Failed | JobState::Cancelled)) {
+        if job.state.is_terminal() {
             return job;
         }
         assert!(Instant::now() < deadline, "{id} did not finish: {job:?}");
         sleep(Duration::from_millis(20));
     }
+}
+
+/// `GetResult` with the statistics, as the coordinator sends it.
+fn wire_result(url: &str, id: &str) -> v1::JobResult {
+    let rt = tokio::runtime::Builder::new_current_thread().enable_all().build().unwrap();
+    rt.block_on(async {
+        let mut jobs = v1::jobs_client::JobsClient::connect(url.to_string()).await.unwrap();
+        let req = v1::GetResultRequest { job_id: id.to_string(), include_stats: true };
+        jobs.get_result(req).await.unwrap().into_inner()
+    })
 }
 
 /// The fixture as committed: schema version 3, job-1 finished, job-2 running
@@ -84,8 +94,8 @@ fn the_fixture_is_a_version_3_store_killed_while_its_second_job_ran() {
         .collect::<Result<_, _>>()
         .unwrap();
     assert_eq!(jobs.len(), 2, "{jobs:?}");
-    assert_eq!(jobs[0].1, JobState::Succeeded as i32, "{jobs:?}");
-    assert_eq!(jobs[1].1, JobState::Running as i32, "{jobs:?}");
+    assert_eq!(jobs[0].1, JobState::Succeeded.code(), "{jobs:?}");
+    assert_eq!(jobs[1].1, JobState::Running.code(), "{jobs:?}");
     assert!(jobs[1].2 >= 1 && jobs[1].3, "job-2 has finished epochs and a stored driver: {jobs:?}");
     let checkpoints: i64 =
         conn.query_row("SELECT COUNT(*) FROM checkpoints WHERE job_id = 2", [], |r| r.get(0)).unwrap();
@@ -101,7 +111,7 @@ fn a_job_running_when_an_earlier_release_was_sigkilled_resumes_to_its_uninterrup
     let mut client = Client::connect(&coordinator.url(), None).unwrap();
 
     let resumed = wait_done(&mut client, "job-2");
-    assert_eq!(resumed.state, JobState::Succeeded as i32, "{resumed:?}");
+    assert_eq!(resumed.state, JobState::Succeeded, "{resumed:?}");
     // Resumed, not restarted: both islands came back from their checkpoints
     // after epoch 2, and no epoch before them ran again.
     assert_eq!(worker.restores(), 2);
@@ -111,8 +121,10 @@ fn a_job_running_when_an_earlier_release_was_sigkilled_resumes_to_its_uninterrup
     assert_eq!(resumed.generation, uninterrupted.generation);
 
     // The results, statistics included, are the same bytes.
-    let unbroken = client.result_with("job-1", true).unwrap();
-    let mut after = client.result_with("job-2", true).unwrap();
+    // As sent, so the comparison is of the bytes on the wire.
+    let unbroken = wire_result(&coordinator.url(), "job-1");
+    let mut after = wire_result(&coordinator.url(), "job-2");
+    assert!(client.result_with("job-2", true).is_ok(), "a result the client accepts");
     assert!(unbroken.complete && after.complete);
     assert!(!after.islands.is_empty(), "statistics of every generation");
     after.job_id = unbroken.job_id.clone();
@@ -121,7 +133,8 @@ fn a_job_running_when_an_earlier_release_was_sigkilled_resumes_to_its_uninterrup
     assert_eq!(after.encode_to_vec(), unbroken.encode_to_vec());
 
     // And they are `trivolve optimize`'s, run here from the stored points and spec.
-    let (spec, initial) = run_and_initial_from_job_spec(resumed.spec.as_ref().unwrap()).unwrap();
+    let job_spec = resumed.spec.clone().unwrap();
+    let (spec, initial) = (job_spec.run, job_spec.initial);
     let points = point_set_from_proto(after.points.as_ref().unwrap(), DuplicatePolicy::Refuse).unwrap();
     let members: Vec<_> = island_members(&points, &initial).unwrap().into_iter().map(|(_, t)| t).collect();
     let stop = StopFlag::new();

@@ -20,22 +20,62 @@ pub use trivolve_run::{best_mesh_extra, best_svg_options};
 pub fn job_report(r: &v1::JobResult, job: &v1::Job, spec: &RunSpec) -> Value {
     let stats: Vec<Vec<trivolve_evolve::GenerationStats>> =
         r.islands.iter().map(|i| i.generations.iter().map(trivolve_proto::stats_from_proto).collect()).collect();
+    report(&ReportFields {
+        job_id: &r.job_id,
+        name: &job.name,
+        state: state_name(r.state),
+        spec,
+        stop: stop_name(r.stop_reason),
+        generations: r.generation,
+        best_cost: r.cost,
+        best_island: r.island,
+        islands: &stats,
+    })
+}
+
+/// What REPORT.json says of a cluster job, from whichever source holds it
+/// (the dashboard's protobuf replies, the CLI's domain types).
+pub struct ReportFields<'a> {
+    /// The job's id.
+    pub job_id: &'a str,
+    /// Its label.
+    pub name: &'a str,
+    /// Its state's name ([`state_name`]).
+    pub state: &'a str,
+    /// Its spec.
+    pub spec: &'a RunSpec,
+    /// Why it stopped, as `trivolve optimize` spells it ([`stop_name`]).
+    pub stop: &'a str,
+    /// Generations run.
+    pub generations: u64,
+    /// The best cost and the island that found it.
+    pub best_cost: f64,
+    /// See [`ReportFields::best_cost`].
+    pub best_island: u32,
+    /// Per island, its generation statistics.
+    pub islands: &'a [Vec<trivolve_evolve::GenerationStats>],
+}
+
+/// REPORT.json of a cluster job: one implementation for the dashboard and
+/// `trivolve result --report`.
+pub fn report(f: &ReportFields<'_>) -> Value {
+    let spec = f.spec;
     json!({
         "trivolve_version": env!("CARGO_PKG_VERSION"),
-        "job_id": r.job_id,
-        "name": job.name,
-        "state": state_name(r.state),
+        "job_id": f.job_id,
+        "name": f.name,
+        "state": f.state,
         "objective": spec.objective.to_string(),
         "seed": spec.seed,
         "evolve": spec.evolve,
         "archipelago": spec.archipelago,
         "termination": spec.termination,
-        "stop": trivolve_proto::stop_reason_from_proto(r.stop_reason)
-            .map_or_else(|| json!(stop_name(r.stop_reason)), |s| json!(s)),
-        "generations": r.generation,
-        "best_cost": r.cost,
-        "best_island": r.island,
-        "islands": stats,
+        // A stop reason's serde name is its `name()` (a CLI test holds them equal).
+        "stop": f.stop,
+        "generations": f.generations,
+        "best_cost": f.best_cost,
+        "best_island": f.best_island,
+        "islands": f.islands,
     })
 }
 

@@ -8,10 +8,8 @@ use std::time::Duration;
 
 use clap::ValueEnum;
 use trivolve_cluster::tls::DialError;
-use trivolve_cluster::{Client, ClusterError, JobState};
+use trivolve_cluster::{Client, ClientError, ClusterError, JobResult, JobView, Stop};
 use trivolve_evolve::RunSpec;
-use trivolve_geom::Triangulation;
-use trivolve_proto::v1;
 
 use crate::commands::optimize::{best_mesh_extra, best_svg_options};
 use crate::{output, CliError};
@@ -104,7 +102,7 @@ impl ClientArgs {
         Client::connect_with(&self.coordinator, token.as_deref(), &dial).map_err(|e| match &e {
             // A URL refused before dialing is the user's input.
             ClusterError::Connect { source: DialError::Url(why), .. } => CliError::input(why.to_string()),
-            _ => CliError::check(e.to_string()),
+            _ => CliError::check(crate::error::chain(&e)),
         })
     }
 }
@@ -118,11 +116,16 @@ pub fn seconds(flag: &str, s: f64) -> Result<Duration, CliError> {
 }
 
 /// A refused request is bad input (exit 2) when the request was at fault,
-/// an internal failure (exit 1) otherwise.
-pub fn status_error(s: trivolve_cluster::Status) -> CliError {
+/// an internal failure (exit 1) otherwise; a broken connection or an
+/// unusable reply is a failure too, with its causes.
+pub fn status_error(e: ClientError) -> CliError {
     use trivolve_cluster::Code;
-    let message = if s.message().is_empty() { format!("{:?}", s.code()) } else { s.message().to_string() };
-    match s.code() {
+    let ClientError::Status { code, .. } = &e else {
+        return CliError::check(crate::error::chain(&e));
+    };
+    // The coordinator's message, or the code's name without one.
+    let message = e.to_string();
+    match code {
         Code::InvalidArgument | Code::NotFound | Code::FailedPrecondition | Code::OutOfRange => {
             CliError::input(message)
         }
@@ -154,14 +157,10 @@ pub fn init_logging(format: LogFormat) {
     };
 }
 
-/// A state as the coordinator sends it, by its name ("unknown" for a value
-/// this build does not know).
-pub fn state_name(state: i32) -> &'static str {
-    JobState::from_code(state).map_or("unknown", JobState::name)
+/// A stop reason as people read it (`-`: none), the spelling of `trivolve optimize`.
+pub fn stop_name(stop: Option<Stop>) -> &'static str {
+    stop.map_or("-", Stop::name)
 }
-
-/// Stop reasons as people read them (the dashboard's names).
-pub use trivolve_dashboard::export::stop_name;
 
 /// A Unix time in milliseconds as `YYYY-MM-DD HH:MM:SS` (UTC); `-` for 0 (not yet).
 pub fn utc_time(unix_ms: i64) -> String {
@@ -183,24 +182,17 @@ pub fn utc_time(unix_ms: i64) -> String {
     format!("{year:04}-{month:02}-{day:02} {:02}:{:02}:{:02}", rem / 3600, rem % 3600 / 60, rem % 60)
 }
 
-/// Whether a state as the coordinator sends it is an end ([`JobState::is_terminal`]).
-pub fn is_terminal(state: i32) -> bool {
-    JobState::from_code(state).is_some_and(JobState::is_terminal)
-}
-
 /// The job's spec as the coordinator runs it.
-pub fn run_spec(job: &v1::Job) -> Result<RunSpec, CliError> {
-    trivolve_dashboard::export::job_run_spec(job).map_err(|e| CliError::check(e.to_string()))
-}
-
-/// The result's mesh, rebuilt and validated.
-pub fn result_mesh(r: &v1::JobResult) -> Result<Triangulation, CliError> {
-    trivolve_dashboard::export::result_mesh(r).map_err(|e| CliError::check(e.to_string()))
+pub fn run_spec(job: &JobView) -> Result<RunSpec, CliError> {
+    job.spec
+        .as_ref()
+        .map(|s| s.run.clone())
+        .ok_or_else(|| CliError::check(format!("{}: the coordinator sent no spec", job.id)))
 }
 
 /// Writes the best mesh as `trivolve optimize -o` / `--svg` write theirs.
 pub fn write_best(
-    r: &v1::JobResult,
+    r: &JobResult,
     spec: &RunSpec,
     output_path: Option<&Path>,
     svg_path: Option<&Path>,
@@ -208,13 +200,13 @@ pub fn write_best(
     if output_path.is_none() && svg_path.is_none() {
         return Ok(());
     }
-    let tri = result_mesh(r)?;
+    let tri = &r.mesh;
     let svg = best_svg_options(r.cost, spec);
     if let Some(path) = output_path {
-        output::write_mesh(path, &tri, best_mesh_extra(&tri, r.cost, spec), &svg)?;
+        output::write_mesh(path, tri, best_mesh_extra(tri, r.cost, spec), &svg)?;
     }
     if let Some(path) = svg_path {
-        output::write_file(path, &trivolve_geom::svg::render(&tri, &svg))?;
+        output::write_file(path, &trivolve_geom::svg::render(tri, &svg))?;
     }
     Ok(())
 }
@@ -225,21 +217,19 @@ pub fn write_best(
 /// initial best; the coordinator keeps at most `MAX_STATS_PER_JOB`
 /// generation statistics per job).
 pub fn write_curves(
-    r: &v1::JobResult,
-    job: &v1::Job,
+    r: &JobResult,
+    job: &JobView,
     spec: &RunSpec,
     plot_path: Option<&Path>,
     report_path: Option<&Path>,
 ) -> Result<(), CliError> {
-    let stats: Vec<Vec<trivolve_evolve::GenerationStats>> =
-        r.islands.iter().map(|i| i.generations.iter().map(trivolve_proto::stats_from_proto).collect()).collect();
     if let Some(path) = plot_path {
         // The Delaunay reference line as in the local plot; the coordinator
         // does not know the initial populations' best, so that line is absent.
-        let reference = trivolve_geom::delaunay(result_mesh(r)?.points());
+        let reference = trivolve_geom::delaunay(r.mesh.points());
         let title = spec.objective.to_string();
         let input = crate::plot::PlotInput {
-            stats: &stats,
+            stats: &r.islands,
             title: &title,
             delaunay: Some(spec.problem(&reference).cost(&reference)),
             initial: None,
@@ -247,18 +237,28 @@ pub fn write_curves(
         output::write_file(path, &crate::plot::convergence_svg(&input))?;
     }
     if let Some(path) = report_path {
-        let report = trivolve_dashboard::export::job_report(r, job, spec);
+        let report = trivolve_dashboard::export::report(&trivolve_dashboard::export::ReportFields {
+            job_id: &r.job_id,
+            name: &job.name,
+            state: r.state.name(),
+            spec,
+            stop: stop_name(r.stop),
+            generations: r.generation,
+            best_cost: r.cost,
+            best_island: r.island,
+            islands: &r.islands,
+        });
         output::write_file(path, &(serde_json::to_string_pretty(&report).unwrap_or_default() + "\n"))?;
     }
     Ok(())
 }
 
 /// A few lines about a result, for people.
-pub fn result_summary(r: &v1::JobResult) -> String {
+pub fn result_summary(r: &JobResult) -> String {
     let mut s = format!(
         "{} {}{}: cost {} after {} ({}), island {}\n",
         r.job_id,
-        state_name(r.state),
+        r.state,
         if r.complete { "" } else { " (best so far)" },
         r.cost,
         output::count(r.generation, "generation"),

@@ -160,7 +160,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
         // Before anything starts: a refused address is a flag error.
         ui.check().map_err(|e| CliError::input(e.to_string()))?;
     }
-    let coordinator = Coordinator::start(cfg).map_err(|e| CliError::input(e.to_string()))?;
+    let coordinator = Coordinator::start(cfg).map_err(|e| CliError::input(crate::error::chain(&e)))?;
     let _dashboard = match ui {
         Some(mut ui) => {
             ui.coordinator_url = dial_url(coordinator.addr(), &ui);
@@ -174,7 +174,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let mut out = std::io::stdout().lock();
     let _ = writeln!(out, "{}", coordinator.url()).and_then(|()| out.flush());
     drop(out);
-    coordinator.run_until_signal().map_err(|e| CliError::check(e.to_string()))
+    coordinator.run_until_signal().map_err(|e| CliError::check(crate::error::chain(&e)))
 }
 
 /// The dashboard in front of this coordinator: the same TLS identity, tokens

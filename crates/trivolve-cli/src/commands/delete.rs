@@ -16,5 +16,5 @@ pub struct Args {
 pub fn run(args: Args) -> Result<(), CliError> {
     let mut client = args.client.connect()?;
     let deleted = client.delete(&args.job).map_err(status_error)?;
-    output::write_or_stdout(None, &format!("{} deleted\n", deleted.job_id))
+    output::write_or_stdout(None, &format!("{deleted} deleted\n"))
 }

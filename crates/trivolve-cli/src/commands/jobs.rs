@@ -3,7 +3,7 @@
 use clap::ValueEnum;
 use trivolve_cluster::JobState;
 
-use super::cluster::{state_name, status_error, stop_name, utc_time, ClientArgs};
+use super::cluster::{status_error, stop_name, utc_time, ClientArgs};
 use crate::{output, CliError};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -65,14 +65,14 @@ pub fn run(args: Args) -> Result<(), CliError> {
     for j in &jobs {
         s.push_str(&format!(
             "{:<12} {:<10} {:>7} {:>17} {:>16} {:>7} {:>8} {:<11} {:<19} {:<19} {:<19} {:<16} {}\n",
-            j.job_id,
-            state_name(j.state),
+            j.id,
+            j.state.name(),
             j.epoch,
             format!("{}/{}", j.generation, j.total_generations),
             j.best_cost.map_or_else(|| "-".to_string(), |c| format!("{c:.6}")),
             j.points,
             j.workers,
-            stop_name(j.stop_reason),
+            stop_name(j.stop),
             utc_time(j.created_unix_ms),
             utc_time(j.started_unix_ms),
             utc_time(j.finished_unix_ms),

@@ -136,7 +136,8 @@ mod tests {
         for r in StopReason::ALL {
             assert_eq!(serde_json::to_value(r).unwrap(), serde_json::json!(r.name()), "REPORT.json's stop");
             let proto = trivolve_proto::stop_reason_to_proto(r) as i32;
-            assert_eq!(super::cluster::stop_name(proto), r.name(), "watch and jobs");
+            assert_eq!(trivolve_dashboard::export::stop_name(proto), r.name(), "the dashboard");
+            assert_eq!(super::cluster::stop_name(Some(trivolve_cluster::Stop::Run(r))), r.name(), "watch and jobs");
         }
     }
 }

@@ -6,7 +6,7 @@
 use std::io::Write;
 use std::path::PathBuf;
 
-use trivolve_proto::v1;
+use trivolve_cluster::{JobSpec, NewJob};
 use trivolve_run::RunOptions;
 
 use super::cluster::{result_summary, run_spec, status_error, write_best, write_curves, ClientArgs};
@@ -72,14 +72,11 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let initial = args.run.initial(&spec.objective)?;
     let points = input::read_point_set(&args.points, args.strict, args.quiet)?;
     let spec = args.run.resolve_for(points.len())?;
-    let request = v1::SubmitJobRequest {
-        points: Some(trivolve_proto::points_to_proto(points.points())),
-        spec: Some(trivolve_proto::job_spec_from_run_and_initial(&spec, &initial)),
-        merge_duplicates: false,
-        name: if args.name.is_empty() { args.points.display().to_string() } else { args.name.clone() },
-    };
+    let name = if args.name.is_empty() { args.points.display().to_string() } else { args.name.clone() };
+    let spec = JobSpec { run: spec, initial };
+    let new_job = NewJob { points: points.points(), spec: &spec, merge_duplicates: false, name: &name };
     let mut client = args.client.connect()?;
-    let id = client.submit(request).map_err(status_error)?.job_id;
+    let id = client.submit(&new_job).map_err(status_error)?;
     if args.wait {
         say_on_ctrl_c_the_job_keeps_running(id.clone());
         let job = follow(&mut client, &id, args.quiet)?;

@@ -4,10 +4,10 @@
 use std::thread::sleep;
 use std::time::Duration;
 
-use trivolve_cluster::{Client, JobState};
-use trivolve_proto::v1::{self, job_event};
+use trivolve_cluster::job::EventKind;
+use trivolve_cluster::{Client, JobState, JobView};
 
-use super::cluster::{is_terminal, state_name, status_error, stop_name, ClientArgs};
+use super::cluster::{status_error, stop_name, ClientArgs};
 use crate::CliError;
 
 #[derive(Debug, clap::Args)]
@@ -28,11 +28,11 @@ pub fn run(args: Args) -> Result<(), CliError> {
 }
 
 /// Exit 0 for a job that succeeded, 1 for one that failed or was cancelled.
-pub fn outcome(job: &v1::Job) -> Result<(), CliError> {
-    match JobState::from_code(job.state) {
-        Some(JobState::Succeeded) => Ok(()),
-        _ if job.error.is_empty() => Err(CliError::check(format!("{} {}", job.job_id, state_name(job.state)))),
-        _ => Err(CliError::check(format!("{} {}: {}", job.job_id, state_name(job.state), job.error))),
+pub fn outcome(job: &JobView) -> Result<(), CliError> {
+    match job.state {
+        JobState::Succeeded => Ok(()),
+        _ if job.error.is_empty() => Err(CliError::check(format!("{} {}", job.id, job.state))),
+        _ => Err(CliError::check(format!("{} {}: {}", job.id, job.state, job.error))),
     }
 }
 
@@ -46,7 +46,7 @@ fn transient(code: trivolve_cluster::Code) -> bool {
 
 /// Shows the job's progress until it ends; returns its final state. A
 /// dropped stream (a restarting coordinator) is resumed where it stopped.
-pub fn follow(client: &mut Client, job_id: &str, quiet: bool) -> Result<v1::Job, CliError> {
+pub fn follow(client: &mut Client, job_id: &str, quiet: bool) -> Result<JobView, CliError> {
     let job = client.job(job_id).map_err(status_error)?;
     let bar = crate::progress::bar(job.total_generations, quiet);
     bar.set_position(job.generation);
@@ -56,7 +56,7 @@ pub fn follow(client: &mut Client, job_id: &str, quiet: bool) -> Result<v1::Job,
         let before = last;
         let watched = client.watch(job_id, last, |ev| {
             last = ev.sequence;
-            if let Some(job_event::Event::Progress(p)) = &ev.event {
+            if let Some(EventKind::Progress(p)) = &ev.kind {
                 bar.set_position(p.generation);
                 bar.set_message(format!(
                     "epoch {}  best {:.6}  islands {}  workers {}",
@@ -68,7 +68,7 @@ pub fn follow(client: &mut Client, job_id: &str, quiet: bool) -> Result<v1::Job,
         match watched {
             Ok(_) => {
                 let j = client.job(job_id).map_err(status_error)?;
-                if is_terminal(j.state) {
+                if j.state.is_terminal() {
                     break j;
                 }
                 // The stream ended before the job did (a coordinator stopping).
@@ -79,17 +79,17 @@ pub fn follow(client: &mut Client, job_id: &str, quiet: bool) -> Result<v1::Job,
                 sleep(Duration::from_secs(1));
             }
             // The stream broke (a coordinator restarting): wait, and go on where it stopped.
-            Err(s) if transient(s.code()) && retries < RETRIES => {
+            Err(e) if e.code().is_some_and(transient) && retries < RETRIES => {
                 // Only failures in a row count: a stream that delivered events made progress.
                 retries = if last > before { 1 } else { retries + 1 };
                 sleep(Duration::from_secs(1));
                 if let Ok(j) = client.job(job_id) {
-                    if is_terminal(j.state) {
+                    if j.state.is_terminal() {
                         break j;
                     }
                 }
             }
-            Err(s) => return Err(status_error(s)),
+            Err(e) => return Err(status_error(e)),
         }
     };
     bar.finish_and_clear();
@@ -97,11 +97,11 @@ pub fn follow(client: &mut Client, job_id: &str, quiet: bool) -> Result<v1::Job,
         let best = job.best_cost.map_or_else(|| "-".to_string(), |c| format!("{c:.6}"));
         eprintln!(
             "{} {}: {} of {}, best {best}, stopped by {}",
-            job.job_id,
-            state_name(job.state),
+            job.id,
+            job.state,
             job.generation,
             crate::output::count(job.total_generations, "generation"),
-            stop_name(job.stop_reason)
+            stop_name(job.stop)
         );
     }
     Ok(job)

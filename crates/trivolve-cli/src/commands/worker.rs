@@ -45,7 +45,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
     cfg.ca_pem = args.credentials.ca_pem()?;
     cfg.allow_plaintext = args.credentials.allow_plaintext;
     cfg.metrics = args.metrics;
-    let worker = Worker::start(cfg).map_err(|e| CliError::input(e.to_string()))?;
+    let worker = Worker::start(cfg).map_err(|e| CliError::input(crate::error::chain(&e)))?;
     worker.wait();
     Err(CliError::check("the worker stopped"))
 }
