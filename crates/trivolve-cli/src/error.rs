@@ -75,3 +75,34 @@ impl From<trivolve_run::RunError> for CliError {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::chain;
+
+    #[derive(Debug)]
+    struct Layer(&'static str, Option<Box<Layer>>);
+
+    impl std::fmt::Display for Layer {
+        fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+            f.write_str(self.0)
+        }
+    }
+
+    impl std::error::Error for Layer {
+        fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+            self.1.as_deref().map(|l| l as &(dyn std::error::Error + 'static))
+        }
+    }
+
+    #[test]
+    fn a_chain_is_every_source_once_on_one_line() {
+        let inner = Layer("connection refused", None);
+        let middle = Layer("tcp connect error", Some(Box::new(inner)));
+        let outer = Layer("the connection to the coordinator failed", Some(Box::new(middle)));
+        assert_eq!(chain(&outer), "the connection to the coordinator failed: tcp connect error: connection refused");
+        // A source repeating what is said is left out.
+        let twice = Layer("tcp connect error", Some(Box::new(Layer("tcp connect error", None))));
+        assert_eq!(chain(&twice), "tcp connect error");
+    }
+}

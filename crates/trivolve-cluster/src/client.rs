@@ -284,3 +284,26 @@ pub(crate) fn error_chain(e: &dyn std::error::Error) -> String {
     }
     s
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_local_failure_is_transport_and_an_answer_keeps_its_code_and_message() {
+        let answered = ClientError::from(Status::not_found("job-9: no such job"));
+        assert_eq!(answered.code(), Some(Code::NotFound));
+        assert_eq!(answered.to_string(), "job-9: no such job");
+        assert_eq!(ClientError::from(Status::unavailable("")).to_string(), "Unavailable", "no message: the code");
+        let io = std::io::Error::new(std::io::ErrorKind::ConnectionRefused, "connection refused");
+        let local = ClientError::from(Status::from_error(Box::new(io)));
+        assert!(matches!(local, ClientError::Transport(_)), "{local:?}");
+        assert!(local.code().is_some());
+        // The cause is the source, not part of the message.
+        let source = std::error::Error::source(&local).expect("the transport error");
+        assert!(std::error::Error::source(source).is_some_and(|io| io.to_string() == "connection refused"));
+        let bad = ClientError::from(FieldError::new("job.state", "unknown job state 9"));
+        assert_eq!(bad.code(), None);
+        assert_eq!(bad.to_string(), "the coordinator sent an unusable job.state: unknown job state 9");
+    }
+}

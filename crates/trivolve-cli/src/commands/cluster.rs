@@ -274,7 +274,32 @@ pub fn result_summary(r: &JobResult) -> String {
 
 #[cfg(test)]
 mod tests {
-    use super::utc_time;
+    use super::{status_error, utc_time};
+    use trivolve_cluster::{ClientError, Code};
+
+    #[test]
+    fn a_refused_request_is_bad_input_and_an_unusable_answer_a_failure() {
+        let status = |code, message: &str| status_error(ClientError::Status { code, message: message.into() });
+        let refused = status(Code::InvalidArgument, "spec.evolve.population: must be at least 2");
+        assert_eq!(
+            (refused.exit_code(), refused.to_string().as_str()),
+            (2, "spec.evolve.population: must be at least 2")
+        );
+        let denied = status(Code::Unauthenticated, "a client bearer token is required");
+        assert_eq!(
+            (denied.exit_code(), denied.to_string().as_str()),
+            (2, "refused: a client bearer token is required")
+        );
+        let internal = status(Code::Internal, "");
+        assert_eq!(
+            (internal.exit_code(), internal.to_string().as_str()),
+            (1, "the coordinator answered Internal: Internal")
+        );
+        let bad =
+            status_error(ClientError::BadReply { field: "job.state".into(), reason: "unknown job state 9".into() });
+        assert_eq!(bad.exit_code(), 1);
+        assert_eq!(bad.to_string(), "the coordinator sent an unusable job.state: unknown job state 9");
+    }
 
     #[test]
     fn utc_times_are_calendar_dates() {
