@@ -48,6 +48,23 @@ impl fmt::Display for CliError {
 
 impl std::error::Error for CliError {}
 
+/// An error and its sources on one line, `outer: inner: innermost`: the one
+/// place a library's error chain is formatted. A source whose message is
+/// already said is left out (hyper's "tcp connect error" wraps another).
+pub fn chain(e: &dyn std::error::Error) -> String {
+    let mut s = e.to_string();
+    let mut cur = e.source();
+    while let Some(c) = cur {
+        let m = c.to_string();
+        if !s.contains(&m) {
+            s.push_str(": ");
+            s.push_str(&m);
+        }
+        cur = c.source();
+    }
+    s
+}
+
 impl From<trivolve_run::RunError> for CliError {
     /// A refused option is bad input (exit 2); seeded members that cannot be
     /// built are a "no" from a command that ran (exit 1).
@@ -56,5 +73,36 @@ impl From<trivolve_run::RunError> for CliError {
             trivolve_run::RunError::Seeds(_) => CliError::Check(e.to_string()),
             e => CliError::Input(e.to_string()),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::chain;
+
+    #[derive(Debug)]
+    struct Layer(&'static str, Option<Box<Layer>>);
+
+    impl std::fmt::Display for Layer {
+        fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+            f.write_str(self.0)
+        }
+    }
+
+    impl std::error::Error for Layer {
+        fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+            self.1.as_deref().map(|l| l as &(dyn std::error::Error + 'static))
+        }
+    }
+
+    #[test]
+    fn a_chain_is_every_source_once_on_one_line() {
+        let inner = Layer("connection refused", None);
+        let middle = Layer("tcp connect error", Some(Box::new(inner)));
+        let outer = Layer("the connection to the coordinator failed", Some(Box::new(middle)));
+        assert_eq!(chain(&outer), "the connection to the coordinator failed: tcp connect error: connection refused");
+        // A source repeating what is said is left out.
+        let twice = Layer("tcp connect error", Some(Box::new(Layer("tcp connect error", None))));
+        assert_eq!(chain(&twice), "tcp connect error");
     }
 }
