@@ -138,7 +138,7 @@ pub fn island_rng(job_seed: u64, index: u32) -> ChaCha8Rng {
 const MUTATION_STREAM: u64 = 0x6d75_7461_7465; // "mutate"
 const LOCAL_STREAM: u64 = 0x006c_6f63_616c; // "local"
 
-fn member_rng(seed: u64, stream: u64) -> ChaCha8Rng {
+pub(crate) fn member_rng(seed: u64, stream: u64) -> ChaCha8Rng {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     rng.set_stream(stream);
     rng

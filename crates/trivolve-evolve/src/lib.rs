@@ -22,6 +22,7 @@ pub mod island;
 mod memetic;
 pub mod migration;
 pub mod mutation;
+pub mod pareto;
 mod run;
 pub mod selection;
 mod spec;

@@ -1,0 +1,158 @@
+//! Pareto dominance, NSGA-II's fast non-dominated sorting and crowding
+//! distance, over vectors of criterion values each oriented for minimization.
+//!
+//! Pure functions of the values: no randomness, ties broken by index, so the
+//! selection built on them is deterministic.
+
+use std::cmp::Ordering;
+
+/// Whether `a` dominates `b`: no worse in every criterion and better in one
+/// (all criteria minimized).
+pub fn dominates(a: &[f64], b: &[f64]) -> bool {
+    let mut better = false;
+    for (x, y) in a.iter().zip(b) {
+        match x.total_cmp(y) {
+            Ordering::Greater => return false,
+            Ordering::Less => better = true,
+            Ordering::Equal => {}
+        }
+    }
+    better
+}
+
+/// Deb et al.'s fast non-dominated sort: the fronts in order, front 0 the
+/// non-dominated vectors; each front's indices ascending. O(M N^2).
+pub fn non_dominated_sort(values: &[Vec<f64>]) -> Vec<Vec<usize>> {
+    let n = values.len();
+    let mut dominated_by_me: Vec<Vec<usize>> = vec![Vec::new(); n];
+    let mut count = vec![0usize; n];
+    for i in 0..n {
+        for j in i + 1..n {
+            if dominates(&values[i], &values[j]) {
+                dominated_by_me[i].push(j);
+                count[j] += 1;
+            } else if dominates(&values[j], &values[i]) {
+                dominated_by_me[j].push(i);
+                count[i] += 1;
+            }
+        }
+    }
+    let mut fronts = Vec::new();
+    let mut current: Vec<usize> = (0..n).filter(|&i| count[i] == 0).collect();
+    while !current.is_empty() {
+        let mut next = Vec::new();
+        for &i in &current {
+            for &j in &dominated_by_me[i] {
+                count[j] -= 1;
+                if count[j] == 0 {
+                    next.push(j);
+                }
+            }
+        }
+        next.sort_unstable();
+        fronts.push(std::mem::replace(&mut current, next));
+    }
+    fronts
+}
+
+/// The rank (front number) of every vector, from [`non_dominated_sort`].
+pub fn ranks(fronts: &[Vec<usize>], n: usize) -> Vec<usize> {
+    let mut rank = vec![0; n];
+    for (r, front) in fronts.iter().enumerate() {
+        for &i in front {
+            rank[i] = r;
+        }
+    }
+    rank
+}
+
+/// NSGA-II's crowding distance of each member of `front` (indices into
+/// `values`), in `front`'s order: per criterion, the extremes get infinity
+/// and the others the normalized gap between their neighbours, summed.
+pub fn crowding_distance(values: &[Vec<f64>], front: &[usize]) -> Vec<f64> {
+    let n = front.len();
+    let mut distance = vec![0.0; n];
+    if n == 0 {
+        return distance;
+    }
+    let m = values[front[0]].len();
+    for c in 0..m {
+        let mut order: Vec<usize> = (0..n).collect();
+        order.sort_by(|&a, &b| values[front[a]][c].total_cmp(&values[front[b]][c]).then(a.cmp(&b)));
+        let (lo, hi) = (values[front[order[0]]][c], values[front[order[n - 1]]][c]);
+        distance[order[0]] = f64::INFINITY;
+        distance[order[n - 1]] = f64::INFINITY;
+        if hi > lo {
+            for k in 1..n.saturating_sub(1) {
+                let gap = values[front[order[k + 1]]][c] - values[front[order[k - 1]]][c];
+                distance[order[k]] += gap / (hi - lo);
+            }
+        }
+    }
+    distance
+}
+
+/// The indices of the non-dominated vectors among `values`, with exact
+/// duplicates kept once (the first), ascending.
+pub fn non_dominated(values: &[Vec<f64>]) -> Vec<usize> {
+    (0..values.len())
+        .filter(|&i| {
+            !values.iter().enumerate().any(|(j, v)| dominates(v, &values[i]) || (j < i && same(v, &values[i])))
+        })
+        .collect()
+}
+
+/// Bit-for-bit equal vectors (`total_cmp`: no NaN surprises).
+pub(crate) fn same(a: &[f64], b: &[f64]) -> bool {
+    a.iter().zip(b).all(|(x, y)| x.total_cmp(y) == Ordering::Equal)
+}
+
+/// NSGA-II's survival: the `keep` best of `values` by (rank, crowding
+/// distance descending, index), with exact duplicates of an earlier vector
+/// placed after every distinct one (so copies never crowd out diversity).
+/// Returns the chosen indices in that order.
+pub fn survivors(values: &[Vec<f64>], keep: usize) -> Vec<usize> {
+    let n = values.len();
+    let duplicate: Vec<bool> = (0..n).map(|i| (0..i).any(|j| same(&values[j], &values[i]))).collect();
+    let distinct: Vec<usize> = (0..n).filter(|&i| !duplicate[i]).collect();
+    let distinct_values: Vec<Vec<f64>> = distinct.iter().map(|&i| values[i].clone()).collect();
+    let mut chosen = Vec::with_capacity(keep);
+    for front in non_dominated_sort(&distinct_values) {
+        if chosen.len() >= keep {
+            break;
+        }
+        let crowd = crowding_distance(&distinct_values, &front);
+        let mut order: Vec<usize> = (0..front.len()).collect();
+        order.sort_by(|&a, &b| crowd[b].total_cmp(&crowd[a]).then(front[a].cmp(&front[b])));
+        chosen.extend(order.into_iter().map(|k| distinct[front[k]]).take(keep - chosen.len()));
+    }
+    chosen.extend((0..n).filter(|&i| duplicate[i]).take(keep.saturating_sub(chosen.len())));
+    chosen
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dominance_needs_one_strict_improvement() {
+        assert!(dominates(&[1.0, 2.0], &[1.0, 3.0]));
+        assert!(!dominates(&[1.0, 2.0], &[1.0, 2.0]));
+        assert!(!dominates(&[1.0, 4.0], &[2.0, 3.0]));
+    }
+
+    #[test]
+    fn crowding_marks_extremes_infinite_and_sums_normalized_gaps() {
+        let v = vec![vec![0.0, 4.0], vec![1.0, 2.0], vec![4.0, 0.0]];
+        let d = crowding_distance(&v, &[0, 1, 2]);
+        assert!(d[0].is_infinite() && d[2].is_infinite());
+        assert!((d[1] - 2.0).abs() < 1e-12, "{d:?}");
+    }
+
+    #[test]
+    fn survivors_prefer_distinct_members() {
+        let v = vec![vec![0.0, 1.0], vec![0.0, 1.0], vec![1.0, 0.0], vec![2.0, 2.0]];
+        assert_eq!(survivors(&v, 3), vec![0, 2, 3]);
+        assert_eq!(survivors(&v, 4), vec![0, 2, 3, 1]);
+    }
+}
