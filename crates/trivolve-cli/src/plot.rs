@@ -394,3 +394,257 @@ mod tests {
         assert!(svg.contains(r#"height="600""#), "three panels take two rows");
     }
 }
+
+/// What `--front-plot` shows: a front's raw criterion values, its knee, and
+/// named reference triangulations' values (Delaunay, greedy, single-criterion optima).
+pub struct FrontPlot<'a> {
+    pub title: &'a str,
+    /// Axis names, one per criterion (with the direction, e.g. "mw (min)").
+    pub names: &'a [String],
+    /// Per member, its raw value of each criterion.
+    pub front: &'a [Vec<f64>],
+    /// The knee's index in `front`.
+    pub knee: Option<usize>,
+    /// Named references, each with its raw values.
+    pub marks: &'a [(String, Vec<f64>)],
+}
+
+/// Shapes of the references, in order (cycled): the front is drawn as blue dots.
+const MARK_COLOURS: [&str; 6] = ["#000", "#888", "#2ca02c", "#9467bd", "#8c564b", "#e377c2"];
+
+/// The front as a scatter: one panel for two criteria, a scatter matrix (each
+/// pair of criteria, names on the diagonal) for three or four. Members are
+/// blue dots, the knee a red ring, each reference a square of its colour,
+/// named in the legend.
+pub fn front_svg(p: &FrontPlot<'_>) -> String {
+    let d = p.names.len();
+    let (panel, cells) = if d == 2 { (560.0, 1) } else { (260.0, d) };
+    let legend_h = 20.0 * (p.marks.len() + 2) as f64;
+    let (w, h) = (panel * cells as f64 + 20.0, panel * cells as f64 + 40.0 + legend_h);
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {w} {h}" width="{w}" height="{h}" font-family="sans-serif" font-size="11">"#
+    );
+    let _ = writeln!(s, r#"<rect width="{w}" height="{h}" fill="white"/>"#);
+    let _ = writeln!(
+        s,
+        r#"<text x="{:.1}" y="20" text-anchor="middle" font-size="14">{}</text>"#,
+        w / 2.0,
+        escape(p.title)
+    );
+    let range = |c: usize| {
+        let vals = p.front.iter().map(|v| v[c]).chain(p.marks.iter().map(|m| m.1[c])).filter(|v| v.is_finite());
+        let (lo, hi) = vals.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)));
+        if !lo.is_finite() {
+            (0.0, 1.0)
+        } else if hi > lo {
+            let pad = (hi - lo) * 0.05;
+            (lo - pad, hi + pad)
+        } else {
+            (lo - lo.abs().max(1.0) * 0.05, hi + hi.abs().max(1.0) * 0.05)
+        }
+    };
+    let ranges: Vec<(f64, f64)> = (0..d).map(range).collect();
+    for row in 0..cells {
+        for col in 0..cells {
+            let (ox, oy) = (10.0 + panel * col as f64, 30.0 + panel * row as f64);
+            // Two criteria: x the first, y the second; a matrix: x the column's, y the row's.
+            let (cx, cy) = if d == 2 { (0, 1) } else { (col, row) };
+            if d > 2 && row == col {
+                let _ = writeln!(
+                    s,
+                    r##"<rect x="{ox}" y="{oy}" width="{panel}" height="{panel}" fill="#f4f4f4" stroke="#ccc"/><text x="{:.1}" y="{:.1}" text-anchor="middle" font-size="14">{}</text>"##,
+                    ox + panel / 2.0,
+                    oy + panel / 2.0,
+                    escape(&p.names[row])
+                );
+                continue;
+            }
+            scatter_panel(&mut s, p, (ox, oy, panel), (cx, cy), (ranges[cx], ranges[cy]), d == 2);
+        }
+    }
+    // The legend under the panels.
+    let ly = 30.0 + panel * cells as f64 + 16.0;
+    let _ = writeln!(
+        s,
+        r##"<circle cx="20" cy="{ly:.1}" r="3" fill="#1f77b4"/><text x="32" y="{:.1}">front ({} members)</text>"##,
+        ly + 4.0,
+        p.front.len()
+    );
+    let _ = writeln!(
+        s,
+        r##"<circle cx="20" cy="{:.1}" r="6" fill="none" stroke="#d62728" stroke-width="2"/><text x="32" y="{:.1}">knee</text>"##,
+        ly + 20.0,
+        ly + 24.0
+    );
+    for (k, (name, _)) in p.marks.iter().enumerate() {
+        let y = ly + 20.0 * (k + 2) as f64;
+        let colour = MARK_COLOURS[k % MARK_COLOURS.len()];
+        let _ = writeln!(
+            s,
+            r#"<rect x="16" y="{:.1}" width="8" height="8" fill="{colour}"/><text x="32" y="{:.1}">{}</text>"#,
+            y - 4.0,
+            y + 4.0,
+            escape(name)
+        );
+    }
+    s.push_str("</svg>\n");
+    s
+}
+
+/// One scatter panel of [`front_svg`] at (x, y, size), criteria (cx, cy).
+fn scatter_panel(
+    s: &mut String,
+    p: &FrontPlot<'_>,
+    (ox, oy, size): (f64, f64, f64),
+    (cx, cy): (usize, usize),
+    ((x0, x1), (y0, y1)): ((f64, f64), (f64, f64)),
+    labelled: bool,
+) {
+    let (left, right, top, bottom) = (ox + 60.0, ox + size - 10.0, oy + 10.0, oy + size - 45.0);
+    let x = |v: f64| left + (v - x0) / (x1 - x0) * (right - left);
+    let y = |v: f64| bottom - (v - y0) / (y1 - y0) * (bottom - top);
+    let _ = writeln!(s, r##"<path d="M{left},{top}V{bottom}H{right}" fill="none" stroke="#333"/>"##);
+    for t in ticks(x0, x1, 4).into_iter().filter(|t| t.value >= x0 && t.value <= x1) {
+        let _ = writeln!(
+            s,
+            r#"<text x="{:.1}" y="{:.1}" text-anchor="middle">{}</text>"#,
+            x(t.value),
+            bottom + 14.0,
+            t.label
+        );
+    }
+    for t in ticks(y0, y1, 4).into_iter().filter(|t| t.value >= y0 && t.value <= y1) {
+        let _ = writeln!(
+            s,
+            r#"<text x="{:.1}" y="{:.1}" text-anchor="end">{}</text>"#,
+            left - 4.0,
+            y(t.value) + 4.0,
+            t.label
+        );
+    }
+    if labelled {
+        let _ = writeln!(
+            s,
+            r#"<text x="{:.1}" y="{:.1}" text-anchor="middle">{}</text>"#,
+            (left + right) / 2.0,
+            bottom + 32.0,
+            escape(&p.names[cx])
+        );
+        let mid = (top + bottom) / 2.0;
+        let _ = writeln!(
+            s,
+            r#"<text x="{:.1}" y="{mid:.1}" transform="rotate(-90 {:.1} {mid:.1})" text-anchor="middle">{}</text>"#,
+            ox + 14.0,
+            ox + 14.0,
+            escape(&p.names[cy])
+        );
+    }
+    for v in p.front {
+        let _ = writeln!(s, r##"<circle cx="{:.1}" cy="{:.1}" r="3" fill="#1f77b4"/>"##, x(v[cx]), y(v[cy]));
+    }
+    if let Some(v) = p.knee.and_then(|k| p.front.get(k)) {
+        let _ = writeln!(
+            s,
+            r##"<circle cx="{:.1}" cy="{:.1}" r="6" fill="none" stroke="#d62728" stroke-width="2"/>"##,
+            x(v[cx]),
+            y(v[cy])
+        );
+    }
+    for (k, (_, v)) in p.marks.iter().enumerate() {
+        let colour = MARK_COLOURS[k % MARK_COLOURS.len()];
+        let _ = writeln!(
+            s,
+            r#"<rect x="{:.1}" y="{:.1}" width="8" height="8" fill="{colour}" fill-opacity="0.8"/>"#,
+            x(v[cx]) - 4.0,
+            y(v[cy]) - 4.0
+        );
+    }
+}
+
+/// `--plot` of a front: the hypervolume after each generation (generation 0:
+/// the initial populations), one line, with round ticks.
+pub fn hypervolume_svg(history: &[f64], title: &str) -> String {
+    let (w, h) = (W, TOP + PLOT_H + AXIS_BELOW + 10.0);
+    let (right, bottom) = (W - 40.0, TOP + PLOT_H);
+    let finite = history.iter().copied().filter(|v| v.is_finite());
+    let (lo, hi) = finite.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)));
+    let (lo, hi) = if lo.is_finite() { (lo, hi) } else { (0.0, 1.0) };
+    let y_ticks = ticks(lo, hi, 6);
+    let (lo, hi) = (y_ticks.first().map_or(lo, |t| t.value), y_ticks.last().map_or(hi, |t| t.value));
+    let gens = (history.len().saturating_sub(1)).max(1) as f64;
+    let x_ticks: Vec<Tick> = ticks(0.0, gens, 8).into_iter().filter(|t| t.value.fract() == 0.0).collect();
+    let gens = x_ticks.last().map_or(gens, |t| t.value.max(gens));
+    let x = |g: f64| LEFT + g / gens * (right - LEFT);
+    let y = |v: f64| if hi > lo { TOP + (hi - v) / (hi - lo) * PLOT_H } else { TOP + PLOT_H / 2.0 };
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {w} {h}" width="{w}" height="{h}" font-family="sans-serif" font-size="12">"#
+    );
+    let _ = writeln!(s, r#"<rect width="{w}" height="{h}" fill="white"/>"#);
+    let _ = writeln!(
+        s,
+        r#"<text x="{:.1}" y="22" text-anchor="middle" font-size="14">{}</text>"#,
+        (LEFT + right) / 2.0,
+        escape(title)
+    );
+    for t in &y_ticks {
+        let yy = y(t.value);
+        let _ = writeln!(s, r##"<path d="M{LEFT},{yy:.1}H{right}" stroke="#e6e6e6"/>"##);
+        let _ = writeln!(s, r#"<text x="{}" y="{:.1}" text-anchor="end">{}</text>"#, LEFT - 6.0, yy + 4.0, t.label);
+    }
+    for t in &x_ticks {
+        let xx = x(t.value);
+        let _ = writeln!(s, r##"<path d="M{xx:.1},{bottom}v5" stroke="#333"/>"##);
+        let _ = writeln!(s, r#"<text x="{xx:.1}" y="{}" text-anchor="middle">{}</text>"#, bottom + 18.0, t.label);
+    }
+    let _ = writeln!(s, r##"<path d="M{LEFT},{TOP}V{bottom}H{right}" fill="none" stroke="#333"/>"##);
+    let _ = writeln!(
+        s,
+        r#"<text x="{}" y="{}" text-anchor="middle">generation</text>"#,
+        (LEFT + right) / 2.0,
+        bottom + 36.0
+    );
+    let mid = TOP + PLOT_H / 2.0;
+    let _ = writeln!(
+        s,
+        r#"<text x="16" y="{mid}" transform="rotate(-90 16 {mid})" text-anchor="middle">hypervolume</text>"#
+    );
+    let mut d = String::new();
+    for (g, v) in history.iter().enumerate().filter(|(_, v)| v.is_finite()) {
+        let _ = write!(d, "{}{:.1},{:.1}", if d.is_empty() { "M" } else { "L" }, x(g as f64), y(*v));
+    }
+    let _ = writeln!(s, r#"<path d="{d}" fill="none" stroke="{}" stroke-width="1.5"/>"#, COLOURS[0]);
+    s.push_str("</svg>\n");
+    s
+}
+
+#[cfg(test)]
+mod front_tests {
+    use super::*;
+
+    #[test]
+    fn a_two_criteria_front_is_one_panel_with_every_member_the_knee_and_the_marks() {
+        let names = vec!["mw (min)".to_string(), "mamis (max)".to_string()];
+        let front = vec![vec![1.0, 10.0], vec![2.0, 12.0], vec![3.0, 12.5]];
+        let marks = vec![("Delaunay".to_string(), vec![3.5, 12.6]), ("greedy".to_string(), vec![1.1, 9.0])];
+        let svg = front_svg(&FrontPlot { title: "t", names: &names, front: &front, knee: Some(1), marks: &marks });
+        assert_eq!(svg.matches(r##"r="3" fill="#1f77b4""##).count(), 3 + 1, "members and the legend's dot");
+        assert_eq!(svg.matches(r#"stroke="#d62728""#).count(), 2, "the knee and its legend");
+        assert!(svg.contains(">Delaunay<") && svg.contains(">greedy<") && !svg.contains("NaN"));
+    }
+
+    #[test]
+    fn three_criteria_make_a_three_by_three_matrix_and_the_hypervolume_plot_one_line() {
+        let names = vec!["a".to_string(), "b".to_string(), "c".to_string()];
+        let front = vec![vec![1.0, 2.0, 3.0], vec![2.0, 1.0, 3.0]];
+        let svg = front_svg(&FrontPlot { title: "t", names: &names, front: &front, knee: None, marks: &[] });
+        assert_eq!(svg.matches(r##"fill="#f4f4f4""##).count(), 3, "a diagonal of names");
+        assert_eq!(svg.matches(r##"r="3" fill="#1f77b4""##).count(), 6 * 2 + 1);
+        let hv = hypervolume_svg(&[0.1, 0.2, 0.25], "hv");
+        assert_eq!(hv.matches(r#"stroke-width="1.5""#).count(), 1);
+        assert!(hv.contains("M90.0,") && !hv.contains("NaN"));
+    }
+}

@@ -19,6 +19,7 @@
 mod best;
 mod error;
 mod options;
+mod pareto;
 mod plan;
 
 pub use best::{best_json, best_mesh_extra, best_svg_options, run_best_extra};
@@ -27,4 +28,5 @@ pub use options::{
     objective, Choice, CrossoverArg, InitKindArg, NormalizeArg, Preset, RunOptions, TopologyArg, DEFAULT_P_FLIP,
     PAPER_OBJECTIVE, PERTURBED_FROM_POINTS,
 };
+pub use pareto::{front_json, knee, pareto_report, parse_criteria, single_criterion_optima, ParetoOutcome, ParetoPlan};
 pub use plan::{seeded_members, Outcome, Plan, Start, TimeLimit};

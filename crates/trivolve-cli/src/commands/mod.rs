@@ -22,6 +22,7 @@ mod generate;
 mod health;
 mod jobs;
 pub(crate) mod optimize;
+mod optimize_pareto;
 mod render;
 mod result;
 mod submit;

@@ -68,9 +68,25 @@ pub struct Args {
     /// member 0 of island 0: the result is never worse than it.
     #[arg(long, value_name = "MESH")]
     pub init: Option<PathBuf>,
+    /// A Pareto front of 2 to 4 criteria instead of one best: comma-separated
+    /// terms of the objective grammar (e.g. "mw,mamis" or "mw{x<0},mimas"),
+    /// each normalized by its Delaunay value. -o then writes FRONT.json,
+    /// --plot the hypervolume per generation.
+    #[arg(long, value_name = "CRITERIA")]
+    pub pareto: Option<String>,
+    /// With --pareto: a picture per front member, DIR/member-000.svg, ... in front order.
+    #[arg(long, value_name = "DIR", requires = "pareto")]
+    pub svg_dir: Option<PathBuf>,
+    /// With --pareto: the front as a scatter (a scatter matrix for 3-4
+    /// criteria) with Delaunay, greedy and the certified single-criterion optima marked.
+    #[arg(long, value_name = "FRONT.svg", requires = "pareto")]
+    pub front_plot: Option<PathBuf>,
 }
 
 pub fn run(args: Args) -> Result<(), CliError> {
+    if let Some(criteria) = args.pareto.clone() {
+        return super::optimize_pareto::run(args, &criteria);
+    }
     output_plan(&args).check()?;
     let started = Instant::now();
     // Bad options are refused before the points are read.
