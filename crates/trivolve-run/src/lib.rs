@@ -14,6 +14,10 @@
 //! - [`best_json`]: BEST.json of a finished run ([`best_mesh_extra`] is the
 //!   map of keys it adds to the mesh contract; a cluster job's result uses it too).
 //!
+//! - [`ParetoPlan`]: `trivolve optimize --pareto`, a front of 2 to 4
+//!   criteria (`trivolve_evolve::pareto`), with its hypervolume, knee,
+//!   [`front_json`] (FRONT.json) and [`pareto_report`].
+//!
 //! Pure: nothing here prints, reads or writes files; errors are [`RunError`].
 
 mod best;

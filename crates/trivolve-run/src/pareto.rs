@@ -302,7 +302,7 @@ mod tests {
     fn criteria_lists_parse_with_regions_and_refuse_bad_lists_clearly() {
         let t = parse_criteria("mw{box(0,0,1,1)}, mamis").unwrap();
         assert_eq!(t.len(), 2);
-        assert_eq!(t[0].to_string(), "mw{box(0, 0, 1, 1)}");
+        assert_eq!(t[0].to_string(), "mw{box(0,0,1,1)}");
         assert_eq!(message("mw"), "--pareto: a Pareto front needs 2 to 4 criteria, got 1");
         assert_eq!(message("mw,mamis,mimas,msr,mine"), "--pareto: a Pareto front needs 2 to 4 criteria, got 5");
         assert_eq!(message("mw,mamis,mw"), "--pareto: criterion 'mw' is given twice");

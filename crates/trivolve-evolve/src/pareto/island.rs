@@ -90,7 +90,7 @@ impl ParetoIsland {
         let reference = needs_delaunay.then(|| delaunay(points));
         given.resize_with(n, || None);
         let build = |k: usize, seed: u64, given: Option<Triangulation>| -> ParetoMember {
-            let tri = match (given, &reference, spec.init) {
+            let mut tri = match (given, &reference, spec.init) {
                 (Some(t), _, _) => return ParetoMember::new(t, &criteria),
                 (None, Some(d), _) if k == s && spec.seed_delaunay => return ParetoMember::new(d.clone(), &criteria),
                 (None, Some(d), InitKind::PerturbedDelaunay { p_flip }) => {
@@ -100,7 +100,6 @@ impl ParetoIsland {
                 }
                 _ => random_insertion(points, &mut member_rng(seed, 0), spec.init_flips),
             };
-            let mut tri = tri;
             local_search(&criteria, &spec.local, &mut tri, true, &mut member_rng(seed, LOCAL_STREAM));
             ParetoMember::new(tri, &criteria)
         };

@@ -275,7 +275,9 @@ pub fn optimize_pareto(
             s.extend(e.0);
         }
         generation += done as u64;
-        if done as u64 == len && k > 1 && spec.archipelago.migrants > 0 {
+        // No migration after the last epoch: the result is the front the
+        // history ends with.
+        if done as u64 == len && generation < spec.generations && k > 1 && spec.archipelago.migrants > 0 {
             migrate(&mut islands, spec.archipelago.topology, spec.archipelago.migrants, epoch, spec.seed);
         }
         epoch += 1;

@@ -92,8 +92,8 @@ pub fn crowding_distance(values: &[Vec<f64>], front: &[usize]) -> Vec<f64> {
     distance
 }
 
-/// The indices of the non-dominated vectors among `values`, with exact
-/// duplicates kept once (the first), ascending.
+/// The indices of the non-dominated vectors among `values`, with
+/// duplicates (equal to 1e-9 relative) kept once (the first), ascending.
 pub fn non_dominated(values: &[Vec<f64>]) -> Vec<usize> {
     (0..values.len())
         .filter(|&i| {
@@ -102,18 +102,25 @@ pub fn non_dominated(values: &[Vec<f64>]) -> Vec<usize> {
         .collect()
 }
 
-/// Bit-for-bit equal vectors (`total_cmp`: no NaN surprises).
+/// Vectors equal to 1e-9 relative in every criterion (the tolerance of
+/// `trivolve_baselines::costs_agree`): the same triangulation with its
+/// triangles in another order sums its criteria in another order, and
+/// differs in the last bits; such copies count once.
 pub(crate) fn same(a: &[f64], b: &[f64]) -> bool {
-    a.iter().zip(b).all(|(x, y)| x.total_cmp(y) == Ordering::Equal)
+    a.iter().zip(b).all(|(x, y)| (x - y).abs() <= 1e-9 * x.abs().max(y.abs()).max(1e-3))
 }
 
 /// NSGA-II's survival: the `keep` best of `values` by (rank, crowding
-/// distance descending, index), with exact duplicates of an earlier vector
+/// distance descending, index), with bit-for-bit copies of an earlier vector
 /// placed after every distinct one (so copies never crowd out diversity).
+/// Copies that differ in the last bits stay (unlike [`non_dominated`]'s):
+/// measured on 100 uniform points under (mw, mamis), treating them as
+/// copies here too gave a smaller front for ten times the local search work.
 /// Returns the chosen indices in that order.
 pub fn survivors(values: &[Vec<f64>], keep: usize) -> Vec<usize> {
     let n = values.len();
-    let duplicate: Vec<bool> = (0..n).map(|i| (0..i).any(|j| same(&values[j], &values[i]))).collect();
+    let identical = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| x.total_cmp(y) == Ordering::Equal);
+    let duplicate: Vec<bool> = (0..n).map(|i| (0..i).any(|j| identical(&values[j], &values[i]))).collect();
     let distinct: Vec<usize> = (0..n).filter(|&i| !duplicate[i]).collect();
     let distinct_values: Vec<Vec<f64>> = distinct.iter().map(|&i| values[i].clone()).collect();
     let mut chosen = Vec::with_capacity(keep);
@@ -147,6 +154,19 @@ mod tests {
         let d = crowding_distance(&v, &[0, 1, 2]);
         assert!(d[0].is_infinite() && d[2].is_infinite());
         assert!((d[1] - 2.0).abs() < 1e-12, "{d:?}");
+    }
+
+    #[test]
+    fn copies_that_differ_in_the_last_bits_count_once() {
+        // Neither dominates the other, yet they are one triangulation.
+        let v = vec![
+            vec![33.563872, -5162.0],
+            vec![33.563872 * (1.0 - 1e-15), -5162.0 * (1.0 - 1e-15)],
+            vec![34.0, -5163.0],
+        ];
+        assert!(!dominates(&v[0], &v[1]) && !dominates(&v[1], &v[0]));
+        assert_eq!(non_dominated(&v), vec![0, 2]);
+        assert!(!same(&[1.0, 2.0], &[1.0 + 1e-6, 2.0]));
     }
 
     #[test]
