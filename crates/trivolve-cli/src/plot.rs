@@ -632,7 +632,7 @@ mod front_tests {
         let marks = vec![("Delaunay".to_string(), vec![3.5, 12.6]), ("greedy".to_string(), vec![1.1, 9.0])];
         let svg = front_svg(&FrontPlot { title: "t", names: &names, front: &front, knee: Some(1), marks: &marks });
         assert_eq!(svg.matches(r##"r="3" fill="#1f77b4""##).count(), 3 + 1, "members and the legend's dot");
-        assert_eq!(svg.matches(r#"stroke="#d62728""#).count(), 2, "the knee and its legend");
+        assert_eq!(svg.matches(r##"stroke="#d62728""##).count(), 2, "the knee and its legend");
         assert!(svg.contains(">Delaunay<") && svg.contains(">greedy<") && !svg.contains("NaN"));
     }
 

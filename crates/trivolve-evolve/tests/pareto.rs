@@ -33,7 +33,7 @@ fn run(points: &PointSet, terms: &[Criterion], spec: &ParetoSpec, threads: usize
     let reference = delaunay(points);
     let criteria = Arc::new(Criteria::new(terms.iter().map(|&c| Term::new(c)).collect(), &reference).unwrap());
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-    pool.install(|| optimize_pareto(points, criteria, spec, &[reference.clone()], &StopFlag::new(), |_| {}))
+    pool.install(|| optimize_pareto(points, criteria, spec, std::slice::from_ref(&reference), &StopFlag::new(), |_| {}))
 }
 
 #[test]

@@ -250,7 +250,7 @@ pub fn optimize_pareto(
         let len = spec.archipelago.migration_interval.min(spec.generations - generation);
         // Each island records its front after every generation, so the joint
         // front's history is per generation whatever the epoch length.
-        let epochs: Vec<(Vec<ParetoGenerationStats>, Vec<Vec<Vec<f64>>>)> = islands
+        let epochs: Vec<IslandEpoch> = islands
             .par_iter_mut()
             .map(|island| {
                 let mut s = Vec::new();
@@ -305,6 +305,9 @@ pub fn optimize_pareto(
     };
     ParetoResult { front, generations: generation, stop, history, stats }
 }
+
+/// One island's epoch: its statistics and its front's values after each generation.
+type IslandEpoch = (Vec<ParetoGenerationStats>, Vec<Vec<Vec<f64>>>);
 
 /// The distinct non-dominated values among the islands' fronts.
 fn joint_front<'a>(fronts: impl Iterator<Item = Vec<&'a ParetoMember>>) -> Vec<Vec<f64>> {

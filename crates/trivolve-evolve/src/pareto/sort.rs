@@ -76,7 +76,8 @@ pub fn crowding_distance(values: &[Vec<f64>], front: &[usize]) -> Vec<f64> {
         return distance;
     }
     let m = values[front[0]].len();
-    for c in 0..m {
+    // Per criterion (a closure: the index serves every member's vector).
+    (0..m).for_each(|c| {
         let mut order: Vec<usize> = (0..n).collect();
         order.sort_by(|&a, &b| values[front[a]][c].total_cmp(&values[front[b]][c]).then(a.cmp(&b)));
         let (lo, hi) = (values[front[order[0]]][c], values[front[order[n - 1]]][c]);
@@ -88,7 +89,7 @@ pub fn crowding_distance(values: &[Vec<f64>], front: &[usize]) -> Vec<f64> {
                 distance[order[k]] += gap / (hi - lo);
             }
         }
-    }
+    });
     distance
 }
 
