@@ -14,11 +14,16 @@
 //! - [`best_json`]: BEST.json of a finished run ([`best_mesh_extra`] is the
 //!   map of keys it adds to the mesh contract; a cluster job's result uses it too).
 //!
+//! - [`ParetoPlan`]: `trivolve optimize --pareto`, a front of 2 to 4
+//!   criteria (`trivolve_evolve::pareto`), with its hypervolume, knee,
+//!   [`front_json`] (FRONT.json) and [`pareto_report`].
+//!
 //! Pure: nothing here prints, reads or writes files; errors are [`RunError`].
 
 mod best;
 mod error;
 mod options;
+mod pareto;
 mod plan;
 
 pub use best::{best_json, best_mesh_extra, best_svg_options, run_best_extra};
@@ -27,4 +32,5 @@ pub use options::{
     objective, Choice, CrossoverArg, InitKindArg, NormalizeArg, Preset, RunOptions, TopologyArg, DEFAULT_P_FLIP,
     PAPER_OBJECTIVE, PERTURBED_FROM_POINTS,
 };
+pub use pareto::{front_json, knee, pareto_report, parse_criteria, single_criterion_optima, ParetoOutcome, ParetoPlan};
 pub use plan::{seeded_members, Outcome, Plan, Start, TimeLimit};
