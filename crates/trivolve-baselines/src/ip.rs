@@ -357,6 +357,13 @@ impl<'m, 'a> Model<'m, 'a> {
         let pts = points.points();
         let n_terms = eval.objective().terms().len();
         let coef = eval.coefficients();
+        if eval.objective().terms().iter().any(|t| t.criterion.needs_heights()) {
+            // Their items depend on both triangles at an edge, which this model has no variable for.
+            return Err(refuse(
+                eval.objective(),
+                "terrain criteria (abn, maxabn, area3d) are not in the integer program",
+            ));
+        }
 
         // Costs of the edge and triangle variables; values of extreme terms.
         let mut edge_cost = vec![0.0; lmt.edges.len()];

@@ -42,6 +42,8 @@ pub enum Unit {
     Degrees,
     /// A ratio: invariant under scaling.
     Dimensionless,
+    /// The square of the unit of the coordinates (a surface area).
+    Area,
 }
 
 impl Unit {
@@ -50,6 +52,7 @@ impl Unit {
             Unit::Length => "length",
             Unit::Degrees => "degrees",
             Unit::Dimensionless => "dimensionless",
+            Unit::Area => "area",
         }
     }
 }
@@ -105,6 +108,11 @@ pub(crate) enum Measure {
     MinHeight,
     Aspect,
     Eccentricity,
+    /// The angle between the upward normals of the two triangles at an inner
+    /// edge (heights needed; hull edges count no value).
+    NormalAngle,
+    /// A triangle's surface area over its heights.
+    SurfaceArea,
 }
 
 impl Measure {
@@ -117,6 +125,8 @@ impl Measure {
             Measure::MinHeight => n.height = true,
             Measure::Aspect => n.aspect = true,
             Measure::Eccentricity => n.eccentricity = true,
+            // Computed from the triangle's normal, not from its planar measures.
+            Measure::NormalAngle | Measure::SurfaceArea => {}
         }
         n
     }
@@ -145,6 +155,20 @@ impl Measure {
 /// | `minminanglesum` | minmin angle sum | min | degrees | sum over triangles | smallest angle |
 ///
 /// `s_i` is 1 unless the term carries direction preferences (edge criteria only).
+///
+/// **Terrain criteria** ([`Criterion::TERRAIN`], not in [`Criterion::ALL`]:
+/// they need heights, [`PointSet::heights`](trivolve_geom::PointSet::heights)):
+///
+/// | code | name | direction | unit | kind | per item |
+/// |---|---|---|---|---|---|
+/// | `abn` | angle between normals | min | degrees | sum over edges | `s_i *` angle between the upward normals of the two triangles at an inner edge (hull edges: none) |
+/// | `maxabn` | max angle between normals | min | degrees | max over edges | the same |
+/// | `area3d` | surface area | min | length^2 | sum over triangles | area of the triangle lifted to its heights |
+///
+/// An objective holding one of them is refused, when prepared with
+/// [`Evaluator::try_new`](crate::Evaluator::try_new) or checked with
+/// [`Objective::check_points`](crate::Objective::check_points), for a point
+/// set without heights.
 ///
 /// **Eccentricity.** The paper's introduction defines the eccentricity of a
 /// triangle as "the infimum over all distances between c1 and the vertices of
@@ -184,9 +208,25 @@ pub enum Criterion {
     MaxWeight,
     MaxMaxAngleSum,
     MinMinAngleSum,
+    Abn,
+    MaxAbn,
+    Area3d,
 }
 
 impl Criterion {
+    /// The criteria that need heights (terrains), in the order of `trivolve eval`.
+    pub const TERRAIN: [Criterion; 3] = [Criterion::Abn, Criterion::MaxAbn, Criterion::Area3d];
+
+    /// Whether the criterion is measured on the heights of the points.
+    pub fn needs_heights(self) -> bool {
+        Criterion::TERRAIN.contains(&self)
+    }
+
+    /// Every criterion code the grammar knows: [`Criterion::ALL`], then [`Criterion::TERRAIN`].
+    fn known() -> impl Iterator<Item = Criterion> {
+        Criterion::ALL.into_iter().chain(Criterion::TERRAIN)
+    }
+
     /// Every criterion, in the order of the table above (and of `trivolve eval`).
     pub const ALL: [Criterion; 16] = [
         Criterion::Mw,
@@ -226,6 +266,9 @@ impl Criterion {
             Criterion::MaxWeight => "maxweight",
             Criterion::MaxMaxAngleSum => "maxmaxanglesum",
             Criterion::MinMinAngleSum => "minminanglesum",
+            Criterion::Abn => "abn",
+            Criterion::MaxAbn => "maxabn",
+            Criterion::Area3d => "area3d",
         }
     }
 
@@ -248,6 +291,9 @@ impl Criterion {
             Criterion::MaxWeight => "max weight",
             Criterion::MaxMaxAngleSum => "maxmax angle sum",
             Criterion::MinMinAngleSum => "minmin angle sum",
+            Criterion::Abn => "angle between normals",
+            Criterion::MaxAbn => "max angle betw. normals",
+            Criterion::Area3d => "surface area",
         }
     }
 
@@ -255,7 +301,9 @@ impl Criterion {
     pub fn direction(self) -> Direction {
         use Criterion::*;
         match self {
-            Mw | Maxe | Mimaa | Mimas | Mimar | Msr | MaxAspect | MaxEcc | MinMinAngleSum => Direction::Min,
+            Mw | Maxe | Mimaa | Mimas | Mimar | Msr | MaxAspect | MaxEcc | MinMinAngleSum | Abn | MaxAbn | Area3d => {
+                Direction::Min
+            }
             Mine | Mamia | Mamis | Mamir | MinHeight | MaxWeight | MaxMaxAngleSum => Direction::Max,
         }
     }
@@ -264,7 +312,8 @@ impl Criterion {
         use Criterion::*;
         match self {
             Mw | Mine | Maxe | Mamir | Mimar | Msr | MinHeight | MaxEcc | MaxWeight => Unit::Length,
-            Mamia | Mimaa | Mamis | Mimas | MaxMaxAngleSum | MinMinAngleSum => Unit::Degrees,
+            Mamia | Mimaa | Mamis | Mimas | MaxMaxAngleSum | MinMinAngleSum | Abn | MaxAbn => Unit::Degrees,
+            Area3d => Unit::Area,
             MaxAspect => Unit::Dimensionless,
         }
     }
@@ -272,10 +321,10 @@ impl Criterion {
     pub fn kind(self) -> Kind {
         use Criterion::*;
         match self {
-            Mw | MaxWeight => Kind::EdgeSum,
+            Mw | MaxWeight | Abn => Kind::EdgeSum,
             Mine => Kind::EdgeExtreme(Extreme::Min),
-            Maxe => Kind::EdgeExtreme(Extreme::Max),
-            Mamis | Mimas | Msr | MaxMaxAngleSum | MinMinAngleSum => Kind::TriangleSum,
+            Maxe | MaxAbn => Kind::EdgeExtreme(Extreme::Max),
+            Mamis | Mimas | Msr | MaxMaxAngleSum | MinMinAngleSum | Area3d => Kind::TriangleSum,
             Mamia | Mamir | MinHeight => Kind::TriangleExtreme(Extreme::Min),
             Mimaa | Mimar | MaxAspect | MaxEcc => Kind::TriangleExtreme(Extreme::Max),
         }
@@ -291,6 +340,8 @@ impl Criterion {
             MinHeight => Measure::MinHeight,
             MaxAspect => Measure::Aspect,
             MaxEcc => Measure::Eccentricity,
+            Abn | MaxAbn => Measure::NormalAngle,
+            Area3d => Measure::SurfaceArea,
         }
     }
 
@@ -350,7 +401,7 @@ pub(crate) fn did_you_mean(c: Option<Criterion>) -> String {
 
 /// The codes of every criterion, comma-separated, for error messages.
 pub fn valid_criteria() -> String {
-    Criterion::ALL.iter().map(|c| c.code()).collect::<Vec<_>>().join(", ")
+    Criterion::known().map(|c| c.code()).collect::<Vec<_>>().join(", ")
 }
 
 impl Criterion {
@@ -360,9 +411,8 @@ impl Criterion {
     /// neighbours, case ignored. Ties go to the earlier code in [`Criterion::ALL`].
     pub fn nearest(text: &str) -> Option<Criterion> {
         let text = text.to_ascii_lowercase();
-        Criterion::ALL
-            .iter()
-            .map(|&c| (edit_distance(&text, c.code()), c))
+        Criterion::known()
+            .map(|c| (edit_distance(&text, c.code()), c))
             .filter(|&(d, _)| d <= (text.len() / 3).max(1))
             .min_by_key(|&(d, _)| d)
             .map(|(_, c)| c)
@@ -393,7 +443,7 @@ fn edit_distance(a: &str, b: &str) -> usize {
 impl FromStr for Criterion {
     type Err = UnknownCriterion;
     fn from_str(s: &str) -> Result<Self, UnknownCriterion> {
-        Criterion::ALL.iter().copied().find(|c| c.code() == s).ok_or_else(|| UnknownCriterion(s.to_string()))
+        Criterion::known().find(|c| c.code() == s).ok_or_else(|| UnknownCriterion(s.to_string()))
     }
 }
 
@@ -436,9 +486,9 @@ mod tests {
 
     #[test]
     fn codes_are_unique_and_parse_back() {
-        for c in Criterion::ALL {
+        for c in Criterion::known() {
             assert_eq!(c.code().parse::<Criterion>().unwrap(), c);
-            assert_eq!(Criterion::ALL.iter().filter(|d| d.code() == c.code()).count(), 1);
+            assert_eq!(Criterion::known().filter(|d| d.code() == c.code()).count(), 1);
             let json = serde_json::to_string(&c).unwrap();
             assert_eq!(json, format!("\"{}\"", c.code()));
         }

@@ -6,13 +6,13 @@
 //! once. This module never changes a triangulation and keeps no state between
 //! calls; the incremental counterpart is [`crate::incremental`].
 
-use trivolve_geom::{delaunay, Point, PointSet, Triangulation};
+use trivolve_geom::{delaunay, Point, PointSet, Triangulation, NONE};
 
 use crate::criterion::{Criterion, Direction, Extreme, Kind, Measure};
 use crate::measure::{
     self, canonical, centroid, direction_deg, fmax, fmin, midpoint, Needs, TriangleMeasures, MEASURE_CAP,
 };
-use crate::objective::{Combine, Normalize, Objective, Term};
+use crate::objective::{Combine, Normalize, Objective, ObjectiveError, Term};
 use crate::weights::{all_contain, EdgeWeight, Region};
 
 /// How a term aggregates its items.
@@ -31,8 +31,12 @@ pub(crate) struct Compiled {
     pub on_edges: bool,
     /// Index into [`TriangleMeasures::by_slot`] (triangle terms).
     pub slot: usize,
-    /// No region and no edge weights: every item counts with its plain value.
+    /// No region, no edge weights and no heights: every item counts with its
+    /// plain value from the shared accumulators.
     pub plain: bool,
+    /// Measured on the triangles' upward normals (a terrain criterion): an
+    /// edge term's item depends on both triangles at the edge.
+    pub surface: bool,
     pub edge_weights: Box<[EdgeWeight]>,
     pub region: Box<[Region]>,
 }
@@ -63,9 +67,10 @@ impl Compiled {
                 Measure::MinHeight => 3,
                 Measure::Aspect => 4,
                 Measure::Eccentricity => 5,
-                Measure::EdgeLength => 0,
+                Measure::EdgeLength | Measure::NormalAngle | Measure::SurfaceArea => 0,
             },
-            plain: w.is_empty() && r.is_empty(),
+            plain: w.is_empty() && r.is_empty() && !c.needs_heights(),
+            surface: c.needs_heights(),
             edge_weights: w.into(),
             region: r.into(),
         }
@@ -111,6 +116,44 @@ impl Compiled {
         // An array index, not a `match`: a jump table per term mispredicts.
         Some(slots[self.slot])
     }
+
+    /// The value of a triangle for any triangle term: [`Compiled::tri_value_of`],
+    /// or for a surface term the area from the triangle's `normal`.
+    #[inline]
+    pub fn tri_item(&self, slots: &[f64; 6], p: &[Point; 3], normal: [f64; 3]) -> Option<f64> {
+        if self.surface {
+            self.tri_value_of(&[measure::surface_area(normal); 6], p)
+        } else {
+            self.tri_value_of(slots, p)
+        }
+    }
+
+    /// The value of the inner edge `pq` between triangles of normals `n` and
+    /// `m` for a surface edge term (`s_i` times the angle between the normals),
+    /// or `None` outside the term's region.
+    #[inline]
+    pub fn pair_value(&self, p: Point, q: Point, n: [f64; 3], m: [f64; 3]) -> Option<f64> {
+        self.edge_value(p, q, measure::normal_angle_deg(n, m))
+    }
+}
+
+/// The upward normal of triangle `v` over `heights` (all 0 without heights:
+/// a flat triangle, see [`Evaluator::try_new`]), from its canonical corners.
+#[inline]
+pub(crate) fn normal_of(pts: &[Point], heights: Option<&[f64]>, v: [u32; 3]) -> [f64; 3] {
+    let (v, _) = canonical(v, [0; 3]);
+    let p = [pts[v[0] as usize], pts[v[1] as usize], pts[v[2] as usize]];
+    let z = heights.map_or([0.0; 3], |z| v.map(|i| z[i as usize]));
+    measure::surface_normal(&p, z)
+}
+
+/// Every triangle slot's upward normal, or nothing when no term is a surface term.
+pub(crate) fn normals_of(terms: &[Compiled], tri: &Triangulation) -> Vec<[f64; 3]> {
+    if !terms.iter().any(|t| t.surface) {
+        return Vec::new();
+    }
+    let (pts, z) = (tri.points().points(), tri.points().heights());
+    tri.triangles().iter().map(|&v| normal_of(pts, z, v)).collect()
 }
 
 /// The union of what the terms need from each triangle.
@@ -199,6 +242,7 @@ pub(crate) fn raw_values(terms: &[Compiled], needs: Needs, tri: &Triangulation, 
     for &k in &special {
         out[k] = agg_init(terms[k].agg);
     }
+    let normals = normals_of(terms, tri);
     for (t, (tv, av)) in tri.triangles().iter().zip(tri.adjacency()).enumerate() {
         let (p, _, a) = tri_points(pts, *tv, *av);
         let m = measure::triangle(&p, needs);
@@ -229,7 +273,17 @@ pub(crate) fn raw_values(terms: &[Compiled], needs: Needs, tri: &Triangulation, 
         for &k in &special {
             let term = &terms[k];
             let o = &mut out[k];
-            if term.on_edges {
+            if term.on_edges && term.surface {
+                // An inner edge, once, from its lower-numbered triangle.
+                for e in 0..3 {
+                    if (t as u32) < a[e] && a[e] != NONE {
+                        let (n, m) = (normals[t], normals[a[e] as usize]);
+                        if let Some(v) = term.pair_value(p[(e + 1) % 3], p[(e + 2) % 3], n, m) {
+                            agg_add(term.agg, o, v);
+                        }
+                    }
+                }
+            } else if term.on_edges {
                 for e in 0..3 {
                     if (t as u32) < a[e] {
                         if let Some(v) = term.edge_value(p[(e + 1) % 3], p[(e + 2) % 3], s[e]) {
@@ -237,7 +291,7 @@ pub(crate) fn raw_values(terms: &[Compiled], needs: Needs, tri: &Triangulation, 
                         }
                     }
                 }
-            } else if let Some(v) = term.tri_value_of(&v, &p) {
+            } else if let Some(v) = term.tri_item(&v, &p, normals.get(t).copied().unwrap_or_default()) {
                 agg_add(term.agg, o, v);
             }
         }
@@ -306,6 +360,17 @@ impl Evaluator {
             Normalize::None => Evaluator::with_scales(objective, vec![1.0; objective.terms().len()]),
             Normalize::Reference => Evaluator::with_reference(objective, &delaunay(points)),
         }
+    }
+
+    /// [`Evaluator::new`], refusing an objective with a terrain criterion
+    /// ([`Criterion::needs_heights`]) when `points` has no heights
+    /// ([`ObjectiveError::NeedsHeights`]). The unchecked constructors measure
+    /// such a point set as flat (every height 0); anything that takes points
+    /// from input should prepare through this one (or
+    /// [`Objective::check_points`]).
+    pub fn try_new(objective: &Objective, points: &PointSet) -> Result<Evaluator, ObjectiveError> {
+        objective.check_points(points)?;
+        Ok(Evaluator::new(objective, points))
     }
 
     /// Prepares `objective` with divisors taken from `reference` (when the
@@ -393,24 +458,27 @@ impl Evaluator {
     }
 
     /// The value of edge `pq` for term `k`: `None` when term `k` is not an
-    /// edge term or the edge's midpoint is outside its region.
+    /// edge term, is a terrain term (whose item depends on the two triangles
+    /// at the edge, not on the edge alone) or the edge's midpoint is outside
+    /// its region.
     pub fn edge_item(&self, k: usize, p: Point, q: Point) -> Option<f64> {
         let c = &self.compiled[k];
-        if !c.on_edges {
+        if !c.on_edges || c.surface {
             return None;
         }
         c.edge_value(p, q, measure::length(p, q))
     }
 
     /// The value of triangle `tri` (indices into `points`, counter-clockwise)
-    /// for every term, into `out`: `None` for edge terms and where the
-    /// triangle's centroid is outside the term's region.
+    /// for every term, into `out`: `None` for edge terms, for terrain terms
+    /// (the points here carry no heights) and where the triangle's centroid
+    /// is outside the term's region.
     pub fn triangle_items(&self, points: &[Point], tri: [u32; 3], out: &mut [Option<f64>]) {
         let (p, _, _) = tri_points(points, tri, [0; 3]);
         let m = measure::triangle(&p, self.needs);
         let slots = m.by_slot();
         for (o, c) in out.iter_mut().zip(&self.compiled) {
-            *o = if c.on_edges { None } else { c.tri_value_of(&slots, &p) };
+            *o = if c.on_edges || c.surface { None } else { c.tri_value_of(&slots, &p) };
         }
     }
 }

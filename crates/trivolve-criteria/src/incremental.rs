@@ -8,7 +8,7 @@
 
 use trivolve_geom::{EdgeRef, FlipError, Point, Quad, Triangulation, NONE};
 
-use crate::eval::{tri_points, Agg, Evaluator};
+use crate::eval::{self, normal_of, tri_points, Agg, Evaluator};
 use crate::measure::{self, length, rotation, Needs, TriangleMeasures};
 use crate::objective::Combine;
 
@@ -146,6 +146,49 @@ enum State {
         tree: MinTree,
         sign: f64,
     },
+    /// A sum over inner edges of a function of the two triangles at the edge
+    /// (a terrain edge term); the triangles' normals are
+    /// [`IncrementalCost::normals`].
+    PairSum {
+        sum: Sum,
+    },
+    /// An extreme of such a term, over the half-edge slots `3 t + corner`
+    /// like [`State::EdgeExtreme`] (`+inf` on hull edges).
+    PairExtreme {
+        tree: MinTree,
+        sign: f64,
+    },
+}
+
+/// The edges whose value a flip of `q` changes for a term of two triangles:
+/// the diagonal and the four outer edges of the quadrilateral. For each outer
+/// edge: its endpoints, the triangle across it (or `NONE`), and which
+/// triangle of the quad holds it before (`0` for `t`, `1` for `u`) and after
+/// the flip (after: `t = (a, b, d)`, `u = (d, c, a)`, see [`Quad`]).
+fn outer_edges(tri: &Triangulation, q: &Quad) -> [(u32, u32, u32, usize, usize); 4] {
+    let adj = tri.adjacency();
+    let (t, u, i, j) = (q.t as usize, q.u as usize, q.ti as usize, q.uj as usize);
+    // Before the flip `t = (a, b, c)` has `a` at corner i, `u = (d, c, b)` has `d` at corner j.
+    let (t_a, t_b) = (adj[t][(i + 1) % 3], adj[t][(i + 2) % 3]); // across c-a, a-b
+    let (u_a, u_b) = (adj[u][(j + 1) % 3], adj[u][(j + 2) % 3]); // across b-d, d-c
+    [(q.a, q.b, t_b, 0, 0), (q.c, q.a, t_a, 0, 1), (q.b, q.d, u_a, 1, 0), (q.d, q.c, u_b, 1, 1)]
+}
+
+/// The corner of triangle `nb` whose opposite edge faces triangle `of`.
+fn corner_facing(tri: &Triangulation, nb: u32, of: u32) -> usize {
+    let row = tri.adjacency()[nb as usize];
+    (0..3).find(|&k| row[k] == of).unwrap_or(0)
+}
+
+/// Minimum of `tree` over every leaf not in `skip` (sorted, distinct).
+fn min_excluding_all(tree: &MinTree, skip: &[usize]) -> f64 {
+    let mut m = f64::INFINITY;
+    let mut from = 0;
+    for &s in skip {
+        m = m.min(tree.query(from, s));
+        from = s + 1;
+    }
+    m.min(tree.query(from, tree.n))
 }
 
 #[inline]
@@ -252,6 +295,9 @@ pub struct IncrementalCost {
     needs_delta: Needs,
     any_edges: bool,
     states: Vec<State>,
+    /// The upward normal of every triangle slot, kept when a term is a
+    /// terrain term (empty otherwise).
+    normals: Vec<[f64; 3]>,
     values: Vec<f64>,
     cost: f64,
 }
@@ -276,6 +322,7 @@ impl IncrementalCost {
             needs_delta,
             any_edges,
             states: Vec::new(),
+            normals: Vec::new(),
             values: Vec::new(),
             cost: 0.0,
         }
@@ -289,6 +336,8 @@ impl IncrementalCost {
             .compiled
             .iter()
             .map(|c| match (c.on_edges, c.agg) {
+                (true, Agg::Sum) if c.surface => State::PairSum { sum: Sum::default() },
+                (true, _) if c.surface => State::PairExtreme { tree: MinTree::new(Vec::new()), sign: sign_of(c.agg) },
                 (true, Agg::Sum) => State::EdgeSum { sum: Sum::default(), half: vec![f64::NAN; 3 * nt] },
                 (false, Agg::Sum) => State::TriSum { sum: Sum::default(), cache: vec![0.0; nt] },
                 (true, _) => State::EdgeExtreme { tree: MinTree::new(Vec::new()), sign: sign_of(c.agg) },
@@ -298,12 +347,14 @@ impl IncrementalCost {
         let mut leaves: Vec<Vec<f64>> = states
             .iter()
             .map(|s| match s {
-                State::EdgeExtreme { .. } => vec![f64::INFINITY; 3 * nt],
+                State::EdgeExtreme { .. } | State::PairExtreme { .. } => vec![f64::INFINITY; 3 * nt],
                 State::TriExtreme { .. } => vec![f64::INFINITY; nt],
                 _ => Vec::new(),
             })
             .collect();
         let pts = tri.points().points();
+        self.normals = eval::normals_of(&self.eval.compiled, tri);
+        let normals = &self.normals;
         for (t, (tv, av)) in tri.triangles().iter().zip(tri.adjacency()).enumerate() {
             let r = rotation(*tv);
             let (p, _, a) = tri_points(pts, *tv, *av);
@@ -322,9 +373,29 @@ impl IncrementalCost {
                         }
                     }
                     State::TriSum { sum, cache } => {
-                        let v = c.tri_value(&m, &p).unwrap_or(0.0);
+                        let v =
+                            c.tri_item(&m.by_slot(), &p, normals.get(t).copied().unwrap_or_default()).unwrap_or(0.0);
                         cache[t] = v;
                         sum.add(v);
+                    }
+                    State::PairSum { sum } => {
+                        for e in 0..3 {
+                            if a[e] != NONE && (t as u32) < a[e] {
+                                let (n, o) = (normals[t], normals[a[e] as usize]);
+                                if let Some(v) = c.pair_value(p[(e + 1) % 3], p[(e + 2) % 3], n, o) {
+                                    sum.add(v);
+                                }
+                            }
+                        }
+                    }
+                    State::PairExtreme { sign, .. } => {
+                        for e in 0..3 {
+                            if a[e] != NONE {
+                                let (n, o) = (normals[t], normals[a[e] as usize]);
+                                let v = c.pair_value(p[(e + 1) % 3], p[(e + 2) % 3], n, o);
+                                leaf[3 * t + (e + r) % 3] = key(v, *sign);
+                            }
+                        }
                     }
                     State::EdgeExtreme { sign, .. } => {
                         for e in 0..3 {
@@ -332,13 +403,17 @@ impl IncrementalCost {
                             leaf[3 * t + (e + r) % 3] = key(v, *sign);
                         }
                     }
-                    State::TriExtreme { sign, .. } => leaf[t] = key(c.tri_value(&m, &p), *sign),
+                    State::TriExtreme { sign, .. } => {
+                        leaf[t] = key(c.tri_item(&m.by_slot(), &p, normals.get(t).copied().unwrap_or_default()), *sign)
+                    }
                 }
             }
         }
         for (state, leaf) in states.iter_mut().zip(leaves) {
             match state {
-                State::EdgeExtreme { tree, .. } | State::TriExtreme { tree, .. } => *tree = MinTree::new(leaf),
+                State::EdgeExtreme { tree, .. } | State::TriExtreme { tree, .. } | State::PairExtreme { tree, .. } => {
+                    *tree = MinTree::new(leaf)
+                }
                 _ => {}
             }
         }
@@ -354,7 +429,9 @@ impl IncrementalCost {
     /// measured, so a crossover child costs a fraction of
     /// [`IncrementalCost::new`], whose result this is bit for bit: the same
     /// values, summed in the same order. Falls back to `new` when a source
-    /// state was made for another objective.
+    /// state was made for another objective, and for an objective with a
+    /// terrain term (whose edge items depend on the neighbours, which a splice
+    /// changes at every seam).
     pub fn splice(eval: &Evaluator, tri: &Triangulation, pieces: &[(&IncrementalCost, &[bool])]) -> IncrementalCost {
         let nt = tri.num_triangles();
         let same_terms = |s: &IncrementalCost| {
@@ -370,7 +447,8 @@ impl IncrementalCost {
                 })
         };
         let kept: usize = pieces.iter().map(|(_, keep)| keep.iter().filter(|&&k| k).count()).sum();
-        if kept > nt || !pieces.iter().all(|(s, _)| same_terms(s)) {
+        let surface = eval.compiled.iter().any(|c| c.surface);
+        if surface || kept > nt || !pieces.iter().all(|(s, _)| same_terms(s)) {
             return IncrementalCost::new(eval, tri);
         }
         // Where each child triangle comes from: (piece, source slot), NEW for new ones.
@@ -495,8 +573,10 @@ impl IncrementalCost {
             .states
             .iter()
             .map(|s| match s {
-                State::EdgeSum { sum, .. } | State::TriSum { sum, .. } => sum.value(),
-                State::EdgeExtreme { tree, sign } | State::TriExtreme { tree, sign } => from_key(tree.root(), *sign),
+                State::EdgeSum { sum, .. } | State::TriSum { sum, .. } | State::PairSum { sum } => sum.value(),
+                State::EdgeExtreme { tree, sign }
+                | State::TriExtreme { tree, sign }
+                | State::PairExtreme { tree, sign } => from_key(tree.root(), *sign),
             })
             .collect();
         self.cost = self.eval.cost_of(&self.values);
@@ -524,7 +604,7 @@ impl IncrementalCost {
     pub fn extreme_triangle(&self, k: usize) -> Option<u32> {
         match self.states.get(k)? {
             State::TriExtreme { tree, .. } => tree.argmin().map(|s| s as u32),
-            State::EdgeExtreme { tree, .. } => tree.argmin().map(|s| (s / 3) as u32),
+            State::EdgeExtreme { tree, .. } | State::PairExtreme { tree, .. } => tree.argmin().map(|s| (s / 3) as u32),
             _ => None,
         }
     }
@@ -557,6 +637,18 @@ impl IncrementalCost {
         let (old_len, new_len) = if self.any_edges { (length(pb, pc), length(pa, pd)) } else { (0.0, 0.0) };
         let (t, u) = (q.t as usize, q.u as usize);
         let (s1, s2) = (3 * t + q.ti as usize, 3 * u + q.uj as usize);
+        // Terrain terms: the normals before (`old`) and after (`new`) the flip, of t and u.
+        let surface = !self.normals.is_empty();
+        let (old, new) = if surface {
+            let z = tri.points().heights();
+            (
+                [self.normals[t], self.normals[u]],
+                [normal_of(pts, z, [q.a, q.b, q.d]), normal_of(pts, z, [q.d, q.c, q.a])],
+            )
+        } else {
+            ([[0.0; 3]; 2], [[0.0; 3]; 2])
+        };
+        let outer = if surface { outer_edges(tri, q) } else { [(0, 0, NONE, 0, 0); 4] };
 
         // The change of term k's value f_k.
         let delta_f = |k: usize| -> f64 {
@@ -566,8 +658,44 @@ impl IncrementalCost {
                     c.edge_value(pa, pd, new_len).unwrap_or(0.0) - c.edge_value(pb, pc, old_len).unwrap_or(0.0)
                 }
                 State::TriSum { cache, .. } => {
-                    (c.tri_value_of(&mt, &new_t).unwrap_or(0.0) - cache[t])
-                        + (c.tri_value_of(&mu, &new_u).unwrap_or(0.0) - cache[u])
+                    (c.tri_item(&mt, &new_t, new[0]).unwrap_or(0.0) - cache[t])
+                        + (c.tri_item(&mu, &new_u, new[1]).unwrap_or(0.0) - cache[u])
+                }
+                State::PairSum { .. } => {
+                    let mut d = c.pair_value(pa, pd, new[0], new[1]).unwrap_or(0.0)
+                        - c.pair_value(pb, pc, old[0], old[1]).unwrap_or(0.0);
+                    for &(p, q, nb, before, after) in outer.iter().filter(|o| o.2 != NONE) {
+                        let (p, q, n) = (pts[p as usize], pts[q as usize], self.normals[nb as usize]);
+                        d += c.pair_value(p, q, new[after], n).unwrap_or(0.0)
+                            - c.pair_value(p, q, old[before], n).unwrap_or(0.0);
+                    }
+                    d
+                }
+                State::PairExtreme { tree, sign } => {
+                    // Every half-edge slot whose value the flip changes: the six of
+                    // t and u, and the outer neighbours' slots facing them.
+                    let mut skip = [usize::MAX; 10];
+                    for k in 0..3 {
+                        skip[k] = 3 * t + k;
+                        skip[3 + k] = 3 * u + k;
+                    }
+                    let mut n_skip = 6;
+                    let mut new_key = key(c.pair_value(pa, pd, new[0], new[1]), *sign);
+                    for &(p, q, nb, before, after) in outer.iter().filter(|o| o.2 != NONE) {
+                        skip[n_skip] = 3 * nb as usize + corner_facing(tri, nb, [t as u32, u as u32][before]);
+                        n_skip += 1;
+                        let (p, q) = (pts[p as usize], pts[q as usize]);
+                        new_key = new_key.min(key(c.pair_value(p, q, new[after], self.normals[nb as usize]), *sign));
+                    }
+                    let skip = &mut skip[..n_skip];
+                    let m = tree.root();
+                    let rest = if skip.iter().all(|&s| tree.leaf(s) > m) {
+                        m
+                    } else {
+                        skip.sort_unstable();
+                        min_excluding_all(tree, skip)
+                    };
+                    from_key(rest.min(new_key), *sign) - self.values[k]
                 }
                 State::EdgeExtreme { tree, sign } => {
                     let m = tree.root();
@@ -578,8 +706,9 @@ impl IncrementalCost {
                 State::TriExtreme { tree, sign } => {
                     let m = tree.root();
                     let rest = if tree.leaf(t) > m && tree.leaf(u) > m { m } else { tree.min_excluding(t, u) };
-                    let new =
-                        rest.min(key(c.tri_value_of(&mt, &new_t), *sign)).min(key(c.tri_value_of(&mu, &new_u), *sign));
+                    let new = rest
+                        .min(key(c.tri_item(&mt, &new_t, new[0]), *sign))
+                        .min(key(c.tri_item(&mu, &new_u, new[1]), *sign));
                     from_key(new, *sign) - self.values[k]
                 }
             }
@@ -624,6 +753,30 @@ impl IncrementalCost {
             let (p, _, _) = tri_points(pts, tris[s], adj[s]);
             (p, rotation(tris[s]), measure::triangle(&p, self.needs))
         });
+        // Terrain terms: t's and u's normals before and after, and the outer
+        // edges (after the flip `t = (a, b, d)` with neighbours across b-d,
+        // -, a-b; `u = (d, c, a)` across c-a, -, d-c).
+        let surface = !self.normals.is_empty();
+        let (old, new) = if surface {
+            let z = tri_after.points().heights();
+            ([self.normals[slots[0]], self.normals[slots[1]]], slots.map(|s| normal_of(pts, z, tris[s])))
+        } else {
+            ([[0.0; 3]; 2], [[0.0; 3]; 2])
+        };
+        let (at, au) = (adj[slots[0]], adj[slots[1]]);
+        let outer = [
+            (quad.a, quad.b, at[2], 0, 0),
+            (quad.c, quad.a, au[0], 0, 1),
+            (quad.b, quad.d, at[0], 1, 0),
+            (quad.d, quad.c, au[2], 1, 1),
+        ];
+        if surface {
+            for (k, &s) in slots.iter().enumerate() {
+                self.normals[s] = new[k];
+            }
+        }
+        let normals = &self.normals;
+        let normal = |k: usize| if surface { new[k] } else { [0.0; 3] };
         for (state, c) in self.states.iter_mut().zip(&self.eval.compiled) {
             match state {
                 State::EdgeSum { sum, half } => {
@@ -637,8 +790,8 @@ impl IncrementalCost {
                     }
                 }
                 State::TriSum { sum, cache } => {
-                    for (&s, (p, _, m)) in slots.iter().zip(&geo) {
-                        let v = c.tri_value(m, p).unwrap_or(0.0);
+                    for (k, (&s, (p, _, m))) in slots.iter().zip(&geo).enumerate() {
+                        let v = c.tri_item(&m.by_slot(), p, normal(k)).unwrap_or(0.0);
                         sum.add(v);
                         sum.add(-cache[s]);
                         cache[s] = v;
@@ -653,8 +806,34 @@ impl IncrementalCost {
                     }
                 }
                 State::TriExtreme { tree, sign } => {
-                    for (&s, (p, _, m)) in slots.iter().zip(&geo) {
-                        tree.set(s, key(c.tri_value(m, p), *sign));
+                    for (k, (&s, (p, _, m))) in slots.iter().zip(&geo).enumerate() {
+                        tree.set(s, key(c.tri_item(&m.by_slot(), p, normal(k)), *sign));
+                    }
+                }
+                State::PairSum { sum } => {
+                    sum.add(c.pair_value(pa, pd, new[0], new[1]).unwrap_or(0.0));
+                    sum.add(-c.pair_value(pb, pc, old[0], old[1]).unwrap_or(0.0));
+                    for &(p, q, nb, before, after) in outer.iter().filter(|o| o.2 != NONE) {
+                        let (p, q, n) = (pts[p as usize], pts[q as usize], normals[nb as usize]);
+                        sum.add(c.pair_value(p, q, new[after], n).unwrap_or(0.0));
+                        sum.add(-c.pair_value(p, q, old[before], n).unwrap_or(0.0));
+                    }
+                }
+                State::PairExtreme { tree, sign } => {
+                    // Both sides of every edge of t and u (the diagonal, and the
+                    // outer edges with their neighbours' slots).
+                    for &s in &slots {
+                        for e in 0..3 {
+                            let nb = adj[s][e];
+                            if nb == NONE {
+                                tree.set(3 * s + e, f64::INFINITY);
+                                continue;
+                            }
+                            let (p, q) = (pts[tris[s][(e + 1) % 3] as usize], pts[tris[s][(e + 2) % 3] as usize]);
+                            let v = key(c.pair_value(p, q, normals[s], normals[nb as usize]), *sign);
+                            tree.set(3 * s + e, v);
+                            tree.set(3 * nb as usize + corner_facing(tri_after, nb, s as u32), v);
+                        }
                     }
                 }
             }

@@ -181,6 +181,37 @@ fn atan2_deg_special(y: f64, x: f64) -> f64 {
     }
 }
 
+/// The upward normal of a counter-clockwise triangle `p` lifted to heights
+/// `z` (`z[i]` the height of `p[i]`): `(p1 - p0) x (p2 - p0)`, not normalized
+/// (its length is twice the triangle's surface area; its `z` component is
+/// twice the planar area, positive). Callers pass canonical corners so that a
+/// triangle's normal is the same bits however it was stored.
+#[inline]
+pub fn surface_normal(p: &[Point; 3], z: [f64; 3]) -> [f64; 3] {
+    let u = [p[1].x - p[0].x, p[1].y - p[0].y, z[1] - z[0]];
+    let v = [p[2].x - p[0].x, p[2].y - p[0].y, z[2] - z[0]];
+    [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]]
+}
+
+/// The angle in degrees, in `[0, 180]`, between two (unnormalized) normals:
+/// `atan2(|n x m|, n . m)`, well conditioned for small angles, and the same
+/// bits for `(n, m)` and `(m, n)` (what lets an edge be measured from either
+/// side). 0 when a normal is zero or not finite.
+#[inline]
+pub fn normal_angle_deg(n: [f64; 3], m: [f64; 3]) -> f64 {
+    let c = [n[1] * m[2] - n[2] * m[1], n[2] * m[0] - n[0] * m[2], n[0] * m[1] - n[1] * m[0]];
+    let sin = (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt();
+    let cos = n[0] * m[0] + n[1] * m[1] + n[2] * m[2];
+    cap(atan2_deg(sin, cos))
+}
+
+/// The surface area of a triangle from its [`surface_normal`], in `[0, MEASURE_CAP]`.
+#[inline]
+pub fn surface_area(normal: [f64; 3]) -> f64 {
+    let [a, b, c] = normal;
+    cap(0.5 * (a * a + b * b + c * c).sqrt())
+}
+
 /// The length of segment `pq`, symmetric in its endpoints, in `[0, MEASURE_CAP]`.
 #[inline]
 pub fn length(p: Point, q: Point) -> f64 {

@@ -11,7 +11,7 @@
 use std::fmt;
 
 use serde::{Deserialize, Serialize};
-use trivolve_geom::Triangulation;
+use trivolve_geom::{PointSet, Triangulation};
 
 use crate::criterion::{Criterion, Direction};
 use crate::weights::{EdgeWeight, Num, Region};
@@ -203,6 +203,10 @@ pub enum ObjectiveError {
     BadEdgeWeight { term: usize, why: &'static str },
     #[error("term {term}: {why}")]
     BadRegion { term: usize, why: &'static str },
+    #[error(
+        "term {term}: '{criterion}' is measured on heights, and the points have none (give x y z input or a mesh with z)"
+    )]
+    NeedsHeights { term: usize, criterion: Criterion },
 }
 
 /// A validated objective: a sum or a product of terms, and a normalization.
@@ -309,6 +313,19 @@ impl Objective {
             t.check(i, combine)?;
         }
         Ok(Objective { combine, terms, normalize })
+    }
+
+    /// Whether the objective can be measured on `points`: an error naming the
+    /// first terrain term ([`Criterion::needs_heights`]) when `points` has no
+    /// heights.
+    pub fn check_points(&self, points: &PointSet) -> Result<(), ObjectiveError> {
+        if points.heights().is_some() {
+            return Ok(());
+        }
+        match self.terms.iter().position(|t| t.criterion.needs_heights()) {
+            Some(term) => Err(ObjectiveError::NeedsHeights { term, criterion: self.terms[term].criterion }),
+            None => Ok(()),
+        }
     }
 
     /// A single plain criterion (a sum of one term with weight 1).

@@ -492,7 +492,8 @@ fn locate(e: &ObjectiveError, terms: &[Spanned]) -> (usize, String) {
             .unwrap_or_else(|| term_at(*term)),
         ObjectiveError::NonFiniteWeight { term }
         | ObjectiveError::NegativeWeight { term, .. }
-        | ObjectiveError::WeightInProduct { term } => term_at(*term),
+        | ObjectiveError::WeightInProduct { term }
+        | ObjectiveError::NeedsHeights { term, .. } => term_at(*term),
         ObjectiveError::Empty | ObjectiveError::ProductOfOne => term_at(0),
     }
 }

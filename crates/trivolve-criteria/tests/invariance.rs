@@ -53,6 +53,7 @@ fn uniform_scaling_scales_lengths_and_keeps_angles_and_aspect() {
         for ((c, a), (_, b)) in evaluate_all(&t).into_iter().zip(evaluate_all(&big)) {
             let want = match c.unit() {
                 Unit::Length => s * a,
+                Unit::Area => s * s * a,
                 Unit::Degrees | Unit::Dimensionless => a,
             };
             assert_close(b, want, 1e-9, c.code());
@@ -70,6 +71,7 @@ fn power_of_two_scaling_is_exact_even_at_extreme_magnitudes() {
         for ((c, a), (_, b)) in base.iter().zip(evaluate_all(&scaled)) {
             let want = match c.unit() {
                 Unit::Length => s * a,
+                Unit::Area => s * s * a,
                 Unit::Degrees | Unit::Dimensionless => *a,
             };
             assert_eq!(b, want, "{c} at scale 2^{e}");

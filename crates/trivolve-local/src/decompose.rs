@@ -39,9 +39,11 @@ enum Measure {
     Eccentricity,
 }
 
-fn measure_of(c: Criterion) -> Measure {
+/// The item measure of a criterion, or why it has none here: a terrain
+/// criterion needs heights and (abn, maxabn) both triangles at an edge.
+fn measure_of(c: Criterion) -> Result<Measure, &'static str> {
     use Criterion::*;
-    match c {
+    Ok(match c {
         Mw | Mine | Maxe | MaxWeight => Measure::Length,
         Mamia | Mamis | MinMinAngleSum => Measure::MinAngle,
         Mimaa | Mimas | MaxMaxAngleSum => Measure::MaxAngle,
@@ -49,7 +51,8 @@ fn measure_of(c: Criterion) -> Measure {
         MinHeight => Measure::MinHeight,
         MaxAspect => Measure::Aspect,
         MaxEcc => Measure::Eccentricity,
-    }
+        Abn | MaxAbn | Area3d => return Err("terrain criteria (abn, maxabn, area3d) are not decomposed over items"),
+    })
 }
 
 /// One term, ready to value items.
@@ -164,7 +167,7 @@ impl<'a> Items<'a> {
                 sums += 1;
             }
             let term = ItemTerm {
-                measure: measure_of(t.criterion),
+                measure: measure_of(t.criterion)?,
                 coef: if is_extreme { sign } else { sign * t.weight / scale },
                 edge_weights: t.edge_weights.clone(),
                 region: t.region.clone(),
@@ -203,12 +206,9 @@ impl<'a> Items<'a> {
                     sign / v
                 }
             };
-            let term = ItemTerm {
-                measure: measure_of(t.criterion),
-                coef,
-                edge_weights: t.edge_weights.clone(),
-                region: t.region.clone(),
-            };
+            // A surrogate only steers: a term without an item measure is dropped, like an extreme.
+            let Ok(measure) = measure_of(t.criterion) else { continue };
+            let term = ItemTerm { measure, coef, edge_weights: t.edge_weights.clone(), region: t.region.clone() };
             if kind.on_edges() {
                 edge_terms.push(term);
             } else {

@@ -1,0 +1,165 @@
+//! Terrain criteria (`abn`, `maxabn`, `area3d`): hand values, incremental ==
+//! full over random flips on a random terrain, the grammar, and the refusal
+//! of a point set without heights.
+
+use rand::{Rng, SeedableRng};
+use trivolve_criteria::{Criterion, Evaluator, IncrementalCost, Kind, Objective, ObjectiveError};
+use trivolve_geom::{delaunay, random_insertion, EdgeRef, FlipPolicy, Point, PointSet, Triangulation};
+
+/// The same tolerance as tests/incremental.rs.
+const TOL: f64 = 1e-9;
+
+fn within(a: f64, b: f64, scale: f64) -> bool {
+    (a - b).abs() <= TOL * scale.abs().max(1.0)
+}
+
+fn set_with_heights(xyz: &[(f64, f64, f64)]) -> PointSet {
+    let set = PointSet::new(xyz.iter().map(|&(x, y, _)| Point::new(x, y)).collect()).unwrap().points;
+    assert_eq!(set.len(), xyz.len());
+    set.with_heights(xyz.iter().map(|p| p.2).collect()).unwrap()
+}
+
+fn value(text: &str, tri: &Triangulation) -> f64 {
+    Evaluator::try_new(&Objective::parse(text).unwrap(), tri.points()).unwrap().cost(tri)
+}
+
+#[test]
+fn a_flat_or_tilted_plane_has_no_bend_and_its_planar_area_scaled_by_the_slope() {
+    let grid: Vec<(f64, f64)> = (0..5).flat_map(|i| (0..4).map(move |j| (i as f64 * 0.25, j as f64 / 3.0))).collect();
+    for (slope, (gx, gy)) in [(1.0, (0.0, 0.0)), (1.0, (0.0, 0.0)), ((1.0f64 + 0.09 + 0.49).sqrt(), (0.3, 0.7))] {
+        let xyz: Vec<_> = grid.iter().map(|&(x, y)| (x, y, 2.0 + gx * x + gy * y)).collect();
+        let tri = delaunay(&set_with_heights(&xyz));
+        assert!(tri.points().heights().is_some());
+        assert!(value("abn", &tri).abs() < 1e-6, "{}", value("abn", &tri));
+        assert!(value("maxabn", &tri).abs() < 1e-6);
+        // The grid spans [0, 1] x [0, 1].
+        assert!((value("area3d", &tri) - slope).abs() < 1e-12, "{}", value("area3d", &tri));
+    }
+}
+
+#[test]
+fn a_tent_of_two_triangles_bends_by_its_dihedral_angle() {
+    // A ridge x = 0 at height h between two flanks at height 0: the flanks'
+    // planes are z = h (1 + x) and z = h (1 - x), normals (-h, 0, 1) and (h, 0, 1).
+    for h in [1.0, 0.5, 3.0] {
+        let set = set_with_heights(&[(-1.0, 0.0, 0.0), (0.0, -1.0, h), (0.0, 1.0, h), (1.0, 0.0, 0.0)]);
+        let tri = Triangulation::from_triangles(set, vec![[0, 1, 2], [3, 2, 1]]).unwrap();
+        let want = 2.0 * h.atan().to_degrees();
+        assert!((value("abn", &tri) - want).abs() < 1e-9, "h {h}: {} vs {want}", value("abn", &tri));
+        assert!((value("maxabn", &tri) - want).abs() < 1e-9);
+        // Two triangles of planar area 1, stretched by sqrt(1 + h^2).
+        assert!((value("area3d", &tri) - 2.0 * (1.0 + h * h).sqrt()).abs() < 1e-12);
+        // Combined with a paper criterion: mw = 4 sqrt(2) + 2.
+        let mixed = value("0.5*abn + 0.5*mw", &tri);
+        assert!((mixed - 0.5 * want - 0.5 * (4.0 * 2f64.sqrt() + 2.0)).abs() < 1e-9);
+    }
+    assert!((90.0f64 - 2.0 * 1f64.atan().to_degrees()).abs() < 1e-12);
+}
+
+fn random_terrain(n: usize, seed: u64) -> Triangulation {
+    let pts = trivolve_geom::generate::uniform(n, seed);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let set = PointSet::new(pts).unwrap().points;
+    let z: Vec<f64> =
+        set.points().iter().map(|p| (3.0 * p.x).sin() + (2.0 * p.y).cos() + 0.3 * rng.random::<f64>()).collect();
+    let set = set.with_heights(z).unwrap();
+    random_insertion(&set, &mut rng, FlipPolicy::None)
+}
+
+fn random_flippable(t: &Triangulation, rng: &mut impl Rng) -> EdgeRef {
+    loop {
+        let e = EdgeRef::new(rng.random_range(0..t.num_triangles() as u32), rng.random_range(0..3u8));
+        if t.is_flippable(e) {
+            return e;
+        }
+    }
+}
+
+#[test]
+fn random_flips_keep_incremental_equal_to_full_evaluation_on_a_terrain() {
+    let mut t = random_terrain(100, 17);
+    assert!(t.points().heights().is_some(), "random insertion keeps the heights");
+    let texts = [
+        "abn",
+        "maxabn",
+        "area3d",
+        "0.5*abn + 0.5*mw",
+        "abn{x<0.5} + maxabn[dir=30..50:0.1] + area3d{box(0.1,0.1,0.8,0.8)} + mamis + maxabn{y>0.4} + mw",
+        "0.2*abn + 0.3*maxabn + 0.5*area3d; normalize=reference",
+        "abn*mw*mamis",
+    ];
+    let objectives: Vec<Objective> = texts.iter().map(|s| Objective::parse(s).unwrap()).collect();
+    let reference = delaunay(t.points());
+    let evals: Vec<Evaluator> = objectives.iter().map(|o| o.normalized_against(&reference)).collect();
+    let mut states: Vec<IncrementalCost> = evals.iter().map(|e| IncrementalCost::new(e, &t)).collect();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+    let mut full_costs: Vec<f64> = evals.iter().map(|e| e.cost(&t)).collect();
+    for step in 0..3000 {
+        let e = random_flippable(&t, &mut rng);
+        let deltas: Vec<f64> = states.iter().map(|s| s.delta_for_flip(&t, e).unwrap()).collect();
+        // Every other step through `flip`, else flip then `apply_flip`.
+        if step % 2 == 0 {
+            for s in &mut states {
+                let mut copy = t.clone();
+                s.flip(&mut copy, e).unwrap();
+            }
+            t.flip(e).unwrap();
+        } else {
+            let q = t.quad(e).unwrap();
+            t.flip(e).unwrap();
+            for s in &mut states {
+                s.apply_flip(&t, &q);
+            }
+        }
+        for (k, ((state, eval), delta)) in states.iter().zip(&evals).zip(deltas).enumerate() {
+            let full = eval.cost(&t);
+            assert!(within(state.cost(), full, full), "step {step}, {}: {} vs {full}", texts[k], state.cost());
+            let seen = full - full_costs[k];
+            assert!(within(delta, seen, full), "step {step}, {}: delta {delta} vs {seen}", texts[k]);
+            full_costs[k] = full;
+        }
+        let full_values = evals[4].term_values(&t);
+        for ((term, inc), full) in objectives[4].terms().iter().zip(states[4].values()).zip(&full_values) {
+            match term.criterion.kind() {
+                Kind::EdgeExtreme(_) | Kind::TriangleExtreme(_) => assert_eq!(inc, full, "step {step}: {term}"),
+                Kind::EdgeSum | Kind::TriangleSum => assert!(within(*inc, *full, *full), "step {step}: {term}"),
+            }
+        }
+    }
+    // A fresh state agrees with the one carried through every flip.
+    for (state, eval) in states.iter().zip(&evals) {
+        let fresh = IncrementalCost::new(eval, &t);
+        assert!(within(fresh.cost(), state.cost(), state.cost()));
+    }
+}
+
+#[test]
+fn the_codes_parse_combine_and_print_back() {
+    for (code, c) in [("abn", Criterion::Abn), ("maxabn", Criterion::MaxAbn), ("area3d", Criterion::Area3d)] {
+        assert_eq!(code.parse::<Criterion>().unwrap(), c);
+        assert!(c.needs_heights());
+        assert!(Criterion::TERRAIN.contains(&c) && !Criterion::ALL.contains(&c));
+    }
+    assert!(!Criterion::Mw.needs_heights());
+    for text in ["0.5*abn + 0.5*mw", "maxabn", "abn{x<0} + area3d; normalize=reference", "abn*mw"] {
+        let o = Objective::parse(text).unwrap();
+        assert_eq!(o.to_string(), text);
+    }
+    let e = "abnn".parse::<Criterion>().unwrap_err();
+    assert_eq!(e.suggestion(), Some(Criterion::Abn));
+    assert!(e.to_string().contains("area3d"), "{e}");
+}
+
+#[test]
+fn a_point_set_without_heights_is_refused_when_the_objective_is_prepared() {
+    let flat = PointSet::new(trivolve_geom::generate::uniform(30, 2)).unwrap().points;
+    assert!(flat.heights().is_none());
+    let o = Objective::parse("0.5*mw + 0.5*abn").unwrap();
+    let err = Evaluator::try_new(&o, &flat).unwrap_err();
+    assert_eq!(err, ObjectiveError::NeedsHeights { term: 1, criterion: Criterion::Abn });
+    assert!(err.to_string().contains("heights"), "{err}");
+    assert!(o.check_points(&flat).is_err());
+    assert!(Evaluator::try_new(&Objective::parse("mw + mamis").unwrap(), &flat).is_ok());
+    let with = flat.with_heights(vec![0.5; flat.len()]).unwrap();
+    assert!(Evaluator::try_new(&o, &with).is_ok());
+}
