@@ -177,6 +177,7 @@ pub const DUPLICATES_NAMED: usize = 20;
 
 /// Reads a point file and validates it: duplicates are merged with a warning
 /// on stderr naming their lines (unless `quiet`), or refused when `strict`.
+/// The heights of an `x y z` file come with the points.
 ///
 /// Segments and holes (a `.poly`, GeoJSON polygons or lines) are refused: the
 /// optimizer's operators do not respect constraints yet (issue 20 item 3).
@@ -190,9 +191,10 @@ pub fn read_point_set(path: &Path, strict: bool, quiet: bool) -> Result<PointSet
             path.display()
         )));
     }
-    let file = read.file;
     let policy = if strict { DuplicatePolicy::Refuse } else { DuplicatePolicy::Merge };
-    let set = point_set(&file, policy)?;
+    // With the heights of an `x y z` file: terrain criteria are measured on them.
+    let set = domain_point_set(&read, policy)?;
+    let file = read.file;
     if !quiet {
         for warning in duplicate_warnings(&file, &set.duplicates, DUPLICATES_NAMED) {
             eprintln!("{warning}");

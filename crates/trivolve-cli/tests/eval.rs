@@ -134,3 +134,67 @@ fn bad_flags_and_bad_meshes_are_one_line_and_exit_2() {
     let r = trivolve(dir.path(), &["eval", "cw.json"]);
     assert_one_line_error(&r, "trivolve: cw.json: not a valid triangulation: ");
 }
+
+/// Two triangles meeting at a ridge x = 0 of height 1 over flanks at height
+/// 0: normals (-1, 0, 1) and (1, 0, 1), 90 degrees apart; each triangle has
+/// planar area 1, lifted sqrt 2.
+const TENT: &str = r#"{
+  "points": [[-1, 0, 0], [0, -1, 1], [0, 1, 1], [1, 0, 0]],
+  "triangles": [[0, 1, 2], [3, 2, 1]]
+}"#;
+
+#[test]
+fn a_mesh_with_heights_gets_the_terrain_criteria_and_their_cost() {
+    let dir = dir_with("tent.json", TENT);
+    let r = trivolve(dir.path(), &["eval", "tent.json", "--json", "--objective", "0.5*abn + 0.5*mw"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let v: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
+    let close = |key: &str, want: f64| {
+        let got = v["criteria"][key].as_f64().unwrap_or_else(|| panic!("no {key}: {v}"));
+        assert!((got - want).abs() < 1e-9, "{key}: {got} vs {want}");
+    };
+    close("abn", 90.0);
+    close("maxabn", 90.0);
+    close("area3d", 2.0 * 2f64.sqrt());
+    let mw = 4.0 * 2f64.sqrt() + 2.0;
+    assert!((v["cost"].as_f64().unwrap() - (45.0 + 0.5 * mw)).abs() < 1e-9, "{v}");
+    // A mesh without heights has no terrain rows.
+    let dir = dir_with("m.json", SQUARE);
+    let r = trivolve(dir.path(), &["eval", "m.json", "--json"]);
+    assert!(!r.stdout.contains("abn"), "{}", r.stdout);
+}
+
+#[test]
+fn a_terrain_objective_on_a_mesh_without_heights_is_a_one_line_error() {
+    let dir = dir_with("m.json", SQUARE);
+    let r = trivolve(dir.path(), &["eval", "m.json", "--objective", "mw + area3d"]);
+    assert_one_line_error(&r, "trivolve: m.json: term 1: 'area3d' is measured on heights, and the points have none");
+}
+
+#[test]
+fn optimize_measures_an_abn_objective_on_the_heights_of_an_xyz_file() {
+    let xyz: String = (0..16)
+        .map(|i| {
+            let (x, y) = ((i % 4) as f64 + 0.1 * (i / 4) as f64, (i / 4) as f64);
+            format!("{x} {y} {}\n", (x - 1.5).abs() * 2.0 + 0.1 * y)
+        })
+        .collect();
+    let dir = dir_with("t.xyz", &xyz);
+    let args =
+        ["optimize", "t.xyz", "--objective", "0.5*abn + 0.5*mw", "--generations", "5", "--quiet", "-o", "best.json"];
+    let r = trivolve(dir.path(), &args);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let mesh = std::fs::read_to_string(dir.path().join("best.json")).unwrap();
+    let best = read_mesh_json(&mesh).unwrap().into_triangulation().unwrap();
+    assert!(best.points().heights().is_some(), "the heights reach the result");
+    let eval = trivolve(dir.path(), &["eval", "best.json", "--json", "--objective", "0.5*abn + 0.5*mw"]);
+    let v: serde_json::Value = serde_json::from_str(&eval.stdout).unwrap();
+    let (abn, mw) = (v["criteria"]["abn"].as_f64().unwrap(), v["criteria"]["mw"].as_f64().unwrap());
+    assert!(abn > 0.0, "the points are not coplanar: {v}");
+    assert!((v["cost"].as_f64().unwrap() - 0.5 * (abn + mw)).abs() < 1e-9 * (abn + mw));
+    // Without heights the same objective is refused before the run.
+    let flat: String = xyz.lines().map(|l| l.rsplit_once(' ').unwrap().0.to_string() + "\n").collect();
+    std::fs::write(dir.path().join("flat.txt"), flat).unwrap();
+    let r = trivolve(dir.path(), &["optimize", "flat.txt", "--objective", "abn", "--quiet", "-o", "b.json"]);
+    assert_one_line_error(&r, "trivolve: flat.txt: term 0: 'abn' is measured on heights");
+}

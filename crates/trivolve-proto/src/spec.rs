@@ -211,6 +211,7 @@ fn structure_from_proto(s: &v1::ObjectiveStructure) -> Result<Objective, FieldEr
                 term(*i, "edge_weights")
             }
             ObjectiveError::BadRegion { term: i, .. } => term(*i, "region"),
+            ObjectiveError::NeedsHeights { term: i, .. } => term(*i, "criterion"),
         };
         FieldError::new(field, e.to_string())
     })

@@ -1,7 +1,8 @@
 //! `trivolve eval`: every criterion of a mesh, and the cost of an objective.
 //!
 //! Prints a table (code, name, direction, unit, value) of every criterion in
-//! `trivolve_criteria::Criterion::ALL` order, then the cost when
+//! `trivolve_criteria::Criterion::ALL` order (followed by
+//! `Criterion::TERRAIN` for a mesh with heights), then the cost when
 //! `--objective` is given. With `--json`, one object
 //! `{"criteria": {"mw": ..., ...}, "cost": ...}` keyed by the criterion codes
 //! (`cost` is null without an objective). With `--normalize reference` (or
@@ -14,7 +15,7 @@
 
 use std::path::PathBuf;
 
-use trivolve_criteria::{evaluate_all, Evaluator};
+use trivolve_criteria::{evaluate_all, Criterion, Evaluator};
 
 use crate::args::NormalizeArg;
 use crate::{input, CliError};
@@ -44,8 +45,17 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let t = mesh
         .into_triangulation()
         .map_err(|e| CliError::input(format!("{}: not a valid triangulation: {e}", args.mesh.display())))?;
-    let values = evaluate_all(&t);
-    let cost = objective.as_ref().map(|o| Evaluator::new(o, t.points()).cost(&t));
+    let mut values = evaluate_all(&t);
+    if t.points().heights().is_some() {
+        // A terrain: its criteria follow the paper's.
+        values.extend(Criterion::TERRAIN.iter().map(|&c| (c, c.evaluate(&t))));
+    }
+    let cost = objective
+        .as_ref()
+        .map(|o| Evaluator::try_new(o, t.points()))
+        .transpose()
+        .map_err(|e| CliError::input(format!("{}: {e}", args.mesh.display())))?
+        .map(|eval| eval.cost(&t));
 
     if args.json {
         let criteria: serde_json::Map<String, serde_json::Value> =

@@ -82,6 +82,8 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let _time_limit = spec.termination.time_limit.map(|limit| TimeLimit::arm(&stop, limit));
     let interrupts = run_control::Interrupts::install(&stop)?;
     let points = input::read_point_set(&args.points, args.strict, args.quiet)?;
+    // A terrain criterion (abn, area3d, ...) needs the heights of an x y z file.
+    spec.objective.check_points(&points).map_err(|e| CliError::input(format!("{}: {e}", args.points.display())))?;
     let plan = Plan::new(&args.run, points.len())?;
     let spec = &plan.spec;
     let resume = match &args.resume {
