@@ -361,7 +361,7 @@ impl<'m, 'a> Model<'m, 'a> {
             // Their items depend on both triangles at an edge, which this model has no variable for.
             return Err(refuse(
                 eval.objective(),
-                "terrain criteria (abn, maxabn, area3d) are not in the integer program",
+                "terrain criteria (abn, maxabn, jnd, area3d) are not in the integer program",
             ));
         }
 

@@ -156,6 +156,7 @@ fn a_mesh_with_heights_gets_the_terrain_criteria_and_their_cost() {
     close("abn", 90.0);
     close("maxabn", 90.0);
     close("area3d", 2.0 * 2f64.sqrt());
+    close("jnd", 4.0);
     let mw = 4.0 * 2f64.sqrt() + 2.0;
     assert!((v["cost"].as_f64().unwrap() - (45.0 + 0.5 * mw)).abs() < 1e-9, "{v}");
     // A mesh without heights has no terrain rows.

@@ -111,6 +111,8 @@ pub(crate) enum Measure {
     /// The angle between the upward normals of the two triangles at an inner
     /// edge (heights needed; hull edges count no value).
     NormalAngle,
+    /// The squared jump of the normal derivative across an inner edge.
+    NormalJump,
     /// A triangle's surface area over its heights.
     SurfaceArea,
 }
@@ -126,7 +128,7 @@ impl Measure {
             Measure::Aspect => n.aspect = true,
             Measure::Eccentricity => n.eccentricity = true,
             // Computed from the triangle's normal, not from its planar measures.
-            Measure::NormalAngle | Measure::SurfaceArea => {}
+            Measure::NormalAngle | Measure::NormalJump | Measure::SurfaceArea => {}
         }
         n
     }
@@ -163,6 +165,7 @@ impl Measure {
 /// |---|---|---|---|---|---|
 /// | `abn` | angle between normals | min | degrees | sum over edges | `s_i *` angle between the upward normals of the two triangles at an inner edge (hull edges: none) |
 /// | `maxabn` | max angle between normals | min | degrees | max over edges | the same |
+/// | `jnd` | jump of normal derivatives | min | dimensionless | sum over edges | `s_i *` the squared jump, across an inner edge, of the derivative of the piecewise-linear surface normal to the edge (`\|grad_t - grad_u\|^2`) |
 /// | `area3d` | surface area | min | length^2 | sum over triangles | area of the triangle lifted to its heights |
 ///
 /// An objective holding one of them is refused, when prepared with
@@ -210,12 +213,13 @@ pub enum Criterion {
     MinMinAngleSum,
     Abn,
     MaxAbn,
+    Jnd,
     Area3d,
 }
 
 impl Criterion {
     /// The criteria that need heights (terrains), in the order of `trivolve eval`.
-    pub const TERRAIN: [Criterion; 3] = [Criterion::Abn, Criterion::MaxAbn, Criterion::Area3d];
+    pub const TERRAIN: [Criterion; 4] = [Criterion::Abn, Criterion::MaxAbn, Criterion::Jnd, Criterion::Area3d];
 
     /// Whether the criterion is measured on the heights of the points.
     pub fn needs_heights(self) -> bool {
@@ -268,6 +272,7 @@ impl Criterion {
             Criterion::MinMinAngleSum => "minminanglesum",
             Criterion::Abn => "abn",
             Criterion::MaxAbn => "maxabn",
+            Criterion::Jnd => "jnd",
             Criterion::Area3d => "area3d",
         }
     }
@@ -293,6 +298,7 @@ impl Criterion {
             Criterion::MinMinAngleSum => "minmin angle sum",
             Criterion::Abn => "angle between normals",
             Criterion::MaxAbn => "max angle betw. normals",
+            Criterion::Jnd => "jump of normal deriv.",
             Criterion::Area3d => "surface area",
         }
     }
@@ -301,9 +307,8 @@ impl Criterion {
     pub fn direction(self) -> Direction {
         use Criterion::*;
         match self {
-            Mw | Maxe | Mimaa | Mimas | Mimar | Msr | MaxAspect | MaxEcc | MinMinAngleSum | Abn | MaxAbn | Area3d => {
-                Direction::Min
-            }
+            Mw | Maxe | Mimaa | Mimas | Mimar | Msr | MaxAspect | MaxEcc | MinMinAngleSum | Abn | MaxAbn | Jnd
+            | Area3d => Direction::Min,
             Mine | Mamia | Mamis | Mamir | MinHeight | MaxWeight | MaxMaxAngleSum => Direction::Max,
         }
     }
@@ -314,14 +319,14 @@ impl Criterion {
             Mw | Mine | Maxe | Mamir | Mimar | Msr | MinHeight | MaxEcc | MaxWeight => Unit::Length,
             Mamia | Mimaa | Mamis | Mimas | MaxMaxAngleSum | MinMinAngleSum | Abn | MaxAbn => Unit::Degrees,
             Area3d => Unit::Area,
-            MaxAspect => Unit::Dimensionless,
+            MaxAspect | Jnd => Unit::Dimensionless,
         }
     }
 
     pub fn kind(self) -> Kind {
         use Criterion::*;
         match self {
-            Mw | MaxWeight | Abn => Kind::EdgeSum,
+            Mw | MaxWeight | Abn | Jnd => Kind::EdgeSum,
             Mine => Kind::EdgeExtreme(Extreme::Min),
             Maxe | MaxAbn => Kind::EdgeExtreme(Extreme::Max),
             Mamis | Mimas | Msr | MaxMaxAngleSum | MinMinAngleSum | Area3d => Kind::TriangleSum,
@@ -341,6 +346,7 @@ impl Criterion {
             MaxAspect => Measure::Aspect,
             MaxEcc => Measure::Eccentricity,
             Abn | MaxAbn => Measure::NormalAngle,
+            Jnd => Measure::NormalJump,
             Area3d => Measure::SurfaceArea,
         }
     }

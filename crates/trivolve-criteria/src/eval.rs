@@ -67,7 +67,7 @@ impl Compiled {
                 Measure::MinHeight => 3,
                 Measure::Aspect => 4,
                 Measure::Eccentricity => 5,
-                Measure::EdgeLength | Measure::NormalAngle | Measure::SurfaceArea => 0,
+                Measure::EdgeLength | Measure::NormalAngle | Measure::NormalJump | Measure::SurfaceArea => 0,
             },
             plain: w.is_empty() && r.is_empty() && !c.needs_heights(),
             surface: c.needs_heights(),
@@ -129,11 +129,16 @@ impl Compiled {
     }
 
     /// The value of the inner edge `pq` between triangles of normals `n` and
-    /// `m` for a surface edge term (`s_i` times the angle between the normals),
+    /// `m` for a surface edge term (`s_i` times the angle between the normals,
+    /// or the squared jump of the normal derivative),
     /// or `None` outside the term's region.
     #[inline]
     pub fn pair_value(&self, p: Point, q: Point, n: [f64; 3], m: [f64; 3]) -> Option<f64> {
-        self.edge_value(p, q, measure::normal_angle_deg(n, m))
+        let v = match self.measure {
+            Measure::NormalJump => measure::normal_jump2(n, m),
+            _ => measure::normal_angle_deg(n, m),
+        };
+        self.edge_value(p, q, v)
     }
 }
 

@@ -20,7 +20,7 @@
 //! - [`measure`]: the per-triangle and per-edge floats (lengths, angles in
 //!   degrees, circumradius, heights, aspect ratio, eccentricity), one place.
 //! - `criterion`: [`Criterion`] and its metadata: code, name, [`Direction`],
-//!   [`Unit`], [`Kind`] (the table is on [`Criterion`]).
+//!   [`Unit`], [`Kind`] (the table is on [`Criterion`], terrain criteria included).
 //! - `weights`: direction preferences [`EdgeWeight`] and [`Region`]s.
 //! - `objective`: [`Objective`] (whose documentation holds the exact cost
 //!   contract), [`Term`], [`Combine`], [`Normalize`].
@@ -45,7 +45,9 @@
 //!
 //! `code` is one of the criterion codes (`mw`, `mine`, `maxe`, `mamia`,
 //! `mimaa`, `mamis`, `mimas`, `mamir`, `mimar`, `msr`, `minheight`,
-//! `maxaspect`, `maxecc`, `maxweight`, `maxmaxanglesum`, `minminanglesum`).
+//! `maxaspect`, `maxecc`, `maxweight`, `maxmaxanglesum`, `minminanglesum`),
+//! or, for points with heights, a terrain code (`abn`, `maxabn`, `jnd`,
+//! `area3d`; see [`Criterion`]).
 //! Whitespace is free. A region restricts a term to the edges whose midpoint,
 //! or the triangles whose centroid, lies in every listed region. A single
 //! criterion (`mw`) is a sum of one term. Weights are `>= 0` (there is no

@@ -205,6 +205,18 @@ pub fn normal_angle_deg(n: [f64; 3], m: [f64; 3]) -> f64 {
     cap(atan2_deg(sin, cos))
 }
 
+/// The squared jump of the normal derivative across an edge between two
+/// triangles of (upward, unnormalized) normals `n` and `m`: `|g_n - g_m|^2`
+/// with `g = (-n_x / n_z, -n_y / n_z)` a triangle's gradient. The two planes
+/// agree along the edge, so the jump of the gradient is normal to the edge
+/// and its length is the jump of the normal derivative. Symmetric in `n`,
+/// `m`, in `[0, MEASURE_CAP]`.
+#[inline]
+pub fn normal_jump2(n: [f64; 3], m: [f64; 3]) -> f64 {
+    let (gx, gy) = (m[0] / m[2] - n[0] / n[2], m[1] / m[2] - n[1] / n[2]);
+    cap(gx * gx + gy * gy)
+}
+
 /// The surface area of a triangle from its [`surface_normal`], in `[0, MEASURE_CAP]`.
 #[inline]
 pub fn surface_area(normal: [f64; 3]) -> f64 {

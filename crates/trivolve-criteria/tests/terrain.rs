@@ -1,4 +1,4 @@
-//! Terrain criteria (`abn`, `maxabn`, `area3d`): hand values, incremental ==
+//! Terrain criteria (`abn`, `maxabn`, `jnd`, `area3d`): hand values, incremental ==
 //! full over random flips on a random terrain, the grammar, and the refusal
 //! of a point set without heights.
 
@@ -32,6 +32,7 @@ fn a_flat_or_tilted_plane_has_no_bend_and_its_planar_area_scaled_by_the_slope() 
         assert!(tri.points().heights().is_some());
         assert!(value("abn", &tri).abs() < 1e-6, "{}", value("abn", &tri));
         assert!(value("maxabn", &tri).abs() < 1e-6);
+        assert!(value("jnd", &tri).abs() < 1e-20, "{}", value("jnd", &tri));
         // The grid spans [0, 1] x [0, 1].
         assert!((value("area3d", &tri) - slope).abs() < 1e-12, "{}", value("area3d", &tri));
     }
@@ -47,6 +48,8 @@ fn a_tent_of_two_triangles_bends_by_its_dihedral_angle() {
         let want = 2.0 * h.atan().to_degrees();
         assert!((value("abn", &tri) - want).abs() < 1e-9, "h {h}: {} vs {want}", value("abn", &tri));
         assert!((value("maxabn", &tri) - want).abs() < 1e-9);
+        // Gradients (h, 0) and (-h, 0): the normal derivative jumps by 2h.
+        assert!((value("jnd", &tri) - 4.0 * h * h).abs() < 1e-12, "{}", value("jnd", &tri));
         // Two triangles of planar area 1, stretched by sqrt(1 + h^2).
         assert!((value("area3d", &tri) - 2.0 * (1.0 + h * h).sqrt()).abs() < 1e-12);
         // Combined with a paper criterion: mw = 4 sqrt(2) + 2.
@@ -83,12 +86,17 @@ fn random_flips_keep_incremental_equal_to_full_evaluation_on_a_terrain() {
         "abn",
         "maxabn",
         "area3d",
+        "jnd",
         "0.5*abn + 0.5*mw",
+        "0.3*jnd{x<0.6} + jnd[dir=0..90:2] + abn + maxabn",
+        "abn*jnd",
         "abn{x<0.5} + maxabn[dir=30..50:0.1] + area3d{box(0.1,0.1,0.8,0.8)} + mamis + maxabn{y>0.4} + mw",
         "0.2*abn + 0.3*maxabn + 0.5*area3d; normalize=reference",
         "abn*mw*mamis",
     ];
     let objectives: Vec<Objective> = texts.iter().map(|s| Objective::parse(s).unwrap()).collect();
+    // Term by term for the objective with regions, direction weights and every kind.
+    let mixed = texts.iter().position(|t| t.contains("box")).unwrap();
     let reference = delaunay(t.points());
     let evals: Vec<Evaluator> = objectives.iter().map(|o| o.normalized_against(&reference)).collect();
     let mut states: Vec<IncrementalCost> = evals.iter().map(|e| IncrementalCost::new(e, &t)).collect();
@@ -118,8 +126,8 @@ fn random_flips_keep_incremental_equal_to_full_evaluation_on_a_terrain() {
             assert!(within(delta, seen, full), "step {step}, {}: delta {delta} vs {seen}", texts[k]);
             full_costs[k] = full;
         }
-        let full_values = evals[4].term_values(&t);
-        for ((term, inc), full) in objectives[4].terms().iter().zip(states[4].values()).zip(&full_values) {
+        let full_values = evals[mixed].term_values(&t);
+        for ((term, inc), full) in objectives[mixed].terms().iter().zip(states[mixed].values()).zip(&full_values) {
             match term.criterion.kind() {
                 Kind::EdgeExtreme(_) | Kind::TriangleExtreme(_) => assert_eq!(inc, full, "step {step}: {term}"),
                 Kind::EdgeSum | Kind::TriangleSum => assert!(within(*inc, *full, *full), "step {step}: {term}"),
@@ -135,7 +143,9 @@ fn random_flips_keep_incremental_equal_to_full_evaluation_on_a_terrain() {
 
 #[test]
 fn the_codes_parse_combine_and_print_back() {
-    for (code, c) in [("abn", Criterion::Abn), ("maxabn", Criterion::MaxAbn), ("area3d", Criterion::Area3d)] {
+    for (code, c) in
+        [("abn", Criterion::Abn), ("maxabn", Criterion::MaxAbn), ("jnd", Criterion::Jnd), ("area3d", Criterion::Area3d)]
+    {
         assert_eq!(code.parse::<Criterion>().unwrap(), c);
         assert!(c.needs_heights());
         assert!(Criterion::TERRAIN.contains(&c) && !Criterion::ALL.contains(&c));

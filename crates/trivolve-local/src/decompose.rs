@@ -51,7 +51,9 @@ fn measure_of(c: Criterion) -> Result<Measure, &'static str> {
         MinHeight => Measure::MinHeight,
         MaxAspect => Measure::Aspect,
         MaxEcc => Measure::Eccentricity,
-        Abn | MaxAbn | Area3d => return Err("terrain criteria (abn, maxabn, area3d) are not decomposed over items"),
+        Abn | MaxAbn | Jnd | Area3d => {
+            return Err("terrain criteria (abn, maxabn, jnd, area3d) are not decomposed over items")
+        }
     })
 }
 
