@@ -182,6 +182,17 @@ fn objective_from_proto(o: Option<&v1::Objective>) -> Result<Objective, FieldErr
             structure_from_proto(s).map_err(|e| e.under("objective.structure"))?
         }
     };
+    // A job's points carry no heights on the wire (v1 has no z): an
+    // objective that needs them would be measured on a flat terrain.
+    if let Some(t) = objective.terms().iter().find(|t| t.criterion.needs_heights()) {
+        return Err(FieldError::new(
+            "objective",
+            format!(
+                "criterion '{}' needs the points' heights, which a job does not carry yet; run it with `trivolve optimize`",
+                t.criterion
+            ),
+        ));
+    }
     Ok(match known::<v1::Normalize>("objective.normalize", o.normalize)? {
         v1::Normalize::Unspecified => objective,
         v1::Normalize::None => objective.with_normalize(Normalize::None),
@@ -519,6 +530,16 @@ mod tests {
         assert_eq!(s.termination, Termination::generations(100));
         assert_eq!(s.seed, 1);
         assert_eq!(s.objective, Objective::parse("0.6*mw + 0.4*mamis").unwrap());
+    }
+
+    #[test]
+    fn a_job_refuses_criteria_that_need_heights() {
+        for text in ["abn", "0.5*abn + 0.5*mw", "mw*area3d"] {
+            let o = v1::Objective { form: Some(v1::objective::Form::Text(text.into())), ..Default::default() };
+            let e = objective_from_proto(Some(&o)).unwrap_err();
+            assert_eq!(e.field, "objective", "{text}");
+            assert!(e.to_string().contains("heights"), "{text}: {e}");
+        }
     }
 
     #[test]

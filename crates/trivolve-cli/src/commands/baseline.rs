@@ -156,6 +156,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
         }
     }
     let points = input::read_point_set(&args.points, args.strict, false)?;
+    objective.check_points(&points).map_err(|e| CliError::input(format!("{}: {e}", args.points.display())))?;
     let failed = |e: BaselineError| match e {
         BaselineError::Internal { .. } => CliError::check(e.to_string()),
         BaselineError::NotEnabled { .. } => CliError::input(e.to_string()),
