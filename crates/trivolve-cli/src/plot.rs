@@ -96,26 +96,7 @@ pub fn convergence_svg(input: &PlotInput<'_>) -> String {
         (LEFT + right) / 2.0,
         escape(input.title)
     );
-    // Grid and ticks, then the axes over them.
-    for t in &y_ticks {
-        let yy = y(t.value);
-        let _ = writeln!(s, r##"<path d="M{LEFT},{yy:.1}H{right}" stroke="#e6e6e6"/>"##);
-        let _ = writeln!(s, r#"<text x="{}" y="{:.1}" text-anchor="end">{}</text>"#, LEFT - 6.0, yy + 4.0, t.label);
-    }
-    for t in &x_ticks {
-        let xx = x(t.value);
-        let _ = writeln!(s, r##"<path d="M{xx:.1},{bottom}v5" stroke="#333"/>"##);
-        let _ = writeln!(s, r#"<text x="{xx:.1}" y="{}" text-anchor="middle">{}</text>"#, bottom + 18.0, t.label);
-    }
-    let _ = writeln!(s, r##"<path d="M{LEFT},{TOP}V{bottom}H{right}" fill="none" stroke="#333"/>"##);
-    let _ = writeln!(
-        s,
-        r#"<text x="{}" y="{}" text-anchor="middle">generation</text>"#,
-        (LEFT + right) / 2.0,
-        bottom + 36.0
-    );
-    let mid = TOP + PLOT_H / 2.0;
-    let _ = writeln!(s, r#"<text x="16" y="{mid}" transform="rotate(-90 16 {mid})" text-anchor="middle">cost</text>"#);
+    generation_axes(&mut s, &y_ticks, &x_ticks, &x, &y, (right, bottom), "cost");
 
     // Reference lines under the curves, labelled in the right margin; a
     // label too close to the one above moves down.
@@ -265,6 +246,39 @@ struct Tick {
 /// `lo` to the first at or above `hi`. Each value is `k * step` with an
 /// integer `k`, so no error accumulates, and its label has just the decimals
 /// the step needs.
+/// The frame of a plot against generations: the value grid and ticks, the
+/// generation ticks, the axes over them, and both axis labels.
+fn generation_axes(
+    s: &mut String,
+    y_ticks: &[Tick],
+    x_ticks: &[Tick],
+    x: &dyn Fn(f64) -> f64,
+    y: &dyn Fn(f64) -> f64,
+    (right, bottom): (f64, f64),
+    y_label: &str,
+) {
+    for t in y_ticks {
+        let yy = y(t.value);
+        let _ = writeln!(s, r##"<path d="M{LEFT},{yy:.1}H{right}" stroke="#e6e6e6"/>"##);
+        let _ = writeln!(s, r#"<text x="{}" y="{:.1}" text-anchor="end">{}</text>"#, LEFT - 6.0, yy + 4.0, t.label);
+    }
+    for t in x_ticks {
+        let xx = x(t.value);
+        let _ = writeln!(s, r##"<path d="M{xx:.1},{bottom}v5" stroke="#333"/>"##);
+        let _ = writeln!(s, r#"<text x="{xx:.1}" y="{}" text-anchor="middle">{}</text>"#, bottom + 18.0, t.label);
+    }
+    let _ = writeln!(s, r##"<path d="M{LEFT},{TOP}V{bottom}H{right}" fill="none" stroke="#333"/>"##);
+    let _ = writeln!(
+        s,
+        r#"<text x="{}" y="{}" text-anchor="middle">generation</text>"#,
+        (LEFT + right) / 2.0,
+        bottom + 36.0
+    );
+    let mid = TOP + PLOT_H / 2.0;
+    let _ =
+        writeln!(s, r#"<text x="16" y="{mid}" transform="rotate(-90 16 {mid})" text-anchor="middle">{y_label}</text>"#);
+}
+
 fn ticks(lo: f64, hi: f64, target: usize) -> Vec<Tick> {
     let (lo, hi) = if hi > lo { (lo, hi) } else { (lo - lo.abs().max(1.0) * 0.05, hi + hi.abs().max(1.0) * 0.05) };
     let step = round_step((hi - lo) / target.max(1) as f64);
@@ -590,28 +604,7 @@ pub fn hypervolume_svg(history: &[f64], title: &str) -> String {
         (LEFT + right) / 2.0,
         escape(title)
     );
-    for t in &y_ticks {
-        let yy = y(t.value);
-        let _ = writeln!(s, r##"<path d="M{LEFT},{yy:.1}H{right}" stroke="#e6e6e6"/>"##);
-        let _ = writeln!(s, r#"<text x="{}" y="{:.1}" text-anchor="end">{}</text>"#, LEFT - 6.0, yy + 4.0, t.label);
-    }
-    for t in &x_ticks {
-        let xx = x(t.value);
-        let _ = writeln!(s, r##"<path d="M{xx:.1},{bottom}v5" stroke="#333"/>"##);
-        let _ = writeln!(s, r#"<text x="{xx:.1}" y="{}" text-anchor="middle">{}</text>"#, bottom + 18.0, t.label);
-    }
-    let _ = writeln!(s, r##"<path d="M{LEFT},{TOP}V{bottom}H{right}" fill="none" stroke="#333"/>"##);
-    let _ = writeln!(
-        s,
-        r#"<text x="{}" y="{}" text-anchor="middle">generation</text>"#,
-        (LEFT + right) / 2.0,
-        bottom + 36.0
-    );
-    let mid = TOP + PLOT_H / 2.0;
-    let _ = writeln!(
-        s,
-        r#"<text x="16" y="{mid}" transform="rotate(-90 16 {mid})" text-anchor="middle">hypervolume</text>"#
-    );
+    generation_axes(&mut s, &y_ticks, &x_ticks, &x, &y, (right, bottom), "hypervolume");
     let mut d = String::new();
     for (g, v) in history.iter().enumerate().filter(|(_, v)| v.is_finite()) {
         let _ = write!(d, "{}{:.1},{:.1}", if d.is_empty() { "M" } else { "L" }, x(g as f64), y(*v));
