@@ -17,7 +17,7 @@
 //! hull edge where it enters to the one where it leaves: the walk needs only
 //! the points' sides, and costs the triangles the line crosses, not O(N).
 //! How many edges lie wholly on each side follows from Euler's formula (see
-//! [`Cut::walk`]), so no child looks at every edge of its parents.
+//! `Cut::walk`), so no child looks at every edge of its parents.
 
 use rand::Rng;
 use trivolve_geom::{EdgeRef, Point, PointSet, SegmentWalk, Triangulation, NONE};
