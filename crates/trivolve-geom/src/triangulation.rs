@@ -169,22 +169,7 @@ impl Triangulation {
     /// Builds a triangulation from counter-clockwise triangles (vertex indices
     /// into `points`), computing the adjacency, and validates it.
     pub fn from_triangles(points: PointSet, tris: Vec<[u32; 3]>) -> Result<Self, ValidationError> {
-        let n = points.len();
-        for (t, tri) in tris.iter().enumerate() {
-            for &v in tri {
-                if v as usize >= n {
-                    return Err(ValidationError::VertexOutOfRange { tri: t, vertex: v, points: n });
-                }
-            }
-            if tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2] {
-                return Err(ValidationError::RepeatedVertex { tri: t, vertices: *tri });
-            }
-            // Before adjacency: one clockwise triangle would otherwise be
-            // reported as an asymmetric neighbour.
-            if points.orient(tri[0], tri[1], tri[2]) <= 0.0 {
-                return Err(ValidationError::NotCounterClockwise { tri: t, vertices: *tri });
-            }
-        }
+        check_triangles(&points, &tris)?;
         let adj = build_adjacency(&tris)?;
         let t = Triangulation { points, tris, adj, domain: None };
         t.validate()?;
@@ -453,17 +438,7 @@ impl Triangulation {
         if let Some(&[a, b]) = domain.segments().iter().find(|s| s[0].max(s[1]) as usize >= n) {
             return Err(ValidationError::SegmentOutOfRange { a, b, points: n });
         }
-        for (t, tri) in tris.iter().enumerate() {
-            if let Some(&v) = tri.iter().find(|&&v| v as usize >= n) {
-                return Err(ValidationError::VertexOutOfRange { tri: t, vertex: v, points: n });
-            }
-            if tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2] {
-                return Err(ValidationError::RepeatedVertex { tri: t, vertices: *tri });
-            }
-            if points.orient(tri[0], tri[1], tri[2]) <= 0.0 {
-                return Err(ValidationError::NotCounterClockwise { tri: t, vertices: *tri });
-            }
-        }
+        check_triangles(&points, &tris)?;
         let adj = build_adjacency(&tris)?;
         let t = Triangulation { points, tris, adj, domain: Some(domain) };
         t.validate()?;
@@ -849,6 +824,25 @@ pub(crate) fn rotate_min_first(t: [u32; 3]) -> [u32; 3] {
     } else {
         [t[2], t[0], t[1]]
     }
+}
+
+/// Each triangle's own checks, before any adjacency: corners in range,
+/// distinct, counter-clockwise (a clockwise triangle would otherwise be
+/// reported as an asymmetric neighbour).
+fn check_triangles(points: &PointSet, tris: &[[u32; 3]]) -> Result<(), ValidationError> {
+    let n = points.len();
+    for (t, tri) in tris.iter().enumerate() {
+        if let Some(&v) = tri.iter().find(|&&v| v as usize >= n) {
+            return Err(ValidationError::VertexOutOfRange { tri: t, vertex: v, points: n });
+        }
+        if tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2] {
+            return Err(ValidationError::RepeatedVertex { tri: t, vertices: *tri });
+        }
+        if points.orient(tri[0], tri[1], tri[2]) <= 0.0 {
+            return Err(ValidationError::NotCounterClockwise { tri: t, vertices: *tri });
+        }
+    }
+    Ok(())
 }
 
 /// Adjacency from triangles by matching each directed edge with its reverse.
