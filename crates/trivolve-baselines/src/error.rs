@@ -5,7 +5,8 @@ use crate::Method;
 /// Why a baseline could not be computed. Every variant is about the input
 /// (too many points for the method, points not in convex position, an
 /// objective the method cannot optimize exactly) except [`BaselineError::Internal`],
-/// which reports a broken invariant of this crate instead of a wrong mesh.
+/// which reports a broken invariant of this crate instead of a wrong mesh,
+/// and [`BaselineError::Cancelled`], the caller's own stop.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum BaselineError {
     #[error("--method {method} handles at most {limit} points, this set has {points}")]
@@ -28,4 +29,8 @@ pub enum BaselineError {
     NotEnabled { method: Method, feature: &'static str },
     #[error("internal error in {what}: {detail} (this is a bug in trivolve-baselines)")]
     Internal { what: &'static str, detail: String },
+    /// The caller's cancellation check said stop (the `*_until` functions):
+    /// no result, and nothing is wrong with the input.
+    #[error("stopped before it finished")]
+    Cancelled,
 }

@@ -54,6 +54,13 @@ use crate::BaselineError;
 /// assert_eq!(t.num_edges(), 3 * 2_000 - 3 - t.hull_edge_count());
 /// ```
 pub fn greedy(points: &PointSet) -> Result<Triangulation, BaselineError> {
+    greedy_until(points, &|| false)
+}
+
+/// [`greedy`], giving up with [`BaselineError::Cancelled`] soon after
+/// `cancelled` returns true (it is polled every few thousand pairs, so a
+/// million points stop within milliseconds).
+pub fn greedy_until(points: &PointSet, cancelled: &(dyn Fn() -> bool + Sync)) -> Result<Triangulation, BaselineError> {
     // Large sets run on a spatially sorted copy (memory locality), extreme
     // coordinates on a rescaled one. Equal lengths are then ordered by the
     // copy's indices: still a greedy triangulation, possibly another one
@@ -61,9 +68,12 @@ pub fn greedy(points: &PointSet) -> Result<Triangulation, BaselineError> {
     let edges = match crate::spatial::working_copy(points) {
         Some(copy) => {
             let back = &copy.original;
-            greedy_edges(&copy.points, &[])?.into_iter().map(|(a, b)| (back[a as usize], back[b as usize])).collect()
+            greedy_edges_until(&copy.points, &[], cancelled)?
+                .into_iter()
+                .map(|(a, b)| (back[a as usize], back[b as usize]))
+                .collect()
         }
-        None => greedy_edges(points, &[])?,
+        None => greedy_edges_until(points, &[], cancelled)?,
     };
     Triangulation::from_edges(points.clone(), &edges)
         .map_err(|e| BaselineError::Internal { what: "greedy triangulation", detail: e.to_string() })
@@ -71,15 +81,20 @@ pub fn greedy(points: &PointSet) -> Result<Triangulation, BaselineError> {
 
 /// Completes a set of non-crossing edges (which must be valid triangulation
 /// edges: no point inside any of them) greedily: the result holds `initial`
-/// and every further edge in greedy order. Returns all edges.
-pub(crate) fn greedy_edges(points: &PointSet, initial: &[(u32, u32)]) -> Result<Vec<(u32, u32)>, BaselineError> {
+/// and every further edge in greedy order. Returns all edges; stops with
+/// [`BaselineError::Cancelled`] once `cancelled` says so.
+pub(crate) fn greedy_edges_until(
+    points: &PointSet,
+    initial: &[(u32, u32)],
+    cancelled: &(dyn Fn() -> bool + Sync),
+) -> Result<Vec<(u32, u32)>, BaselineError> {
     let mut g = Greedy::new(points);
     for &(a, b) in initial {
         if a != b && !g.has_edge(a, b) {
             g.add_edge(a, b);
         }
     }
-    g.run()?;
+    g.run(cancelled)?;
     Ok(g.edges)
 }
 
@@ -155,6 +170,10 @@ struct Greedy<'a> {
 
 const NO_RING: u64 = u64::MAX;
 
+/// Heap events between two polls of the cancellation check (a few
+/// milliseconds of work).
+const CANCEL_POLL: u32 = 1 << 14;
+
 #[inline]
 fn key(a: u32, b: u32) -> u64 {
     ((a.min(b) as u64) << 32) | a.max(b) as u64
@@ -203,12 +222,17 @@ impl<'a> Greedy<'a> {
         dx * dx + dy * dy
     }
 
-    fn run(&mut self) -> Result<(), BaselineError> {
+    fn run(&mut self, cancelled: &(dyn Fn() -> bool + Sync)) -> Result<(), BaselineError> {
         let n = self.ps.len() as u32;
         for p in 0..n {
             self.heap.push(Reverse(Entry { key: 0, kind: RING, a: p, b: 0 }));
         }
+        let mut events = 0u32;
         while self.edges.len() < self.target {
+            events = events.wrapping_add(1);
+            if events % CANCEL_POLL == 0 && cancelled() {
+                return Err(BaselineError::Cancelled);
+            }
             let Some(Reverse(e)) = self.heap.pop() else {
                 return Err(BaselineError::Internal {
                     what: "greedy triangulation",

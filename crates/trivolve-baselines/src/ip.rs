@@ -228,7 +228,7 @@ fn candidate_graph<'a>(
     crate::check_exact(eval.objective())?;
     let pruning = if crate::plain_weight_scale(eval).is_some() { Pruning::MinWeight } else { Pruning::None };
     let edges = match pruning {
-        Pruning::MinWeight => diamond_candidates(points, grid),
+        Pruning::MinWeight => diamond_candidates(points, grid, &|| false),
         Pruning::None => empty_pairs(points, grid),
     };
     let mut lmt = Lmt::new(points, grid, edges);

@@ -83,15 +83,15 @@ pub use convex::{convex_dp, is_convex_position};
 pub use edge_insertion::EdgeInsertionResult;
 pub use error::BaselineError;
 pub use exhaustive::{exhaustive, for_each_triangulation, ExhaustiveResult, EXHAUSTIVE_MAX_POINTS};
-pub use greedy::greedy;
+pub use greedy::{greedy, greedy_until};
 pub use hill_climb::{hill_climb, HillClimbResult};
 #[cfg(feature = "exact")]
 pub use ip::{ip_optimum, ip_relaxation_bound, IpOptions, IpResult, IpStats, Pruning};
 pub use maxmin_height::max_min_height;
 pub use minmax_angle::min_max_angle;
 pub use minmax_length::{min_max_length, MinMaxLengthResult};
-pub use mwt::{mwt, mwt_with, MwtOptions, MwtResult, MwtStats};
-pub use seeds::{island_members, seed_members, Seed, SeedList, SeedListError};
+pub use mwt::{mwt, mwt_until, mwt_with, MwtOptions, MwtResult, MwtStats};
+pub use seeds::{island_members, island_members_until, seed_members, seed_members_until, Seed, SeedList, SeedListError};
 
 /// A reference method, as `trivolve baseline --method` names it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

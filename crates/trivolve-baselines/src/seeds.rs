@@ -13,7 +13,7 @@ use std::fmt;
 use trivolve_criteria::{Criterion, Objective};
 use trivolve_geom::{delaunay, PointSet, Triangulation};
 
-use crate::{greedy, mwt_with, BaselineError, MwtOptions};
+use crate::{greedy_until, mwt_until, BaselineError, MwtOptions};
 
 /// A kind of seeded member, as `--initial` names it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -186,17 +186,34 @@ impl fmt::Display for SeedList {
 /// not certify within the default work bounds is left out (so is nothing
 /// else). A function of the points alone.
 pub fn seed_members(points: &PointSet, list: &SeedList) -> Result<Vec<(Seed, Triangulation)>, BaselineError> {
+    seed_members_until(points, list, &|| false)
+}
+
+/// [`seed_members`] that stops building once `cancelled` says so: the
+/// members finished before are returned, the one under way and those after
+/// it are left out. (A run stopped that early, by its time limit or a
+/// signal, is not reproducible anyway; a run that is not stopped gets every
+/// member.)
+pub fn seed_members_until(
+    points: &PointSet,
+    list: &SeedList,
+    cancelled: &(dyn Fn() -> bool + Sync),
+) -> Result<Vec<(Seed, Triangulation)>, BaselineError> {
     let mut members = Vec::new();
     for &seed in list.seeds() {
-        match seed {
-            Seed::Delaunay => members.push((seed, delaunay(points))),
-            Seed::Greedy => members.push((seed, greedy(points)?)),
-            Seed::Mwt => {
-                let r = mwt_with(points, &MwtOptions::default())?;
-                if r.certified {
-                    members.push((seed, r.triangulation));
-                }
-            }
+        if cancelled() {
+            break;
+        }
+        let built = match seed {
+            Seed::Delaunay => Ok(Some(delaunay(points))),
+            Seed::Greedy => greedy_until(points, cancelled).map(Some),
+            Seed::Mwt => mwt_until(points, &MwtOptions::default(), cancelled).map(|r| r.certified.then_some(r.triangulation)),
+        };
+        match built {
+            Ok(Some(t)) => members.push((seed, t)),
+            Ok(None) => {}
+            Err(BaselineError::Cancelled) => break,
+            Err(e) => return Err(e),
         }
     }
     Ok(members)
@@ -209,11 +226,21 @@ pub fn seed_members(points: &PointSet, list: &SeedList) -> Result<Vec<(Seed, Tri
 /// and the coordinator both call this, which is why a cluster job starts
 /// every island as the local run does.
 pub fn island_members(points: &PointSet, list: &SeedList) -> Result<Vec<(Seed, Triangulation)>, BaselineError> {
+    island_members_until(points, list, &|| false)
+}
+
+/// [`island_members`] that stops building once `cancelled` says so, as
+/// [`seed_members_until`] does.
+pub fn island_members_until(
+    points: &PointSet,
+    list: &SeedList,
+    cancelled: &(dyn Fn() -> bool + Sync),
+) -> Result<Vec<(Seed, Triangulation)>, BaselineError> {
     if !list.needs_building() {
         return Ok(Vec::new());
     }
     let only_built = SeedList(list.0.iter().copied().filter(|&s| s != Seed::Delaunay).collect());
-    seed_members(points, &only_built)
+    seed_members_until(points, &only_built, cancelled)
 }
 
 #[cfg(test)]
@@ -223,6 +250,30 @@ mod tests {
 
     fn objective(text: &str) -> Objective {
         Objective::parse(text).unwrap()
+    }
+
+    #[test]
+    fn a_cancelled_build_keeps_the_members_finished_before_and_stops_greedy_and_mwt() {
+        // Enough points for the greedy to poll more than once.
+        let points = PointSet::new(generate::uniform(5_000, 3)).unwrap().points;
+        let list = SeedList::parse("delaunay,greedy,mwt", &objective("mw")).unwrap();
+        // Cancelled from the start: nothing is built.
+        assert!(seed_members_until(&points, &list, &|| true).unwrap().is_empty());
+        // Cancelled after a few polls: Delaunay only, the greedy stopped inside.
+        let polls = std::sync::atomic::AtomicU32::new(0);
+        let after_two = || polls.fetch_add(1, std::sync::atomic::Ordering::Relaxed) >= 2;
+        let built = seed_members_until(&points, &list, &after_two).unwrap();
+        assert_eq!(built.iter().map(|(s, _)| *s).collect::<Vec<_>>(), vec![Seed::Delaunay]);
+        assert_eq!(crate::greedy_until(&points, &|| true).unwrap_err(), BaselineError::Cancelled);
+        let e = crate::mwt_until(&points, &MwtOptions::default(), &|| true).unwrap_err();
+        assert_eq!(e, BaselineError::Cancelled);
+        // Never cancelled: the same members as without a check.
+        let all = seed_members_until(&points, &list, &|| false).unwrap();
+        let plain = seed_members(&points, &list).unwrap();
+        assert_eq!(all.len(), 3);
+        for ((s, t), (s2, t2)) in all.iter().zip(&plain) {
+            assert_eq!((s, t.canonical_triangles()), (s2, t2.canonical_triangles()));
+        }
     }
 
     #[test]

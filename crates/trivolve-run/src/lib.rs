@@ -29,8 +29,9 @@ mod plan;
 pub use best::{best_json, best_mesh_extra, best_svg_options, run_best_extra};
 pub use error::RunError;
 pub use options::{
-    objective, Choice, CrossoverArg, InitKindArg, NormalizeArg, Preset, RunOptions, TopologyArg, DEFAULT_P_FLIP,
-    PAPER_OBJECTIVE, PERTURBED_FROM_POINTS,
+    objective, Choice, CrossoverArg, InitKindArg, NormalizeArg, Preset, RunOptions, Scaling, TopologyArg,
+    BUILT_SEEDS_MAX_POINTS, DEFAULT_P_FLIP, MEMBER_POINTS_BUDGET, PAPER_OBJECTIVE, PERTURBED_FROM_POINTS,
+    SCALED_POPULATION_FLOOR,
 };
 pub use pareto::{front_json, knee, pareto_report, parse_criteria, single_criterion_optima, ParetoOutcome, ParetoPlan};
-pub use plan::{seeded_members, Outcome, Plan, Start, TimeLimit};
+pub use plan::{seeded_members, seeded_members_until, Outcome, Plan, Start, TimeLimit};

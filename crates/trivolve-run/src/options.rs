@@ -5,6 +5,7 @@
 //! defaults below are the ones `--help` prints; [`RunOptions::default`]
 //! holds them for callers without clap.
 
+use std::fmt;
 use std::time::Duration;
 
 use trivolve_baselines::{Seed, SeedList};
@@ -28,6 +29,75 @@ pub const DEFAULT_P_FLIP: f64 = 0.05;
 /// 140 s unloaded), the perturbed one can. Below it, random insertion costs
 /// little and keeps the paper's diversity.
 pub const PERTURBED_FROM_POINTS: usize = 5_000;
+
+/// The most member-points (members of all islands times points) the default
+/// preset holds when neither `--population` nor `--islands` is given; past it
+/// [`RunOptions::resolve_for`] takes fewer islands and smaller populations
+/// ([`Scaling`]). Measured: a member takes about 190 bytes per point (its
+/// triangulation and its incremental cost; 100,000 uniform points, one island
+/// of 4 and of 12 members: 203 and 355 MB peak), so the budget is about
+/// 3.8 GB. The rule reads the number of points and the spec alone, never the
+/// machine's free memory, so the same command chooses the same spec anywhere.
+pub const MEMBER_POINTS_BUDGET: usize = 20_000_000;
+
+/// The population an island keeps while [`MEMBER_POINTS_BUDGET`] removes
+/// islands; below one island of it, the population shrinks instead.
+pub const SCALED_POPULATION_FLOOR: usize = 10;
+
+/// What [`RunOptions::resolve_for`] changed for a large point set: islands and
+/// population, before and after. `Display` gives the line `trivolve optimize`
+/// and `trivolve submit` print.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Scaling {
+    /// The number of points the rule was applied to.
+    pub points: usize,
+    /// Islands: the preset's, and the scaled.
+    pub islands: (usize, usize),
+    /// Members per island: the preset's, and the scaled.
+    pub population: (usize, usize),
+}
+
+impl Scaling {
+    /// The rule: `islands x population x points <= MEMBER_POINTS_BUDGET`,
+    /// dropping islands first (down to one) while each keeps
+    /// [`SCALED_POPULATION_FLOOR`] members, then members, but never below
+    /// `migrants + 1` (the archipelago's own bound). `None` when the preset
+    /// fits.
+    fn rule(points: usize, islands: usize, population: usize, migrants: usize) -> Option<Scaling> {
+        if islands.saturating_mul(population).saturating_mul(points) <= MEMBER_POINTS_BUDGET {
+            return None;
+        }
+        let total = MEMBER_POINTS_BUDGET / points.max(1);
+        let to_islands = (total / SCALED_POPULATION_FLOOR).clamp(1, islands.max(1));
+        let to_population = (total / to_islands).min(population).max(migrants + 1);
+        Some(Scaling { points, islands: (islands, to_islands), population: (population, to_population) })
+    }
+}
+
+impl fmt::Display for Scaling {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let islands = |k: usize| if k == 1 { "1 island".to_string() } else { format!("{k} islands") };
+        write!(
+            f,
+            "{} points: {} of {} members instead of {} of {} (the default preset holds at most {} member-points, \
+             about 190 bytes each; --islands and --population override)",
+            self.points,
+            islands(self.islands.1),
+            self.population.1,
+            islands(self.islands.0),
+            self.population.0,
+            MEMBER_POINTS_BUDGET,
+        )
+    }
+}
+
+/// Above this many points, `--preset default` without `--initial` seeds
+/// Delaunay alone: the greedy triangulation and the exact MWT are built
+/// before any island starts, and measured on 1,000,000 uniform points (2
+/// shared cores, loaded) they took 68 s and 168 s, more than a typical
+/// run's whole budget (at 100,000: 4.7 s and 9.6 s). `--initial
+/// delaunay,greedy,mwt` brings them back at any size.
+pub const BUILT_SEEDS_MAX_POINTS: usize = 200_000;
 
 /// The objective of the paper's Tables 4-10.
 pub const PAPER_OBJECTIVE: &str = "0.33*mw + 0.33*mimas + 0.33*mamis";
@@ -334,13 +404,36 @@ impl RunOptions {
     /// preset's initial members follow [`PERTURBED_FROM_POINTS`] unless
     /// `--init-kind` or `--init-p-flip` says otherwise. `submit` resolves
     /// the same way, so a cluster job stays identical to the local run.
+    ///
+    /// A large set also gets fewer islands and members when neither
+    /// `--islands` nor `--population` is given ([`RunOptions::scaling_for`]),
+    /// and Delaunay alone as its seeded member when `--initial` is not given
+    /// ([`RunOptions::initial_for`]).
     pub fn resolve_for(&self, points: usize) -> Result<RunSpec, RunError> {
         let mut spec = self.resolve()?;
         let chosen = self.init_kind.is_some() || self.init_p_flip.is_some();
         if self.preset == Preset::Default && !chosen && points >= PERTURBED_FROM_POINTS {
             spec.evolve.init = InitKind::PerturbedDelaunay { p_flip: DEFAULT_P_FLIP };
         }
+        if let Some(s) = self.scaling(&spec, points) {
+            spec.archipelago.islands = s.islands.1;
+            spec.evolve.population = s.population.1;
+        }
         Ok(spec)
+    }
+
+    /// What [`RunOptions::resolve_for`] changes in islands and population for
+    /// `points` points ([`MEMBER_POINTS_BUDGET`]): `None` when nothing (the
+    /// paper preset, `--islands` or `--population` given, or a set that fits).
+    pub fn scaling_for(&self, points: usize) -> Result<Option<Scaling>, RunError> {
+        Ok(self.scaling(&self.resolve()?, points))
+    }
+
+    fn scaling(&self, spec: &RunSpec, points: usize) -> Option<Scaling> {
+        if self.preset != Preset::Default || self.islands.is_some() || self.population.is_some() {
+            return None;
+        }
+        Scaling::rule(points, spec.archipelago.islands, spec.evolve.population, spec.archipelago.migrants)
     }
 
     /// Resolves preset and overrides, validating every value.
@@ -477,6 +570,16 @@ impl RunOptions {
             (None, Preset::Default) => Ok(SeedList::all_for(objective)),
         }
     }
+
+    /// [`RunOptions::initial`] for a set of `points` points: without
+    /// `--initial`, the default preset seeds Delaunay alone above
+    /// [`BUILT_SEEDS_MAX_POINTS`].
+    pub fn initial_for(&self, objective: &Objective, points: usize) -> Result<SeedList, RunError> {
+        if self.initial.is_none() && self.preset == Preset::Default && points > BUILT_SEEDS_MAX_POINTS {
+            return Ok(SeedList::delaunay());
+        }
+        self.initial(objective)
+    }
 }
 
 #[cfg(test)]
@@ -566,6 +669,55 @@ mod tests {
         assert_eq!(chosen.resolve_for(PERTURBED_FROM_POINTS).unwrap().evolve.init, InitKind::RandomInsertion);
         let paper = RunOptions { preset: Preset::Paper, ..RunOptions::default() };
         assert_eq!(paper.resolve_for(PERTURBED_FROM_POINTS).unwrap().evolve.init, InitKind::RandomInsertion);
+    }
+
+    #[test]
+    fn large_sets_get_fewer_islands_and_members_by_a_rule_of_the_count_alone() {
+        let o = RunOptions::default();
+        // 4 islands of 50 fit up to 100,000 points.
+        assert_eq!(o.scaling_for(100_000).unwrap(), None);
+        assert_eq!(o.resolve_for(100_000).unwrap().evolve.population, 50);
+        let s = o.scaling_for(1_000_000).unwrap().unwrap();
+        assert_eq!((s.islands, s.population), ((4, 2), (50, 10)));
+        let spec = o.resolve_for(1_000_000).unwrap();
+        assert_eq!((spec.archipelago.islands, spec.evolve.population), (2, 10));
+        assert!(spec.archipelago.islands * spec.evolve.population * 1_000_000 <= MEMBER_POINTS_BUDGET);
+        assert_eq!(
+            s.to_string(),
+            "1000000 points: 2 islands of 10 members instead of 4 islands of 50 (the default preset holds at most \
+             20000000 member-points, about 190 bytes each; --islands and --population override)"
+        );
+        // Islands go first while each keeps its floor, then members.
+        let s = o.scaling_for(200_000).unwrap().unwrap();
+        assert_eq!((s.islands.1, s.population.1), (4, 25));
+        let s = o.scaling_for(5_000_000).unwrap().unwrap();
+        assert_eq!((s.islands.1, s.population.1), (1, 4));
+        // Never below the migrants + 1 the archipelago needs, and the spec stays valid.
+        let s = o.scaling_for(100_000_000).unwrap().unwrap();
+        assert_eq!((s.islands.1, s.population.1), (1, ArchipelagoSpec::default().migrants + 1));
+        let spec = o.resolve_for(100_000_000).unwrap();
+        spec.archipelago.validate(spec.evolve.population).unwrap();
+        // Explicit flags and the paper preset are left as they are.
+        let given = RunOptions { population: Some(50), ..RunOptions::default() };
+        assert_eq!(given.scaling_for(1_000_000).unwrap(), None);
+        assert_eq!(given.resolve_for(1_000_000).unwrap().archipelago.islands, 4);
+        let given = RunOptions { islands: Some(3), ..RunOptions::default() };
+        assert_eq!(given.resolve_for(1_000_000).unwrap().evolve.population, 50);
+        let paper = RunOptions { preset: Preset::Paper, ..RunOptions::default() };
+        assert_eq!(paper.scaling_for(1_000_000).unwrap(), None);
+        assert_eq!(paper.resolve_for(1_000_000).unwrap().evolve.population, EvolveSpec::paper().population);
+    }
+
+    #[test]
+    fn large_sets_seed_delaunay_alone_unless_initial_is_given() {
+        let o = options("mw");
+        let objective = o.resolve().unwrap().objective;
+        assert_eq!(o.initial_for(&objective, BUILT_SEEDS_MAX_POINTS).unwrap().to_string(), "delaunay,greedy,mwt");
+        assert_eq!(o.initial_for(&objective, BUILT_SEEDS_MAX_POINTS + 1).unwrap().to_string(), "delaunay");
+        let given = RunOptions { initial: Some("greedy,mwt".into()), ..options("mw") };
+        assert_eq!(given.initial_for(&objective, 1_000_000).unwrap().to_string(), "greedy,mwt");
+        let paper = RunOptions { preset: Preset::Paper, ..options("mw") };
+        assert_eq!(paper.initial_for(&objective, 1_000_000).unwrap().to_string(), "none");
     }
 
     #[test]

@@ -4,7 +4,7 @@
 use std::sync::mpsc;
 use std::time::Duration;
 
-use trivolve_baselines::{island_members, SeedList};
+use trivolve_baselines::{island_members_until, SeedList};
 use trivolve_criteria::Evaluator;
 use trivolve_evolve::{ArchipelagoCheckpoint, LocalRun, Progress, RunResult, RunSpec, RunView, StopFlag, StopReason};
 use trivolve_geom::{PointSet, Triangulation};
@@ -40,7 +40,7 @@ impl Plan {
     /// with their seeded-member list ([`RunOptions::initial`]).
     pub fn new(options: &RunOptions, points: usize) -> Result<Plan, RunError> {
         let spec = options.resolve_for(points)?;
-        let initial = options.initial(&spec.objective)?;
+        let initial = options.initial_for(&spec.objective, points)?;
         Ok(Plan { spec, initial })
     }
 
@@ -64,7 +64,9 @@ impl Plan {
         pool.install(|| {
             let local = match start {
                 Start::Fresh { warm } => {
-                    let mut seeded = seeded_members(points, &self.initial, self.spec.archipelago.islands)?;
+                    // A stop (time limit, signal) while they are built keeps
+                    // those finished; the islands then stop at once too.
+                    let mut seeded = seeded_members_until(points, &self.initial, self.spec.archipelago.islands, stop)?;
                     if let (Some(warm), Some(first)) = (warm, seeded.first_mut()) {
                         // The warm start goes first, on island 0.
                         first.insert(0, warm);
@@ -86,8 +88,22 @@ impl Plan {
 /// ([`island_members`]: Delaunay is the spec's `seed_delaunay`), the same
 /// on every island, as the coordinator hands them to a cluster job's islands.
 pub fn seeded_members(points: &PointSet, list: &SeedList, islands: usize) -> Result<Vec<Vec<Triangulation>>, RunError> {
-    let members: Vec<Triangulation> =
-        island_members(points, list).map_err(|e| RunError::Seeds(e.to_string()))?.into_iter().map(|(_, t)| t).collect();
+    seeded_members_until(points, list, islands, &StopFlag::new())
+}
+
+/// [`seeded_members`] that stops building once `stop` is raised, keeping
+/// the members finished before ([`island_members_until`]).
+pub fn seeded_members_until(
+    points: &PointSet,
+    list: &SeedList,
+    islands: usize,
+    stop: &StopFlag,
+) -> Result<Vec<Vec<Triangulation>>, RunError> {
+    let members: Vec<Triangulation> = island_members_until(points, list, &|| stop.is_raised())
+        .map_err(|e| RunError::Seeds(e.to_string()))?
+        .into_iter()
+        .map(|(_, t)| t)
+        .collect();
     Ok(vec![members; islands])
 }
 
@@ -116,6 +132,7 @@ impl TimeLimit {
 
 #[cfg(test)]
 mod tests {
+    use trivolve_criteria::Objective;
     use trivolve_evolve::StopReason;
     use trivolve_geom::{delaunay, PointSet};
 
@@ -186,6 +203,20 @@ mod tests {
         assert!(out.result.best.cost <= plan.spec.problem(&out.reference).cost(&warm));
         let text = best_json(&out.result, &plan.spec);
         assert!(text.contains("\n  \"stop\": \"interrupted\""), "{text}");
+    }
+
+    #[test]
+    fn a_stop_before_the_seeds_are_built_leaves_them_out_and_the_run_still_ends_with_a_mesh() {
+        let points = points();
+        let list = SeedList::parse("delaunay,greedy,mwt", &Objective::parse("mw").unwrap()).unwrap();
+        let stop = StopFlag::new();
+        assert!(seeded_members_until(&points, &list, 2, &stop).unwrap().iter().all(|m| m.len() == 2));
+        stop.raise(StopReason::TimeLimit);
+        let seeded = seeded_members_until(&points, &list, 2, &stop).unwrap();
+        assert!(seeded.len() == 2 && seeded.iter().all(Vec::is_empty));
+        let out = run(&small(), 1, Start::Fresh { warm: None }, &stop);
+        assert_eq!((out.result.stop, out.result.generations), (StopReason::TimeLimit, 0));
+        out.result.best.tri.validate().unwrap();
     }
 
     #[test]

@@ -60,11 +60,18 @@ struct Found {
     q: u32,
 }
 
-/// All candidate pairs `(p, q)`, `p < q`, sorted.
-pub(crate) fn diamond_candidates(ps: &PointSet, grid: &Grid) -> Vec<(u32, u32)> {
+/// All candidate pairs `(p, q)`, `p < q`, sorted; once `cancelled` says
+/// stop, the points not searched yet add none (the caller checks it again).
+pub(crate) fn diamond_candidates(
+    ps: &PointSet,
+    grid: &Grid,
+    cancelled: &(dyn Fn() -> bool + Sync),
+) -> Vec<(u32, u32)> {
     let n = ps.len() as u32;
-    let per_point: Vec<Vec<u32>> =
-        (0..n).into_par_iter().map_init(Buffers::default, |buf, p| candidates_of(ps, grid, p, buf)).collect();
+    let per_point: Vec<Vec<u32>> = (0..n)
+        .into_par_iter()
+        .map_init(Buffers::default, |buf, p| if cancelled() { Vec::new() } else { candidates_of(ps, grid, p, buf) })
+        .collect();
     let mut out = Vec::with_capacity(per_point.iter().map(Vec::len).sum());
     for (p, qs) in per_point.into_iter().enumerate() {
         for q in qs {
@@ -530,7 +537,7 @@ mod tests {
         for (k, pts) in sets.into_iter().enumerate() {
             let ps = PointSet::new(pts).unwrap().points;
             let grid = Grid::new(&ps, 2.0);
-            let mut got = diamond_candidates(&ps, &grid);
+            let mut got = diamond_candidates(&ps, &grid, &|| false);
             got.sort_unstable();
             let want = brute(&ps);
             // The search may keep extra pairs only when a witness was pruned

@@ -58,7 +58,7 @@ use trivolve_criteria::Criterion;
 use trivolve_geom::{convex_hull, PointSet, Triangulation};
 
 use crate::exact::Metric;
-use crate::greedy::greedy_edges;
+use crate::greedy::greedy_edges_until;
 use crate::grid::Grid;
 use crate::BaselineError;
 use trivolve_local::polygon_dp;
@@ -174,16 +174,27 @@ enum FaceOutcome {
 
 /// [`mwt`] with explicit limits.
 pub fn mwt_with(points: &PointSet, options: &MwtOptions) -> Result<MwtResult, BaselineError> {
+    mwt_until(points, options, &|| false)
+}
+
+/// [`mwt_with`], giving up with [`BaselineError::Cancelled`] soon after
+/// `cancelled` returns true (polled per point while candidates are listed,
+/// and between the pipeline's steps).
+pub fn mwt_until(
+    points: &PointSet,
+    options: &MwtOptions,
+    cancelled: &(dyn Fn() -> bool + Sync),
+) -> Result<MwtResult, BaselineError> {
     // Large sets run on a spatially sorted copy (memory locality), extreme
     // coordinates on a rescaled one; the edges come back in the caller's numbering.
     let (edges, certified, bound, stats) = match crate::spatial::working_copy(points) {
         Some(copy) => {
-            let (es, c, b, s) = mwt_edges(&copy.points, options)?;
+            let (es, c, b, s) = mwt_edges(&copy.points, options, cancelled)?;
             let back = &copy.original;
             // The bound is a length of the copy: back to the caller's units.
             (es.into_iter().map(|(x, y)| (back[x as usize], back[y as usize])).collect(), c, b / copy.scale, s)
         }
-        None => mwt_edges(points, options)?,
+        None => mwt_edges(points, options, cancelled)?,
     };
     let triangulation = Triangulation::from_edges(points.clone(), &edges).map_err(|e| internal(e.to_string()))?;
     let weight = Criterion::Mw.evaluate(&triangulation);
@@ -196,7 +207,12 @@ pub fn mwt_with(points: &PointSet, options: &MwtOptions) -> Result<MwtResult, Ba
 type Pipeline = (Vec<(u32, u32)>, bool, f64, MwtStats);
 
 /// The pipeline on `ps`.
-fn mwt_edges(ps: &PointSet, options: &MwtOptions) -> Result<Pipeline, BaselineError> {
+fn mwt_edges(
+    ps: &PointSet,
+    options: &MwtOptions,
+    cancelled: &(dyn Fn() -> bool + Sync),
+) -> Result<Pipeline, BaselineError> {
+    let check = || if cancelled() { Err(BaselineError::Cancelled) } else { Ok(()) };
     let len = |a: u32, b: u32| length(ps.point(a), ps.point(b));
     let hull = convex_hull(ps);
     let inside = ps.len() - hull.len();
@@ -223,7 +239,8 @@ fn mwt_edges(ps: &PointSet, options: &MwtOptions) -> Result<Pipeline, BaselineEr
         }
     }
     let grid = Grid::new(ps, 2.0);
-    let cands = candidates::diamond_candidates(ps, &grid);
+    let cands = candidates::diamond_candidates(ps, &grid, cancelled);
+    check()?;
     let mut stats = MwtStats { candidates: cands.len(), ..MwtStats::default() };
     let mut degree = vec![0u64; ps.len()];
     for &(a, b) in &cands {
@@ -237,11 +254,13 @@ fn mwt_edges(ps: &PointSet, options: &MwtOptions) -> Result<Pipeline, BaselineEr
         let mut lens: Vec<f64> = cands.iter().map(|&(a, b)| len(a, b)).collect();
         lens.sort_unstable_by(f64::total_cmp);
         let bound = lens.iter().take(3 * ps.len() - 3 - hull.len()).sum();
-        return Ok((greedy_edges(ps, &[])?, false, bound, stats));
+        return Ok((greedy_edges_until(ps, &[], cancelled)?, false, bound, stats));
     }
     let mut lmt = Lmt::new(ps, &grid, cands);
+    check()?;
     stats.triangles = lmt.tris.len();
     lmt.run();
+    check()?;
     stats.surviving = lmt.status.iter().filter(|&&s| s != Status::Impossible).count();
     let skeleton: Vec<(u32, u32)> =
         lmt.edges.iter().zip(&lmt.status).filter(|(_, &s)| s == Status::Certain).map(|(&e, _)| e).collect();
@@ -254,6 +273,7 @@ fn mwt_edges(ps: &PointSet, options: &MwtOptions) -> Result<Pipeline, BaselineEr
     let oracle = region::Oracle { ps, metric: metric.clone(), apexes: &apexes, length: &len };
     let outcomes: Vec<(FaceKind, FaceOutcome)> =
         face_list.par_iter().with_min_len(64).map(|f| solve_face(&lmt, &oracle, f, options)).collect();
+    check()?;
 
     let mut edges = skeleton.clone();
     let mut bound: f64 = skeleton.iter().map(|&(a, b)| len(a, b)).sum();
@@ -291,7 +311,7 @@ fn mwt_edges(ps: &PointSet, options: &MwtOptions) -> Result<Pipeline, BaselineEr
         }
     }
     let certified = stats.unsolved_faces == 0;
-    let edges = if certified { edges } else { greedy_edges(ps, &edges)? };
+    let edges = if certified { edges } else { greedy_edges_until(ps, &edges, cancelled)? };
     Ok((edges, certified, bound, stats))
 }
 

@@ -19,6 +19,12 @@ use crate::output::{FileKind, OutputPlan};
 use crate::progress::{Display, RunProgress};
 use crate::{checkpoint, input, output, plot, run_control, CliError};
 
+
+/// The largest set whose summary table gets a greedy column (the greedy
+/// triangulation took 4.7 s at 100,000 uniform points and 68 s at 1,000,000
+/// on a loaded 2-core machine).
+const SUMMARY_GREEDY_MAX_POINTS: usize = 200_000;
+
 #[derive(Debug, clap::Args)]
 #[command(
     after_help = "The objective grammar and examples: trivolve optimize --help",
@@ -101,6 +107,9 @@ pub fn run(args: Args) -> Result<(), CliError> {
     // A terrain criterion (abn, area3d, ...) needs the heights of an x y z file.
     spec.objective.check_points(&points).map_err(|e| CliError::input(format!("{}: {e}", args.points.display())))?;
     let plan = Plan::new(&args.run, points.len())?;
+    if let (Some(scaling), false) = (args.run.scaling_for(points.len())?, args.quiet) {
+        eprintln!("{scaling}");
+    }
     let spec = &plan.spec;
     let resume = match &args.resume {
         Some(path) => Some(checkpoint::read(path, spec, &points)?),
@@ -148,8 +157,18 @@ pub fn run(args: Args) -> Result<(), CliError> {
     if !args.quiet {
         // The greedy triangulation is a column of the table only; it cannot fail
         // on a valid point set, and if it did the column would just be empty.
-        let greedy = trivolve_baselines::greedy(&points).ok();
+        // Above SUMMARY_GREEDY_MAX_POINTS it would take longer than many runs
+        // (68 s at 1,000,000 points): the column says "-" and a line says why.
+        let skipped = points.len() > SUMMARY_GREEDY_MAX_POINTS;
+        let greedy = if skipped { None } else { trivolve_baselines::greedy(&points).ok() };
         eprint!("{}", summary(spec, result, reference, greedy.as_ref(), elapsed));
+        if skipped {
+            eprintln!(
+                "greedy: not computed above {SUMMARY_GREEDY_MAX_POINTS} points \
+                 (trivolve baseline {} --method greedy)",
+                args.points.display()
+            );
+        }
     }
     match interrupts.error() {
         Some(e) => Err(e),

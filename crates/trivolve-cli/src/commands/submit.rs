@@ -67,11 +67,16 @@ pub fn run(args: Args) -> Result<(), CliError> {
     }
     // Bad flags are refused before the points are read.
     let spec = args.run.resolve()?;
-    // The same list as `trivolve optimize`'s; the coordinator builds the
-    // greedy and MWT members once for the job.
-    let initial = args.run.initial(&spec.objective)?;
+    // `--initial` is checked before the points are read; the list sent is
+    // `trivolve optimize`'s for this many points, and the coordinator builds
+    // its greedy and MWT members once for the job.
+    args.run.initial(&spec.objective)?;
     let points = input::read_point_set(&args.points, args.strict, args.quiet)?;
     let spec = args.run.resolve_for(points.len())?;
+    let initial = args.run.initial_for(&spec.objective, points.len())?;
+    if let (Some(scaling), false) = (args.run.scaling_for(points.len())?, args.quiet) {
+        eprintln!("{scaling}");
+    }
     let name = if args.name.is_empty() { args.points.display().to_string() } else { args.name.clone() };
     let spec = JobSpec { run: spec, initial };
     let new_job = NewJob { points: points.points(), spec: &spec, merge_duplicates: false, name: &name };
