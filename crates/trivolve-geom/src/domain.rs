@@ -59,7 +59,10 @@ pub enum Fill {
     /// twice, shared by two polygons, is crossed twice). Hole points are
     /// derived for the removed regions enclosed by rings, so that
     /// [`Triangulation::validate`] can check them.
-    EvenOdd { rings: usize },
+    EvenOdd {
+        /// How many of [`DomainSpec::segments`], from the first, are ring edges.
+        rings: usize,
+    },
 }
 
 /// The constrained edges and holes of a triangulated domain, shared by every
@@ -142,30 +145,105 @@ impl Domain {
 /// [`DomainSpec::segments`], vertex numbers are indices into the point set.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum DomainError {
+    /// A segment names a vertex index not below the number of points.
     #[error("segment {segment} names vertex {vertex}, but there are only {points} points")]
-    SegmentVertexOutOfRange { segment: usize, vertex: u32, points: usize },
+    SegmentVertexOutOfRange {
+        /// The segment's position in [`DomainSpec::segments`].
+        segment: usize,
+        /// The vertex index it names.
+        vertex: u32,
+        /// The number of points.
+        points: usize,
+    },
+    /// A segment's two ends are the same vertex.
     #[error("segment {segment} joins vertex {vertex} to itself")]
-    DegenerateSegment { segment: usize, vertex: u32 },
+    DegenerateSegment {
+        /// The segment's position in [`DomainSpec::segments`].
+        segment: usize,
+        /// The vertex at both ends.
+        vertex: u32,
+    },
+    /// Two segments cross at a point inside both; trivolve never adds a point to the user's set, so
+    /// the crossing cannot become a vertex.
     #[error(
         "segment {first} ({}-{}) crosses segment {second} ({}-{}) at a point interior to both; \
          crossing segments are refused because no point is ever added to the user's point set",
         first_ends[0], first_ends[1], second_ends[0], second_ends[1]
     )]
-    SegmentsCross { first: usize, first_ends: [u32; 2], second: usize, second_ends: [u32; 2] },
+    SegmentsCross {
+        /// The first segment's position in [`DomainSpec::segments`].
+        first: usize,
+        /// Its two vertices.
+        first_ends: [u32; 2],
+        /// The second segment's position.
+        second: usize,
+        /// Its two vertices.
+        second_ends: [u32; 2],
+    },
+    /// The constrained triangulation did not produce an edge for a segment (a bug, or segments that
+    /// meet where the exact checks did not see it).
     #[error("segment {segment} ({}-{}) could not be inserted", ends[0], ends[1])]
-    SegmentNotInserted { segment: usize, ends: [u32; 2] },
+    SegmentNotInserted {
+        /// The segment's position in [`DomainSpec::segments`].
+        segment: usize,
+        /// Its two vertices.
+        ends: [u32; 2],
+    },
+    /// A hole point's `x` or `y` is NaN or infinite.
     #[error("hole {hole} has a coordinate that is not a finite number")]
-    HoleNotFinite { hole: usize },
+    HoleNotFinite {
+        /// The hole's position in [`DomainSpec::holes`].
+        hole: usize,
+    },
+    /// A hole point lies on a segment, so it marks no region on either side.
     #[error("hole {hole} ({x}, {y}) lies on segment {a}-{b}: it must lie inside the region it removes")]
-    HoleOnSegment { hole: usize, x: f64, y: f64, a: u32, b: u32 },
+    HoleOnSegment {
+        /// The hole's position in [`DomainSpec::holes`].
+        hole: usize,
+        /// The hole point's `x`.
+        x: f64,
+        /// The hole point's `y`.
+        y: f64,
+        /// The segment's smaller endpoint (after splitting at the points on it).
+        a: u32,
+        /// The segment's larger endpoint.
+        b: u32,
+    },
+    /// A hole point coincides with a point of the set.
     #[error("hole {hole} ({x}, {y}) lies on point {vertex}: it must lie inside the region it removes")]
-    HoleOnVertex { hole: usize, x: f64, y: f64, vertex: u32 },
+    HoleOnVertex {
+        /// The hole's position in [`DomainSpec::holes`].
+        hole: usize,
+        /// The hole point's `x`.
+        x: f64,
+        /// The hole point's `y`.
+        y: f64,
+        /// The point it lies on.
+        vertex: u32,
+    },
+    /// A point of the set lies outside the region the domain keeps: every point must be a vertex of
+    /// the mesh.
     #[error("point {point} ({x}, {y}) lies outside the domain (outside its boundary or inside a hole)")]
-    PointOutsideDomain { point: u32, x: f64, y: f64 },
+    PointOutsideDomain {
+        /// The point's index.
+        point: u32,
+        /// Its `x`.
+        x: f64,
+        /// Its `y`.
+        y: f64,
+    },
+    /// The domain keeps no region at all.
     #[error("no triangle is left: the segments enclose no region (or the holes remove all of it)")]
     Empty,
+    /// A point's coordinates are outside the range the constrained triangulation (spade) accepts
+    /// (far beyond any coordinate a survey gives).
     #[error("point {point} has a coordinate too small or too large for the constrained triangulation")]
-    CoordinateRange { point: u32 },
+    CoordinateRange {
+        /// The point's index.
+        point: u32,
+    },
+    /// The constrained triangulation broke an invariant this crate relies on (a bug, not bad
+    /// input); the text says which.
     #[error("internal error in the constrained triangulation: {0}")]
     Internal(String),
 }

@@ -6,16 +6,45 @@ use crate::{PointSet, Triangulation, ValidationError};
 /// Why an edge set is not a triangulation.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
 pub enum FromEdgesError {
+    /// An edge names a vertex index not below the number of points.
     #[error("edge {edge} names vertex {vertex}, but there are only {points} points")]
-    VertexOutOfRange { edge: usize, vertex: u32, points: usize },
+    VertexOutOfRange {
+        /// The edge's position in the list.
+        edge: usize,
+        /// The vertex index it names.
+        vertex: u32,
+        /// The number of points.
+        points: usize,
+    },
+    /// An edge joins a vertex to itself.
     #[error("edge {edge} joins vertex {vertex} to itself")]
-    SelfLoop { edge: usize, vertex: u32 },
+    SelfLoop {
+        /// The edge's position in the list.
+        edge: usize,
+        /// The vertex at both ends.
+        vertex: u32,
+    },
+    /// Two edges leave a vertex in the same direction (collinear, overlapping).
     #[error("edges {a}-{b} and {a}-{c} overlap (they leave {a} in the same direction)")]
-    Overlap { a: u32, b: u32, c: u32 },
+    Overlap {
+        /// The vertex they share.
+        a: u32,
+        /// The far end of one edge.
+        b: u32,
+        /// The far end of the other.
+        c: u32,
+    },
+    /// Two edges cross at a point inside both; each is given as its `(a, b)` vertex pair.
     #[error("edges {0:?} and {1:?} cross")]
     Crossing((u32, u32), (u32, u32)),
+    /// The edges leave a face that is not a triangle: too few edges for a triangulation.
     #[error("the edges are incomplete: a face with {} sides remains ({})", face.len(), fmt_face(face))]
-    Incomplete { face: Vec<u32> },
+    Incomplete {
+        /// The face's vertices in order (the message shows the first twelve).
+        face: Vec<u32>,
+    },
+    /// The edges are planar and bound only triangles, but the triangles fail
+    /// [`Triangulation::validate`].
     #[error("the edges do not form a triangulation: {0}")]
     Invalid(ValidationError),
 }

@@ -14,10 +14,16 @@ use crate::Point;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Distribution {
+    /// Uniform in the unit square ([`uniform`]).
     Uniform,
+    /// Standard normal in both coordinates ([`gaussian`]).
     Gaussian,
+    /// Points on the unit circle and one near its centre ([`circle`]; the paper's Fig. 18).
     Circle,
+    /// An exact integer grid of at least `n` points, `ceil(sqrt(n))` columns ([`grid`]): collinear
+    /// and co-circular everywhere.
     Grid,
+    /// Gaussian clusters in the unit square ([`clusters`]).
     Clusters,
     /// A regular polygon with a few points inside ([`polygon_inner`]).
     PolygonInner,
@@ -41,6 +47,7 @@ impl Distribution {
     /// [`Distribution::ALL`], so suites over it keep their size.
     pub const HARD_FOR_MWT: [Distribution; 2] = [Distribution::PolygonInner, Distribution::Concentric];
 
+    /// The name `--dist` takes and output files use (kebab-case, as serde spells it).
     pub fn name(self) -> &'static str {
         match self {
             Distribution::Uniform => "uniform",

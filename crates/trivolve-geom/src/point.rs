@@ -12,11 +12,14 @@ use serde::{Deserialize, Serialize};
 /// A point of the plane.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Point {
+    /// Horizontal coordinate, in the input's units.
     pub x: f64,
+    /// Vertical coordinate, in the input's units.
     pub y: f64,
 }
 
 impl Point {
+    /// The point `(x, y)` (not validated: [`PointSet::new`] checks finiteness).
     pub const fn new(x: f64, y: f64) -> Self {
         Point { x, y }
     }
@@ -53,7 +56,9 @@ pub enum DuplicatePolicy {
 /// input index `kept`, which stays.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Duplicate {
+    /// The input index of the first occurrence, which stays.
     pub kept: usize,
+    /// The input index of the repeat, which is dropped.
     pub dropped: usize,
 }
 
@@ -61,24 +66,63 @@ pub struct Duplicate {
 /// in the input list as given, before duplicates were merged.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum PointSetError {
+    /// A coordinate is NaN or infinite.
     #[error("point {index} has a coordinate that is not a finite number ({x}, {y})")]
-    NotFinite { index: usize, x: f64, y: f64 },
+    NotFinite {
+        /// The point's input index.
+        index: usize,
+        /// Its `x` as given.
+        x: f64,
+        /// Its `y` as given.
+        y: f64,
+    },
+    /// Fewer than three distinct points remain after merging duplicates.
     #[error("a triangulation needs at least 3 distinct points, found {found}")]
-    TooFewPoints { found: usize },
+    TooFewPoints {
+        /// How many distinct points there are.
+        found: usize,
+    },
+    /// Every point lies on one line (exact orientation test): no triangle exists.
     #[error("all {count} points lie on one line; there is no triangle")]
-    AllCollinear { count: usize },
+    AllCollinear {
+        /// How many distinct points there are.
+        count: usize,
+    },
+    /// Two points coincide and the policy is [`DuplicatePolicy::Refuse`].
     #[error("point {dropped} duplicates point {kept} (duplicates are refused)")]
-    DuplicateRefused { kept: usize, dropped: usize },
+    DuplicateRefused {
+        /// The input index of the first occurrence.
+        kept: usize,
+        /// The input index of its repeat.
+        dropped: usize,
+    },
+    /// A height (`z`) is NaN or infinite.
     #[error("height {index} is not a finite number ({z})")]
-    HeightNotFinite { index: usize, z: f64 },
+    HeightNotFinite {
+        /// The height's index (a point index or an input index, as the caller gave them).
+        index: usize,
+        /// The height as given.
+        z: f64,
+    },
+    /// The number of heights is not the number of points.
     #[error("{found} heights given for {points} points")]
-    HeightCount { found: usize, points: usize },
+    HeightCount {
+        /// How many heights were given.
+        found: usize,
+        /// How many were expected.
+        points: usize,
+    },
+    /// A point's magnitude is so small next to the set's largest coordinate that the exact
+    /// predicates would underflow on it.
     #[error(
         "point {index} is too close to zero relative to the extent of the set \
          (the largest coordinate magnitude exceeds it by far more than 2^110): \
          the geometric predicates could not decide exactly"
     )]
-    DynamicRange { index: usize },
+    DynamicRange {
+        /// The point's input index.
+        index: usize,
+    },
 }
 
 /// A validated point set: at least 3 distinct finite points, not all collinear.
@@ -107,6 +151,7 @@ pub struct PointSet {
 /// The result of building a [`PointSet`] with duplicates merged.
 #[derive(Clone, Debug)]
 pub struct Deduplicated {
+    /// The validated points, duplicates removed.
     pub points: PointSet,
     /// Dropped duplicates, in input order of the dropped point.
     pub duplicates: Vec<Duplicate>,

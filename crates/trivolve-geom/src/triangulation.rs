@@ -16,11 +16,16 @@ pub const NONE: u32 = u32::MAX;
 /// An edge, named from one of its triangles: the edge opposite `corner` of `tri`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct EdgeRef {
+    /// The triangle the edge is named from (an index into [`Triangulation::triangles`]).
     pub tri: u32,
+    /// The corner of `tri` (0, 1 or 2) opposite the edge: the edge runs from
+    /// `tris[tri][corner + 1]` to `tris[tri][corner + 2]`, counter-clockwise around `tri`.
     pub corner: u8,
 }
 
 impl EdgeRef {
+    /// The edge opposite corner `corner` of triangle `tri`. Not checked: [`Triangulation::twin`]
+    /// and the other accessors expect an edge of the triangulation at hand.
     pub const fn new(tri: u32, corner: u8) -> Self {
         EdgeRef { tri, corner }
     }
@@ -53,10 +58,14 @@ pub(crate) fn prev(i: usize) -> usize {
 /// Why an edge cannot be flipped.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
 pub enum FlipError {
+    /// The triangle index is beyond the triangulation, or the corner is not 0, 1 or 2.
     #[error("edge {0:?} does not exist")]
     NoSuchEdge(EdgeRef),
+    /// The edge has a triangle on one side only.
     #[error("edge {0:?} lies on the convex hull")]
     HullEdge(EdgeRef),
+    /// The two triangles around the edge form a quadrilateral that is not strictly convex (a reflex
+    /// or straight corner at `b` or `c`), so the other diagonal would leave it.
     #[error("the quadrilateral around edge {0:?} is not strictly convex")]
     NotConvex(EdgeRef),
 }
@@ -66,14 +75,21 @@ pub enum FlipError {
 /// After the flip, `t = (a, b, d)` and `u = (d, c, a)`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Quad {
+    /// The triangle on the left of `b -> c`, with corners `(a, b, c)`.
     pub t: u32,
+    /// The triangle on the other side, with corners `(d, c, b)`.
     pub u: u32,
+    /// The corner of `t` opposite the edge.
     pub a: u32,
+    /// The edge's first endpoint (`t`'s corner after `a`).
     pub b: u32,
+    /// The edge's second endpoint.
     pub c: u32,
+    /// The corner of `u` opposite the edge.
     pub d: u32,
-    /// The corner of `t` at `a` and of `u` at `d`.
+    /// The corner of `t` at `a` (the edge `b-c` is opposite it).
     pub ti: u8,
+    /// The corner of `u` at `d`.
     pub uj: u8,
 }
 
@@ -91,43 +107,158 @@ pub enum SegmentWalk {
 /// The first broken invariant found by [`Triangulation::validate`].
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
 pub enum ValidationError {
+    /// A triangle names a vertex index not below the number of points.
     #[error("triangle {tri} names vertex {vertex}, but there are only {points} points")]
-    VertexOutOfRange { tri: usize, vertex: u32, points: usize },
+    VertexOutOfRange {
+        /// The triangle's position in the list.
+        tri: usize,
+        /// The vertex index it names.
+        vertex: u32,
+        /// The number of points in the set.
+        points: usize,
+    },
+    /// A triangle has the same vertex at two corners.
     #[error("triangle {tri} repeats a vertex: {vertices:?}")]
-    RepeatedVertex { tri: usize, vertices: [u32; 3] },
+    RepeatedVertex {
+        /// The triangle's position in the list.
+        tri: usize,
+        /// Its three corners as given.
+        vertices: [u32; 3],
+    },
+    /// A triangle's corners are clockwise or collinear (exact orientation test).
     #[error("triangle {tri} {vertices:?} is not counter-clockwise (or is degenerate)")]
-    NotCounterClockwise { tri: usize, vertices: [u32; 3] },
+    NotCounterClockwise {
+        /// The triangle's position in the list.
+        tri: usize,
+        /// Its three corners as given.
+        vertices: [u32; 3],
+    },
+    /// Triangle `tri` names a neighbour across the edge opposite `corner` that does not name it
+    /// back across the same edge (or the two arrays differ in length).
     #[error("adjacency is not symmetric at triangle {tri}, corner {corner}")]
-    AdjacencyAsymmetric { tri: usize, corner: usize },
+    AdjacencyAsymmetric {
+        /// The triangle whose adjacency is wrong.
+        tri: usize,
+        /// The corner (0, 1 or 2) opposite the edge.
+        corner: usize,
+    },
+    /// Three or more triangles share an edge, or two share it in the same direction.
     #[error("edge {a}-{b} belongs to more than two triangles")]
-    EdgeOverused { a: u32, b: u32 },
+    EdgeOverused {
+        /// The edge's smaller endpoint.
+        a: u32,
+        /// The edge's larger endpoint.
+        b: u32,
+    },
+    /// The number of triangles is not Euler's `2 N - h - 2` for `N` points with `h` on the convex
+    /// hull (collinear hull points included), so the triangles do not cover the hull exactly once.
     #[error("expected 2N - h - 2 = {expected} triangles (N = {points}, h = {hull}), found {found}")]
-    WrongTriangleCount { expected: usize, found: usize, points: usize, hull: usize },
+    WrongTriangleCount {
+        /// `2 N - h - 2`.
+        expected: usize,
+        /// The number of triangles given.
+        found: usize,
+        /// `N`, the number of points.
+        points: usize,
+        /// `h`, the number of points on the convex hull.
+        hull: usize,
+    },
+    /// A point is a corner of no triangle.
     #[error("point {point} is not a vertex of any triangle")]
-    UnusedPoint { point: u32 },
+    UnusedPoint {
+        /// The unused point's index.
+        point: u32,
+    },
+    /// The boundary edges of the triangles do not run along the convex hull (in order) at this
+    /// vertex.
     #[error("the boundary does not match the convex hull at vertex {vertex}")]
-    BoundaryNotHull { vertex: u32 },
+    BoundaryNotHull {
+        /// The first hull vertex where the boundary differs.
+        vertex: u32,
+    },
+    /// Some triangle cannot be reached from triangle 0 through shared edges.
     #[error("the triangles are not connected (triangle {tri} cannot be reached)")]
-    NotConnected { tri: usize },
+    NotConnected {
+        /// The first triangle not reached.
+        tri: usize,
+    },
+    /// The triangles at a vertex form more than one fan (they touch there only at the point).
     #[error("the triangles around vertex {vertex} do not form one fan")]
-    NonManifoldVertex { vertex: u32 },
+    NonManifoldVertex {
+        /// The vertex with several fans.
+        vertex: u32,
+    },
+    /// The fan around an inner vertex winds around it more than once: some edges cross.
     #[error("edges cross: the triangles around vertex {vertex} wind {winding} times around it")]
-    EdgesCross { vertex: u32, winding: usize },
+    EdgesCross {
+        /// The vertex whose fan was measured.
+        vertex: u32,
+        /// How many times the fan winds around it (1 for a valid mesh).
+        winding: usize,
+    },
+    /// Two fans at a vertex of a domain's triangulation cover the same wedge around it (triangles
+    /// overlap there).
     #[error("the triangles around boundary vertex {vertex} overlap")]
-    FansOverlap { vertex: u32 },
+    FansOverlap {
+        /// The vertex where the fans overlap.
+        vertex: u32,
+    },
+    /// A constrained segment of the domain (split at the points on it) is not an edge of the mesh.
     #[error("constrained segment {a}-{b} is not an edge of the mesh")]
-    MissingConstraint { a: u32, b: u32 },
+    MissingConstraint {
+        /// The segment's smaller endpoint.
+        a: u32,
+        /// The segment's larger endpoint.
+        b: u32,
+    },
+    /// An edge on the mesh's boundary is not a constrained segment: the mesh leaves its domain
+    /// there.
     #[error("boundary edge {a}-{b} of the mesh is not a constrained segment (the mesh leaves its domain there)")]
-    BoundaryNotConstrained { a: u32, b: u32 },
+    BoundaryNotConstrained {
+        /// The edge's smaller endpoint.
+        a: u32,
+        /// The edge's larger endpoint.
+        b: u32,
+    },
+    /// A triangle of a domain's triangulation contains a hole point, so it covers a region the
+    /// domain removes.
     #[error("triangle {tri} {vertices:?} covers hole point {hole}")]
-    TriangleInHole { tri: usize, vertices: [u32; 3], hole: usize },
+    TriangleInHole {
+        /// The triangle's position in the list.
+        tri: usize,
+        /// Its three corners.
+        vertices: [u32; 3],
+        /// The hole point's position in [`Domain::holes`].
+        hole: usize,
+    },
+    /// The mesh's Euler characteristic `V - E + T` differs from `2 C - L`, the value for `C`
+    /// connected components with `L` boundary loops (one outer loop per component, one per hole):
+    /// the triangles overlap or leave gaps.
     #[error(
         "Euler characteristic: V - E + T = {found}, but {components} component(s) with \
          {loops} boundary loop(s) need 2 C - L = {expected}"
     )]
-    WrongEuler { found: i64, expected: i64, components: usize, loops: usize },
+    WrongEuler {
+        /// `V - E + T` of the mesh.
+        found: i64,
+        /// `2 C - L`.
+        expected: i64,
+        /// `C`, the mesh's connected components.
+        components: usize,
+        /// `L`, its boundary loops.
+        loops: usize,
+    },
+    /// A constrained segment of the domain names a vertex index not below the number of points.
     #[error("constrained segment {a}-{b} names a vertex beyond the {points} points")]
-    SegmentOutOfRange { a: u32, b: u32, points: usize },
+    SegmentOutOfRange {
+        /// The segment's first endpoint.
+        a: u32,
+        /// The segment's second endpoint.
+        b: u32,
+        /// The number of points in the set.
+        points: usize,
+    },
+    /// The triangle list is empty.
     #[error("the mesh has no triangle")]
     NoTriangles,
 }
@@ -395,6 +526,7 @@ impl Triangulation {
         }
     }
 
+    /// The point set this triangulates, shared (cheaply cloned) with every triangulation of it.
     pub fn points(&self) -> &PointSet {
         &self.points
     }
@@ -456,6 +588,7 @@ impl Triangulation {
         &self.adj
     }
 
+    /// Number of triangles, `2 N - h - 2` for the convex hull of `N` points with `h` on the hull.
     pub fn num_triangles(&self) -> usize {
         self.tris.len()
     }

@@ -6,11 +6,14 @@ use std::fmt;
 /// the 0-based index of the feature that holds it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Origin {
+    /// 1-based line in the source.
     pub line: usize,
+    /// 0-based index of the GeoJSON feature that holds it (`None` for the text formats).
     pub feature: Option<usize>,
 }
 
 impl Origin {
+    /// Line `line` (1-based) of a text format, no feature.
     pub const fn line(line: usize) -> Self {
         Origin { line, feature: None }
     }
@@ -21,19 +24,48 @@ impl Origin {
 pub enum Reason {
     /// A token is not what the format expects there.
     #[error("expected {expected}, found '{found}'")]
-    Expected { expected: String, found: String },
+    Expected {
+        /// What the format expects there, as a phrase (`a Feature`).
+        expected: String,
+        /// The token found instead.
+        found: String,
+    },
     /// A line holds the wrong number of values.
     #[error("expected {expected}, found {found} values")]
-    ValueCount { expected: String, found: usize },
+    ValueCount {
+        /// The values expected, as a phrase (`a position [x, y]`).
+        expected: String,
+        /// How many the line holds.
+        found: usize,
+    },
     /// A coordinate parses as a number but is NaN or infinite (or overflows).
     #[error("coordinate is not finite ('{token}')")]
-    NotFinite { token: String },
+    NotFinite {
+        /// The token as written.
+        token: String,
+    },
     /// A header's count does not match what follows it.
     #[error("{header} says {declared} {items} but {found} found")]
-    CountMismatch { header: &'static str, declared: usize, found: usize, items: &'static str },
+    CountMismatch {
+        /// Which header gave the count (`.node header`, `segment header`).
+        header: &'static str,
+        /// The count the header declares.
+        declared: usize,
+        /// How many items follow it.
+        found: usize,
+        /// What is counted (`vertices`, `segments`, `holes`).
+        items: &'static str,
+    },
     /// An index names an element that does not exist (`index` as written).
     #[error("index {index} out of range ({count} {items})")]
-    IndexOutOfRange { index: String, count: usize, items: &'static str },
+    IndexOutOfRange {
+        /// The index as written in the source.
+        index: String,
+        /// How many elements exist.
+        count: usize,
+        /// What the elements are (`vertices`).
+        items: &'static str,
+    },
     /// A GeoJSON geometry that holds no points of its own.
     #[error("unsupported geometry type '{0}' (expected Point, MultiPoint or GeometryCollection)")]
     UnsupportedGeometry(String),
@@ -54,6 +86,7 @@ pub struct ParseError {
     pub column: Option<usize>,
     /// The JSON element at fault, e.g. `triangles[4]` or `features[2].geometry`.
     pub element: Option<String>,
+    /// Why the text could not be read.
     pub reason: Reason,
 }
 

@@ -10,7 +10,9 @@ use crate::{Domain, DomainError, DuplicatePolicy, Point, PointSet, PointSetError
 /// geometry has been checked yet; [`MeshData::into_triangulation`] does that.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct MeshData {
+    /// The points, in file order.
     pub points: Vec<Point>,
+    /// The triangles, as 0-based indices into `points`.
     pub triangles: Vec<[u32; 3]>,
     /// Top-level keys other than `points`, `triangles`, `segments` and
     /// `holes` (JSON mesh only).

@@ -84,6 +84,7 @@ pub struct MeshOut<'a> {
 }
 
 impl<'a> MeshOut<'a> {
+    /// A writer for `triangulation`, with no extra keys yet.
     pub fn new(triangulation: &'a Triangulation) -> Self {
         MeshOut { triangulation, extra: serde_json::Map::new() }
     }
@@ -105,6 +106,8 @@ impl<'a> MeshOut<'a> {
         &self.extra
     }
 
+    /// The mesh as a JSON text: `points`, `triangles`, the domain's `segments` and `holes` when it
+    /// has them, and the extra keys.
     pub fn to_json(&self) -> String {
         write_mesh_json(&Parts::of(self.triangulation), &self.extra)
     }

@@ -50,7 +50,9 @@ use crate::{DomainSpec, Fill, Point};
 /// (`origins[i]` is the origin of `points[i]`).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct ParsedPoints {
+    /// The coordinates, in source order (duplicates not yet merged).
     pub points: Vec<Point>,
+    /// Where each point came from, one per point.
     pub origins: Vec<Origin>,
     /// One height (`z`) per point, when the source gives them (`x y z` text,
     /// the first attribute of a `.node` or `.poly` vertex, GeoJSON positions
@@ -64,11 +66,17 @@ pub struct ParsedPoints {
 /// hole with its origin for messages.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct ParsedDomain {
+    /// The points with their origins and heights.
     pub points: ParsedPoints,
+    /// Constrained segments, as pairs of input point indices (0-based).
     pub segments: Vec<[u32; 2]>,
+    /// Where each segment came from, one per segment.
     pub segment_origins: Vec<Origin>,
+    /// Hole points: each marks the region around it (bounded by segments) as removed.
     pub holes: Vec<Point>,
+    /// Where each hole point came from, one per hole.
     pub hole_origins: Vec<Origin>,
+    /// Which region the segments bound ([`Fill`]).
     pub fill: Fill,
 }
 
@@ -157,6 +165,7 @@ impl Format {
         }
     }
 
+    /// The format's name as messages show it (`text`, `.node`, `GeoJSON`, `.poly`).
     pub fn name(self) -> &'static str {
         match self {
             Format::Text => "text",

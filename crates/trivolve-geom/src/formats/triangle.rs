@@ -19,7 +19,9 @@ use crate::Triangulation;
 /// which the matching `.ele` file's vertex numbers are relative to.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct NodeFile {
+    /// The vertices with their lines and heights.
     pub points: ParsedPoints,
+    /// The number of the first vertex (0 or 1) as the file writes it.
     pub first_index: u64,
 }
 
@@ -143,12 +145,17 @@ fn vertex_count_check(
 /// vertex indices) and the hole points, each with its line.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct PolyFile {
+    /// The vertices with their lines and heights (from their first attribute).
     pub points: ParsedPoints,
     /// The number of the first vertex (0 or 1) in the file.
     pub first_index: u64,
+    /// The segments, as 0-based pairs of vertex indices.
     pub segments: Vec<[u32; 2]>,
+    /// Where each segment came from, one per segment.
     pub segment_origins: Vec<Origin>,
+    /// The hole points.
     pub holes: Vec<crate::Point>,
+    /// Where each hole point came from, one per hole.
     pub hole_origins: Vec<Origin>,
 }
 
@@ -496,8 +503,10 @@ fn vertex(line: &Line<'_>, token: &str, first_index: u64, points: usize) -> Resu
 /// Which of the two files a [`read_node_ele`] error is in.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum NodeEleError {
+    /// The error is in the `.node` file.
     #[error(".node: {0}")]
     Node(ParseError),
+    /// The error is in the `.ele` file.
     #[error(".ele: {0}")]
     Ele(ParseError),
 }
