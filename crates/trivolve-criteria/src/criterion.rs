@@ -24,6 +24,7 @@ pub enum Direction {
 }
 
 impl Direction {
+    /// The direction as specs and reports spell it (`min`, `max`; as serde does).
     pub fn name(self) -> &'static str {
         match self {
             Direction::Min => "min",
@@ -47,6 +48,7 @@ pub enum Unit {
 }
 
 impl Unit {
+    /// The unit as reports spell it (`length`, `degrees`, `dimensionless`, `area`).
     pub fn name(self) -> &'static str {
         match self {
             Unit::Length => "length",
@@ -61,7 +63,9 @@ impl Unit {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Extreme {
+    /// The smallest value over the items.
     Min,
+    /// The largest value over the items.
     Max,
 }
 
@@ -85,6 +89,7 @@ impl Kind {
         matches!(self, Kind::EdgeSum | Kind::EdgeExtreme(_))
     }
 
+    /// The aggregation as `trivolve eval` prints it (`sum over edges`, `max over triangles`).
     pub fn name(self) -> &'static str {
         match self {
             Kind::EdgeSum => "sum over edges",
@@ -195,25 +200,56 @@ impl Measure {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Criterion {
+    /// `mw`, min weight: the total edge length, to be minimized (length).
     Mw,
+    /// `mine`, min edge length: the shortest edge, to be maximized (length).
     Mine,
+    /// `maxe`, max edge length: the longest edge, to be minimized (length).
     Maxe,
+    /// `mamia`, maxmin angle: the smallest angle of any triangle, to be maximized (degrees).
     Mamia,
+    /// `mimaa`, minmax angle: the largest angle of any triangle, to be minimized (degrees).
     Mimaa,
+    /// `mamis`, maxmin angle sum: the sum over the triangles of each one's smallest angle, to be
+    /// maximized (degrees).
     Mamis,
+    /// `mimas`, minmax angle sum: the sum over the triangles of each one's largest angle, to be
+    /// minimized (degrees).
     Mimas,
+    /// `mamir`, maxmin rad: the smallest circumradius of any triangle, to be maximized (length).
     Mamir,
+    /// `mimar`, minmax rad: the largest circumradius of any triangle, to be minimized (length).
     Mimar,
+    /// `msr`, min sum of rad: the sum of the circumradii, to be minimized (length).
     Msr,
+    /// `minheight`, maxmin height: the smallest altitude of any triangle, to be maximized (length).
     MinHeight,
+    /// `maxaspect`, minmax aspect ratio: the largest ratio of longest side to the altitude onto it,
+    /// to be minimized (dimensionless; `2 / sqrt(3)` for an equilateral triangle).
     MaxAspect,
+    /// `maxecc`, minmax eccentricity: the largest distance from a triangle's circumcentre to the
+    /// triangle (0 unless obtuse), to be minimized (length); see **Eccentricity** above.
     MaxEcc,
+    /// `maxweight`, max weight: the total edge length, to be maximized (length; section 5's
+    /// "unsuitable" criterion).
     MaxWeight,
+    /// `maxmaxanglesum`: the sum over the triangles of each one's largest angle, to be maximized
+    /// (degrees; section 5).
     MaxMaxAngleSum,
+    /// `minminanglesum`: the sum over the triangles of each one's smallest angle, to be minimized
+    /// (degrees; section 5).
     MinMinAngleSum,
+    /// `abn`, angle between normals: the sum over inner edges of the angle between the two
+    /// triangles' upward normals, to be minimized (degrees; needs heights).
     Abn,
+    /// `maxabn`: the largest angle between normals at any inner edge, to be minimized (degrees;
+    /// needs heights).
     MaxAbn,
+    /// `jnd`, jump of normal derivatives: the sum over inner edges of the squared jump of the
+    /// surface's gradient across the edge, to be minimized (dimensionless; needs heights).
     Jnd,
+    /// `area3d`: the surface area of the mesh lifted to its heights, to be minimized (length^2;
+    /// needs heights).
     Area3d,
 }
 
@@ -313,6 +349,8 @@ impl Criterion {
         }
     }
 
+    /// The unit of the criterion's value ([`Unit::Degrees`] for every angle criterion: never
+    /// radians).
     pub fn unit(self) -> Unit {
         use Criterion::*;
         match self {
@@ -323,6 +361,7 @@ impl Criterion {
         }
     }
 
+    /// What the criterion aggregates over (edges or triangles) and how (sum, minimum, maximum).
     pub fn kind(self) -> Kind {
         use Criterion::*;
         match self {

@@ -400,6 +400,7 @@ impl Evaluator {
         Evaluator { objective: objective.clone(), compiled, needs, scales, coef, denominator }
     }
 
+    /// The objective this evaluator was prepared for.
     pub fn objective(&self) -> &Objective {
         &self.objective
     }

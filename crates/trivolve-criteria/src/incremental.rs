@@ -601,6 +601,7 @@ impl IncrementalCost {
         &self.values
     }
 
+    /// The evaluator whose terms, scales and coefficients this state tracks.
     pub fn evaluator(&self) -> &Evaluator {
         &self.eval
     }

@@ -40,6 +40,8 @@ pub enum Normalize {
 }
 
 impl Normalize {
+    /// The normalization as specs spell it (`none`, `reference`; also what
+    /// [`FromStr`](std::str::FromStr) reads).
     pub fn name(self) -> &'static str {
         match self {
             Normalize::None => "none",
@@ -80,6 +82,7 @@ pub struct Term {
     /// `w_i`; always 1 in a product.
     #[serde(default = "one", skip_serializing_if = "is_one")]
     pub weight: f64,
+    /// The criterion measured.
     pub criterion: Criterion,
     /// Direction preferences `s_i` (edge criteria only); several multiply.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
@@ -96,16 +99,20 @@ impl Term {
         Term { weight: 1.0, criterion, edge_weights: Vec::new(), region: Vec::new() }
     }
 
+    /// The same term with weight `w` (`w_i`; must be finite and >= 0, and 1 in a product:
+    /// [`Objective::new`] checks).
     pub fn with_weight(mut self, w: f64) -> Term {
         self.weight = w;
         self
     }
 
+    /// The same term with one more direction preference (edge criteria only; several multiply).
     pub fn with_edge_weight(mut self, w: EdgeWeight) -> Term {
         self.edge_weights.push(w);
         self
     }
 
+    /// The same term restricted to one more region (the term counts the items inside all of them).
     pub fn within(mut self, r: Region) -> Term {
         self.region.push(r);
         self
@@ -185,28 +192,68 @@ impl fmt::Display for Term {
 /// offending term (the field a service error names: `terms[term]`).
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum ObjectiveError {
+    /// No term was given.
     #[error("an objective needs at least one term")]
     Empty,
+    /// A product of one term: a single criterion is written as a sum.
     #[error("a product needs at least two terms (a single criterion is a sum of one term)")]
     ProductOfOne,
+    /// A weight is NaN or infinite.
     #[error("term {term}: the weight must be a finite number")]
-    NonFiniteWeight { term: usize },
+    NonFiniteWeight {
+        /// The term's index.
+        term: usize,
+    },
+    /// A weight is below zero.
     #[error("term {term}: negative weight {weight} (weights must be >= 0; a max-criterion is already subtracted)")]
-    NegativeWeight { term: usize, weight: f64 },
+    NegativeWeight {
+        /// The term's index.
+        term: usize,
+        /// The weight given.
+        weight: f64,
+    },
+    /// A product term has a weight other than 1.
     #[error("term {term}: a product takes no weights (the paper's eval_2 is unweighted)")]
-    WeightInProduct { term: usize },
+    WeightInProduct {
+        /// The term's index.
+        term: usize,
+    },
+    /// Direction preferences on a criterion that is not measured on edges.
     #[error(
         "term {term}: edge weights [dir=...] apply to edge criteria (mw, mine, maxe, maxweight), not to '{criterion}'"
     )]
-    EdgeWeightsOnTriangles { term: usize, criterion: Criterion },
+    EdgeWeightsOnTriangles {
+        /// The term's index.
+        term: usize,
+        /// The triangle criterion they were given to.
+        criterion: Criterion,
+    },
+    /// A direction preference is out of range ([`EdgeWeight::problem`] says how).
     #[error("term {term}: {why}")]
-    BadEdgeWeight { term: usize, why: &'static str },
+    BadEdgeWeight {
+        /// The term's index.
+        term: usize,
+        /// What is wrong with it.
+        why: &'static str,
+    },
+    /// A region is unusable ([`Region::problem`] says how).
     #[error("term {term}: {why}")]
-    BadRegion { term: usize, why: &'static str },
+    BadRegion {
+        /// The term's index.
+        term: usize,
+        /// What is wrong with it.
+        why: &'static str,
+    },
+    /// A terrain criterion for points without heights.
     #[error(
         "term {term}: '{criterion}' is measured on heights, and the points have none (give x y z input or a mesh with z)"
     )]
-    NeedsHeights { term: usize, criterion: Criterion },
+    NeedsHeights {
+        /// The term's index.
+        term: usize,
+        /// The terrain criterion.
+        criterion: Criterion,
+    },
 }
 
 /// A validated objective: a sum or a product of terms, and a normalization.
@@ -280,9 +327,12 @@ pub struct Objective {
 /// `{"kind":"polygon","vertices":[{"x":0,"y":0},...]}`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ObjectiveSpec {
+    /// Sum or product (default: sum).
     #[serde(default)]
     pub combine: Combine,
+    /// The terms, in order; at least one, two for a product.
     pub terms: Vec<Term>,
+    /// Whether to divide by the reference values (default: none).
     #[serde(default)]
     pub normalize: Normalize,
 }
@@ -338,14 +388,17 @@ impl Objective {
         crate::parse::parse(text)
     }
 
+    /// Whether the terms are summed (eval_1) or multiplied (eval_2).
     pub fn combine(&self) -> Combine {
         self.combine
     }
 
+    /// The terms, in the order given.
     pub fn terms(&self) -> &[Term] {
         &self.terms
     }
 
+    /// Whether the terms are divided by their values on the Delaunay triangulation.
     pub fn normalize(&self) -> Normalize {
         self.normalize
     }

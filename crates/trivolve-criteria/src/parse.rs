@@ -22,6 +22,7 @@ pub struct ParseError {
     pub position: usize,
     /// The token found there (`end of input` at the end).
     pub token: String,
+    /// What went wrong.
     pub kind: ParseErrorKind,
 }
 
@@ -30,7 +31,10 @@ pub struct ParseError {
 pub enum ParseErrorKind {
     /// An identifier that is no criterion, and the criterion it most likely
     /// meant ([`Criterion::nearest`]), if one is close.
-    UnknownCriterion { suggestion: Option<Criterion> },
+    UnknownCriterion {
+        /// The closest known criterion code, if any is close.
+        suggestion: Option<Criterion>,
+    },
     /// Something else was expected here (a description of what).
     Expected(&'static str),
     /// A `-` where a weight or term should start.

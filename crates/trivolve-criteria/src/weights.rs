@@ -28,8 +28,12 @@ use trivolve_geom::Point;
 /// written `mw[dir=30..50:0.1]`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct EdgeWeight {
+    /// Start of the direction range, in degrees to the +x axis (0 to 180).
     pub from_deg: f64,
+    /// End of the direction range, in degrees (`from_deg <= to_deg <= 180`); the range is closed.
     pub to_deg: f64,
+    /// What an edge in the range has its value multiplied by (>= 0; below 1 favours such edges in a
+    /// min-criterion).
     pub factor: f64,
 }
 
@@ -64,7 +68,9 @@ impl fmt::Display for EdgeWeight {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Axis {
+    /// The horizontal coordinate `x`.
     X,
+    /// The vertical coordinate `y`.
     Y,
 }
 
@@ -72,13 +78,18 @@ pub enum Axis {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Cmp {
+    /// `<`
     Lt,
+    /// `<=`
     Le,
+    /// `>`
     Gt,
+    /// `>=`
     Ge,
 }
 
 impl Cmp {
+    /// The operator as the text grammar writes it (`<`, `<=`, `>`, `>=`).
     pub fn symbol(self) -> &'static str {
         match self {
             Cmp::Lt => "<",
@@ -116,12 +127,31 @@ impl Cmp {
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum Region {
     /// `axis op value`, e.g. `x < 0`.
-    HalfPlane { axis: Axis, op: Cmp, value: f64 },
+    HalfPlane {
+        /// The coordinate compared.
+        axis: Axis,
+        /// The comparison.
+        op: Cmp,
+        /// The constant it is compared with, in the points' units.
+        value: f64,
+    },
     /// The closed axis-aligned box `[x_min, x_max] x [y_min, y_max]`.
-    Box { x_min: f64, y_min: f64, x_max: f64, y_max: f64 },
+    Box {
+        /// Left edge.
+        x_min: f64,
+        /// Bottom edge.
+        y_min: f64,
+        /// Right edge (`>= x_min`).
+        x_max: f64,
+        /// Top edge (`>= y_min`).
+        y_max: f64,
+    },
     /// The closed polygon through `vertices` (either orientation; a
     /// self-intersecting one by the even-odd rule). Its boundary is inside.
-    Polygon { vertices: Vec<Point> },
+    Polygon {
+        /// The polygon's corners in order (at least three, all finite), closed implicitly.
+        vertices: Vec<Point>,
+    },
 }
 
 impl Region {
