@@ -96,8 +96,11 @@ pub struct AnnealResult {
     pub attempts: u64,
     /// Flips taken.
     pub accepted: u64,
-    /// The schedule's first and last temperature.
+    /// The schedule's first temperature `T0` (accepts the mean sampled uphill delta with
+    /// probability `start_acceptance`).
     pub start_temperature: f64,
+    /// Its last temperature `T1` (accepts that delta with probability `end_acceptance`); both
+    /// are 0 on a plateau, where no sampled flip changes the cost.
     pub end_temperature: f64,
 }
 

@@ -30,6 +30,7 @@ const TABLE_LIMIT: usize = 16;
 pub struct ExhaustiveResult {
     /// A triangulation of minimum cost (the first found among equal ones).
     pub triangulation: Triangulation,
+    /// Its cost under the objective ([`Evaluator::cost`]).
     pub cost: f64,
     /// How many triangulations the point set has.
     pub triangulations: u64,

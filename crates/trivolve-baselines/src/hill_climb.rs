@@ -17,9 +17,11 @@ pub struct HillClimbResult {
     pub triangulation: Triangulation,
     /// Its cost ([`Evaluator::cost`], a full evaluation); never above `start_cost`.
     pub cost: f64,
+    /// The start's cost, for comparison.
     pub start_cost: f64,
-    /// Flips made and flips priced.
+    /// Improving flips made.
     pub flips: usize,
+    /// Flips priced (each a [`IncrementalCost::delta_for_flip`]), taken or not.
     pub priced: usize,
 }
 

@@ -96,9 +96,16 @@ pub use seeds::{island_members, seed_members, Seed, SeedList, SeedListError};
 /// A reference method, as `trivolve baseline --method` names it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Method {
+    /// Shortest compatible edge first ([`greedy`]): fast, no guarantee.
     Greedy,
+    /// The minimum weight triangulation ([`mwt`]), optimal for `mw` when certified; other
+    /// objectives get its cost.
     Mwt,
+    /// Every triangulation enumerated ([`exhaustive`]), any objective, at most
+    /// [`EXHAUSTIVE_MAX_POINTS`] points.
     Exhaustive,
+    /// The polygon dynamic program ([`convex_dp`]) for points in convex position and decomposable
+    /// objectives.
     ConvexDp,
     /// The integer program (feature `exact`).
     Exact,
@@ -113,6 +120,7 @@ pub enum Method {
 }
 
 impl Method {
+    /// Every method, in the order `--method` lists them.
     pub const ALL: [Method; 9] = [
         Method::Greedy,
         Method::Mwt,
@@ -125,6 +133,7 @@ impl Method {
         Method::MinMaxLength,
     ];
 
+    /// The name `--method` takes (`greedy`, `convex-dp`, `mimaa`, ...).
     pub fn name(self) -> &'static str {
         match self {
             Method::Greedy => "greedy",
@@ -171,7 +180,9 @@ impl FromStr for Method {
 /// A reference triangulation with its cost under an objective.
 #[derive(Clone, Debug)]
 pub struct Solution {
+    /// The method that produced it.
     pub method: Method,
+    /// The reference triangulation, validated.
     pub triangulation: Triangulation,
     /// The objective's cost of `triangulation` ([`Evaluator::cost`]).
     pub cost: f64,

@@ -40,8 +40,10 @@ pub struct MinMaxLengthResult {
     pub value: f64,
     /// Edges of the relative neighbourhood graph.
     pub rng_edges: usize,
-    /// Faces the RNG and the hull leave, and the largest one's boundary length.
+    /// Faces the RNG and the hull leave.
     pub faces: usize,
+    /// The length of the largest face's boundary, in vertices (what the bottleneck DP's cost grows
+    /// with).
     pub largest_face: usize,
 }
 
