@@ -115,6 +115,8 @@ pub struct Items<'a> {
     pts: &'a [Point],
     edge_terms: Vec<ItemTerm>,
     tri_terms: Vec<ItemTerm>,
+    /// Whether the objective is a bottleneck (one extreme term: minimize the worst item) rather
+    /// than a sum of item costs; the DPs then combine sub-solutions with `max`, not `+`.
     pub bottleneck: bool,
 }
 
@@ -220,6 +222,8 @@ impl<'a> Items<'a> {
         Items { pts, edge_terms, tri_terms, bottleneck: false }
     }
 
+    /// Whether any term is measured on triangles (else the costs live on edges alone, and a DP
+    /// needs no triangle pass).
     pub fn has_tri_terms(&self) -> bool {
         !self.tri_terms.is_empty()
     }

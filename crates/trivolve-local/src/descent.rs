@@ -49,6 +49,7 @@ pub enum DescentOrder {
 /// How far a descent goes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Descent {
+    /// Which improving flip to take next.
     pub order: DescentOrder,
     /// At most this many flips.
     pub max_flips: usize,
@@ -63,6 +64,7 @@ impl Default for Descent {
 /// What a descent did.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct DescentStats {
+    /// Flips made.
     pub flips: usize,
     /// Flips priced (calls of `IncrementalCost::delta_for_quad`).
     pub priced: usize,
