@@ -7,7 +7,12 @@ pub enum RunError {
     /// A bad option value. `option` is the CLI flag (`--pc`, `--objective`);
     /// [`RunError::option_name`] gives the keyword (`pc`) for Python.
     #[error("{option}: {reason}")]
-    Option { option: String, reason: String },
+    Option {
+        /// The CLI flag at fault, with its dashes (`--pc`).
+        option: String,
+        /// What is wrong with the value.
+        reason: String,
+    },
     /// The seeded initial members could not be built (`--initial`).
     #[error("--initial: {0}")]
     Seeds(String),

@@ -32,6 +32,7 @@ pub const PERTURBED_FROM_POINTS: usize = 5_000;
 /// The objective of the paper's Tables 4-10.
 pub const PAPER_OBJECTIVE: &str = "0.33*mw + 0.33*mimas + 0.33*mamis";
 
+/// The setting a run starts from before its flags override it (`--preset`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum Preset {
@@ -44,6 +45,8 @@ pub enum Preset {
     Default,
 }
 
+/// The crossover operator, as `--crossover` names it
+/// ([`CrossoverKind`](trivolve_evolve::CrossoverKind)).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum CrossoverArg {
@@ -53,6 +56,8 @@ pub enum CrossoverArg {
     Full,
 }
 
+/// How the members after the seeded ones are built, as `--init-kind` names it
+/// ([`InitKind`](trivolve_evolve::InitKind)).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum InitKindArg {
@@ -62,6 +67,7 @@ pub enum InitKindArg {
     Perturbed,
 }
 
+/// The migration topology, as `--topology` names it ([`Topology`](trivolve_evolve::Topology)).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum TopologyArg {
@@ -116,20 +122,25 @@ pub struct RunOptions {
     /// Start from this setting; the flags below override it.
     #[cfg_attr(feature = "clap", arg(long, value_enum, default_value = "default"))]
     pub preset: Preset,
+    /// Triangulations per island (`--population`); `None`: the preset's.
     #[cfg_attr(feature = "clap", arg(long, value_name = "N", help = per_preset("Triangulations per island", |e, _| e.population.to_string())))]
     pub population: Option<usize>,
     /// Generations to run, at most (--stagnation, --time-limit and --target can stop earlier).
     #[cfg_attr(feature = "clap", arg(long, value_name = "N", default_value_t = Termination::default().generations))]
     pub generations: u64,
+    /// Probability of crossover per member, p_c (`--pc`); `None`: the preset's.
     #[cfg_attr(feature = "clap", arg(long, value_name = "P", help = per_preset("Probability of crossover per member", |e, _| e.p_crossover.to_string())))]
     pub pc: Option<f64>,
+    /// Probability of flipping each inner edge in mutation, p_m (`--pm`); `None`: the preset's.
     #[cfg_attr(feature = "clap", arg(long, value_name = "P", help = per_preset("Probability of flipping each inner edge (mutation)", |e, _| e.p_mutation.to_string())))]
     pub pm: Option<f64>,
+    /// The crossover operator (`--crossover`); `None`: the preset's.
     #[cfg_attr(feature = "clap", arg(long, value_enum, help = per_preset("The crossover operator", |e, _| crossover_name(e.crossover).to_string())))]
     pub crossover: Option<CrossoverArg>,
     /// Tournament selection of this size instead of the roulette wheel [default: roulette].
     #[cfg_attr(feature = "clap", arg(long, value_name = "K"))]
     pub tournament: Option<u32>,
+    /// Members carried unchanged into the next generation (`--elitism`); `None`: the preset's.
     #[cfg_attr(feature = "clap", arg(long, value_name = "N", help = per_preset("Members carried unchanged into the next generation", |e, _| e.elitism.to_string())))]
     pub elitism: Option<usize>,
     /// How the initial members are built (after the seeded ones).
@@ -138,12 +149,16 @@ pub struct RunOptions {
     /// With `--init-kind perturbed`: the probability that each inner edge of Delaunay is flipped.
     #[cfg_attr(feature = "clap", arg(long))]
     pub init_p_flip: Option<f64>,
+    /// Islands evolving side by side (`--islands`); `None`: the preset's.
     #[cfg_attr(feature = "clap", arg(long, value_name = "K", help = per_preset("Islands: populations evolving side by side, exchanging migrants", |_, a| a.islands.to_string())))]
     pub islands: Option<usize>,
+    /// Generations between migrations, an epoch (`--migration-interval`); `None`: the preset's.
     #[cfg_attr(feature = "clap", arg(long, value_name = "GENERATIONS", help = per_preset("Generations between migrations (an epoch)", |_, a| a.migration_interval.to_string())))]
     pub migration_interval: Option<u64>,
+    /// Elites each island receives per migration (`--migrants`); `None`: the preset's.
     #[cfg_attr(feature = "clap", arg(long, value_name = "N", help = per_preset("Elites each island receives per migration", |_, a| a.migrants.to_string())))]
     pub migrants: Option<usize>,
+    /// Which islands send migrants to which (`--topology`); `None`: the preset's.
     #[cfg_attr(feature = "clap", arg(long, value_enum, help = per_preset("Which islands send migrants to which", |_, a| topology_name(a.topology).to_string())))]
     pub topology: Option<TopologyArg>,
     /// Seed of every random choice: the same points, options and seed give the same result.

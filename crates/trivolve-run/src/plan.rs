@@ -15,7 +15,9 @@ use crate::{RunError, RunOptions};
 /// members every island starts with.
 #[derive(Clone, Debug)]
 pub struct Plan {
+    /// The validated spec of the run.
     pub spec: RunSpec,
+    /// The seeded members every island starts with (`--initial`), in member order.
     pub initial: SeedList,
 }
 
@@ -23,13 +25,17 @@ pub struct Plan {
 pub enum Start<'a> {
     /// New islands; `warm` (a triangulation of the same points) becomes
     /// member 0 of island 0, so the result is never worse than it.
-    Fresh { warm: Option<Triangulation> },
+    Fresh {
+        /// A triangulation to start from, or `None` for the seeded members alone.
+        warm: Option<Triangulation>,
+    },
     /// The islands of a checkpoint taken with the same points and spec.
     Resume(&'a ArchipelagoCheckpoint),
 }
 
 /// A finished (or stopped) run.
 pub struct Outcome {
+    /// The run's result: best member, statistics, stop reason.
     pub result: RunResult,
     /// The Delaunay triangulation of the points (the normalization reference).
     pub reference: Triangulation,
@@ -100,6 +106,8 @@ pub struct TimeLimit {
 }
 
 impl TimeLimit {
+    /// Starts the timer: `stop` is raised with [`StopReason::TimeLimit`] once `limit` has passed,
+    /// unless the returned guard is dropped first.
     pub fn arm(stop: &StopFlag, limit: Duration) -> TimeLimit {
         let (disarm, disarmed) = mpsc::channel::<()>();
         let stop = stop.clone();
