@@ -17,11 +17,13 @@ use crate::{EvolveSpec, Problem, SpecError, StopFlag, Termination};
 /// How islands are arranged and exchange elites.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ArchipelagoSpec {
+    /// Number of islands (at least 1), each with its own population and generator.
     pub islands: usize,
     /// Generations per epoch (between migrations).
     pub migration_interval: u64,
     /// Elites each island receives per migration.
     pub migrants: usize,
+    /// Which islands send elites to which ([`Topology`]).
     pub topology: Topology,
 }
 
@@ -31,6 +33,8 @@ impl ArchipelagoSpec {
         ArchipelagoSpec { islands: 1, migration_interval: 1, migrants: 0, topology: Topology::Ring }
     }
 
+    /// Checks the spec against the islands' `population`: at least one island, an interval of at
+    /// least one generation, and fewer migrants than members. The error names the field.
     pub fn validate(&self, population: usize) -> Result<(), SpecError> {
         if self.islands == 0 {
             return Err(SpecError::new("islands", "must be at least 1, got 0".into()));
@@ -66,15 +70,21 @@ impl Default for ArchipelagoSpec {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum StopReason {
+    /// The generation count ran out ([`Termination::generations`]).
     Generations,
+    /// The best improved too little within the stagnation window ([`Termination::stagnation`]).
     Stagnation,
+    /// The wall-time limit passed ([`Termination::time_limit`]; the only rule that is not
+    /// reproducible).
     TimeLimit,
+    /// The best cost reached [`Termination::target`].
     Target,
     /// Stopped from outside through a [`StopFlag`] (a signal), keeping the best.
     Interrupted,
 }
 
 impl StopReason {
+    /// Every reason, in the order of [`StopReason::name`]'s match.
     pub const ALL: [StopReason; 5] = [
         StopReason::Generations,
         StopReason::Stagnation,
@@ -100,8 +110,11 @@ impl StopReason {
 /// Progress after each epoch.
 #[derive(Clone, Debug)]
 pub struct Progress {
+    /// Generations evolved so far, over all epochs.
     pub generation: u64,
+    /// The generation count the run stops at ([`Termination::generations`]).
     pub total: u64,
+    /// The best cost over all islands so far.
     pub best_cost: f64,
     /// Every island finished the epoch (false after an interrupted one), so
     /// [`Archipelago::checkpoint`] is available.
@@ -111,14 +124,19 @@ pub struct Progress {
 /// The outcome of a run.
 #[derive(Clone, Debug)]
 pub struct RunResult {
+    /// The best member found, over all islands and generations.
     pub best: Individual,
+    /// The island that found it.
     pub best_island: usize,
+    /// Generations evolved.
     pub generations: u64,
+    /// Which rule ended the run.
     pub stop: StopReason,
     /// Per island, per generation.
     pub stats: Vec<Vec<GenerationStats>>,
     /// The best member of the initial populations.
     pub initial_best: Individual,
+    /// Wall time the run took (not reproducible; for reports only).
     pub elapsed: Duration,
 }
 
@@ -150,12 +168,15 @@ struct RunState {
 /// bit-identical to one never stopped. No files here: the CLI stores it.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ArchipelagoCheckpoint {
+    /// Per island, its checkpoint at the boundary.
     pub islands: Vec<Checkpoint>,
+    /// The epoch driver: spec, termination, seed and best-ever history.
     pub driver: EpochDriver,
     /// Per island, the statistics of every generation so far.
     pub stats: Vec<Vec<GenerationStats>>,
     /// Per island, the immigrants it receives at the start of the next epoch.
     pub immigrants: Vec<Vec<(Vec<[u32; 3]>, f64)>>,
+    /// The best member of the initial populations, as `(triangles, cost)`.
     pub initial_best: (Vec<[u32; 3]>, f64),
     /// Set when the run had already ended at this boundary.
     pub stopped: Option<StopReason>,
@@ -192,12 +213,15 @@ impl<P: Problem + ?Sized> RunView<'_, P> {
         checkpoint_of(self.islands, self.run)
     }
 
+    /// The islands, in index order.
     pub fn islands(&self) -> &[Island<P>] {
         self.islands
     }
 }
 
 impl<P: Problem + ?Sized> Archipelago<P> {
+    /// A fresh archipelago: `spec.islands` islands of `evolve`'s operators on `points`, each with
+    /// its initial population built from its own generator of `seed` ([`island_rng`]).
     pub fn new(points: &PointSet, problem: Arc<P>, evolve: EvolveSpec, spec: ArchipelagoSpec, seed: u64) -> Self {
         Self::new_until(points, problem, evolve, spec, seed, &StopFlag::new())
     }
@@ -284,6 +308,7 @@ impl<P: Problem + ?Sized> Archipelago<P> {
         Ok(Archipelago { islands, spec, seed: cp.driver.seed, run: Some(run) })
     }
 
+    /// The islands, in index order.
     pub fn islands(&self) -> &[Island<P>] {
         &self.islands
     }
@@ -419,14 +444,18 @@ pub struct EpochDriver {
 /// What to do after an epoch.
 #[derive(Clone, Debug, PartialEq)]
 pub enum EpochOutcome {
+    /// End the run for this reason.
     Stop(StopReason),
-    /// For each island, the `(source island, elite rank)` pairs it receives.
+    /// Run another epoch, after this migration.
     Continue {
+        /// For each island, the `(source island, elite rank)` pairs it receives.
         immigrants: Vec<Vec<(usize, usize)>>,
     },
 }
 
 impl EpochDriver {
+    /// A driver at generation 0 of a run of `spec` and `termination`, migrating with generators of
+    /// `seed`.
     pub fn new(spec: ArchipelagoSpec, termination: Termination, seed: u64) -> Self {
         EpochDriver { spec, termination, seed, generation: 0, epoch: 0, history: Vec::new() }
     }
@@ -444,14 +473,17 @@ impl EpochDriver {
         self.generation
     }
 
+    /// How the islands are arranged and how often they migrate.
     pub fn spec(&self) -> &ArchipelagoSpec {
         &self.spec
     }
 
+    /// The run's stopping rules.
     pub fn termination(&self) -> &Termination {
         &self.termination
     }
 
+    /// The job seed migrations and islands draw from.
     pub fn seed(&self) -> u64 {
         self.seed
     }
@@ -461,6 +493,7 @@ impl EpochDriver {
         self.epoch
     }
 
+    /// The best-ever cost over all islands after each generation so far (never increases).
     pub fn history(&self) -> &[f64] {
         &self.history
     }

@@ -37,6 +37,7 @@ pub struct CrossoverOutcome {
 /// One child of a crossover.
 #[derive(Debug)]
 pub struct Child {
+    /// The child triangulation (of the parents' points).
     pub tri: Triangulation,
     /// When the child is made of whole triangles of its parents and new
     /// triangles across the line, in the order of

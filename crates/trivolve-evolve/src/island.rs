@@ -34,11 +34,14 @@ use crate::{EvolveSpec, InitKind, Problem, StopFlag};
 /// One member: a triangulation and its cost (lower is better).
 #[derive(Clone, Debug)]
 pub struct Individual {
+    /// The member's triangulation.
     pub tri: Triangulation,
+    /// Its cost under the island's problem (lower is better).
     pub cost: f64,
 }
 
 impl Individual {
+    /// The member `tri` with its cost evaluated by `problem` (a full evaluation).
     pub fn new<P: Problem + ?Sized>(tri: Triangulation, problem: &P) -> Self {
         let cost = problem.cost(&tri);
         Individual { tri, cost }
@@ -48,6 +51,7 @@ impl Individual {
 /// Statistics of one generation of one island.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct GenerationStats {
+    /// The generation these statistics describe (1 for the first evolved generation).
     pub generation: u64,
     /// Best cost of all generations so far (never increases).
     ///
@@ -60,7 +64,9 @@ pub struct GenerationStats {
     pub best_ever: f64,
     /// The best cost of this generation's members.
     pub best: f64,
+    /// The mean cost of this generation's members.
     pub mean: f64,
+    /// The worst (largest) cost of this generation's members.
     pub worst: f64,
     /// Children attempted by crossover (two per pair).
     pub crossovers: u32,
@@ -86,12 +92,20 @@ pub struct Epoch {
 /// points are not included: they are stored once per job.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Checkpoint {
+    /// The island's index in its archipelago.
     pub index: u32,
+    /// Generations the island has evolved.
     pub generation: u64,
+    /// The ChaCha8 generator's key ([`island_rng`] expands the job seed into it).
     pub rng_seed: [u8; 32],
+    /// The generator's stream number.
     pub rng_stream: u64,
+    /// The generator's position in its stream (in 32-bit words), so it resumes on the next draw.
     pub rng_word_pos: u128,
+    /// The population in member order, each as `(triangles, cost)`; triangles in their stored order
+    /// and rotation, which the resumed run depends on.
     pub population: Vec<(Vec<[u32; 3]>, f64)>,
+    /// The best member of all generations so far, as `(triangles, cost)`.
     pub best: (Vec<[u32; 3]>, f64),
 }
 
@@ -101,6 +115,8 @@ impl Checkpoint {
         postcard::to_stdvec(self).map_err(|e| CheckpointError::Encode(e.to_string()))
     }
 
+    /// Decodes [`Checkpoint::to_bytes`]; the members are not checked here ([`Island::restore`]
+    /// validates them against the points).
     pub fn from_bytes(bytes: &[u8]) -> Result<Self, CheckpointError> {
         postcard::from_bytes(bytes).map_err(|e| CheckpointError::Decode(e.to_string()))
     }
@@ -109,14 +125,28 @@ impl Checkpoint {
 /// Why a checkpoint cannot be restored.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
 pub enum CheckpointError {
+    /// The bytes are not a checkpoint (truncated, corrupted or of another version).
     #[error("checkpoint does not decode: {0}")]
     Decode(String),
+    /// The checkpoint could not be serialized (postcard reports why).
     #[error("checkpoint does not encode: {0}")]
     Encode(String),
+    /// The population has another size than the spec asks for.
     #[error("checkpoint holds {found} members, the spec says {expected}")]
-    PopulationSize { expected: usize, found: usize },
+    PopulationSize {
+        /// The spec's population size.
+        expected: usize,
+        /// The members in the checkpoint.
+        found: usize,
+    },
+    /// A stored member is not a triangulation of the job's points.
     #[error("checkpoint member {member} is not a triangulation of the job's points: {reason}")]
-    Member { member: usize, reason: String },
+    Member {
+        /// The member's position in the population.
+        member: usize,
+        /// Why it is not one (a [`ValidationError`](trivolve_geom::ValidationError) as text).
+        reason: String,
+    },
 }
 
 /// An island of the archipelago.
@@ -243,6 +273,7 @@ impl<P: Problem + ?Sized> Island<P> {
         island
     }
 
+    /// The island's index in its archipelago (0-based); its generator is derived from it.
     pub fn index(&self) -> u32 {
         self.index
     }
@@ -252,6 +283,7 @@ impl<P: Problem + ?Sized> Island<P> {
         &self.best
     }
 
+    /// The current generation's members, in member order.
     pub fn population(&self) -> &[Individual] {
         &self.population
     }

@@ -44,6 +44,8 @@ use trivolve_geom::Triangulation;
 /// What an island minimizes: one scalar cost per triangulation (the problem,
 /// in pagmo's terms). `trivolve_criteria::Objective` is the real one.
 pub trait Problem: Send + Sync {
+    /// The cost of `tri`, lower is better. A pure function of the triangulation: runs are
+    /// reproducible only if the same mesh always costs the same bits.
     fn cost(&self, tri: &Triangulation) -> f64;
 
     /// The incremental path: an objective whose cost changes under flips can

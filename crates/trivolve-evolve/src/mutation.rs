@@ -16,6 +16,7 @@ pub fn mutate<R: Rng + ?Sized>(tri: &mut Triangulation, p: f64, rng: &mut R) -> 
 /// What [`mutate_priced`] did.
 #[derive(Clone, Debug, Default)]
 pub struct PricedMutation {
+    /// Flips taken.
     pub flips: u32,
     /// The sum of the flips' cost changes, in order.
     pub delta: f64,

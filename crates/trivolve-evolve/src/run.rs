@@ -16,10 +16,16 @@ use crate::{
 /// Everything a run depends on besides the points.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct RunSpec {
+    /// What the islands minimize.
     pub objective: Objective,
+    /// The operators of each island.
     pub evolve: EvolveSpec,
+    /// How many islands, and how they migrate.
     pub archipelago: ArchipelagoSpec,
+    /// When the run ends.
     pub termination: Termination,
+    /// The job seed: every island's generator and every migration draw derive from it, so the same
+    /// spec, points and seed give the same bytes.
     pub seed: u64,
 }
 

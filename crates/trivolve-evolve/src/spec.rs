@@ -47,7 +47,10 @@ pub enum InitKind {
     /// insertion's time. `trivolve optimize --preset default` uses it (p_flip
     /// 0.05) from 5,000 points on, where it was measured to reach the same
     /// best as random insertion with a population built about 5x sooner.
-    PerturbedDelaunay { p_flip: f64 },
+    PerturbedDelaunay {
+        /// Probability that each inner edge of the Delaunay triangulation is flipped (in `[0, 1]`).
+        p_flip: f64,
+    },
 }
 
 /// The operators of one island.
@@ -59,7 +62,9 @@ pub struct EvolveSpec {
     pub p_crossover: f64,
     /// Probability that an inner edge is flipped by mutation (p_m).
     pub p_mutation: f64,
+    /// How two parents make children (the paper's DeWall crossover, full or reduced).
     pub crossover: CrossoverKind,
+    /// How parents are chosen.
     pub selection: Selection,
     /// The best members of a generation carried unchanged into the next
     /// (replacing the worst children); 0 in the paper.
@@ -98,6 +103,7 @@ pub struct LocalSearch {
     pub windows: u32,
     /// The window's number of triangles is drawn from `window_min..=window_max`.
     pub window_min: u32,
+    /// The upper end of that range (`>= window_min`).
     pub window_max: u32,
     /// Crossover by regions (the parents' shared edges cut the hull; each
     /// region from the parent that is better there) for objectives that
@@ -145,6 +151,8 @@ impl LocalSearch {
                 && (self.descent_flips > 0 || self.windows > 0 || self.edge_insertions > 0 || self.vertex_windows > 0))
     }
 
+    /// Checks that `p_local` is a probability and that `2 <= window_min <= window_max <= 200` (and
+    /// `vertex_window_max` likewise, when vertex windows run); the error names the field.
     pub fn validate(&self) -> Result<(), SpecError> {
         if !(0.0..=1.0).contains(&self.p_local) {
             return Err(SpecError::new(
@@ -263,7 +271,11 @@ impl Default for EvolveSpec {
 /// `min_improvement` (relative) within the last `window` x generations.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Stagnation {
+    /// The fraction of [`Termination::generations`] to look back over, in `(0, 1]` (at least one
+    /// generation).
     pub window: f64,
+    /// The smallest improvement of the best cost over that window, relative to the cost at its
+    /// start (a fraction, `>= 0`), that keeps the run going.
     pub min_improvement: f64,
 }
 
@@ -279,18 +291,25 @@ impl Default for Stagnation {
 /// limit, by nature, is not.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Termination {
+    /// The largest number of generations (at least 1).
     pub generations: u64,
+    /// The stagnation rule, if any.
     pub stagnation: Option<Stagnation>,
+    /// A wall-time limit, if any; checked at epoch boundaries, and the only rule whose outcome is
+    /// not reproducible.
     pub time_limit: Option<Duration>,
     /// Stop as soon as the best cost is at most this.
     pub target: Option<f64>,
 }
 
 impl Termination {
+    /// Termination after `generations` generations and no other rule.
     pub fn generations(generations: u64) -> Self {
         Termination { generations, stagnation: None, time_limit: None, target: None }
     }
 
+    /// Checks `generations >= 1`, a stagnation window in `(0, 1]` with a finite non-negative
+    /// improvement, and a finite target; the error names the field.
     pub fn validate(&self) -> Result<(), SpecError> {
         if self.generations == 0 {
             return Err(SpecError::new("generations", "must be at least 1, got 0".into()));
@@ -325,11 +344,14 @@ impl Default for Termination {
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
 #[error("{field}: {reason}")]
 pub struct SpecError {
+    /// The field's name, as in a serialized spec (`stagnation.window`).
     pub field: &'static str,
+    /// What is wrong with its value.
     pub reason: String,
 }
 
 impl SpecError {
+    /// The error for `field`, with `reason` saying what is wrong.
     pub fn new(field: &'static str, reason: String) -> Self {
         SpecError { field, reason }
     }
