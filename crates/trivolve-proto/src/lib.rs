@@ -41,11 +41,14 @@ pub const PROTOCOL_VERSION: u32 = 2;
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
 #[error("{field}: {reason}")]
 pub struct FieldError {
+    /// The field's path from the converted message (`evolve.p_mutation`).
     pub field: String,
+    /// What is wrong with its value, phrased for the user.
     pub reason: String,
 }
 
 impl FieldError {
+    /// The error for the field at path `field`, with `reason` saying what is wrong.
     pub fn new(field: impl Into<String>, reason: impl Into<String>) -> Self {
         FieldError { field: field.into(), reason: reason.into() }
     }

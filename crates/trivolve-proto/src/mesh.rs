@@ -57,6 +57,8 @@ pub fn triangles_from_proto(m: &v1::Mesh) -> Result<Vec<[u32; 3]>, FieldError> {
     Ok(m.triangles.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect())
 }
 
+/// The mesh's triangles as one packed list of vertex indices, three per triangle, in the
+/// triangulation's order and rotation (so the receiver rebuilds the same arrays).
 pub fn mesh_to_proto(t: &Triangulation) -> v1::Mesh {
     triangles_to_proto(t.triangles())
 }
@@ -69,6 +71,7 @@ pub fn mesh_from_proto(points: &PointSet, m: &v1::Mesh) -> Result<Triangulation,
         .map_err(|e| FieldError::new("triangles", format!("not a triangulation of the job's points: {e}")))
 }
 
+/// A member as its mesh and its cost (the cost is sent, not recomputed).
 pub fn member_to_proto(i: &Individual) -> v1::Member {
     v1::Member { mesh: Some(mesh_to_proto(&i.tri)), cost: i.cost }
 }
@@ -89,6 +92,7 @@ fn raw_member_from_proto(m: &v1::Member) -> Result<(Vec<[u32; 3]>, f64), FieldEr
     Ok((triangles_from_proto(mesh).map_err(|e| e.under("mesh"))?, m.cost))
 }
 
+/// An island checkpoint as sent; the 128-bit generator position travels as two 64-bit halves.
 pub fn checkpoint_to_proto(c: &Checkpoint) -> v1::IslandCheckpoint {
     v1::IslandCheckpoint {
         island: c.index,
@@ -129,6 +133,7 @@ pub fn checkpoint_from_proto(c: &v1::IslandCheckpoint) -> Result<Checkpoint, Fie
     })
 }
 
+/// One generation's statistics, field for field.
 pub fn stats_to_proto(s: &GenerationStats) -> v1::GenerationStats {
     v1::GenerationStats {
         generation: s.generation,
@@ -142,6 +147,7 @@ pub fn stats_to_proto(s: &GenerationStats) -> v1::GenerationStats {
     }
 }
 
+/// One generation's statistics, field for field (nothing to validate: every value is accepted).
 pub fn stats_from_proto(s: &v1::GenerationStats) -> GenerationStats {
     GenerationStats {
         generation: s.generation,

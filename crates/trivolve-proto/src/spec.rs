@@ -134,6 +134,7 @@ fn initial_member_to_proto(k: Seed) -> v1::InitialMember {
     }
 }
 
+/// The stop reason as the protocol's enum.
 pub fn stop_reason_to_proto(r: StopReason) -> v1::StopReason {
     match r {
         StopReason::Generations => v1::StopReason::Generations,
