@@ -29,8 +29,6 @@
 //! request's token. It never fetches anything at run time: its HTML, CSS and
 //! JavaScript are embedded in the binary.
 
-#![warn(missing_docs)]
-
 pub mod export;
 mod html;
 mod routes;
