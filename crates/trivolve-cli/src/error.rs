@@ -14,18 +14,25 @@ pub enum CliError {
     Check(String),
     /// A signal stopped the command after it wrote what it had (the best so
     /// far). Exit code 128 + the signal's number (130 for SIGINT, 143 for SIGTERM).
-    Interrupted { signal: i32 },
+    Interrupted {
+        /// The signal's number (2 for SIGINT, 15 for SIGTERM).
+        signal: i32,
+    },
 }
 
 impl CliError {
+    /// Bad input, phrased for the user: exit code 2.
     pub fn input(message: impl Into<String>) -> Self {
         CliError::Input(message.into())
     }
 
+    /// A "no" answer, phrased for the user: exit code 1.
     pub fn check(message: impl Into<String>) -> Self {
         CliError::Check(message.into())
     }
 
+    /// The process exit code: 2 for input, 1 for a check, `128 + signal` (clamped to 1..=255) for a
+    /// signal.
     pub fn exit_code(&self) -> u8 {
         match self {
             CliError::Input(_) => 2,
