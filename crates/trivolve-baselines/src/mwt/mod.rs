@@ -118,11 +118,13 @@ pub struct MwtStats {
     pub surviving: usize,
     /// Edges of the LMT-skeleton (certain edges, hull included).
     pub skeleton: usize,
-    /// Bounded faces of the skeleton, and how many are triangles already.
+    /// Bounded faces of the skeleton.
     pub faces: usize,
+    /// Faces that are triangles already (nothing to solve).
     pub triangle_faces: usize,
-    /// Faces solved by the polygon DP, and by the region search.
+    /// Faces for the polygon DP: simple polygons with nothing inside.
     pub polygon_faces: usize,
+    /// Faces for the region search: with holes or points inside.
     pub general_faces: usize,
     /// Faces that neither solved, solved by the integer program (feature `exact`).
     pub ip_faces: usize,
@@ -135,6 +137,7 @@ pub struct MwtStats {
 /// The minimum weight triangulation, or the best found with a lower bound.
 #[derive(Clone, Debug)]
 pub struct MwtResult {
+    /// The triangulation found, validated: the minimum weight one when `certified`.
     pub triangulation: Triangulation,
     /// Its weight: the `mw` criterion (sum of edge lengths).
     pub weight: f64,
@@ -142,6 +145,7 @@ pub struct MwtResult {
     pub certified: bool,
     /// A proven lower bound on the minimum weight (`== weight` when certified).
     pub lower_bound: f64,
+    /// What the skeleton and the face solvers did, for reports and benchmarks.
     pub stats: MwtStats,
 }
 
