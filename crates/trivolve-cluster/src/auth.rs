@@ -27,7 +27,11 @@ use tonic::{Request, Status};
 /// it is known by, and whether it may see every owner's jobs.
 #[derive(Clone, PartialEq, Eq)]
 pub struct Token {
+    /// The name the token is known by: a client's jobs are owned by it, and `jobs` and logs show
+    /// it.
     pub name: String,
+    /// The secret sent as `authorization: Bearer <secret>`; checked by comparing SHA-256 digests in
+    /// constant time, and never shown.
     pub secret: String,
     /// Client tokens only: sees, cancels and deletes every owner's jobs.
     pub admin: bool,
@@ -148,6 +152,7 @@ impl AddToken {
 /// A client's or worker's own token that cannot be sent.
 #[derive(Debug, thiserror::Error)]
 pub enum TokenError {
+    /// The token holds a character outside printable ASCII, which an HTTP header cannot carry.
     #[error("the token must be printable ASCII")]
     NotAscii,
 }

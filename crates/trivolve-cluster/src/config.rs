@@ -16,7 +16,9 @@ use std::time::Duration;
 pub struct Limits {
     /// Distinct points per job.
     pub max_points: usize,
+    /// Members per island (`evolve.population`).
     pub max_population: usize,
+    /// Islands per job (`archipelago.islands`).
     pub max_islands: usize,
     /// `termination.generations`.
     pub max_generations: u64,
@@ -60,6 +62,7 @@ impl Default for Limits {
 /// How a coordinator runs.
 #[derive(Clone, Debug)]
 pub struct CoordinatorConfig {
+    /// Where to serve gRPC (port 0: any free port).
     pub listen: SocketAddr,
     /// Where the SQLite database (`trivolve.db`, WAL) lives; created if missing.
     pub data_dir: PathBuf,
@@ -106,6 +109,7 @@ pub struct CoordinatorConfig {
     pub insecure: bool,
     /// Serve TLS with this identity (clients and workers then dial `https://`).
     pub tls: Option<crate::TlsIdentity>,
+    /// The bounds on what a client may submit (refused with INVALID_ARGUMENT beyond them).
     pub limits: Limits,
     /// Where to serve Prometheus metrics over HTTP (module `metrics`); `None`: nowhere.
     pub metrics: Option<SocketAddr>,
@@ -167,6 +171,7 @@ pub struct WorkerConfig {
     pub threads: usize,
     /// For logs and progress (host name, pod name).
     pub name: String,
+    /// The worker token sent to the coordinator (`None`: a coordinator without worker tokens).
     pub token: Option<String>,
     /// The CA certificate (PEM) to trust for an `https://` coordinator;
     /// `None`: the system's roots.
@@ -174,9 +179,12 @@ pub struct WorkerConfig {
     /// Send the token over plaintext `http://` to a non-loopback address
     /// (a private network; see [`crate::tls::check_url`]).
     pub allow_plaintext: bool,
+    /// The largest gRPC message the worker accepts or sends, in bytes (the coordinator's limit by
+    /// default: 256 MiB).
     pub max_message_bytes: usize,
     /// Delays between reconnection attempts grow from `reconnect_min` to `reconnect_max`.
     pub reconnect_min: Duration,
+    /// The longest delay between reconnection attempts.
     pub reconnect_max: Duration,
     /// A test hook: the worker misbehaves on purpose; `None` in use.
     #[cfg(feature = "fault-injection")]
@@ -194,6 +202,8 @@ impl WorkerConfig {
         }
     }
 
+    /// A worker of `coordinator` (its URL) with the defaults: all cores, no token, the system's
+    /// roots, 256 MiB messages, reconnections from 100 ms up to 5 s apart.
     pub fn new(coordinator: impl Into<String>) -> Self {
         WorkerConfig {
             coordinator: coordinator.into(),

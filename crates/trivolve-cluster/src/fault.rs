@@ -17,23 +17,42 @@ use trivolve_evolve::StopFlag;
 pub enum Fault {
     /// The worker dies (its stream closes, it does not reconnect) instead of
     /// reporting the first island epoch numbered `epoch` or later.
-    DieBeforeReporting { epoch: u64 },
+    DieBeforeReporting {
+        /// The first island epoch the fault applies to.
+        epoch: u64,
+    },
     /// The worker keeps its stream and heartbeats but never reports the first
     /// island epoch numbered `epoch` or later (once; it behaves afterwards), so
     /// only the coordinator's epoch deadline can notice.
-    StallOnce { epoch: u64 },
+    StallOnce {
+        /// The first island epoch the fault applies to.
+        epoch: u64,
+    },
     /// The worker keeps its stream open but stops its heartbeats and answers
     /// from the first island epoch numbered `epoch` or later (a hung process)
     /// until its next connection, so only the heartbeat timeout can notice.
-    GoSilent { epoch: u64 },
+    GoSilent {
+        /// The first island epoch the fault applies to.
+        epoch: u64,
+    },
     /// Island epochs numbered `epoch` or later wait, before being reported,
     /// until `gate` is opened (or the job is dropped): the test decides when
     /// the job moves on.
-    Hold { epoch: u64, gate: Gate },
+    Hold {
+        /// The first island epoch the fault applies to.
+        epoch: u64,
+        /// What lets the held epochs go on.
+        gate: Gate,
+    },
     /// The first island epoch numbered `epoch` or later stops after its
     /// first generation until `gate` is opened or the epoch is stopped (the
     /// job dropped): a long epoch that only a stop can end early.
-    HoldMidEpoch { epoch: u64, gate: Gate },
+    HoldMidEpoch {
+        /// The first island epoch the fault applies to.
+        epoch: u64,
+        /// What lets the held epoch go on.
+        gate: Gate,
+    },
 }
 
 /// A gate for [`Fault::Hold`]: closed until [`Gate::open`].
@@ -47,6 +66,7 @@ struct GateState {
 }
 
 impl Gate {
+    /// A closed gate.
     pub fn new() -> Self {
         Gate::default()
     }

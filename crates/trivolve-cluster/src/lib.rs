@@ -80,18 +80,30 @@ pub use worker::Worker;
 /// Why a coordinator, worker or client could not start or run.
 #[derive(Debug, thiserror::Error)]
 pub enum ClusterError {
+    /// The job store cannot be opened, read or written.
     #[error(transparent)]
     Store(#[from] store::StoreError),
+    /// The listen address cannot be bound (in use, or not this host's).
     #[error("cannot listen on {0}: {1}")]
     Listen(std::net::SocketAddr, std::io::Error),
+    /// The tokio runtime could not start.
     #[error("cannot start the runtime: {0}")]
     Runtime(std::io::Error),
+    /// The worker's rayon pool could not start.
     #[error("cannot start the thread pool: {0}")]
     Pool(#[source] rayon::ThreadPoolBuildError),
+    /// The gRPC reflection service could not be built.
     #[error("server reflection: {0}")]
     Reflection(#[source] tonic_reflection::server::Error),
+    /// A worker or client could not reach the coordinator.
     #[error("cannot reach the coordinator at {url}: {source}")]
-    Connect { url: String, source: tls::DialError },
+    Connect {
+        /// The coordinator's URL as given.
+        url: String,
+        /// Why the dial failed.
+        source: tls::DialError,
+    },
+    /// A worker's or client's own token cannot be sent.
     #[error("the token: {0}")]
     Token(#[from] auth::TokenError),
     /// A non-loopback address without tokens and without `insecure`.
@@ -100,6 +112,7 @@ pub enum ClusterError {
     /// The TLS certificate or key cannot be used (the cause is the source).
     #[error("TLS: the certificate or key is unusable")]
     Tls(#[source] tonic::transport::Error),
+    /// The engine task panicked (a bug); the coordinator stops rather than serve from a lost state.
     #[error("the coordinator's engine panicked")]
     EnginePanicked,
 }

@@ -414,23 +414,69 @@ pub fn check_http(url: &str, timeout: Duration) -> Result<String, HttpCheckError
 /// Why [`check_http`] got no 200 answer.
 #[derive(Debug, thiserror::Error)]
 pub enum HttpCheckError {
+    /// The text does not parse as a URL.
     #[error("{url}: not a URL: {source}")]
-    NotAUrl { url: String, source: hyper::http::uri::InvalidUri },
+    NotAUrl {
+        /// The URL as given.
+        url: String,
+        /// The parser's error.
+        source: hyper::http::uri::InvalidUri,
+    },
+    /// The URL is not `http://` (the probe speaks plain HTTP only).
     #[error("{url}: only http:// URLs")]
-    NotHttp { url: String },
+    NotHttp {
+        /// The URL as given.
+        url: String,
+    },
+    /// The URL names no host.
     #[error("{url}: no host")]
-    NoHost { url: String },
+    NoHost {
+        /// The URL as given.
+        url: String,
+    },
+    /// The probe's runtime could not start.
     #[error("cannot start the runtime: {0}")]
     Runtime(#[source] std::io::Error),
+    /// No TCP connection could be made.
     #[error("{url}: cannot connect: {source}")]
-    Connect { url: String, source: std::io::Error },
+    Connect {
+        /// The URL as given.
+        url: String,
+        /// The socket's error.
+        source: std::io::Error,
+    },
+    /// The HTTP exchange failed.
     #[error("{url}: {source}")]
-    Http { url: String, source: hyper::Error },
+    Http {
+        /// The URL as given.
+        url: String,
+        /// hyper's error.
+        source: hyper::Error,
+    },
+    /// The request could not be built.
     #[error("{url}: {source}")]
-    Request { url: String, source: hyper::http::Error },
+    Request {
+        /// The URL as given.
+        url: String,
+        /// The builder's error.
+        source: hyper::http::Error,
+    },
     /// An answer other than 200 (`status`), with its body.
     #[error("{url}: {status}: {body}")]
-    Status { url: String, status: StatusCode, body: String },
+    Status {
+        /// The URL as given.
+        url: String,
+        /// The status answered.
+        status: StatusCode,
+        /// The answer's body, trimmed.
+        body: String,
+    },
+    /// No answer came within the timeout.
     #[error("{url}: no answer within {timeout:?}")]
-    Timeout { url: String, timeout: Duration },
+    Timeout {
+        /// The URL as given.
+        url: String,
+        /// How long the probe waited.
+        timeout: Duration,
+    },
 }

@@ -79,12 +79,22 @@ pub fn parse_job_id(s: &str) -> Option<JobId> {
     n.parse::<JobId>().ok().filter(|&n| n > 0)
 }
 
+/// Why the job store cannot be opened, read or written.
 #[derive(Debug, thiserror::Error)]
 pub enum StoreError {
+    /// The data directory could not be created.
     #[error("{path}: cannot create the data directory: {source}")]
-    DataDir { path: PathBuf, source: std::io::Error },
+    DataDir {
+        /// The directory.
+        path: PathBuf,
+        /// The file system's error.
+        source: std::io::Error,
+    },
+    /// SQLite refused an operation (a full disk, a locked file, a constraint).
     #[error("job store: {0}")]
     Sqlite(#[from] rusqlite::Error),
+    /// A stored value has an impossible shape (a point blob of a length no encoder writes); the
+    /// text says which.
     #[error("job store: {0}")]
     Corrupt(String),
     /// The store cannot be trusted; one line with the way out.
@@ -93,7 +103,12 @@ pub enum StoreError {
          empty store knowingly with --reset-store (the old files are kept aside)",
         path.display()
     )]
-    Damaged { path: PathBuf, why: String },
+    Damaged {
+        /// The database file.
+        path: PathBuf,
+        /// What is wrong with it.
+        why: String,
+    },
     /// A stored blob cannot be read (see [`envelope`]).
     #[error("job store: {0}")]
     Envelope(#[from] EnvelopeError),
@@ -102,14 +117,24 @@ pub enum StoreError {
         "{}: {found}; this data directory was written by a newer trivolve: run that release (or a newer one) on it",
         path.display()
     )]
-    Newer { path: PathBuf, found: NewerPart },
+    Newer {
+        /// The database file.
+        path: PathBuf,
+        /// Which part is newer, and its version.
+        found: NewerPart,
+    },
 }
 
 /// What a newer trivolve wrote.
 #[derive(Debug, thiserror::Error)]
 pub enum NewerPart {
+    /// The database's schema version is above [`SCHEMA_VERSION`].
     #[error("schema version {found} is newer than this build's {SCHEMA_VERSION}")]
-    Schema { found: i64 },
+    Schema {
+        /// The stored `user_version`.
+        found: i64,
+    },
+    /// A blob is in an encoding version newer than this build's.
     #[error(transparent)]
     Blob(EnvelopeError),
 }
@@ -132,24 +157,38 @@ impl StoreError {
 /// One row of `jobs`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct JobRow {
+    /// The job's number (`job-<n>`).
     pub id: JobId,
+    /// The name the client gave (may be empty).
     pub name: String,
     /// The submitting client token's name (`''` without client tokens).
     pub owner: String,
+    /// Where the job is in its life.
     pub state: JobState,
     /// The canonical `JobSpec`, protobuf-encoded.
     pub spec: Vec<u8>,
+    /// How many points the job triangulates.
     pub points: u32,
+    /// How many islands it runs.
     pub islands: u32,
+    /// The generation count its termination allows
+    /// ([`Termination::generations`](trivolve_evolve::Termination::generations)).
     pub total_generations: u64,
     /// Epochs and generations finished.
     pub epoch: u64,
+    /// Generations finished so far.
     pub generation: u64,
+    /// The best cost so far (`None` before the first epoch).
     pub best_cost: Option<f64>,
+    /// Why the job stopped, as the protocol's `StopReason` number (0 while it runs).
     pub stop_reason: i32,
+    /// Why the job failed (empty unless it did).
     pub error: String,
+    /// When it was submitted, in milliseconds since the Unix epoch.
     pub created_ms: i64,
+    /// When it first started running, in milliseconds since the Unix epoch (0 until then).
     pub started_ms: i64,
+    /// When it ended, in milliseconds since the Unix epoch (0 until then).
     pub finished_ms: i64,
     /// Running wall time accumulated over coordinator restarts.
     pub run_ms: u64,
@@ -157,48 +196,70 @@ pub struct JobRow {
 
 /// What `SubmitJob` stores.
 pub struct NewJob {
+    /// The name the client gave (may be empty).
     pub name: String,
+    /// The submitting client token's name (`''` without client tokens).
     pub owner: String,
+    /// The canonical `JobSpec`, protobuf-encoded.
     pub spec: Vec<u8>,
+    /// The job's points, in input order.
     pub points: Vec<Point>,
+    /// How many islands it runs.
     pub islands: u32,
+    /// The generation count its termination allows.
     pub total_generations: u64,
 }
 
 /// A terminal state and, for a success, the result.
 pub struct Finish {
+    /// The terminal state (succeeded, failed or cancelled).
     pub state: JobState,
+    /// Why the run stopped, as the protocol's `StopReason` number (0 when it did not run to a
+    /// rule).
     pub stop_reason: i32,
+    /// Why the job failed (empty unless it did).
     pub error: String,
+    /// The best member, for a success.
     pub result: Option<StoredBest>,
 }
 
 /// An island's best member (`Member` protobuf) and its cost.
 #[derive(Clone, Debug, PartialEq)]
 pub struct StoredBest {
+    /// The island that found it.
     pub island: u32,
+    /// Its cost under the job's objective.
     pub cost: f64,
+    /// The member, protobuf-encoded.
     pub member: Vec<u8>,
 }
 
 /// Everything one finished epoch of one job changes.
 pub struct EpochCommit {
+    /// The job the epoch belongs to.
     pub job: JobId,
     /// Epochs finished (the driver's count after this epoch).
     pub epoch: u64,
+    /// Generations finished after this epoch.
     pub generation: u64,
+    /// The best cost over all islands after this epoch.
     pub best_cost: f64,
+    /// The epoch driver after this epoch (history, epoch count).
     pub driver: EpochDriver,
+    /// Running wall time accumulated so far, in milliseconds.
     pub run_ms: u64,
     /// `(island, epochs finished when taken, IslandCheckpoint)`: replaces the
     /// island's checkpoint and drops the inputs it makes unnecessary.
     pub checkpoints: Vec<(u32, u64, Vec<u8>)>,
     /// `(island, epoch, EpochInput)` for the next epoch.
     pub inputs: Vec<(u32, u64, Vec<u8>)>,
+    /// The islands' best members after the epoch.
     pub bests: Vec<StoredBest>,
+    /// `(sequence number, JobEvent)` of the events the epoch publishes, protobuf-encoded.
     pub events: Vec<(u64, Vec<u8>)>,
     /// `(island, epoch, IslandStats)` of the epoch.
     pub stats: Vec<(u32, u64, Vec<u8>)>,
+    /// Set when the epoch ends the job: its terminal state and result.
     pub finish: Option<Finish>,
 }
 
@@ -745,6 +806,7 @@ impl Store {
         Ok(())
     }
 
+    /// The job's row, or `None` when no job has this id.
     pub fn job(&self, id: JobId) -> Result<Option<JobRow>, StoreError> {
         let sql = format!("SELECT {JOB_COLUMNS} FROM jobs WHERE id = ?1");
         self.conn.query_row(&sql, params![id], job_row).optional()?.map(opened).transpose()
@@ -779,6 +841,7 @@ impl Store {
         rows.map(|r| opened(r?)).collect()
     }
 
+    /// The job's points, in input order. An error when the job has none stored.
     pub fn points(&self, id: JobId) -> Result<Vec<Point>, StoreError> {
         let blob: Vec<u8> =
             self.conn.query_row("SELECT xy FROM points WHERE job_id = ?1", params![id], |r| r.get(0))?;
@@ -877,6 +940,7 @@ impl Store {
             .collect::<Result<_, EnvelopeError>>()?)
     }
 
+    /// The sequence number of the job's last event (0 when it has none).
     pub fn last_event(&self, id: JobId) -> Result<u64, StoreError> {
         let seq: Option<i64> =
             self.conn.query_row("SELECT MAX(seq) FROM events WHERE job_id = ?1", params![id], |r| r.get(0))?;

@@ -11,7 +11,9 @@ use tonic::transport::{Certificate, ClientTlsConfig, Endpoint, Identity, ServerT
 /// The coordinator's certificate chain and private key, PEM.
 #[derive(Clone)]
 pub struct TlsIdentity {
+    /// The certificate chain (PEM), leaf first.
     pub cert_pem: Vec<u8>,
+    /// The private key of the leaf certificate (PEM).
     pub key_pem: Vec<u8>,
 }
 
@@ -99,37 +101,62 @@ pub(crate) fn endpoint(url: &str, dial: &Dial<'_>) -> Result<Endpoint, DialError
 /// A coordinator URL refused before it is dialled ([`check_url`]).
 #[derive(Debug, thiserror::Error)]
 pub enum UrlError {
+    /// The text does not parse as a URL.
     #[error("{url}: not a URL; a coordinator URL starts with http:// or https://, e.g. http://127.0.0.1:7070")]
-    NotAUrl { url: String },
+    NotAUrl {
+        /// The URL as given.
+        url: String,
+    },
+    /// The URL's scheme is neither `http` nor `https`.
     #[error(
         "{url}: the scheme {scheme}:// is not accepted; a coordinator URL starts with http:// (plaintext) or \
          https:// (TLS)"
     )]
-    Scheme { url: String, scheme: String },
+    Scheme {
+        /// The URL as given.
+        url: String,
+        /// The scheme it has.
+        scheme: String,
+    },
+    /// The URL parses but is not one tonic can dial.
     #[error("{url}: {source}")]
-    Invalid { url: String, source: http::uri::InvalidUri },
+    Invalid {
+        /// The URL as given.
+        url: String,
+        /// The parser's error.
+        source: http::uri::InvalidUri,
+    },
+    /// A token would be sent in plaintext to a non-loopback address without `--allow-plaintext`.
     #[error(
         "{url}: the token would travel in plaintext to a non-loopback address; use https://, or \
          --allow-plaintext ({ALLOW_PLAINTEXT_ENV}=1) on a private network"
     )]
-    PlaintextToken { url: String },
+    PlaintextToken {
+        /// The URL as given.
+        url: String,
+    },
 }
 
 /// Why a coordinator could not be reached (or asked whether it serves).
 #[derive(Debug, thiserror::Error)]
 pub enum DialError {
+    /// The URL was refused before dialling.
     #[error(transparent)]
     Url(#[from] UrlError),
+    /// A CA certificate was given for an `http://` URL.
     #[error("a CA certificate was given but the URL is not https://")]
     CaWithoutTls,
     /// tonic's own message is often just "transport error": its sources are
     /// shown too (the part of the chain that says something new).
     #[error("{}", crate::client::error_chain(.0))]
     Transport(#[source] tonic::transport::Error),
+    /// The health check was refused (the status says why, e.g. a missing token).
     #[error("health check: {}", .0.message())]
     HealthCheck(#[source] tonic::Status),
+    /// The coordinator answered the health check, but not SERVING (the status it gave).
     #[error("health: {0}")]
     NotServing(&'static str),
+    /// No answer came within the timeout.
     #[error("no answer within {0:?}")]
     Timeout(std::time::Duration),
 }

@@ -123,25 +123,65 @@ const DRIVER_RECORD: u8 = 2;
 /// Why a stored blob cannot be read; each names the job and what the blob holds.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
 pub enum EnvelopeError {
+    /// The blob lacks the envelope's version header.
     #[error("{}: the stored {kind} has no version header (not written by trivolve, or damaged)", format_job_id(*job))]
-    Unversioned { job: JobId, kind: BlobKind },
+    Unversioned {
+        /// The job it belongs to.
+        job: JobId,
+        /// What it should hold.
+        kind: BlobKind,
+    },
+    /// The blob's header names another kind than the column holds.
     #[error("{}: the stored {expected} holds a blob of kind {found}", format_job_id(*job))]
-    WrongKind { job: JobId, expected: BlobKind, found: u8 },
+    WrongKind {
+        /// The job it belongs to.
+        job: JobId,
+        /// The kind the column holds.
+        expected: BlobKind,
+        /// The kind byte in the header.
+        found: u8,
+    },
+    /// The blob is in an encoding version newer than this build's (written by a newer trivolve).
     #[error(
         "{}: the stored {kind} is in encoding version {version}, newer than this build's {}",
         format_job_id(*job),
         kind.current()
     )]
-    Newer { job: JobId, kind: BlobKind, version: u8 },
+    Newer {
+        /// The job it belongs to.
+        job: JobId,
+        /// What it holds.
+        kind: BlobKind,
+        /// Its encoding version.
+        version: u8,
+    },
+    /// The blob's encoding version is not one this build reads (below the oldest it knows).
     #[error(
         "{}: the stored {kind} is in encoding version {version}; this build reads versions {} to {}",
         format_job_id(*job),
         kind.oldest(),
         kind.current()
     )]
-    Unknown { job: JobId, kind: BlobKind, version: u8 },
+    Unknown {
+        /// The job it belongs to.
+        job: JobId,
+        /// What it holds.
+        kind: BlobKind,
+        /// Its encoding version.
+        version: u8,
+    },
+    /// The blob's header is fine but its payload does not decode.
     #[error("{}: the stored {kind} (encoding version {version}) does not decode: {reason}", format_job_id(*job))]
-    Payload { job: JobId, kind: BlobKind, version: u8, reason: String },
+    Payload {
+        /// The job it belongs to.
+        job: JobId,
+        /// What it holds.
+        kind: BlobKind,
+        /// Its encoding version.
+        version: u8,
+        /// The decoder's error.
+        reason: String,
+    },
 }
 
 impl EnvelopeError {
