@@ -89,20 +89,24 @@ pub enum Pruning {
 /// The size of the integer program.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct IpStats {
+    /// Which proven pruning shrank the program.
     pub pruning: Pruning,
-    /// Edge and triangle variables.
+    /// Edge variables (binary: the edge is in the triangulation).
     pub edges: usize,
+    /// Triangle variables (binary: the empty triangle is in the triangulation).
     pub triangles: usize,
     /// Edges fixed to 1 (hull, and the LMT-skeleton's certain edges).
     pub fixed_edges: usize,
-    /// Continuous variables (one per extreme term) and rows.
+    /// Continuous variables, one per extreme term (its `z`, bounded by the chosen items).
     pub extremes: usize,
+    /// Constraint rows.
     pub rows: usize,
 }
 
 /// The optimum of the integer program, or the best found with a bound.
 #[derive(Clone, Debug)]
 pub struct IpResult {
+    /// The triangulation found, validated: optimal when `certified`.
     pub triangulation: Triangulation,
     /// [`Evaluator::cost`] of `triangulation`.
     pub cost: f64,
@@ -111,6 +115,7 @@ pub struct IpResult {
     /// A proven lower bound on the optimum (`== cost` when certified; `None`
     /// when the solver stopped before it had one).
     pub lower_bound: Option<f64>,
+    /// The size of the program solved.
     pub stats: IpStats,
 }
 
