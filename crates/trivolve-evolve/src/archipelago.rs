@@ -220,8 +220,9 @@ impl<P: Problem + ?Sized> RunView<'_, P> {
 }
 
 impl<P: Problem + ?Sized> Archipelago<P> {
-    /// A fresh archipelago: `spec.islands` islands of `evolve`'s operators on `points`, each with
-    /// its initial population built from its own generator of `seed` ([`island_rng`]).
+    /// A fresh archipelago: `spec.islands` islands of `evolve`'s operators on `points`, each
+    /// with its initial population built from its own generator of `seed`
+    /// ([`island_rng`](crate::island_rng)).
     pub fn new(points: &PointSet, problem: Arc<P>, evolve: EvolveSpec, spec: ArchipelagoSpec, seed: u64) -> Self {
         Self::new_until(points, problem, evolve, spec, seed, &StopFlag::new())
     }
