@@ -180,8 +180,8 @@ pub enum DomainError {
         /// Its two vertices.
         second_ends: [u32; 2],
     },
-    /// The constrained triangulation did not produce an edge for a segment (a bug, or segments that
-    /// meet where the exact checks did not see it).
+    /// The constrained triangulation refused a segment as crossing an earlier one, though no
+    /// earlier segment crosses it by the exact test (a near-crossing).
     #[error("segment {segment} ({}-{}) could not be inserted", ends[0], ends[1])]
     SegmentNotInserted {
         /// The segment's position in [`DomainSpec::segments`].
@@ -235,8 +235,8 @@ pub enum DomainError {
     /// The domain keeps no region at all.
     #[error("no triangle is left: the segments enclose no region (or the holes remove all of it)")]
     Empty,
-    /// A point's coordinates are outside the range the constrained triangulation (spade) accepts
-    /// (far beyond any coordinate a survey gives).
+    /// A point has a coordinate whose magnitude the constrained triangulation (spade) refuses:
+    /// nonzero but extremely close to zero, or enormous.
     #[error("point {point} has a coordinate too small or too large for the constrained triangulation")]
     CoordinateRange {
         /// The point's index.
