@@ -98,8 +98,8 @@ pub use seeds::{island_members, seed_members, Seed, SeedList, SeedListError};
 pub enum Method {
     /// Shortest compatible edge first ([`greedy`]): fast, no guarantee.
     Greedy,
-    /// The minimum weight triangulation ([`mwt`]), optimal for `mw` when certified; other
-    /// objectives get its cost.
+    /// The minimum weight triangulation ([`mwt`]): certifiable for a positive multiple of `mw`;
+    /// under any other objective it is only measured (uncertified).
     Mwt,
     /// Every triangulation enumerated ([`exhaustive`]), any objective, at most
     /// [`EXHAUSTIVE_MAX_POINTS`] points.
