@@ -112,6 +112,10 @@ pub struct CoordinatorConfig {
     /// A test hook for the building of jobs' seeded members; `None` in use.
     #[cfg(feature = "fault-injection")]
     pub seeds_fault: Option<crate::fault::SeedsFault>,
+    /// Test hook: the clock jobs' running time is read from, for their
+    /// time limits (`None`: the wall clock).
+    #[cfg(feature = "fault-injection")]
+    pub job_clock: Option<crate::fault::JobClock>,
 }
 
 impl CoordinatorConfig {
@@ -138,6 +142,8 @@ impl CoordinatorConfig {
             metrics: None,
             #[cfg(feature = "fault-injection")]
             seeds_fault: None,
+            #[cfg(feature = "fault-injection")]
+            job_clock: None,
         }
     }
 }

@@ -27,16 +27,15 @@ use trivolve_proto::v1::cluster_server::{Cluster, ClusterServer};
 use trivolve_proto::v1::jobs_server::{Jobs, JobsServer};
 use trivolve_proto::v1::{self, coordinator_message, worker_message};
 use trivolve_proto::{
-    job_spec_from_run_and_initial, member_from_proto, point_set_from_proto, points_to_proto,
-    run_and_initial_from_job_spec, run_spec_from_job_spec, FieldError, PROTOCOL_VERSION,
+    member_from_proto, point_set_from_proto, points_to_proto, run_and_initial_from_job_spec, run_spec_from_job_spec,
+    FieldError, PROTOCOL_VERSION,
 };
 
 use crate::auth::{open_access, CheckToken, Identity};
 use crate::config::{CoordinatorConfig, Limits};
-use crate::engine::{
-    event_is_terminal, is_cluster_event, CancelError, Command, Engine, Live, Shared, Snapshot, Submission, WorkerId,
-};
-use crate::job::JobState;
+use crate::engine::{Command, Engine, Live, Shared, Snapshot, Submission, WorkerId};
+use crate::job::{JobSpec, JobState};
+use crate::lifecycle::NotFound;
 use crate::metrics::{self, CoordinatorSample};
 use crate::store::{format_job_id, parse_job_id, JobId, JobRow, Store, StoreError};
 use crate::ClusterError;
@@ -99,8 +98,8 @@ impl Coordinator {
             .map_err(ClusterError::Runtime)?;
         let listener = runtime
             .block_on(tokio::net::TcpListener::bind(cfg.listen))
-            .map_err(|e| ClusterError::Listen(cfg.listen, e))?;
-        let addr = listener.local_addr().map_err(|e| ClusterError::Listen(cfg.listen, e))?;
+            .map_err(|source| ClusterError::Listen { addr: cfg.listen, source })?;
+        let addr = listener.local_addr().map_err(|source| ClusterError::Listen { addr: cfg.listen, source })?;
         let shared = Arc::new(Shared {
             live: Mutex::new(Default::default()),
             events: broadcast::channel(4096).0,
@@ -570,13 +569,7 @@ fn validate_submission(req: v1::SubmitJobRequest, limits: &Limits) -> Result<Sub
             ),
         ));
     }
-    Ok(Submission {
-        name: req.name,
-        owner: String::new(),
-        wire: job_spec_from_run_and_initial(&spec, &initial),
-        spec,
-        points,
-    })
+    Ok(Submission { name: req.name, owner: String::new(), spec: JobSpec { run: spec, initial }, points })
 }
 
 #[derive(Clone)]
@@ -665,7 +658,7 @@ impl Jobs for JobsApi {
         let mut job =
             tokio::task::spawn_blocking(move || validate_submission(req, &limits)).await.map_err(internal)??;
         job.owner = who.name.clone();
-        objective_size(&job.spec.objective, &self.limits)?;
+        objective_size(&job.spec.run.objective, &self.limits)?;
         let (tx, rx) = oneshot::channel();
         self.command(Command::Submit { job: Box::new(job), reply: tx })?;
         let id = rx.await.map_err(|_| Status::unavailable("the coordinator stopped before storing the job"))??;
@@ -691,7 +684,6 @@ impl Jobs for JobsApi {
         let (tx, rx) = mpsc::channel::<Result<v1::JobEvent, Status>>(64);
         let reader = self.reader.clone();
         tokio::spawn(async move {
-            use prost::Message;
             let _slot = slot;
             let mut last = after;
             loop {
@@ -705,13 +697,13 @@ impl Jobs for JobsApi {
                 };
                 let more = stored.len() == 256;
                 for (seq, bytes) in stored {
-                    let Ok(ev) = v1::JobEvent::decode(bytes.as_slice()) else { continue };
-                    if !include_cluster && is_cluster_event(&ev) {
+                    let Some(ev) = crate::wire::event_from_bytes(&bytes) else { continue };
+                    if !include_cluster && ev.is_cluster_event() {
                         last = seq; // counted, not sent
                         continue;
                     }
-                    let terminal = event_is_terminal(&ev);
-                    if tx.send(Ok(ev)).await.is_err() {
+                    let terminal = ev.is_terminal();
+                    if tx.send(Ok(crate::wire::event_to_wire(&ev))).await.is_err() {
                         return;
                     }
                     last = seq;
@@ -751,11 +743,11 @@ impl Jobs for JobsApi {
                             if p.seq != last + 1 {
                                 break; // a gap: read it from the store
                             }
-                            if !include_cluster && is_cluster_event(&p.event) {
+                            if !include_cluster && p.event.is_cluster_event() {
                                 last = p.seq; // counted, not sent
                                 continue;
                             }
-                            if tx.send(Ok(p.event.clone())).await.is_err() {
+                            if tx.send(Ok(crate::wire::event_to_wire(&p.event))).await.is_err() {
                                 return;
                             }
                             last = p.seq;
@@ -849,8 +841,7 @@ impl Jobs for JobsApi {
                 tracing::info!(job = %format_job_id(id), by = %who.name, "job cancelled");
                 Ok(Response::new(self.job(id, &who).await?))
             }
-            Err(CancelError::NotFound) => Err(not_found(id)),
-            Err(CancelError::Store(e)) => Err(Status::internal(e)),
+            Err(NotFound) => Err(not_found(id)),
         }
     }
 
@@ -973,7 +964,8 @@ impl Cluster for ClusterApi {
             loop {
                 match inbound.message().await {
                     Ok(Some(v1::WorkerMessage { msg: Some(msg) })) => {
-                        if engine.send(Command::FromWorker { worker, msg: Box::new(msg) }).is_err() {
+                        let msg = crate::wire::from_worker_wire(msg);
+                        if engine.send(Command::FromWorker { worker, msg }).is_err() {
                             return;
                         }
                     }

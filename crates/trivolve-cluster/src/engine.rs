@@ -16,6 +16,13 @@
 //!   stored inputs before the current one runs;
 //! - results arriving for a superseded task are ignored.
 //!
+//! The decisions are pure and live elsewhere: where islands run in
+//! [`crate::schedule`], how a job ends in [`crate::lifecycle`], what an
+//! epoch's end, a lost worker or a joining one does to a running job in
+//! [`crate::running`]. This module is the shell: it reads the clocks and the
+//! channels, checks what workers send, and applies those decisions' effects
+//! to the store, the workers' streams and the watchers.
+//!
 //! Everything an epoch changes is committed in one store transaction before
 //! any client hears of it, so a restarted engine resumes every job from the
 //! store alone. The workers already run the next epoch while that commit is
@@ -51,33 +58,27 @@ use std::sync::mpsc::{Receiver, RecvTimeoutError, Sender};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
-use prost::Message;
-use tokio::sync::{broadcast, mpsc, oneshot};
-use tonic::Status;
+use tokio::sync::{broadcast, oneshot};
 use trivolve_baselines::{island_members, SeedList};
-use trivolve_criteria::{evaluate_all, Evaluator};
-use trivolve_evolve::{EpochDriver, EpochOutcome, GenerationStats, Individual, RunSpec};
-use trivolve_geom::{delaunay, DuplicatePolicy, PointSet};
-use trivolve_proto::v1::{self, coordinator_message, drop_job, job_event, run_epoch, task_failed, worker_message};
-use trivolve_proto::{
-    checkpoint_from_proto, member_from_proto, mesh_from_proto, mesh_to_proto, points_to_proto,
-    run_and_initial_from_job_spec, stats_from_proto, stats_to_proto, stop_reason_to_proto,
-};
+use trivolve_evolve::{Checkpoint, EpochDriver, Individual};
+use trivolve_geom::{delaunay, DuplicatePolicy, PointSet, Triangulation};
 
 use crate::client::error_chain;
 use crate::config::CoordinatorConfig;
-use crate::job::JobState;
+use crate::job::{EventKind, JobEvent, JobSpec, JobState, Stop};
 use crate::lifecycle::{self, DropWhy, End, Outstanding, Overtime, Phase};
 use crate::metrics::CoordinatorMetrics;
 use crate::placement::Placement;
-use crate::schedule::{self, Loads, Placed, Rebalance};
-use crate::store::{format_job_id, EpochCommit, Finish, JobId, NewJob, Store, StoreError, StoredBest};
+use crate::running::{Done, Job, Lost, Slot, Task};
+use crate::schedule::Loads;
+use crate::store::{format_job_id, Finish, JobId, NewJob, Store, StoreError, StoredBest};
+use crate::task::{
+    DropJob, DropReason, EpochInput, EpochReport, FromWorker, LoadJob, RawMember, Refusal, RunEpoch, Start, ToWorker,
+};
+use crate::wire::{self, BlobError, WorkerTx};
 
 /// A worker session's number (a new one per connection).
 pub type WorkerId = u64;
-
-/// What the engine sends down a worker's stream.
-pub(crate) type WorkerTx = mpsc::UnboundedSender<Result<v1::CoordinatorMessage, Status>>;
 
 /// How often timeouts are checked.
 const TICK: Duration = Duration::from_millis(100);
@@ -91,15 +92,7 @@ pub(crate) struct Submission {
     /// The submitting client token's name.
     pub owner: String,
     pub points: PointSet,
-    pub spec: RunSpec,
-    /// The canonical wire form of `spec`.
-    pub wire: v1::JobSpec,
-}
-
-#[derive(Debug)]
-pub(crate) enum CancelError {
-    NotFound,
-    Store(String),
+    pub spec: JobSpec,
 }
 
 /// Requests to the engine.
@@ -109,11 +102,14 @@ pub(crate) enum Command {
         job: Box<Submission>,
         reply: oneshot::Sender<Result<JobId, tonic::Status>>,
     },
+    /// Not answered when the store fails (the coordinator stops; the caller
+    /// hears that it is stopping).
     Cancel {
         id: JobId,
-        reply: oneshot::Sender<Result<(), CancelError>>,
+        reply: oneshot::Sender<Result<(), lifecycle::NotFound>>,
     },
     /// Removes a finished job; a queued or running one is FAILED_PRECONDITION.
+    /// Not answered when the store fails, as `Cancel`.
     Delete {
         id: JobId,
         reply: oneshot::Sender<Result<(), tonic::Status>>,
@@ -126,7 +122,7 @@ pub(crate) enum Command {
     },
     FromWorker {
         worker: WorkerId,
-        msg: Box<worker_message::Msg>,
+        msg: FromWorker,
     },
     Detached {
         worker: WorkerId,
@@ -134,10 +130,10 @@ pub(crate) enum Command {
     Snapshot {
         reply: oneshot::Sender<Snapshot>,
     },
-    /// A job's seeded members are built (`(kind, Mesh)` in order), or why not.
+    /// A job's seeded members are built (`(kind, mesh)` in order), or why not.
     Seeded {
         id: JobId,
-        members: Result<Vec<(String, v1::Mesh)>, SeedsError>,
+        members: Result<Vec<(String, Triangulation)>, SeedsError>,
     },
     Stop,
 }
@@ -147,7 +143,7 @@ pub(crate) enum Command {
 pub(crate) struct Published {
     pub job: JobId,
     pub seq: u64,
-    pub event: v1::JobEvent,
+    pub event: JobEvent,
     pub terminal: bool,
 }
 
@@ -234,110 +230,34 @@ struct Worker {
     loaded: BTreeSet<JobId>,
 }
 
-/// An island's best member: the wire form (stored, forwarded) and the mesh.
-struct Best {
-    member: v1::Member,
-    individual: Individual,
+/// Where a job's running time since it was loaded is read: the wall clock,
+/// or the test's `JobClock` (feature `fault-injection`,
+/// `CoordinatorConfig::job_clock`).
+pub(crate) enum Since {
+    Wall(Instant),
+    #[cfg(feature = "fault-injection")]
+    Test {
+        clock: crate::fault::JobClock,
+        at: Duration,
+    },
 }
 
-/// What an island reported for the current epoch.
-struct Done {
-    elites: Vec<v1::Member>,
-    costs: Vec<f64>,
-    stats: Vec<GenerationStats>,
-    best: Option<Best>,
-    checkpoint: Option<v1::IslandCheckpoint>,
-    worker: String,
-}
-
-/// A `RunEpoch` awaiting its answer.
-#[derive(Clone, Copy)]
-struct Task {
-    id: u64,
-    sent: Instant,
-    /// Its encoded size.
-    bytes: u64,
-    /// Epochs it runs: the current one and the replayed ones.
-    epochs: u32,
-}
-
-#[derive(Default)]
-struct Slot {
-    worker: Option<WorkerId>,
-    /// The worker holds the island in memory after this many epochs.
-    held: Option<u64>,
-    /// The outstanding task.
-    task: Option<Task>,
-    done: Option<Done>,
-    /// Epochs finished when the latest checkpoint was taken (0: none; start fresh).
-    checkpoint_epoch: u64,
-    /// That checkpoint (also in the store), so restarting an island never
-    /// waits for, or races with, a commit.
-    checkpoint: Option<Arc<v1::IslandCheckpoint>>,
-    /// Ask for a checkpoint after the next epoch (so the island can move).
-    want_checkpoint: bool,
-    /// Times the current epoch was lost or refused.
-    attempts: u32,
-    /// Workers (by name) that refused the current epoch as the job's fault
-    /// (`TaskFailed` JOB_ERROR), with their reasons: a second name fails the job.
-    refused: Vec<(String, String)>,
-}
-
-struct Job {
-    id: JobId,
-    wire_id: String,
-    /// The submitting client token's name (who may see its islands).
-    owner: String,
-    spec: RunSpec,
-    /// The seeded initial members `wire_spec` lists.
-    initial: SeedList,
-    /// Those the coordinator built (`LoadJob.initial`), once the job runs.
-    seeds: Vec<v1::Mesh>,
-    wire_spec: v1::JobSpec,
-    points: PointSet,
-    wire_points: v1::Points,
-    /// The job's objective prepared for its points, as a worker prepares it:
-    /// every cost a worker reports is recomputed with it.
-    problem: Arc<Evaluator>,
-    driver: EpochDriver,
-    islands: Vec<Slot>,
-    /// Every island's input for the current epoch (`driver.epoch()`).
-    inputs: Vec<v1::EpochInput>,
-    bests: Vec<Option<Best>>,
-    run_before: Duration,
-    resumed: Instant,
-    next_seq: u64,
-}
-
-impl Job {
-    fn epoch(&self) -> u64 {
-        self.driver.epoch()
-    }
-
-    fn elapsed(&self) -> Duration {
-        self.run_before + self.resumed.elapsed()
-    }
-
-    fn live(&self) -> Live {
-        let workers: BTreeSet<WorkerId> = self.islands.iter().filter_map(|s| s.worker).collect();
-        Live {
-            islands_running: self.islands.iter().filter(|s| s.worker.is_some()).count() as u32,
-            workers: workers.len() as u32,
+impl Since {
+    pub(crate) fn now(cfg: &CoordinatorConfig) -> Since {
+        #[cfg(feature = "fault-injection")]
+        if let Some(clock) = &cfg.job_clock {
+            return Since::Test { clock: clock.clone(), at: clock.now() };
         }
+        let _ = cfg;
+        Since::Wall(Instant::now())
     }
 
-    /// The best member of all islands (ties: the lowest island), as
-    /// `Archipelago::best` picks it.
-    fn best(&self) -> Option<(u32, &Best)> {
-        let mut best: Option<(u32, &Best)> = None;
-        for (i, b) in self.bests.iter().enumerate() {
-            if let Some(b) = b {
-                if best.is_none_or(|(_, cur)| b.individual.cost < cur.individual.cost) {
-                    best = Some((i as u32, b));
-                }
-            }
+    pub(crate) fn elapsed(&self) -> Duration {
+        match self {
+            Since::Wall(t) => t.elapsed(),
+            #[cfg(feature = "fault-injection")]
+            Since::Test { clock, at } => clock.now().saturating_sub(*at),
         }
-        best
     }
 }
 
@@ -445,15 +365,8 @@ impl Engine {
                 self.admit()?;
             }
             Command::Cancel { id, reply } => {
-                let r = self.cancel(id);
-                let (r, err) = match r {
-                    Ok(r) => (r, None),
-                    Err(e) => (Err(CancelError::Store(e.to_string())), Some(e)),
-                };
+                let r = self.cancel(id)?;
                 let _ = reply.send(r);
-                if let Some(e) = err {
-                    return Err(e);
-                }
             }
             Command::Delete { id, reply } => {
                 if self.queue.contains(&id) || self.jobs.contains_key(&id) || self.building.contains_key(&id) {
@@ -474,10 +387,7 @@ impl Engine {
                             format_job_id(id)
                         ))));
                     }
-                    Err(e) => {
-                        let _ = reply.send(Err(tonic::Status::internal(e.to_string())));
-                        return Err(e);
-                    }
+                    Err(e) => return Err(e),
                 }
             }
             Command::Attached { worker, name, threads, tx } => {
@@ -504,10 +414,19 @@ impl Engine {
                 let Some(w) = self.workers.get_mut(&worker) else { return Ok(()) };
                 w.last_seen = Instant::now();
                 w.last_seen_ms = now_ms();
-                match *msg {
-                    worker_message::Msg::EpochDone(done) => self.on_epoch_done(worker, done)?,
-                    worker_message::Msg::TaskFailed(f) => self.on_task_failed(worker, f)?,
-                    worker_message::Msg::Heartbeat(_) | worker_message::Msg::Hello(_) => {}
+                match msg {
+                    FromWorker::EpochDone { job_id, island, task, report, bytes, checkpoint_bytes } => {
+                        let Some((id, i)) = self.current_task(worker, &job_id, island, task) else {
+                            tracing::debug!(job = %job_id, island, task, "stale epoch result ignored");
+                            return Ok(());
+                        };
+                        self.on_epoch_done(worker, (id, i), task, report, (bytes, checkpoint_bytes))?;
+                    }
+                    FromWorker::TaskFailed { job_id, island, task, kind, reason } => {
+                        let Some((id, i)) = self.current_task(worker, &job_id, island, task) else { return Ok(()) };
+                        self.on_task_failed(worker, (id, i), task, kind, &reason)?;
+                    }
+                    FromWorker::Alive => {}
                 }
             }
             Command::Detached { worker } => {
@@ -575,15 +494,15 @@ impl Engine {
         let new = NewJob {
             name: s.name.clone(),
             owner: s.owner.clone(),
-            spec: s.wire.encode_to_vec(),
+            spec: wire::spec_bytes(&s.spec),
             points: s.points.points().to_vec(),
-            islands: s.spec.archipelago.islands as u32,
-            total_generations: s.spec.termination.generations,
+            islands: s.spec.run.archipelago.islands as u32,
+            total_generations: s.spec.run.termination.generations,
         };
         let mut first = None;
         let id = self.store.insert_job(&new, now_ms(), |id| {
-            let ev = state_event(id, 1, JobState::Queued, 0, "");
-            let bytes = ev.encode_to_vec();
+            let ev = state_event(id, 1, JobState::Queued, None, "");
+            let bytes = wire::event_bytes(&ev);
             first = Some(ev);
             bytes
         })?;
@@ -641,19 +560,19 @@ impl Engine {
 
     /// Starts a loaded job with its built seeded members: stored with its
     /// start, then its first epoch sent.
-    fn launch(&mut self, mut job: Job, seeds: Vec<(String, v1::Mesh)>) -> Result<(), StoreError> {
+    fn launch(&mut self, mut job: Job, seeds: Vec<(String, Triangulation)>) -> Result<(), StoreError> {
         let id = job.id;
-        let stored: Vec<(String, Vec<u8>)> = seeds.iter().map(|(k, m)| (k.clone(), m.encode_to_vec())).collect();
+        let stored: Vec<(String, Vec<u8>)> = seeds.iter().map(|(k, m)| (k.clone(), wire::mesh_bytes(m))).collect();
         job.seeds = seeds.into_iter().map(|(_, m)| m).collect();
         let len = job.driver.next_len();
         job.inputs =
-            (0..job.islands.len()).map(|_| v1::EpochInput { epoch: 0, generations: len, immigrants: vec![] }).collect();
+            (0..job.islands.len()).map(|_| EpochInput { epoch: 0, generations: len, immigrants: vec![] }).collect();
         let inputs: Vec<(u32, u64, Vec<u8>)> =
-            job.inputs.iter().enumerate().map(|(i, inp)| (i as u32, 0, inp.encode_to_vec())).collect();
+            job.inputs.iter().enumerate().map(|(i, inp)| (i as u32, 0, wire::input_bytes(inp))).collect();
         let seq = job.next_seq;
         job.next_seq += 1;
-        let ev = state_event(id, seq, JobState::Running, 0, "");
-        if let Err(e) = self.store.start_job(id, now_ms(), &stored, &inputs, (seq, ev.encode_to_vec())) {
+        let ev = state_event(id, seq, JobState::Running, None, "");
+        if let Err(e) = self.store.start_job(id, now_ms(), &stored, &inputs, (seq, wire::event_bytes(&ev))) {
             if !e.caused_by_input() {
                 return Err(e);
             }
@@ -669,8 +588,7 @@ impl Engine {
 
     /// Rebuilds a job from its row, before its first epoch.
     fn load_job(&self, row: &crate::store::JobRow) -> Result<Job, LoadError> {
-        let wire_spec = v1::JobSpec::decode(row.spec.as_slice()).map_err(LoadError::SpecBytes)?;
-        let (spec, initial) = run_and_initial_from_job_spec(&wire_spec).map_err(LoadError::Spec)?;
+        let JobSpec { run: spec, initial } = wire::spec_from_bytes(&row.spec).map_err(LoadError::Spec)?;
         let points = self.store.points(row.id).map_err(LoadError::Store)?;
         let points = PointSet::with_policy(points, DuplicatePolicy::Refuse).map_err(LoadError::Points)?.points;
         let driver = EpochDriver::new(spec.archipelago.clone(), spec.termination.clone(), spec.seed);
@@ -679,19 +597,17 @@ impl Engine {
             id: row.id,
             wire_id: format_job_id(row.id),
             owner: row.owner.clone(),
-            wire_points: points_to_proto(points.points()),
             problem: Arc::new(spec.problem(&delaunay(&points))),
             points,
             spec,
             initial,
-            seeds: Vec::new(),
-            wire_spec,
+            seeds: Arc::from([]),
             driver,
             islands: (0..k).map(|_| Slot::default()).collect(),
             inputs: Vec::new(),
             bests: (0..k).map(|_| None).collect(),
             run_before: Duration::from_millis(row.run_ms),
-            resumed: Instant::now(),
+            resumed: Since::now(&self.cfg),
             next_seq: self.store.last_event(row.id).map_err(LoadError::Store)? + 1,
         })
     }
@@ -706,8 +622,7 @@ impl Engine {
                         tracing::info!(job = %job.wire_id, epoch = job.epoch(), "job resumed");
                         let resumed_epoch = job.epoch();
                         self.jobs.insert(row.id, job);
-                        let event = job_event::Event::CoordinatorRestarted(v1::CoordinatorRestarted { resumed_epoch });
-                        self.record_cluster_event(row.id, event)?;
+                        self.record_cluster_event(row.id, EventKind::CoordinatorRestarted { resumed_epoch })?;
                     }
                     Err(reason) => {
                         let seq = self.store.last_event(row.id)? + 1;
@@ -731,20 +646,19 @@ impl Engine {
             Err(e) => return Err(e),
         }
         let e = job.epoch();
+        let mut seeds = Vec::new();
         for (k, (kind, bytes)) in self.store.seeds(row.id)?.into_iter().enumerate() {
             // Checked as when they were built: a damaged row fails the job, not a worker.
-            let member = v1::Mesh::decode(bytes.as_slice())
-                .map_err(StoredMeshError::Decode)
-                .and_then(|m| mesh_from_proto(&job.points, &m).map(|_| m).map_err(StoredMeshError::Invalid));
-            match member {
-                Ok(m) => job.seeds.push(m),
+            match wire::mesh_from_bytes(&job.points, &bytes) {
+                Ok(m) => seeds.push(m),
                 Err(source) => return Ok(Err(LoadError::Seed { index: k, kind, source })),
             }
         }
+        job.seeds = seeds.into();
         for (island, epoch) in self.store.checkpoint_epochs(row.id)? {
             let Some((_, bytes)) = self.store.checkpoint(row.id, island)? else { continue };
             let Some(slot) = job.islands.get_mut(island as usize) else { continue };
-            match v1::IslandCheckpoint::decode(bytes.as_slice()) {
+            match wire::checkpoint_from_bytes(&bytes) {
                 Ok(cp) => {
                     slot.checkpoint_epoch = epoch;
                     slot.checkpoint = Some(Arc::new(cp));
@@ -754,7 +668,7 @@ impl Engine {
         }
         for b in self.store.bests(row.id)? {
             let Some(slot) = job.bests.get_mut(b.island as usize) else { continue };
-            match decode_best(&job.points, &b.member) {
+            match wire::member_from_bytes(&job.points, &b.member) {
                 Ok(best) => *slot = Some(best),
                 Err(source) => return Ok(Err(LoadError::Best { island: b.island, source })),
             }
@@ -765,7 +679,7 @@ impl Engine {
                 Ok(mut v) => v.pop().unwrap_or_default(),
                 Err(err) => return Ok(Err(LoadError::Store(err))),
             };
-            match v1::EpochInput::decode(bytes.as_slice()) {
+            match wire::input_from_bytes(&bytes) {
                 Ok(inp) => inputs.push(inp),
                 Err(source) => return Ok(Err(LoadError::Input { island: i, source })),
             }
@@ -774,7 +688,7 @@ impl Engine {
         Ok(Ok(job))
     }
 
-    fn cancel(&mut self, id: JobId) -> Result<Result<(), CancelError>, StoreError> {
+    fn cancel(&mut self, id: JobId) -> Result<Result<(), lifecycle::NotFound>, StoreError> {
         let phase = if self.building.remove(&id).is_some() {
             // Its members' thread finishes alone; what it sends is ignored.
             Phase::Building
@@ -791,7 +705,7 @@ impl Engine {
         match lifecycle::on_cancel(phase) {
             Ok(Some(end)) => self.apply_end(id, end)?,
             Ok(None) => {}
-            Err(lifecycle::NotFound) => return Ok(Err(CancelError::NotFound)),
+            Err(not_found) => return Ok(Err(not_found)),
         }
         Ok(Ok(()))
     }
@@ -835,22 +749,22 @@ impl Engine {
         }
         let result = match self.jobs.get(&id).and_then(Job::best) {
             Some((island, best)) if end.with_result => {
-                Some(StoredBest { island, cost: best.individual.cost, member: best.member.encode_to_vec() })
+                Some(StoredBest { island, cost: best.cost, member: wire::member_bytes(best) })
             }
             _ => None,
         };
-        let stop_reason = crate::wire::stop_to_wire(end.stop);
-        let ev = state_event(id, seq, end.state, stop_reason, &end.error);
+        let stop_reason = wire::stop_to_wire(end.stop);
+        let ev = state_event(id, seq, end.state, end.stop, &end.error);
         let f = Finish { state: end.state, stop_reason, error: end.error, result };
-        self.store.finish_job(id, &f, now_ms(), (seq, ev.encode_to_vec()))?;
+        self.store.finish_job(id, &f, now_ms(), (seq, wire::event_bytes(&ev)))?;
         self.publish(id, seq, ev, true);
         if let Some(why) = end.drop {
             self.forget(
                 id,
                 match why {
-                    DropWhy::Cancelled => drop_job::Reason::Cancelled,
-                    DropWhy::Failed => drop_job::Reason::Failed,
-                    DropWhy::TimeLimit => drop_job::Reason::TimeLimit,
+                    DropWhy::Cancelled => DropReason::Cancelled,
+                    DropWhy::Failed => DropReason::Failed,
+                    DropWhy::TimeLimit => DropReason::TimeLimit,
                 },
             );
         }
@@ -862,10 +776,10 @@ impl Engine {
 
     /// Removes a finished job from memory and from every worker (which stops
     /// the job's epochs still running there).
-    fn forget(&mut self, id: JobId, why: drop_job::Reason) {
+    fn forget(&mut self, id: JobId, why: DropReason) {
         if let Some(job) = self.jobs.remove(&id) {
-            for task in job.islands.iter().filter_map(|s| s.task) {
-                self.placement.dropped(task.id);
+            for task in job.in_flight() {
+                self.placement.dropped(task);
             }
         }
         self.shared.live.lock().map(|mut l| l.remove(&id)).ok();
@@ -876,8 +790,8 @@ impl Engine {
             if let Some(worker) = self.workers.get_mut(&w) {
                 worker.loaded.remove(&id);
             }
-            let drop = v1::DropJob { job_id: wire.clone(), islands: vec![], reason: why as i32 };
-            self.send(w, coordinator_message::Msg::DropJob(drop));
+            let drop = DropJob { job_id: wire.clone(), islands: vec![], reason: why };
+            self.send(w, &ToWorker::Drop(drop));
         }
     }
 
@@ -894,14 +808,11 @@ impl Engine {
         loads
     }
 
-    /// Places the job's islands that have no worker ([`schedule::place`]).
+    /// Places the job's islands that have no worker ([`Job::place`]).
     fn assign(&mut self, id: JobId) {
         let mut loads = self.loads();
-        let Some(job) = self.jobs.get_mut(&id) else { return };
-        let islands: Vec<Option<WorkerId>> = job.islands.iter().map(|s| s.worker).collect();
-        for (i, w) in schedule::place(&mut loads, &islands) {
-            job.islands[i].worker = Some(w);
-            job.islands[i].held = None;
+        if let Some(job) = self.jobs.get_mut(&id) {
+            job.place(&mut loads);
         }
     }
 
@@ -920,17 +831,11 @@ impl Engine {
         Ok(())
     }
 
-    /// Sends the current epoch to every island of the job that needs it.
+    /// Sends the current epoch to every island of the job that needs it ([`Job::ready`]).
     fn dispatch(&mut self, id: JobId) -> Result<(), StoreError> {
-        let k = self.jobs.get(&id).map_or(0, |j| j.islands.len());
-        for i in 0..k {
-            let ready = self.jobs.get(&id).is_some_and(|j| {
-                let s = &j.islands[i];
-                s.worker.is_some() && s.task.is_none() && s.done.is_none()
-            });
-            if ready {
-                self.send_task(id, i)?;
-            }
+        let ready = self.jobs.get(&id).map(Job::ready).unwrap_or_default();
+        for i in ready {
+            self.send_task(id, i)?;
         }
         Ok(())
     }
@@ -945,15 +850,15 @@ impl Engine {
         } else {
             let c = slot.checkpoint_epoch;
             let start = match (&slot.checkpoint, c) {
-                (Some(cp), c) if c > 0 => run_epoch::Start::Checkpoint(cp.as_ref().clone()),
-                (None, 0) => run_epoch::Start::Fresh(true),
+                (Some(cp), c) if c > 0 => Start::Checkpoint(cp.clone()),
+                (None, 0) => Start::Fresh,
                 _ => return Err(StoreError::Corrupt(format!("{} island {i}: checkpoint missing", job.wire_id))),
             };
             let replay = if c < e {
                 self.store
                     .inputs(id, i as u32, c, e - 1)?
                     .iter()
-                    .map(|b| v1::EpochInput::decode(b.as_slice()))
+                    .map(|b| wire::input_from_bytes(b))
                     .collect::<Result<Vec<_>, _>>()
                     .map_err(|err| StoreError::Corrupt(format!("{} island {i}: input: {err}", job.wire_id)))?
             } else {
@@ -964,56 +869,54 @@ impl Engine {
         let interval = self.cfg.checkpoint_interval.max(1);
         let task = self.next_task;
         self.next_task += 1;
-        let msg = v1::RunEpoch {
+        let run = RunEpoch {
             job_id: job.wire_id.clone(),
             island: i as u32,
             task,
             start,
             replay,
-            current: Some(job.inputs[i].clone()),
+            current: job.inputs[i].clone(),
             emigrants: job.spec.archipelago.migrants as u32,
             checkpoint_after: (e + 1) % interval == 0 || slot.want_checkpoint,
             want_best: job.bests[i].is_none(),
         };
         // Work in generations x population x points, about proportional to its cost.
-        let generations: u64 =
-            msg.current.as_ref().map_or(0, |c| c.generations) + msg.replay.iter().map(|r| r.generations).sum::<u64>();
+        let generations: u64 = run.current.generations + run.replay.iter().map(|r| r.generations).sum::<u64>();
         let work = generations as f64 * job.spec.evolve.population as f64 * job.points.len() as f64;
+        let epochs = 1 + run.replay.len() as u32;
         let needs_load = self.workers.get(&w).is_some_and(|wk| !wk.loaded.contains(&id));
         if needs_load {
-            let load = v1::LoadJob {
+            let load = LoadJob {
                 job_id: job.wire_id.clone(),
-                points: Some(job.wire_points.clone()),
-                spec: Some(job.wire_spec.clone()),
+                points: job.points.clone(),
+                spec: JobSpec { run: job.spec.clone(), initial: job.initial.clone() },
                 initial: job.seeds.clone(),
             };
             if let Some(wk) = self.workers.get_mut(&w) {
                 wk.loaded.insert(id);
             }
-            self.send(w, coordinator_message::Msg::LoadJob(load));
+            self.send(w, &ToWorker::Load(load));
         }
         let at = self.clock();
         self.placement.sent(w, task, at, work);
+        let sent = Instant::now();
+        let bytes = self.send(w, &ToWorker::Run(run)) as u64;
         if let Some(job) = self.jobs.get_mut(&id) {
             tracing::debug!(job = %job.wire_id, island = i, epoch = e, task, worker = w, "epoch sent");
-            job.islands[i].task = Some(Task {
-                id: task,
-                sent: Instant::now(),
-                bytes: msg.encoded_len() as u64,
-                epochs: 1 + msg.replay.len() as u32,
-            });
+            job.islands[i].task = Some(Task { id: task, sent, bytes, epochs });
         }
-        self.send(w, coordinator_message::Msg::RunEpoch(msg));
         Ok(())
     }
 
-    fn send(&mut self, w: WorkerId, msg: coordinator_message::Msg) {
-        let msg = v1::CoordinatorMessage { msg: Some(msg) };
-        self.shared.metrics.sent(msg.encoded_len());
+    /// Sends `msg` down the worker's stream; returns its encoded size.
+    fn send(&mut self, w: WorkerId, msg: &ToWorker) -> usize {
+        let (msg, len) = wire::to_worker_wire(msg);
+        self.shared.metrics.sent(len);
         let ok = self.workers.get(&w).is_some_and(|wk| wk.tx.send(Ok(msg)).is_ok());
         if !ok && !self.dead.contains(&w) {
             self.dead.push(w);
         }
+        len
     }
 
     fn reap(&mut self) -> Result<(), StoreError> {
@@ -1033,40 +936,17 @@ impl Engine {
         self.shared.metrics.worker_lost();
         let name = worker.name.clone();
         drop(worker); // closes the stream
-        let mut failed = Vec::new();
-        let mut lost: Vec<(JobId, Vec<u32>)> = Vec::new();
-        for job in self.jobs.values_mut() {
-            for (i, s) in job.islands.iter_mut().enumerate() {
-                if s.worker == Some(w) {
-                    match lost.last_mut() {
-                        Some((id, islands)) if *id == job.id => islands.push(i as u32),
-                        _ => lost.push((job.id, vec![i as u32])),
-                    }
-                    s.worker = None;
-                    s.held = None;
-                    if s.task.take().is_some() {
-                        s.attempts += 1;
-                        if s.attempts > self.cfg.max_attempts {
-                            failed.push((
-                                job.id,
-                                format!(
-                                    "island {i} lost its worker {} times in epoch {}",
-                                    s.attempts,
-                                    job.driver.epoch()
-                                ),
-                            ));
-                        }
-                    }
-                }
+        let max_attempts = self.cfg.max_attempts;
+        let lost: Vec<(JobId, Lost)> =
+            self.jobs.values_mut().filter_map(|job| Some((job.id, job.lose_worker(w, max_attempts)?))).collect();
+        for (id, l) in &lost {
+            let event = EventKind::WorkerLost { worker: name.clone(), islands: l.islands.clone(), reason: why.into() };
+            self.record_cluster_event(*id, event)?;
+        }
+        for (id, l) in lost {
+            if let Some(reason) = l.failure {
+                self.fail_running(id, &reason)?;
             }
-        }
-        for (id, islands) in lost {
-            let event =
-                job_event::Event::WorkerLost(v1::WorkerLost { worker: name.clone(), islands, reason: why.to_string() });
-            self.record_cluster_event(id, event)?;
-        }
-        for (id, reason) in failed {
-            self.fail_running(id, &reason)?;
         }
         self.assign_all();
         self.dispatch_all()
@@ -1086,15 +966,7 @@ impl Engine {
         for w in lifecycle::silent_workers(quiet, self.cfg.heartbeat_timeout) {
             self.lose_worker(w, "its heartbeats stopped")?;
         }
-        let tasks: Vec<Outstanding<WorkerId>> = self
-            .jobs
-            .values()
-            .flat_map(|job| &job.islands)
-            .filter_map(|s| {
-                let (worker, t) = (s.worker?, s.task?);
-                Some(Outstanding { worker, age: now.duration_since(t.sent), epochs: t.epochs })
-            })
-            .collect();
+        let tasks: Vec<Outstanding<WorkerId>> = self.jobs.values().flat_map(|job| job.outstanding(now)).collect();
         let threads: BTreeMap<WorkerId, u32> = self.workers.iter().map(|(&k, w)| (k, w.threads)).collect();
         let late = lifecycle::late_workers(&tasks, &threads, self.cfg.epoch_deadline);
         let overtime: Vec<(JobId, Overtime)> = self
@@ -1129,28 +1001,34 @@ impl Engine {
         (slot.worker == Some(w) && slot.task.map(|t| t.id) == Some(task)).then_some((id, island as usize))
     }
 
-    fn on_epoch_done(&mut self, w: WorkerId, msg: v1::EpochDone) -> Result<(), StoreError> {
-        let Some((id, i)) = self.current_task(w, &msg.job_id, msg.island, msg.task) else {
-            tracing::debug!(job = %msg.job_id, island = msg.island, task = msg.task, "stale epoch result ignored");
-            return Ok(());
-        };
+    fn on_epoch_done(
+        &mut self,
+        w: WorkerId,
+        (id, i): (JobId, usize),
+        task: u64,
+        report: Result<Box<EpochReport>, trivolve_proto::FieldError>,
+        (bytes, checkpoint_bytes): (u64, u64),
+    ) -> Result<(), StoreError> {
         let worker_name = self.workers.get(&w).map(|wk| wk.name.clone()).unwrap_or_default();
         if let Some(Task { sent, bytes: size, .. }) = self.jobs.get(&id).and_then(|j| j.islands[i].task) {
             let rtt = sent.elapsed();
-            let compute = Duration::from_micros(msg.elapsed_us);
-            tracing::debug!(job = %msg.job_id, island = msg.island, epoch = msg.epoch, compute_us = msg.elapsed_us, "epoch received");
+            let elapsed_us = report.as_ref().map_or(0, |r| r.elapsed_us);
+            let compute = Duration::from_micros(elapsed_us);
+            tracing::debug!(job = %format_job_id(id), island = i, compute_us = elapsed_us, "epoch received");
             let t = &mut self.timings;
             t.epochs += 1;
             t.round_trip += rtt;
             t.compute += compute;
             t.max_overhead = t.max_overhead.max(rtt.saturating_sub(compute));
             t.bytes_to_workers += size;
-            t.bytes_from_workers += msg.encoded_len() as u64;
-            t.checkpoint_bytes += msg.checkpoint.as_ref().map_or(0, |c| c.encoded_len() as u64);
-            self.shared.metrics.island_epoch(rtt, msg.encoded_len());
+            t.bytes_from_workers += bytes;
+            t.checkpoint_bytes += checkpoint_bytes;
+            self.shared.metrics.island_epoch(rtt, bytes as usize);
         }
-        let task = msg.task;
-        let checked = self.jobs.get(&id).map(|job| check_epoch(job, i, msg, worker_name));
+        let checked = self.jobs.get(&id).map(|job| match report {
+            Ok(report) => check_epoch(job, i, *report, worker_name),
+            Err(e) => Err(Unsound::from(e)),
+        });
         match checked {
             Some(Ok(done)) => {
                 let at = self.clock();
@@ -1179,11 +1057,17 @@ impl Engine {
         }
     }
 
-    fn on_task_failed(&mut self, w: WorkerId, f: v1::TaskFailed) -> Result<(), StoreError> {
-        let Some((id, i)) = self.current_task(w, &f.job_id, f.island, f.task) else { return Ok(()) };
-        match task_failed::Kind::try_from(f.kind) {
-            Ok(task_failed::Kind::MissingState) => {
-                self.placement.dropped(f.task);
+    fn on_task_failed(
+        &mut self,
+        w: WorkerId,
+        (id, i): (JobId, usize),
+        task: u64,
+        kind: Refusal,
+        reason: &str,
+    ) -> Result<(), StoreError> {
+        self.placement.dropped(task);
+        match kind {
+            Refusal::MissingState => {
                 let too_many = self.jobs.get_mut(&id).is_some_and(|job| {
                     let s = &mut job.islands[i];
                     s.task = None;
@@ -1192,15 +1076,12 @@ impl Engine {
                     s.attempts > self.cfg.max_attempts
                 });
                 if too_many {
-                    let reason = format!("island {i}: worker refused the epoch repeatedly: {}", f.reason);
+                    let reason = format!("island {i}: worker refused the epoch repeatedly: {reason}");
                     return self.fail_running(id, &reason);
                 }
                 self.dispatch(id)
             }
-            _ => {
-                self.placement.dropped(f.task);
-                self.on_job_error(w, id, i, &f.reason)
-            }
+            Refusal::JobError => self.on_job_error(w, id, i, reason),
         }
     }
 
@@ -1249,196 +1130,58 @@ impl Engine {
         }
     }
 
+    /// Applies the effects of the epoch's end ([`Job::finish_epoch`]) in
+    /// their order: send, commit, publish, forget and admit.
     fn finish_epoch(&mut self, id: JobId) -> Result<(), StoreError> {
-        // 1. Decide, in memory, exactly as `Archipelago::run` does.
         let boundary = Instant::now();
+        let loads = self.loads();
+        let names: BTreeMap<WorkerId, String> = self.workers.iter().map(|(&k, w)| (k, w.name.clone())).collect();
         let Some(job) = self.jobs.get_mut(&id) else { return Ok(()) };
-        let e = job.epoch();
-        let mut done: Vec<Done> = job.islands.iter_mut().filter_map(|s| s.done.take()).collect();
-        let stats: Vec<&[GenerationStats]> = done.iter().map(|d| d.stats.as_slice()).collect();
-        let costs: Vec<Vec<f64>> = done.iter().map(|d| d.costs.clone()).collect();
-        let outcome = job.driver.finish_epoch(&stats, &costs, job.elapsed());
-        self.shared.metrics.job_epoch(&outcome);
-        let (mut new_bests, mut new_checkpoints, mut moves) = (Vec::new(), Vec::new(), Vec::new());
-        for (i, d) in done.iter_mut().enumerate() {
-            if let Some(b) = d.best.take() {
-                job.bests[i] = Some(b);
-                new_bests.push(i);
+        let elapsed = job.elapsed();
+        let end = job
+            .finish_epoch(elapsed, loads, &names, now_ms())
+            .map_err(|e| StoreError::Corrupt(format!("{}: {e}", job.wire_id)))?;
+        self.shared.metrics.job_epoch(&end.outcome);
+        let wire_id = format_job_id(id);
+        for (from, drop) in end.drops {
+            tracing::info!(job = %wire_id, islands = ?drop.islands, from, "islands moved");
+            if drop.islands.is_empty() {
+                if let Some(wk) = self.workers.get_mut(&from) {
+                    wk.loaded.remove(&id);
+                }
             }
-            if let Some(cp) = d.checkpoint.take() {
-                let slot = &mut job.islands[i];
-                slot.checkpoint = Some(Arc::new(cp));
-                slot.checkpoint_epoch = e + 1;
-                slot.want_checkpoint = false;
-                new_checkpoints.push(i);
-            }
+            self.send(from, &ToWorker::Drop(drop));
         }
-        if let EpochOutcome::Continue { immigrants } = &outcome {
-            let len = job.driver.next_len();
-            job.inputs = immigrants
-                .iter()
-                .map(|picks| v1::EpochInput {
-                    epoch: e + 1,
-                    generations: len,
-                    immigrants: picks
-                        .iter()
-                        .filter_map(|&(s, r)| done.get(s).and_then(|d| d.elites.get(r)).cloned())
-                        .collect(),
-                })
-                .collect();
-            // The workers start the next epoch while this one is recorded. Safe:
-            // their answers count only for this engine, which holds in memory
-            // what it is about to commit (if the commit fails the coordinator
-            // stops, and its successor replays from the store), and clients
-            // hear of the epoch only after the commit.
-            moves = self.rebalance(id);
+        if end.goes_on {
             self.dispatch(id)?;
             let t = &mut self.timings;
             t.boundaries += 1;
             t.turnaround += boundary.elapsed();
             t.max_turnaround = t.max_turnaround.max(boundary.elapsed());
         }
-
-        // 2. Record: one transaction, then the events.
-        let Some(job) = self.jobs.get_mut(&id) else { return Ok(()) };
-        let best = job
-            .best()
-            .map(|(island, b)| (island, b.individual.cost, b.member.clone(), evaluate_all(&b.individual.tri)));
-        let live = job.live();
-        let first_seq = job.next_seq;
-        // Islands that changed worker at this boundary: an event before the progress.
-        let moved = (!moves.is_empty()).then(|| {
-            let seq = job.next_seq;
-            job.next_seq += 1;
-            let event = job_event::Event::IslandsMoved(v1::IslandsMoved { moves });
-            v1::JobEvent { job_id: job.wire_id.clone(), sequence: seq, unix_ms: now_ms(), event: Some(event) }
-        });
-        let seq = job.next_seq;
-        job.next_seq += 1;
-        let progress = v1::JobEvent {
-            job_id: job.wire_id.clone(),
-            sequence: seq,
-            unix_ms: now_ms(),
-            event: Some(job_event::Event::Progress(v1::Progress {
-                epoch: job.driver.epoch(),
-                generation: job.driver.generation(),
-                total_generations: job.spec.termination.generations,
-                best_cost: job.driver.best_cost(),
-                best_criteria: best
-                    .as_ref()
-                    .map(|b| {
-                        b.3.iter()
-                            .map(|(c, v)| v1::CriterionValue { criterion: c.code().to_string(), value: *v })
-                            .collect()
-                    })
-                    .unwrap_or_default(),
-                islands: done
-                    .iter()
-                    .enumerate()
-                    .map(|(i, d)| {
-                        let last = d.stats.last().cloned().unwrap_or_default();
-                        v1::IslandProgress {
-                            island: i as u32,
-                            generation: last.generation,
-                            best_ever: last.best_ever,
-                            best: last.best,
-                            mean: last.mean,
-                            worst: last.worst,
-                            worker: d.worker.clone(),
-                        }
-                    })
-                    .collect(),
-                islands_running: live.islands_running,
-                workers: live.workers,
-            })),
-        };
-        let mut commit = EpochCommit {
-            job: id,
-            epoch: job.driver.epoch(),
-            generation: job.driver.generation(),
-            best_cost: job.driver.best_cost(),
-            driver: job.driver.clone(),
-            run_ms: job.elapsed().as_millis() as u64,
-            checkpoints: new_checkpoints
-                .iter()
-                .filter_map(|&i| job.islands[i].checkpoint.as_ref().map(|cp| (i as u32, e + 1, cp.encode_to_vec())))
-                .collect(),
-            inputs: Vec::new(),
-            bests: new_bests
-                .iter()
-                .filter_map(|&i| {
-                    job.bests[i].as_ref().map(|b| StoredBest {
-                        island: i as u32,
-                        cost: b.individual.cost,
-                        member: b.member.encode_to_vec(),
-                    })
-                })
-                .collect(),
-            events: moved
-                .iter()
-                .map(|ev| (ev.sequence, ev.encode_to_vec()))
-                .chain([(seq, progress.encode_to_vec())])
-                .collect(),
-            stats: {
-                let keep = crate::store::MAX_STATS_PER_JOB / (done.len().max(1) as u64);
-                done.iter()
-                    .enumerate()
-                    .filter_map(|(i, d)| {
-                        let generations: Vec<v1::GenerationStats> =
-                            d.stats.iter().filter(|s| s.generation <= keep).map(stats_to_proto).collect();
-                        (!generations.is_empty())
-                            .then(|| (i as u32, e, v1::IslandStats { island: i as u32, generations }.encode_to_vec()))
-                    })
-                    .collect()
-            },
-            finish: None,
-        };
         let t = Instant::now();
-        match outcome {
-            EpochOutcome::Continue { .. } => {
-                commit.inputs =
-                    job.inputs.iter().enumerate().map(|(i, inp)| (i as u32, e + 1, inp.encode_to_vec())).collect();
-                tracing::debug!(job = %job.wire_id, epoch = e + 1, best = job.driver.best_cost(), "epoch finished");
-                if let Err(err) = self.store.commit_epoch(&commit, now_ms()) {
-                    return self.input_failure(id, first_seq, err);
-                }
-                self.timings.commits += 1;
-                self.timings.commit_time += t.elapsed();
-                if let Some(ev) = moved {
-                    self.publish(id, ev.sequence, ev, false);
-                }
-                self.publish(id, seq, progress, false);
-                Ok(())
+        if let Err(err) = self.store.commit_epoch(&end.commit, now_ms()) {
+            return self.input_failure(id, end.first_seq, err);
+        }
+        self.timings.commits += 1;
+        self.timings.commit_time += t.elapsed();
+        match &end.commit.finish {
+            Some(f) => {
+                tracing::info!(job = %wire_id, generations = end.commit.generation, cost = ?f.result.as_ref().map(|r| r.cost), stop = ?end.outcome, "job succeeded")
             }
-            EpochOutcome::Stop(reason) => {
-                let Some((island, cost, member, _)) = best else {
-                    return Err(StoreError::Corrupt(format!("{}: finished without a best member", job.wire_id)));
-                };
-                let fseq = job.next_seq;
-                job.next_seq += 1;
-                let fin = state_event(id, fseq, JobState::Succeeded, stop_reason_to_proto(reason) as i32, "");
-                commit.events.push((fseq, fin.encode_to_vec()));
-                commit.finish = Some(Finish {
-                    state: JobState::Succeeded,
-                    stop_reason: stop_reason_to_proto(reason) as i32,
-                    error: String::new(),
-                    result: Some(StoredBest { island, cost, member: member.encode_to_vec() }),
-                });
-                tracing::info!(job = %job.wire_id, generations = job.driver.generation(), cost, ?reason, "job succeeded");
-                if let Err(err) = self.store.commit_epoch(&commit, now_ms()) {
-                    return self.input_failure(id, first_seq, err);
-                }
-                self.timings.commits += 1;
-                self.timings.commit_time += t.elapsed();
-                if let Some(ev) = moved {
-                    self.publish(id, ev.sequence, ev, false);
-                }
-                self.publish(id, seq, progress, false);
-                self.publish(id, fseq, fin, true);
-                self.forget(id, drop_job::Reason::Finished);
-                self.admit()
+            None => {
+                tracing::debug!(job = %wire_id, epoch = end.commit.epoch, best = end.commit.best_cost, "epoch finished")
             }
         }
+        for ev in end.events {
+            let terminal = ev.is_terminal();
+            self.publish(id, ev.sequence, ev, terminal);
+        }
+        if end.done {
+            self.forget(id, DropReason::Finished);
+            self.admit()?;
+        }
+        Ok(())
     }
 
     /// A failed epoch commit: the job fails when what it tried to store was
@@ -1454,64 +1197,18 @@ impl Engine {
         self.fail_running(id, &format!("cannot store the epoch: {err}"))
     }
 
-    /// At an epoch boundary: moves islands of `id` from crowded workers to
-    /// roomier ones (a worker that joined mid-run gets its share here), as
-    /// [`schedule::rebalance`] decides. An island moves only right after a
-    /// checkpoint, so nothing is replayed; one that should move asks for a
-    /// checkpoint after its next epoch instead. Returns the moves made (for
-    /// the job's `IslandsMoved` event).
-    fn rebalance(&mut self, id: JobId) -> Vec<v1::IslandMove> {
-        let mut loads = self.loads();
-        let Some(job) = self.jobs.get(&id) else { return Vec::new() };
-        let e = job.epoch();
-        let islands: Vec<Placed> = job
-            .islands
-            .iter()
-            .map(|s| Placed { worker: s.worker, fresh_checkpoint: s.checkpoint_epoch == e })
-            .collect();
-        let mut moves = Vec::new();
-        for decision in schedule::rebalance(&mut loads, &islands) {
-            let Some(job) = self.jobs.get_mut(&id) else { break };
-            let (i, from, to) = match decision {
-                Rebalance::WantCheckpoint { island } => {
-                    job.islands[island].want_checkpoint = true;
-                    continue;
-                }
-                Rebalance::Move { island, from, to } => (island, from, to),
-            };
-            let slot = &mut job.islands[i];
-            slot.worker = Some(to);
-            slot.held = None;
-            let wire = job.wire_id.clone();
-            let still_there = job.islands.iter().any(|s| s.worker == Some(from));
-            tracing::info!(job = %wire, island = i, from, to, "island moved");
-            let name = |w: WorkerId| self.workers.get(&w).map(|wk| wk.name.clone()).unwrap_or_default();
-            moves.push(v1::IslandMove { island: i as u32, from_worker: name(from), to_worker: name(to) });
-            let islands = if still_there { vec![i as u32] } else { vec![] };
-            if !still_there {
-                if let Some(wk) = self.workers.get_mut(&from) {
-                    wk.loaded.remove(&id);
-                }
-            }
-            let drop = v1::DropJob { job_id: wire, islands, reason: drop_job::Reason::Moved as i32 };
-            self.send(from, coordinator_message::Msg::DropJob(drop));
-        }
-        moves
-    }
-
     /// Stores and publishes a cluster event of a running job (see
-    /// [`is_cluster_event`]) under the job's next sequence number.
-    fn record_cluster_event(&mut self, id: JobId, event: job_event::Event) -> Result<(), StoreError> {
+    /// [`JobEvent::is_cluster_event`]) under the job's next sequence number.
+    fn record_cluster_event(&mut self, id: JobId, event: EventKind) -> Result<(), StoreError> {
         let Some(job) = self.jobs.get_mut(&id) else { return Ok(()) };
-        let seq = job.next_seq;
-        job.next_seq += 1;
-        let ev = v1::JobEvent { job_id: job.wire_id.clone(), sequence: seq, unix_ms: now_ms(), event: Some(event) };
-        self.store.append_event(id, (seq, ev.encode_to_vec()))?;
+        let ev = job.next_event(now_ms(), event);
+        let seq = ev.sequence;
+        self.store.append_event(id, (seq, wire::event_bytes(&ev)))?;
         self.publish(id, seq, ev, false);
         Ok(())
     }
 
-    fn publish(&self, job: JobId, seq: u64, event: v1::JobEvent, terminal: bool) {
+    fn publish(&self, job: JobId, seq: u64, event: JobEvent, terminal: bool) {
         let _ = self.shared.events.send(Arc::new(Published { job, seq, event, terminal }));
     }
 
@@ -1525,56 +1222,30 @@ impl Engine {
     }
 }
 
-fn state_event(id: JobId, seq: u64, state: JobState, stop_reason: i32, error: &str) -> v1::JobEvent {
-    v1::JobEvent {
+fn state_event(id: JobId, seq: u64, state: JobState, stop: Option<Stop>, error: &str) -> JobEvent {
+    JobEvent {
         job_id: format_job_id(id),
         sequence: seq,
         unix_ms: now_ms(),
-        event: Some(job_event::Event::State(v1::StateChange {
-            state: v1::JobState::from(state) as i32,
-            stop_reason,
-            error: error.to_string(),
-        })),
-    }
-}
-
-/// Whether `ev` is one of the cluster's events (a worker lost, islands
-/// moved, a coordinator restarted), which `WatchJob` sends only when asked
-/// (`include_cluster_events`): a client built before they existed never
-/// receives an event it cannot decode.
-pub(crate) fn is_cluster_event(ev: &v1::JobEvent) -> bool {
-    matches!(
-        ev.event,
-        Some(
-            job_event::Event::WorkerLost(_)
-                | job_event::Event::IslandsMoved(_)
-                | job_event::Event::CoordinatorRestarted(_)
-        )
-    )
-}
-
-pub(crate) fn event_is_terminal(ev: &v1::JobEvent) -> bool {
-    match &ev.event {
-        Some(job_event::Event::State(s)) => crate::wire::state_from_wire(s.state).is_some_and(JobState::is_terminal),
-        _ => false,
+        kind: Some(EventKind::State { state, stop, error: error.to_string() }),
     }
 }
 
 /// Builds a job's seeded members off the engine thread (see the module
-/// docs): `(kind, Mesh)` in list order, or why not, a panic included.
+/// docs): `(kind, mesh)` in list order, or why not, a panic included.
 /// `before` runs first, inside the panic guard (the test hook of
 /// [`CoordinatorConfig::seeds_hook`]).
 fn build_seeds(
     points: &PointSet,
     list: &SeedList,
     before: impl FnOnce(),
-) -> Result<Vec<(String, v1::Mesh)>, SeedsError> {
+) -> Result<Vec<(String, Triangulation)>, SeedsError> {
     let built = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
         before();
         island_members(points, list)
     }));
     match built {
-        Ok(Ok(members)) => Ok(members.iter().map(|(kind, t)| (kind.to_string(), mesh_to_proto(t))).collect()),
+        Ok(Ok(members)) => Ok(members.into_iter().map(|(kind, t)| (kind.to_string(), t)).collect()),
         Ok(Err(e)) => Err(SeedsError::Build(e)),
         Err(panic) => Err(SeedsError::Panicked(crate::worker::panic_message(panic.as_ref()))),
     }
@@ -1596,9 +1267,7 @@ pub(crate) enum SeedsError {
 #[derive(Debug, thiserror::Error)]
 pub(crate) enum LoadError {
     #[error("stored spec")]
-    SpecBytes(#[source] prost::DecodeError),
-    #[error("stored spec")]
-    Spec(#[source] trivolve_proto::FieldError),
+    Spec(#[source] BlobError),
     #[error("stored points")]
     Points(#[source] trivolve_geom::PointSetError),
     #[error("stored initial member {index} ({kind})")]
@@ -1606,38 +1275,29 @@ pub(crate) enum LoadError {
         index: usize,
         kind: String,
         #[source]
-        source: StoredMeshError,
+        source: BlobError,
     },
     #[error("stored checkpoint of island {island}")]
     Checkpoint {
         island: u32,
         #[source]
-        source: prost::DecodeError,
+        source: BlobError,
     },
     #[error("stored best of island {island}")]
     Best {
         island: u32,
         #[source]
-        source: Unsound,
+        source: BlobError,
     },
     #[error("stored input of island {island}")]
     Input {
         island: u32,
         #[source]
-        source: prost::DecodeError,
+        source: BlobError,
     },
     /// Reading the job's rows failed, or its stored driver is unusable.
     #[error(transparent)]
     Store(StoreError),
-}
-
-/// Why a stored mesh is unusable.
-#[derive(Debug, thiserror::Error)]
-pub(crate) enum StoredMeshError {
-    #[error(transparent)]
-    Decode(prost::DecodeError),
-    #[error(transparent)]
-    Invalid(trivolve_proto::FieldError),
 }
 
 /// What is wrong with a value a worker sent (or the store holds): the path
@@ -1663,8 +1323,6 @@ pub(crate) enum Why {
     Cost { reported: f64, recomputed: f64 },
     #[error("{0}")]
     Restore(#[source] trivolve_evolve::CheckpointError),
-    #[error("{0}")]
-    Decode(#[source] prost::DecodeError),
     #[error("epoch {reported} reported, {asked} was asked")]
     Epoch { reported: u64, asked: u64 },
     #[error("{reported} statistics for {asked} generations")]
@@ -1708,19 +1366,21 @@ pub(crate) enum JobFault {
     Immigrant(usize, #[source] Unsound),
 }
 
-fn decode_best(points: &PointSet, bytes: &[u8]) -> Result<Best, Unsound> {
-    let member = v1::Member::decode(bytes).map_err(|e| Unsound::new("", Why::Decode(e)))?;
-    let individual = member_from_proto(points, &member)?;
-    Ok(Best { member, individual })
-}
-
 /// A member from a worker: a valid mesh of the job's points whose cost is
 /// finite and is, bit for bit, the cost the coordinator computes for it (a
 /// full evaluation with the job's objective, as the worker's island prices it).
-fn checked_member(job: &Job, m: &v1::Member) -> Result<Individual, Unsound> {
-    let individual = member_from_proto(&job.points, m)?;
-    check_cost(job, &individual.tri, m.cost)?;
-    Ok(individual)
+fn checked_member(job: &Job, (triangles, cost): &RawMember) -> Result<Individual, Unsound> {
+    let tri = mesh_of(&job.points, triangles).map_err(|e| e.under("mesh"))?;
+    check_cost(job, &tri, *cost)?;
+    Ok(Individual { tri, cost: *cost })
+}
+
+/// The triangulation of `points` a worker's triangles describe, validated
+/// (the error as `trivolve_proto::mesh_from_proto` words it).
+fn mesh_of(points: &PointSet, triangles: &[[u32; 3]]) -> Result<Triangulation, Unsound> {
+    Triangulation::from_triangles_trusted(points.clone(), triangles.to_vec())
+        .and_then(|t| t.validate().map(|()| t))
+        .map_err(|e| Unsound::new("triangles", Why::Field(format!("not a triangulation of the job's points: {e}"))))
 }
 
 fn check_cost(job: &Job, tri: &trivolve_geom::Triangulation, reported: f64) -> Result<(), Unsound> {
@@ -1757,10 +1417,9 @@ fn check_cost_close(job: &Job, tri: &trivolve_geom::Triangulation, reported: f64
 /// meshes, the population size), every member's cost recomputed (within
 /// [`MEMBER_COST_TOLERANCE`]) and the best's bit for bit: a poisoned checkpoint is the sender's fault, found now rather
 /// than by the worker that restores it later.
-fn check_checkpoint(job: &Job, wire: &v1::IslandCheckpoint) -> Result<(), Unsound> {
+fn check_checkpoint(job: &Job, cp: &Checkpoint) -> Result<(), Unsound> {
     use rayon::prelude::*;
-    let cp = checkpoint_from_proto(wire).map_err(|e| Unsound::from(e).under("checkpoint"))?;
-    let island = trivolve_evolve::Island::restore(&job.points, job.problem.clone(), job.spec.evolve.clone(), &cp)
+    let island = trivolve_evolve::Island::restore(&job.points, job.problem.clone(), job.spec.evolve.clone(), cp)
         .map_err(|e| Unsound::new("checkpoint", Why::Restore(e)))?;
     island.population().par_iter().enumerate().try_for_each(|(k, m)| {
         check_cost_close(job, &m.tri, m.cost).map_err(|e| e.under(&format!("checkpoint.population[{k}]")))
@@ -1784,7 +1443,7 @@ fn own_check(job: &Job, i: usize) -> Result<(), JobFault> {
 /// finite statistic per generation, `migrants` valid elites best first, and
 /// the best and checkpoint when they were requested, every cost recomputed
 /// (see [`checked_member`]). Nothing from the network is used before this.
-fn check_epoch(job: &Job, i: usize, msg: v1::EpochDone, worker: String) -> Result<Done, Unsound> {
+fn check_epoch(job: &Job, i: usize, msg: EpochReport, worker: String) -> Result<Done, Unsound> {
     let whole = |why: Why| Unsound::new("", why);
     let e = job.epoch();
     if msg.epoch != e {
@@ -1806,37 +1465,27 @@ fn check_epoch(job: &Job, i: usize, msg: v1::EpochDone, worker: String) -> Resul
     for (k, m) in msg.elites.iter().enumerate() {
         checked_member(job, m).map_err(|err| err.under(&format!("elites[{k}]")))?;
     }
-    let costs: Vec<f64> = msg.elites.iter().map(|m| m.cost).collect();
+    let costs: Vec<f64> = msg.elites.iter().map(|m| m.1).collect();
     if costs.windows(2).any(|w| w[0].total_cmp(&w[1]).is_gt()) {
         return Err(whole(Why::ElitesOrder));
     }
-    let best = match msg.best {
-        Some(member) => {
-            let individual = checked_member(job, &member).map_err(|err| err.under("best"))?;
-            Some(Best { member, individual })
-        }
+    let best = match &msg.best {
+        Some(member) => Some(checked_member(job, member).map_err(|err| err.under("best"))?),
         None if job.bests[i].is_none() => return Err(whole(Why::BestMissing)),
         None => None,
     };
     if let (Some(b), Some(last)) = (&best, msg.stats.last()) {
-        if b.individual.cost.to_bits() != last.best_ever.to_bits() {
-            return Err(whole(Why::BestDisagrees { best: b.individual.cost, stats: last.best_ever }));
+        if b.cost.to_bits() != last.best_ever.to_bits() {
+            return Err(whole(Why::BestDisagrees { best: b.cost, stats: last.best_ever }));
         }
     }
     if let Some(cp) = &msg.checkpoint {
-        if cp.population.len() != job.spec.evolve.population || cp.island as usize != i || cp.rng_seed.len() != 32 {
+        if cp.population.len() != job.spec.evolve.population || cp.index as usize != i {
             return Err(whole(Why::NotThisIsland));
         }
         check_checkpoint(job, cp)?;
     }
-    Ok(Done {
-        elites: msg.elites,
-        costs,
-        stats: msg.stats.iter().map(stats_from_proto).collect(),
-        best,
-        checkpoint: msg.checkpoint,
-        worker,
-    })
+    Ok(Done { elites: msg.elites, costs, stats: msg.stats, best, checkpoint: msg.checkpoint, worker })
 }
 
 #[cfg(test)]

@@ -2,9 +2,10 @@
 //! (which this crate's own tests turn on through a dev-dependency on
 //! itself): a worker that misbehaves at a chosen epoch ([`Fault`]), the
 //! coordinator's building of seeded members held or failing
-//! ([`SeedsFault`]), and the [`Gate`] a test opens to let a held step go
-//! on. They let recovery be tested without depending on timing; a
-//! production build has none of them.
+//! ([`SeedsFault`]), the [`Gate`] a test opens to let a held step go
+//! on, and the [`JobClock`] that measures jobs' running time as the test
+//! says. They let recovery and time limits be tested without depending on
+//! timing; a production build has none of them.
 
 use std::sync::{Arc, Condvar, Mutex};
 use std::time::Duration;
@@ -88,6 +89,31 @@ impl Gate {
             };
         }
         s.waiting -= 1;
+    }
+}
+
+/// The jobs' running time as the coordinator reads it for their time limits
+/// (`CoordinatorConfig::job_clock`): it stands still until the test
+/// advances it, so a limit is reached when the test says, however long the
+/// epochs before take on a loaded machine.
+#[derive(Clone, Debug, Default)]
+pub struct JobClock(Arc<Mutex<Duration>>);
+
+impl JobClock {
+    pub fn new() -> Self {
+        JobClock::default()
+    }
+
+    /// Moves the clock on by `by`.
+    pub fn advance(&self, by: Duration) {
+        if let Ok(mut now) = self.0.lock() {
+            *now += by;
+        }
+    }
+
+    /// The time advanced so far.
+    pub(crate) fn now(&self) -> Duration {
+        self.0.lock().map_or(Duration::ZERO, |now| *now)
     }
 }
 

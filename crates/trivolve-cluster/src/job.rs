@@ -185,6 +185,24 @@ pub struct JobEvent {
     pub kind: Option<EventKind>,
 }
 
+impl JobEvent {
+    /// Whether it is one of the cluster's events (a worker lost, islands
+    /// moved, a coordinator restarted), which `WatchJob` sends only when
+    /// asked (`include_cluster_events`): a client built before they existed
+    /// never receives an event it cannot decode.
+    pub fn is_cluster_event(&self) -> bool {
+        matches!(
+            self.kind,
+            Some(EventKind::WorkerLost { .. } | EventKind::IslandsMoved(_) | EventKind::CoordinatorRestarted { .. })
+        )
+    }
+
+    /// Whether it is the job's last event: a change into an end state.
+    pub fn is_terminal(&self) -> bool {
+        matches!(&self.kind, Some(EventKind::State { state, .. }) if state.is_terminal())
+    }
+}
+
 /// What a [`JobEvent`] says.
 #[derive(Clone, Debug, PartialEq)]
 pub enum EventKind {

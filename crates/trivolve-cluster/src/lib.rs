@@ -26,10 +26,15 @@
 //! - [`job`]: the cluster's own model of a job (its state, view, events,
 //!   result and spec, as the client returns them); `wire`: its
 //!   conversions to and from protobuf, for the gRPC edge only.
+//! - `task`: what the engine and a worker say to each other (epochs to
+//!   run, their reports), in the cluster's own types; `wire` converts them.
 //! - `engine`: the single thread that owns jobs, islands and workers, and
 //!   runs the epochs (see its docs for the scheduling rules).
 //! - `lifecycle`: how a job ends (cancelled, failed, past a time limit) and
 //!   which workers a tick finds gone, pure functions the engine applies.
+//! - `running`: a running job in memory and the pure decisions on it (an
+//!   epoch's end, a worker lost, islands placed and moved), effects out for
+//!   the engine to apply.
 //! - `schedule`: where islands run (placing, rebalancing at epoch
 //!   boundaries), pure functions of loads and capacities.
 //! - `placement`: how many islands each worker is given, from its claim and
@@ -58,8 +63,10 @@ pub mod job;
 mod lifecycle;
 pub mod metrics;
 mod placement;
+mod running;
 mod schedule;
 pub mod store;
+mod task;
 pub mod text;
 pub mod tls;
 mod wire;
@@ -70,7 +77,7 @@ pub use config::{CoordinatorConfig, Limits, WorkerConfig};
 pub use coordinator::Coordinator;
 pub use engine::{EpochTimings, Snapshot, WorkerId, WorkerInfo};
 #[cfg(feature = "fault-injection")]
-pub use fault::{Fault, Gate, SeedsFault};
+pub use fault::{Fault, Gate, JobClock, SeedsFault};
 pub use job::{JobEvent, JobResult, JobSpec, JobState, JobView, NewJob, Stop};
 pub use tls::{Dial, TlsIdentity};
 /// The gRPC status code of a failed [`Client`] call ([`ClientError::code`]).
@@ -82,10 +89,14 @@ pub use worker::Worker;
 pub enum ClusterError {
     #[error(transparent)]
     Store(#[from] store::StoreError),
-    #[error("cannot listen on {0}: {1}")]
-    Listen(std::net::SocketAddr, std::io::Error),
-    #[error("cannot start the runtime: {0}")]
-    Runtime(std::io::Error),
+    #[error("cannot listen on {addr}")]
+    Listen {
+        addr: std::net::SocketAddr,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("cannot start the runtime")]
+    Runtime(#[source] std::io::Error),
     #[error("cannot start the thread pool: {0}")]
     Pool(#[source] rayon::ThreadPoolBuildError),
     #[error("server reflection: {0}")]
@@ -102,4 +113,29 @@ pub enum ClusterError {
     Tls(#[source] tonic::transport::Error),
     #[error("the coordinator's engine panicked")]
     EnginePanicked,
+}
+
+#[cfg(test)]
+mod tests {
+    /// The modules that decide, and the engine's state, see only the
+    /// cluster's own types: protobuf is converted at the gRPC edge (`wire`,
+    /// the service handlers, the worker, the client) and nowhere else.
+    #[test]
+    fn only_the_grpc_edge_names_protobuf_types() {
+        let deciding = [
+            ("engine.rs", include_str!("engine.rs")),
+            ("running.rs", include_str!("running.rs")),
+            ("task.rs", include_str!("task.rs")),
+            ("lifecycle.rs", include_str!("lifecycle.rs")),
+            ("schedule.rs", include_str!("schedule.rs")),
+            ("placement.rs", include_str!("placement.rs")),
+            ("job.rs", include_str!("job.rs")),
+        ];
+        for (file, text) in deciding {
+            let code = text.split("#[cfg(test)]").next().unwrap_or(text);
+            for needle in ["v1::", "trivolve_proto::v1", "prost::"] {
+                assert!(!code.contains(needle), "{file} names `{needle}`: convert in wire.rs instead");
+            }
+        }
+    }
 }

@@ -7,9 +7,9 @@
 //! them to the store, the workers' streams and the watchers. Nothing here
 //! reads a clock or touches a socket.
 //!
-//! Not yet here (still decided inside `engine.rs`): an epoch's end
-//! (`finish_epoch`), losing a worker's islands and rebalancing onto a
-//! joining worker (those decisions are [`crate::schedule`]'s, applied there).
+//! The rest of the state machine, what happens to a job while it runs (an
+//! epoch's end, a worker lost, islands placed on a joining worker or moved
+//! at a boundary), is [`crate::running`]'s, pure in the same way.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::time::Duration;

@@ -299,9 +299,10 @@ pub(crate) fn serve_worker(
 }
 
 fn serve(runtime: &tokio::runtime::Handle, addr: SocketAddr, e: Exposition) -> Result<SocketAddr, ClusterError> {
-    let listener =
-        runtime.block_on(tokio::net::TcpListener::bind(addr)).map_err(|err| ClusterError::Listen(addr, err))?;
-    let bound = listener.local_addr().map_err(|err| ClusterError::Listen(addr, err))?;
+    let listener = runtime
+        .block_on(tokio::net::TcpListener::bind(addr))
+        .map_err(|source| ClusterError::Listen { addr, source })?;
+    let bound = listener.local_addr().map_err(|source| ClusterError::Listen { addr, source })?;
     let e = Arc::new(e);
     runtime.spawn(async move {
         loop {

@@ -1,17 +1,27 @@
-//! Conversions between the cluster's own types (`crate::job`) and their
-//! protobuf forms: the gRPC edge, used by the service handlers, the worker
-//! session and the client, and by nothing that decides.
+//! Conversions between the cluster's own types (`crate::job`, `crate::task`)
+//! and their protobuf forms: the gRPC edge, used by the service handlers,
+//! the worker session and the client, and by nothing that decides; and the
+//! job store's blobs, which are `trivolve.v1` messages (envelope version 1,
+//! see `crate::store::envelope`): the engine hands the store bytes made
+//! here, so what is written never depends on the engine's own types.
 //!
 //! What a coordinator sends is checked here: a reply the client cannot use
 //! is a [`FieldError`] naming the field (`job.state`, `result.mesh.triangles`).
 
-use trivolve_geom::DuplicatePolicy;
+use prost::Message;
+use trivolve_evolve::{Checkpoint, GenerationStats, Individual};
+use trivolve_geom::{DuplicatePolicy, PointSet, Triangulation};
+use trivolve_proto::v1::{coordinator_message, drop_job, job_event, run_epoch, task_failed, worker_message};
 use trivolve_proto::{v1, FieldError};
 
 use crate::job::{
     CriterionValue, EventKind, IslandMove, IslandProgress, JobEvent, JobPage, JobResult, JobSpec, JobState, JobView,
     NewJob, Progress, Stop, WorkerView,
 };
+use crate::task::{DropReason, EpochInput, EpochReport, FromWorker, RawMember, Refusal, Start, ToWorker};
+
+/// A worker's stream, as the engine writes it (the session sends what arrives).
+pub(crate) type WorkerTx = tokio::sync::mpsc::UnboundedSender<Result<v1::CoordinatorMessage, tonic::Status>>;
 
 impl From<JobState> for v1::JobState {
     fn from(s: JobState) -> v1::JobState {
@@ -195,6 +205,251 @@ pub(crate) fn worker_from_wire(w: v1::WorkerInfo) -> WorkerView {
         last_heartbeat_unix_ms: w.last_heartbeat_unix_ms,
         attached_unix_ms: w.attached_unix_ms,
     }
+}
+
+/// One event as `WatchJob` sends it and the store keeps it.
+pub(crate) fn event_to_wire(e: &JobEvent) -> v1::JobEvent {
+    use job_event::Event;
+    let criteria = |c: &[CriterionValue]| {
+        c.iter().map(|c| v1::CriterionValue { criterion: c.criterion.clone(), value: c.value }).collect()
+    };
+    let event = e.kind.as_ref().map(|k| match k {
+        EventKind::State { state, stop, error } => Event::State(v1::StateChange {
+            state: v1::JobState::from(*state) as i32,
+            stop_reason: stop_to_wire(*stop),
+            error: error.clone(),
+        }),
+        EventKind::Progress(p) => Event::Progress(v1::Progress {
+            epoch: p.epoch,
+            generation: p.generation,
+            total_generations: p.total_generations,
+            best_cost: p.best_cost,
+            best_criteria: criteria(&p.best_criteria),
+            islands: p
+                .islands
+                .iter()
+                .map(|i| v1::IslandProgress {
+                    island: i.island,
+                    generation: i.generation,
+                    best_ever: i.best_ever,
+                    best: i.best,
+                    mean: i.mean,
+                    worst: i.worst,
+                    worker: i.worker.clone(),
+                })
+                .collect(),
+            islands_running: p.islands_running,
+            workers: p.workers,
+        }),
+        EventKind::WorkerLost { worker, islands, reason } => Event::WorkerLost(v1::WorkerLost {
+            worker: worker.clone(),
+            islands: islands.clone(),
+            reason: reason.clone(),
+        }),
+        EventKind::IslandsMoved(moves) => Event::IslandsMoved(v1::IslandsMoved {
+            moves: moves
+                .iter()
+                .map(|m| v1::IslandMove {
+                    island: m.island,
+                    from_worker: m.from_worker.clone(),
+                    to_worker: m.to_worker.clone(),
+                })
+                .collect(),
+        }),
+        EventKind::CoordinatorRestarted { resumed_epoch } => {
+            Event::CoordinatorRestarted(v1::CoordinatorRestarted { resumed_epoch: *resumed_epoch })
+        }
+    });
+    v1::JobEvent { job_id: e.job_id.clone(), sequence: e.sequence, unix_ms: e.unix_ms, event }
+}
+
+// ---- the worker stream ----
+
+fn raw_member_to_wire((triangles, cost): &RawMember) -> v1::Member {
+    v1::Member { mesh: Some(trivolve_proto::triangles_to_proto(triangles)), cost: *cost }
+}
+
+fn raw_member_from_wire(m: &v1::Member) -> Result<RawMember, FieldError> {
+    let mesh = m.mesh.as_ref().ok_or_else(|| FieldError::new("mesh", "required"))?;
+    Ok((trivolve_proto::triangles_from_proto(mesh).map_err(|e| e.under("mesh"))?, m.cost))
+}
+
+fn input_to_wire(i: &EpochInput) -> v1::EpochInput {
+    v1::EpochInput {
+        epoch: i.epoch,
+        generations: i.generations,
+        immigrants: i.immigrants.iter().map(raw_member_to_wire).collect(),
+    }
+}
+
+fn input_from_wire(i: &v1::EpochInput) -> Result<EpochInput, FieldError> {
+    let immigrants = i
+        .immigrants
+        .iter()
+        .enumerate()
+        .map(|(k, m)| raw_member_from_wire(m).map_err(|e| e.under(&format!("immigrants[{k}]"))))
+        .collect::<Result<_, _>>()?;
+    Ok(EpochInput { epoch: i.epoch, generations: i.generations, immigrants })
+}
+
+/// A message for a worker's stream, and its encoded size.
+pub(crate) fn to_worker_wire(msg: &ToWorker) -> (v1::CoordinatorMessage, usize) {
+    use coordinator_message::Msg;
+    let msg = match msg {
+        ToWorker::Load(l) => Msg::LoadJob(v1::LoadJob {
+            job_id: l.job_id.clone(),
+            points: Some(trivolve_proto::points_to_proto(l.points.points())),
+            spec: Some(trivolve_proto::job_spec_from_run_and_initial(&l.spec.run, &l.spec.initial)),
+            initial: l.initial.iter().map(trivolve_proto::mesh_to_proto).collect(),
+        }),
+        ToWorker::Run(r) => Msg::RunEpoch(v1::RunEpoch {
+            job_id: r.job_id.clone(),
+            island: r.island,
+            task: r.task,
+            start: r.start.as_ref().map(|s| match s {
+                Start::Fresh => run_epoch::Start::Fresh(true),
+                Start::Checkpoint(cp) => run_epoch::Start::Checkpoint(trivolve_proto::checkpoint_to_proto(cp)),
+            }),
+            replay: r.replay.iter().map(input_to_wire).collect(),
+            current: Some(input_to_wire(&r.current)),
+            emigrants: r.emigrants,
+            checkpoint_after: r.checkpoint_after,
+            want_best: r.want_best,
+        }),
+        ToWorker::Drop(d) => Msg::DropJob(v1::DropJob {
+            job_id: d.job_id.clone(),
+            islands: d.islands.clone(),
+            reason: match d.reason {
+                DropReason::Finished => drop_job::Reason::Finished,
+                DropReason::Cancelled => drop_job::Reason::Cancelled,
+                DropReason::Failed => drop_job::Reason::Failed,
+                DropReason::TimeLimit => drop_job::Reason::TimeLimit,
+                DropReason::Moved => drop_job::Reason::Moved,
+            } as i32,
+        }),
+    };
+    let msg = v1::CoordinatorMessage { msg: Some(msg) };
+    let len = msg.encoded_len();
+    (msg, len)
+}
+
+/// What a worker's message says, read as far as it can be without the job's
+/// points (the engine checks the meshes, and everything else, itself).
+pub(crate) fn from_worker_wire(msg: worker_message::Msg) -> FromWorker {
+    use worker_message::Msg;
+    match msg {
+        Msg::EpochDone(d) => {
+            let bytes = d.encoded_len() as u64;
+            let checkpoint_bytes = d.checkpoint.as_ref().map_or(0, |c| c.encoded_len() as u64);
+            let report = report_from_wire(&d).map(Box::new);
+            FromWorker::EpochDone { job_id: d.job_id, island: d.island, task: d.task, report, bytes, checkpoint_bytes }
+        }
+        Msg::TaskFailed(f) => FromWorker::TaskFailed {
+            kind: match task_failed::Kind::try_from(f.kind) {
+                Ok(task_failed::Kind::MissingState) => Refusal::MissingState,
+                _ => Refusal::JobError,
+            },
+            job_id: f.job_id,
+            island: f.island,
+            task: f.task,
+            reason: f.reason,
+        },
+        Msg::Heartbeat(_) | Msg::Hello(_) => FromWorker::Alive,
+    }
+}
+
+fn report_from_wire(d: &v1::EpochDone) -> Result<EpochReport, FieldError> {
+    let elites = d
+        .elites
+        .iter()
+        .enumerate()
+        .map(|(k, m)| raw_member_from_wire(m).map_err(|e| e.under(&format!("elites[{k}]"))))
+        .collect::<Result<_, _>>()?;
+    let best = d.best.as_ref().map(|m| raw_member_from_wire(m).map_err(|e| e.under("best"))).transpose()?;
+    let checkpoint = d
+        .checkpoint
+        .as_ref()
+        .map(|c| trivolve_proto::checkpoint_from_proto(c).map_err(|e| e.under("checkpoint")))
+        .transpose()?;
+    Ok(EpochReport {
+        epoch: d.epoch,
+        elites,
+        stats: d.stats.iter().map(trivolve_proto::stats_from_proto).collect(),
+        best,
+        checkpoint,
+        elapsed_us: d.elapsed_us,
+    })
+}
+
+// ---- the job store's blobs ----
+
+/// Why a stored blob is unusable.
+#[derive(Debug, thiserror::Error)]
+pub(crate) enum BlobError {
+    #[error(transparent)]
+    Decode(#[from] prost::DecodeError),
+    #[error(transparent)]
+    Invalid(#[from] FieldError),
+}
+
+/// A job's spec as stored (its canonical wire form).
+pub(crate) fn spec_bytes(spec: &JobSpec) -> Vec<u8> {
+    trivolve_proto::job_spec_from_run_and_initial(&spec.run, &spec.initial).encode_to_vec()
+}
+
+pub(crate) fn spec_from_bytes(bytes: &[u8]) -> Result<JobSpec, BlobError> {
+    let wire = v1::JobSpec::decode(bytes)?;
+    let (run, initial) = trivolve_proto::run_and_initial_from_job_spec(&wire)?;
+    Ok(JobSpec { run, initial })
+}
+
+pub(crate) fn mesh_bytes(t: &Triangulation) -> Vec<u8> {
+    trivolve_proto::mesh_to_proto(t).encode_to_vec()
+}
+
+/// A stored mesh of `points`, rebuilt and validated.
+pub(crate) fn mesh_from_bytes(points: &PointSet, bytes: &[u8]) -> Result<Triangulation, BlobError> {
+    Ok(trivolve_proto::mesh_from_proto(points, &v1::Mesh::decode(bytes)?)?)
+}
+
+pub(crate) fn member_bytes(m: &Individual) -> Vec<u8> {
+    trivolve_proto::member_to_proto(m).encode_to_vec()
+}
+
+/// A stored member of `points`, its mesh rebuilt and validated, its cost as stored.
+pub(crate) fn member_from_bytes(points: &PointSet, bytes: &[u8]) -> Result<Individual, BlobError> {
+    Ok(trivolve_proto::member_from_proto(points, &v1::Member::decode(bytes)?)?)
+}
+
+pub(crate) fn checkpoint_bytes(c: &Checkpoint) -> Vec<u8> {
+    trivolve_proto::checkpoint_to_proto(c).encode_to_vec()
+}
+
+pub(crate) fn checkpoint_from_bytes(bytes: &[u8]) -> Result<Checkpoint, BlobError> {
+    Ok(trivolve_proto::checkpoint_from_proto(&v1::IslandCheckpoint::decode(bytes)?)?)
+}
+
+pub(crate) fn input_bytes(i: &EpochInput) -> Vec<u8> {
+    input_to_wire(i).encode_to_vec()
+}
+
+pub(crate) fn input_from_bytes(bytes: &[u8]) -> Result<EpochInput, BlobError> {
+    Ok(input_from_wire(&v1::EpochInput::decode(bytes)?)?)
+}
+
+pub(crate) fn event_bytes(e: &JobEvent) -> Vec<u8> {
+    event_to_wire(e).encode_to_vec()
+}
+
+/// A stored event; `None` when it does not decode (the watcher skips it).
+pub(crate) fn event_from_bytes(bytes: &[u8]) -> Option<JobEvent> {
+    v1::JobEvent::decode(bytes).ok().and_then(|e| event_from_wire(e).ok())
+}
+
+/// An island's statistics of one epoch, as stored.
+pub(crate) fn stats_bytes(island: u32, stats: &[GenerationStats]) -> Vec<u8> {
+    let generations = stats.iter().map(trivolve_proto::stats_to_proto).collect();
+    v1::IslandStats { island, generations }.encode_to_vec()
 }
 
 #[cfg(test)]

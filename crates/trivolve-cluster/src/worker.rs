@@ -347,8 +347,9 @@ async fn main_loop(shared: Arc<Shared>) {
 enum SessionError {
     #[error("{url}: {source}")]
     Dial { url: String, source: DialError },
-    #[error("cannot connect to {url}: {}", crate::client::error_chain(source))]
-    Connect { url: String, source: tonic::transport::Error },
+    /// The connection failed (`DialError::Transport`, tonic's chain shown once).
+    #[error("cannot connect to {url}: {source}")]
+    Connect { url: String, source: DialError },
     #[error(transparent)]
     Token(#[from] TokenError),
     #[error("attach refused: {}", .0.message())]
@@ -368,7 +369,7 @@ async fn session(shared: Arc<Shared>) -> Result<(), SessionError> {
         .http2_keep_alive_interval(Duration::from_secs(20))
         .connect()
         .await
-        .map_err(|source| SessionError::Connect { url: url(), source })?;
+        .map_err(|e| SessionError::Connect { url: url(), source: DialError::Transport(e) })?;
     let token = AddToken::new(cfg.token.as_deref())?;
     let mut client = ClusterClient::with_interceptor(channel, token)
         .max_decoding_message_size(cfg.max_message_bytes)

@@ -11,7 +11,9 @@ use trivolve_baselines::{island_members, SeedList};
 use trivolve_cluster::auth::{parse_token_file, Token};
 use trivolve_cluster::job::{EventKind, IslandMove, JobPage, Progress};
 use trivolve_cluster::SeedsFault;
-use trivolve_cluster::{Client, ClientError, Coordinator, CoordinatorConfig, Dial, Fault, Gate, Worker, WorkerConfig};
+use trivolve_cluster::{
+    Client, ClientError, Coordinator, CoordinatorConfig, Dial, Fault, Gate, JobClock, Worker, WorkerConfig,
+};
 use trivolve_cluster::{JobEvent, JobResult, JobState, JobView, Stop};
 use trivolve_criteria::Objective;
 use trivolve_evolve::{
@@ -479,7 +481,12 @@ fn cancel_during_a_long_epoch_stops_it_and_frees_the_worker_for_the_next_job() {
 #[test]
 fn a_jobs_time_limit_stops_its_running_epoch_and_keeps_the_best_so_far() {
     let dir = tempfile::tempdir().unwrap();
-    let c = Coordinator::start(config(dir.path())).unwrap();
+    // The job's running time stands still until the test moves it: epoch 0
+    // ends within the limit however slow the machine is.
+    let clock = JobClock::new();
+    let mut cfg = config(dir.path());
+    cfg.job_clock = Some(clock.clone());
+    let c = Coordinator::start(cfg).unwrap();
     let gate = Gate::new();
     let w = worker(&c.url(), "w", Some(Fault::HoldMidEpoch { epoch: 1, gate: gate.clone() }));
     wait_workers(&c, 1);
@@ -489,7 +496,9 @@ fn a_jobs_time_limit_stops_its_running_epoch_and_keeps_the_best_so_far() {
     let pts = points(30, 15);
     let id = submit(&mut client, &pts, &s);
     assert!(gate.wait_held(LIMIT));
+    assert_eq!(client.job(&id).unwrap().state, JobState::Running, "within its time limit");
     // Epoch 1 never ends by itself: only the time limit can end the job.
+    clock.advance(Duration::from_secs(1));
     let job = wait_done(&mut client, &id);
     assert_eq!(job.state, JobState::Succeeded, "{job:?}");
     assert_eq!(job.stop, Some(Stop::Run(StopReason::TimeLimit)));
@@ -832,8 +841,10 @@ fn a_stop_reason_other_than_generations_is_the_local_one() {
 #[test]
 fn a_job_running_past_the_coordinators_wall_time_limit_ends_with_its_best_result() {
     let dir = tempfile::tempdir().unwrap();
+    let clock = JobClock::new();
     let mut cfg = config(dir.path());
     cfg.limits.max_job_time = Some(Duration::from_millis(300));
+    cfg.job_clock = Some(clock.clone());
     let c = Coordinator::start(cfg).unwrap();
     let gate = Gate::new();
     let w = worker(&c.url(), "w", Some(Fault::HoldMidEpoch { epoch: 1, gate: gate.clone() }));
@@ -841,6 +852,8 @@ fn a_job_running_past_the_coordinators_wall_time_limit_ends_with_its_best_result
     let mut client = Client::connect(&c.url(), None).unwrap();
     let id = submit(&mut client, &points(30, 14), &spec(2, 30, 3, 1));
     assert!(gate.wait_held(LIMIT));
+    assert_eq!(client.job(&id).unwrap().state, JobState::Running, "within the coordinator's limit");
+    clock.advance(Duration::from_secs(1));
     let job = wait_done(&mut client, &id);
     eventually("the worker to stop the held epoch", || w.busy() == 0 && w.jobs_held() == 0);
     assert!(!gate.is_open());
@@ -871,8 +884,10 @@ fn a_job_running_past_the_coordinators_wall_time_limit_ends_with_its_best_result
 #[test]
 fn a_job_with_no_finished_epoch_at_the_wall_time_limit_fails() {
     let dir = tempfile::tempdir().unwrap();
+    let clock = JobClock::new();
     let mut cfg = config(dir.path());
     cfg.limits.max_job_time = Some(Duration::from_millis(300));
+    cfg.job_clock = Some(clock.clone());
     let c = Coordinator::start(cfg).unwrap();
     let gate = Gate::new();
     let _w = worker(&c.url(), "w", Some(Fault::Hold { epoch: 0, gate: gate.clone() }));
@@ -880,6 +895,7 @@ fn a_job_with_no_finished_epoch_at_the_wall_time_limit_fails() {
     let mut client = Client::connect(&c.url(), None).unwrap();
     let id = submit(&mut client, &points(30, 14), &spec(1, 30, 3, 1));
     assert!(gate.wait_held(LIMIT));
+    clock.advance(Duration::from_secs(1));
     let job = wait_done(&mut client, &id);
     gate.open();
     assert_eq!(job.state, JobState::Failed, "{job:?}");
