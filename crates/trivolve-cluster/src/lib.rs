@@ -132,9 +132,14 @@ mod tests {
             ("job.rs", include_str!("job.rs")),
         ];
         for (file, text) in deciding {
-            let code = text.split("#[cfg(test)]").next().unwrap_or(text);
+            let before_tests = text.split("#[cfg(test)]").next().unwrap_or(text);
+            // Code only: docs may say where protobuf is converted.
+            let code: Vec<&str> = before_tests.lines().filter(|l| !l.trim_start().starts_with("//")).collect();
             for needle in ["v1::", "trivolve_proto::v1", "prost::"] {
-                assert!(!code.contains(needle), "{file} names `{needle}`: convert in wire.rs instead");
+                assert!(
+                    !code.iter().any(|l| l.contains(needle)),
+                    "{file} names `{needle}`: convert in wire.rs instead"
+                );
             }
         }
     }
