@@ -895,7 +895,7 @@ impl Engine {
             if let Some(wk) = self.workers.get_mut(&w) {
                 wk.loaded.insert(id);
             }
-            self.send(w, &ToWorker::Load(load));
+            self.send(w, &ToWorker::Load(Box::new(load)));
         }
         let at = self.clock();
         self.placement.sent(w, task, at, work);

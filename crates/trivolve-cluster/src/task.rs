@@ -89,7 +89,7 @@ pub(crate) struct DropJob {
 /// A message from the engine to a worker.
 #[derive(Clone, Debug)]
 pub(crate) enum ToWorker {
-    Load(LoadJob),
+    Load(Box<LoadJob>),
     Run(RunEpoch),
     Drop(DropJob),
 }
