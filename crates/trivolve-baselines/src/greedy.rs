@@ -230,7 +230,7 @@ impl<'a> Greedy<'a> {
         let mut events = 0u32;
         while self.edges.len() < self.target {
             events = events.wrapping_add(1);
-            if events % CANCEL_POLL == 0 && cancelled() {
+            if events.is_multiple_of(CANCEL_POLL) && cancelled() {
                 return Err(BaselineError::Cancelled);
             }
             let Some(Reverse(e)) = self.heap.pop() else {

@@ -91,7 +91,9 @@ pub use maxmin_height::max_min_height;
 pub use minmax_angle::min_max_angle;
 pub use minmax_length::{min_max_length, MinMaxLengthResult};
 pub use mwt::{mwt, mwt_until, mwt_with, MwtOptions, MwtResult, MwtStats};
-pub use seeds::{island_members, island_members_until, seed_members, seed_members_until, Seed, SeedList, SeedListError};
+pub use seeds::{
+    island_members, island_members_until, seed_members, seed_members_until, Seed, SeedList, SeedListError,
+};
 
 /// A reference method, as `trivolve baseline --method` names it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

@@ -207,7 +207,9 @@ pub fn seed_members_until(
         let built = match seed {
             Seed::Delaunay => Ok(Some(delaunay(points))),
             Seed::Greedy => greedy_until(points, cancelled).map(Some),
-            Seed::Mwt => mwt_until(points, &MwtOptions::default(), cancelled).map(|r| r.certified.then_some(r.triangulation)),
+            Seed::Mwt => {
+                mwt_until(points, &MwtOptions::default(), cancelled).map(|r| r.certified.then_some(r.triangulation))
+            }
         };
         match built {
             Ok(Some(t)) => members.push((seed, t)),

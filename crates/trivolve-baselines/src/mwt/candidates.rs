@@ -62,11 +62,7 @@ struct Found {
 
 /// All candidate pairs `(p, q)`, `p < q`, sorted; once `cancelled` says
 /// stop, the points not searched yet add none (the caller checks it again).
-pub(crate) fn diamond_candidates(
-    ps: &PointSet,
-    grid: &Grid,
-    cancelled: &(dyn Fn() -> bool + Sync),
-) -> Vec<(u32, u32)> {
+pub(crate) fn diamond_candidates(ps: &PointSet, grid: &Grid, cancelled: &(dyn Fn() -> bool + Sync)) -> Vec<(u32, u32)> {
     let n = ps.len() as u32;
     let per_point: Vec<Vec<u32>> = (0..n)
         .into_par_iter()

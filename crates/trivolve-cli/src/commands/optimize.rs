@@ -19,7 +19,6 @@ use crate::output::{FileKind, OutputPlan};
 use crate::progress::{Display, RunProgress};
 use crate::{checkpoint, input, output, plot, run_control, CliError};
 
-
 /// The largest set whose summary table gets a greedy column (the greedy
 /// triangulation took 4.7 s at 100,000 uniform points and 68 s at 1,000,000
 /// on a loaded 2-core machine).
