@@ -628,6 +628,9 @@ impl IncrementalCost {
         if !(ps.orient(q.a, q.b, q.d) > 0.0 && ps.orient(q.d, q.c, q.a) > 0.0) {
             return Err(FlipError::NotConvex(e));
         }
+        if tri.is_constrained(e) {
+            return Err(FlipError::Constrained(e));
+        }
         Ok(self.delta_for_quad(tri, &q))
     }
 

@@ -7,12 +7,12 @@ use std::time::{Duration, Instant};
 
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use trivolve_geom::{PointSet, Triangulation};
+use trivolve_geom::Triangulation;
 
 use crate::island::{Checkpoint, CheckpointError, Epoch, GenerationStats, Individual, Island};
 use crate::migration::{plan, Topology};
 
-use crate::{EvolveSpec, Problem, SpecError, StopFlag, Termination};
+use crate::{EvolveSpec, Problem, Region, SpecError, StopFlag, Termination};
 
 /// How islands are arranged and exchange elites.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -198,28 +198,35 @@ impl<P: Problem + ?Sized> RunView<'_, P> {
 }
 
 impl<P: Problem + ?Sized> Archipelago<P> {
-    pub fn new(points: &PointSet, problem: Arc<P>, evolve: EvolveSpec, spec: ArchipelagoSpec, seed: u64) -> Self {
-        Self::new_until(points, problem, evolve, spec, seed, &StopFlag::new())
+    /// Islands over `region`: points (their convex hull) or a domain ([`Region`]).
+    pub fn new<'a>(
+        region: impl Into<Region<'a>>,
+        problem: Arc<P>,
+        evolve: EvolveSpec,
+        spec: ArchipelagoSpec,
+        seed: u64,
+    ) -> Self {
+        Self::new_until(region, problem, evolve, spec, seed, &StopFlag::new())
     }
 
     /// [`Archipelago::new`] with interruptible initial populations (see
     /// [`Island::new_until`]).
-    pub fn new_until(
-        points: &PointSet,
+    pub fn new_until<'a>(
+        region: impl Into<Region<'a>>,
         problem: Arc<P>,
         evolve: EvolveSpec,
         spec: ArchipelagoSpec,
         seed: u64,
         stop: &StopFlag,
     ) -> Self {
-        Self::seeded_until(points, problem, evolve, spec, seed, Vec::new(), stop)
+        Self::seeded_until(region, problem, evolve, spec, seed, Vec::new(), stop)
     }
 
     /// [`Archipelago::new_until`] where island i starts with the members
     /// `seeded[i]` (see [`Island::seeded_until`]); islands without an entry
     /// get none.
-    pub fn seeded_until(
-        points: &PointSet,
+    pub fn seeded_until<'a>(
+        region: impl Into<Region<'a>>,
         problem: Arc<P>,
         evolve: EvolveSpec,
         spec: ArchipelagoSpec,
@@ -227,26 +234,28 @@ impl<P: Problem + ?Sized> Archipelago<P> {
         mut seeded: Vec<Vec<Triangulation>>,
         stop: &StopFlag,
     ) -> Self {
+        let region = region.into();
         seeded.resize_with(spec.islands, Vec::new);
         let islands = seeded
             .into_par_iter()
             .take(spec.islands)
             .enumerate()
             .map(|(i, members)| {
-                Island::seeded_until(points, problem.clone(), evolve.clone(), seed, i as u32, members, stop)
+                Island::seeded_until(region, problem.clone(), evolve.clone(), seed, i as u32, members, stop)
             })
             .collect();
         Archipelago { islands, spec, seed, run: None }
     }
 
     /// Rebuilds the archipelago of a checkpoint; [`Archipelago::run_until`]
-    /// then continues the run. Every member is checked against `points`.
-    pub fn restore(
-        points: &PointSet,
+    /// then continues the run. Every member is checked against `region`.
+    pub fn restore<'a>(
+        region: impl Into<Region<'a>>,
         problem: Arc<P>,
         evolve: EvolveSpec,
         cp: &ArchipelagoCheckpoint,
     ) -> Result<Self, CheckpointError> {
+        let region = region.into();
         let spec = cp.driver.spec.clone();
         let k = spec.islands;
         if cp.islands.len() != k || cp.stats.len() != k || cp.immigrants.len() != k {
@@ -260,11 +269,11 @@ impl<P: Problem + ?Sized> Archipelago<P> {
         let islands = cp
             .islands
             .par_iter()
-            .map(|c| Island::restore(points, problem.clone(), evolve.clone(), c))
+            .map(|c| Island::restore(region, problem.clone(), evolve.clone(), c))
             .collect::<Result<Vec<_>, _>>()?;
         let individual = |k: usize, (tris, cost): &(Vec<[u32; 3]>, f64)| {
-            Triangulation::from_triangles_trusted(points.clone(), tris.clone())
-                .and_then(|t| t.validate().map(|()| t))
+            region
+                .member(tris.clone())
                 .map(|tri| Individual { tri, cost: *cost })
                 .map_err(|e| CheckpointError::Member { member: k, reason: e.to_string() })
         };

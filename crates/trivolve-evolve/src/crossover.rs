@@ -18,9 +18,25 @@
 //! the points' sides, and costs the triangles the line crosses, not O(N).
 //! How many edges lie wholly on each side follows from Euler's formula (see
 //! `Cut::walk`), so no child looks at every edge of its parents.
+//!
+//! **Domains.** Parents of a domain (constrained segments, a boundary that
+//! need not be convex, holes) share their constrained edges, so every one
+//! is taken: wholly on a side, it is that side's parent's; cut by the line,
+//! it is an edge of the other parent too, which it therefore crosses
+//! nothing of. The line may cross a non-convex domain several times, so the
+//! cut is found by classifying every edge, and the child's edge count is
+//! the parents' (`(3 T + B) / 2`, B boundary edges). A traced face outside a
+//! boundary edge is never a triangle, and an assembled child is validated
+//! against the domain; if it fails (a vertex where a hole touches the
+//! boundary has fans the tracing does not follow), the reduced crossover
+//! abandons it and the full one completes it by the domain's constrained
+//! Delaunay triangulation of the child's edges, or, if even that is refused,
+//! copies the first parent: deterministic in every case.
 
 use rand::Rng;
-use trivolve_geom::{EdgeRef, Point, PointSet, SegmentWalk, Triangulation, NONE};
+use trivolve_geom::{
+    constrained_delaunay, DomainSpec, EdgeRef, Fill, Point, PointSet, SegmentWalk, Triangulation, NONE,
+};
 
 use crate::CrossoverKind;
 
@@ -126,8 +142,12 @@ struct Cut {
 }
 
 impl Cut {
-    /// `t`'s cut, for the sides `left` (`lefts` of them true).
+    /// `t`'s cut, for the sides `left` (`lefts` of them true). On a domain
+    /// by classifying every edge: the line may enter and leave it often.
     fn of(t: &Triangulation, left: &[bool], lefts: usize) -> Cut {
+        if t.domain().is_some() {
+            return Cut::classify(t, left);
+        }
         Cut::walk(t, left, lefts).unwrap_or_else(|| Cut::classify(t, left))
     }
 
@@ -220,9 +240,9 @@ fn child(
     hull: usize,
     kind: CrossoverKind,
 ) -> (Option<Child>, bool) {
-    let ps = x.points();
-    let n = ps.len();
-    let target = 3 * n - hull - 3;
+    // Every triangulation of the region has this many edges (3N - h - 3 on
+    // the convex hull).
+    let target = (3 * x.num_triangles() + hull) / 2;
     let one_sided = cut_x.left + cut_y.right;
     let (x_cut, y_cut) = (&cut_x.edges, &cut_y.edges);
     // x's cut edges that cross none of y's right edges.
@@ -259,12 +279,29 @@ fn child(
     }
     let complete = one_sided + accepted.len() == target;
     if complete {
-        if let Some(t) = assemble(x, y, vt_x, vt_y, left, hull, &accepted) {
+        // On a domain: the sides of the boundary edges the line cuts that
+        // face outward (left of `q -> p` for a boundary edge `p -> q`).
+        let outside: Vec<(u32, u32)> = match x.domain() {
+            None => Vec::new(),
+            Some(_) => x_cut
+                .iter()
+                .filter(|&&e| x.twin(e).is_none())
+                .map(|&e| {
+                    let (p, q) = x.edge_vertices(e);
+                    (q, p)
+                })
+                .collect(),
+        };
+        if let Some(t) = assemble(x, y, vt_x, vt_y, left, &outside, &accepted) {
             return (Some(t), false);
         }
     }
     match kind {
         CrossoverKind::Reduced => (None, true),
+        CrossoverKind::Full if x.domain().is_some() => {
+            let t = complete_in_domain(x, y, left, &accepted).unwrap_or_else(|| x.clone());
+            (Some(Child::new(t)), true)
+        }
         CrossoverKind::Full => (complete_with_cdt(x, y, left, &accepted).map(Child::new), true),
     }
 }
@@ -302,14 +339,16 @@ fn fan(t: &Triangulation, vt: &[u32], v: u32, out: &mut Vec<u32>) {
 
 /// Builds the child's triangles from a complete edge set: `x`'s triangles
 /// wholly left, `y`'s wholly right, and the triangles across L, found by
-/// tracing faces around the accepted cut edges.
+/// tracing faces around the accepted cut edges (never on the side `(u, v)`
+/// of one listed in `outside`). A child of a domain carries it and is
+/// validated against it.
 fn assemble(
     x: &Triangulation,
     y: &Triangulation,
     vt_x: &[u32],
     vt_y: &[u32],
     left: &[bool],
-    hull: usize,
+    outside: &[(u32, u32)],
     accepted: &[(u32, u32)],
 ) -> Option<Child> {
     let ps = x.points();
@@ -351,6 +390,9 @@ fn assemble(
     let mut cut_tris: Vec<[u32; 3]> = Vec::with_capacity(2 * accepted.len());
     for &(a, b) in accepted {
         for (u, v) in [(a, b), (b, a)] {
+            if outside.contains(&(u, v)) {
+                continue;
+            }
             // The face left of u -> v continues with the edge of v just before u
             // in counter-clockwise order.
             let lv = list(v)?;
@@ -365,12 +407,17 @@ fn assemble(
     }
     cut_tris.sort_unstable();
     cut_tris.dedup();
-    if kept + cut_tris.len() != 2 * ps.len() - hull - 2 {
+    if kept + cut_tris.len() != x.num_triangles() {
         return None;
     }
     // The kept triangles tile the two sides (each is a face of the child:
     // its edges are all taken and it is empty), so their adjacency carries over.
-    let tri = Triangulation::splice_trusted(ps.clone(), &[(x, &keep_x), (y, &keep_y)], cut_tris).ok()?;
+    let tri = Triangulation::splice_trusted(ps.clone(), &[(x, &keep_x), (y, &keep_y)], cut_tris)
+        .ok()?
+        .with_domain_trusted(x.domain().cloned());
+    if tri.domain().is_some() {
+        tri.validate().ok()?;
+    }
     Some(Child { tri, kept: Some([keep_x, keep_y]) })
 }
 
@@ -382,6 +429,36 @@ fn rotate_min_first(t: [u32; 3]) -> [u32; 3] {
     } else {
         [t[2], t[0], t[1]]
     }
+}
+
+/// Completes an incomplete child of a domain: every edge it took (the
+/// domain's segments among them) is a segment of the constrained Delaunay
+/// triangulation of the domain's holes, whose other edges fill the gaps;
+/// the result is validated against the parents' domain. `None` if that is
+/// refused.
+fn complete_in_domain(
+    x: &Triangulation,
+    y: &Triangulation,
+    left: &[bool],
+    accepted: &[(u32, u32)],
+) -> Option<Triangulation> {
+    let domain = x.domain()?;
+    let side = |v: u32| left[v as usize];
+    // The domain's own segments too: a cut one the walks missed (at a vertex
+    // where a hole touches the boundary) is still an edge of both parents.
+    let mut segments: Vec<[u32; 2]> = domain.segments().to_vec();
+    segments.extend(accepted.iter().map(|&(a, b)| [a, b]));
+    for (t, keep_left) in [(x, true), (y, false)] {
+        for e in t.edges() {
+            let (a, b) = t.edge_vertices(e);
+            if side(a) == keep_left && side(b) == keep_left {
+                segments.push([a, b]);
+            }
+        }
+    }
+    let spec = DomainSpec { segments, holes: domain.holes().to_vec(), fill: Fill::Enclosed };
+    let cdt = constrained_delaunay(x.points(), &spec).ok()?;
+    Triangulation::from_triangles_in_domain(x.points().clone(), cdt.triangles().to_vec(), domain.clone()).ok()
 }
 
 /// Completes an incomplete child: every edge it took is a constraint of a

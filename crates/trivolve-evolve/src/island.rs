@@ -19,7 +19,7 @@ use rand::{Rng, RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use trivolve_geom::{delaunay, random_insertion, PointSet, Triangulation};
+use trivolve_geom::Triangulation;
 
 use trivolve_criteria::{Evaluator, IncrementalCost};
 
@@ -29,7 +29,7 @@ use crate::crossover::{crossover, Child, CrossoverOutcome};
 use crate::memetic::{improve, keeps_state};
 use crate::mutation::{mutate, mutate_priced};
 use crate::selection::select;
-use crate::{EvolveSpec, InitKind, Problem, StopFlag};
+use crate::{EvolveSpec, InitKind, Problem, Region, StopFlag};
 
 /// One member: a triangulation and its cost (lower is better).
 #[derive(Clone, Debug)]
@@ -156,35 +156,42 @@ impl<P: Problem + ?Sized> Island<P> {
     /// A new island with the paper's initial population: random-order
     /// incremental insertion, one seed per member (member 0 the Delaunay
     /// triangulation when `spec.seed_delaunay`; see [`InitKind`] for the other
-    /// ways to build members).
-    pub fn new(points: &PointSet, problem: Arc<P>, spec: EvolveSpec, job_seed: u64, index: u32) -> Self {
-        Self::new_until(points, problem, spec, job_seed, index, &StopFlag::new())
+    /// ways to build members). `region`: the points (their convex hull) or
+    /// a domain ([`Region`]).
+    pub fn new<'a>(
+        region: impl Into<Region<'a>>,
+        problem: Arc<P>,
+        spec: EvolveSpec,
+        job_seed: u64,
+        index: u32,
+    ) -> Self {
+        Self::new_until(region, problem, spec, job_seed, index, &StopFlag::new())
     }
 
     /// [`Island::new`], interruptible: member 0 is always built; once `stop`
     /// is raised, members not yet started are copies of member 0, so the
     /// island is complete (and valid) however early it was stopped. See
     /// [`Island::init_complete`].
-    pub fn new_until(
-        points: &PointSet,
+    pub fn new_until<'a>(
+        region: impl Into<Region<'a>>,
         problem: Arc<P>,
         spec: EvolveSpec,
         job_seed: u64,
         index: u32,
         stop: &StopFlag,
     ) -> Self {
-        Self::seeded_until(points, problem, spec, job_seed, index, Vec::new(), stop)
+        Self::seeded_until(region, problem, spec, job_seed, index, Vec::new(), stop)
     }
 
     /// [`Island::new_until`] whose first members are `seeded` (triangulations
-    /// of `points`, in order: a warm start, reference solutions; always
+    /// of the region, in order: a warm start, reference solutions; always
     /// included, even when `stop` is raised), followed by
     /// the Delaunay triangulation when `spec.seed_delaunay`, then members built
     /// as `spec.init` says. Member k always draws the k-th seed, so a member's
     /// triangulation does not depend on how many were seeded before it.
     /// Seeded members beyond the population size are ignored.
-    pub fn seeded_until(
-        points: &PointSet,
+    pub fn seeded_until<'a>(
+        region: impl Into<Region<'a>>,
         problem: Arc<P>,
         spec: EvolveSpec,
         job_seed: u64,
@@ -192,6 +199,7 @@ impl<P: Problem + ?Sized> Island<P> {
         seeded: Vec<Triangulation>,
         stop: &StopFlag,
     ) -> Self {
+        let region = region.into();
         let mut rng = island_rng(job_seed, index);
         let seeds: Vec<u64> = (0..spec.population).map(|_| rng.next_u64()).collect();
         let eval = memetic_evaluator(&*problem, &spec);
@@ -199,7 +207,7 @@ impl<P: Problem + ?Sized> Island<P> {
         let s = seeded.len();
         let needs_delaunay =
             (spec.seed_delaunay && s < spec.population) || matches!(spec.init, InitKind::PerturbedDelaunay { .. });
-        let reference = needs_delaunay.then(|| delaunay(points));
+        let reference = needs_delaunay.then(|| region.delaunay());
         let build = |k: usize, seed: u64, given: Option<Triangulation>| {
             let mut tri = match (given, &reference, spec.init) {
                 (Some(t), _, _) => t,
@@ -209,7 +217,7 @@ impl<P: Problem + ?Sized> Island<P> {
                     mutate(&mut t, p_flip, &mut member_rng(seed, 0));
                     t
                 }
-                _ => random_insertion(points, &mut member_rng(seed, 0), spec.init_flips),
+                _ => region.random_member(spec.init_flips, &mut member_rng(seed, 0)),
             };
             match eval {
                 // Every initial member starts from a local optimum.
@@ -518,9 +526,9 @@ impl<P: Problem + ?Sized> Island<P> {
     }
 
     /// Rebuilds an island from a checkpoint. Every member is checked to be a
-    /// valid triangulation of `points` (a checkpoint may come from elsewhere).
-    pub fn restore(
-        points: &PointSet,
+    /// valid triangulation of the region (a checkpoint may come from elsewhere).
+    pub fn restore<'a>(
+        region: impl Into<Region<'a>>,
         problem: Arc<P>,
         spec: EvolveSpec,
         cp: &Checkpoint,
@@ -528,9 +536,10 @@ impl<P: Problem + ?Sized> Island<P> {
         if cp.population.len() != spec.population {
             return Err(CheckpointError::PopulationSize { expected: spec.population, found: cp.population.len() });
         }
+        let region = region.into();
         let member = |k: usize, tris: &[[u32; 3]], cost: f64| -> Result<Individual, CheckpointError> {
-            let tri = Triangulation::from_triangles_trusted(points.clone(), tris.to_vec())
-                .and_then(|t| t.validate().map(|()| t))
+            let tri = region
+                .member(tris.to_vec())
                 .map_err(|e| CheckpointError::Member { member: k, reason: e.to_string() })?;
             Ok(Individual { tri, cost })
         };

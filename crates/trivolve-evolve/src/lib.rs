@@ -23,6 +23,7 @@ mod memetic;
 pub mod migration;
 pub mod mutation;
 pub mod pareto;
+mod region;
 mod run;
 pub mod selection;
 mod spec;
@@ -34,6 +35,7 @@ pub use archipelago::{
 };
 pub use island::{island_rng, Checkpoint, CheckpointError, Epoch, GenerationStats, Individual, Island};
 pub use migration::Topology;
+pub use region::{Region, DOMAIN_SHUFFLE_P, DOMAIN_SHUFFLE_PASSES};
 pub use run::{optimize, optimize_until, LocalRun, RunSpec};
 pub use spec::{CrossoverKind, EvolveSpec, InitKind, LocalSearch, Selection, SpecError, Stagnation, Termination};
 pub use stop::StopFlag;

@@ -6,11 +6,11 @@ use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
 use trivolve_criteria::{Evaluator, Objective};
-use trivolve_geom::{delaunay, PointSet, Triangulation};
+use trivolve_geom::{PointSet, Triangulation};
 
 use crate::{
-    Archipelago, ArchipelagoCheckpoint, ArchipelagoSpec, CheckpointError, EvolveSpec, Problem, Progress, RunResult,
-    RunView, SpecError, StopFlag, Termination,
+    Archipelago, ArchipelagoCheckpoint, ArchipelagoSpec, CheckpointError, EvolveSpec, Problem, Progress, Region,
+    RunResult, RunView, SpecError, StopFlag, Termination,
 };
 
 /// Everything a run depends on besides the points.
@@ -88,26 +88,39 @@ pub struct LocalRun {
 }
 
 impl LocalRun {
-    /// New islands of `spec` on `points` (interruptible by `stop`, see
-    /// [`Archipelago::new_until`]); island i's first members are `seeded[i]`
-    /// (see [`Archipelago::seeded_until`]).
-    pub fn fresh(points: &PointSet, spec: &RunSpec, seeded: Vec<Vec<Triangulation>>, stop: &StopFlag) -> Self {
-        let reference = delaunay(points);
+    /// New islands of `spec` on `region` (points or a domain, see
+    /// [`Region`]; interruptible by `stop`, see [`Archipelago::new_until`]);
+    /// island i's first members are `seeded[i]` (see
+    /// [`Archipelago::seeded_until`]). The reference is the region's
+    /// (constrained) Delaunay triangulation.
+    pub fn fresh<'a>(
+        region: impl Into<Region<'a>>,
+        spec: &RunSpec,
+        seeded: Vec<Vec<Triangulation>>,
+        stop: &StopFlag,
+    ) -> Self {
+        let region = region.into();
+        let reference = region.delaunay();
         let problem = Arc::new(spec.problem(&reference));
         let (evolve, islands) = (spec.evolve.clone(), spec.archipelago.clone());
-        let arch = Archipelago::seeded_until(points, problem, evolve, islands, spec.seed, seeded, stop);
+        let arch = Archipelago::seeded_until(region, problem, evolve, islands, spec.seed, seeded, stop);
         LocalRun { arch, reference, termination: spec.termination.clone() }
     }
 
     /// The run checkpointed in `cp`, which must have been taken with the same
-    /// points and spec (the members are checked against `points`).
-    pub fn resume(points: &PointSet, spec: &RunSpec, cp: &ArchipelagoCheckpoint) -> Result<Self, CheckpointError> {
+    /// region and spec (the members are checked against `region`).
+    pub fn resume<'a>(
+        region: impl Into<Region<'a>>,
+        spec: &RunSpec,
+        cp: &ArchipelagoCheckpoint,
+    ) -> Result<Self, CheckpointError> {
+        let region = region.into();
         if cp.driver.spec() != &spec.archipelago || cp.driver.seed() != spec.seed {
             return Err(CheckpointError::Decode("the checkpoint's archipelago or seed differs from the spec".into()));
         }
-        let reference = delaunay(points);
+        let reference = region.delaunay();
         let problem = Arc::new(spec.problem(&reference));
-        let arch = Archipelago::restore(points, problem, spec.evolve.clone(), cp)?;
+        let arch = Archipelago::restore(region, problem, spec.evolve.clone(), cp)?;
         Ok(LocalRun { arch, reference, termination: spec.termination.clone() })
     }
 

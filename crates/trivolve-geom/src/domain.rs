@@ -312,7 +312,7 @@ pub fn constrained_delaunay(points: &PointSet, spec: &DomainSpec) -> Result<Tria
     let domain = Domain::new(n, &constrained, holes)?;
     let tri = Triangulation::from_triangles_trusted(points.clone(), kept)
         .map_err(|e| DomainError::Internal(e.to_string()))?
-        .with_domain_unchecked(Arc::new(domain));
+        .with_domain_trusted(Some(Arc::new(domain)));
     debug_assert_eq!(tri.validate(), Ok(()));
     Ok(tri)
 }

@@ -59,6 +59,8 @@ pub enum FlipError {
     HullEdge(EdgeRef),
     #[error("the quadrilateral around edge {0:?} is not strictly convex")]
     NotConvex(EdgeRef),
+    #[error("edge {0:?} is a constrained segment of the domain")]
+    Constrained(EdgeRef),
 }
 
 /// The quadrilateral around an inner edge `b-c`, as `flip` would see it:
@@ -418,10 +420,13 @@ impl Triangulation {
         }
     }
 
-    /// Attaches `domain` without checking it (the builders of this crate,
-    /// which produced the triangles from it).
-    pub(crate) fn with_domain_unchecked(mut self, domain: Arc<Domain>) -> Self {
-        self.domain = Some(domain);
+    /// Attaches `domain` (or none) without checking it: for triangles the
+    /// caller produced from triangulations of that domain and trusts, as
+    /// [`Triangulation::from_triangles_trusted`] trusts them (a crossover
+    /// child, the builders of this crate). Call [`Triangulation::validate`]
+    /// when in doubt, or use [`Triangulation::from_triangles_in_domain`].
+    pub fn with_domain_trusted(mut self, domain: Option<Arc<Domain>>) -> Self {
+        self.domain = domain;
         self
     }
 
@@ -549,9 +554,16 @@ impl Triangulation {
         })
     }
 
-    /// Whether the quadrilateral around `e` is strictly convex, so `e` can be flipped.
+    /// Whether `e` can be flipped: an inner edge that is not a constrained
+    /// segment, with a strictly convex quadrilateral.
     pub fn is_flippable(&self, e: EdgeRef) -> bool {
-        self.quad(e).is_ok_and(|q| self.quad_is_convex(&q))
+        self.quad(e).is_ok_and(|q| self.quad_is_convex(&q) && !self.quad_is_constrained(&q))
+    }
+
+    /// Whether the diagonal `b-c` of `q` is a constrained segment.
+    #[inline]
+    fn quad_is_constrained(&self, q: &Quad) -> bool {
+        self.domain.as_ref().is_some_and(|d| d.is_constrained(q.b, q.c))
     }
 
     #[inline]
@@ -561,12 +573,18 @@ impl Triangulation {
 
     /// Replaces inner edge `e` (`b-c`) by the other diagonal `a-d` of its
     /// quadrilateral, in O(1). Refused unless the quadrilateral is strictly
-    /// convex. Returns the new edge, named from `e.tri`. The two triangles keep
-    /// their slots, so per-triangle arrays only need slots `t` and `u` updated.
+    /// convex, and for a constrained segment of the domain (so no flip ever
+    /// removes one; a flip never changes the region the two triangles cover,
+    /// so no flip leaves the domain either). Returns the new edge, named from
+    /// `e.tri`. The two triangles keep their slots, so per-triangle arrays
+    /// only need slots `t` and `u` updated.
     pub fn flip(&mut self, e: EdgeRef) -> Result<EdgeRef, FlipError> {
         let q = self.quad(e)?;
         if !self.quad_is_convex(&q) {
             return Err(FlipError::NotConvex(e));
+        }
+        if self.quad_is_constrained(&q) {
+            return Err(FlipError::Constrained(e));
         }
         Ok(self.flip_quad_unchecked(&q))
     }

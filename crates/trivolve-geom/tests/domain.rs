@@ -70,6 +70,33 @@ fn two_holes() -> (PointSet, DomainSpec) {
     (set(&pts), spec)
 }
 
+/// No flip removes a constrained segment: `flip` refuses it (the mesh
+/// unchanged) and `is_flippable` says so, while every other flippable edge
+/// flips and the mesh stays a triangulation of the domain.
+#[test]
+fn a_constrained_segment_is_never_flipped() {
+    let (ps, spec) = two_holes();
+    let mut t = constrained_delaunay(&ps, &spec).unwrap();
+    let constrained: Vec<_> = t.inner_edges().filter(|&e| t.is_constrained(e)).collect();
+    assert_eq!(constrained.len(), 1, "the breakline is the one inner segment");
+    let e = constrained[0];
+    assert!(!t.is_flippable(e));
+    let before = t.triangles().to_vec();
+    assert_eq!(t.flip(e), Err(trivolve_geom::FlipError::Constrained(e)));
+    assert_eq!(t.triangles(), &before[..]);
+    let mut flipped = 0;
+    for _ in 0..3 {
+        for e in t.inner_edges().collect::<Vec<_>>() {
+            if t.is_flippable(e) {
+                t.flip(e).unwrap();
+                t.validate().unwrap();
+                flipped += 1;
+            }
+        }
+    }
+    assert!(flipped > 5, "{flipped}");
+}
+
 #[test]
 fn square_with_two_holes_and_a_breakline() {
     let (ps, spec) = two_holes();

@@ -189,7 +189,12 @@ pub fn partition_crossover(f: &Triangulation, m: &Triangulation, items: &Items) 
             tris.push(*x);
         }
     }
-    Triangulation::from_triangles_trusted(f.points().clone(), tris).ok()
+    // A region's boundary is made of shared edges, and the constrained
+    // segments of a domain are shared by every triangulation of it: the
+    // child keeps them all, and the domain.
+    Triangulation::from_triangles_trusted(f.points().clone(), tris)
+        .ok()
+        .map(|t| t.with_domain_trusted(f.domain().cloned()))
 }
 
 /// A region's cost: a sum, or the worst badness (`None`: counts nothing).

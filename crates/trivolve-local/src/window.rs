@@ -6,7 +6,11 @@
 //!   boundary edge only when the neighbour's third vertex is not yet a patch
 //!   vertex: the union then stays a simple polygon, and since every point is
 //!   a triangulation vertex, none lies strictly inside. `k` triangles give a
-//!   polygon of `k + 2` vertices.
+//!   polygon of `k + 2` vertices. A patch never grows across a constrained
+//!   segment of a domain (nor holds one as a spoke of its inner vertex, nor
+//!   a sleeve crosses one), so the segments are on patch boundaries, which
+//!   no move changes; and a patch is a union of the mesh's triangles, so its
+//!   re-triangulation stays in the domain.
 //! - **Objective.** Additive (a sum of sum-criteria): the DP is exact and its
 //!   value minus the patch's current value is the cost change. A single
 //!   extreme criterion: the DP's bottleneck form over the patch's inner
@@ -104,7 +108,7 @@ fn grow<R: Rng + ?Sized>(
     while patch.len() < k && !frontier.is_empty() {
         let e = frontier.swap_remove(rng.random_range(0..frontier.len()));
         let u = adj[e.tri as usize][e.corner as usize];
-        if u == NONE || patch.contains(&u) {
+        if u == NONE || patch.contains(&u) || tri.is_constrained(e) {
             continue;
         }
         let j = (0..3).find(|&j| adj[u as usize][j] == e.tri).unwrap_or(0);
@@ -453,7 +457,8 @@ fn place(
 /// at most `k` triangles as [`grow_patch`] grows (a neighbour joins only when
 /// its third vertex is new), so the union is a simple polygon with `p` as
 /// its one inner vertex. `None` when `p` is on the hull (its triangles do
-/// not close around it) or has more than `k` triangles.
+/// not close around it), has more than `k` triangles, or ends a
+/// constrained segment (the move could remove it).
 pub fn grow_vertex_patch<R: Rng + ?Sized>(
     tri: &Triangulation,
     seed: u32,
@@ -468,8 +473,9 @@ pub fn grow_vertex_patch<R: Rng + ?Sized>(
     let mut t = seed;
     loop {
         let c = tris[t as usize].iter().position(|&x| x == p)?;
+        let spoke = EdgeRef::new(t, ((c + 1) % 3) as u8);
         let u = adj[t as usize][(c + 1) % 3];
-        if u == NONE {
+        if u == NONE || tri.is_constrained(spoke) {
             return None;
         }
         if u == seed {
@@ -569,7 +575,7 @@ pub fn sleeve_patch(tri: &Triangulation, start: u32, a: u32, b: u32, max: usize)
     let walk = tri.walk_segment_from(start, a, b, |e, _, _| {
         patch.push(e.tri);
         last = Some(e);
-        patch.len() <= max
+        patch.len() <= max && !tri.is_constrained(e)
     });
     if walk != SegmentWalk::Completed || patch.is_empty() {
         return None;

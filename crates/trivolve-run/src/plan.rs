@@ -4,9 +4,11 @@
 use std::sync::mpsc;
 use std::time::Duration;
 
-use trivolve_baselines::{island_members, SeedList};
+use trivolve_baselines::{island_members, Seed, SeedList};
 use trivolve_criteria::Evaluator;
-use trivolve_evolve::{ArchipelagoCheckpoint, LocalRun, Progress, RunResult, RunSpec, RunView, StopFlag, StopReason};
+use trivolve_evolve::{
+    ArchipelagoCheckpoint, LocalRun, Progress, Region, RunResult, RunSpec, RunView, StopFlag, StopReason,
+};
 use trivolve_geom::{PointSet, Triangulation};
 
 use crate::{RunError, RunOptions};
@@ -21,17 +23,18 @@ pub struct Plan {
 
 /// How a run starts.
 pub enum Start<'a> {
-    /// New islands; `warm` (a triangulation of the same points) becomes
+    /// New islands; `warm` (a triangulation of the same region) becomes
     /// member 0 of island 0, so the result is never worse than it.
     Fresh { warm: Option<Triangulation> },
-    /// The islands of a checkpoint taken with the same points and spec.
+    /// The islands of a checkpoint taken with the same region and spec.
     Resume(&'a ArchipelagoCheckpoint),
 }
 
 /// A finished (or stopped) run.
 pub struct Outcome {
     pub result: RunResult,
-    /// The Delaunay triangulation of the points (the normalization reference).
+    /// The Delaunay triangulation of the points, or the domain's constrained
+    /// one (the normalization reference).
     pub reference: Triangulation,
 }
 
@@ -44,13 +47,32 @@ impl Plan {
         Ok(Plan { spec, initial })
     }
 
+    /// [`Plan::new`] for a domain (`options` resolved for its `points`
+    /// points): the greedy and MWT members triangulate the convex hull, so
+    /// `--initial` naming them is refused, and the default list keeps only
+    /// Delaunay (each island's constrained Delaunay member).
+    pub fn for_domain(options: &RunOptions, points: usize) -> Result<Plan, RunError> {
+        let mut plan = Plan::new(options, points)?;
+        if plan.initial.needs_building() {
+            if options.initial.is_some() {
+                return Err(RunError::option(
+                    "--initial",
+                    "greedy and mwt members triangulate the convex hull, not a domain: \
+                     use delaunay (the constrained Delaunay triangulation) or none",
+                ));
+            }
+            plan.initial = if plan.initial.contains(Seed::Delaunay) { SeedList::delaunay() } else { SeedList::none() };
+        }
+        Ok(plan)
+    }
+
     /// Runs on `threads` threads (None: all cores; the result is the same
     /// for any number) until termination or `stop`. `evolving` is called
     /// once the islands are built, `epoch` after every epoch (with the view
     /// that can take a checkpoint).
-    pub fn execute(
+    pub fn execute<'a>(
         &self,
-        points: &PointSet,
+        region: impl Into<Region<'a>>,
         start: Start<'_>,
         threads: Option<usize>,
         stop: &StopFlag,
@@ -61,18 +83,19 @@ impl Plan {
             .num_threads(threads.unwrap_or(0))
             .build()
             .map_err(|e| RunError::option("--threads", e.to_string()))?;
+        let region = region.into();
         pool.install(|| {
             let local = match start {
                 Start::Fresh { warm } => {
-                    let mut seeded = seeded_members(points, &self.initial, self.spec.archipelago.islands)?;
+                    let mut seeded = seeded_members(region.points(), &self.initial, self.spec.archipelago.islands)?;
                     if let (Some(warm), Some(first)) = (warm, seeded.first_mut()) {
                         // The warm start goes first, on island 0.
                         first.insert(0, warm);
                     }
-                    LocalRun::fresh(points, &self.spec, seeded, stop)
+                    LocalRun::fresh(region, &self.spec, seeded, stop)
                 }
                 Start::Resume(cp) => {
-                    LocalRun::resume(points, &self.spec, cp).map_err(|e| RunError::Resume(e.to_string()))?
+                    LocalRun::resume(region, &self.spec, cp).map_err(|e| RunError::Resume(e.to_string()))?
                 }
             };
             evolving();
