@@ -2,10 +2,11 @@
 //! with its normalization (`optimize`, `submit`, `eval`, `baseline`) and the
 //! fill of a mesh picture (`--color-by` of `render` and `optimize`).
 
+use trivolve_criteria::measure;
 #[cfg(test)]
 use trivolve_criteria::{Normalize, Objective};
 use trivolve_geom::svg::SvgOptions;
-use trivolve_geom::{Point, Triangulation};
+use trivolve_geom::{Point, Triangulation, NONE};
 
 /// `--normalize` and the objective with its normalization: the one rule
 /// lives beside the run options (`trivolve-run`).
@@ -80,6 +81,10 @@ pub enum ColorBy {
     /// Slope of the triangle's plane against the horizontal, in degrees
     /// (terrains: points with z).
     Slope,
+    /// The largest angle between the triangle's normal and a neighbour's
+    /// across an inner edge, in degrees: where the surface bends (the terms
+    /// of the criteria abn and maxabn; terrains: points with z).
+    Abn,
     /// No fill.
     #[default]
     None,
@@ -104,6 +109,7 @@ impl ColorBy {
                 ColorBy::Slope => {
                     t.points().heights().map(|z| (per_triangle_z(t, z, slope_degrees), "slope (degrees)"))
                 }
+                ColorBy::Abn => t.points().heights().map(|z| (largest_normal_angles(t, z), "largest abn (degrees)")),
                 ColorBy::None => None,
             },
         }
@@ -113,7 +119,7 @@ impl ColorBy {
 impl ColorBy {
     /// Whether this measure reads the points' heights.
     pub fn needs_heights(self) -> bool {
-        matches!(self, ColorBy::Height | ColorBy::Slope)
+        matches!(self, ColorBy::Height | ColorBy::Slope | ColorBy::Abn)
     }
 }
 
@@ -141,6 +147,27 @@ fn per_triangle_z(t: &Triangulation, z: &[f64], measure: fn([[f64; 3]; 3]) -> f6
         [p.x, p.y, z[v as usize]]
     };
     t.triangles().iter().map(|&[a, b, c]| measure([corner(a), corner(b), corner(c)])).collect()
+}
+
+/// Per triangle, the largest angle between its normal and the normal of a
+/// neighbour across an inner edge (0 for a triangle without neighbours),
+/// by the criteria's own measure (`abn`'s term).
+fn largest_normal_angles(t: &Triangulation, z: &[f64]) -> Vec<f64> {
+    let ps = t.points();
+    let normal = |&[a, b, c]: &[u32; 3]| {
+        measure::surface_normal(&[ps.point(a), ps.point(b), ps.point(c)], [z[a as usize], z[b as usize], z[c as usize]])
+    };
+    let normals: Vec<[f64; 3]> = t.triangles().iter().map(normal).collect();
+    t.adjacency()
+        .iter()
+        .zip(&normals)
+        .map(|(adj, &n)| {
+            adj.iter()
+                .filter(|&&u| u != NONE)
+                .map(|&u| measure::normal_angle_deg(n, normals[u as usize]))
+                .fold(0.0, f64::max)
+        })
+        .collect()
 }
 
 fn mean_height(corners: [[f64; 3]; 3]) -> f64 {

@@ -179,28 +179,57 @@ pub const DUPLICATES_NAMED: usize = 20;
 /// on stderr naming their lines (unless `quiet`), or refused when `strict`.
 /// The heights of an `x y z` file come with the points.
 ///
-/// Segments and holes (a `.poly`, GeoJSON polygons or lines) are refused: the
-/// optimizer's operators do not respect constraints yet (issue 20 item 3).
+/// Segments and holes (a `.poly`, GeoJSON polygons or lines) are refused:
+/// the commands that call this triangulate the convex hull of the points
+/// (`trivolve optimize` reads a domain with [`read_run_input`]).
 pub fn read_point_set(path: &Path, strict: bool, quiet: bool) -> Result<PointSet, CliError> {
     let read = read_domain(path)?;
     if !read.domain.is_plain() {
         return Err(CliError::input(format!(
-            "{}: the input has segments or holes (a domain); optimizing under constraints is not \
-             supported yet (the flips and crossovers do not respect segments): use `trivolve triangulate` \
-             for its constrained Delaunay triangulation",
+            "{}: the input has segments or holes (a domain), which this command does not take: \
+             `trivolve optimize` (without --pareto) optimizes a domain, `trivolve triangulate` \
+             gives its constrained Delaunay triangulation",
             path.display()
         )));
     }
+    Ok(read_run_input_from(read, strict, quiet)?.points)
+}
+
+/// What `trivolve optimize` triangulates: the points (with the heights of
+/// an `x y z` file) and, when the file has segments or holes, the domain's
+/// constrained Delaunay triangulation, the region every member covers.
+pub struct RunInput {
+    pub points: PointSet,
+    pub domain: Option<Triangulation>,
+}
+
+impl RunInput {
+    /// The region the run's members triangulate.
+    pub fn region(&self) -> trivolve_evolve::Region<'_> {
+        match &self.domain {
+            Some(cdt) => trivolve_evolve::Region::Domain(cdt),
+            None => trivolve_evolve::Region::Hull(&self.points),
+        }
+    }
+}
+
+/// Reads a point file that may describe a domain (see [`read_domain`]);
+/// duplicates as [`read_point_set`] says.
+pub fn read_run_input(path: &Path, strict: bool, quiet: bool) -> Result<RunInput, CliError> {
+    read_run_input_from(read_domain(path)?, strict, quiet)
+}
+
+fn read_run_input_from(read: DomainFile, strict: bool, quiet: bool) -> Result<RunInput, CliError> {
     let policy = if strict { DuplicatePolicy::Refuse } else { DuplicatePolicy::Merge };
     // With the heights of an `x y z` file: terrain criteria are measured on them.
     let set = domain_point_set(&read, policy)?;
-    let file = read.file;
     if !quiet {
-        for warning in duplicate_warnings(&file, &set.duplicates, DUPLICATES_NAMED) {
+        for warning in duplicate_warnings(&read.file, &set.duplicates, DUPLICATES_NAMED) {
             eprintln!("{warning}");
         }
     }
-    Ok(set.points)
+    let domain = if read.domain.is_plain() { None } else { Some(triangulate_domain(&read, &set)?) };
+    Ok(RunInput { points: set.points, domain })
 }
 
 /// Warnings for merged duplicates, at most `limit` named one by one.

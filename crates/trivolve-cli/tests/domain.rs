@@ -1,7 +1,8 @@
 //! Domains and terrains from the command line: `triangulate` of a `.poly`,
 //! of GeoJSON polygons and of `x y z`; `validate`, `eval`, `render` of the
-//! meshes; the errors for crossing segments (both named with their lines)
-//! and for `optimize` on a domain.
+//! meshes; the errors for crossing segments (both named with their lines);
+//! `optimize` on a domain (segments kept, thread-count independent bytes,
+//! resume) and what refuses one.
 
 use std::path::{Path, PathBuf};
 
@@ -68,7 +69,7 @@ fn a_terrain_keeps_its_heights() {
     assert!(mesh.contains("[0.0, 0.0, 0.000019]"), "{}", &mesh[..200]);
     let r = trivolve(d, &["validate", "ridge.json"]);
     assert_eq!(r.code, 0, "{}", r.stderr);
-    for by in ["height", "slope"] {
+    for by in ["height", "slope", "abn"] {
         let r = trivolve(d, &["render", "ridge.json", "-o", "ridge.svg", "--color-by", by]);
         assert_eq!(r.code, 0, "{}", r.stderr);
         let svg = std::fs::read_to_string(d.join("ridge.svg")).unwrap();
@@ -97,11 +98,82 @@ fn crossing_segments_are_refused_naming_both_lines() {
     assert!(line.contains("crosses segment 1 (") && line.contains("x.poly:8)"), "{line}");
 }
 
+/// `optimize` on a domain: every member keeps the segments, BEST.json
+/// carries them and the holes and validates against them, and the bytes do
+/// not depend on the thread count.
 #[test]
-fn optimize_refuses_a_domain_for_now() {
+fn optimize_keeps_every_segment_of_a_domain_for_any_thread_count() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    let r = trivolve(d, &["optimize", &example("domain/square-two-holes.poly"), "--objective", "mw"]);
+    let poly = example("domain/square-two-holes.poly");
+    let mut outputs = Vec::new();
+    for threads in ["1", "2"] {
+        let best = format!("best-{threads}.json");
+        let r = trivolve(
+            d,
+            &[
+                "optimize",
+                &poly,
+                "--objective",
+                "0.6*mw + 0.4*mamis",
+                "--generations",
+                "12",
+                "--islands",
+                "3",
+                "--migration-interval",
+                "4",
+                "--threads",
+                threads,
+                "-q",
+                "-o",
+                &best,
+            ],
+        );
+        assert_eq!(r.code, 0, "{}", r.stderr);
+        outputs.push(std::fs::read(d.join(&best)).unwrap());
+    }
+    assert_eq!(outputs[0], outputs[1]);
+    let json: serde_json::Value = serde_json::from_slice(&outputs[0]).unwrap();
+    assert_eq!(json["segments"].as_array().map(Vec::len), Some(13));
+    assert_eq!(json["holes"].as_array().map(Vec::len), Some(2));
+    let r = trivolve(d, &["validate", "best-1.json"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert_eq!(r.stdout.trim(), "valid: 21 points, 32 triangles, 12 boundary edges, 13 constrained segments, 2 holes");
+    // GeoJSON polygons with holes, and the mesh as a warm start.
+    let r = trivolve(
+        d,
+        &["optimize", &example("domain/square-two-holes.geojson"), "--generations", "5", "-q", "-o", "g.json"],
+    );
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert_eq!(trivolve(d, &["validate", "g.json"]).code, 0);
+    let r = trivolve(d, &["optimize", &poly, "--generations", "3", "-q", "--init", "best-1.json", "-o", "warm.json"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+}
+
+#[test]
+fn a_domain_run_resumed_from_its_checkpoint_ends_with_the_same_bytes() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let poly = example("domain/square-two-holes.poly");
+    let common = ["--generations", "9", "--islands", "2", "--population", "10", "--migration-interval", "3", "-q"];
+    let whole =
+        trivolve(d, &[&["optimize", &poly, "-o", "whole.json", "--checkpoint", "run.ckpt"][..], &common].concat());
+    assert_eq!(whole.code, 0, "{}", whole.stderr);
+    let resumed =
+        trivolve(d, &[&["optimize", &poly, "-o", "resumed.json", "--resume", "run.ckpt"][..], &common].concat());
+    assert_eq!(resumed.code, 0, "{}", resumed.stderr);
+    assert_eq!(std::fs::read(d.join("resumed.json")).unwrap(), std::fs::read(d.join("whole.json")).unwrap());
+}
+
+#[test]
+fn what_triangulates_the_hull_refuses_a_domain_with_a_clear_message() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let poly = example("domain/square-two-holes.poly");
+    let r = trivolve(d, &["optimize", &poly, "--initial", "delaunay,greedy"]);
     assert_eq!(r.code, 2, "{}", r.stderr);
-    assert!(r.stderr.contains("optimizing under constraints is not supported yet"), "{}", r.stderr);
+    assert!(r.stderr.contains("--initial: greedy and mwt members triangulate the convex hull"), "{}", r.stderr);
+    let r = trivolve(d, &["optimize", &poly, "--pareto", "mw,mamis"]);
+    assert_eq!(r.code, 2, "{}", r.stderr);
+    assert!(r.stderr.contains("which this command does not take"), "{}", r.stderr);
 }

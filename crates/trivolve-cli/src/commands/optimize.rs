@@ -25,7 +25,9 @@ use crate::{checkpoint, input, output, plot, run_control, CliError};
     after_long_help = crate::args::objective_help()
 )]
 pub struct Args {
-    /// Point file: text "x y" lines, Triangle .node, or GeoJSON.
+    /// Point file: text "x y" (or "x y z") lines, Triangle .node or .poly, or GeoJSON; the
+    /// segments and holes of a .poly or of GeoJSON polygons and lines make a domain, whose
+    /// constrained edges every member keeps.
     pub points: PathBuf,
     #[command(flatten)]
     pub run: RunOptions,
@@ -97,24 +99,28 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let stop = StopFlag::new();
     let _time_limit = spec.termination.time_limit.map(|limit| TimeLimit::arm(&stop, limit));
     let interrupts = run_control::Interrupts::install(&stop)?;
-    let points = input::read_point_set(&args.points, args.strict, args.quiet)?;
+    let input = input::read_run_input(&args.points, args.strict, args.quiet)?;
+    let points = &input.points;
     // A terrain criterion (abn, area3d, ...) needs the heights of an x y z file.
-    spec.objective.check_points(&points).map_err(|e| CliError::input(format!("{}: {e}", args.points.display())))?;
-    let plan = Plan::new(&args.run, points.len())?;
+    spec.objective.check_points(points).map_err(|e| CliError::input(format!("{}: {e}", args.points.display())))?;
+    let plan = match input.domain {
+        Some(_) => Plan::for_domain(&args.run, points.len())?,
+        None => Plan::new(&args.run, points.len())?,
+    };
     let spec = &plan.spec;
     let resume = match &args.resume {
-        Some(path) => Some(checkpoint::read(path, spec, &points)?),
+        Some(path) => Some(checkpoint::read(path, spec, points)?),
         None => None,
     };
     let start = match &resume {
         Some(cp) => Start::Resume(cp),
-        None => Start::Fresh { warm: args.init.as_ref().map(|p| warm_start(p, &args.points, &points)).transpose()? },
+        None => Start::Fresh { warm: args.init.as_ref().map(|p| warm_start(p, &args.points, &input)).transpose()? },
     };
     let display = Display::choose(args.quiet, args.log_format == LogFormat::Json);
     let progress = RunProgress::start(display, spec.termination.generations, spec.termination.time_limit, started);
-    let mut saver = args.checkpoint.as_ref().or(args.resume.as_ref()).map(|p| Saver::new(p, spec, &points));
+    let mut saver = args.checkpoint.as_ref().or(args.resume.as_ref()).map(|p| Saver::new(p, spec, points));
     let outcome = plan.execute(
-        &points,
+        input.region(),
         start,
         args.threads,
         &stop,
@@ -148,7 +154,8 @@ pub fn run(args: Args) -> Result<(), CliError> {
     if !args.quiet {
         // The greedy triangulation is a column of the table only; it cannot fail
         // on a valid point set, and if it did the column would just be empty.
-        let greedy = trivolve_baselines::greedy(&points).ok();
+        // It triangulates the convex hull, so a domain's table has none.
+        let greedy = input.domain.is_none().then(|| trivolve_baselines::greedy(points).ok()).flatten();
         eprint!("{}", summary(spec, result, reference, greedy.as_ref(), elapsed));
     }
     match interrupts.error() {
@@ -205,8 +212,10 @@ fn output_plan(args: &Args) -> OutputPlan<'_> {
 }
 
 /// `--init MESH`: a triangulation of exactly the run's points (the same
-/// points in the same order, as BEST.json of a run on the same file has them).
-fn warm_start(path: &Path, points_path: &Path, points: &PointSet) -> Result<Triangulation, CliError> {
+/// points in the same order, as BEST.json of a run on the same file has them),
+/// and of its domain when it has one.
+fn warm_start(path: &Path, points_path: &Path, input: &input::RunInput) -> Result<Triangulation, CliError> {
+    let points = &input.points;
     let mesh = input::read_mesh(path)?;
     let refuse = |reason: String| CliError::input(format!("{}: {reason}", path.display()));
     if mesh.points.len() != points.len() {
@@ -220,8 +229,12 @@ fn warm_start(path: &Path, points_path: &Path, points: &PointSet) -> Result<Tria
     if let Some(i) = mesh.points.iter().zip(points.points()).position(|(a, b)| a.x != b.x || a.y != b.y) {
         return Err(refuse(format!("point {} differs from point {} of {}", i, i, points_path.display())));
     }
-    Triangulation::from_triangles(points.clone(), mesh.triangles)
-        .map_err(|e| refuse(format!("not a valid triangulation: {e}")))
+    match input.domain.as_ref().and_then(Triangulation::domain) {
+        Some(domain) => Triangulation::from_triangles_in_domain(points.clone(), mesh.triangles, domain.clone())
+            .map_err(|e| refuse(format!("not a valid triangulation of the domain of {}: {e}", points_path.display()))),
+        None => Triangulation::from_triangles(points.clone(), mesh.triangles)
+            .map_err(|e| refuse(format!("not a valid triangulation: {e}"))),
+    }
 }
 
 /// How often at most a checkpoint is written at epoch boundaries.

@@ -1,9 +1,11 @@
 //! `trivolve render`: a mesh file as an SVG picture, optionally coloured by a
-//! per-triangle measure (area, min angle, and for terrains height or slope).
+//! per-triangle measure (area, min angle, and for terrains height, slope or
+//! the largest angle between normals at its edges).
 //! A domain's constrained segments are drawn heavier; its holes stay empty.
 
 use std::path::PathBuf;
 
+use clap::ValueEnum;
 use trivolve_geom::svg::{self, SvgOptions};
 
 use crate::args::ColorBy;
@@ -35,7 +37,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
         return Err(CliError::input(format!(
             "{}: --color-by {} needs heights, and this mesh has none (give points as [x, y, z] or x y z)",
             args.mesh.display(),
-            if args.color_by == ColorBy::Height { "height" } else { "slope" }
+            args.color_by.to_possible_value().map_or_else(String::new, |v| v.get_name().to_string())
         )));
     }
     let fill = args.color_by.fill(&t);
