@@ -14,6 +14,7 @@
 //! | [`max_min_height`] | Bern et al.'s edge insertion, the criterion `minheight` | optimal |
 //! | [`min_max_length`] | Edelsbrunner and Tan: relative neighbourhood graph + bottleneck DP per face, the criterion `maxe` | optimal |
 //! | `ip_optimum` (feature `exact`) | integer program over the empty triangles, any weighted sum of criteria, solved by HiGHS | optimal when `certified`, else a proven bound |
+//! | [`exact_supported_front`] | two criteria: the supported points of the exact Pareto front (the integer program on a dichotomic sweep of weights, [`supported_points`]) and each criterion's optimum | exact when `certified` |
 //!
 //! All of them return a validated [`Triangulation`]; [`solve`] runs any of
 //! them for an [`Objective`] and reports the objective's cost, whether the
@@ -71,6 +72,7 @@ mod minmax_length;
 mod mwt;
 mod seeds;
 mod spatial;
+mod supported;
 
 use std::fmt;
 use std::str::FromStr;
@@ -92,6 +94,9 @@ pub use minmax_angle::min_max_angle;
 pub use minmax_length::{min_max_length, MinMaxLengthResult};
 pub use mwt::{mwt, mwt_with, MwtOptions, MwtResult, MwtStats};
 pub use seeds::{island_members, seed_members, Seed, SeedList, SeedListError};
+pub use supported::{
+    exact_supported_front, supported_points, CriterionOptimum, FrontPoint, ReferenceFront, SweepPoint, TIE_WEIGHT,
+};
 
 /// A reference method, as `trivolve baseline --method` names it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

@@ -8,7 +8,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use trivolve_criteria::{Criterion, Term};
 use trivolve_evolve::pareto::sort::{dominates, non_dominated, non_dominated_sort};
-use trivolve_evolve::pareto::{optimize_pareto, Criteria, ParetoError, ParetoResult, ParetoSpec};
+use trivolve_evolve::pareto::{optimize_pareto, Criteria, ParetoError, ParetoResult, ParetoSpec, Selection};
 use trivolve_evolve::{ArchipelagoSpec, EvolveSpec, StopFlag, Topology};
 use trivolve_geom::{delaunay, generate, PointSet};
 
@@ -26,6 +26,7 @@ fn spec(seed: u64) -> ParetoSpec {
         archipelago: ArchipelagoSpec { islands: 2, migration_interval: 3, migrants: 2, topology: Topology::Ring },
         generations: 6,
         seed,
+        selection: Selection::default(),
     }
 }
 
@@ -68,6 +69,24 @@ fn the_front_is_the_same_on_one_and_two_threads() {
     assert_eq!(key(&one), key(&two));
     let other = run(&pts, &terms, &spec(4), 2);
     assert_ne!(key(&one), key(&other));
+}
+
+#[test]
+fn the_hypervolume_selection_gives_a_non_dominated_front_the_same_on_any_threads() {
+    let pts = points(40, 6);
+    let spec = ParetoSpec { selection: Selection::Hypervolume, ..spec(2) };
+    let terms = [Criterion::Mw, Criterion::Msr];
+    let (one, two) = (run(&pts, &terms, &spec, 1), run(&pts, &terms, &spec, 2));
+    let key = |r: &ParetoResult| -> Vec<Vec<u64>> {
+        r.front.iter().map(|m| m.raw.iter().map(|v| v.to_bits()).collect()).collect()
+    };
+    assert_eq!(key(&one), key(&two));
+    for (i, a) in one.front.iter().enumerate() {
+        a.tri.validate().unwrap();
+        assert!(one.front.iter().all(|b| !dominates(&b.values, &a.values)), "member {i} is dominated");
+    }
+    // Another selection, another run: the option is not ignored.
+    assert_ne!(key(&one), key(&run(&pts, &terms, &spec(2), 1)));
 }
 
 #[test]

@@ -24,7 +24,7 @@ use crate::crossover::{crossover, Child};
 use crate::island::{island_rng, member_rng};
 use crate::memetic::improve;
 use crate::mutation::mutate;
-use crate::pareto::sort::{crowding_distance, non_dominated_sort, ranks, same, survivors};
+use crate::pareto::sort::{crowding_distance, non_dominated_sort, ranks, same, survivors_by, Selection};
 use crate::pareto::{Criteria, ParetoMember};
 use crate::{EvolveSpec, InitKind, LocalSearch, StopFlag};
 
@@ -63,6 +63,7 @@ pub struct ParetoIsland {
     rank: Vec<usize>,
     crowd: Vec<f64>,
     generation: u64,
+    selection: Selection,
 }
 
 impl ParetoIsland {
@@ -113,10 +114,26 @@ impl ParetoIsland {
         let mut population = Vec::with_capacity(n);
         population.push(first.clone());
         population.extend(rest.into_iter().map(|m| m.unwrap_or_else(|| first.clone())));
-        let mut island =
-            ParetoIsland { index, criteria, spec, rng, population, rank: Vec::new(), crowd: Vec::new(), generation: 0 };
+        let mut island = ParetoIsland {
+            index,
+            criteria,
+            spec,
+            rng,
+            population,
+            rank: Vec::new(),
+            crowd: Vec::new(),
+            generation: 0,
+            selection: Selection::default(),
+        };
         island.rerank();
         island
+    }
+
+    /// The island with survival truncating its last front by `selection`
+    /// (a new island uses [`Selection::Crowding`]).
+    pub fn with_selection(mut self, selection: Selection) -> Self {
+        self.selection = selection;
+        self
     }
 
     /// The island's index in its archipelago.
@@ -238,7 +255,7 @@ impl ParetoIsland {
     /// survival, then ranks the new population.
     fn survive(&mut self, combined: Vec<ParetoMember>) {
         let values: Vec<Vec<f64>> = combined.iter().map(|m| m.values.clone()).collect();
-        let keep = survivors(&values, self.spec.population);
+        let keep = survivors_by(&values, self.spec.population, self.selection);
         let mut slots: Vec<Option<ParetoMember>> = combined.into_iter().map(Some).collect();
         self.population = keep.into_iter().filter_map(|i| slots[i].take()).collect();
         self.rerank();

@@ -1,7 +1,9 @@
 //! Multi-objective optimization: a Pareto front of triangulations instead of
 //! one best, by an island model in the NSGA-II family (Deb et al. 2002: fast
 //! non-dominated sorting, crowding distance, crowded tournaments, survival of
-//! the best half of parents and children).
+//! the best half of parents and children; [`Selection::Hypervolume`] truncates
+//! the last front by exclusive hypervolume contributions instead, as SMS-EMOA
+//! does).
 //!
 //! - [`Criteria`]: 2 to 4 criterion terms (each a term of the objective
 //!   grammar: a criterion with its direction weights and regions), each
@@ -32,6 +34,7 @@ use trivolve_criteria::{Combine, Evaluator, Normalize, Objective, ObjectiveError
 use trivolve_geom::{PointSet, Triangulation};
 
 pub use island::{ParetoGenerationStats, ParetoIsland};
+pub use sort::Selection;
 
 use crate::migration::sources;
 use crate::{ArchipelagoSpec, EvolveSpec, SpecError, StopFlag, StopReason, Topology};
@@ -178,6 +181,9 @@ pub struct ParetoSpec {
     pub generations: u64,
     /// The job seed.
     pub seed: u64,
+    /// How survival truncates the last front that fits only in part
+    /// (default: NSGA-II's crowding distance).
+    pub selection: Selection,
 }
 
 impl ParetoSpec {
@@ -239,7 +245,7 @@ pub fn optimize_pareto(
         .into_par_iter()
         .map(|i| {
             let (c, e) = (criteria.clone(), spec.evolve.clone());
-            ParetoIsland::new(points, c, e, spec.seed, i as u32, seeded.to_vec(), stop)
+            ParetoIsland::new(points, c, e, spec.seed, i as u32, seeded.to_vec(), stop).with_selection(spec.selection)
         })
         .collect();
     let mut history = vec![joint_front(islands.iter().map(|i| i.front()))];

@@ -6,6 +6,8 @@
 
 use std::cmp::Ordering;
 
+use crate::pareto::hypervolume::{hypervolume, reference_point};
+
 /// Whether `a` dominates `b`: no worse in every criterion and better in one
 /// (all criteria minimized).
 pub fn dominates(a: &[f64], b: &[f64]) -> bool {
@@ -111,6 +113,33 @@ pub(crate) fn same(a: &[f64], b: &[f64]) -> bool {
     a.iter().zip(b).all(|(x, y)| (x - y).abs() <= 1e-9 * x.abs().max(y.abs()).max(1e-3))
 }
 
+/// How survival truncates the first front that does not fit whole.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Selection {
+    /// NSGA-II: the members of largest crowding distance stay.
+    #[default]
+    Crowding,
+    /// Indicator-based, in the manner of SMS-EMOA (Beume, Naujoks and Emmerich
+    /// 2007): the member whose exclusive hypervolume contribution is least
+    /// leaves, one at a time, the contributions measured afresh after each;
+    /// the best member of each criterion always stays.
+    Hypervolume,
+}
+
+impl Selection {
+    /// Every selection, the default first.
+    pub const ALL: [Selection; 2] = [Selection::Crowding, Selection::Hypervolume];
+
+    /// Its name, as specs spell it (`crowding`, `hypervolume`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Selection::Crowding => "crowding",
+            Selection::Hypervolume => "hypervolume",
+        }
+    }
+}
+
 /// NSGA-II's survival: the `keep` best of `values` by (rank, crowding
 /// distance descending, index), with bit-for-bit copies of an earlier vector
 /// placed after every distinct one (so copies never crowd out diversity).
@@ -119,6 +148,14 @@ pub(crate) fn same(a: &[f64], b: &[f64]) -> bool {
 /// copies here too gave a smaller front for ten times the local search work.
 /// Returns the chosen indices in that order.
 pub fn survivors(values: &[Vec<f64>], keep: usize) -> Vec<usize> {
+    survivors_by(values, keep, Selection::Crowding)
+}
+
+/// [`survivors`] with the first front that does not fit whole truncated as
+/// `selection` says ([`Selection::Crowding`]: that very function). Under
+/// [`Selection::Hypervolume`] the truncated front's survivors are ordered by
+/// their exclusive contribution, largest first (the criteria's best first).
+pub fn survivors_by(values: &[Vec<f64>], keep: usize, selection: Selection) -> Vec<usize> {
     let n = values.len();
     let identical = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| x.total_cmp(y) == Ordering::Equal);
     let duplicate: Vec<bool> = (0..n).map(|i| (0..i).any(|j| identical(&values[j], &values[i]))).collect();
@@ -129,13 +166,59 @@ pub fn survivors(values: &[Vec<f64>], keep: usize) -> Vec<usize> {
         if chosen.len() >= keep {
             break;
         }
+        let room = keep - chosen.len();
+        if selection == Selection::Hypervolume && front.len() > room {
+            chosen.extend(hypervolume_truncation(&distinct_values, &front, room).into_iter().map(|i| distinct[i]));
+            break;
+        }
         let crowd = crowding_distance(&distinct_values, &front);
         let mut order: Vec<usize> = (0..front.len()).collect();
         order.sort_by(|&a, &b| crowd[b].total_cmp(&crowd[a]).then(front[a].cmp(&front[b])));
-        chosen.extend(order.into_iter().map(|k| distinct[front[k]]).take(keep - chosen.len()));
+        chosen.extend(order.into_iter().map(|k| distinct[front[k]]).take(room));
     }
     chosen.extend((0..n).filter(|&i| duplicate[i]).take(keep.saturating_sub(chosen.len())));
     chosen
+}
+
+/// The `room` members of `front` (indices into `values`, one non-dominated
+/// front) that SMS-EMOA's truncation keeps: while too many, the member with
+/// the least exclusive hypervolume contribution leaves (ties: the later
+/// index), against the reference point of the front's worst values
+/// ([`reference_point`]); each criterion's best member (the first on ties)
+/// is never removed. Returned by contribution, largest first, then index.
+/// Each round computes every contribution exactly, `O(n)` hypervolumes.
+fn hypervolume_truncation(values: &[Vec<f64>], front: &[usize], room: usize) -> Vec<usize> {
+    let Some(&first) = front.first() else { return Vec::new() };
+    let dims = values[first].len();
+    let point = reference_point(front.iter().map(|&i| values[i].as_slice()), dims);
+    let protected: Vec<usize> = (0..dims)
+        .filter_map(|c| front.iter().copied().min_by(|&a, &b| values[a][c].total_cmp(&values[b][c]).then(a.cmp(&b))))
+        .collect();
+    let mut alive: Vec<usize> = front.to_vec();
+    let contributions = |alive: &[usize]| -> Vec<f64> {
+        let all: Vec<Vec<f64>> = alive.iter().map(|&i| values[i].clone()).collect();
+        let total = hypervolume(&all, &point);
+        (0..alive.len())
+            .map(|k| {
+                if protected.contains(&alive[k]) {
+                    return f64::INFINITY;
+                }
+                let without: Vec<Vec<f64>> =
+                    all.iter().enumerate().filter(|&(j, _)| j != k).map(|(_, v)| v.clone()).collect();
+                total - hypervolume(&without, &point)
+            })
+            .collect()
+    };
+    while alive.len() > room {
+        let c = contributions(&alive);
+        // The least contribution; on ties the later member leaves.
+        let worst = (0..alive.len()).min_by(|&a, &b| c[a].total_cmp(&c[b]).then(b.cmp(&a))).unwrap_or(0);
+        alive.remove(worst);
+    }
+    let c = contributions(&alive);
+    let mut order: Vec<usize> = (0..alive.len()).collect();
+    order.sort_by(|&a, &b| c[b].total_cmp(&c[a]).then(alive[a].cmp(&alive[b])));
+    order.into_iter().map(|k| alive[k]).collect()
 }
 
 #[cfg(test)]
@@ -168,6 +251,25 @@ mod tests {
         assert!(!dominates(&v[0], &v[1]) && !dominates(&v[1], &v[0]));
         assert_eq!(non_dominated(&v), vec![0, 2]);
         assert!(!same(&[1.0, 2.0], &[1.0 + 1e-6, 2.0]));
+    }
+
+    #[test]
+    fn hypervolume_truncation_drops_the_least_exclusive_contribution_and_keeps_the_extremes() {
+        // One front: (0, 10), (1, 5), (1.1, 4.9), (5, 1), (10, 0). (1.1, 4.9)
+        // adds the least area beside (1, 5); the extremes stay.
+        let v = vec![vec![0.0, 10.0], vec![1.0, 5.0], vec![1.1, 4.9], vec![5.0, 1.0], vec![10.0, 0.0]];
+        let kept = survivors_by(&v, 4, Selection::Hypervolume);
+        assert_eq!(kept.len(), 4);
+        assert!(!kept.contains(&2), "{kept:?}");
+        assert_eq!(&kept[..2], &[0, 4], "the extremes first: {kept:?}");
+        // Down to two: only the extremes.
+        let mut two = survivors_by(&v, 2, Selection::Hypervolume);
+        two.sort_unstable();
+        assert_eq!(two, vec![0, 4]);
+        // A front that fits whole, and dominated members after it, as NSGA-II orders them.
+        let mut w = v.clone();
+        w.push(vec![11.0, 11.0]);
+        assert_eq!(survivors_by(&w, 6, Selection::Hypervolume), survivors(&w, 6));
     }
 
     #[test]
