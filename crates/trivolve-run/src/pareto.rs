@@ -28,7 +28,7 @@ use trivolve_baselines::{greedy, solve, Method};
 use trivolve_criteria::{Combine, Criterion, Normalize, Objective, Term};
 use trivolve_evolve::pareto::hypervolume::{hypervolume, reference_point};
 use trivolve_evolve::pareto::{
-    check_terms, optimize_pareto, Criteria, ParetoMember, ParetoProgress, ParetoResult, ParetoSpec,
+    check_terms, optimize_pareto, Criteria, ParetoMember, ParetoProgress, ParetoResult, ParetoSpec, Selection,
 };
 use trivolve_evolve::StopFlag;
 use trivolve_geom::{delaunay, PointSet};
@@ -125,6 +125,7 @@ impl ParetoPlan {
             archipelago: run.archipelago,
             generations: run.termination.generations,
             seed: run.seed,
+            selection: Selection::default(),
         };
         spec.validate().map_err(|e| RunError::option(format!("--{}", e.field.replace('_', "-")), e.reason))?;
         Ok(ParetoPlan {
