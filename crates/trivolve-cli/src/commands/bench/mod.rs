@@ -1,15 +1,40 @@
 //! `trivolve bench`: fixed, seeded experiments whose Markdown tables are
-//! committed under docs/ — the paper's own tables re-run ([`paper`]) and the
-//! quality scoreboard against exact references ([`quality`]).
+//! committed under docs/ — the paper's own tables re-run ([`paper`]), the
+//! quality scoreboard against exact references ([`quality`]) and the Pareto
+//! fronts against reference fronts ([`pareto`]).
 //!
-//! Both run the optimizer on one thread, so every run gets the same CPU
+//! All run the optimizer on one thread, so every run gets the same CPU
 //! whatever else the machine does, and the paper's single-PC timings compare.
+
+use clap::Parser;
+use trivolve_run::RunOptions;
 
 use crate::CliError;
 
 mod journal;
 mod paper;
+mod pareto;
 mod quality;
+
+/// `--generations` of every budgeted run: far beyond what a budget allows,
+/// so the wall-time rule is the one that stops it.
+const GENERATION_CAP: u64 = 1_000_000_000;
+
+/// `trivolve optimize`'s run options, parsed from flags exactly as the command parses them.
+#[derive(Debug, Parser)]
+struct OptimizeFlags {
+    #[command(flatten)]
+    run: RunOptions,
+}
+
+impl OptimizeFlags {
+    /// `flags` (without the command name) parsed as `trivolve optimize` parses
+    /// them; an error names the benchmark `bench`.
+    fn parse_flags(bench: &str, flags: Vec<String>) -> Result<OptimizeFlags, CliError> {
+        OptimizeFlags::try_parse_from(std::iter::once("optimize".to_string()).chain(flags))
+            .map_err(|e| CliError::check(format!("{bench}: optimizer flags: {e}")))
+    }
+}
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -23,12 +48,15 @@ pub enum Suite {
     Paper(paper::PaperArgs),
     /// The GA's gap to exact optima (MWT, Delaunay's min angle, exhaustive at N <= 12), paper preset vs defaults.
     Quality(quality::QualityArgs),
+    /// `optimize --pareto` against reference fronts: the exact supported front (N <= 200, feature `exact`), else the best known.
+    Pareto(pareto::ParetoArgs),
 }
 
 pub fn run(args: Args) -> Result<(), CliError> {
     match args.suite {
         Suite::Paper(a) => paper::run(a),
         Suite::Quality(a) => quality::run(a),
+        Suite::Pareto(a) => pareto::run(a),
     }
 }
 

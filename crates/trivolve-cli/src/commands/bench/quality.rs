@@ -19,7 +19,7 @@
 //!   exhaustive optimum.
 //!
 //! Each optimizer run is `trivolve optimize` itself (its flags parsed by the
-//! same [`RunOptions`], its seeded members built by the same
+//! same [`RunOptions`](trivolve_run::RunOptions), its seeded members built by the same
 //! [`seeded_members`], run by [`LocalRun`]), stopped by
 //! the wall-time budget on one thread. Gaps to certified optima below
 //! [`costs_agree`] are a bug in a method or the reference and stop the run
@@ -31,7 +31,6 @@ use std::fmt::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use clap::Parser;
 use indicatif::ProgressBar;
 use serde::{Deserialize, Serialize};
 use trivolve_baselines::{
@@ -43,9 +42,10 @@ use trivolve_geom::generate::Distribution;
 use trivolve_geom::{delaunay, PointSet, Triangulation};
 
 use super::journal::Journal;
+use super::{OptimizeFlags, GENERATION_CAP};
 use crate::plot::{gap_curves_svg, CurvePanel};
 use crate::{output, peers, CliError};
-use trivolve_run::{seeded_members, RunOptions, TimeLimit, PAPER_OBJECTIVE};
+use trivolve_run::{seeded_members, TimeLimit, PAPER_OBJECTIVE};
 
 #[derive(Debug, clap::Args)]
 pub struct QualityArgs {
@@ -129,10 +129,6 @@ const EXACT_MAX_N: usize = 200;
 /// The integer program's time limit per set and objective; a solve that
 /// does not close in it leaves that set's reference the best of all methods.
 const EXACT_SECONDS: f64 = 120.0;
-
-/// `--generations` of every run: far beyond what a budget allows, so the
-/// wall-time rule is the one that stops it.
-const GENERATION_CAP: u64 = 1_000_000_000;
 
 /// Points of the curves: the best cost of each run at `k / FRACTIONS` of its budget.
 const FRACTIONS: usize = 20;
@@ -220,13 +216,6 @@ fn initial_flag(objective: &Objective) -> String {
     } else {
         SeedList::all_for(objective).to_string()
     }
-}
-
-/// `trivolve optimize`'s run options, parsed from flags exactly as the command parses them.
-#[derive(Debug, Parser)]
-struct OptimizeFlags {
-    #[command(flatten)]
-    run: RunOptions,
 }
 
 /// One point set of the suite, with what every objective shares: its
@@ -336,8 +325,7 @@ fn run_ga(pool: &rayon::ThreadPool, case: &Case, objective: &str, preset: &str) 
     if preset == "default" {
         flags.extend(["--initial".to_string(), initial_flag(&parse_objective(objective)?)]);
     }
-    let parsed = OptimizeFlags::try_parse_from(std::iter::once("optimize".to_string()).chain(flags))
-        .map_err(|e| CliError::check(format!("bench quality: optimizer flags: {e}")))?;
+    let parsed = OptimizeFlags::parse_flags("bench quality", flags)?;
     let spec = parsed.run.resolve()?;
     let initial = parsed.run.initial(&spec.objective)?;
     let started = Instant::now();
@@ -1050,7 +1038,7 @@ mod tests {
     fn the_suite_flags_parse_as_optimize_parses_them() {
         for preset in ["paper", "default"] {
             let flags = optimize_flags("mw", preset, "3", "0.5");
-            let parsed = OptimizeFlags::try_parse_from(std::iter::once("optimize".to_string()).chain(flags)).unwrap();
+            let parsed = OptimizeFlags::parse_flags("test", flags).unwrap();
             let spec = parsed.run.resolve().unwrap();
             assert_eq!(spec.seed, 3);
             assert_eq!(spec.termination.generations, GENERATION_CAP);
