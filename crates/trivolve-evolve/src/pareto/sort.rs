@@ -97,10 +97,15 @@ pub fn crowding_distance(values: &[Vec<f64>], front: &[usize]) -> Vec<f64> {
 
 /// The indices of the non-dominated vectors among `values`, with
 /// duplicates (equal to 1e-9 relative) kept once (the first), ascending.
+/// A copy that differs in the last bits does not dominate its original:
+/// else a vector and its slightly better copy would remove each other.
 pub fn non_dominated(values: &[Vec<f64>]) -> Vec<usize> {
     (0..values.len())
         .filter(|&i| {
-            !values.iter().enumerate().any(|(j, v)| dominates(v, &values[i]) || (j < i && same(v, &values[i])))
+            !values.iter().enumerate().any(|(j, v)| {
+                let copy = same(v, &values[i]);
+                (dominates(v, &values[i]) && !copy) || (j < i && copy)
+            })
         })
         .collect()
 }
@@ -250,6 +255,10 @@ mod tests {
         ];
         assert!(!dominates(&v[0], &v[1]) && !dominates(&v[1], &v[0]));
         assert_eq!(non_dominated(&v), vec![0, 2]);
+        // A copy better in the last bits, after its original: the original stays, alone.
+        let w = vec![vec![1.0, 1.0], vec![1.0 - 1e-15, 1.0]];
+        assert!(dominates(&w[1], &w[0]));
+        assert_eq!(non_dominated(&w), vec![0]);
         assert!(!same(&[1.0, 2.0], &[1.0 + 1e-6, 2.0]));
     }
 
