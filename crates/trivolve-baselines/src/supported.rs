@@ -47,7 +47,9 @@ const NEW_POINT_TOLERANCE: f64 = 1e-8;
 /// A point of the sweep: its two criterion values (minimized) and what gave them.
 #[derive(Clone, Debug)]
 pub struct SweepPoint<T> {
+    /// The two criterion values, both to minimize.
     pub values: [f64; 2],
+    /// What the solver returned for them (e.g. the triangulation).
     pub solution: T,
 }
 
@@ -111,6 +113,7 @@ pub fn supported_points<T, E>(
 /// A triangulation of the reference front, with its criteria.
 #[derive(Clone, Debug)]
 pub struct FrontPoint {
+    /// The triangulation.
     pub triangulation: Triangulation,
     /// Each criterion's raw value.
     pub raw: [f64; 2],
@@ -121,9 +124,11 @@ pub struct FrontPoint {
 /// The optimum of one criterion alone.
 #[derive(Clone, Debug)]
 pub struct CriterionOptimum {
+    /// The optimum, with both criteria's values.
     pub point: FrontPoint,
     /// Whether the method proved it optimal.
     pub certified: bool,
+    /// The method that found it.
     pub method: Method,
 }
 

@@ -51,6 +51,7 @@ impl<'a> Region<'a> {
         }
     }
 
+    /// The points the region is over (a domain's include its segments' ends).
     pub fn points(&self) -> &'a PointSet {
         match self {
             Region::Hull(points) => points,

@@ -74,9 +74,9 @@ fn the_front_is_the_same_on_one_and_two_threads() {
 #[test]
 fn the_hypervolume_selection_gives_a_non_dominated_front_the_same_on_any_threads() {
     let pts = points(40, 6);
-    let spec = ParetoSpec { selection: Selection::Hypervolume, ..spec(2) };
+    let hv = ParetoSpec { selection: Selection::Hypervolume, ..spec(2) };
     let terms = [Criterion::Mw, Criterion::Msr];
-    let (one, two) = (run(&pts, &terms, &spec, 1), run(&pts, &terms, &spec, 2));
+    let (one, two) = (run(&pts, &terms, &hv, 1), run(&pts, &terms, &hv, 2));
     let key = |r: &ParetoResult| -> Vec<Vec<u64>> {
         r.front.iter().map(|m| m.raw.iter().map(|v| v.to_bits()).collect()).collect()
     };

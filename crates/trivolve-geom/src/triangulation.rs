@@ -68,6 +68,8 @@ pub enum FlipError {
     /// or straight corner at `b` or `c`), so the other diagonal would leave it.
     #[error("the quadrilateral around edge {0:?} is not strictly convex")]
     NotConvex(EdgeRef),
+    /// The edge is a constrained segment of the triangulation's domain: no
+    /// operator may remove it.
     #[error("edge {0:?} is a constrained segment of the domain")]
     Constrained(EdgeRef),
 }
