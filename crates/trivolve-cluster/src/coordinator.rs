@@ -189,6 +189,8 @@ impl Coordinator {
         })
     }
 
+    /// The address the gRPC server is bound to (the port resolved when the
+    /// configured one was 0).
     pub fn addr(&self) -> SocketAddr {
         self.addr
     }

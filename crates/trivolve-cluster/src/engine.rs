@@ -164,9 +164,14 @@ pub(crate) struct Shared {
 /// The connected workers and what they host (for tests and operators).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Snapshot {
+    /// The connected workers, by id.
     pub workers: Vec<WorkerInfo>,
+    /// The running jobs' ids (`job-<n>`).
     pub running_jobs: Vec<String>,
+    /// The waiting jobs: those whose seeded members are being built, then
+    /// the queue in submission order.
     pub queued_jobs: Vec<String>,
+    /// Island epoch counts and times since the coordinator started.
     pub timings: EpochTimings,
     /// The owner (client token name) of every running job, by job id: who
     /// may see the islands `WorkerInfo::islands` names.
@@ -176,6 +181,7 @@ pub struct Snapshot {
 /// Island epochs answered since the coordinator started, and their times.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct EpochTimings {
+    /// Island epochs answered.
     pub epochs: u64,
     /// From sending `RunEpoch` to receiving its `EpochDone`, summed.
     pub round_trip: Duration,
@@ -183,24 +189,31 @@ pub struct EpochTimings {
     pub compute: Duration,
     /// The largest round trip minus compute (network, queues, encoding).
     pub max_overhead: Duration,
-    /// Encoded bytes of the `RunEpoch`s and `EpochDone`s counted, summed.
+    /// Encoded bytes of the `RunEpoch`s sent, summed.
     pub bytes_to_workers: u64,
+    /// Encoded bytes of the `EpochDone`s received, summed.
     pub bytes_from_workers: u64,
     /// The part of `bytes_from_workers` that is checkpoints.
     pub checkpoint_bytes: u64,
-    /// Job epochs committed to the store, and the time the commits took.
+    /// Job epochs committed to the store.
     pub commits: u64,
+    /// The time those commits took, summed.
     pub commit_time: Duration,
-    /// Job epoch boundaries, and the time from the last island's answer to
-    /// the next epoch sent (the coordinator's turnaround at the barrier).
+    /// Job epoch boundaries.
     pub boundaries: u64,
+    /// From the last island's answer to the next epoch sent (the
+    /// coordinator's turnaround at the barrier), summed.
     pub turnaround: Duration,
+    /// The largest such turnaround.
     pub max_turnaround: Duration,
 }
 
+/// One connected worker as a [`Snapshot`] shows it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct WorkerInfo {
+    /// The worker's id on this coordinator.
     pub id: WorkerId,
+    /// The name it gave (host or pod name).
     pub name: String,
     /// Its claimed threads, capped by `max_worker_threads`.
     pub threads: u32,
@@ -211,8 +224,9 @@ pub struct WorkerInfo {
     pub islands: Vec<(String, u32)>,
     /// Island epochs it answered (and the engine accepted) since it attached.
     pub epochs_done: u64,
-    /// When it last sent anything, and when it attached (Unix ms).
+    /// When it last sent anything (Unix ms).
     pub last_heartbeat_unix_ms: i64,
+    /// When it attached (Unix ms).
     pub attached_unix_ms: i64,
 }
 

@@ -120,6 +120,7 @@ impl Gate {
 pub struct JobClock(Arc<Mutex<Duration>>);
 
 impl JobClock {
+    /// A clock at zero that moves only when the test advances it.
     pub fn new() -> Self {
         JobClock::default()
     }
