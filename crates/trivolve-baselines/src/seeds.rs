@@ -21,7 +21,7 @@ pub enum Seed {
     /// The Delaunay triangulation (built by each island itself, from
     /// `EvolveSpec::seed_delaunay`).
     Delaunay,
-    /// The greedy triangulation ([`greedy`]).
+    /// The greedy triangulation ([`crate::greedy`]).
     Greedy,
     /// The exact minimum weight triangulation, when certified.
     Mwt,

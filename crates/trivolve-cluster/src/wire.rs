@@ -274,6 +274,15 @@ fn raw_member_from_wire(m: &v1::Member) -> Result<RawMember, FieldError> {
     Ok((trivolve_proto::triangles_from_proto(mesh).map_err(|e| e.under("mesh"))?, m.cost))
 }
 
+/// A repeated member field, each error under `field[k]`.
+fn raw_members_from_wire(members: &[v1::Member], field: &str) -> Result<Vec<RawMember>, FieldError> {
+    members
+        .iter()
+        .enumerate()
+        .map(|(k, m)| raw_member_from_wire(m).map_err(|e| e.under(&format!("{field}[{k}]"))))
+        .collect()
+}
+
 fn input_to_wire(i: &EpochInput) -> v1::EpochInput {
     v1::EpochInput {
         epoch: i.epoch,
@@ -283,12 +292,7 @@ fn input_to_wire(i: &EpochInput) -> v1::EpochInput {
 }
 
 fn input_from_wire(i: &v1::EpochInput) -> Result<EpochInput, FieldError> {
-    let immigrants = i
-        .immigrants
-        .iter()
-        .enumerate()
-        .map(|(k, m)| raw_member_from_wire(m).map_err(|e| e.under(&format!("immigrants[{k}]"))))
-        .collect::<Result<_, _>>()?;
+    let immigrants = raw_members_from_wire(&i.immigrants, "immigrants")?;
     Ok(EpochInput { epoch: i.epoch, generations: i.generations, immigrants })
 }
 
@@ -359,12 +363,7 @@ pub(crate) fn from_worker_wire(msg: worker_message::Msg) -> FromWorker {
 }
 
 fn report_from_wire(d: &v1::EpochDone) -> Result<EpochReport, FieldError> {
-    let elites = d
-        .elites
-        .iter()
-        .enumerate()
-        .map(|(k, m)| raw_member_from_wire(m).map_err(|e| e.under(&format!("elites[{k}]"))))
-        .collect::<Result<_, _>>()?;
+    let elites = raw_members_from_wire(&d.elites, "elites")?;
     let best = d.best.as_ref().map(|m| raw_member_from_wire(m).map_err(|e| e.under("best"))).transpose()?;
     let checkpoint = d
         .checkpoint

@@ -115,7 +115,7 @@ impl Plan {
 }
 
 /// The members every island starts with besides its own
-/// ([`island_members`]: Delaunay is the spec's `seed_delaunay`), the same
+/// ([`trivolve_baselines::island_members`]: Delaunay is the spec's `seed_delaunay`), the same
 /// on every island, as the coordinator hands them to a cluster job's islands.
 pub fn seeded_members(points: &PointSet, list: &SeedList, islands: usize) -> Result<Vec<Vec<Triangulation>>, RunError> {
     seeded_members_until(points, list, islands, &StopFlag::new())
