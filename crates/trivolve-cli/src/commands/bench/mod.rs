@@ -1,16 +1,19 @@
 //! `trivolve bench`: fixed, seeded experiments whose Markdown tables are
 //! committed under docs/ — the paper's own tables re-run ([`paper`]), the
 //! quality scoreboard against exact references ([`quality`]) and the Pareto
-//! fronts against reference fronts ([`pareto`]).
+//! fronts against reference fronts ([`pareto`]); and the costs of scale: one
+//! island as N grows ([`scale`]), one job as workers are added ([`islands`]).
 //!
-//! All run the optimizer on one thread, so every run gets the same CPU
-//! whatever else the machine does, and the paper's single-PC timings compare.
+//! All run the optimizer on one thread (`islands`: one thread per worker),
+//! so every run gets the same CPU whatever else the machine does, and the
+//! paper's single-PC timings compare.
 
 use clap::Parser;
 use trivolve_run::RunOptions;
 
 use crate::CliError;
 
+mod islands;
 mod journal;
 mod paper;
 mod pareto;
@@ -53,6 +56,8 @@ pub enum Suite {
     Pareto(pareto::ParetoArgs),
     /// One island of the defaults at 1,000 to 1,000,000 points: time per generation and peak memory per point per member.
     Scale(scale::ScaleArgs),
+    /// One job of 8 islands on 1, 2 and 4 workers (local processes) beside `optimize`: speed-up and bytes per epoch.
+    Islands(islands::IslandsArgs),
 }
 
 pub fn run(args: Args) -> Result<(), CliError> {
@@ -61,6 +66,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
         Suite::Quality(a) => quality::run(a),
         Suite::Pareto(a) => pareto::run(a),
         Suite::Scale(a) => scale::run(a),
+        Suite::Islands(a) => islands::run(a),
     }
 }
 
