@@ -24,6 +24,14 @@ mod run_control;
 
 use std::process::ExitCode;
 
+/// mimalloc instead of the system allocator: a generation at a million
+/// points frees and reallocates arrays of tens of megabytes per member, and
+/// glibc's malloc keeps such freed arrays (its mmap threshold grows with
+/// them), so the peak resident set stood well above the live heap
+/// (docs/scale.md).
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 use clap::Parser;
 
 pub use error::CliError;

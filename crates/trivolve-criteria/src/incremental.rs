@@ -131,12 +131,12 @@ impl Sum {
 
 #[derive(Clone, Debug)]
 enum State {
+    /// No per-edge cache: a flip's delta measures the two diagonals, and a
+    /// splice sums the edges again from their lengths, which is cheap beside
+    /// the 24 bytes per triangle per member a cache would keep (issue 17's
+    /// memory per point per member at a million points).
     EdgeSum {
         sum: Sum,
-        /// Per half-edge slot `3 * t + e` (e a corner in canonical order):
-        /// the edge's value seen from triangle t, NaN where the term counts
-        /// no value. What a spliced state sums again without measuring.
-        half: Vec<f64>,
     },
     TriSum {
         sum: Sum,
@@ -360,7 +360,7 @@ impl IncrementalCost {
             .map(|c| match (c.on_edges, c.agg) {
                 (true, Agg::Sum) if c.surface => State::PairSum { sum: Sum::default() },
                 (true, _) if c.surface => State::PairExtreme { tree: MinTree::new(Vec::new()), sign: sign_of(c.agg) },
-                (true, Agg::Sum) => State::EdgeSum { sum: Sum::default(), half: vec![f64::NAN; 3 * nt] },
+                (true, Agg::Sum) => State::EdgeSum { sum: Sum::default() },
                 (false, Agg::Sum) => State::TriSum { sum: Sum::default(), cache: vec![0.0; nt] },
                 (true, _) => State::EdgeExtreme { tree: MinTree::new(Vec::new()), sign: sign_of(c.agg) },
                 (false, _) => State::TriExtreme { tree: MinTree::new(Vec::new()), sign: sign_of(c.agg) },
@@ -409,12 +409,10 @@ impl IncrementalCost {
                     continue;
                 }
                 match state {
-                    State::EdgeSum { sum, half } => {
+                    State::EdgeSum { sum } => {
                         for e in 0..3 {
-                            let v = c.edge_value(p[(e + 1) % 3], p[(e + 2) % 3], m.sides[e]);
-                            half[3 * t + e] = v.unwrap_or(f64::NAN);
                             if a[e] == NONE || (t as u32) < a[e] {
-                                if let Some(v) = v {
+                                if let Some(v) = c.edge_value(p[(e + 1) % 3], p[(e + 2) % 3], m.sides[e]) {
                                     sum.add(v);
                                 }
                             }
@@ -520,35 +518,29 @@ impl IncrementalCost {
         for (k, c) in eval.compiled.iter().enumerate() {
             let state = match (c.on_edges, c.agg) {
                 (true, Agg::Sum) => {
-                    let mut half = Vec::with_capacity(3 * nt);
-                    copy_kept(
-                        &mut half,
-                        3,
-                        &sources(k, |st| match st {
-                            State::EdgeSum { half, .. } => half,
-                            _ => &[],
-                        }),
-                    );
-                    for (p, m) in &fresh {
-                        half.extend(
-                            (0..3)
-                                .map(|e| c.edge_value(p[(e + 1) % 3], p[(e + 2) % 3], m.sides[e]).unwrap_or(f64::NAN)),
-                        );
-                    }
                     // Summed in slot order, as `resync` does: each edge once,
-                    // from the side that names it.
+                    // from the side that names it, its length the side's in
+                    // `measure::triangle` (so the same bits as `resync`).
+                    let lengths = Needs { lengths: true, ..Needs::default() };
                     let mut sum = Sum::default();
-                    for (t, ((tv, av), h)) in
-                        tri.triangles().iter().zip(tri.adjacency()).zip(half.chunks_exact(3)).enumerate()
-                    {
-                        let (_, a) = measure::canonical(*tv, *av);
+                    for (t, (tv, av)) in tri.triangles().iter().zip(tri.adjacency()).enumerate() {
+                        let (p, _, a) = tri_points(pts, *tv, *av);
+                        if !(0..3).any(|e| a[e] == NONE || (t as u32) < a[e]) {
+                            continue;
+                        }
+                        let sides = match t.checked_sub(kept).and_then(|f| fresh.get(f)) {
+                            Some((_, m)) => m.sides,
+                            None => measure::triangle(&p, lengths).sides,
+                        };
                         for e in 0..3 {
-                            if (a[e] == NONE || (t as u32) < a[e]) && !h[e].is_nan() {
-                                sum.add(h[e]);
+                            if a[e] == NONE || (t as u32) < a[e] {
+                                if let Some(v) = c.edge_value(p[(e + 1) % 3], p[(e + 2) % 3], sides[e]) {
+                                    sum.add(v);
+                                }
                             }
                         }
                     }
-                    State::EdgeSum { sum, half }
+                    State::EdgeSum { sum }
                 }
                 (false, Agg::Sum) => {
                     let mut cache = Vec::with_capacity(nt);
@@ -888,15 +880,9 @@ impl IncrementalCost {
                 continue;
             }
             match state {
-                State::EdgeSum { sum, half } => {
+                State::EdgeSum { sum } => {
                     sum.add(c.edge_value(pa, pd, new_len).unwrap_or(0.0));
                     sum.add(-c.edge_value(pb, pc, old_len).unwrap_or(0.0));
-                    for (&s, (p, _, m)) in slots.iter().zip(&geo) {
-                        for e in 0..3 {
-                            half[3 * s + e] =
-                                c.edge_value(p[(e + 1) % 3], p[(e + 2) % 3], m.sides[e]).unwrap_or(f64::NAN);
-                        }
-                    }
                 }
                 State::TriSum { sum, cache } => {
                     for (k, (&s, (p, _, m))) in slots.iter().zip(&geo).enumerate() {
