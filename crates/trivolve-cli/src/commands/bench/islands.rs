@@ -368,8 +368,8 @@ fn counter(text: &str, name: &str) -> Result<f64, CliError> {
 /// The Markdown table of `rows` (the first is the local reference).
 fn table(job: &Job, cores: usize, rows: &[Row]) -> String {
     let mut md = String::new();
-    let _ =
-        writeln!(md, "# One job of {} islands on 1 to {} workers\n", job.islands, rows.len().saturating_sub(1).max(1));
+    let most = rows.iter().filter_map(|r| r.workers).max().unwrap_or(1);
+    let _ = writeln!(md, "# One job of {} islands on 1 to {most} workers\n", job.islands);
     let population = job.population.map_or("the preset's".to_string(), |m| m.to_string());
     let _ = writeln!(
         md,
@@ -497,6 +497,7 @@ mod tests {
             Row { workers: Some(2), seconds: 6.0, traffic: Some(t) },
         ];
         let md = table(&job, 2, &rows);
+        assert!(md.starts_with("# One job of 8 islands on 1 to 2 workers"), "{md}");
         // 8 x 40 island-generations in 6 s; twice as fast as 1 worker; 3,000 bytes per epoch.
         assert!(md.contains("| 2 worker(s) | 6.00 | 0.60 | 53.3 | 2.00 | 4 | 1000 | 2000 | 3000 |"), "{md}");
         assert!(md.contains("| local, 1 thread | 10.00 | 1.00 | 32.0 | - |"), "{md}");
