@@ -173,6 +173,55 @@ fn cluster_commands_give_the_bytes_of_trivolve_optimize() {
 }
 
 #[test]
+fn submit_pareto_and_result_write_the_front_json_of_trivolve_optimize_pareto() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let mut children = Children(Vec::new());
+    let url = cluster(d, &mut children);
+    let g = run(d, None, &["generate", "--dist", "uniform", "-n", "30", "--seed", "4", "-o", "pts.txt"]);
+    assert_eq!(g.code, 0, "{}", g.stderr);
+    let flags =
+        ["--generations", "6", "--islands", "2", "--migration-interval", "3", "--population", "10", "--seed", "3"];
+    for (k, selection) in ["crowding", "hypervolume"].into_iter().enumerate() {
+        let (front, local, again) = (format!("cluster-{k}.json"), format!("local-{k}.json"), format!("again-{k}.json"));
+        let mut args =
+            vec!["submit", "pts.txt", "--pareto", "mw,mamis", "--pareto-selection", selection, "--wait", "-o", &front];
+        args.extend(flags);
+        let s = run(d, Some(&url), &args);
+        assert_eq!(s.code, 0, "{}", s.stderr);
+        let id = s.stdout.lines().last().unwrap().to_string();
+        assert!(s.stderr.contains("front") && s.stderr.contains("a Pareto front of"), "{}", s.stderr);
+        let mut args =
+            vec!["optimize", "pts.txt", "--pareto", "mw,mamis", "--pareto-selection", selection, "-o", &local];
+        args.extend(flags);
+        args.push("-q");
+        let o = run(d, None, &args);
+        assert_eq!(o.code, 0, "{}", o.stderr);
+        let read = |name: &str| std::fs::read(d.join(name)).unwrap();
+        assert_eq!(read(&front), read(&local), "FRONT.json is byte-identical ({selection})");
+        let r = run(d, Some(&url), &["result", &id, "-o", &again]);
+        assert_eq!(r.code, 0, "{}", r.stderr);
+        assert!(r.stdout.contains("a Pareto front of"), "{}", r.stdout);
+        assert_eq!(read(&again), read(&local));
+        let bad = run(d, Some(&url), &["result", &id, "-o", "front.off"]);
+        assert_eq!(bad.code, 2);
+        assert!(bad.stderr.contains("-o of a Pareto job writes FRONT.json"), "{}", bad.stderr);
+    }
+    // The flags `optimize --pareto` refuses, refused by name before anything is sent.
+    let e = run(d, Some(&url), &["submit", "pts.txt", "--pareto", "mw,mamis", "--elitism", "2"]);
+    assert_eq!(e.code, 2);
+    assert!(e.stderr.starts_with("trivolve: --elitism: not with --pareto"), "{}", e.stderr);
+    let e = run(d, Some(&url), &["submit", "pts.txt", "--pareto", "mw"]);
+    assert_eq!(e.code, 2);
+    assert!(e.stderr.contains("--pareto: a Pareto front needs 2 to 4 criteria, got 1"), "{}", e.stderr);
+    let e = run(d, Some(&url), &["submit", "pts.txt", "--pareto", "mw,mamis", "--pareto-selection", "best"]);
+    assert_eq!(e.code, 2);
+    assert!(e.stderr.contains("--pareto-selection: 'best' is not one of crowding, hypervolume"), "{}", e.stderr);
+    let jobs = run(d, Some(&url), &["jobs"]);
+    assert_eq!(jobs.stdout.lines().count(), 3, "two jobs and the header: {}", jobs.stdout);
+}
+
+#[test]
 fn client_commands_need_a_reachable_coordinator() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();

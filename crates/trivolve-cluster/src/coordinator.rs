@@ -27,8 +27,7 @@ use trivolve_proto::v1::cluster_server::{Cluster, ClusterServer};
 use trivolve_proto::v1::jobs_server::{Jobs, JobsServer};
 use trivolve_proto::v1::{self, coordinator_message, worker_message};
 use trivolve_proto::{
-    member_from_proto, pareto_from_proto, point_set_from_proto, points_to_proto, run_and_initial_from_job_spec,
-    run_spec_from_job_spec, FieldError, PROTOCOL_VERSION,
+    member_from_proto, point_set_from_proto, points_to_proto, run_spec_from_job_spec, FieldError, PROTOCOL_VERSION,
 };
 
 use crate::auth::{open_access, CheckToken, Identity};
@@ -513,15 +512,19 @@ fn validate_submission(req: v1::SubmitJobRequest, limits: &Limits) -> Result<Sub
     }
     let policy = if req.merge_duplicates { DuplicatePolicy::Merge } else { DuplicatePolicy::Refuse };
     let wire_spec = req.spec.as_ref().ok_or_else(|| FieldError::new("spec", "required"))?;
-    let (spec, initial) = run_and_initial_from_job_spec(wire_spec).map_err(|e| e.under("spec"))?;
-    if let Some(pareto) = &wire_spec.pareto {
-        // Checked first, so that a bad list is named as such; then refused
-        // rather than run as one objective, which is what ignoring it would do.
-        pareto_from_proto(pareto).map_err(|e| e.under("spec.pareto"))?;
-        return Err(FieldError::new(
-            "spec.pareto",
-            "Pareto jobs are not run on the cluster yet; run `trivolve optimize --pareto` locally",
-        ));
+    let JobSpec { run: spec, initial, pareto } = crate::wire::spec_from_wire(wire_spec).map_err(|e| e.under("spec"))?;
+    if pareto.is_some() {
+        // A front has no one best cost to watch or reach.
+        let t = &spec.termination;
+        if t.stagnation.is_some() {
+            return Err(FieldError::new(
+                "spec.termination.stagnation",
+                "not with spec.pareto (it watches one best cost)",
+            ));
+        }
+        if t.target.is_some() {
+            return Err(FieldError::new("spec.termination.target", "not with spec.pareto (a target is one cost)"));
+        }
     }
     let points = point_set_from_proto(points, policy).map_err(|e| e.under("points"))?;
     let n = points.len();
@@ -580,7 +583,41 @@ fn validate_submission(req: v1::SubmitJobRequest, limits: &Limits) -> Result<Sub
             ),
         ));
     }
-    Ok(Submission { name: req.name, owner: String::new(), spec: JobSpec { run: spec, initial }, points })
+    Ok(Submission { name: req.name, owner: String::new(), spec: JobSpec { run: spec, initial, pareto }, points })
+}
+
+/// `GetResult` of a Pareto job: its front once it has succeeded (the
+/// members' meshes and raw values as the engine stored them).
+fn pareto_result(
+    id: JobId,
+    row: &JobRow,
+    front: Option<Vec<u8>>,
+    points: Vec<trivolve_geom::Point>,
+) -> Result<v1::JobResult, Status> {
+    use prost::Message;
+    let Some(front) = front else {
+        return Err(Status::failed_precondition(format!(
+            "job_id: {} is a Pareto job: its front is its result once it has succeeded \
+             (trivolve watch shows the front's size and hypervolume meanwhile)",
+            format_job_id(id)
+        )));
+    };
+    let (front_criteria, front) = crate::wire::front_from_bytes(&front).map_err(internal)?;
+    let spec = v1::JobSpec::decode(row.spec.as_slice()).map_err(internal)?;
+    let run = run_spec_from_job_spec(&spec).map_err(internal)?;
+    Ok(v1::JobResult {
+        job_id: format_job_id(id),
+        state: v1::JobState::from(row.state) as i32,
+        complete: row.state == JobState::Succeeded,
+        epoch: row.epoch,
+        generation: row.generation,
+        points: Some(points_to_proto(&points)),
+        stop_reason: row.stop_reason,
+        seed: run.seed,
+        front_criteria,
+        front,
+        ..v1::JobResult::default()
+    })
 }
 
 #[derive(Clone)]
@@ -786,6 +823,10 @@ impl Jobs for JobsApi {
         let who = caller(&request);
         let (row, best, points, stats) = read(&self.reader, move |s| {
             let Some(row) = s.job(id)?.filter(|row| visible(&who, row)) else { return Ok(None) };
+            if v1::JobSpec::decode(row.spec.as_slice()).is_ok_and(|spec| spec.pareto.is_some()) {
+                let front = s.front(id)?;
+                return Ok(Some((row, None, s.points(id)?, Err(front))));
+            }
             let best = match s.result(id)? {
                 Some(r) => Some(r),
                 None => {
@@ -800,10 +841,14 @@ impl Jobs for JobsApi {
                 }
             };
             let stats = if include_stats { s.stats(id)? } else { Vec::new() };
-            Ok(Some((row, best, s.points(id)?, stats)))
+            Ok(Some((row, best, s.points(id)?, Ok(stats))))
         })
         .await?
         .ok_or_else(|| not_found(id))?;
+        let stats = match stats {
+            Ok(stats) => stats,
+            Err(front) => return pareto_result(id, &row, front, points).map(Response::new),
+        };
         let Some(best) = best else {
             return Err(Status::failed_precondition(format!(
                 "job_id: {} has no result yet (no epoch has finished)",
@@ -1063,20 +1108,28 @@ mod tests {
     }
 
     #[test]
-    fn a_pareto_job_is_checked_then_refused_not_run_as_one_objective() {
+    fn a_pareto_job_is_checked_and_accepted_as_a_front_not_one_objective() {
         let term = |c: &str| v1::Term { criterion: c.into(), ..Default::default() };
         let with = |criteria: Vec<v1::Term>| {
             let mut r = request(10);
-            r.spec.as_mut().unwrap().pareto = Some(v1::Pareto { criteria, selection: 0 });
-            validate_submission(r, &Limits::default()).err().unwrap()
+            r.spec.as_mut().unwrap().pareto = Some(v1::Pareto { criteria, selection: 2 });
+            validate_submission(r, &Limits::default())
         };
-        let e = with(vec![term("mw")]);
+        let e = with(vec![term("mw")]).err().unwrap();
         assert_eq!(e.field, "spec.pareto.criteria");
         assert!(e.reason.contains("2 to 4 criteria"), "{e}");
-        let e = with(vec![term("mw"), term("mamis")]);
-        assert_eq!(e.field, "spec.pareto");
-        assert!(e.reason.contains("trivolve optimize --pareto"), "{e}");
-        // The same request without the field is a job, as before it existed.
-        validate_submission(request(10), &Limits::default()).unwrap();
+        let job = with(vec![term("mw"), term("mamis")]).ok().unwrap();
+        let pareto = job.spec.pareto.expect("a Pareto job");
+        assert_eq!(pareto.terms.iter().map(ToString::to_string).collect::<Vec<_>>(), ["mw", "mamis"]);
+        assert_eq!(pareto.selection, trivolve_evolve::pareto::Selection::Hypervolume);
+        // A rule on one best cost is refused by its field.
+        let mut r = request(10);
+        let spec = r.spec.as_mut().unwrap();
+        spec.pareto = Some(v1::Pareto { criteria: vec![term("mw"), term("mamis")], selection: 0 });
+        spec.termination.get_or_insert_with(Default::default).target = Some(1.0);
+        let e = validate_submission(r, &Limits::default()).err().unwrap();
+        assert_eq!(e.field, "spec.termination.target");
+        // The same request without the field is a job of one objective, as before it existed.
+        assert_eq!(validate_submission(request(10), &Limits::default()).ok().unwrap().spec.pareto, None);
     }
 }

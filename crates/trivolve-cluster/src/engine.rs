@@ -60,6 +60,7 @@ use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
 use tokio::sync::{broadcast, oneshot};
 use trivolve_baselines::{island_members, SeedList};
+use trivolve_evolve::pareto::{island_front, Criteria, ParetoCheckpoint, ParetoEpoch, ParetoIsland, ParetoMember};
 use trivolve_evolve::{Checkpoint, EpochDriver, Individual};
 use trivolve_geom::{delaunay, DuplicatePolicy, PointSet, Triangulation};
 
@@ -69,7 +70,7 @@ use crate::job::{EventKind, JobEvent, JobSpec, JobState, Stop};
 use crate::lifecycle::{self, DropWhy, End, Outstanding, Overtime, Phase};
 use crate::metrics::CoordinatorMetrics;
 use crate::placement::Placement;
-use crate::running::{Done, Job, Lost, Slot, Task};
+use crate::running::{Done, Driver, Job, Lost, ParetoDone, ParetoRun, Saved, Slot, Task};
 use crate::schedule::Loads;
 use crate::store::{format_job_id, Finish, JobId, NewJob, Store, StoreError, StoredBest};
 use crate::task::{
@@ -577,10 +578,10 @@ impl Engine {
     fn launch(&mut self, mut job: Job, seeds: Vec<(String, Triangulation)>) -> Result<(), StoreError> {
         let id = job.id;
         let stored: Vec<(String, Vec<u8>)> = seeds.iter().map(|(k, m)| (k.clone(), wire::mesh_bytes(m))).collect();
-        job.seeds = seeds.into_iter().map(|(_, m)| m).collect();
+        job.set_seeds(seeds.into_iter().map(|(_, m)| m).collect());
         let len = job.driver.next_len();
         job.inputs =
-            (0..job.islands.len()).map(|_| EpochInput { epoch: 0, generations: len, immigrants: vec![] }).collect();
+            (0..job.islands.len()).map(|_| EpochInput { epoch: 0, generations: len, ..Default::default() }).collect();
         let inputs: Vec<(u32, u64, Vec<u8>)> =
             job.inputs.iter().enumerate().map(|(i, inp)| (i as u32, 0, wire::input_bytes(inp))).collect();
         let seq = job.next_seq;
@@ -602,16 +603,35 @@ impl Engine {
 
     /// Rebuilds a job from its row, before its first epoch.
     fn load_job(&self, row: &crate::store::JobRow) -> Result<Job, LoadError> {
-        let JobSpec { run: spec, initial } = wire::spec_from_bytes(&row.spec).map_err(LoadError::Spec)?;
+        let job_spec = wire::spec_from_bytes(&row.spec).map_err(LoadError::Spec)?;
         let points = self.store.points(row.id).map_err(LoadError::Store)?;
         let points = PointSet::with_policy(points, DuplicatePolicy::Refuse).map_err(LoadError::Points)?.points;
-        let driver = EpochDriver::new(spec.archipelago.clone(), spec.termination.clone(), spec.seed);
-        let k = spec.archipelago.islands;
+        let reference = delaunay(&points);
+        let k = job_spec.run.archipelago.islands;
+        let driver = match (job_spec.pareto_spec(), &job_spec.pareto) {
+            (Some(pareto), Some(p)) => {
+                let criteria = Arc::new(Criteria::new(p.terms.clone(), &reference).map_err(LoadError::Criteria)?);
+                Driver::Pareto(Box::new(ParetoRun {
+                    // The islands' initial fronts are built on workers: the
+                    // driver's history starts empty (nothing it decides reads it).
+                    driver: trivolve_evolve::pareto::ParetoEpochDriver::new(&pareto, &[]),
+                    spec: pareto,
+                    references: vec![ParetoMember::new(reference.clone(), &criteria).values],
+                    criteria,
+                    populations: vec![Vec::new(); k],
+                }))
+            }
+            _ => {
+                let s = &job_spec.run;
+                Driver::Single(EpochDriver::new(s.archipelago.clone(), s.termination.clone(), s.seed))
+            }
+        };
+        let JobSpec { run: spec, initial, .. } = job_spec;
         Ok(Job {
             id: row.id,
             wire_id: format_job_id(row.id),
             owner: row.owner.clone(),
-            problem: Arc::new(spec.problem(&delaunay(&points))),
+            problem: Arc::new(spec.problem(&reference)),
             points,
             spec,
             initial,
@@ -653,9 +673,12 @@ impl Engine {
             Ok(j) => j,
             Err(e) => return Ok(Err(e)),
         };
-        match self.store.driver(row.id, &job.spec) {
-            Ok(Some(driver)) => job.driver = driver,
-            Ok(None) => {}
+        let stored = match &mut job.driver {
+            Driver::Single(d) => self.store.driver(row.id, &job.spec).map(|s| s.map(|s| *d = s)),
+            Driver::Pareto(p) => self.store.pareto_driver(row.id, &p.spec).map(|s| s.map(|s| p.driver = s)),
+        };
+        match stored {
+            Ok(_) => {}
             Err(e @ StoreError::Envelope(_)) => return Ok(Err(LoadError::Store(e))),
             Err(e) => return Err(e),
         }
@@ -668,17 +691,44 @@ impl Engine {
                 Err(source) => return Ok(Err(LoadError::Seed { index: k, kind, source })),
             }
         }
-        job.seeds = seeds.into();
+        job.set_seeds(seeds.into());
         for (island, epoch) in self.store.checkpoint_epochs(row.id)? {
-            let Some((_, bytes)) = self.store.checkpoint(row.id, island)? else { continue };
-            let Some(slot) = job.islands.get_mut(island as usize) else { continue };
-            match wire::checkpoint_from_bytes(&bytes) {
-                Ok(cp) => {
-                    slot.checkpoint_epoch = epoch;
-                    slot.checkpoint = Some(Arc::new(cp));
-                }
-                Err(source) => return Ok(Err(LoadError::Checkpoint { island, source })),
+            if island as usize >= job.islands.len() {
+                continue;
             }
+            let saved = if let Some(p) = job.driver.pareto() {
+                let Some((_, bytes)) = self.store.pareto_checkpoint(row.id, island)? else { continue };
+                let cp = match wire::pareto_checkpoint_from_bytes(&bytes) {
+                    Ok(cp) => cp,
+                    Err(source) => return Ok(Err(LoadError::Checkpoint { island, source })),
+                };
+                // Its members are the island's at the boundary, for the front.
+                let restored = ParetoIsland::restore(
+                    &job.points,
+                    p.criteria.clone(),
+                    p.spec.evolve.clone(),
+                    p.spec.selection,
+                    &cp,
+                );
+                match restored {
+                    Ok(isl) => {
+                        if let Driver::Pareto(p) = &mut job.driver {
+                            p.populations[island as usize] = isl.population().to_vec();
+                        }
+                    }
+                    Err(source) => return Ok(Err(LoadError::ParetoCheckpoint { island, source })),
+                }
+                Saved::Pareto(Arc::new(cp))
+            } else {
+                let Some((_, bytes)) = self.store.checkpoint(row.id, island)? else { continue };
+                match wire::checkpoint_from_bytes(&bytes) {
+                    Ok(cp) => Saved::Single(Arc::new(cp)),
+                    Err(source) => return Ok(Err(LoadError::Checkpoint { island, source })),
+                }
+            };
+            let slot = &mut job.islands[island as usize];
+            slot.checkpoint_epoch = epoch;
+            slot.checkpoint = Some(saved);
         }
         for b in self.store.bests(row.id)? {
             let Some(slot) = job.bests.get_mut(b.island as usize) else { continue };
@@ -761,15 +811,20 @@ impl Engine {
         } else {
             tracing::info!(job = %wire_id, state = ?end.state, stop = ?end.stop, "job ended");
         }
-        let result = match self.jobs.get(&id).and_then(Job::best) {
+        let job = self.jobs.get(&id);
+        let result = match job.and_then(Job::best) {
             Some((island, best)) if end.with_result => {
                 Some(StoredBest { island, cost: best.cost, member: wire::member_bytes(best) })
             }
             _ => None,
         };
+        let front = match job.and_then(|j| j.driver.pareto()).and_then(ParetoRun::front) {
+            Some(front) if end.with_result => Some(wire::front_bytes(&front)),
+            _ => None,
+        };
         let stop_reason = wire::stop_to_wire(end.stop);
         let ev = state_event(id, seq, end.state, end.stop, &end.error);
-        let f = Finish { state: end.state, stop_reason, error: end.error, result };
+        let f = Finish { state: end.state, stop_reason, error: end.error, result, front };
         self.store.finish_job(id, &f, now_ms(), (seq, wire::event_bytes(&ev)))?;
         self.publish(id, seq, ev, true);
         if let Some(why) = end.drop {
@@ -864,7 +919,8 @@ impl Engine {
         } else {
             let c = slot.checkpoint_epoch;
             let start = match (&slot.checkpoint, c) {
-                (Some(cp), c) if c > 0 => Start::Checkpoint(cp.clone()),
+                (Some(Saved::Single(cp)), c) if c > 0 => Start::Checkpoint(cp.clone()),
+                (Some(Saved::Pareto(cp)), c) if c > 0 => Start::ParetoCheckpoint(cp.clone()),
                 (None, 0) => Start::Fresh,
                 _ => return Err(StoreError::Corrupt(format!("{} island {i}: checkpoint missing", job.wire_id))),
             };
@@ -883,6 +939,7 @@ impl Engine {
         let interval = self.cfg.checkpoint_interval.max(1);
         let task = self.next_task;
         self.next_task += 1;
+        let pareto = job.driver.pareto().is_some();
         let run = RunEpoch {
             job_id: job.wire_id.clone(),
             island: i as u32,
@@ -890,9 +947,11 @@ impl Engine {
             start,
             replay,
             current: job.inputs[i].clone(),
-            emigrants: job.spec.archipelago.migrants as u32,
-            checkpoint_after: (e + 1) % interval == 0 || slot.want_checkpoint,
-            want_best: job.bests[i].is_none(),
+            emigrants: emigrants_asked(job) as u32,
+            // A Pareto island answers with its checkpoint every epoch: the
+            // coordinator checks it, and the front is made of them.
+            checkpoint_after: pareto || (e + 1) % interval == 0 || slot.want_checkpoint,
+            want_best: !pareto && job.bests[i].is_none(),
         };
         // Work in generations x population x points, about proportional to its cost.
         let generations: u64 = run.current.generations + run.replay.iter().map(|r| r.generations).sum::<u64>();
@@ -903,7 +962,14 @@ impl Engine {
             let load = LoadJob {
                 job_id: job.wire_id.clone(),
                 points: job.points.clone(),
-                spec: JobSpec { run: job.spec.clone(), initial: job.initial.clone() },
+                spec: JobSpec {
+                    run: job.spec.clone(),
+                    initial: job.initial.clone(),
+                    pareto: job.driver.pareto().map(|p| crate::job::ParetoCriteria {
+                        terms: p.criteria.terms().to_vec(),
+                        selection: p.spec.selection,
+                    }),
+                },
                 initial: job.seeds.clone(),
             };
             if let Some(wk) = self.workers.get_mut(&w) {
@@ -998,7 +1064,7 @@ impl Engine {
             // Still running (losing a worker above may not end a job, but stay safe).
             if let Some(job) = self.jobs.get(&id) {
                 tracing::info!(job = %job.wire_id, ?which, "job stopped at its time limit");
-                let end = lifecycle::on_overtime(which, job.best().is_some());
+                let end = lifecycle::on_overtime(which, job.has_result());
                 self.apply_end(id, end)?;
             }
         }
@@ -1309,6 +1375,14 @@ pub(crate) enum LoadError {
         #[source]
         source: BlobError,
     },
+    #[error("stored checkpoint of Pareto island {island}")]
+    ParetoCheckpoint {
+        island: u32,
+        #[source]
+        source: trivolve_evolve::CheckpointError,
+    },
+    #[error("the job's Pareto criteria")]
+    Criteria(#[source] trivolve_evolve::pareto::ParetoError),
     /// Reading the job's rows failed, or its stored driver is unusable.
     #[error(transparent)]
     Store(StoreError),
@@ -1351,6 +1425,20 @@ pub(crate) enum Why {
     BestDisagrees { best: f64, stats: f64 },
     #[error("the checkpoint is not of this island")]
     NotThisIsland,
+    #[error("a {reported} report for a {job} job's task")]
+    WrongKind { reported: &'static str, job: &'static str },
+    #[error("the island's checkpoint is required every epoch of a Pareto job and was not sent")]
+    CheckpointMissing,
+    #[error("generation {reported} reported, {expected} expected")]
+    Generation { reported: u64, expected: u64 },
+    #[error("{reported} values per member, the job has {expected} criteria")]
+    Criteria { reported: usize, expected: usize },
+    #[error("front_size {reported}, the front sent has {sent} members")]
+    FrontSize { reported: usize, sent: usize },
+    #[error("not the island's front after the epoch (its checkpoint's front differs)")]
+    FrontDisagrees,
+    #[error("not the island's emigrants: its checkpoint's {expected} least crowded non-dominated members differ")]
+    Emigrants { expected: usize },
 }
 
 impl Unsound {
@@ -1444,13 +1532,113 @@ fn check_checkpoint(job: &Job, cp: &Checkpoint) -> Result<(), Unsound> {
 /// The coordinator's own check of what it sends island `i` (its checkpoint
 /// and current immigrants), when a worker blames the job: `Err` confirms it.
 fn own_check(job: &Job, i: usize) -> Result<(), JobFault> {
-    if let Some(cp) = &job.islands[i].checkpoint {
-        check_checkpoint(job, cp).map_err(JobFault::Checkpoint)?;
+    match (&job.islands[i].checkpoint, job.driver.pareto()) {
+        (Some(Saved::Single(cp)), _) => check_checkpoint(job, cp).map_err(JobFault::Checkpoint)?,
+        (Some(Saved::Pareto(cp)), Some(p)) => {
+            restore_pareto(job, p, cp).map_err(JobFault::Checkpoint)?;
+        }
+        _ => {}
     }
     for (k, m) in job.inputs[i].immigrants.iter().enumerate() {
         checked_member(job, m).map_err(|e| JobFault::Immigrant(k, e))?;
     }
+    for (k, m) in job.inputs[i].pareto_immigrants.iter().enumerate() {
+        mesh_of(&job.points, m).map_err(|e| JobFault::Immigrant(k, e))?;
+    }
     Ok(())
+}
+
+/// The emigrants an island returns: `migrants`, but none from a Pareto
+/// job's lone island (as `optimize_pareto` asks them).
+fn emigrants_asked(job: &Job) -> usize {
+    let a = &job.spec.archipelago;
+    if job.driver.pareto().is_some() && a.islands <= 1 {
+        0
+    } else {
+        a.migrants
+    }
+}
+
+/// A Pareto checkpoint as a worker would restore it (`ParetoIsland::restore`:
+/// valid meshes of the points, the population size), its values recomputed.
+fn restore_pareto(job: &Job, p: &ParetoRun, cp: &ParetoCheckpoint) -> Result<ParetoIsland, Unsound> {
+    ParetoIsland::restore(&job.points, p.criteria.clone(), p.spec.evolve.clone(), p.spec.selection, cp)
+        .map_err(|e| Unsound::new("pareto_checkpoint", Why::Restore(e)))
+}
+
+/// Checks a Pareto island's report against what was asked, as
+/// [`check_epoch`] does for one objective: the epoch, one generation per
+/// generation asked (numbered on from the job's, its front's values one per
+/// criterion, its size as sent), the checkpoint (of this island, after the
+/// epoch's generations, restorable), and against that restored island, bit
+/// for bit: the last generation's front and the emigrants.
+fn check_pareto_epoch(job: &Job, p: &ParetoRun, i: usize, msg: EpochReport, worker: String) -> Result<Done, Unsound> {
+    let whole = |why: Why| Unsound::new("", why);
+    let e = job.epoch();
+    if msg.epoch != e {
+        return Err(whole(Why::Epoch { reported: msg.epoch, asked: e }));
+    }
+    if !msg.elites.is_empty() || !msg.stats.is_empty() || msg.best.is_some() || msg.checkpoint.is_some() {
+        return Err(whole(Why::WrongKind { reported: "single-objective", job: "Pareto" }));
+    }
+    let generations = job.inputs[i].generations;
+    if msg.pareto_generations.len() as u64 != generations {
+        return Err(whole(Why::Statistics { reported: msg.pareto_generations.len(), asked: generations }));
+    }
+    let first = p.driver.generation() + 1;
+    let m = p.criteria.len();
+    for (k, (st, front)) in msg.pareto_generations.iter().enumerate() {
+        let at = format!("pareto_generations[{k}]");
+        if st.generation != first + k as u64 {
+            let why = Why::Generation { reported: st.generation, expected: first + k as u64 };
+            return Err(Unsound::new(format!("{at}.generation"), why));
+        }
+        if let Some(v) = front.iter().find(|v| v.len() != m) {
+            return Err(Unsound::new(format!("{at}.front"), Why::Criteria { reported: v.len(), expected: m }));
+        }
+        if st.front_size != front.len() {
+            return Err(Unsound::new(
+                format!("{at}.front_size"),
+                Why::FrontSize { reported: st.front_size, sent: front.len() },
+            ));
+        }
+    }
+    let cp = msg.pareto_checkpoint.ok_or_else(|| whole(Why::CheckpointMissing))?;
+    if cp.index as usize != i || cp.population.len() != p.spec.evolve.population {
+        return Err(whole(Why::NotThisIsland));
+    }
+    let expected = first - 1 + generations;
+    if cp.generation != expected {
+        return Err(Unsound::new(
+            "pareto_checkpoint.generation",
+            Why::Generation { reported: cp.generation, expected },
+        ));
+    }
+    let island = restore_pareto(job, p, &cp)?;
+    let bits =
+        |f: &[Vec<f64>]| -> Vec<Vec<u64>> { f.iter().map(|v| v.iter().map(|x| x.to_bits()).collect()).collect() };
+    let last = msg.pareto_generations.last().map(|(_, f)| bits(f));
+    if last.is_some_and(|f| f != bits(&island_front(&island))) {
+        return Err(Unsound::new(format!("pareto_generations[{}].front", generations - 1), Why::FrontDisagrees));
+    }
+    let emigrants = island.emigrants(emigrants_asked(job));
+    let sent: Vec<&[[u32; 3]]> = msg.pareto_emigrants.iter().map(Vec::as_slice).collect();
+    let own: Vec<&[[u32; 3]]> = emigrants.iter().map(|m| m.tri.triangles()).collect();
+    if sent != own {
+        return Err(Unsound::new("pareto_emigrants", Why::Emigrants { expected: own.len() }));
+    }
+    let (stats, fronts) = msg.pareto_generations.into_iter().unzip();
+    let epoch = ParetoEpoch { stats, fronts, emigrants };
+    let population = island.population().to_vec();
+    Ok(Done {
+        elites: Vec::new(),
+        costs: Vec::new(),
+        stats: Vec::new(),
+        best: None,
+        checkpoint: None,
+        worker,
+        pareto: Some(ParetoDone { epoch, population, checkpoint: cp }),
+    })
 }
 
 /// Checks an island's report against what was asked: the epoch, one
@@ -1459,6 +1647,12 @@ fn own_check(job: &Job, i: usize) -> Result<(), JobFault> {
 /// (see [`checked_member`]). Nothing from the network is used before this.
 fn check_epoch(job: &Job, i: usize, msg: EpochReport, worker: String) -> Result<Done, Unsound> {
     let whole = |why: Why| Unsound::new("", why);
+    if let Some(p) = job.driver.pareto() {
+        return check_pareto_epoch(job, p, i, msg, worker);
+    }
+    if !msg.pareto_emigrants.is_empty() || !msg.pareto_generations.is_empty() || msg.pareto_checkpoint.is_some() {
+        return Err(whole(Why::WrongKind { reported: "Pareto", job: "single-objective" }));
+    }
     let e = job.epoch();
     if msg.epoch != e {
         return Err(whole(Why::Epoch { reported: msg.epoch, asked: e }));
@@ -1499,7 +1693,7 @@ fn check_epoch(job: &Job, i: usize, msg: EpochReport, worker: String) -> Result<
         }
         check_checkpoint(job, cp)?;
     }
-    Ok(Done { elites: msg.elites, costs, stats: msg.stats, best, checkpoint: msg.checkpoint, worker })
+    Ok(Done { elites: msg.elites, costs, stats: msg.stats, best, checkpoint: msg.checkpoint, worker, pareto: None })
 }
 
 #[cfg(test)]

@@ -9,6 +9,8 @@
 use std::fmt;
 
 use trivolve_baselines::SeedList;
+use trivolve_criteria::Term;
+use trivolve_evolve::pareto::{ParetoSpec, Selection};
 use trivolve_evolve::{GenerationStats, RunSpec, StopReason};
 use trivolve_geom::{Point, Triangulation};
 
@@ -108,6 +110,32 @@ pub struct JobSpec {
     pub run: RunSpec,
     /// The `--initial` members (Delaunay, greedy, MWT) of every island.
     pub initial: SeedList,
+    /// `Some`: a Pareto front of these criteria instead of one best under
+    /// `run.objective` (`trivolve submit --pareto`).
+    pub pareto: Option<ParetoCriteria>,
+}
+
+/// What makes a job a Pareto job: its criteria and how survival truncates a front.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ParetoCriteria {
+    /// 2 to 4 distinct unweighted terms, each an axis of the front.
+    pub terms: Vec<Term>,
+    /// Crowding distance (NSGA-II) or hypervolume contributions.
+    pub selection: Selection,
+}
+
+impl JobSpec {
+    /// The multi-objective run of a Pareto job (`None` for one objective):
+    /// the spec `trivolve optimize --pareto` runs with the same options.
+    pub fn pareto_spec(&self) -> Option<ParetoSpec> {
+        self.pareto.as_ref().map(|p| ParetoSpec {
+            evolve: self.run.evolve.clone(),
+            archipelago: self.run.archipelago.clone(),
+            generations: self.run.termination.generations,
+            seed: self.run.seed,
+            selection: p.selection,
+        })
+    }
 }
 
 /// A job to submit: its points, its spec and a label.
@@ -255,6 +283,11 @@ pub struct Progress {
     pub islands_running: u32,
     /// Workers holding its islands now.
     pub workers: u32,
+    /// A Pareto job's: the joint front's size after the epoch (0 otherwise),
+    pub front_size: u32,
+    /// and its hypervolume (against the reference point of the front so
+    /// far and the references, as `trivolve optimize --pareto` measures it).
+    pub hypervolume: Option<f64>,
 }
 
 /// One criterion's value on a mesh.
@@ -327,6 +360,26 @@ pub struct JobResult {
     /// Per island, in island order, its generation statistics as stored
     /// (only when asked for; bounded per job).
     pub islands: Vec<Vec<GenerationStats>>,
+    /// A Pareto job's front (`mesh` is then its first member's, `cost` 0).
+    pub front: Option<Front>,
+}
+
+/// A Pareto job's front: FRONT.json's members, in its order.
+#[derive(Clone, Debug)]
+pub struct Front {
+    /// The criteria's names (`mw`, `mamis{x>=0}`), the axes' order.
+    pub criteria: Vec<String>,
+    /// The members, sorted by the first criterion (best first), then the next.
+    pub members: Vec<FrontMember>,
+}
+
+/// One member of a front.
+#[derive(Clone, Debug)]
+pub struct FrontMember {
+    /// Its mesh of the job's points, validated.
+    pub mesh: Triangulation,
+    /// Each criterion's raw value, bit for bit the coordinator's.
+    pub values: Vec<f64>,
 }
 
 /// A worker attached to the coordinator.

@@ -78,7 +78,7 @@ pub use coordinator::Coordinator;
 pub use engine::{EpochTimings, Snapshot, WorkerId, WorkerInfo};
 #[cfg(feature = "fault-injection")]
 pub use fault::{Fault, Gate, JobClock, SeedsFault};
-pub use job::{JobEvent, JobResult, JobSpec, JobState, JobView, NewJob, Stop};
+pub use job::{Front, FrontMember, JobEvent, JobResult, JobSpec, JobState, JobView, NewJob, ParetoCriteria, Stop};
 pub use tls::{Dial, TlsIdentity};
 /// The gRPC status code of a failed [`Client`] call ([`ClientError::code`]).
 pub use tonic::Code;

@@ -12,6 +12,13 @@
 //! shell) applies in the order they are listed: send (drops, then the next
 //! epoch), commit, publish, forget and admit. Nothing here reads a clock, a
 //! channel or the store, and nothing here decides what an island computes.
+//!
+//! A Pareto job ([`Driver::Pareto`]) is the same state machine with
+//! `ParetoEpochDriver` deciding, as `optimize_pareto` drives it: every
+//! island answers every epoch with its checkpoint (the coordinator restores
+//! it to check it, and keeps its population: the front at any boundary is
+//! [`final_front`] of them), immigrants are the emigrants its sources sent,
+//! and the result is the front, not a best.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::sync::Arc;
@@ -19,14 +26,21 @@ use std::time::{Duration, Instant};
 
 use trivolve_baselines::SeedList;
 use trivolve_criteria::{evaluate_all, Evaluator};
-use trivolve_evolve::{Checkpoint, EpochDriver, EpochOutcome, GenerationStats, Individual, RunSpec};
+use trivolve_evolve::pareto::hypervolume::{hypervolume, reference_point};
+use trivolve_evolve::pareto::{
+    final_front, immigrants_of, Criteria, ParetoCheckpoint, ParetoEpoch, ParetoEpochDriver, ParetoEpochOutcome,
+    ParetoMember, ParetoSpec,
+};
+use trivolve_evolve::{Checkpoint, EpochDriver, EpochOutcome, GenerationStats, Individual, RunSpec, StopReason};
 use trivolve_geom::{PointSet, Triangulation};
 
 use crate::engine::{Live, Since, WorkerId};
-use crate::job::{CriterionValue, EventKind, IslandMove, IslandProgress, JobEvent, JobState, Progress, Stop};
+use crate::job::{
+    CriterionValue, EventKind, Front, FrontMember, IslandMove, IslandProgress, JobEvent, JobState, Progress, Stop,
+};
 use crate::lifecycle::Outstanding;
 use crate::schedule::{self, Loads, Placed, Rebalance};
-use crate::store::{EpochCommit, Finish, JobId, StoredBest};
+use crate::store::{EpochCommit, Finish, JobId, StoredBest, StoredDriver};
 use crate::task::{DropJob, DropReason, EpochInput, RawMember};
 use crate::wire;
 
@@ -40,6 +54,118 @@ pub(crate) struct Done {
     pub checkpoint: Option<Checkpoint>,
     /// The name of the worker that ran it.
     pub worker: String,
+    /// A Pareto island's epoch (the fields above are then empty).
+    pub pareto: Option<ParetoDone>,
+}
+
+/// What a Pareto island reported, checked: its epoch (the emigrants as the
+/// coordinator evaluated them) and its checkpoint, restored.
+pub(crate) struct ParetoDone {
+    pub epoch: ParetoEpoch,
+    /// The island's members after the epoch, in population order.
+    pub population: Vec<ParetoMember>,
+    pub checkpoint: ParetoCheckpoint,
+}
+
+/// An island's latest checkpoint.
+#[derive(Clone, Debug)]
+pub(crate) enum Saved {
+    Single(Arc<Checkpoint>),
+    Pareto(Arc<ParetoCheckpoint>),
+}
+
+/// What decides between a job's epochs.
+pub(crate) enum Driver {
+    /// One objective: `EpochDriver`, as `Archipelago::run`.
+    Single(EpochDriver),
+    /// A front: `ParetoEpochDriver`, as `optimize_pareto`.
+    Pareto(Box<ParetoRun>),
+}
+
+/// A Pareto job's state besides its islands.
+pub(crate) struct ParetoRun {
+    pub driver: ParetoEpochDriver,
+    pub spec: ParetoSpec,
+    /// The criteria prepared for the job's points, as a worker prepares them.
+    pub criteria: Arc<Criteria>,
+    /// The oriented values of the references of the hypervolume (Delaunay,
+    /// then the seeded members), as `trivolve optimize --pareto` takes them.
+    pub references: Vec<Vec<f64>>,
+    /// Each island's members at the last boundary (empty before the first).
+    pub populations: Vec<Vec<ParetoMember>>,
+}
+
+impl ParetoRun {
+    /// The front of every island's population now (`None` before the first
+    /// epoch): `optimize_pareto`'s result at this boundary.
+    pub fn front(&self) -> Option<Front> {
+        if self.populations.iter().any(Vec::is_empty) {
+            return None;
+        }
+        let members = final_front(self.populations.iter().flatten())
+            .into_iter()
+            .map(|m| FrontMember { mesh: m.tri, values: m.raw })
+            .collect();
+        Some(Front { criteria: self.criteria.names(), members })
+    }
+
+    /// The hypervolume of the joint front now, against the reference point
+    /// of that front and the references.
+    fn hypervolume(&self) -> Option<f64> {
+        let front = self.driver.history().last()?;
+        let seen = front.iter().chain(&self.references).map(Vec::as_slice);
+        Some(hypervolume(front, &reference_point(seen, self.criteria.len())))
+    }
+}
+
+impl Driver {
+    /// Epochs finished.
+    pub fn epoch(&self) -> u64 {
+        match self {
+            Driver::Single(d) => d.epoch(),
+            Driver::Pareto(p) => p.driver.epoch(),
+        }
+    }
+
+    /// Generations finished (by every island).
+    pub fn generation(&self) -> u64 {
+        match self {
+            Driver::Single(d) => d.generation(),
+            Driver::Pareto(p) => p.driver.generation(),
+        }
+    }
+
+    /// Generations in the next epoch.
+    pub fn next_len(&self) -> u64 {
+        match self {
+            Driver::Single(d) => d.next_len(),
+            Driver::Pareto(p) => p.driver.next_len(),
+        }
+    }
+
+    /// The best cost so far (`None` for a front).
+    pub fn best_cost(&self) -> Option<f64> {
+        match self {
+            Driver::Single(d) => Some(d.best_cost()),
+            Driver::Pareto(_) => None,
+        }
+    }
+
+    /// The driver as the store keeps it.
+    fn stored(&self) -> StoredDriver {
+        match self {
+            Driver::Single(d) => StoredDriver::Single(d.clone()),
+            Driver::Pareto(p) => StoredDriver::Pareto(p.driver.clone()),
+        }
+    }
+
+    /// The Pareto job's state, if it is one.
+    pub fn pareto(&self) -> Option<&ParetoRun> {
+        match self {
+            Driver::Single(_) => None,
+            Driver::Pareto(p) => Some(p),
+        }
+    }
 }
 
 /// A `RunEpoch` awaiting its answer.
@@ -66,7 +192,7 @@ pub(crate) struct Slot {
     pub checkpoint_epoch: u64,
     /// That checkpoint (also in the store), so restarting an island never
     /// waits for, or races with, a commit.
-    pub checkpoint: Option<Arc<Checkpoint>>,
+    pub checkpoint: Option<Saved>,
     /// Ask for a checkpoint after the next epoch (so the island can move).
     pub want_checkpoint: bool,
     /// Times the current epoch was lost or refused.
@@ -91,7 +217,7 @@ pub(crate) struct Job {
     /// The job's objective prepared for its points, as a worker prepares it:
     /// every cost a worker reports is recomputed with it.
     pub problem: Arc<Evaluator>,
-    pub driver: EpochDriver,
+    pub driver: Driver,
     pub islands: Vec<Slot>,
     /// Every island's input for the current epoch (`driver.epoch()`).
     pub inputs: Vec<EpochInput>,
@@ -170,6 +296,25 @@ impl Job {
         Live {
             islands_running: self.islands.iter().filter(|s| s.worker.is_some()).count() as u32,
             workers: workers.len() as u32,
+        }
+    }
+
+    /// The seeded members the coordinator built (or stored) for the job; a
+    /// Pareto job's are references of its hypervolume too, after Delaunay.
+    pub fn set_seeds(&mut self, seeds: Arc<[Triangulation]>) {
+        if let Driver::Pareto(p) = &mut self.driver {
+            p.references.truncate(1);
+            p.references.extend(seeds.iter().map(|t| ParetoMember::new(t.clone(), &p.criteria).values));
+        }
+        self.seeds = seeds;
+    }
+
+    /// Whether an end now has a result: a best member, or a Pareto job's
+    /// front (every island has finished an epoch).
+    pub fn has_result(&self) -> bool {
+        match self.driver.pareto() {
+            Some(p) => p.populations.iter().all(|m| !m.is_empty()),
+            None => self.best().is_some(),
         }
     }
 
@@ -297,11 +442,15 @@ impl Job {
         names: &BTreeMap<WorkerId, String>,
         now_ms: i64,
     ) -> Result<EpochEnd, NoBest> {
+        if matches!(self.driver, Driver::Pareto(_)) {
+            return self.finish_pareto_epoch(elapsed, loads, names, now_ms);
+        }
         let e = self.epoch();
         let mut done: Vec<Done> = self.islands.iter_mut().filter_map(|s| s.done.take()).collect();
         let stats: Vec<&[GenerationStats]> = done.iter().map(|d| d.stats.as_slice()).collect();
         let costs: Vec<Vec<f64>> = done.iter().map(|d| d.costs.clone()).collect();
-        let outcome = self.driver.finish_epoch(&stats, &costs, elapsed);
+        let Driver::Single(driver) = &mut self.driver else { return Err(NoBest) };
+        let outcome = driver.finish_epoch(&stats, &costs, elapsed);
         let (mut new_bests, mut new_checkpoints) = (Vec::new(), Vec::new());
         for (i, d) in done.iter_mut().enumerate() {
             if let Some(b) = d.best.take() {
@@ -310,7 +459,7 @@ impl Job {
             }
             if let Some(cp) = d.checkpoint.take() {
                 let slot = &mut self.islands[i];
-                slot.checkpoint = Some(Arc::new(cp));
+                slot.checkpoint = Some(Saved::Single(Arc::new(cp)));
                 slot.checkpoint_epoch = e + 1;
                 slot.want_checkpoint = false;
                 new_checkpoints.push(i);
@@ -328,6 +477,7 @@ impl Job {
                         .iter()
                         .filter_map(|&(s, r)| done.get(s).and_then(|d| d.elites.get(r)).cloned())
                         .collect(),
+                    pareto_immigrants: Vec::new(),
                 })
                 .collect();
             moved = self.rebalance(&mut loads, names);
@@ -347,12 +497,13 @@ impl Job {
             epoch: self.driver.epoch(),
             generation: self.driver.generation(),
             best_cost: self.driver.best_cost(),
-            driver: self.driver.clone(),
+            driver: self.driver.stored(),
             run_ms: elapsed.as_millis() as u64,
             checkpoints: new_checkpoints
                 .iter()
-                .filter_map(|&i| {
-                    self.islands[i].checkpoint.as_ref().map(|cp| (i as u32, e + 1, wire::checkpoint_bytes(cp)))
+                .filter_map(|&i| match &self.islands[i].checkpoint {
+                    Some(Saved::Single(cp)) => Some((i as u32, e + 1, wire::checkpoint_bytes(cp))),
+                    _ => None,
                 })
                 .collect(),
             inputs: Vec::new(),
@@ -391,6 +542,7 @@ impl Job {
                     stop_reason: wire::stop_to_wire(stop),
                     error: String::new(),
                     result: Some(StoredBest { island, cost: best.cost, member: wire::member_bytes(best) }),
+                    front: None,
                 });
                 let end = EventKind::State { state: JobState::Succeeded, stop, error: String::new() };
                 events.push(self.next_event(now_ms, end));
@@ -401,8 +553,103 @@ impl Job {
         Ok(EpochEnd { goes_on: !finished, outcome, drops: moved.drops, commit, first_seq, events, done: finished })
     }
 
+    /// [`Job::finish_epoch`] of a Pareto job: `ParetoEpochDriver::finish_epoch`
+    /// in island order, the emigrants to their targets as `immigrants_of`
+    /// says, every island's checkpoint and population kept, and at the end
+    /// the front of all populations as the result.
+    fn finish_pareto_epoch(
+        &mut self,
+        elapsed: Duration,
+        mut loads: Loads,
+        names: &BTreeMap<WorkerId, String>,
+        now_ms: i64,
+    ) -> Result<EpochEnd, NoBest> {
+        let e = self.epoch();
+        let done: Vec<Done> = self.islands.iter_mut().filter_map(|s| s.done.take()).collect();
+        let Driver::Pareto(run) = &mut self.driver else { return Err(NoBest) };
+        let mut epochs = Vec::with_capacity(done.len());
+        let mut checkpoints = Vec::with_capacity(done.len());
+        for (i, d) in done.iter().enumerate() {
+            let Some(p) = &d.pareto else { continue };
+            epochs.push(&p.epoch);
+            run.populations[i] = p.population.clone();
+            checkpoints.push((i as u32, e + 1, wire::pareto_checkpoint_bytes(&p.checkpoint)));
+        }
+        let outcome = run.driver.finish_epoch(&epochs);
+        let incoming = immigrants_of(&outcome, &epochs);
+        let len = run.driver.next_len();
+        for (i, d) in done.iter().enumerate() {
+            if let Some(p) = &d.pareto {
+                let slot = &mut self.islands[i];
+                slot.checkpoint = Some(Saved::Pareto(Arc::new(p.checkpoint.clone())));
+                slot.checkpoint_epoch = e + 1;
+                slot.want_checkpoint = false;
+            }
+        }
+        let goes_on = matches!(outcome, ParetoEpochOutcome::Continue { .. });
+        let mut moved = Moved::default();
+        if goes_on {
+            self.inputs = incoming
+                .iter()
+                .map(|members| EpochInput {
+                    epoch: e + 1,
+                    generations: len,
+                    immigrants: Vec::new(),
+                    pareto_immigrants: members.iter().map(|m| m.tri.triangles().to_vec()).collect(),
+                })
+                .collect();
+            moved = self.rebalance(&mut loads, names);
+        }
+        let first_seq = self.next_seq;
+        let mut events = Vec::new();
+        if !moved.moves.is_empty() {
+            events.push(self.next_event(now_ms, EventKind::IslandsMoved(moved.moves)));
+        }
+        let progress = self.progress(&done);
+        events.push(self.next_event(now_ms, EventKind::Progress(progress)));
+        let mut commit = EpochCommit {
+            job: self.id,
+            epoch: self.driver.epoch(),
+            generation: self.driver.generation(),
+            best_cost: None,
+            driver: self.driver.stored(),
+            run_ms: elapsed.as_millis() as u64,
+            checkpoints,
+            inputs: Vec::new(),
+            bests: Vec::new(),
+            events: Vec::new(),
+            // Per-generation statistics are a single objective's (`IslandStats`).
+            stats: Vec::new(),
+            finish: None,
+        };
+        if goes_on {
+            commit.inputs =
+                self.inputs.iter().enumerate().map(|(i, inp)| (i as u32, e + 1, wire::input_bytes(inp))).collect();
+        } else {
+            // Finished; or Stopped, which a checked epoch never is (each
+            // island reports every generation asked): its front is the same.
+            let stop = Some(Stop::Run(StopReason::Generations));
+            let front = self.driver.pareto().and_then(ParetoRun::front);
+            commit.finish = Some(Finish {
+                state: JobState::Succeeded,
+                stop_reason: wire::stop_to_wire(stop),
+                error: String::new(),
+                result: None,
+                front: front.as_ref().map(wire::front_bytes),
+            });
+            let end = EventKind::State { state: JobState::Succeeded, stop, error: String::new() };
+            events.push(self.next_event(now_ms, end));
+        }
+        commit.events = events.iter().map(|ev| (ev.sequence, wire::event_bytes(ev))).collect();
+        let outcome = match outcome {
+            ParetoEpochOutcome::Continue { .. } => EpochOutcome::Continue { immigrants: Vec::new() },
+            _ => EpochOutcome::Stop(StopReason::Generations),
+        };
+        Ok(EpochEnd { goes_on, outcome, drops: moved.drops, commit, first_seq, events, done: !goes_on })
+    }
+
     /// The job after the epoch `done` reports (the islands' last statistics,
-    /// the best mesh's criteria).
+    /// the best mesh's criteria; a front's size and hypervolume).
     fn progress(&self, done: &[Done]) -> Progress {
         let live = self.live();
         let best_criteria = self
@@ -418,7 +665,8 @@ impl Job {
             epoch: self.driver.epoch(),
             generation: self.driver.generation(),
             total_generations: self.spec.termination.generations,
-            best_cost: self.driver.best_cost(),
+            // A front has no one best cost: 0.
+            best_cost: self.driver.best_cost().unwrap_or(0.0),
             best_criteria,
             islands: done
                 .iter()
@@ -438,6 +686,8 @@ impl Job {
                 .collect(),
             islands_running: live.islands_running,
             workers: live.workers,
+            front_size: self.driver.pareto().and_then(|p| p.driver.history().last()).map_or(0, |f| f.len() as u32),
+            hypervolume: self.driver.pareto().and_then(ParetoRun::hypervolume),
         }
     }
 }
@@ -476,9 +726,11 @@ mod tests {
             initial: SeedList::default(),
             seeds: Arc::from([]),
             points,
-            driver,
+            driver: Driver::Single(driver),
             islands: (0..islands).map(|_| Slot::default()).collect(),
-            inputs: (0..islands).map(|_| EpochInput { epoch: 0, generations: len, immigrants: vec![] }).collect(),
+            inputs: (0..islands)
+                .map(|_| EpochInput { epoch: 0, generations: len, immigrants: vec![], pareto_immigrants: vec![] })
+                .collect(),
             bests: (0..islands).map(|_| None).collect(),
             spec,
             run_before: Duration::ZERO,
@@ -541,6 +793,7 @@ mod tests {
             best: Some(Individual { tri, cost }),
             checkpoint,
             worker: format!("w{:?}", slot.worker),
+            pareto: None,
         });
     }
 
@@ -614,7 +867,8 @@ mod tests {
     fn a_jobs_time_limit_read_at_the_boundary_ends_it_with_the_best_so_far() {
         let mut j = job(1, 30, 3);
         j.spec.termination.time_limit = Some(Duration::from_secs(5));
-        j.driver = EpochDriver::new(j.spec.archipelago.clone(), j.spec.termination.clone(), j.spec.seed);
+        j.driver =
+            Driver::Single(EpochDriver::new(j.spec.archipelago.clone(), j.spec.termination.clone(), j.spec.seed));
         let mut l = loads(&[1], &j);
         j.place(&mut l);
         send_all(&mut j, Instant::now());

@@ -5,13 +5,13 @@
 //!
 //! | table | holds |
 //! |---|---|
-//! | `jobs` | the job's canonical `JobSpec` (protobuf), state, counters, and the `EpochDriver` after its last finished epoch |
+//! | `jobs` | the job's canonical `JobSpec` (protobuf), state, counters, and the `EpochDriver` (a Pareto job's `ParetoEpochDriver`) after its last finished epoch |
 //! | `points` | the job's distinct points, once (little-endian f64 pairs) |
-//! | `checkpoints` | each island's latest checkpoint (`IslandCheckpoint` protobuf) and the epoch it was taken after |
+//! | `checkpoints` | each island's latest checkpoint (`IslandCheckpoint` protobuf; a Pareto job's `ParetoCheckpoint`, every epoch) and the epoch it was taken after |
 //! | `inputs` | each island's `EpochInput` (immigrants, generations) for every epoch since its checkpoint: what a replay needs |
 //! | `island_best` | each island's best member so far |
 //! | `events` | every `JobEvent` of every job, numbered from 1 (what `WatchJob` replays) |
-//! | `results` | the final best member of a succeeded job; never changed after |
+//! | `results` | the final best member of a succeeded job (a Pareto job's front); never changed after |
 //! | `stats` | each island's per-generation statistics of each epoch (`IslandStats` protobuf), at most [`MAX_STATS_PER_JOB`] generations per job |
 //! | `seeds` | the seeded initial members the coordinator built for a running job (`Mesh` protobuf, in `JobSpec.initial` order), written when it starts |
 //!
@@ -55,6 +55,7 @@ use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use rusqlite::{params, Connection, OptionalExtension, Row};
+use trivolve_evolve::pareto::{ParetoEpochDriver, ParetoSpec};
 use trivolve_evolve::{EpochDriver, RunSpec};
 use trivolve_geom::Point;
 
@@ -221,6 +222,34 @@ pub struct Finish {
     pub error: String,
     /// The best member, for a success.
     pub result: Option<StoredBest>,
+    /// A Pareto job's front, for a success (`crate::wire::front_bytes`).
+    pub front: Option<Vec<u8>>,
+}
+
+/// A job's epoch driver, in its kind's own format (see `store::envelope`).
+#[derive(Clone, Debug, PartialEq)]
+pub enum StoredDriver {
+    /// A single-objective job's.
+    Single(EpochDriver),
+    /// A Pareto job's.
+    Pareto(ParetoEpochDriver),
+}
+
+impl StoredDriver {
+    fn seal(&self) -> Vec<u8> {
+        match self {
+            StoredDriver::Single(d) => envelope::seal_driver(d),
+            StoredDriver::Pareto(d) => envelope::seal_pareto_driver(d),
+        }
+    }
+
+    /// The kind of the job's island checkpoints.
+    fn checkpoint_kind(&self) -> BlobKind {
+        match self {
+            StoredDriver::Single(_) => BlobKind::Checkpoint,
+            StoredDriver::Pareto(_) => BlobKind::ParetoCheckpoint,
+        }
+    }
 }
 
 /// An island's best member (`Member` protobuf) and its cost.
@@ -242,10 +271,11 @@ pub struct EpochCommit {
     pub epoch: u64,
     /// Generations finished after this epoch.
     pub generation: u64,
-    /// The best cost over all islands after this epoch.
-    pub best_cost: f64,
-    /// The epoch driver after this epoch (history, epoch count).
-    pub driver: EpochDriver,
+    /// The best cost over all islands after this epoch (`None`: a Pareto job's).
+    pub best_cost: Option<f64>,
+    /// The epoch driver after this epoch (history, epoch count); its kind
+    /// also says the checkpoints' (a Pareto job's are `ParetoCheckpoint`s).
+    pub driver: StoredDriver,
     /// Running wall time accumulated so far, in milliseconds.
     pub run_ms: u64,
     /// `(island, epochs finished when taken, IslandCheckpoint)`: replaces the
@@ -370,23 +400,25 @@ const MIGRATIONS: &[(i64, Step)] = &[
 ];
 
 /// `(table, its job id column, blob column, kind)`: every blob the store keeps.
-const BLOB_COLUMNS: &[(&str, &str, &str, BlobKind)] = &[
-    ("jobs", "id", "spec", BlobKind::Spec),
-    ("jobs", "id", "driver", BlobKind::Driver),
-    ("points", "job_id", "xy", BlobKind::Points),
-    ("checkpoints", "job_id", "data", BlobKind::Checkpoint),
-    ("inputs", "job_id", "data", BlobKind::Input),
-    ("island_best", "job_id", "member", BlobKind::Member),
-    ("events", "job_id", "data", BlobKind::Event),
-    ("stats", "job_id", "data", BlobKind::Stats),
-    ("seeds", "job_id", "mesh", BlobKind::Mesh),
-    ("results", "job_id", "member", BlobKind::Member),
+/// (The first kind of a column is the one schema version 4 marked its blobs with.)
+const BLOB_COLUMNS: &[(&str, &str, &str, &[BlobKind])] = &[
+    ("jobs", "id", "spec", &[BlobKind::Spec]),
+    ("jobs", "id", "driver", &[BlobKind::Driver, BlobKind::ParetoDriver]),
+    ("points", "job_id", "xy", &[BlobKind::Points]),
+    ("checkpoints", "job_id", "data", &[BlobKind::Checkpoint, BlobKind::ParetoCheckpoint]),
+    ("inputs", "job_id", "data", &[BlobKind::Input]),
+    ("island_best", "job_id", "member", &[BlobKind::Member]),
+    ("events", "job_id", "data", &[BlobKind::Event]),
+    ("stats", "job_id", "data", &[BlobKind::Stats]),
+    ("seeds", "job_id", "mesh", &[BlobKind::Mesh]),
+    ("results", "job_id", "member", &[BlobKind::Member, BlobKind::Front]),
 ];
 
 /// Version 4: every blob of a version-3 store, in its envelope marked
 /// version 1 (what each kind's encoding was until then).
 fn envelope_every_blob(tx: &rusqlite::Transaction<'_>) -> Result<(), StoreError> {
-    for &(table, _, column, kind) in BLOB_COLUMNS {
+    for &(table, _, column, kinds) in BLOB_COLUMNS {
+        let kind = kinds[0];
         let rowids: Vec<i64> = tx
             .prepare(&format!("SELECT rowid FROM {table} WHERE {column} IS NOT NULL"))?
             .query_map([], |r| r.get(0))?
@@ -405,7 +437,7 @@ fn envelope_every_blob(tx: &rusqlite::Transaction<'_>) -> Result<(), StoreError>
 /// as [`StoreError::Newer`] (a newer trivolve wrote it) or
 /// [`StoreError::Damaged`].
 fn check_blob_headers(conn: &Connection, db: &Path) -> Result<(), StoreError> {
-    for &(table, job_column, column, kind) in BLOB_COLUMNS {
+    for &(table, job_column, column, kinds) in BLOB_COLUMNS {
         let mut st = conn.prepare(&format!(
             "SELECT {job_column}, substr({column}, 1, {len}) AS h FROM {table} WHERE {column} IS NOT NULL \
              GROUP BY h ORDER BY h",
@@ -414,7 +446,7 @@ fn check_blob_headers(conn: &Connection, db: &Path) -> Result<(), StoreError> {
         let headers = st.query_map([], |r| Ok((r.get::<_, JobId>(0)?, r.get::<_, Vec<u8>>(1)?)))?;
         for row in headers {
             let (job, header) = row?;
-            match envelope::open(kind, job, &header) {
+            match envelope::open_any(kinds, job, &header) {
                 Ok(_) => {}
                 Err(e) if e.is_newer() => {
                     return Err(StoreError::Newer { path: db.to_path_buf(), found: NewerPart::Blob(e) })
@@ -697,14 +729,7 @@ impl Store {
         let tx = self.conn.transaction()?;
         tx.execute(
             "UPDATE jobs SET epoch = ?2, generation = ?3, best_cost = ?4, driver = ?5, run_ms = ?6 WHERE id = ?1",
-            params![
-                c.job,
-                c.epoch as i64,
-                c.generation as i64,
-                c.best_cost,
-                envelope::seal_driver(&c.driver),
-                c.run_ms as i64
-            ],
+            params![c.job, c.epoch as i64, c.generation as i64, c.best_cost, c.driver.seal(), c.run_ms as i64],
         )?;
         {
             let mut cp = tx.prepare_cached(
@@ -712,7 +737,7 @@ impl Store {
             )?;
             let mut prune = tx.prepare_cached("DELETE FROM inputs WHERE job_id = ?1 AND island = ?2 AND epoch < ?3")?;
             for (island, epoch, data) in &c.checkpoints {
-                cp.execute(params![c.job, island, *epoch as i64, seal(BlobKind::Checkpoint, data)])?;
+                cp.execute(params![c.job, island, *epoch as i64, seal(c.driver.checkpoint_kind(), data)])?;
                 prune.execute(params![c.job, island, *epoch as i64])?;
             }
             let mut ins = tx.prepare_cached(
@@ -867,6 +892,19 @@ impl Store {
         Ok(blob.map(|b| envelope::open_driver(id, &b, spec)).transpose()?)
     }
 
+    /// A Pareto job's driver after its last finished epoch (`None` before
+    /// the first), rebuilt with the job's `spec`.
+    pub fn pareto_driver(&self, id: JobId, spec: &ParetoSpec) -> Result<Option<ParetoEpochDriver>, StoreError> {
+        let blob: Option<Vec<u8>> =
+            self.conn.query_row("SELECT driver FROM jobs WHERE id = ?1", params![id], |r| r.get(0))?;
+        Ok(blob.map(|b| envelope::open_pareto_driver(id, &b, spec)).transpose()?)
+    }
+
+    /// A Pareto island's checkpoint and the epochs finished when it was taken.
+    pub fn pareto_checkpoint(&self, id: JobId, island: u32) -> Result<Option<(u64, Vec<u8>)>, StoreError> {
+        self.checkpoint_of(id, island, BlobKind::ParetoCheckpoint)
+    }
+
     /// `(island, epochs finished when taken)` of every stored checkpoint.
     pub fn checkpoint_epochs(&self, id: JobId) -> Result<Vec<(u32, u64)>, StoreError> {
         let mut stmt = self.conn.prepare_cached("SELECT island, epoch FROM checkpoints WHERE job_id = ?1")?;
@@ -876,6 +914,10 @@ impl Store {
 
     /// The island's checkpoint and the epochs finished when it was taken.
     pub fn checkpoint(&self, id: JobId, island: u32) -> Result<Option<(u64, Vec<u8>)>, StoreError> {
+        self.checkpoint_of(id, island, BlobKind::Checkpoint)
+    }
+
+    fn checkpoint_of(&self, id: JobId, island: u32, kind: BlobKind) -> Result<Option<(u64, Vec<u8>)>, StoreError> {
         let row: Option<(u64, Vec<u8>)> = self
             .conn
             .query_row(
@@ -884,7 +926,7 @@ impl Store {
                 |r| Ok((r.get::<_, i64>(0)? as u64, r.get(1)?)),
             )
             .optional()?;
-        Ok(row.map(|(e, b)| Ok::<_, EnvelopeError>((e, unseal(BlobKind::Checkpoint, id, b)?))).transpose()?)
+        Ok(row.map(|(e, b)| Ok::<_, EnvelopeError>((e, unseal(kind, id, b)?))).transpose()?)
     }
 
     /// The island's inputs for epochs `from..=to`, in order; an error if one is missing.
@@ -924,6 +966,15 @@ impl Store {
             .optional()?
             .map(|b| opened_best(id, b))
             .transpose()
+    }
+
+    /// The front of a succeeded Pareto job (`crate::wire::front_bytes`).
+    pub fn front(&self, id: JobId) -> Result<Option<Vec<u8>>, StoreError> {
+        let blob: Option<Vec<u8>> = self
+            .conn
+            .query_row("SELECT member FROM results WHERE job_id = ?1", params![id], |r| r.get(0))
+            .optional()?;
+        Ok(blob.map(|b| unseal(BlobKind::Front, id, b)).transpose()?)
     }
 
     /// Up to `limit` events after `seq`, in order.
@@ -995,6 +1046,13 @@ fn finish(tx: &rusqlite::Transaction<'_>, id: JobId, f: &Finish, now_ms: i64) ->
         tx.execute(
             "INSERT INTO results (job_id, island, cost, member) VALUES (?1, ?2, ?3, ?4)",
             params![id, r.island, r.cost, seal(BlobKind::Member, &r.member)],
+        )?;
+    }
+    if let Some(front) = &f.front {
+        // A front has no island and no cost: the row's columns hold 0.
+        tx.execute(
+            "INSERT INTO results (job_id, island, cost, member) VALUES (?1, 0, 0.0, ?2)",
+            params![id, seal(BlobKind::Front, front)],
         )?;
     }
     // What only a running job needs.
@@ -1247,8 +1305,8 @@ mod tests {
                 job: id,
                 epoch: e,
                 generation: e * 5,
-                best_cost: 1.0 / e as f64,
-                driver: driver(e),
+                best_cost: Some(1.0 / e as f64),
+                driver: StoredDriver::Single(driver(e)),
                 run_ms: e,
                 checkpoints,
                 inputs: vec![(0, e, vec![e as u8]), (1, e, vec![10 + e as u8])],
@@ -1272,8 +1330,13 @@ mod tests {
         assert_eq!(s.job(id).unwrap().unwrap().generation, 20);
         assert_eq!(s.last_event(id).unwrap(), 6);
         let result = StoredBest { island: 1, cost: 0.25, member: vec![4] };
-        let f =
-            Finish { state: JobState::Succeeded, stop_reason: 1, error: String::new(), result: Some(result.clone()) };
+        let f = Finish {
+            state: JobState::Succeeded,
+            stop_reason: 1,
+            error: String::new(),
+            result: Some(result.clone()),
+            front: None,
+        };
         s.finish_job(id, &f, 9, (7, vec![])).unwrap();
         assert_eq!(s.result(id).unwrap(), Some(result.clone()));
         assert!(s.checkpoint(id, 0).unwrap().is_none());
@@ -1314,7 +1377,7 @@ mod tests {
         let id = s.insert_job(&job(3), 0, |_| vec![]).unwrap();
         let other = s.insert_job(&job(3), 0, |_| vec![]).unwrap();
         assert!(s.delete_job(id).is_err(), "queued");
-        let f = Finish { state: JobState::Cancelled, stop_reason: 0, error: String::new(), result: None };
+        let f = Finish { state: JobState::Cancelled, stop_reason: 0, error: String::new(), result: None, front: None };
         s.finish_job(id, &f, 1, (2, vec![])).unwrap();
         assert!(s.delete_job(id).unwrap());
         assert!(s.job(id).unwrap().is_none());
@@ -1363,7 +1426,7 @@ mod tests {
         drop(s);
         let mut s = Store::open_checked(dir.path(), false, 0).unwrap();
         assert_eq!(s.seeds(id).unwrap(), seeds, "a restarted coordinator reads the same members");
-        let f = Finish { state: JobState::Failed, stop_reason: 0, error: "x".into(), result: None };
+        let f = Finish { state: JobState::Failed, stop_reason: 0, error: "x".into(), result: None, front: None };
         s.finish_job(id, &f, 2, (3, vec![])).unwrap();
         assert!(s.seeds(id).unwrap().is_empty(), "only a running job needs them");
         assert!(s.delete_job(id).unwrap());

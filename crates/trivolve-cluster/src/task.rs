@@ -10,6 +10,7 @@
 
 use std::sync::Arc;
 
+use trivolve_evolve::pareto::{ParetoCheckpoint, ParetoGenerationStats};
 use trivolve_evolve::{Checkpoint, GenerationStats};
 use trivolve_geom::{PointSet, Triangulation};
 use trivolve_proto::FieldError;
@@ -19,6 +20,10 @@ use crate::job::JobSpec;
 /// A member as it crosses the network: its triangles and its cost.
 pub(crate) type RawMember = (Vec<[u32; 3]>, f64);
 
+/// A mesh as it crosses the network: its triangles (a Pareto member's
+/// values follow from it, so none are sent).
+pub(crate) type RawMesh = Vec<[u32; 3]>;
+
 /// What an island evolves in one epoch: how many generations, after
 /// receiving which immigrants (best first, as the sender chose them).
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -27,6 +32,9 @@ pub(crate) struct EpochInput {
     pub epoch: u64,
     pub generations: u64,
     pub immigrants: Vec<RawMember>,
+    /// A Pareto job's: the non-dominated members received, in the order
+    /// their sources sent them.
+    pub pareto_immigrants: Vec<RawMesh>,
 }
 
 /// How an island the worker does not hold starts.
@@ -36,6 +44,8 @@ pub(crate) enum Start {
     Fresh,
     /// From its latest checkpoint.
     Checkpoint(Arc<Checkpoint>),
+    /// A Pareto island from its latest checkpoint.
+    ParetoCheckpoint(Arc<ParetoCheckpoint>),
 }
 
 /// One island epoch for a worker to run.
@@ -107,6 +117,12 @@ pub(crate) struct EpochReport {
     pub checkpoint: Option<Checkpoint>,
     /// What the worker spent evolving.
     pub elapsed_us: u64,
+    /// A Pareto island's: its emigrants (least crowded non-dominated members),
+    pub pareto_emigrants: Vec<RawMesh>,
+    /// one entry per generation (its statistics and its front's oriented values),
+    pub pareto_generations: Vec<(ParetoGenerationStats, Vec<Vec<f64>>)>,
+    /// and its checkpoint after the epoch.
+    pub pareto_checkpoint: Option<ParetoCheckpoint>,
 }
 
 /// Why a worker did not run a task.

@@ -9,16 +9,17 @@
 //! is a [`FieldError`] naming the field (`job.state`, `result.mesh.triangles`).
 
 use prost::Message;
+use trivolve_evolve::pareto::ParetoCheckpoint;
 use trivolve_evolve::{Checkpoint, GenerationStats, Individual};
 use trivolve_geom::{DuplicatePolicy, PointSet, Triangulation};
 use trivolve_proto::v1::{coordinator_message, drop_job, job_event, run_epoch, task_failed, worker_message};
 use trivolve_proto::{v1, FieldError};
 
 use crate::job::{
-    CriterionValue, EventKind, IslandMove, IslandProgress, JobEvent, JobPage, JobResult, JobSpec, JobState, JobView,
-    NewJob, Progress, Stop, WorkerView,
+    CriterionValue, EventKind, Front, FrontMember, IslandMove, IslandProgress, JobEvent, JobPage, JobResult, JobSpec,
+    JobState, JobView, NewJob, ParetoCriteria, Progress, Stop, WorkerView,
 };
-use crate::task::{DropReason, EpochInput, EpochReport, FromWorker, RawMember, Refusal, Start, ToWorker};
+use crate::task::{DropReason, EpochInput, EpochReport, FromWorker, RawMember, RawMesh, Refusal, Start, ToWorker};
 
 /// A worker's stream, as the engine writes it (the session sends what arrives).
 pub(crate) type WorkerTx = tokio::sync::mpsc::UnboundedSender<Result<v1::CoordinatorMessage, tonic::Status>>;
@@ -60,11 +61,31 @@ pub(crate) fn stop_to_wire(stop: Option<Stop>) -> i32 {
     }
 }
 
+/// A job's spec in its canonical wire form (every field explicit).
+pub(crate) fn spec_to_wire(spec: &JobSpec) -> v1::JobSpec {
+    let mut wire = trivolve_proto::job_spec_from_run_and_initial(&spec.run, &spec.initial);
+    wire.pareto = spec.pareto.as_ref().map(|p| trivolve_proto::pareto_to_proto(&p.terms, p.selection));
+    wire
+}
+
+/// A job's spec as sent or stored, its Pareto part included (errors name
+/// the field under the spec: `pareto.criteria[1]`).
+pub(crate) fn spec_from_wire(wire: &v1::JobSpec) -> Result<JobSpec, FieldError> {
+    let (run, initial) = trivolve_proto::run_and_initial_from_job_spec(wire)?;
+    let pareto = wire
+        .pareto
+        .as_ref()
+        .map(|p| trivolve_proto::pareto_from_proto(p).map_err(|e| e.under("pareto")))
+        .transpose()?
+        .map(|(terms, selection)| ParetoCriteria { terms, selection });
+    Ok(JobSpec { run, initial, pareto })
+}
+
 /// The request that submits `job`.
 pub(crate) fn new_job_to_wire(job: &NewJob<'_>) -> v1::SubmitJobRequest {
     v1::SubmitJobRequest {
         points: Some(trivolve_proto::points_to_proto(job.points)),
-        spec: Some(trivolve_proto::job_spec_from_run_and_initial(&job.spec.run, &job.spec.initial)),
+        spec: Some(spec_to_wire(job.spec)),
         merge_duplicates: job.merge_duplicates,
         name: job.name.to_string(),
     }
@@ -77,15 +98,7 @@ pub(crate) fn job_from_wire(j: v1::Job) -> Result<JobView, FieldError> {
 
 /// A job, its errors naming fields under `at`.
 fn job_at(j: v1::Job, at: &str) -> Result<JobView, FieldError> {
-    let spec = j
-        .spec
-        .as_ref()
-        .map(|s| {
-            trivolve_proto::run_and_initial_from_job_spec(s)
-                .map(|(run, initial)| JobSpec { run, initial })
-                .map_err(|e| e.under(&format!("{at}.spec")))
-        })
-        .transpose()?;
+    let spec = j.spec.as_ref().map(|s| spec_from_wire(s).map_err(|e| e.under(&format!("{at}.spec")))).transpose()?;
     Ok(JobView {
         state: known_state(&format!("{at}.state"), j.state)?,
         stop: stop_from_wire(j.stop_reason),
@@ -149,6 +162,8 @@ pub(crate) fn event_from_wire(e: v1::JobEvent) -> Result<JobEvent, FieldError> {
                 .collect(),
             islands_running: p.islands_running,
             workers: p.workers,
+            front_size: p.front_size,
+            hypervolume: p.hypervolume,
         })),
         Some(Event::WorkerLost(l)) => {
             Some(EventKind::WorkerLost { worker: l.worker, islands: l.islands, reason: l.reason })
@@ -166,14 +181,20 @@ pub(crate) fn event_from_wire(e: v1::JobEvent) -> Result<JobEvent, FieldError> {
     Ok(JobEvent { job_id: e.job_id, sequence: e.sequence, unix_ms: e.unix_ms, kind })
 }
 
-/// A `GetResult` reply: its mesh rebuilt on its points and validated.
+/// A `GetResult` reply: its mesh (or its front's meshes) rebuilt on its
+/// points and validated.
 pub(crate) fn result_from_wire(r: v1::JobResult) -> Result<JobResult, FieldError> {
     let points = r.points.as_ref().ok_or_else(|| FieldError::new("result.points", "missing"))?;
     let points =
         trivolve_proto::point_set_from_proto(points, DuplicatePolicy::Refuse).map_err(|e| e.under("result.points"))?;
-    let mesh = r.mesh.as_ref().ok_or_else(|| FieldError::new("result.mesh", "missing"))?;
-    let mesh = trivolve_proto::mesh_from_proto(&points, mesh).map_err(|e| e.under("result.mesh"))?;
+    let front = front_from_wire(&points, &r)?;
+    let mesh = match (&front, r.mesh.as_ref()) {
+        (Some(f), _) => f.members[0].mesh.clone(),
+        (None, Some(mesh)) => trivolve_proto::mesh_from_proto(&points, mesh).map_err(|e| e.under("result.mesh"))?,
+        (None, None) => return Err(FieldError::new("result.mesh", "missing")),
+    };
     Ok(JobResult {
+        front,
         state: known_state("result.state", r.state)?,
         stop: stop_from_wire(r.stop_reason),
         mesh,
@@ -240,9 +261,8 @@ pub(crate) fn event_to_wire(e: &JobEvent) -> v1::JobEvent {
                 .collect(),
             islands_running: p.islands_running,
             workers: p.workers,
-            // Single-objective jobs only (Pareto jobs are refused at submission).
-            front_size: 0,
-            hypervolume: None,
+            front_size: p.front_size,
+            hypervolume: p.hypervolume,
         }),
         EventKind::WorkerLost { worker, islands, reason } => Event::WorkerLost(v1::WorkerLost {
             worker: worker.clone(),
@@ -264,6 +284,46 @@ pub(crate) fn event_to_wire(e: &JobEvent) -> v1::JobEvent {
         }
     });
     v1::JobEvent { job_id: e.job_id.clone(), sequence: e.sequence, unix_ms: e.unix_ms, event }
+}
+
+/// A Pareto job's front as `GetResult` sends it (`None`: no
+/// `front_criteria`, a single-objective result): every member a valid mesh
+/// of the points with one finite value per criterion, at least one member.
+fn front_from_wire(points: &PointSet, r: &v1::JobResult) -> Result<Option<Front>, FieldError> {
+    if r.front_criteria.is_empty() {
+        return Ok(None);
+    }
+    if r.front.is_empty() {
+        return Err(FieldError::new("result.front", "a Pareto result without members"));
+    }
+    let m = r.front_criteria.len();
+    let members = r
+        .front
+        .iter()
+        .enumerate()
+        .map(|(k, f)| {
+            let at = format!("result.front[{k}]");
+            let mesh = f.mesh.as_ref().ok_or_else(|| FieldError::new(format!("{at}.mesh"), "missing"))?;
+            let mesh = trivolve_proto::mesh_from_proto(points, mesh).map_err(|e| e.under(&format!("{at}.mesh")))?;
+            if f.values.len() != m || f.values.iter().any(|v| !v.is_finite()) {
+                return Err(FieldError::new(
+                    format!("{at}.values"),
+                    format!("{} values, expected {m} finite ones (one per criterion)", f.values.len()),
+                ));
+            }
+            Ok(FrontMember { mesh, values: f.values.clone() })
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(Some(Front { criteria: r.front_criteria.clone(), members }))
+}
+
+/// A front as `GetResult` sends it.
+pub(crate) fn front_to_wire(front: &Front) -> Vec<v1::FrontMember> {
+    front
+        .members
+        .iter()
+        .map(|m| v1::FrontMember { mesh: Some(trivolve_proto::mesh_to_proto(&m.mesh)), values: m.values.clone() })
+        .collect()
 }
 
 // ---- the worker stream ----
@@ -291,13 +351,23 @@ fn input_to_wire(i: &EpochInput) -> v1::EpochInput {
         epoch: i.epoch,
         generations: i.generations,
         immigrants: i.immigrants.iter().map(raw_member_to_wire).collect(),
-        pareto_immigrants: Vec::new(),
+        pareto_immigrants: i.pareto_immigrants.iter().map(|t| trivolve_proto::triangles_to_proto(t)).collect(),
     }
 }
 
 fn input_from_wire(i: &v1::EpochInput) -> Result<EpochInput, FieldError> {
     let immigrants = raw_members_from_wire(&i.immigrants, "immigrants")?;
-    Ok(EpochInput { epoch: i.epoch, generations: i.generations, immigrants })
+    let pareto_immigrants = raw_meshes_from_wire(&i.pareto_immigrants, "pareto_immigrants")?;
+    Ok(EpochInput { epoch: i.epoch, generations: i.generations, immigrants, pareto_immigrants })
+}
+
+/// A repeated mesh field, each error under `field[k]`.
+fn raw_meshes_from_wire(meshes: &[v1::Mesh], field: &str) -> Result<Vec<RawMesh>, FieldError> {
+    meshes
+        .iter()
+        .enumerate()
+        .map(|(k, m)| trivolve_proto::triangles_from_proto(m).map_err(|e| e.under(&format!("{field}[{k}]"))))
+        .collect()
 }
 
 /// A message for a worker's stream, and its encoded size.
@@ -307,7 +377,7 @@ pub(crate) fn to_worker_wire(msg: &ToWorker) -> (v1::CoordinatorMessage, usize) 
         ToWorker::Load(l) => Msg::LoadJob(v1::LoadJob {
             job_id: l.job_id.clone(),
             points: Some(trivolve_proto::points_to_proto(l.points.points())),
-            spec: Some(trivolve_proto::job_spec_from_run_and_initial(&l.spec.run, &l.spec.initial)),
+            spec: Some(spec_to_wire(&l.spec)),
             initial: l.initial.iter().map(trivolve_proto::mesh_to_proto).collect(),
         }),
         ToWorker::Run(r) => Msg::RunEpoch(v1::RunEpoch {
@@ -317,6 +387,9 @@ pub(crate) fn to_worker_wire(msg: &ToWorker) -> (v1::CoordinatorMessage, usize) 
             start: r.start.as_ref().map(|s| match s {
                 Start::Fresh => run_epoch::Start::Fresh(true),
                 Start::Checkpoint(cp) => run_epoch::Start::Checkpoint(trivolve_proto::checkpoint_to_proto(cp)),
+                Start::ParetoCheckpoint(cp) => {
+                    run_epoch::Start::ParetoCheckpoint(trivolve_proto::pareto_checkpoint_to_proto(cp))
+                }
             }),
             replay: r.replay.iter().map(input_to_wire).collect(),
             current: Some(input_to_wire(&r.current)),
@@ -348,7 +421,8 @@ pub(crate) fn from_worker_wire(msg: worker_message::Msg) -> FromWorker {
     match msg {
         Msg::EpochDone(d) => {
             let bytes = d.encoded_len() as u64;
-            let checkpoint_bytes = d.checkpoint.as_ref().map_or(0, |c| c.encoded_len() as u64);
+            let checkpoint_bytes = d.checkpoint.as_ref().map_or(0, |c| c.encoded_len() as u64)
+                + d.pareto_checkpoint.as_ref().map_or(0, |c| c.encoded_len() as u64);
             let report = report_from_wire(&d).map(Box::new);
             FromWorker::EpochDone { job_id: d.job_id, island: d.island, task: d.task, report, bytes, checkpoint_bytes }
         }
@@ -374,6 +448,23 @@ fn report_from_wire(d: &v1::EpochDone) -> Result<EpochReport, FieldError> {
         .as_ref()
         .map(|c| trivolve_proto::checkpoint_from_proto(c).map_err(|e| e.under("checkpoint")))
         .transpose()?;
+    let pareto_checkpoint = d
+        .pareto_checkpoint
+        .as_ref()
+        .map(|c| trivolve_proto::pareto_checkpoint_from_proto(c).map_err(|e| e.under("pareto_checkpoint")))
+        .transpose()?;
+    // Each generation's values are read at the first's length; the engine
+    // checks that it is the job's number of criteria.
+    let criteria = d.pareto_generations.iter().find_map(|g| g.front.first()).map_or(0, |v| v.values.len());
+    let pareto_generations = d
+        .pareto_generations
+        .iter()
+        .enumerate()
+        .map(|(k, g)| {
+            trivolve_proto::pareto_generation_from_proto(g, criteria)
+                .map_err(|e| e.under(&format!("pareto_generations[{k}]")))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
     Ok(EpochReport {
         epoch: d.epoch,
         elites,
@@ -381,6 +472,9 @@ fn report_from_wire(d: &v1::EpochDone) -> Result<EpochReport, FieldError> {
         best,
         checkpoint,
         elapsed_us: d.elapsed_us,
+        pareto_emigrants: raw_meshes_from_wire(&d.pareto_emigrants, "pareto_emigrants")?,
+        pareto_generations,
+        pareto_checkpoint,
     })
 }
 
@@ -397,13 +491,11 @@ pub(crate) enum BlobError {
 
 /// A job's spec as stored (its canonical wire form).
 pub(crate) fn spec_bytes(spec: &JobSpec) -> Vec<u8> {
-    trivolve_proto::job_spec_from_run_and_initial(&spec.run, &spec.initial).encode_to_vec()
+    spec_to_wire(spec).encode_to_vec()
 }
 
 pub(crate) fn spec_from_bytes(bytes: &[u8]) -> Result<JobSpec, BlobError> {
-    let wire = v1::JobSpec::decode(bytes)?;
-    let (run, initial) = trivolve_proto::run_and_initial_from_job_spec(&wire)?;
-    Ok(JobSpec { run, initial })
+    Ok(spec_from_wire(&v1::JobSpec::decode(bytes)?)?)
 }
 
 pub(crate) fn mesh_bytes(t: &Triangulation) -> Vec<u8> {
@@ -430,6 +522,28 @@ pub(crate) fn checkpoint_bytes(c: &Checkpoint) -> Vec<u8> {
 
 pub(crate) fn checkpoint_from_bytes(bytes: &[u8]) -> Result<Checkpoint, BlobError> {
     Ok(trivolve_proto::checkpoint_from_proto(&v1::IslandCheckpoint::decode(bytes)?)?)
+}
+
+pub(crate) fn pareto_checkpoint_bytes(c: &ParetoCheckpoint) -> Vec<u8> {
+    trivolve_proto::pareto_checkpoint_to_proto(c).encode_to_vec()
+}
+
+pub(crate) fn pareto_checkpoint_from_bytes(bytes: &[u8]) -> Result<ParetoCheckpoint, BlobError> {
+    Ok(trivolve_proto::pareto_checkpoint_from_proto(&v1::ParetoCheckpoint::decode(bytes)?)?)
+}
+
+/// A Pareto job's front as the store keeps it: a `trivolve.v1.JobResult`
+/// holding only `front_criteria` and `front`.
+pub(crate) fn front_bytes(front: &Front) -> Vec<u8> {
+    v1::JobResult { front_criteria: front.criteria.clone(), front: front_to_wire(front), ..v1::JobResult::default() }
+        .encode_to_vec()
+}
+
+/// [`front_bytes`] back, as sent (`front_criteria`, `front`): the handler
+/// forwards it; a client checks it ([`front_from_wire`]).
+pub(crate) fn front_from_bytes(bytes: &[u8]) -> Result<(Vec<String>, Vec<v1::FrontMember>), BlobError> {
+    let r = v1::JobResult::decode(bytes)?;
+    Ok((r.front_criteria, r.front))
 }
 
 pub(crate) fn input_bytes(i: &EpochInput) -> Vec<u8> {

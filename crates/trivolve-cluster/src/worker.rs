@@ -24,6 +24,11 @@
 //! restart, network, or the coordinator dropping it), it forgets everything
 //! and dials again with growing delays; the coordinator restarts its islands
 //! elsewhere from their checkpoints.
+//!
+//! A Pareto job (`JobSpec.pareto`) runs `trivolve_evolve::pareto::ParetoIsland`s
+//! the same way: its epoch is `ParetoIsland::run_epoch`, the function the
+//! local `optimize_pareto` calls, and its answer carries the emigrants'
+//! meshes, every generation's front and the island's checkpoint.
 
 use std::collections::HashMap;
 use std::future::Future;
@@ -37,14 +42,16 @@ use std::time::{Duration, Instant};
 
 use tokio::sync::{mpsc, oneshot, Notify};
 use tonic::transport::Channel;
-use trivolve_criteria::Evaluator;
+use trivolve_criteria::{Evaluator, Term};
+use trivolve_evolve::pareto::{Criteria, ParetoIsland, ParetoMember, Selection};
 use trivolve_evolve::{Island, RunSpec, StopFlag, StopReason};
 use trivolve_geom::{delaunay, DuplicatePolicy, PointSet, Triangulation};
 use trivolve_proto::v1::cluster_client::ClusterClient;
 use trivolve_proto::v1::{self, coordinator_message, drop_job, run_epoch, task_failed, worker_message};
 use trivolve_proto::{
     checkpoint_from_proto, checkpoint_to_proto, member_from_proto, member_to_proto, mesh_from_proto,
-    point_set_from_proto, run_spec_from_job_spec, stats_to_proto, FieldError, PROTOCOL_VERSION,
+    pareto_checkpoint_from_proto, pareto_checkpoint_to_proto, pareto_from_proto, pareto_generation_to_proto,
+    point_set_from_proto, run_spec_from_job_spec, stats_to_proto, triangles_to_proto, FieldError, PROTOCOL_VERSION,
 };
 
 use crate::auth::{AddToken, TokenError};
@@ -64,6 +71,10 @@ struct JobCtx {
     /// The seeded members every fresh island starts with (`LoadJob.initial`).
     initial: Vec<Triangulation>,
     problem: OnceLock<Arc<Evaluator>>,
+    /// A Pareto job's criteria and selection (`None`: one objective).
+    pareto: Option<(Vec<Term>, Selection)>,
+    /// Those criteria prepared against the Delaunay triangulation, built once.
+    criteria: OnceLock<Result<Arc<Criteria>, String>>,
     /// Raised by `DropJob` of the whole job: its tasks stop and discard their results.
     stop: StopFlag,
 }
@@ -72,13 +83,29 @@ impl JobCtx {
     fn problem(&self) -> Arc<Evaluator> {
         self.problem.get_or_init(|| Arc::new(self.spec.problem(&delaunay(&self.points)))).clone()
     }
+
+    /// A Pareto job's prepared criteria, as the coordinator prepares them.
+    fn criteria(&self, terms: &[Term]) -> Result<Arc<Criteria>, TaskError> {
+        self.criteria
+            .get_or_init(|| {
+                Criteria::new(terms.to_vec(), &delaunay(&self.points)).map(Arc::new).map_err(|e| e.to_string())
+            })
+            .clone()
+            .map_err(|e| job_error(format!("load_job.spec.pareto: {e}")))
+    }
 }
 
 /// An island between epochs.
 struct Held {
-    island: Island<Evaluator>,
+    island: Hosted,
     /// Epochs finished.
     epochs: u64,
+}
+
+/// The island a worker holds: one objective's, or a Pareto job's.
+enum Hosted {
+    Single(Box<Island<Evaluator>>),
+    Pareto(Box<ParetoIsland>),
 }
 
 /// A task's key: job, island, task number.
@@ -533,6 +560,8 @@ fn load_job(load: &v1::LoadJob) -> Result<JobCtx, FieldError> {
     let points = load.points.as_ref().ok_or_else(|| required("points"))?;
     let points = point_set_from_proto(points, DuplicatePolicy::Refuse).map_err(|e| e.under("load_job.points"))?;
     let spec = load.spec.as_ref().ok_or_else(|| required("spec"))?;
+    let pareto =
+        spec.pareto.as_ref().map(|p| pareto_from_proto(p).map_err(|e| e.under("load_job.spec.pareto"))).transpose()?;
     let spec = run_spec_from_job_spec(spec).map_err(|e| e.under("load_job.spec"))?;
     let initial = load
         .initial
@@ -540,7 +569,15 @@ fn load_job(load: &v1::LoadJob) -> Result<JobCtx, FieldError> {
         .enumerate()
         .map(|(k, m)| mesh_from_proto(&points, m).map_err(|e| e.under(&format!("load_job.initial[{k}]"))))
         .collect::<Result<Vec<_>, _>>()?;
-    Ok(JobCtx { points, spec, initial, problem: OnceLock::new(), stop: StopFlag::new() })
+    Ok(JobCtx {
+        points,
+        spec,
+        initial,
+        problem: OnceLock::new(),
+        pareto,
+        criteria: OnceLock::new(),
+        stop: StopFlag::new(),
+    })
 }
 
 /// `DropJob`: stops the named islands' tasks (running or waiting), forgets
@@ -698,45 +735,40 @@ fn epoch(
 ) -> Result<Option<v1::WorkerMessage>, TaskError> {
     let current = run.current.as_ref().ok_or_else(|| job_error("run_epoch.current: required".into()))?;
     let key = (run.job_id.clone(), run.island);
-    let problem = ctx.problem();
     let spec = &ctx.spec;
     if run.island as usize >= spec.archipelago.islands {
         return Err(job_error(format!("run_epoch.island: {} is not an island of the job", run.island)));
     }
+    if let Some((terms, selection)) = &ctx.pareto {
+        return pareto_epoch(shared, session, ctx, (terms, *selection), run, current, stop);
+    }
+    let problem = ctx.problem();
     let first_epoch = run.replay.first().map_or(current.epoch, |r| r.epoch);
-    let mut held = match &run.start {
+    let (mut island, mut epochs) = match &run.start {
         Some(run_epoch::Start::Fresh(_)) => {
             let (evolve, seeded) = (spec.evolve.clone(), ctx.initial.clone());
             let island = Island::seeded_until(&ctx.points, problem, evolve, spec.seed, run.island, seeded, stop);
             if stop.is_raised() {
                 return Ok(None);
             }
-            Held { island, epochs: 0 }
+            (island, 0)
         }
         Some(run_epoch::Start::Checkpoint(cp)) => {
             let cp = checkpoint_from_proto(cp).map_err(|e| job_error(format!("run_epoch.checkpoint.{e}")))?;
             let island = Island::restore(&ctx.points, problem, spec.evolve.clone(), &cp)
                 .map_err(|e| job_error(format!("run_epoch.checkpoint: {e}")))?;
             shared.restores.fetch_add(1, Ordering::Relaxed);
-            Held { island, epochs: first_epoch }
+            (island, first_epoch)
         }
         Some(run_epoch::Start::ParetoCheckpoint(_)) => {
-            // The coordinator refuses Pareto jobs, so none of its islands is sent.
-            return Err(job_error("run_epoch.pareto_checkpoint: this worker runs no Pareto islands yet".into()));
+            return Err(job_error("run_epoch.pareto_checkpoint: the job has one objective, not a Pareto front".into()));
         }
-        None => {
-            let held = session.islands.lock().ok().and_then(|mut m| m.remove(&key));
-            match held {
-                Some(h) if h.epochs == first_epoch => h,
-                Some(h) => {
-                    return Err((
-                        task_failed::Kind::MissingState,
-                        format!("island {} is at epoch {}, not {first_epoch}", run.island, h.epochs),
-                    ))
-                }
-                None => return Err((task_failed::Kind::MissingState, format!("island {} is not here", run.island))),
+        None => match take_held(session, &key, first_epoch)? {
+            Held { island: Hosted::Single(island), epochs } => (*island, epochs),
+            Held { island: Hosted::Pareto(_), .. } => {
+                return Err(job_error(format!("island {}: held as a Pareto island", run.island)))
             }
-        }
+        },
     };
     let emigrants = run.emigrants as usize;
     let immigrants = |input: &v1::EpochInput| -> Result<Vec<trivolve_evolve::Individual>, TaskError> {
@@ -751,42 +783,42 @@ fn epoch(
             .collect()
     };
     for input in &run.replay {
-        if input.epoch != held.epochs {
-            return Err(job_error(format!("replay of epoch {} after epoch {}", input.epoch, held.epochs)));
+        if input.epoch != epochs {
+            return Err(job_error(format!("replay of epoch {} after epoch {}", input.epoch, epochs)));
         }
-        if held.island.evolve_until(input.generations, &immigrants(input)?, emigrants, stop).interrupted {
+        if island.evolve_until(input.generations, &immigrants(input)?, emigrants, stop).interrupted {
             return Ok(None);
         }
-        held.epochs += 1;
+        epochs += 1;
         shared.replays.fetch_add(1, Ordering::Relaxed);
     }
-    if current.epoch != held.epochs {
-        return Err(job_error(format!("epoch {} after epoch {}", current.epoch, held.epochs)));
+    if current.epoch != epochs {
+        return Err(job_error(format!("epoch {} after epoch {}", current.epoch, epochs)));
     }
-    let before = held.island.best().cost.to_bits();
+    let before = island.best().cost.to_bits();
     let started = Instant::now();
     #[cfg(not(feature = "fault-injection"))]
-    let result = held.island.evolve_until(current.generations, &immigrants(current)?, emigrants, stop);
+    let result = island.evolve_until(current.generations, &immigrants(current)?, emigrants, stop);
     #[cfg(feature = "fault-injection")]
     let result = match &shared.cfg.fault {
         Some(Fault::HoldMidEpoch { epoch: at, gate })
             if current.epoch >= *at && current.generations > 1 && !shared.fault_fired.swap(true, Ordering::SeqCst) =>
         {
             // Exactly `evolve`: the rest of an epoch is an epoch without immigrants.
-            let mut first = held.island.evolve_until(1, &immigrants(current)?, emigrants, stop);
+            let mut first = island.evolve_until(1, &immigrants(current)?, emigrants, stop);
             tracing::warn!(job = %run.job_id, island = run.island, epoch = current.epoch, "fault: the epoch is held");
             gate.pass_until(stop);
-            let rest = held.island.evolve_until(current.generations - 1, &[], emigrants, stop);
+            let rest = island.evolve_until(current.generations - 1, &[], emigrants, stop);
             first.stats.extend(rest.stats);
             trivolve_evolve::Epoch { elites: rest.elites, stats: first.stats, interrupted: rest.interrupted }
         }
-        _ => held.island.evolve_until(current.generations, &immigrants(current)?, emigrants, stop),
+        _ => island.evolve_until(current.generations, &immigrants(current)?, emigrants, stop),
     };
     if result.interrupted {
         return Ok(None);
     }
-    held.epochs += 1;
-    let best = held.island.best();
+    epochs += 1;
+    let best = island.best();
     let send_best = run.want_best || best.cost.to_bits() != before;
     let done = v1::EpochDone {
         job_id: run.job_id.clone(),
@@ -796,13 +828,38 @@ fn epoch(
         elites: result.elites.iter().map(member_to_proto).collect(),
         stats: result.stats.iter().map(stats_to_proto).collect(),
         best: send_best.then(|| member_to_proto(best)),
-        checkpoint: run.checkpoint_after.then(|| checkpoint_to_proto(&held.island.checkpoint())),
+        checkpoint: run.checkpoint_after.then(|| checkpoint_to_proto(&island.checkpoint())),
         elapsed_us: started.elapsed().as_micros() as u64,
         pareto_emigrants: Vec::new(),
         pareto_generations: Vec::new(),
         pareto_checkpoint: None,
     };
-    // Keep the island for its next epoch, unless it was dropped meanwhile.
+    keep_held(session, key, Held { island: Hosted::Single(Box::new(island)), epochs }, stop, done)
+}
+
+/// The island the worker holds after epoch `first_epoch - 1`, taken out of
+/// the session (the coordinator sends a start when it is not there).
+fn take_held(session: &Session, key: &(String, u32), first_epoch: u64) -> Result<Held, TaskError> {
+    let held = session.islands.lock().ok().and_then(|mut m| m.remove(key));
+    match held {
+        Some(h) if h.epochs == first_epoch => Ok(h),
+        Some(h) => Err((
+            task_failed::Kind::MissingState,
+            format!("island {} is at epoch {}, not {first_epoch}", key.1, h.epochs),
+        )),
+        None => Err((task_failed::Kind::MissingState, format!("island {} is not here", key.1))),
+    }
+}
+
+/// Keeps the island for its next epoch, unless it was dropped meanwhile
+/// (then nothing is answered), and answers `done`.
+fn keep_held(
+    session: &Session,
+    key: (String, u32),
+    held: Held,
+    stop: &StopFlag,
+    done: v1::EpochDone,
+) -> Result<Option<v1::WorkerMessage>, TaskError> {
     if let Ok(mut m) = session.islands.lock() {
         if stop.is_raised() {
             return Ok(None);
@@ -810,4 +867,101 @@ fn epoch(
         m.insert(key, held);
     }
     Ok(Some(v1::WorkerMessage { msg: Some(worker_message::Msg::EpochDone(done)) }))
+}
+
+/// [`epoch`] of a Pareto job's island: started fresh (the seeded members,
+/// Delaunay as the spec says, then built ones, as `optimize_pareto` builds
+/// them) or from its checkpoint, the listed epochs replayed, then
+/// `ParetoIsland::run_epoch` with the immigrants (meshes, evaluated here).
+fn pareto_epoch(
+    shared: &Shared,
+    session: &Session,
+    ctx: &JobCtx,
+    (terms, selection): (&[Term], Selection),
+    run: &v1::RunEpoch,
+    current: &v1::EpochInput,
+    stop: &StopFlag,
+) -> Result<Option<v1::WorkerMessage>, TaskError> {
+    let key = (run.job_id.clone(), run.island);
+    let spec = &ctx.spec;
+    let criteria = ctx.criteria(terms)?;
+    let first_epoch = run.replay.first().map_or(current.epoch, |r| r.epoch);
+    let (mut island, mut epochs) = match &run.start {
+        Some(run_epoch::Start::Fresh(_)) => {
+            let (evolve, seeded) = (spec.evolve.clone(), ctx.initial.clone());
+            let island = ParetoIsland::new(&ctx.points, criteria.clone(), evolve, spec.seed, run.island, seeded, stop)
+                .with_selection(selection);
+            if stop.is_raised() {
+                return Ok(None);
+            }
+            (island, 0)
+        }
+        Some(run_epoch::Start::ParetoCheckpoint(cp)) => {
+            let cp =
+                pareto_checkpoint_from_proto(cp).map_err(|e| job_error(format!("run_epoch.pareto_checkpoint.{e}")))?;
+            let island = ParetoIsland::restore(&ctx.points, criteria.clone(), spec.evolve.clone(), selection, &cp)
+                .map_err(|e| job_error(format!("run_epoch.pareto_checkpoint: {e}")))?;
+            shared.restores.fetch_add(1, Ordering::Relaxed);
+            (island, first_epoch)
+        }
+        Some(run_epoch::Start::Checkpoint(_)) => {
+            return Err(job_error("run_epoch.checkpoint: the job is a Pareto front, not one objective".into()));
+        }
+        None => match take_held(session, &key, first_epoch)? {
+            Held { island: Hosted::Pareto(island), epochs } => (*island, epochs),
+            Held { island: Hosted::Single(_), .. } => {
+                return Err(job_error(format!("island {}: held as a single-objective island", run.island)))
+            }
+        },
+    };
+    let emigrants = run.emigrants as usize;
+    let immigrants = |input: &v1::EpochInput| -> Result<Vec<ParetoMember>, TaskError> {
+        input
+            .pareto_immigrants
+            .iter()
+            .enumerate()
+            .map(|(k, m)| {
+                mesh_from_proto(&ctx.points, m)
+                    .map(|tri| ParetoMember::new(tri, &criteria))
+                    .map_err(|e| job_error(format!("epoch {} pareto_immigrants[{k}].{e}", input.epoch)))
+            })
+            .collect()
+    };
+    for input in &run.replay {
+        if input.epoch != epochs {
+            return Err(job_error(format!("replay of epoch {} after epoch {}", input.epoch, epochs)));
+        }
+        let replayed = island.run_epoch(&immigrants(input)?, input.generations, emigrants, stop);
+        if (replayed.stats.len() as u64) < input.generations || stop.is_raised() {
+            return Ok(None);
+        }
+        epochs += 1;
+        shared.replays.fetch_add(1, Ordering::Relaxed);
+    }
+    if current.epoch != epochs {
+        return Err(job_error(format!("epoch {} after epoch {}", current.epoch, epochs)));
+    }
+    let started = Instant::now();
+    let result = island.run_epoch(&immigrants(current)?, current.generations, emigrants, stop);
+    if (result.stats.len() as u64) < current.generations || stop.is_raised() {
+        return Ok(None);
+    }
+    epochs += 1;
+    let done = v1::EpochDone {
+        job_id: run.job_id.clone(),
+        island: run.island,
+        task: run.task,
+        epoch: current.epoch,
+        elapsed_us: started.elapsed().as_micros() as u64,
+        pareto_emigrants: result.emigrants.iter().map(|m| triangles_to_proto(m.tri.triangles())).collect(),
+        pareto_generations: result
+            .stats
+            .iter()
+            .zip(&result.fronts)
+            .map(|(s, f)| pareto_generation_to_proto(s, f))
+            .collect(),
+        pareto_checkpoint: run.checkpoint_after.then(|| pareto_checkpoint_to_proto(&island.checkpoint())),
+        ..v1::EpochDone::default()
+    };
+    keep_held(session, key, Held { island: Hosted::Pareto(Box::new(island)), epochs }, stop, done)
 }

@@ -33,7 +33,10 @@ pub const FILE_DESCRIPTOR_SET: &[u8] = tonic::include_file_descriptor_set!("triv
 /// (`Hello.protocol_version`); a coordinator refuses workers of another.
 /// Version 2: `LoadJob.initial` (the seeded members a fresh island starts
 /// with); a version-1 worker would ignore it and start islands differently.
-pub const PROTOCOL_VERSION: u32 = 2;
+/// Version 3: Pareto islands (`RunEpoch.start.pareto_checkpoint`,
+/// `EpochInput.pareto_immigrants`, `EpochDone.pareto_*`), which a version-2
+/// worker would run as single-objective islands.
+pub const PROTOCOL_VERSION: u32 = 3;
 
 /// A message field that is missing or out of range. `field` is the field's
 /// path from the message the caller converted (`evolve.p_mutation`,

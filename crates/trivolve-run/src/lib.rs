@@ -33,5 +33,8 @@ pub use options::{
     BUILT_SEEDS_MAX_POINTS, DEFAULT_P_FLIP, MEMBER_POINTS_BUDGET, PAPER_OBJECTIVE, PERTURBED_FROM_POINTS,
     SCALED_POPULATION_FLOOR,
 };
-pub use pareto::{front_json, knee, pareto_report, parse_criteria, single_criterion_optima, ParetoOutcome, ParetoPlan};
+pub use pareto::{
+    front_json, front_json_of, knee, pareto_report, parse_criteria, parse_selection, single_criterion_optima,
+    ParetoOutcome, ParetoPlan,
+};
 pub use plan::{seeded_members, seeded_members_until, Outcome, Plan, Start, TimeLimit};

@@ -24,14 +24,14 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use serde_json::{json, Value};
-use trivolve_baselines::{greedy, solve, Method};
+use trivolve_baselines::{greedy, solve, Method, Seed, SeedList};
 use trivolve_criteria::{Combine, Criterion, Normalize, Objective, Term};
 use trivolve_evolve::pareto::hypervolume::{hypervolume, reference_point};
 use trivolve_evolve::pareto::{
     check_terms, optimize_pareto, Criteria, ParetoMember, ParetoProgress, ParetoResult, ParetoSpec, Selection,
 };
 use trivolve_evolve::StopFlag;
-use trivolve_geom::{delaunay, PointSet};
+use trivolve_geom::{delaunay, PointSet, Triangulation};
 
 use crate::{Preset, RunError, RunOptions, PAPER_OBJECTIVE};
 
@@ -73,6 +73,14 @@ pub fn parse_criteria(text: &str) -> Result<Vec<Term>, RunError> {
     }
     check_terms(&terms).map_err(|e| RunError::option(FLAG, e.to_string()))?;
     Ok(terms)
+}
+
+/// `--pareto-selection crowding|hypervolume`: how survival truncates a front.
+pub fn parse_selection(text: &str) -> Result<Selection, RunError> {
+    Selection::ALL.into_iter().find(|s| s.name() == text.trim()).ok_or_else(|| {
+        let names: Vec<&str> = Selection::ALL.iter().map(|s| s.name()).collect();
+        RunError::option("--pareto-selection", format!("'{text}' is not one of {}", names.join(", ")))
+    })
 }
 
 /// A multi-objective run ready to start.
@@ -134,6 +142,27 @@ impl ParetoPlan {
             time_limit: run.termination.time_limit,
             seed_greedy: options.preset == Preset::Default,
         })
+    }
+
+    /// The plan with survival truncating by `selection` (`--pareto-selection`).
+    pub fn with_selection(mut self, selection: Selection) -> ParetoPlan {
+        self.spec.selection = selection;
+        self
+    }
+
+    /// The seeded members of every island, as a job spec lists them: Delaunay
+    /// when the spec seeds it, greedy with `--preset default` (what
+    /// [`ParetoPlan::execute`] seeds).
+    pub fn seed_list(&self) -> SeedList {
+        let mut seeds = Vec::new();
+        if self.spec.evolve.seed_delaunay {
+            seeds.push(Seed::Delaunay);
+        }
+        if self.seed_greedy {
+            seeds.push(Seed::Greedy);
+        }
+        // Neither kind depends on the objective, and neither is repeated.
+        SeedList::new(seeds, &Objective::single(Criterion::Mw)).unwrap_or_default()
     }
 
     /// Runs on `threads` threads (None: all cores; the result is the same
@@ -221,24 +250,36 @@ pub fn knee(front: &[Vec<f64>]) -> Option<usize> {
 /// [{"criteria": {name: raw value, ...}, "triangles": [[a, b, c], ...]}, ...]}`,
 /// members in front order (by the first criterion, best first), one per line.
 pub fn front_json(points: &PointSet, outcome: &ParetoOutcome) -> String {
-    let names = outcome.criteria.names();
+    let members = outcome.result.front.iter().map(|m| (m.raw.as_slice(), &m.tri));
+    front_json_of(points, &outcome.criteria.names(), members)
+}
+
+/// [`front_json`] of any front: the criteria's `names` and each member's
+/// raw values and mesh, in front order (`trivolve result` writes a cluster
+/// job's front with it).
+pub fn front_json_of<'a>(
+    points: &PointSet,
+    names: &[String],
+    members: impl IntoIterator<Item = (&'a [f64], &'a Triangulation)>,
+) -> String {
     let pts: Vec<[f64; 2]> = points.points().iter().map(|p| [p.x, p.y]).collect();
     let mut s = String::from("{\n");
     s.push_str(&format!("  \"points\": {},\n", json!(pts)));
     s.push_str(&format!("  \"criteria\": {},\n", json!(names)));
     s.push_str("  \"members\": [");
-    for (i, m) in outcome.result.front.iter().enumerate() {
+    let mut empty = true;
+    for (i, (raw, tri)) in members.into_iter().enumerate() {
         // By hand, so each member's criteria keep the order of the list.
-        let criteria: Vec<String> =
-            names.iter().zip(&m.raw).map(|(n, v)| format!("{}: {}", json!(n), json!(v))).collect();
+        let criteria: Vec<String> = names.iter().zip(raw).map(|(n, v)| format!("{}: {}", json!(n), json!(v))).collect();
         s.push_str(if i == 0 { "\n    " } else { ",\n    " });
         s.push_str(&format!(
             "{{\"criteria\": {{{}}}, \"triangles\": {}}}",
             criteria.join(", "),
-            json!(m.tri.triangles())
+            json!(tri.triangles())
         ));
+        empty = false;
     }
-    s.push_str(if outcome.result.front.is_empty() { "]\n}\n" } else { "\n  ]\n}\n" });
+    s.push_str(if empty { "]\n}\n" } else { "\n  ]\n}\n" });
     s
 }
 

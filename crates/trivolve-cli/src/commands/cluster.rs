@@ -253,8 +253,51 @@ pub fn write_curves(
     Ok(())
 }
 
-/// A few lines about a result, for people.
+/// Writes a Pareto job's front as FRONT.json, the bytes `trivolve optimize
+/// --pareto -o` writes for the same run (one writer: `front_json_of`).
+pub fn write_front(r: &JobResult, path: Option<&Path>) -> Result<(), CliError> {
+    let (Some(path), Some(front)) = (path, &r.front) else { return Ok(()) };
+    let members = front.members.iter().map(|m| (m.values.as_slice(), &m.mesh));
+    output::write_file(path, &trivolve_run::front_json_of(r.mesh.points(), &front.criteria, members))
+}
+
+/// `-o` of a Pareto job's result: FRONT.json, so a `.json` name.
+pub fn check_front_output(path: Option<&Path>) -> Result<(), CliError> {
+    match path {
+        Some(p) if p.extension().is_none_or(|e| !e.eq_ignore_ascii_case("json")) => Err(CliError::input(format!(
+            "{}: -o of a Pareto job writes FRONT.json (expected a .json name)",
+            p.display()
+        ))),
+        _ => Ok(()),
+    }
+}
+
+/// A few lines about a result, for people (a Pareto job's: its front as a table).
 pub fn result_summary(r: &JobResult) -> String {
+    if let Some(front) = &r.front {
+        let mut s = format!(
+            "{} {}: a Pareto front of {} members after {} ({}), seed {}\n",
+            r.job_id,
+            r.state,
+            front.members.len(),
+            output::count(r.generation, "generation"),
+            output::count(r.epoch, "epoch"),
+            r.seed
+        );
+        s.push_str(&format!("{:<8}", "member"));
+        for name in &front.criteria {
+            s.push_str(&format!(" {name:>18}"));
+        }
+        s.push('\n');
+        for (i, m) in front.members.iter().enumerate() {
+            s.push_str(&format!("{i:<8}"));
+            for v in &m.values {
+                s.push_str(&format!(" {v:>18.6}"));
+            }
+            s.push('\n');
+        }
+        return s;
+    }
     let mut s = format!(
         "{} {}{}: cost {} after {} ({}), island {}\n",
         r.job_id,

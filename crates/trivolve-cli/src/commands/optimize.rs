@@ -85,6 +85,10 @@ pub struct Args {
     /// --plot the hypervolume per generation.
     #[arg(long, value_name = "CRITERIA")]
     pub pareto: Option<String>,
+    /// With --pareto: how survival truncates a front, crowding (NSGA-II, the
+    /// default) or hypervolume (SMS-EMOA's contributions; docs/pareto.md compares them).
+    #[arg(long, value_name = "SELECTION", requires = "pareto")]
+    pub pareto_selection: Option<String>,
     /// With --pareto: a picture per front member, DIR/member-000.svg, ... in front order.
     #[arg(long, value_name = "DIR", requires = "pareto")]
     pub svg_dir: Option<PathBuf>,

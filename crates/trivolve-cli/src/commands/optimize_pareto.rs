@@ -9,7 +9,9 @@ use std::time::{Duration, Instant};
 
 use trivolve_criteria::Direction;
 use trivolve_evolve::{StopFlag, StopReason};
-use trivolve_run::{front_json, pareto_report, single_criterion_optima, ParetoOutcome, ParetoPlan, TimeLimit};
+use trivolve_run::{
+    front_json, pareto_report, parse_selection, single_criterion_optima, ParetoOutcome, ParetoPlan, TimeLimit,
+};
 
 use super::optimize::Args;
 use crate::args::ColorBy;
@@ -52,12 +54,13 @@ pub fn run(args: Args, criteria: &str) -> Result<(), CliError> {
     let started = Instant::now();
     // Bad options are refused before the points are read (the point count
     // only decides the initial members' kind).
+    let selection = args.pareto_selection.as_deref().map(parse_selection).transpose()?.unwrap_or_default();
     let early = ParetoPlan::new(&args.run, criteria, 0)?;
     // The limit bounds the whole run, reading the points included.
     let stop = StopFlag::new();
     let _time_limit = early.time_limit.map(|limit| TimeLimit::arm(&stop, limit));
     let points = input::read_point_set(&args.points, args.strict, args.quiet)?;
-    let plan = ParetoPlan::new(&args.run, criteria, points.len())?;
+    let plan = ParetoPlan::new(&args.run, criteria, points.len())?.with_selection(selection);
     let interrupts = run_control::Interrupts::install(&stop)?;
     let display = Display::choose(args.quiet, args.log_format == super::cluster::LogFormat::Json);
     let progress = RunProgress::start(display, plan.spec.generations, plan.time_limit, started);

@@ -1,10 +1,14 @@
 //! `trivolve result`: a job's best triangulation, final once the job has
 //! succeeded and the best so far before. `-o BEST.json` and `--svg` write it
-//! with the same code as `trivolve optimize -o` / `--svg`.
+//! with the same code as `trivolve optimize -o` / `--svg`. A Pareto job's
+//! result is its front, once it has succeeded: `-o FRONT.json` writes the
+//! bytes `trivolve optimize --pareto -o FRONT.json` writes.
 
 use std::path::PathBuf;
 
-use super::cluster::{result_summary, run_spec, status_error, write_best, write_curves, ClientArgs};
+use super::cluster::{
+    check_front_output, result_summary, run_spec, status_error, write_best, write_curves, write_front, ClientArgs,
+};
 use crate::{output, CliError};
 
 #[derive(Debug, clap::Args)]
@@ -35,6 +39,19 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let mut client = args.client.connect()?;
     let curves = args.plot.is_some() || args.report.is_some();
     let result = client.result_with(&args.job, curves).map_err(status_error)?;
+    if result.front.is_some() {
+        check_front_output(args.output.as_deref())?;
+        let refused =
+            [("--svg", args.svg.is_some()), ("--plot", args.plot.is_some()), ("--report", args.report.is_some())];
+        if let Some((flag, _)) = refused.iter().find(|(_, given)| *given) {
+            return Err(CliError::input(format!(
+                "{flag}: not for a Pareto job's result (-o FRONT.json writes its front; \
+                 trivolve optimize --pareto draws pictures and plots locally)"
+            )));
+        }
+        write_front(&result, args.output.as_deref())?;
+        return output::write_or_stdout(None, &result_summary(&result));
+    }
     let job = client.job(&args.job).map_err(status_error)?;
     let spec = run_spec(&job)?;
     write_best(&result, &spec, args.output.as_deref(), args.svg.as_deref())?;

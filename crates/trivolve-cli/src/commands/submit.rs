@@ -1,15 +1,19 @@
 //! `trivolve submit`: sends a point file and every option of `trivolve
 //! optimize` to a coordinator as a job. The job id is the last line of
 //! stdout; with `--wait` the command then follows the job like `trivolve
-//! watch` and fetches its result like `trivolve result`.
+//! watch` and fetches its result like `trivolve result`. With `--pareto` the
+//! job is a Pareto front, resolved and refused exactly as `trivolve optimize
+//! --pareto` resolves its options (`trivolve_run::ParetoPlan`).
 
 use std::io::Write;
 use std::path::PathBuf;
 
-use trivolve_cluster::{JobSpec, NewJob};
-use trivolve_run::RunOptions;
+use trivolve_cluster::{JobSpec, NewJob, ParetoCriteria};
+use trivolve_run::{parse_selection, ParetoPlan, RunOptions};
 
-use super::cluster::{result_summary, run_spec, status_error, write_best, write_curves, ClientArgs};
+use super::cluster::{
+    check_front_output, result_summary, run_spec, status_error, write_best, write_curves, write_front, ClientArgs,
+};
 use super::watch::follow;
 use crate::{input, output, CliError};
 
@@ -33,9 +37,18 @@ pub struct Args {
     /// Follow the job until it ends, then fetch its result.
     #[arg(long)]
     pub wait: bool,
-    /// With --wait: the best mesh (format by extension: .json, .off, .ele, .geojson, .svg).
+    /// With --wait: the best mesh (format by extension: .json, .off, .ele, .geojson, .svg);
+    /// with --pareto, FRONT.json.
     #[arg(short = 'o', long, requires = "wait")]
     pub output: Option<PathBuf>,
+    /// A Pareto front of 2 to 4 criteria instead of one best, as `trivolve
+    /// optimize --pareto` (e.g. "mw,mamis"); the same options, the same front.
+    #[arg(long, value_name = "CRITERIA")]
+    pub pareto: Option<String>,
+    /// With --pareto: how survival truncates a front, crowding (NSGA-II, the
+    /// default) or hypervolume (SMS-EMOA's contributions).
+    #[arg(long, value_name = "SELECTION", requires = "pareto")]
+    pub pareto_selection: Option<String>,
     /// With --wait: the best mesh as SVG.
     #[arg(long, requires = "wait")]
     pub svg: Option<PathBuf>,
@@ -55,6 +68,9 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> Result<(), CliError> {
+    if args.pareto.is_some() {
+        check_front_output(args.output.as_deref())?;
+    }
     output::OutputPlan::new()
         .file("-o", args.output.as_deref(), output::FileKind::Mesh)
         .file("--svg", args.svg.as_deref(), output::FileKind::Svg)
@@ -64,6 +80,9 @@ pub fn run(args: Args) -> Result<(), CliError> {
             "--threads: not a job option; a job runs on its workers' threads (trivolve worker --threads N), \
              and the result is the same for any number",
         ));
+    }
+    if let Some(criteria) = args.pareto.clone() {
+        return submit_pareto(args, &criteria);
     }
     // Bad flags are refused before the points are read.
     let spec = args.run.resolve()?;
@@ -78,7 +97,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
         eprintln!("{scaling}");
     }
     let name = if args.name.is_empty() { args.points.display().to_string() } else { args.name.clone() };
-    let spec = JobSpec { run: spec, initial };
+    let spec = JobSpec { run: spec, initial, pareto: None };
     let new_job = NewJob { points: points.points(), spec: &spec, merge_duplicates: false, name: &name };
     let mut client = args.client.connect()?;
     let id = client.submit(&new_job).map_err(status_error)?;
@@ -91,6 +110,47 @@ pub fn run(args: Args) -> Result<(), CliError> {
         write_curves(&result, &job, &spec, args.plot.as_deref(), args.report.as_deref())?;
         if !args.quiet {
             eprint!("{}", result_summary(&result));
+        }
+        print_id(&id)?;
+        return super::watch::outcome(&job);
+    }
+    print_id(&id)
+}
+
+/// `submit --pareto`: the options resolved and refused by `ParetoPlan` (as
+/// `trivolve optimize --pareto`), the job's seeded members its list.
+fn submit_pareto(args: Args, criteria: &str) -> Result<(), CliError> {
+    let refused = [("--svg", args.svg.is_some()), ("--plot", args.plot.is_some()), ("--report", args.report.is_some())];
+    if let Some((flag, _)) = refused.iter().find(|(_, given)| *given) {
+        return Err(CliError::input(format!(
+            "{flag}: not with --pareto (-o FRONT.json writes the front; trivolve optimize --pareto draws its \
+             pictures and plots locally)"
+        )));
+    }
+    let selection = args.pareto_selection.as_deref().map(parse_selection).transpose()?.unwrap_or_default();
+    // Bad flags are refused before the points are read.
+    ParetoPlan::new(&args.run, criteria, 0)?;
+    let points = input::read_point_set(&args.points, args.strict, args.quiet)?;
+    let plan = ParetoPlan::new(&args.run, criteria, points.len())?.with_selection(selection);
+    let run = args.run.resolve_for(points.len())?;
+    let spec = JobSpec {
+        run,
+        initial: plan.seed_list(),
+        pareto: Some(ParetoCriteria { terms: plan.terms.clone(), selection }),
+    };
+    let name = if args.name.is_empty() { args.points.display().to_string() } else { args.name.clone() };
+    let new_job = NewJob { points: points.points(), spec: &spec, merge_duplicates: false, name: &name };
+    let mut client = args.client.connect()?;
+    let id = client.submit(&new_job).map_err(status_error)?;
+    if args.wait {
+        say_on_ctrl_c_the_job_keeps_running(id.clone());
+        let job = follow(&mut client, &id, args.quiet)?;
+        if job.state == trivolve_cluster::JobState::Succeeded {
+            let result = client.result(&id).map_err(status_error)?;
+            write_front(&result, args.output.as_deref())?;
+            if !args.quiet {
+                eprint!("{}", result_summary(&result));
+            }
         }
         print_id(&id)?;
         return super::watch::outcome(&job);

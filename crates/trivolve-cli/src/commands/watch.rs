@@ -58,9 +58,14 @@ pub fn follow(client: &mut Client, job_id: &str, quiet: bool) -> Result<JobView,
             last = ev.sequence;
             if let Some(EventKind::Progress(p)) = &ev.kind {
                 bar.set_position(p.generation);
+                // A Pareto job has a front, not one best: its size and hypervolume.
+                let quality = match p.hypervolume {
+                    Some(hv) => format!("front {}  hypervolume {hv:.6}", p.front_size),
+                    None => format!("best {:.6}", p.best_cost),
+                };
                 bar.set_message(format!(
-                    "epoch {}  best {:.6}  islands {}  workers {}",
-                    p.epoch, p.best_cost, p.islands_running, p.workers
+                    "epoch {}  {quality}  islands {}  workers {}",
+                    p.epoch, p.islands_running, p.workers
                 ));
             }
             true

@@ -21,12 +21,19 @@
 //! doubles) and takes everything else from the job's spec, so it no longer
 //! depends on the driver's fields at all.
 //!
+//! A Pareto job keeps its own kinds in the same columns: its driver
+//! ([`BlobKind::ParetoDriver`]: the epoch count and the joint front's values
+//! per generation, exact doubles, the rest from the job's spec), its
+//! islands' checkpoints (`trivolve.v1.ParetoCheckpoint`) and its front
+//! (`trivolve.v1.JobResult` holding only `front_criteria` and `front`).
+//!
 //! A version above what this build writes is refused, naming the job, the
 //! kind and both versions ([`EnvelopeError::Newer`]); the store refuses a
 //! whole data directory holding one when it opens (see `Store::open_checked`).
 //! This module never touches SQLite: it turns payloads into blobs and back.
 
 use serde::Deserialize;
+use trivolve_evolve::pareto::{ParetoEpochDriver, ParetoSpec};
 use trivolve_evolve::{EpochDriver, RunSpec};
 
 use super::{format_job_id, JobId};
@@ -60,11 +67,17 @@ pub enum BlobKind {
     Stats = 8,
     /// `trivolve.v1.Mesh` (a seeded initial member).
     Mesh = 9,
+    /// A Pareto job's epoch driver after its last finished epoch.
+    ParetoDriver = 10,
+    /// `trivolve.v1.ParetoCheckpoint`.
+    ParetoCheckpoint = 11,
+    /// A Pareto job's front: `trivolve.v1.JobResult` with `front_criteria` and `front` only.
+    Front = 12,
 }
 
 impl BlobKind {
     /// Every kind, in header order.
-    pub const ALL: [BlobKind; 9] = [
+    pub const ALL: [BlobKind; 12] = [
         BlobKind::Spec,
         BlobKind::Points,
         BlobKind::Driver,
@@ -74,6 +87,9 @@ impl BlobKind {
         BlobKind::Event,
         BlobKind::Stats,
         BlobKind::Mesh,
+        BlobKind::ParetoDriver,
+        BlobKind::ParetoCheckpoint,
+        BlobKind::Front,
     ];
 
     /// The version this build writes, and the newest it reads.
@@ -105,6 +121,9 @@ impl BlobKind {
             BlobKind::Event => "job event",
             BlobKind::Stats => "island statistics",
             BlobKind::Mesh => "initial member",
+            BlobKind::ParetoDriver => "Pareto epoch driver",
+            BlobKind::ParetoCheckpoint => "Pareto island checkpoint",
+            BlobKind::Front => "Pareto front",
         }
     }
 }
@@ -229,6 +248,14 @@ pub fn open(kind: BlobKind, job: JobId, blob: &[u8]) -> Result<(u8, &[u8]), Enve
     Ok((version, &blob[HEADER_LEN..]))
 }
 
+/// [`open`] for a column that holds any of `kinds` (the first is the one
+/// named when the header holds another).
+pub fn open_any<'a>(kinds: &[BlobKind], job: JobId, blob: &'a [u8]) -> Result<(u8, &'a [u8]), EnvelopeError> {
+    let found = blob.get(3).and_then(|&b| BlobKind::from_byte(b));
+    let kind = found.filter(|k| kinds.contains(k)).unwrap_or(kinds[0]);
+    open(kind, job, blob)
+}
+
 /// The payload of a blob of a kind that has one version (every kind but
 /// the driver), taken out of `blob` without copying it.
 pub fn unseal(kind: BlobKind, job: JobId, mut blob: Vec<u8>) -> Result<Vec<u8>, EnvelopeError> {
@@ -268,6 +295,66 @@ pub fn open_driver(job: JobId, blob: &[u8], spec: &RunSpec) -> Result<EpochDrive
         _ => return Err(EnvelopeError::Unknown { job, kind, version }),
     };
     Ok(EpochDriver::resume(spec.archipelago.clone(), spec.termination.clone(), spec.seed, epoch, history))
+}
+
+/// A Pareto job's driver as a blob (version 1): the epochs finished and the
+/// number of criteria (u64, u32), then per generation of the history its
+/// member count (u32) and their values (f64 each), little-endian; the rest
+/// is the job's spec.
+pub fn seal_pareto_driver(driver: &ParetoEpochDriver) -> Vec<u8> {
+    let history = driver.history();
+    let criteria = history.iter().flatten().next().map_or(0, Vec::len);
+    let mut payload = Vec::new();
+    payload.extend_from_slice(&driver.epoch().to_le_bytes());
+    payload.extend_from_slice(&(criteria as u32).to_le_bytes());
+    for front in history {
+        payload.extend_from_slice(&(front.len() as u32).to_le_bytes());
+        for v in front.iter().flatten() {
+            payload.extend_from_slice(&v.to_le_bytes());
+        }
+    }
+    seal(BlobKind::ParetoDriver, &payload)
+}
+
+/// Job `job`'s Pareto driver from its blob and the job's spec.
+pub fn open_pareto_driver(job: JobId, blob: &[u8], spec: &ParetoSpec) -> Result<ParetoEpochDriver, EnvelopeError> {
+    let kind = BlobKind::ParetoDriver;
+    let (version, payload) = open(kind, job, blob)?;
+    let bad = |reason: String| EnvelopeError::Payload { job, kind, version, reason };
+    if payload.len() < 12 {
+        return Err(bad(format!("{} bytes, not an epoch count and a number of criteria", payload.len())));
+    }
+    let epoch = u64::from_le_bytes(le8(&payload[..8]));
+    let criteria = u32::from_le_bytes(le4(&payload[8..12])) as usize;
+    let mut history: Vec<Vec<Vec<f64>>> = Vec::new();
+    let mut at = 12;
+    while at < payload.len() {
+        if payload.len() < at + 4 {
+            return Err(bad(format!("{} bytes, cut short in generation {}", payload.len(), history.len())));
+        }
+        let members = u32::from_le_bytes(le4(&payload[at..at + 4])) as usize;
+        at += 4;
+        if criteria == 0 && members > 0 {
+            return Err(bad(format!("{members} members of no criteria in generation {}", history.len())));
+        }
+        let len = members.saturating_mul(criteria).saturating_mul(8);
+        if payload.len() - at < len {
+            return Err(bad(format!("{} bytes, cut short in generation {}", payload.len(), history.len())));
+        }
+        let values: Vec<f64> = payload[at..at + len].chunks_exact(8).map(|c| f64::from_le_bytes(le8(c))).collect();
+        at += len;
+        history.push(values.chunks(criteria.max(1)).map(<[f64]>::to_vec).collect());
+    }
+    if history.is_empty() {
+        return Err(bad("no history (not even the initial front)".into()));
+    }
+    Ok(ParetoEpochDriver::resume(spec, epoch, history))
+}
+
+fn le4(bytes: &[u8]) -> [u8; 4] {
+    let mut a = [0u8; 4];
+    a.copy_from_slice(bytes);
+    a
 }
 
 fn le8(bytes: &[u8]) -> [u8; 8] {
@@ -464,5 +551,37 @@ pub(super) mod tests {
             assert_eq!(BlobKind::from_byte(k as u8), Some(k));
         }
         assert_eq!(BlobKind::from_byte(0), None);
+    }
+
+    #[test]
+    fn a_pareto_driver_comes_back_bit_for_bit_and_a_cut_one_is_refused_naming_the_job() {
+        use trivolve_evolve::pareto::{ParetoEpoch, ParetoGenerationStats, Selection};
+        let s = spec();
+        let p = ParetoSpec {
+            evolve: s.evolve,
+            archipelago: s.archipelago,
+            generations: 40,
+            seed: 99,
+            selection: Selection::Hypervolume,
+        };
+        let mut d = ParetoEpochDriver::new(&p, &[]);
+        let front = vec![vec![0.1 + f64::EPSILON, -2.5], vec![f64::MIN_POSITIVE, 7.0]];
+        let e =
+            ParetoEpoch { stats: vec![ParetoGenerationStats::default(); 4], fronts: vec![front; 4], emigrants: vec![] };
+        d.finish_epoch(&[&e, &e, &e]);
+        let blob = seal_pareto_driver(&d);
+        assert_eq!(blob[..HEADER_LEN], header(BlobKind::ParetoDriver, 1));
+        assert_eq!(open_pareto_driver(4, &blob, &p).unwrap(), d);
+        let e = open_pareto_driver(4, &blob[..blob.len() - 3], &p).unwrap_err().to_string();
+        assert!(e.starts_with("job-4: the stored Pareto epoch driver (encoding version 1) does not decode"), "{e}");
+        // A single-objective driver is not read as a Pareto one, nor the other way round.
+        let single = open_driver(4, &blob, &spec()).unwrap_err();
+        assert!(matches!(single, EnvelopeError::WrongKind { expected: BlobKind::Driver, .. }), "{single:?}");
+        let wrong = open_pareto_driver(4, &seal_driver(&driver()), &p).unwrap_err();
+        assert!(matches!(wrong, EnvelopeError::WrongKind { expected: BlobKind::ParetoDriver, .. }), "{wrong:?}");
+        // A column of two kinds reads either, and names its first for any other.
+        assert!(open_any(&[BlobKind::Driver, BlobKind::ParetoDriver], 4, &blob).is_ok());
+        let other = open_any(&[BlobKind::Checkpoint, BlobKind::ParetoCheckpoint], 4, &blob).unwrap_err();
+        assert!(matches!(other, EnvelopeError::WrongKind { expected: BlobKind::Checkpoint, .. }), "{other:?}");
     }
 }
