@@ -829,7 +829,7 @@ mod tests {
         // Every island's next input: epoch 1, its neighbour's elite in the ring.
         assert!(j.inputs.iter().all(|inp| inp.epoch == 1 && inp.generations == 3 && inp.immigrants.len() == 1));
         let c = &end.commit;
-        assert_eq!((c.epoch, c.generation, c.best_cost, c.run_ms), (1, 3, 1.0, 1000));
+        assert_eq!((c.epoch, c.generation, c.best_cost, c.run_ms), (1, 3, Some(1.0), 1000));
         assert_eq!(c.inputs.iter().map(|(i, e, _)| (*i, *e)).collect::<Vec<_>>(), [(0, 1), (1, 1), (2, 1)]);
         let stored = wire::input_from_bytes(&c.inputs[0].2).unwrap();
         assert_eq!(stored, j.inputs[0], "what is committed is what the next epoch is sent");
