@@ -61,10 +61,13 @@ function followJob(page) {
     setText("epoch", String(p.epoch));
     setText("generation", String(p.generation));
     setText("total", String(p.total_generations));
-    setText("best", fmt(p.best_cost));
+    // A Pareto job has a front, not one best: its size and hypervolume.
+    const pareto = p.hypervolume !== null && p.hypervolume !== undefined;
+    const quality = pareto ? "front " + p.front_size + ", hypervolume " + fmt(p.hypervolume) : "best " + fmt(p.best_cost);
+    setText("best", pareto ? quality : fmt(p.best_cost));
     logLine(p.sequence, p.unix_ms, "epoch " + p.epoch + ": generation " + p.generation + "/" + p.total_generations +
-      ", best " + fmt(p.best_cost) + ", " + count(p.islands_running, "island") + " on " + count(p.workers, "worker"));
-    if (p.best_cost !== lastBest) {
+      ", " + quality + ", " + count(p.islands_running, "island") + " on " + count(p.workers, "worker"));
+    if (!pareto && p.best_cost !== lastBest) {
       lastBest = p.best_cost;
       mesh.refresh();
       criteria.refresh();

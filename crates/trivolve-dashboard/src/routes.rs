@@ -327,7 +327,8 @@ fn event_json(ev: &v1::JobEvent) -> (&'static str, Value) {
                 "progress",
                 json!({"epoch": p.epoch, "generation": p.generation, "total_generations": p.total_generations,
                        "best_cost": p.best_cost, "best_criteria": criteria, "islands": islands,
-                       "islands_running": p.islands_running, "workers": p.workers}),
+                       "islands_running": p.islands_running, "workers": p.workers,
+                       "front_size": p.front_size, "hypervolume": p.hypervolume}),
             )
         }
         Some(job_event::Event::WorkerLost(w)) => {

@@ -376,4 +376,18 @@ mod tests {
         assert_eq!(knee(&front), Some(2));
         assert_eq!(knee(&[]), None);
     }
+
+    #[test]
+    fn a_selection_is_named_and_a_plans_seeds_are_what_execute_seeds() {
+        assert_eq!(parse_selection("hypervolume").unwrap(), Selection::Hypervolume);
+        assert_eq!(parse_selection(" crowding ").unwrap(), Selection::Crowding);
+        let e = parse_selection("best").unwrap_err().to_string();
+        assert_eq!(e, "--pareto-selection: 'best' is not one of crowding, hypervolume");
+        let plan = ParetoPlan::new(&RunOptions::default(), "mw,mamis", 50).unwrap();
+        assert_eq!(plan.seed_list().seeds(), [Seed::Delaunay, Seed::Greedy], "--preset default");
+        assert_eq!(plan.clone().with_selection(Selection::Hypervolume).spec.selection, Selection::Hypervolume);
+        let paper = RunOptions { preset: Preset::Paper, ..RunOptions::default() };
+        let plan = ParetoPlan::new(&paper, "mw,mamis", 50).unwrap();
+        assert_eq!(plan.seed_list().seeds(), [] as [Seed; 0], "the paper's preset seeds nothing");
+    }
 }
