@@ -484,13 +484,7 @@ impl Job {
         }
 
         let first_seq = self.next_seq;
-        let mut events = Vec::new();
-        // Islands that changed worker at this boundary: an event before the progress.
-        if !moved.moves.is_empty() {
-            events.push(self.next_event(now_ms, EventKind::IslandsMoved(moved.moves)));
-        }
-        let progress = self.progress(&done);
-        events.push(self.next_event(now_ms, EventKind::Progress(progress)));
+        let mut events = self.boundary_events(moved.moves, &done, now_ms);
         let keep = crate::store::MAX_STATS_PER_JOB / (done.len().max(1) as u64);
         let mut commit = EpochCommit {
             job: self.id,
@@ -601,12 +595,7 @@ impl Job {
             moved = self.rebalance(&mut loads, names);
         }
         let first_seq = self.next_seq;
-        let mut events = Vec::new();
-        if !moved.moves.is_empty() {
-            events.push(self.next_event(now_ms, EventKind::IslandsMoved(moved.moves)));
-        }
-        let progress = self.progress(&done);
-        events.push(self.next_event(now_ms, EventKind::Progress(progress)));
+        let mut events = self.boundary_events(moved.moves, &done, now_ms);
         let mut commit = EpochCommit {
             job: self.id,
             epoch: self.driver.epoch(),
@@ -646,6 +635,18 @@ impl Job {
             _ => EpochOutcome::Stop(StopReason::Generations),
         };
         Ok(EpochEnd { goes_on, outcome, drops: moved.drops, commit, first_seq, events, done: !goes_on })
+    }
+
+    /// An epoch boundary's events, numbered: the islands that changed worker
+    /// (before the progress, when any did), then the progress.
+    fn boundary_events(&mut self, moves: Vec<IslandMove>, done: &[Done], now_ms: i64) -> Vec<JobEvent> {
+        let mut events = Vec::new();
+        if !moves.is_empty() {
+            events.push(self.next_event(now_ms, EventKind::IslandsMoved(moves)));
+        }
+        let progress = self.progress(done);
+        events.push(self.next_event(now_ms, EventKind::Progress(progress)));
+        events
     }
 
     /// The job after the epoch `done` reports (the islands' last statistics,

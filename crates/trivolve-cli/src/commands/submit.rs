@@ -8,7 +8,7 @@
 use std::io::Write;
 use std::path::PathBuf;
 
-use trivolve_cluster::{JobSpec, NewJob, ParetoCriteria};
+use trivolve_cluster::{Client, JobSpec, NewJob, ParetoCriteria};
 use trivolve_run::{parse_selection, ParetoPlan, RunOptions};
 
 use super::cluster::{
@@ -96,13 +96,9 @@ pub fn run(args: Args) -> Result<(), CliError> {
     if let (Some(scaling), false) = (args.run.scaling_for(points.len())?, args.quiet) {
         eprintln!("{scaling}");
     }
-    let name = if args.name.is_empty() { args.points.display().to_string() } else { args.name.clone() };
     let spec = JobSpec { run: spec, initial, pareto: None };
-    let new_job = NewJob { points: points.points(), spec: &spec, merge_duplicates: false, name: &name };
-    let mut client = args.client.connect()?;
-    let id = client.submit(&new_job).map_err(status_error)?;
+    let (mut client, id) = send(&args, &points, &spec)?;
     if args.wait {
-        say_on_ctrl_c_the_job_keeps_running(id.clone());
         let job = follow(&mut client, &id, args.quiet)?;
         let result = client.result_with(&id, args.plot.is_some() || args.report.is_some()).map_err(status_error)?;
         let spec = run_spec(&job)?;
@@ -115,6 +111,19 @@ pub fn run(args: Args) -> Result<(), CliError> {
         return super::watch::outcome(&job);
     }
     print_id(&id)
+}
+
+/// Submits the job (named after its point file unless `--name` says); with
+/// `--wait`, Ctrl-C from now on stops only the watching. The client and the job id.
+fn send(args: &Args, points: &trivolve_geom::PointSet, spec: &JobSpec) -> Result<(Client, String), CliError> {
+    let name = if args.name.is_empty() { args.points.display().to_string() } else { args.name.clone() };
+    let new_job = NewJob { points: points.points(), spec, merge_duplicates: false, name: &name };
+    let mut client = args.client.connect()?;
+    let id = client.submit(&new_job).map_err(status_error)?;
+    if args.wait {
+        say_on_ctrl_c_the_job_keeps_running(id.clone());
+    }
+    Ok((client, id))
 }
 
 /// `submit --pareto`: the options resolved and refused by `ParetoPlan` (as
@@ -138,12 +147,8 @@ fn submit_pareto(args: Args, criteria: &str) -> Result<(), CliError> {
         initial: plan.seed_list(),
         pareto: Some(ParetoCriteria { terms: plan.terms.clone(), selection }),
     };
-    let name = if args.name.is_empty() { args.points.display().to_string() } else { args.name.clone() };
-    let new_job = NewJob { points: points.points(), spec: &spec, merge_duplicates: false, name: &name };
-    let mut client = args.client.connect()?;
-    let id = client.submit(&new_job).map_err(status_error)?;
+    let (mut client, id) = send(&args, &points, &spec)?;
     if args.wait {
-        say_on_ctrl_c_the_job_keeps_running(id.clone());
         let job = follow(&mut client, &id, args.quiet)?;
         if job.state == trivolve_cluster::JobState::Succeeded {
             let result = client.result(&id).map_err(status_error)?;
