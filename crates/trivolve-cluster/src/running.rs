@@ -698,6 +698,7 @@ mod tests {
     use super::*;
     use crate::lifecycle::{self, DropWhy, Overtime, Phase};
     use trivolve_criteria::Objective;
+    use trivolve_evolve::pareto::ParetoIsland;
     use trivolve_evolve::{ArchipelagoSpec, EvolveSpec, StopReason, Termination, Topology};
     use trivolve_geom::{delaunay, generate};
 
@@ -1005,5 +1006,124 @@ mod tests {
         answer(&mut j, 0, 1.0, false);
         let late = lifecycle::late_workers(&at(&j, 11), &threads, deadline);
         assert_eq!(late, BTreeSet::from([2]), "only the unanswered");
+    }
+
+    /// [`job`] made a Pareto job of (mw, mamis), with its islands' real
+    /// fresh members (population 4), and every island placed on worker 1.
+    fn pareto_job(islands: usize, generations: u64, interval: u64) -> (Job, Vec<ParetoIsland>) {
+        use trivolve_criteria::{Criterion, Term};
+        let mut j = job(islands, generations, interval);
+        let spec = ParetoSpec {
+            evolve: j.spec.evolve.clone(),
+            archipelago: j.spec.archipelago.clone(),
+            generations,
+            seed: j.spec.seed,
+            selection: Default::default(),
+        };
+        let reference = delaunay(&j.points);
+        let terms = vec![Term::new(Criterion::Mw), Term::new(Criterion::Mamis)];
+        let criteria = Arc::new(Criteria::new(terms, &reference).unwrap());
+        let stop = trivolve_evolve::StopFlag::new();
+        let isles = (0..islands)
+            .map(|i| {
+                let (c, e) = (criteria.clone(), spec.evolve.clone());
+                ParetoIsland::new(&j.points, c, e, spec.seed, i as u32, vec![], &stop)
+            })
+            .collect();
+        j.driver = Driver::Pareto(Box::new(ParetoRun {
+            driver: ParetoEpochDriver::new(&spec, &[]),
+            references: vec![ParetoMember::new(reference, &criteria).values],
+            spec,
+            criteria,
+            populations: vec![Vec::new(); islands],
+        }));
+        let mut l = loads(&[1], &j);
+        j.place(&mut l);
+        (j, isles)
+    }
+
+    /// Every island runs the current epoch for real and answers it, as
+    /// `engine::check_pareto_epoch` passes a checked answer on.
+    fn answer_pareto(j: &mut Job, isles: &mut [ParetoIsland]) -> Vec<ParetoEpoch> {
+        let stop = trivolve_evolve::StopFlag::new();
+        let mut epochs = Vec::new();
+        for (i, isle) in isles.iter_mut().enumerate() {
+            let input = &j.inputs[i];
+            let Driver::Pareto(run) = &j.driver else { unreachable!() };
+            let immigrants: Vec<ParetoMember> = input
+                .pareto_immigrants
+                .iter()
+                .map(|t| {
+                    ParetoMember::new(
+                        Triangulation::from_triangles(j.points.clone(), t.clone()).unwrap(),
+                        &run.criteria,
+                    )
+                })
+                .collect();
+            let e = isle.run_epoch(&immigrants, input.generations, j.spec.archipelago.migrants, &stop);
+            epochs.push(e.clone());
+            let slot = &mut j.islands[i];
+            slot.done = Some(Done {
+                elites: vec![],
+                costs: vec![],
+                stats: vec![],
+                best: None,
+                checkpoint: None,
+                worker: "w1".into(),
+                pareto: Some(ParetoDone {
+                    epoch: e,
+                    population: isle.population().to_vec(),
+                    checkpoint: isle.checkpoint(),
+                }),
+            });
+        }
+        epochs
+    }
+
+    #[test]
+    fn a_pareto_epoch_end_forwards_emigrants_along_the_ring_keeps_every_checkpoint_and_ends_with_the_front() {
+        let (mut j, mut isles) = pareto_job(3, 5, 3);
+        assert!(!j.has_result(), "no front before the first epoch");
+        let epochs = answer_pareto(&mut j, &mut isles);
+        let end = j.finish_epoch(Duration::ZERO, loads(&[1], &j), &names(&[1]), 0).unwrap();
+        assert!(end.goes_on && !end.done && end.commit.finish.is_none());
+        assert!(matches!(end.commit.driver, StoredDriver::Pareto(_)) && end.commit.best_cost.is_none());
+        assert_eq!(end.commit.checkpoints.iter().map(|c| (c.0, c.1)).collect::<Vec<_>>(), [(0, 1), (1, 1), (2, 1)]);
+        assert!(j.has_result(), "every island's population is kept");
+        // Each island receives its ring source's emigrants, as `immigrants_of` says.
+        assert_eq!(j.inputs.iter().map(|i| (i.epoch, i.generations)).collect::<Vec<_>>(), [(1, 2); 3]);
+        let expected = immigrants_of(
+            &ParetoEpochOutcome::Continue {
+                immigrants: (0..3).map(|t| trivolve_evolve::migration::sources(Topology::Ring, 3, t, 0, 3)).collect(),
+            },
+            &epochs.iter().collect::<Vec<_>>(),
+        );
+        for (input, members) in j.inputs.iter().zip(&expected) {
+            let tris: Vec<Vec<[u32; 3]>> = members.iter().map(|m| m.tri.triangles().to_vec()).collect();
+            assert!(!tris.is_empty());
+            assert_eq!(input.pareto_immigrants, tris);
+        }
+        let Some(EventKind::Progress(p)) = &end.events[0].kind else { panic!("{:?}", end.events) };
+        assert_eq!((p.generation, p.best_cost), (3, 0.0));
+        assert!(p.front_size > 0 && p.hypervolume.is_some_and(|h| h > 0.0));
+        assert!(j.islands.iter().all(|s| matches!(s.checkpoint, Some(Saved::Pareto(_))) && s.checkpoint_epoch == 1));
+        // The last epoch (2 generations) ends the job with the front of every population.
+        answer_pareto(&mut j, &mut isles);
+        let end = j.finish_epoch(Duration::ZERO, loads(&[1], &j), &names(&[1]), 0).unwrap();
+        assert!(end.done && !end.goes_on);
+        let f = end.commit.finish.as_ref().unwrap();
+        assert_eq!(f.state, JobState::Succeeded);
+        let front = final_front(isles.iter().flat_map(|i| i.population()));
+        let (criteria, stored) = wire::front_from_bytes(f.front.as_ref().unwrap()).unwrap();
+        assert_eq!(criteria, ["mw", "mamis"]);
+        assert_eq!(stored.len(), front.len());
+        for (s, m) in stored.iter().zip(&front) {
+            assert_eq!(s.values, m.raw);
+            assert_eq!(
+                s.mesh.as_ref().unwrap().triangles,
+                m.tri.triangles().iter().flatten().copied().collect::<Vec<_>>()
+            );
+        }
+        assert!(matches!(end.events.last().unwrap().kind, Some(EventKind::State { state: JobState::Succeeded, .. })));
     }
 }
