@@ -203,6 +203,28 @@ fn submit_pareto_and_result_write_the_front_json_of_trivolve_optimize_pareto() {
         assert_eq!(r.code, 0, "{}", r.stderr);
         assert!(r.stdout.contains("a Pareto front of"), "{}", r.stdout);
         assert_eq!(read(&again), read(&local));
+        // The members' pictures, as `optimize --pareto --svg-dir` draws them.
+        let (local_dir, cluster_dir) = (format!("local-svg-{k}"), format!("cluster-svg-{k}"));
+        let mut args = vec!["optimize", "pts.txt", "--pareto", "mw,mamis", "--pareto-selection", selection];
+        args.extend(["--svg-dir", &local_dir, "-q"]);
+        args.extend(flags);
+        assert_eq!(run(d, None, &args).code, 0);
+        let r = run(d, Some(&url), &["result", &id, "--svg-dir", &cluster_dir]);
+        assert_eq!(r.code, 0, "{}", r.stderr);
+        let listing = |dir: &str| {
+            let mut names: Vec<String> = std::fs::read_dir(d.join(dir))
+                .unwrap()
+                .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+                .collect();
+            names.sort();
+            names
+        };
+        let names = listing(&local_dir);
+        assert_eq!(listing(&cluster_dir), names);
+        assert!(names.first().is_some_and(|n| n == "member-000.svg"), "{names:?}");
+        for name in &names {
+            assert_eq!(read(&format!("{cluster_dir}/{name}")), read(&format!("{local_dir}/{name}")), "{name}");
+        }
         let bad = run(d, Some(&url), &["result", &id, "-o", "front.off"]);
         assert_eq!(bad.code, 2);
         assert!(bad.stderr.contains("-o of a Pareto job writes FRONT.json"), "{}", bad.stderr);

@@ -93,7 +93,8 @@ fn write_outputs(
         output::write_file(path, &front_json(points, outcome))?;
     }
     if let Some(dir) = &args.svg_dir {
-        write_members(dir, outcome, &names, args.color_by)?;
+        let members = outcome.result.front.iter().map(|m| (m.raw.as_slice(), &m.tri));
+        write_members(dir, members, outcome.knee, &names, args.color_by)?;
     }
     if let Some(path) = &args.front_plot {
         let axes: Vec<String> =
@@ -123,18 +124,26 @@ fn write_outputs(
     Ok(())
 }
 
-/// `--svg-dir DIR`: `member-000.svg`, ... in front order, titled by their values.
-fn write_members(dir: &Path, outcome: &ParetoOutcome, names: &[String], color_by: ColorBy) -> Result<(), CliError> {
-    for (i, m) in outcome.result.front.iter().enumerate() {
-        let values: Vec<String> = names.iter().zip(&m.raw).map(|(n, v)| format!("{n} {v:.6}")).collect();
-        let knee = if outcome.knee == Some(i) { "  (knee)" } else { "" };
+/// `--svg-dir DIR`: `member-000.svg`, ... in front order, titled by their
+/// raw values (the knee marked); `trivolve result --svg-dir` draws a
+/// cluster job's front with it too.
+pub fn write_members<'a>(
+    dir: &Path,
+    members: impl IntoIterator<Item = (&'a [f64], &'a trivolve_geom::Triangulation)>,
+    knee: Option<usize>,
+    names: &[String],
+    color_by: ColorBy,
+) -> Result<(), CliError> {
+    for (i, (raw, tri)) in members.into_iter().enumerate() {
+        let values: Vec<String> = names.iter().zip(raw).map(|(n, v)| format!("{n} {v:.6}")).collect();
+        let knee = if knee == Some(i) { "  (knee)" } else { "" };
         let options = trivolve_geom::svg::SvgOptions {
             title: Some(format!("member {i}: {}{knee}", values.join(", "))),
             ..Default::default()
         };
-        let fill = color_by.fill(&m.tri);
+        let fill = color_by.fill(tri);
         let svg = fill.apply(options);
-        output::write_file(&dir.join(format!("member-{i:03}.svg")), &trivolve_geom::svg::render(&m.tri, &svg))?;
+        output::write_file(&dir.join(format!("member-{i:03}.svg")), &trivolve_geom::svg::render(tri, &svg))?;
     }
     Ok(())
 }
