@@ -605,19 +605,23 @@ fn pareto_result(
     let (front_criteria, front) = crate::wire::front_from_bytes(&front).map_err(internal)?;
     let spec = v1::JobSpec::decode(row.spec.as_slice()).map_err(internal)?;
     let run = run_spec_from_job_spec(&spec).map_err(internal)?;
-    Ok(v1::JobResult {
+    Ok(v1::JobResult { front_criteria, front, ..result_of(id, row, &points, run.seed) })
+}
+
+/// What every `GetResult` reply says besides its best or its front: the
+/// job, its state and progress, its points, why it stopped and its seed.
+fn result_of(id: JobId, row: &JobRow, points: &[trivolve_geom::Point], seed: u64) -> v1::JobResult {
+    v1::JobResult {
         job_id: format_job_id(id),
         state: v1::JobState::from(row.state) as i32,
         complete: row.state == JobState::Succeeded,
         epoch: row.epoch,
         generation: row.generation,
-        points: Some(points_to_proto(&points)),
+        points: Some(points_to_proto(points)),
         stop_reason: row.stop_reason,
-        seed: run.seed,
-        front_criteria,
-        front,
+        seed,
         ..v1::JobResult::default()
-    })
+    }
 }
 
 #[derive(Clone)]
@@ -862,26 +866,16 @@ impl Jobs for JobsApi {
             let spec = v1::JobSpec::decode(row.spec.as_slice()).map_err(internal)?;
             let run = run_spec_from_job_spec(&spec).map_err(internal)?;
             Ok(v1::JobResult {
-                job_id: format_job_id(id),
-                state: v1::JobState::from(row.state) as i32,
-                complete: row.state == JobState::Succeeded,
-                epoch: row.epoch,
-                generation: row.generation,
                 cost: member.cost,
                 island: best.island,
-                points: Some(points_to_proto(points.points())),
                 mesh: member.mesh,
                 criteria: evaluate_all(&individual.tri)
                     .into_iter()
                     .map(|(c, value)| v1::CriterionValue { criterion: c.code().to_string(), value })
                     .collect(),
-                stop_reason: row.stop_reason,
                 objective: run.objective.to_string(),
-                seed: run.seed,
                 islands: island_stats(&stats)?,
-                // Pareto jobs are refused at submission (`validate_submission`).
-                front_criteria: Vec::new(),
-                front: Vec::new(),
+                ..result_of(id, &row, points.points(), run.seed)
             })
         })
         .await
