@@ -268,7 +268,15 @@ class Client:
         """The best triangulation so far (final once the job has succeeded);
         with `include_stats`, every island's per-generation statistics too."""
         request = pb.GetResultRequest(job_id=job_id, include_stats=include_stats)
-        return Result.from_proto(self._call(self.stub.GetResult, request))
+        reply = self._call(self.stub.GetResult, request)
+        if reply.front_criteria:
+            # A Pareto job's result has no one mesh: refused, never read as an empty one.
+            raise TrivolveError(
+                "FAILED_PRECONDITION",
+                f"{job_id} is a Pareto job: its result is a front, which this client does not read "
+                f"(trivolve result {job_id} -o FRONT.json writes it)",
+            )
+        return Result.from_proto(reply)
 
     def cancel(self, job_id: str) -> Job:
         """Stops a queued or running job (a finished one is left as it is)."""
