@@ -31,6 +31,11 @@
 //! handlers through channels ([`Command`] in, worker messages and published
 //! events out).
 //!
+//! A Pareto job runs the same way with `ParetoEpochDriver` deciding
+//! (`running::Driver::Pareto`); its islands answer every epoch with their
+//! checkpoint, which [`check_pareto_epoch`] restores to hold the reported
+//! front and emigrants to, bit for bit.
+//!
 //! Nothing a worker sends is believed before [`check_epoch`]: meshes valid,
 //! costs finite and equal, bit for bit, to the engine's own full evaluation
 //! (`Job::problem`); a worker failing it is dropped and its islands move. A
