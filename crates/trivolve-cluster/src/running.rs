@@ -12,6 +12,13 @@
 //! shell) applies in the order they are listed: send (drops, then the next
 //! epoch), commit, publish, forget and admit. Nothing here reads a clock, a
 //! channel or the store, and nothing here decides what an island computes.
+//!
+//! A Pareto job ([`Driver::Pareto`]) is the same state machine with
+//! `ParetoEpochDriver` deciding, as `optimize_pareto` drives it: every
+//! island answers every epoch with its checkpoint (the coordinator restores
+//! it to check it, and keeps its population: the front at any boundary is
+//! [`final_front`] of them), immigrants are the emigrants its sources sent,
+//! and the result is the front, not a best.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::sync::Arc;
@@ -19,14 +26,21 @@ use std::time::{Duration, Instant};
 
 use trivolve_baselines::SeedList;
 use trivolve_criteria::{evaluate_all, Evaluator};
-use trivolve_evolve::{Checkpoint, EpochDriver, EpochOutcome, GenerationStats, Individual, RunSpec};
+use trivolve_evolve::pareto::hypervolume::{hypervolume, reference_point};
+use trivolve_evolve::pareto::{
+    final_front, immigrants_of, Criteria, ParetoCheckpoint, ParetoEpoch, ParetoEpochDriver, ParetoEpochOutcome,
+    ParetoMember, ParetoSpec,
+};
+use trivolve_evolve::{Checkpoint, EpochDriver, EpochOutcome, GenerationStats, Individual, RunSpec, StopReason};
 use trivolve_geom::{PointSet, Triangulation};
 
 use crate::engine::{Live, Since, WorkerId};
-use crate::job::{CriterionValue, EventKind, IslandMove, IslandProgress, JobEvent, JobState, Progress, Stop};
+use crate::job::{
+    CriterionValue, EventKind, Front, FrontMember, IslandMove, IslandProgress, JobEvent, JobState, Progress, Stop,
+};
 use crate::lifecycle::Outstanding;
 use crate::schedule::{self, Loads, Placed, Rebalance};
-use crate::store::{EpochCommit, Finish, JobId, StoredBest};
+use crate::store::{EpochCommit, Finish, JobId, StoredBest, StoredDriver};
 use crate::task::{DropJob, DropReason, EpochInput, RawMember};
 use crate::wire;
 
@@ -40,6 +54,118 @@ pub(crate) struct Done {
     pub checkpoint: Option<Checkpoint>,
     /// The name of the worker that ran it.
     pub worker: String,
+    /// A Pareto island's epoch (the fields above are then empty).
+    pub pareto: Option<ParetoDone>,
+}
+
+/// What a Pareto island reported, checked: its epoch (the emigrants as the
+/// coordinator evaluated them) and its checkpoint, restored.
+pub(crate) struct ParetoDone {
+    pub epoch: ParetoEpoch,
+    /// The island's members after the epoch, in population order.
+    pub population: Vec<ParetoMember>,
+    pub checkpoint: ParetoCheckpoint,
+}
+
+/// An island's latest checkpoint.
+#[derive(Clone, Debug)]
+pub(crate) enum Saved {
+    Single(Arc<Checkpoint>),
+    Pareto(Arc<ParetoCheckpoint>),
+}
+
+/// What decides between a job's epochs.
+pub(crate) enum Driver {
+    /// One objective: `EpochDriver`, as `Archipelago::run`.
+    Single(EpochDriver),
+    /// A front: `ParetoEpochDriver`, as `optimize_pareto`.
+    Pareto(Box<ParetoRun>),
+}
+
+/// A Pareto job's state besides its islands.
+pub(crate) struct ParetoRun {
+    pub driver: ParetoEpochDriver,
+    pub spec: ParetoSpec,
+    /// The criteria prepared for the job's points, as a worker prepares them.
+    pub criteria: Arc<Criteria>,
+    /// The oriented values of the references of the hypervolume (Delaunay,
+    /// then the seeded members), as `trivolve optimize --pareto` takes them.
+    pub references: Vec<Vec<f64>>,
+    /// Each island's members at the last boundary (empty before the first).
+    pub populations: Vec<Vec<ParetoMember>>,
+}
+
+impl ParetoRun {
+    /// The front of every island's population now (`None` before the first
+    /// epoch): `optimize_pareto`'s result at this boundary.
+    pub fn front(&self) -> Option<Front> {
+        if self.populations.iter().any(Vec::is_empty) {
+            return None;
+        }
+        let members = final_front(self.populations.iter().flatten())
+            .into_iter()
+            .map(|m| FrontMember { mesh: m.tri, values: m.raw })
+            .collect();
+        Some(Front { criteria: self.criteria.names(), members })
+    }
+
+    /// The hypervolume of the joint front now, against the reference point
+    /// of that front and the references.
+    fn hypervolume(&self) -> Option<f64> {
+        let front = self.driver.history().last()?;
+        let seen = front.iter().chain(&self.references).map(Vec::as_slice);
+        Some(hypervolume(front, &reference_point(seen, self.criteria.len())))
+    }
+}
+
+impl Driver {
+    /// Epochs finished.
+    pub fn epoch(&self) -> u64 {
+        match self {
+            Driver::Single(d) => d.epoch(),
+            Driver::Pareto(p) => p.driver.epoch(),
+        }
+    }
+
+    /// Generations finished (by every island).
+    pub fn generation(&self) -> u64 {
+        match self {
+            Driver::Single(d) => d.generation(),
+            Driver::Pareto(p) => p.driver.generation(),
+        }
+    }
+
+    /// Generations in the next epoch.
+    pub fn next_len(&self) -> u64 {
+        match self {
+            Driver::Single(d) => d.next_len(),
+            Driver::Pareto(p) => p.driver.next_len(),
+        }
+    }
+
+    /// The best cost so far (`None` for a front).
+    pub fn best_cost(&self) -> Option<f64> {
+        match self {
+            Driver::Single(d) => Some(d.best_cost()),
+            Driver::Pareto(_) => None,
+        }
+    }
+
+    /// The driver as the store keeps it.
+    fn stored(&self) -> StoredDriver {
+        match self {
+            Driver::Single(d) => StoredDriver::Single(d.clone()),
+            Driver::Pareto(p) => StoredDriver::Pareto(p.driver.clone()),
+        }
+    }
+
+    /// The Pareto job's state, if it is one.
+    pub fn pareto(&self) -> Option<&ParetoRun> {
+        match self {
+            Driver::Single(_) => None,
+            Driver::Pareto(p) => Some(p),
+        }
+    }
 }
 
 /// A `RunEpoch` awaiting its answer.
@@ -66,7 +192,7 @@ pub(crate) struct Slot {
     pub checkpoint_epoch: u64,
     /// That checkpoint (also in the store), so restarting an island never
     /// waits for, or races with, a commit.
-    pub checkpoint: Option<Arc<Checkpoint>>,
+    pub checkpoint: Option<Saved>,
     /// Ask for a checkpoint after the next epoch (so the island can move).
     pub want_checkpoint: bool,
     /// Times the current epoch was lost or refused.
@@ -91,7 +217,7 @@ pub(crate) struct Job {
     /// The job's objective prepared for its points, as a worker prepares it:
     /// every cost a worker reports is recomputed with it.
     pub problem: Arc<Evaluator>,
-    pub driver: EpochDriver,
+    pub driver: Driver,
     pub islands: Vec<Slot>,
     /// Every island's input for the current epoch (`driver.epoch()`).
     pub inputs: Vec<EpochInput>,
@@ -170,6 +296,25 @@ impl Job {
         Live {
             islands_running: self.islands.iter().filter(|s| s.worker.is_some()).count() as u32,
             workers: workers.len() as u32,
+        }
+    }
+
+    /// The seeded members the coordinator built (or stored) for the job; a
+    /// Pareto job's are references of its hypervolume too, after Delaunay.
+    pub fn set_seeds(&mut self, seeds: Arc<[Triangulation]>) {
+        if let Driver::Pareto(p) = &mut self.driver {
+            p.references.truncate(1);
+            p.references.extend(seeds.iter().map(|t| ParetoMember::new(t.clone(), &p.criteria).values));
+        }
+        self.seeds = seeds;
+    }
+
+    /// Whether an end now has a result: a best member, or a Pareto job's
+    /// front (every island has finished an epoch).
+    pub fn has_result(&self) -> bool {
+        match self.driver.pareto() {
+            Some(p) => p.populations.iter().all(|m| !m.is_empty()),
+            None => self.best().is_some(),
         }
     }
 
@@ -297,11 +442,15 @@ impl Job {
         names: &BTreeMap<WorkerId, String>,
         now_ms: i64,
     ) -> Result<EpochEnd, NoBest> {
+        if matches!(self.driver, Driver::Pareto(_)) {
+            return self.finish_pareto_epoch(elapsed, loads, names, now_ms);
+        }
         let e = self.epoch();
         let mut done: Vec<Done> = self.islands.iter_mut().filter_map(|s| s.done.take()).collect();
         let stats: Vec<&[GenerationStats]> = done.iter().map(|d| d.stats.as_slice()).collect();
         let costs: Vec<Vec<f64>> = done.iter().map(|d| d.costs.clone()).collect();
-        let outcome = self.driver.finish_epoch(&stats, &costs, elapsed);
+        let Driver::Single(driver) = &mut self.driver else { return Err(NoBest) };
+        let outcome = driver.finish_epoch(&stats, &costs, elapsed);
         let (mut new_bests, mut new_checkpoints) = (Vec::new(), Vec::new());
         for (i, d) in done.iter_mut().enumerate() {
             if let Some(b) = d.best.take() {
@@ -310,7 +459,7 @@ impl Job {
             }
             if let Some(cp) = d.checkpoint.take() {
                 let slot = &mut self.islands[i];
-                slot.checkpoint = Some(Arc::new(cp));
+                slot.checkpoint = Some(Saved::Single(Arc::new(cp)));
                 slot.checkpoint_epoch = e + 1;
                 slot.want_checkpoint = false;
                 new_checkpoints.push(i);
@@ -328,31 +477,27 @@ impl Job {
                         .iter()
                         .filter_map(|&(s, r)| done.get(s).and_then(|d| d.elites.get(r)).cloned())
                         .collect(),
+                    pareto_immigrants: Vec::new(),
                 })
                 .collect();
             moved = self.rebalance(&mut loads, names);
         }
 
         let first_seq = self.next_seq;
-        let mut events = Vec::new();
-        // Islands that changed worker at this boundary: an event before the progress.
-        if !moved.moves.is_empty() {
-            events.push(self.next_event(now_ms, EventKind::IslandsMoved(moved.moves)));
-        }
-        let progress = self.progress(&done);
-        events.push(self.next_event(now_ms, EventKind::Progress(progress)));
+        let mut events = self.boundary_events(moved.moves, &done, now_ms);
         let keep = crate::store::MAX_STATS_PER_JOB / (done.len().max(1) as u64);
         let mut commit = EpochCommit {
             job: self.id,
             epoch: self.driver.epoch(),
             generation: self.driver.generation(),
             best_cost: self.driver.best_cost(),
-            driver: self.driver.clone(),
+            driver: self.driver.stored(),
             run_ms: elapsed.as_millis() as u64,
             checkpoints: new_checkpoints
                 .iter()
-                .filter_map(|&i| {
-                    self.islands[i].checkpoint.as_ref().map(|cp| (i as u32, e + 1, wire::checkpoint_bytes(cp)))
+                .filter_map(|&i| match &self.islands[i].checkpoint {
+                    Some(Saved::Single(cp)) => Some((i as u32, e + 1, wire::checkpoint_bytes(cp))),
+                    _ => None,
                 })
                 .collect(),
             inputs: Vec::new(),
@@ -391,6 +536,7 @@ impl Job {
                     stop_reason: wire::stop_to_wire(stop),
                     error: String::new(),
                     result: Some(StoredBest { island, cost: best.cost, member: wire::member_bytes(best) }),
+                    front: None,
                 });
                 let end = EventKind::State { state: JobState::Succeeded, stop, error: String::new() };
                 events.push(self.next_event(now_ms, end));
@@ -401,8 +547,110 @@ impl Job {
         Ok(EpochEnd { goes_on: !finished, outcome, drops: moved.drops, commit, first_seq, events, done: finished })
     }
 
+    /// [`Job::finish_epoch`] of a Pareto job: `ParetoEpochDriver::finish_epoch`
+    /// in island order, the emigrants to their targets as `immigrants_of`
+    /// says, every island's checkpoint and population kept, and at the end
+    /// the front of all populations as the result.
+    fn finish_pareto_epoch(
+        &mut self,
+        elapsed: Duration,
+        mut loads: Loads,
+        names: &BTreeMap<WorkerId, String>,
+        now_ms: i64,
+    ) -> Result<EpochEnd, NoBest> {
+        let e = self.epoch();
+        let done: Vec<Done> = self.islands.iter_mut().filter_map(|s| s.done.take()).collect();
+        let Driver::Pareto(run) = &mut self.driver else { return Err(NoBest) };
+        let mut epochs = Vec::with_capacity(done.len());
+        let mut checkpoints = Vec::with_capacity(done.len());
+        for (i, d) in done.iter().enumerate() {
+            let Some(p) = &d.pareto else { continue };
+            epochs.push(&p.epoch);
+            run.populations[i] = p.population.clone();
+            checkpoints.push((i as u32, e + 1, wire::pareto_checkpoint_bytes(&p.checkpoint)));
+        }
+        let outcome = run.driver.finish_epoch(&epochs);
+        let incoming = immigrants_of(&outcome, &epochs);
+        let len = run.driver.next_len();
+        for (i, d) in done.iter().enumerate() {
+            if let Some(p) = &d.pareto {
+                let slot = &mut self.islands[i];
+                slot.checkpoint = Some(Saved::Pareto(Arc::new(p.checkpoint.clone())));
+                slot.checkpoint_epoch = e + 1;
+                slot.want_checkpoint = false;
+            }
+        }
+        let goes_on = matches!(outcome, ParetoEpochOutcome::Continue { .. });
+        let mut moved = Moved::default();
+        if goes_on {
+            self.inputs = incoming
+                .iter()
+                .map(|members| EpochInput {
+                    epoch: e + 1,
+                    generations: len,
+                    immigrants: Vec::new(),
+                    pareto_immigrants: members.iter().map(|m| m.tri.triangles().to_vec()).collect(),
+                })
+                .collect();
+            moved = self.rebalance(&mut loads, names);
+        }
+        let first_seq = self.next_seq;
+        let mut events = self.boundary_events(moved.moves, &done, now_ms);
+        let mut commit = EpochCommit {
+            job: self.id,
+            epoch: self.driver.epoch(),
+            generation: self.driver.generation(),
+            best_cost: None,
+            driver: self.driver.stored(),
+            run_ms: elapsed.as_millis() as u64,
+            checkpoints,
+            inputs: Vec::new(),
+            bests: Vec::new(),
+            events: Vec::new(),
+            // Per-generation statistics are a single objective's (`IslandStats`).
+            stats: Vec::new(),
+            finish: None,
+        };
+        if goes_on {
+            commit.inputs =
+                self.inputs.iter().enumerate().map(|(i, inp)| (i as u32, e + 1, wire::input_bytes(inp))).collect();
+        } else {
+            // Finished; or Stopped, which a checked epoch never is (each
+            // island reports every generation asked): its front is the same.
+            let stop = Some(Stop::Run(StopReason::Generations));
+            let front = self.driver.pareto().and_then(ParetoRun::front);
+            commit.finish = Some(Finish {
+                state: JobState::Succeeded,
+                stop_reason: wire::stop_to_wire(stop),
+                error: String::new(),
+                result: None,
+                front: front.as_ref().map(wire::front_bytes),
+            });
+            let end = EventKind::State { state: JobState::Succeeded, stop, error: String::new() };
+            events.push(self.next_event(now_ms, end));
+        }
+        commit.events = events.iter().map(|ev| (ev.sequence, wire::event_bytes(ev))).collect();
+        let outcome = match outcome {
+            ParetoEpochOutcome::Continue { .. } => EpochOutcome::Continue { immigrants: Vec::new() },
+            _ => EpochOutcome::Stop(StopReason::Generations),
+        };
+        Ok(EpochEnd { goes_on, outcome, drops: moved.drops, commit, first_seq, events, done: !goes_on })
+    }
+
+    /// An epoch boundary's events, numbered: the islands that changed worker
+    /// (before the progress, when any did), then the progress.
+    fn boundary_events(&mut self, moves: Vec<IslandMove>, done: &[Done], now_ms: i64) -> Vec<JobEvent> {
+        let mut events = Vec::new();
+        if !moves.is_empty() {
+            events.push(self.next_event(now_ms, EventKind::IslandsMoved(moves)));
+        }
+        let progress = self.progress(done);
+        events.push(self.next_event(now_ms, EventKind::Progress(progress)));
+        events
+    }
+
     /// The job after the epoch `done` reports (the islands' last statistics,
-    /// the best mesh's criteria).
+    /// the best mesh's criteria; a front's size and hypervolume).
     fn progress(&self, done: &[Done]) -> Progress {
         let live = self.live();
         let best_criteria = self
@@ -418,7 +666,8 @@ impl Job {
             epoch: self.driver.epoch(),
             generation: self.driver.generation(),
             total_generations: self.spec.termination.generations,
-            best_cost: self.driver.best_cost(),
+            // A front has no one best cost: 0.
+            best_cost: self.driver.best_cost().unwrap_or(0.0),
             best_criteria,
             islands: done
                 .iter()
@@ -438,6 +687,8 @@ impl Job {
                 .collect(),
             islands_running: live.islands_running,
             workers: live.workers,
+            front_size: self.driver.pareto().and_then(|p| p.driver.history().last()).map_or(0, |f| f.len() as u32),
+            hypervolume: self.driver.pareto().and_then(ParetoRun::hypervolume),
         }
     }
 }
@@ -447,6 +698,7 @@ mod tests {
     use super::*;
     use crate::lifecycle::{self, DropWhy, Overtime, Phase};
     use trivolve_criteria::Objective;
+    use trivolve_evolve::pareto::ParetoIsland;
     use trivolve_evolve::{ArchipelagoSpec, EvolveSpec, StopReason, Termination, Topology};
     use trivolve_geom::{delaunay, generate};
 
@@ -476,9 +728,11 @@ mod tests {
             initial: SeedList::default(),
             seeds: Arc::from([]),
             points,
-            driver,
+            driver: Driver::Single(driver),
             islands: (0..islands).map(|_| Slot::default()).collect(),
-            inputs: (0..islands).map(|_| EpochInput { epoch: 0, generations: len, immigrants: vec![] }).collect(),
+            inputs: (0..islands)
+                .map(|_| EpochInput { epoch: 0, generations: len, immigrants: vec![], pareto_immigrants: vec![] })
+                .collect(),
             bests: (0..islands).map(|_| None).collect(),
             spec,
             run_before: Duration::ZERO,
@@ -541,6 +795,7 @@ mod tests {
             best: Some(Individual { tri, cost }),
             checkpoint,
             worker: format!("w{:?}", slot.worker),
+            pareto: None,
         });
     }
 
@@ -576,7 +831,7 @@ mod tests {
         // Every island's next input: epoch 1, its neighbour's elite in the ring.
         assert!(j.inputs.iter().all(|inp| inp.epoch == 1 && inp.generations == 3 && inp.immigrants.len() == 1));
         let c = &end.commit;
-        assert_eq!((c.epoch, c.generation, c.best_cost, c.run_ms), (1, 3, 1.0, 1000));
+        assert_eq!((c.epoch, c.generation, c.best_cost, c.run_ms), (1, 3, Some(1.0), 1000));
         assert_eq!(c.inputs.iter().map(|(i, e, _)| (*i, *e)).collect::<Vec<_>>(), [(0, 1), (1, 1), (2, 1)]);
         let stored = wire::input_from_bytes(&c.inputs[0].2).unwrap();
         assert_eq!(stored, j.inputs[0], "what is committed is what the next epoch is sent");
@@ -614,7 +869,8 @@ mod tests {
     fn a_jobs_time_limit_read_at_the_boundary_ends_it_with_the_best_so_far() {
         let mut j = job(1, 30, 3);
         j.spec.termination.time_limit = Some(Duration::from_secs(5));
-        j.driver = EpochDriver::new(j.spec.archipelago.clone(), j.spec.termination.clone(), j.spec.seed);
+        j.driver =
+            Driver::Single(EpochDriver::new(j.spec.archipelago.clone(), j.spec.termination.clone(), j.spec.seed));
         let mut l = loads(&[1], &j);
         j.place(&mut l);
         send_all(&mut j, Instant::now());
@@ -750,5 +1006,124 @@ mod tests {
         answer(&mut j, 0, 1.0, false);
         let late = lifecycle::late_workers(&at(&j, 11), &threads, deadline);
         assert_eq!(late, BTreeSet::from([2]), "only the unanswered");
+    }
+
+    /// [`job`] made a Pareto job of (mw, mamis), with its islands' real
+    /// fresh members (population 4), and every island placed on worker 1.
+    fn pareto_job(islands: usize, generations: u64, interval: u64) -> (Job, Vec<ParetoIsland>) {
+        use trivolve_criteria::{Criterion, Term};
+        let mut j = job(islands, generations, interval);
+        let spec = ParetoSpec {
+            evolve: j.spec.evolve.clone(),
+            archipelago: j.spec.archipelago.clone(),
+            generations,
+            seed: j.spec.seed,
+            selection: Default::default(),
+        };
+        let reference = delaunay(&j.points);
+        let terms = vec![Term::new(Criterion::Mw), Term::new(Criterion::Mamis)];
+        let criteria = Arc::new(Criteria::new(terms, &reference).unwrap());
+        let stop = trivolve_evolve::StopFlag::new();
+        let isles = (0..islands)
+            .map(|i| {
+                let (c, e) = (criteria.clone(), spec.evolve.clone());
+                ParetoIsland::new(&j.points, c, e, spec.seed, i as u32, vec![], &stop)
+            })
+            .collect();
+        j.driver = Driver::Pareto(Box::new(ParetoRun {
+            driver: ParetoEpochDriver::new(&spec, &[]),
+            references: vec![ParetoMember::new(reference, &criteria).values],
+            spec,
+            criteria,
+            populations: vec![Vec::new(); islands],
+        }));
+        let mut l = loads(&[1], &j);
+        j.place(&mut l);
+        (j, isles)
+    }
+
+    /// Every island runs the current epoch for real and answers it, as
+    /// `engine::check_pareto_epoch` passes a checked answer on.
+    fn answer_pareto(j: &mut Job, isles: &mut [ParetoIsland]) -> Vec<ParetoEpoch> {
+        let stop = trivolve_evolve::StopFlag::new();
+        let mut epochs = Vec::new();
+        for (i, isle) in isles.iter_mut().enumerate() {
+            let input = &j.inputs[i];
+            let Driver::Pareto(run) = &j.driver else { unreachable!() };
+            let immigrants: Vec<ParetoMember> = input
+                .pareto_immigrants
+                .iter()
+                .map(|t| {
+                    ParetoMember::new(
+                        Triangulation::from_triangles(j.points.clone(), t.clone()).unwrap(),
+                        &run.criteria,
+                    )
+                })
+                .collect();
+            let e = isle.run_epoch(&immigrants, input.generations, j.spec.archipelago.migrants, &stop);
+            epochs.push(e.clone());
+            let slot = &mut j.islands[i];
+            slot.done = Some(Done {
+                elites: vec![],
+                costs: vec![],
+                stats: vec![],
+                best: None,
+                checkpoint: None,
+                worker: "w1".into(),
+                pareto: Some(ParetoDone {
+                    epoch: e,
+                    population: isle.population().to_vec(),
+                    checkpoint: isle.checkpoint(),
+                }),
+            });
+        }
+        epochs
+    }
+
+    #[test]
+    fn a_pareto_epoch_end_forwards_emigrants_along_the_ring_keeps_every_checkpoint_and_ends_with_the_front() {
+        let (mut j, mut isles) = pareto_job(3, 5, 3);
+        assert!(!j.has_result(), "no front before the first epoch");
+        let epochs = answer_pareto(&mut j, &mut isles);
+        let end = j.finish_epoch(Duration::ZERO, loads(&[1], &j), &names(&[1]), 0).unwrap();
+        assert!(end.goes_on && !end.done && end.commit.finish.is_none());
+        assert!(matches!(end.commit.driver, StoredDriver::Pareto(_)) && end.commit.best_cost.is_none());
+        assert_eq!(end.commit.checkpoints.iter().map(|c| (c.0, c.1)).collect::<Vec<_>>(), [(0, 1), (1, 1), (2, 1)]);
+        assert!(j.has_result(), "every island's population is kept");
+        // Each island receives its ring source's emigrants, as `immigrants_of` says.
+        assert_eq!(j.inputs.iter().map(|i| (i.epoch, i.generations)).collect::<Vec<_>>(), [(1, 2); 3]);
+        let expected = immigrants_of(
+            &ParetoEpochOutcome::Continue {
+                immigrants: (0..3).map(|t| trivolve_evolve::migration::sources(Topology::Ring, 3, t, 0, 3)).collect(),
+            },
+            &epochs.iter().collect::<Vec<_>>(),
+        );
+        for (input, members) in j.inputs.iter().zip(&expected) {
+            let tris: Vec<Vec<[u32; 3]>> = members.iter().map(|m| m.tri.triangles().to_vec()).collect();
+            assert!(!tris.is_empty());
+            assert_eq!(input.pareto_immigrants, tris);
+        }
+        let Some(EventKind::Progress(p)) = &end.events[0].kind else { panic!("{:?}", end.events) };
+        assert_eq!((p.generation, p.best_cost), (3, 0.0));
+        assert!(p.front_size > 0 && p.hypervolume.is_some_and(|h| h > 0.0));
+        assert!(j.islands.iter().all(|s| matches!(s.checkpoint, Some(Saved::Pareto(_))) && s.checkpoint_epoch == 1));
+        // The last epoch (2 generations) ends the job with the front of every population.
+        answer_pareto(&mut j, &mut isles);
+        let end = j.finish_epoch(Duration::ZERO, loads(&[1], &j), &names(&[1]), 0).unwrap();
+        assert!(end.done && !end.goes_on);
+        let f = end.commit.finish.as_ref().unwrap();
+        assert_eq!(f.state, JobState::Succeeded);
+        let front = final_front(isles.iter().flat_map(|i| i.population()));
+        let (criteria, stored) = wire::front_from_bytes(f.front.as_ref().unwrap()).unwrap();
+        assert_eq!(criteria, ["mw", "mamis"]);
+        assert_eq!(stored.len(), front.len());
+        for (s, m) in stored.iter().zip(&front) {
+            assert_eq!(s.values, m.raw);
+            assert_eq!(
+                s.mesh.as_ref().unwrap().triangles,
+                m.tri.triangles().iter().flatten().copied().collect::<Vec<_>>()
+            );
+        }
+        assert!(matches!(end.events.last().unwrap().kind, Some(EventKind::State { state: JobState::Succeeded, .. })));
     }
 }
