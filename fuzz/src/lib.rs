@@ -96,8 +96,8 @@ pub fn objective(data: &[u8]) {
     assert_eq!(o, again, "objective round trip through {printed:?}");
 }
 
-/// A `SubmitJobRequest` off the wire: its spec and points, converted as the
-/// coordinator converts them.
+/// A `SubmitJobRequest` off the wire: its spec, points and geometry, converted
+/// as the coordinator converts them.
 pub fn job_spec(data: &[u8]) {
     let Ok(req) = trivolve_proto::v1::SubmitJobRequest::decode(data) else { return };
     if let Some(spec) = &req.spec {
@@ -120,6 +120,18 @@ pub fn job_spec(data: &[u8]) {
             let policy = if req.merge_duplicates { DuplicatePolicy::Merge } else { DuplicatePolicy::Refuse };
             if let Ok(set) = trivolve_proto::point_set_from_proto(points, policy) {
                 trivolve_geom::delaunay(&set).validate().expect("accepted points triangulate");
+            }
+            // A geometry the coordinator accepts is a domain that validates, and goes back to the wire unchanged.
+            if let Ok(region) = trivolve_proto::region_from_proto(points, req.geometry.as_ref(), policy) {
+                if let Some(cdt) = region.domain() {
+                    cdt.validate().expect("an accepted domain triangulates");
+                }
+                // Stored as the coordinator stores it: over the distinct points.
+                let stored = trivolve_proto::geometry_to_proto(&region);
+                let distinct = trivolve_proto::points_to_proto(region.points().points());
+                let again = trivolve_proto::region_from_proto(&distinct, stored.as_ref(), DuplicatePolicy::Refuse)
+                    .expect("a stored geometry is accepted again");
+                assert_eq!(trivolve_proto::geometry_to_proto(&again), stored, "geometry round trip");
             }
         }
     }

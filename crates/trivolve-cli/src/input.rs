@@ -9,7 +9,8 @@ use std::path::{Path, PathBuf};
 
 use trivolve_geom::formats::{self, Format, MeshData, MeshFormat, Origin, ParseError, ParsedDomain, ParsedPoints};
 use trivolve_geom::{
-    constrained_delaunay, Deduplicated, DomainError, Duplicate, DuplicatePolicy, PointSet, PointSetError, Triangulation,
+    constrained_delaunay, Deduplicated, DomainError, DomainSpec, Duplicate, DuplicatePolicy, PointSet, PointSetError,
+    Triangulation,
 };
 
 use crate::CliError;
@@ -187,7 +188,7 @@ pub fn read_point_set(path: &Path, strict: bool, quiet: bool) -> Result<PointSet
     if !read.domain.is_plain() {
         return Err(CliError::input(format!(
             "{}: the input has segments or holes (a domain), which this command does not take: \
-             `trivolve optimize` (without --pareto) optimizes a domain, `trivolve triangulate` \
+             `trivolve optimize` optimizes a domain, `trivolve triangulate` \
              gives its constrained Delaunay triangulation",
             path.display()
         )));
@@ -201,6 +202,8 @@ pub fn read_point_set(path: &Path, strict: bool, quiet: bool) -> Result<PointSet
 pub struct RunInput {
     pub points: PointSet,
     pub domain: Option<Triangulation>,
+    /// The domain's segments (over `points`), holes and fill: what `submit` sends.
+    pub domain_spec: Option<DomainSpec>,
 }
 
 impl RunInput {
@@ -236,8 +239,12 @@ fn read_run_input_from(read: DomainFile, strict: bool, quiet: bool) -> Result<Ru
             eprintln!("{warning}");
         }
     }
-    let domain = if read.domain.is_plain() { None } else { Some(triangulate_domain(&read, &set)?) };
-    Ok(RunInput { points: set.points, domain })
+    let (domain, domain_spec) = if read.domain.is_plain() {
+        (None, None)
+    } else {
+        (Some(triangulate_domain(&read, &set)?), Some(read.domain.spec(&set.index_map)))
+    };
+    Ok(RunInput { points: set.points, domain, domain_spec })
 }
 
 /// Warnings for merged duplicates, at most `limit` named one by one.
@@ -318,10 +325,8 @@ impl CheckPointFile {
         let samples: Vec<_> = file.parsed.points.iter().copied().zip(z.iter().copied()).collect();
         let tri =
             tri.with_check_points(&samples).map_err(|e| CliError::input(format!("{}: {e}", file.path.display())))?;
-        let owners = tri.check_point_owners();
-        let cp = tri.points().check_points().ok_or_else(|| CliError::check("check points were not attached"))?;
-        if let Some(i) = (0..owners.len()).find(|&i| owners[i] == trivolve_geom::NONE && cp.vertex(i as u32).is_none())
-        {
+        if let Some(i) = tri.first_check_point_outside() {
+            let i = i as usize;
             let p = samples[i].0;
             return Err(CliError::input(format!(
                 "{}: check point ({}, {}) lies outside {region}: the interpolation error is measured inside it only",
@@ -338,11 +343,12 @@ impl RunInput {
     /// The run's points (and the domain's triangulation) with the check
     /// points of `file`, each of which must lie in the region.
     pub fn with_check_points(self, file: &CheckPointFile) -> Result<RunInput, CliError> {
+        let domain_spec = self.domain_spec;
         let (domain, region) = match self.domain {
             Some(cdt) => (Some(file.attach(cdt, "the domain (its boundary and holes)")?), None),
             None => (None, Some(file.attach(trivolve_geom::delaunay(&self.points), "the convex hull of the points")?)),
         };
         let points = domain.as_ref().or(region.as_ref()).map(|t| t.points().clone()).unwrap_or(self.points);
-        Ok(RunInput { points, domain })
+        Ok(RunInput { points, domain, domain_spec })
     }
 }

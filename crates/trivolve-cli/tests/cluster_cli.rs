@@ -172,6 +172,48 @@ fn cluster_commands_give_the_bytes_of_trivolve_optimize() {
     assert!(missing.stderr.contains("job_id: there is no job job-99"), "{}", missing.stderr);
 }
 
+/// A file of the repository's `examples/`.
+fn example(rel: &str) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples").join(rel).to_string_lossy().into_owned()
+}
+
+#[test]
+fn submit_and_result_of_a_domain_and_of_a_terrain_give_the_bytes_of_trivolve_optimize() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let mut children = Children(Vec::new());
+    let url = cluster(d, &mut children);
+    let (poly, ridge, check) =
+        (example("domain/square-two-holes.poly"), example("terrain/ridge.xyz"), example("terrain/ridge-check.xyz"));
+    let cases: [(&str, Vec<&str>); 2] = [
+        ("domain", vec![&poly, "--objective", "0.6*mw + 0.4*mamis"]),
+        ("terrain", vec![&ridge, "--check-points", &check, "--objective", "0.4*ipe + 0.3*abn + 0.3*mw"]),
+    ];
+    for (k, (name, input)) in cases.iter().enumerate() {
+        let (cluster_json, local_json) = (format!("{name}-cluster.json"), format!("{name}-local.json"));
+        let s =
+            run(d, Some(&url), &[&["submit"][..], &input[..], &["--wait", "-q", "-o", &cluster_json], &FLAGS].concat());
+        assert_eq!(s.code, 0, "{name}: {}", s.stderr);
+        let o = run(d, None, &[&["optimize"][..], &input[..], &["-q", "-o", &local_json], &FLAGS].concat());
+        assert_eq!(o.code, 0, "{name}: {}", o.stderr);
+        let read = |file: &str| std::fs::read(d.join(file)).unwrap();
+        assert_eq!(read(&cluster_json), read(&local_json), "{name}: BEST.json is byte-identical");
+        let again = format!("{name}-again.json");
+        let r = run(d, Some(&url), &["result", &format!("job-{}", k + 1), "-o", &again]);
+        assert_eq!(r.code, 0, "{name}: {}", r.stderr);
+        assert_eq!(read(&again), read(&local_json), "{name}: trivolve result writes the same bytes");
+    }
+    let json: serde_json::Value = serde_json::from_slice(&std::fs::read(d.join("domain-local.json")).unwrap()).unwrap();
+    assert_eq!(json["segments"].as_array().map(Vec::len), Some(13), "the domain's segments are in BEST.json");
+    let json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(d.join("terrain-local.json")).unwrap()).unwrap();
+    assert_eq!(json["points"][0].as_array().map(Vec::len), Some(3), "the heights are in BEST.json");
+    // What the coordinator refuses, as `trivolve optimize` does: a terrain criterion without heights.
+    let r = run(d, Some(&url), &[&["submit", &poly, "--objective", "abn"][..], &FLAGS].concat());
+    assert_eq!(r.code, 2, "{}", r.stderr);
+    assert!(r.stderr.contains("abn"), "{}", r.stderr);
+}
+
 #[test]
 fn client_commands_need_a_reachable_coordinator() {
     let dir = tempfile::tempdir().unwrap();

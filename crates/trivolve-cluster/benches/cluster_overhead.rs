@@ -82,6 +82,7 @@ fn main() {
         spec: Some(job_spec_from_run_spec(&spec)),
         merge_duplicates: false,
         name: "bench".into(),
+        geometry: None,
     };
     let (mut local_s, mut cluster_s) = (Vec::new(), Vec::new());
     let (mut local_cpu, mut cluster_cpu) = (Vec::new(), Vec::new());
@@ -115,6 +116,7 @@ fn main() {
         points: Some(points_to_proto(points.points())),
         spec: Some(job_spec_from_run_spec(&spec)),
         initial: Vec::new(),
+        geometry: None,
     };
     println!(
         "wall time (median of {reps}): local {l:.3} s, cluster {c:.3} s, ratio {:.3} (overhead {:+.1} %)",
@@ -173,6 +175,7 @@ fn main() {
         spec: Some(job_spec_from_run_spec(&tiny_spec)),
         merge_duplicates: false,
         name: "latency".into(),
+        geometry: None,
     };
     let t0 = Instant::now();
     let id = client.submit_request(tiny_req).expect("submit");

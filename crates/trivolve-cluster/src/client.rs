@@ -54,9 +54,25 @@ impl Client {
     /// Submits a request already in its wire form, as a client in another
     /// language builds it (the coordinator's checks of what arrives are
     /// tested through this); returns the job's id.
+    /// A coordinator that does not know `geometry` (older than protocol
+    /// version 3) would run the convex hull of the bare points: such a job is
+    /// cancelled at once and refused with [`ClientError::BadReply`].
     pub fn submit_request(&mut self, req: v1::SubmitJobRequest) -> Result<String, ClientError> {
+        let sent_geometry = req.geometry.is_some();
         let inner = &mut self.inner;
         let reply = self.runtime.block_on(async { inner.submit_job(req).await.map(|r| r.into_inner()) })?;
+        if sent_geometry && !reply.job.as_ref().is_some_and(|j| j.has_geometry) {
+            let cancelled = self.cancel(&reply.job_id).is_ok();
+            return Err(ClientError::BadReply {
+                field: "job.has_geometry".into(),
+                reason: format!(
+                    "the coordinator ignored the job's domain, heights and check points (it is older than this \
+                     client); job {} {}",
+                    reply.job_id,
+                    if cancelled { "was cancelled" } else { "could not be cancelled: cancel it" }
+                ),
+            });
+        }
         Ok(reply.job_id)
     }
 

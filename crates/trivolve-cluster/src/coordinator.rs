@@ -22,12 +22,12 @@ use tokio_stream::Stream;
 use tonic::service::interceptor::InterceptedService;
 use tonic::{Request, Response, Status, Streaming};
 use trivolve_criteria::evaluate_all;
-use trivolve_geom::{DuplicatePolicy, PointSet};
+use trivolve_geom::DuplicatePolicy;
 use trivolve_proto::v1::cluster_server::{Cluster, ClusterServer};
 use trivolve_proto::v1::jobs_server::{Jobs, JobsServer};
 use trivolve_proto::v1::{self, coordinator_message, worker_message};
 use trivolve_proto::{
-    member_from_proto, pareto_from_proto, point_set_from_proto, points_to_proto, run_and_initial_from_job_spec,
+    member_from_proto, pareto_from_proto, points_to_proto, region_from_proto, run_and_initial_from_job_spec,
     run_spec_from_job_spec, FieldError, PROTOCOL_VERSION,
 };
 
@@ -389,6 +389,7 @@ fn job_message(row: &JobRow, live: Live, with_spec: bool) -> v1::Job {
         started_unix_ms: row.started_ms,
         finished_unix_ms: row.finished_ms,
         owner: row.owner.clone(),
+        has_geometry: row.has_geometry,
     }
 }
 
@@ -523,8 +524,9 @@ fn validate_submission(req: v1::SubmitJobRequest, limits: &Limits) -> Result<Sub
             "Pareto jobs are not run on the cluster yet; run `trivolve optimize --pareto` locally",
         ));
     }
-    let points = point_set_from_proto(points, policy).map_err(|e| e.under("points"))?;
-    let n = points.len();
+    // The checks `trivolve optimize` makes of the same inputs.
+    let region = region_from_proto(points, req.geometry.as_ref(), policy)?;
+    let n = region.points().len();
     if n > limits.max_points {
         return Err(FieldError::new(
             "points.xy",
@@ -580,7 +582,17 @@ fn validate_submission(req: v1::SubmitJobRequest, limits: &Limits) -> Result<Sub
             ),
         ));
     }
-    Ok(Submission { name: req.name, owner: String::new(), spec: JobSpec { run: spec, initial }, points })
+    // A terrain criterion (abn, area3d, ...) needs heights, ipe and maxipe check points.
+    spec.objective.check_points(region.points()).map_err(|e| FieldError::new("spec.objective", e.to_string()))?;
+    if region.domain().is_some() && initial.needs_building() {
+        // As `trivolve optimize` on a domain (`Plan::for_domain`).
+        return Err(FieldError::new(
+            "spec.initial",
+            "greedy and mwt members triangulate the convex hull, not a domain: \
+             list DELAUNAY (the constrained Delaunay triangulation) or nothing",
+        ));
+    }
+    Ok(Submission { name: req.name, owner: String::new(), spec: JobSpec { run: spec, initial }, region })
 }
 
 #[derive(Clone)]
@@ -784,7 +796,7 @@ impl Jobs for JobsApi {
         let id = job_id(&request.get_ref().job_id)?;
         let include_stats = request.get_ref().include_stats;
         let who = caller(&request);
-        let (row, best, points, stats) = read(&self.reader, move |s| {
+        let (row, best, points, geometry, stats) = read(&self.reader, move |s| {
             let Some(row) = s.job(id)?.filter(|row| visible(&who, row)) else { return Ok(None) };
             let best = match s.result(id)? {
                 Some(r) => Some(r),
@@ -800,7 +812,7 @@ impl Jobs for JobsApi {
                 }
             };
             let stats = if include_stats { s.stats(id)? } else { Vec::new() };
-            Ok(Some((row, best, s.points(id)?, stats)))
+            Ok(Some((row, best, s.points(id)?, s.geometry(id)?, stats)))
         })
         .await?
         .ok_or_else(|| not_found(id))?;
@@ -811,9 +823,11 @@ impl Jobs for JobsApi {
             )));
         };
         let result = tokio::task::spawn_blocking(move || -> Result<v1::JobResult, Status> {
-            let points = PointSet::with_policy(points, DuplicatePolicy::Refuse).map_err(internal)?.points;
+            let geometry = geometry.map(|g| v1::JobGeometry::decode(g.as_slice())).transpose().map_err(internal)?;
+            let region = region_from_proto(&points_to_proto(&points), geometry.as_ref(), DuplicatePolicy::Refuse)
+                .map_err(internal)?;
             let member = v1::Member::decode(best.member.as_slice()).map_err(internal)?;
-            let individual = member_from_proto(&points, &member).map_err(internal)?;
+            let individual = member_from_proto(&region, &member).map_err(internal)?;
             let spec = v1::JobSpec::decode(row.spec.as_slice()).map_err(internal)?;
             let run = run_spec_from_job_spec(&spec).map_err(internal)?;
             Ok(v1::JobResult {
@@ -824,8 +838,9 @@ impl Jobs for JobsApi {
                 generation: row.generation,
                 cost: member.cost,
                 island: best.island,
-                points: Some(points_to_proto(points.points())),
+                points: Some(points_to_proto(&points)),
                 mesh: member.mesh,
+                geometry,
                 criteria: evaluate_all(&individual.tri)
                     .into_iter()
                     .map(|(c, value)| v1::CriterionValue { criterion: c.code().to_string(), value })
@@ -1035,6 +1050,7 @@ mod tests {
             spec: Some(job_spec_from_run_spec(&RunSpec::paper(Objective::parse("mw").unwrap(), 1))),
             merge_duplicates: false,
             name: String::new(),
+            geometry: None,
         }
     }
 

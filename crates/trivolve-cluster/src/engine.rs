@@ -60,8 +60,8 @@ use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 
 use tokio::sync::{broadcast, oneshot};
 use trivolve_baselines::{island_members, SeedList};
-use trivolve_evolve::{Checkpoint, EpochDriver, Individual};
-use trivolve_geom::{delaunay, DuplicatePolicy, PointSet, Triangulation};
+use trivolve_evolve::{Checkpoint, EpochDriver, Individual, OwnedRegion};
+use trivolve_geom::{PointSet, Triangulation};
 
 use crate::client::error_chain;
 use crate::config::CoordinatorConfig;
@@ -91,7 +91,8 @@ pub(crate) struct Submission {
     pub name: String,
     /// The submitting client token's name.
     pub owner: String,
-    pub points: PointSet,
+    /// Its points (duplicates merged) with their heights and check points, and its domain.
+    pub region: OwnedRegion,
     pub spec: JobSpec,
 }
 
@@ -509,7 +510,8 @@ impl Engine {
             name: s.name.clone(),
             owner: s.owner.clone(),
             spec: wire::spec_bytes(&s.spec),
-            points: s.points.points().to_vec(),
+            points: s.region.points().points().to_vec(),
+            geometry: wire::geometry_bytes(&s.region),
             islands: s.spec.run.archipelago.islands as u32,
             total_generations: s.spec.run.termination.generations,
         };
@@ -520,7 +522,7 @@ impl Engine {
             first = Some(ev);
             bytes
         })?;
-        tracing::info!(job = %format_job_id(id), owner = %s.owner, points = s.points.len(), "job accepted");
+        tracing::info!(job = %format_job_id(id), owner = %s.owner, points = s.region.points().len(), "job accepted");
         if let Some(ev) = first {
             self.publish(id, 1, ev, false);
         }
@@ -556,7 +558,7 @@ impl Engine {
         if !job.initial.needs_building() {
             return self.launch(job, Vec::new());
         }
-        let (points, list, hook) = (job.points.clone(), job.initial.clone(), self.cfg.seeds_hook());
+        let (points, list, hook) = (job.region.points().clone(), job.initial.clone(), self.cfg.seeds_hook());
         let commands = self.commands.clone();
         let spawned = std::thread::Builder::new().name("trivolve-seeds".into()).spawn(move || {
             let members = build_seeds(&points, &list, hook);
@@ -604,15 +606,16 @@ impl Engine {
     fn load_job(&self, row: &crate::store::JobRow) -> Result<Job, LoadError> {
         let JobSpec { run: spec, initial } = wire::spec_from_bytes(&row.spec).map_err(LoadError::Spec)?;
         let points = self.store.points(row.id).map_err(LoadError::Store)?;
-        let points = PointSet::with_policy(points, DuplicatePolicy::Refuse).map_err(LoadError::Points)?.points;
+        let geometry = self.store.geometry(row.id).map_err(LoadError::Store)?;
+        let region = wire::region_from_stored(&points, geometry.as_deref()).map_err(LoadError::Region)?;
         let driver = EpochDriver::new(spec.archipelago.clone(), spec.termination.clone(), spec.seed);
         let k = spec.archipelago.islands;
         Ok(Job {
             id: row.id,
             wire_id: format_job_id(row.id),
             owner: row.owner.clone(),
-            problem: Arc::new(spec.problem(&delaunay(&points))),
-            points,
+            problem: Arc::new(spec.problem(&region.region().delaunay())),
+            region,
             spec,
             initial,
             seeds: Arc::from([]),
@@ -663,7 +666,7 @@ impl Engine {
         let mut seeds = Vec::new();
         for (k, (kind, bytes)) in self.store.seeds(row.id)?.into_iter().enumerate() {
             // Checked as when they were built: a damaged row fails the job, not a worker.
-            match wire::mesh_from_bytes(&job.points, &bytes) {
+            match wire::mesh_from_bytes(&job.region, &bytes) {
                 Ok(m) => seeds.push(m),
                 Err(source) => return Ok(Err(LoadError::Seed { index: k, kind, source })),
             }
@@ -682,7 +685,7 @@ impl Engine {
         }
         for b in self.store.bests(row.id)? {
             let Some(slot) = job.bests.get_mut(b.island as usize) else { continue };
-            match wire::member_from_bytes(&job.points, &b.member) {
+            match wire::member_from_bytes(&job.region, &b.member) {
                 Ok(best) => *slot = Some(best),
                 Err(source) => return Ok(Err(LoadError::Best { island: b.island, source })),
             }
@@ -896,13 +899,13 @@ impl Engine {
         };
         // Work in generations x population x points, about proportional to its cost.
         let generations: u64 = run.current.generations + run.replay.iter().map(|r| r.generations).sum::<u64>();
-        let work = generations as f64 * job.spec.evolve.population as f64 * job.points.len() as f64;
+        let work = generations as f64 * job.spec.evolve.population as f64 * job.region.points().len() as f64;
         let epochs = 1 + run.replay.len() as u32;
         let needs_load = self.workers.get(&w).is_some_and(|wk| !wk.loaded.contains(&id));
         if needs_load {
             let load = LoadJob {
                 job_id: job.wire_id.clone(),
-                points: job.points.clone(),
+                region: job.region.clone(),
                 spec: JobSpec { run: job.spec.clone(), initial: job.initial.clone() },
                 initial: job.seeds.clone(),
             };
@@ -1282,8 +1285,8 @@ pub(crate) enum SeedsError {
 pub(crate) enum LoadError {
     #[error("stored spec")]
     Spec(#[source] BlobError),
-    #[error("stored points")]
-    Points(#[source] trivolve_geom::PointSetError),
+    #[error("stored points or geometry")]
+    Region(#[source] BlobError),
     #[error("stored initial member {index} ({kind})")]
     Seed {
         index: usize,
@@ -1384,17 +1387,19 @@ pub(crate) enum JobFault {
 /// finite and is, bit for bit, the cost the coordinator computes for it (a
 /// full evaluation with the job's objective, as the worker's island prices it).
 fn checked_member(job: &Job, (triangles, cost): &RawMember) -> Result<Individual, Unsound> {
-    let tri = mesh_of(&job.points, triangles).map_err(|e| e.under("mesh"))?;
+    let tri = mesh_of(&job.region, triangles).map_err(|e| e.under("mesh"))?;
     check_cost(job, &tri, *cost)?;
     Ok(Individual { tri, cost: *cost })
 }
 
-/// The triangulation of `points` a worker's triangles describe, validated
-/// (the error as `trivolve_proto::mesh_from_proto` words it).
-fn mesh_of(points: &PointSet, triangles: &[[u32; 3]]) -> Result<Triangulation, Unsound> {
-    Triangulation::from_triangles_trusted(points.clone(), triangles.to_vec())
-        .and_then(|t| t.validate().map(|()| t))
-        .map_err(|e| Unsound::new("triangles", Why::Field(format!("not a triangulation of the job's points: {e}"))))
+/// The triangulation of the job's region a worker's triangles describe,
+/// validated (the error as `trivolve_proto::mesh_from_proto` words it).
+fn mesh_of(region: &OwnedRegion, triangles: &[[u32; 3]]) -> Result<Triangulation, Unsound> {
+    let what = if region.domain().is_some() { "domain" } else { "points" };
+    region
+        .region()
+        .member(triangles.to_vec())
+        .map_err(|e| Unsound::new("triangles", Why::Field(format!("not a triangulation of the job's {what}: {e}"))))
 }
 
 fn check_cost(job: &Job, tri: &trivolve_geom::Triangulation, reported: f64) -> Result<(), Unsound> {
@@ -1433,7 +1438,7 @@ fn check_cost_close(job: &Job, tri: &trivolve_geom::Triangulation, reported: f64
 /// than by the worker that restores it later.
 fn check_checkpoint(job: &Job, cp: &Checkpoint) -> Result<(), Unsound> {
     use rayon::prelude::*;
-    let island = trivolve_evolve::Island::restore(&job.points, job.problem.clone(), job.spec.evolve.clone(), cp)
+    let island = trivolve_evolve::Island::restore(&job.region, job.problem.clone(), job.spec.evolve.clone(), cp)
         .map_err(|e| Unsound::new("checkpoint", Why::Restore(e)))?;
     island.population().par_iter().enumerate().try_for_each(|(k, m)| {
         check_cost_close(job, &m.tri, m.cost).map_err(|e| e.under(&format!("checkpoint.population[{k}]")))

@@ -9,8 +9,8 @@
 use std::fmt;
 
 use trivolve_baselines::SeedList;
-use trivolve_evolve::{GenerationStats, RunSpec, StopReason};
-use trivolve_geom::{Point, Triangulation};
+use trivolve_evolve::{GenerationStats, OwnedRegion, RunSpec, StopReason};
+use trivolve_geom::{DomainSpec, PointSet, Triangulation};
 
 /// Where a job is in its life: queued, running, then one of three ends.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -113,8 +113,11 @@ pub struct JobSpec {
 /// A job to submit: its points, its spec and a label.
 #[derive(Clone, Copy, Debug)]
 pub struct NewJob<'a> {
-    /// The points to triangulate.
-    pub points: &'a [Point],
+    /// The points to triangulate, with their heights and check points when
+    /// they have them (the terrain criteria read them).
+    pub points: &'a PointSet,
+    /// The domain (its segments index `points`), or `None` for their convex hull.
+    pub domain: Option<&'a DomainSpec>,
     /// What to run.
     pub spec: &'a JobSpec,
     /// Merge duplicate points instead of refusing the job.
@@ -160,6 +163,9 @@ pub struct JobView {
     pub finished_unix_ms: i64,
     /// The token name that submitted it (empty without tokens).
     pub owner: String,
+    /// Whether it has a domain, heights or check points (false from a
+    /// coordinator that does not know them).
+    pub has_geometry: bool,
 }
 
 /// One page of a job listing, newest first.
@@ -316,6 +322,9 @@ pub struct JobResult {
     pub island: u32,
     /// The best mesh, of the job's points as stored (duplicates merged), validated.
     pub mesh: Triangulation,
+    /// What the job triangulates: its points (with their heights and check
+    /// points) and its domain (the normalization reference is its Delaunay).
+    pub region: OwnedRegion,
     /// Its criteria, by name.
     pub criteria: Vec<CriterionValue>,
     /// Why the job stopped (`None` while it runs).

@@ -19,8 +19,8 @@ use std::time::{Duration, Instant};
 
 use trivolve_baselines::SeedList;
 use trivolve_criteria::{evaluate_all, Evaluator};
-use trivolve_evolve::{Checkpoint, EpochDriver, EpochOutcome, GenerationStats, Individual, RunSpec};
-use trivolve_geom::{PointSet, Triangulation};
+use trivolve_evolve::{Checkpoint, EpochDriver, EpochOutcome, GenerationStats, Individual, OwnedRegion, RunSpec};
+use trivolve_geom::Triangulation;
 
 use crate::engine::{Live, Since, WorkerId};
 use crate::job::{CriterionValue, EventKind, IslandMove, IslandProgress, JobEvent, JobState, Progress, Stop};
@@ -87,7 +87,9 @@ pub(crate) struct Job {
     pub initial: SeedList,
     /// Those the coordinator built (`LoadJob.initial`), once the job runs.
     pub seeds: Arc<[Triangulation]>,
-    pub points: PointSet,
+    /// Its points (with their heights and check points) and, for a domain,
+    /// its constrained Delaunay triangulation: what every member triangulates.
+    pub region: OwnedRegion,
     /// The job's objective prepared for its points, as a worker prepares it:
     /// every cost a worker reports is recomputed with it.
     pub problem: Arc<Evaluator>,
@@ -448,7 +450,7 @@ mod tests {
     use crate::lifecycle::{self, DropWhy, Overtime, Phase};
     use trivolve_criteria::Objective;
     use trivolve_evolve::{ArchipelagoSpec, EvolveSpec, StopReason, Termination, Topology};
-    use trivolve_geom::{delaunay, generate};
+    use trivolve_geom::{delaunay, generate, PointSet};
 
     /// A job of `islands` islands running `generations` in epochs of
     /// `interval`, loaded and placed on nothing yet.
@@ -475,7 +477,7 @@ mod tests {
             problem: Arc::new(spec.problem(&delaunay(&points))),
             initial: SeedList::default(),
             seeds: Arc::from([]),
-            points,
+            region: OwnedRegion::hull(points),
             driver,
             islands: (0..islands).map(|_| Slot::default()).collect(),
             inputs: (0..islands).map(|_| EpochInput { epoch: 0, generations: len, immigrants: vec![] }).collect(),
@@ -509,7 +511,7 @@ mod tests {
     /// Island `i` answers the current epoch with the Delaunay mesh at `cost`
     /// (and a checkpoint when `checkpoint`).
     fn answer(job: &mut Job, i: usize, cost: f64, checkpoint: bool) {
-        let tri = delaunay(&job.points);
+        let tri = delaunay(job.region.points());
         let first = job.driver.generation() + 1;
         let stats = (first..first + job.inputs[i].generations)
             .map(|generation| GenerationStats {

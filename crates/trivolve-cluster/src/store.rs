@@ -14,6 +14,7 @@
 //! | `results` | the final best member of a succeeded job; never changed after |
 //! | `stats` | each island's per-generation statistics of each epoch (`IslandStats` protobuf), at most [`MAX_STATS_PER_JOB`] generations per job |
 //! | `seeds` | the seeded initial members the coordinator built for a running job (`Mesh` protobuf, in `JobSpec.initial` order), written when it starts |
+//! | `geometry` | a job's domain, heights and check points (`JobGeometry` protobuf, indices into its distinct points); no row for bare points |
 //!
 //! Everything an epoch changes is written in one transaction, so the store
 //! always holds the state after some whole number of epochs. Blobs are the
@@ -43,7 +44,8 @@
 //! which seeded Delaunay alone, built by each island). Version 4 put every
 //! blob in its envelope (the migration marks each blob of an older store
 //! with the version it was written in: 1 for all, the driver's being the
-//! postcard of the whole `EpochDriver`).
+//! postcard of the whole `EpochDriver`). Version 5 added the table
+//! `geometry` (empty for the jobs of older stores, which had bare points).
 //!
 //! A store written by a newer trivolve is refused, nothing changed, with
 //! [`StoreError::Newer`]: a `user_version` above [`SCHEMA_VERSION`], or any
@@ -192,6 +194,8 @@ pub struct JobRow {
     pub finished_ms: i64,
     /// Running wall time accumulated over coordinator restarts.
     pub run_ms: u64,
+    /// Whether it has a stored geometry (a domain, heights or check points).
+    pub has_geometry: bool,
 }
 
 /// What `SubmitJob` stores.
@@ -204,6 +208,8 @@ pub struct NewJob {
     pub spec: Vec<u8>,
     /// The job's points, in input order.
     pub points: Vec<Point>,
+    /// Its `JobGeometry` (protobuf, indices into `points`), `None` for bare points.
+    pub geometry: Option<Vec<u8>>,
     /// How many islands it runs.
     pub islands: u32,
     /// The generation count its termination allows.
@@ -330,6 +336,10 @@ CREATE TABLE IF NOT EXISTS seeds (
     mesh BLOB NOT NULL,
     PRIMARY KEY (job_id, member)
 );
+CREATE TABLE IF NOT EXISTS geometry (
+    job_id INTEGER PRIMARY KEY REFERENCES jobs (id),
+    data BLOB NOT NULL
+);
 CREATE TABLE IF NOT EXISTS results (
     job_id INTEGER PRIMARY KEY REFERENCES jobs (id),
     island INTEGER NOT NULL,
@@ -343,7 +353,7 @@ CREATE TABLE IF NOT EXISTS results (
 pub const MAX_STATS_PER_JOB: u64 = 1_000_000;
 
 /// The schema this build reads and writes (`PRAGMA user_version`).
-pub const SCHEMA_VERSION: i64 = 4;
+pub const SCHEMA_VERSION: i64 = 5;
 
 /// One migration step.
 enum Step {
@@ -367,6 +377,12 @@ const MIGRATIONS: &[(i64, Step)] = &[
         ),
     ),
     (4, Step::Rust(envelope_every_blob)),
+    (
+        5,
+        Step::Sql(
+            "CREATE TABLE IF NOT EXISTS geometry (job_id INTEGER PRIMARY KEY REFERENCES jobs (id), data BLOB NOT NULL)",
+        ),
+    ),
 ];
 
 /// `(table, its job id column, blob column, kind)`: every blob the store keeps.
@@ -381,6 +397,7 @@ const BLOB_COLUMNS: &[(&str, &str, &str, BlobKind)] = &[
     ("stats", "job_id", "data", BlobKind::Stats),
     ("seeds", "job_id", "mesh", BlobKind::Mesh),
     ("results", "job_id", "member", BlobKind::Member),
+    ("geometry", "job_id", "data", BlobKind::Geometry),
 ];
 
 /// Version 4: every blob of a version-3 store, in its envelope marked
@@ -464,7 +481,8 @@ fn state_from_i32(v: i32) -> Result<JobState, rusqlite::Error> {
 
 const JOB_COLUMNS: &str =
     "id, name, owner, state, spec, points, islands, total_generations, epoch, generation, best_cost, \
-                           stop_reason, error, created_ms, started_ms, finished_ms, run_ms";
+                           stop_reason, error, created_ms, started_ms, finished_ms, run_ms, \
+                           EXISTS (SELECT 1 FROM geometry WHERE geometry.job_id = jobs.id)";
 
 fn job_row(r: &Row<'_>) -> Result<JobRow, rusqlite::Error> {
     Ok(JobRow {
@@ -485,6 +503,7 @@ fn job_row(r: &Row<'_>) -> Result<JobRow, rusqlite::Error> {
         started_ms: r.get(14)?,
         finished_ms: r.get(15)?,
         run_ms: r.get::<_, i64>(16)? as u64,
+        has_geometry: r.get(17)?,
     })
 }
 
@@ -645,6 +664,12 @@ impl Store {
         )?;
         let id = tx.last_insert_rowid();
         tx.execute("INSERT INTO points (job_id, xy) VALUES (?1, ?2)", params![id, encode_points(&job.points)])?;
+        if let Some(g) = &job.geometry {
+            tx.execute(
+                "INSERT INTO geometry (job_id, data) VALUES (?1, ?2)",
+                params![id, seal(BlobKind::Geometry, g)],
+            )?;
+        }
         tx.execute(
             "INSERT INTO events (job_id, seq, data) VALUES (?1, 1, ?2)",
             params![id, seal(BlobKind::Event, &first_event(id))],
@@ -848,6 +873,13 @@ impl Store {
         decode_points(&unseal(BlobKind::Points, id, blob)?)
     }
 
+    /// The job's `JobGeometry` (protobuf), `None` for bare points.
+    pub fn geometry(&self, id: JobId) -> Result<Option<Vec<u8>>, StoreError> {
+        let blob: Option<Vec<u8>> =
+            self.conn.query_row("SELECT data FROM geometry WHERE job_id = ?1", params![id], |r| r.get(0)).optional()?;
+        Ok(blob.map(|b| unseal(BlobKind::Geometry, id, b)).transpose()?)
+    }
+
     /// The seeded initial members of a running job (`(kind, Mesh)`), in order.
     pub fn seeds(&self, id: JobId) -> Result<Vec<(String, Vec<u8>)>, StoreError> {
         let mut stmt = self.conn.prepare_cached("SELECT kind, mesh FROM seeds WHERE job_id = ?1 ORDER BY member")?;
@@ -958,7 +990,9 @@ impl Store {
         if !state_from_i32(state)?.is_terminal() {
             return Err(StoreError::Corrupt(format!("{} is not finished; it cannot be deleted", format_job_id(id))));
         }
-        for table in ["points", "checkpoints", "inputs", "island_best", "events", "stats", "results", "seeds"] {
+        for table in
+            ["points", "checkpoints", "inputs", "island_best", "events", "stats", "results", "seeds", "geometry"]
+        {
             tx.execute(&format!("DELETE FROM {table} WHERE job_id = ?1"), params![id])?;
         }
         tx.execute("DELETE FROM jobs WHERE id = ?1", params![id])?;
@@ -1093,8 +1127,8 @@ mod tests {
         for reset in [false, true] {
             let e = Store::open_checked(dir.path(), reset, 0).err().expect("refused");
             let msg = e.to_string();
-            assert!(matches!(e, StoreError::Newer { found: NewerPart::Schema { found: 5 }, .. }), "{msg}");
-            assert!(msg.contains("trivolve.db: schema version 5 is newer than this build's 4"), "{msg}");
+            assert!(matches!(e, StoreError::Newer { found: NewerPart::Schema { found: 6 }, .. }), "{msg}");
+            assert!(msg.contains("trivolve.db: schema version 6 is newer than this build's 5"), "{msg}");
             assert!(msg.contains("written by a newer trivolve") && !msg.contains('\n'), "{msg}");
         }
         assert_eq!(std::fs::read(database_path(dir.path())).unwrap(), bytes, "left as it was");
@@ -1193,6 +1227,7 @@ mod tests {
             owner: "alice".into(),
             spec: vec![1, 2, 3],
             points: (0..n).map(|i| Point::new(i as f64 * 0.1, -(i as f64))).collect(),
+            geometry: None,
             islands: 2,
             total_generations: 10,
         }
@@ -1391,5 +1426,50 @@ mod tests {
         assert_eq!(v, SCHEMA_VERSION);
         let id = s.list_jobs(None, 10, None, None).unwrap()[0].id;
         assert!(s.seeds(id).unwrap().is_empty(), "a job from before the table seeded Delaunay alone");
+    }
+
+    #[test]
+    fn a_jobs_geometry_is_stored_with_it_and_deleted_with_it() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut s = Store::open_checked(dir.path(), false, 0).unwrap();
+        let with = s.insert_job(&NewJob { geometry: Some(vec![7, 8, 9]), ..job(5) }, 0, |_| vec![1]).unwrap();
+        let without = s.insert_job(&job(5), 0, |_| vec![1]).unwrap();
+        drop(s);
+        let mut s = Store::open_checked(dir.path(), false, 0).unwrap();
+        assert_eq!(s.geometry(with).unwrap(), Some(vec![7, 8, 9]));
+        assert_eq!(s.geometry(without).unwrap(), None);
+        assert!(s.job(with).unwrap().unwrap().has_geometry);
+        assert!(!s.job(without).unwrap().unwrap().has_geometry);
+        let f = Finish { state: JobState::Cancelled, stop_reason: 0, error: String::new(), result: None };
+        s.finish_job(with, &f, 2, (2, vec![])).unwrap();
+        assert_eq!(s.geometry(with).unwrap(), Some(vec![7, 8, 9]), "a finished job's result is rebuilt on it");
+        assert!(s.delete_job(with).unwrap());
+        let left: i64 = s.conn.query_row("SELECT COUNT(*) FROM geometry", [], |r| r.get(0)).unwrap();
+        assert_eq!(left, 0);
+    }
+
+    #[test]
+    fn a_version_4_store_is_migrated_with_no_geometry() {
+        let dir = tempfile::tempdir().unwrap();
+        {
+            let conn = Connection::open(database_path(dir.path())).unwrap();
+            let start = SCHEMA.find("CREATE TABLE IF NOT EXISTS geometry").unwrap();
+            let end = start + SCHEMA[start..].find(");").unwrap() + 2;
+            let v4 = format!("{}{}", &SCHEMA[..start], &SCHEMA[end..]);
+            conn.execute_batch(&v4).unwrap();
+            conn.execute(
+                "INSERT INTO jobs (name, state, spec, points, islands, total_generations, created_ms)
+                 VALUES ('old', 2, ?1, 3, 1, 10, 0)",
+                params![seal(BlobKind::Spec, &[0])],
+            )
+            .unwrap();
+            conn.pragma_update(None, "user_version", 4).unwrap();
+        }
+        let s = Store::open_checked(dir.path(), false, 0).unwrap();
+        let v: i64 = s.conn.pragma_query_value(None, "user_version", |r| r.get(0)).unwrap();
+        assert_eq!(v, SCHEMA_VERSION);
+        let row = &s.list_jobs(None, 10, None, None).unwrap()[0];
+        assert!(!row.has_geometry, "a job from before the table has bare points");
+        assert_eq!(s.geometry(row.id).unwrap(), None);
     }
 }

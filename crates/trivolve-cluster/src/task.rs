@@ -10,8 +10,8 @@
 
 use std::sync::Arc;
 
-use trivolve_evolve::{Checkpoint, GenerationStats};
-use trivolve_geom::{PointSet, Triangulation};
+use trivolve_evolve::{Checkpoint, GenerationStats, OwnedRegion};
+use trivolve_geom::Triangulation;
 use trivolve_proto::FieldError;
 
 use crate::job::JobSpec;
@@ -62,7 +62,8 @@ pub(crate) struct RunEpoch {
 #[derive(Clone, Debug)]
 pub(crate) struct LoadJob {
     pub job_id: String,
-    pub points: PointSet,
+    /// The job's points (with heights and check points) and its domain.
+    pub region: OwnedRegion,
     pub spec: JobSpec,
     pub initial: Arc<[Triangulation]>,
 }

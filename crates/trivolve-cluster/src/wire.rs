@@ -9,8 +9,8 @@
 //! is a [`FieldError`] naming the field (`job.state`, `result.mesh.triangles`).
 
 use prost::Message;
-use trivolve_evolve::{Checkpoint, GenerationStats, Individual};
-use trivolve_geom::{DuplicatePolicy, PointSet, Triangulation};
+use trivolve_evolve::{Checkpoint, GenerationStats, Individual, OwnedRegion};
+use trivolve_geom::{DuplicatePolicy, Point, Triangulation};
 use trivolve_proto::v1::{coordinator_message, drop_job, job_event, run_epoch, task_failed, worker_message};
 use trivolve_proto::{v1, FieldError};
 
@@ -63,10 +63,11 @@ pub(crate) fn stop_to_wire(stop: Option<Stop>) -> i32 {
 /// The request that submits `job`.
 pub(crate) fn new_job_to_wire(job: &NewJob<'_>) -> v1::SubmitJobRequest {
     v1::SubmitJobRequest {
-        points: Some(trivolve_proto::points_to_proto(job.points)),
+        points: Some(trivolve_proto::points_to_proto(job.points.points())),
         spec: Some(trivolve_proto::job_spec_from_run_and_initial(&job.spec.run, &job.spec.initial)),
         merge_duplicates: job.merge_duplicates,
         name: job.name.to_string(),
+        geometry: trivolve_proto::geometry_of(job.points, job.domain),
     }
 }
 
@@ -104,6 +105,7 @@ fn job_at(j: v1::Job, at: &str) -> Result<JobView, FieldError> {
         started_unix_ms: j.started_unix_ms,
         finished_unix_ms: j.finished_unix_ms,
         owner: j.owner,
+        has_geometry: j.has_geometry,
     })
 }
 
@@ -166,17 +168,19 @@ pub(crate) fn event_from_wire(e: v1::JobEvent) -> Result<JobEvent, FieldError> {
     Ok(JobEvent { job_id: e.job_id, sequence: e.sequence, unix_ms: e.unix_ms, kind })
 }
 
-/// A `GetResult` reply: its mesh rebuilt on its points and validated.
+/// A `GetResult` reply: its mesh rebuilt on its points and geometry (a
+/// domain, heights, check points) and validated.
 pub(crate) fn result_from_wire(r: v1::JobResult) -> Result<JobResult, FieldError> {
     let points = r.points.as_ref().ok_or_else(|| FieldError::new("result.points", "missing"))?;
-    let points =
-        trivolve_proto::point_set_from_proto(points, DuplicatePolicy::Refuse).map_err(|e| e.under("result.points"))?;
+    let region = trivolve_proto::region_from_proto(points, r.geometry.as_ref(), DuplicatePolicy::Refuse)
+        .map_err(|e| e.under("result"))?;
     let mesh = r.mesh.as_ref().ok_or_else(|| FieldError::new("result.mesh", "missing"))?;
-    let mesh = trivolve_proto::mesh_from_proto(&points, mesh).map_err(|e| e.under("result.mesh"))?;
+    let mesh = trivolve_proto::mesh_from_proto(&region, mesh).map_err(|e| e.under("result.mesh"))?;
     Ok(JobResult {
         state: known_state("result.state", r.state)?,
         stop: stop_from_wire(r.stop_reason),
         mesh,
+        region,
         criteria: criteria_from_wire(r.criteria),
         islands: r
             .islands
@@ -306,8 +310,9 @@ pub(crate) fn to_worker_wire(msg: &ToWorker) -> (v1::CoordinatorMessage, usize) 
     let msg = match msg {
         ToWorker::Load(l) => Msg::LoadJob(v1::LoadJob {
             job_id: l.job_id.clone(),
-            points: Some(trivolve_proto::points_to_proto(l.points.points())),
+            points: Some(trivolve_proto::points_to_proto(l.region.points().points())),
             spec: Some(trivolve_proto::job_spec_from_run_and_initial(&l.spec.run, &l.spec.initial)),
+            geometry: trivolve_proto::geometry_to_proto(&l.region),
             initial: l.initial.iter().map(trivolve_proto::mesh_to_proto).collect(),
         }),
         ToWorker::Run(r) => Msg::RunEpoch(v1::RunEpoch {
@@ -410,18 +415,31 @@ pub(crate) fn mesh_bytes(t: &Triangulation) -> Vec<u8> {
     trivolve_proto::mesh_to_proto(t).encode_to_vec()
 }
 
-/// A stored mesh of `points`, rebuilt and validated.
-pub(crate) fn mesh_from_bytes(points: &PointSet, bytes: &[u8]) -> Result<Triangulation, BlobError> {
-    Ok(trivolve_proto::mesh_from_proto(points, &v1::Mesh::decode(bytes)?)?)
+/// A stored mesh of `region`, rebuilt and validated.
+pub(crate) fn mesh_from_bytes(region: &OwnedRegion, bytes: &[u8]) -> Result<Triangulation, BlobError> {
+    Ok(trivolve_proto::mesh_from_proto(region, &v1::Mesh::decode(bytes)?)?)
+}
+
+/// A job's stored geometry (`JobGeometry`), `None` for bare points.
+pub(crate) fn geometry_bytes(region: &OwnedRegion) -> Option<Vec<u8>> {
+    trivolve_proto::geometry_to_proto(region).map(|g| g.encode_to_vec())
+}
+
+/// A job's region from its stored distinct points and geometry, rebuilt and
+/// checked as at submission.
+pub(crate) fn region_from_stored(points: &[Point], geometry: Option<&[u8]>) -> Result<OwnedRegion, BlobError> {
+    let geometry = geometry.map(v1::JobGeometry::decode).transpose()?;
+    let points = trivolve_proto::points_to_proto(points);
+    Ok(trivolve_proto::region_from_proto(&points, geometry.as_ref(), DuplicatePolicy::Refuse)?)
 }
 
 pub(crate) fn member_bytes(m: &Individual) -> Vec<u8> {
     trivolve_proto::member_to_proto(m).encode_to_vec()
 }
 
-/// A stored member of `points`, its mesh rebuilt and validated, its cost as stored.
-pub(crate) fn member_from_bytes(points: &PointSet, bytes: &[u8]) -> Result<Individual, BlobError> {
-    Ok(trivolve_proto::member_from_proto(points, &v1::Member::decode(bytes)?)?)
+/// A stored member of `region`, its mesh rebuilt and validated, its cost as stored.
+pub(crate) fn member_from_bytes(region: &OwnedRegion, bytes: &[u8]) -> Result<Individual, BlobError> {
+    Ok(trivolve_proto::member_from_proto(region, &v1::Member::decode(bytes)?)?)
 }
 
 pub(crate) fn checkpoint_bytes(c: &Checkpoint) -> Vec<u8> {

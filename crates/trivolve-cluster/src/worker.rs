@@ -1,9 +1,11 @@
 //! The worker process: dials the coordinator, holds one bidirectional
 //! stream, and runs island epochs on a rayon pool of `threads` threads.
 //!
-//! The worker keeps each job's points, spec, seeded members (built by the
+//! The worker keeps each job's region (its points with their heights and
+//! check points, and its domain, rebuilt and checked from `LoadJob.geometry`
+//! as the coordinator did), spec, seeded members (built by the
 //! coordinator; a fresh island starts with them) and problem (the objective
-//! prepared against the Delaunay triangulation, built once) from `LoadJob`
+//! prepared against the region's Delaunay triangulation, built once) from `LoadJob`
 //! until `DropJob`, and each of its islands in memory between epochs. A
 //! `RunEpoch` runs as one pool task: (re)start the island if asked (fresh, or
 //! restore a checkpoint and replay the listed epochs), receive the
@@ -38,13 +40,13 @@ use std::time::{Duration, Instant};
 use tokio::sync::{mpsc, oneshot, Notify};
 use tonic::transport::Channel;
 use trivolve_criteria::Evaluator;
-use trivolve_evolve::{Island, RunSpec, StopFlag, StopReason};
-use trivolve_geom::{delaunay, DuplicatePolicy, PointSet, Triangulation};
+use trivolve_evolve::{Island, OwnedRegion, RunSpec, StopFlag, StopReason};
+use trivolve_geom::{DuplicatePolicy, Triangulation};
 use trivolve_proto::v1::cluster_client::ClusterClient;
 use trivolve_proto::v1::{self, coordinator_message, drop_job, run_epoch, task_failed, worker_message};
 use trivolve_proto::{
-    checkpoint_from_proto, checkpoint_to_proto, member_from_proto, member_to_proto, mesh_from_proto,
-    point_set_from_proto, run_spec_from_job_spec, stats_to_proto, FieldError, PROTOCOL_VERSION,
+    checkpoint_from_proto, checkpoint_to_proto, member_from_proto, member_to_proto, mesh_from_proto, region_from_proto,
+    run_spec_from_job_spec, stats_to_proto, FieldError, PROTOCOL_VERSION,
 };
 
 use crate::auth::{AddToken, TokenError};
@@ -59,7 +61,8 @@ type Out = mpsc::UnboundedSender<v1::WorkerMessage>;
 
 /// A job as a worker holds it.
 struct JobCtx {
-    points: PointSet,
+    /// The job's points (with heights and check points) and its domain.
+    region: OwnedRegion,
     spec: RunSpec,
     /// The seeded members every fresh island starts with (`LoadJob.initial`).
     initial: Vec<Triangulation>,
@@ -70,7 +73,7 @@ struct JobCtx {
 
 impl JobCtx {
     fn problem(&self) -> Arc<Evaluator> {
-        self.problem.get_or_init(|| Arc::new(self.spec.problem(&delaunay(&self.points)))).clone()
+        self.problem.get_or_init(|| Arc::new(self.spec.problem(&self.region.region().delaunay()))).clone()
     }
 }
 
@@ -531,16 +534,17 @@ fn spawn_task(shared: Arc<Shared>, task: Task) {
 fn load_job(load: &v1::LoadJob) -> Result<JobCtx, FieldError> {
     let required = |field: &str| FieldError::new(format!("load_job.{field}"), "required");
     let points = load.points.as_ref().ok_or_else(|| required("points"))?;
-    let points = point_set_from_proto(points, DuplicatePolicy::Refuse).map_err(|e| e.under("load_job.points"))?;
+    let region =
+        region_from_proto(points, load.geometry.as_ref(), DuplicatePolicy::Refuse).map_err(|e| e.under("load_job"))?;
     let spec = load.spec.as_ref().ok_or_else(|| required("spec"))?;
     let spec = run_spec_from_job_spec(spec).map_err(|e| e.under("load_job.spec"))?;
     let initial = load
         .initial
         .iter()
         .enumerate()
-        .map(|(k, m)| mesh_from_proto(&points, m).map_err(|e| e.under(&format!("load_job.initial[{k}]"))))
+        .map(|(k, m)| mesh_from_proto(&region, m).map_err(|e| e.under(&format!("load_job.initial[{k}]"))))
         .collect::<Result<Vec<_>, _>>()?;
-    Ok(JobCtx { points, spec, initial, problem: OnceLock::new(), stop: StopFlag::new() })
+    Ok(JobCtx { region, spec, initial, problem: OnceLock::new(), stop: StopFlag::new() })
 }
 
 /// `DropJob`: stops the named islands' tasks (running or waiting), forgets
@@ -707,7 +711,7 @@ fn epoch(
     let mut held = match &run.start {
         Some(run_epoch::Start::Fresh(_)) => {
             let (evolve, seeded) = (spec.evolve.clone(), ctx.initial.clone());
-            let island = Island::seeded_until(&ctx.points, problem, evolve, spec.seed, run.island, seeded, stop);
+            let island = Island::seeded_until(&ctx.region, problem, evolve, spec.seed, run.island, seeded, stop);
             if stop.is_raised() {
                 return Ok(None);
             }
@@ -715,7 +719,7 @@ fn epoch(
         }
         Some(run_epoch::Start::Checkpoint(cp)) => {
             let cp = checkpoint_from_proto(cp).map_err(|e| job_error(format!("run_epoch.checkpoint.{e}")))?;
-            let island = Island::restore(&ctx.points, problem, spec.evolve.clone(), &cp)
+            let island = Island::restore(&ctx.region, problem, spec.evolve.clone(), &cp)
                 .map_err(|e| job_error(format!("run_epoch.checkpoint: {e}")))?;
             shared.restores.fetch_add(1, Ordering::Relaxed);
             Held { island, epochs: first_epoch }
@@ -745,7 +749,7 @@ fn epoch(
             .iter()
             .enumerate()
             .map(|(k, m)| {
-                member_from_proto(&ctx.points, m)
+                member_from_proto(&ctx.region, m)
                     .map_err(|e| job_error(format!("epoch {} immigrants[{k}].{e}", input.epoch)))
             })
             .collect()

@@ -17,9 +17,11 @@ use trivolve_cluster::{
 use trivolve_cluster::{JobEvent, JobResult, JobState, JobView, Stop};
 use trivolve_criteria::Objective;
 use trivolve_evolve::{
-    optimize, ArchipelagoSpec, EvolveSpec, LocalRun, RunResult, RunSpec, StopFlag, StopReason, Termination, Topology,
+    optimize, ArchipelagoSpec, EvolveSpec, LocalRun, Region, RunResult, RunSpec, StopFlag, StopReason, Termination,
+    Topology,
 };
-use trivolve_geom::{generate, PointSet};
+use trivolve_geom::formats::Format;
+use trivolve_geom::{constrained_delaunay, generate, DomainSpec, PointSet, Triangulation};
 use trivolve_proto::v1;
 use trivolve_proto::{job_spec_from_run_spec, points_to_proto};
 
@@ -62,6 +64,7 @@ fn request(points: &PointSet, spec: &RunSpec) -> v1::SubmitJobRequest {
         spec: Some(job_spec_from_run_spec(spec)),
         merge_duplicates: false,
         name: "test".into(),
+        geometry: None,
     }
 }
 
@@ -1715,4 +1718,133 @@ fn list_workers_counts_every_island_and_names_only_those_the_caller_may_see() {
     root.cancel(&a_job).unwrap();
     root.cancel(&b_job).unwrap();
     gate.open();
+}
+
+/// A file of the repository's `examples/`.
+fn example(path: &str) -> String {
+    std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples").join(path)).unwrap()
+}
+
+/// `examples/domain/square-two-holes.poly` (a square with two holes and a
+/// breakline) as `trivolve optimize` reads it, with heights
+/// z = sin(0.7 x) + 0.3 y, and its constrained Delaunay triangulation.
+fn example_domain() -> (PointSet, DomainSpec, Triangulation) {
+    let parsed = trivolve_geom::formats::read_domain(&example("domain/square-two-holes.poly"), Format::Poly).unwrap();
+    let set = PointSet::new(parsed.points.points.clone()).unwrap();
+    let spec = parsed.spec(&set.index_map);
+    let z = set.points.points().iter().map(|p| (0.7 * p.x).sin() + 0.3 * p.y).collect();
+    let points = set.points.with_heights(z).unwrap();
+    let cdt = constrained_delaunay(&points, &spec).unwrap();
+    (points, spec, cdt)
+}
+
+/// `examples/terrain/ridge.xyz` with the check points of `ridge-check.xyz`.
+fn example_terrain() -> PointSet {
+    let parsed = trivolve_geom::formats::read_points(&example("terrain/ridge.xyz"), Format::Text).unwrap();
+    let set = PointSet::new(parsed.points).unwrap();
+    let points = set.with_input_heights(parsed.heights.as_deref().unwrap()).unwrap();
+    let check = trivolve_geom::formats::read_check_points(&example("terrain/ridge-check.xyz")).unwrap();
+    let z = check.heights.unwrap();
+    let samples: Vec<_> = check.points.into_iter().zip(z).collect();
+    points.with_check_points(&samples).unwrap()
+}
+
+/// The request of a job on `points` (with their heights and check points) in `domain`.
+fn request_in(points: &PointSet, domain: Option<&DomainSpec>, spec: &RunSpec) -> v1::SubmitJobRequest {
+    v1::SubmitJobRequest { geometry: trivolve_proto::geometry_of(points, domain), ..request(points, spec) }
+}
+
+/// `trivolve optimize`'s run of `region` (its islands seed their own Delaunay member).
+fn local_in(region: Region<'_>, s: &RunSpec) -> RunResult {
+    let stop = StopFlag::new();
+    LocalRun::fresh(region, s, vec![Vec::new(); s.archipelago.islands], &stop).run(&stop, |_, _| {}).0
+}
+
+/// The job of `req` on one worker, then on two of which one dies mid-job
+/// (before reporting epoch 2): both results are `local`'s, bit for bit.
+/// Returns the last result.
+fn on_one_and_two_workers_and_after_a_loss(req: &v1::SubmitJobRequest, local: &RunResult) -> JobResult {
+    let dir = tempfile::tempdir().unwrap();
+    let c = Coordinator::start(config(dir.path())).unwrap();
+    let _w = worker(&c.url(), "w", None);
+    wait_workers(&c, 1);
+    let mut client = Client::connect(&c.url(), None).unwrap();
+    let id = client.submit_request(req.clone()).unwrap();
+    assert!(client.job(&id).unwrap().has_geometry);
+    assert_same_as(&mut client, &id, local);
+    drop(c);
+
+    let dir = tempfile::tempdir().unwrap();
+    let mut cfg = config(dir.path());
+    cfg.checkpoint_interval = 100; // the lost islands restart fresh and replay: the geometry travels again
+    let c = Coordinator::start(cfg).unwrap();
+    let a = worker(&c.url(), "a", None);
+    let b = worker(&c.url(), "b", Some(Fault::DieBeforeReporting { epoch: 2 }));
+    wait_workers(&c, 2);
+    let mut client = Client::connect(&c.url(), None).unwrap();
+    let id = client.submit_request(req.clone()).unwrap();
+    assert_same_as(&mut client, &id, local);
+    assert!(b.is_dead(), "the faulty worker died");
+    assert!(a.replays() >= 1, "{} replays", a.replays());
+    client.result(&id).unwrap()
+}
+
+#[test]
+fn a_terrain_job_on_a_domain_equals_the_local_run_on_one_and_two_workers_and_keeps_every_constraint() {
+    let (points, domain, cdt) = example_domain();
+    let s = RunSpec { objective: Objective::parse("0.5*abn + 0.5*mw").unwrap(), ..spec(2, 12, 3, 6) };
+    let local = local_in(Region::Domain(&cdt), &s);
+    let r = on_one_and_two_workers_and_after_a_loss(&request_in(&points, Some(&domain), &s), &local);
+    r.mesh.validate().expect("a valid triangulation of the domain");
+    let kept = r.mesh.domain().expect("the result carries its domain");
+    assert_eq!(kept.segments(), cdt.domain().unwrap().segments(), "every constrained edge");
+    assert_eq!(kept.holes(), cdt.domain().unwrap().holes());
+    assert_eq!(r.mesh.points().heights(), points.heights(), "the heights come back");
+}
+
+#[test]
+fn a_job_with_check_points_equals_the_local_run_on_one_and_two_workers() {
+    let points = example_terrain();
+    let s = RunSpec { objective: Objective::parse("0.5*ipe + 0.5*mw").unwrap(), ..spec(2, 12, 3, 8) };
+    let local = local_in(Region::Hull(&points), &s);
+    let r = on_one_and_two_workers_and_after_a_loss(&request_in(&points, None, &s), &local);
+    assert_eq!(r.mesh.points().check_points().map(|c| c.len()), Some(100));
+}
+
+#[test]
+fn a_bad_geometry_is_refused_naming_the_field_and_nothing_is_stored() {
+    let dir = tempfile::tempdir().unwrap();
+    let c = Coordinator::start(config(dir.path())).unwrap();
+    let mut client = Client::connect(&c.url(), None).unwrap();
+    let (points, domain, _) = example_domain();
+    let terrain = RunSpec { objective: Objective::parse("abn").unwrap(), ..spec(2, 6, 3, 1) };
+    let refused = |client: &mut Client, req: v1::SubmitJobRequest| {
+        let e = client.submit_request(req).unwrap_err();
+        assert_eq!(e.code(), Some(tonic::Code::InvalidArgument), "{e}");
+        message(&e).to_string()
+    };
+    // Crossing segments: the square's diagonals (vertices 0-2 and 1-3).
+    let mut req = request_in(&points, Some(&domain), &terrain);
+    req.geometry.as_mut().unwrap().domain.as_mut().unwrap().segments.extend([0, 2, 1, 3]);
+    let m = refused(&mut client, req);
+    assert!(m.starts_with("geometry.domain.segments: ") && m.contains("crosses"), "{m}");
+    let mut req = request_in(&points, Some(&domain), &terrain);
+    req.geometry.as_mut().unwrap().heights.pop();
+    let m = refused(&mut client, req);
+    assert!(m.starts_with("geometry.heights: "), "{m}");
+    // A check point in a hole (the square [2, 4] x [2, 4]) is outside the domain.
+    let mut req = request_in(&points, Some(&domain), &terrain);
+    req.geometry.as_mut().unwrap().check_points_xyz = vec![3.0, 3.0, 0.0];
+    let m = refused(&mut client, req);
+    assert!(m.starts_with("geometry.check_points_xyz: ") && m.contains("outside"), "{m}");
+    // A terrain criterion without heights.
+    let bare = PointSet::new(points.points().to_vec()).unwrap().points;
+    let m = refused(&mut client, request(&bare, &terrain));
+    assert!(m.starts_with("spec.objective: ") && m.contains("abn"), "{m}");
+    // Greedy and MWT members triangulate the hull.
+    let (_, _, mut req) = seeded_job(&points, &spec(2, 6, 3, 1), "delaunay,greedy");
+    req.geometry = trivolve_proto::geometry_of(&points, Some(&domain));
+    let m = refused(&mut client, req);
+    assert!(m.starts_with("spec.initial: "), "{m}");
+    assert_eq!(client.list(10, "", None).unwrap().jobs.len(), 0, "nothing is stored");
 }

@@ -85,6 +85,7 @@ fn metrics_count_a_finished_job_and_its_epochs() {
             spec: Some(job_spec_from_run_spec(&spec())),
             merge_duplicates: false,
             name: "metrics".into(),
+            geometry: None,
         })
         .unwrap();
     let job = client.wait(&id).unwrap();

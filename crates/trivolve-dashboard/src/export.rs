@@ -130,14 +130,15 @@ pub enum ResultError {
     },
 }
 
-/// The result's mesh, rebuilt and validated.
+/// The result's mesh, rebuilt on its points and geometry (a domain,
+/// heights, check points) and validated.
 pub fn result_mesh(r: &v1::JobResult) -> Result<Triangulation, ResultError> {
     let bad = |what: String| ResultError::Invalid { job: r.job_id.clone(), what };
     let points = r.points.as_ref().ok_or_else(|| bad("no points".into()))?;
-    let points = trivolve_proto::point_set_from_proto(points, DuplicatePolicy::Refuse)
-        .map_err(|e| bad(format!("unusable points: {e}")))?;
+    let region = trivolve_proto::region_from_proto(points, r.geometry.as_ref(), DuplicatePolicy::Refuse)
+        .map_err(|e| bad(format!("unusable points or geometry: {e}")))?;
     let mesh = r.mesh.as_ref().ok_or_else(|| bad("no mesh".into()))?;
-    trivolve_proto::mesh_from_proto(&points, mesh).map_err(|e| bad(format!("an invalid mesh: {e}")))
+    trivolve_proto::mesh_from_proto(&region, mesh).map_err(|e| bad(format!("an invalid mesh: {e}")))
 }
 
 /// The job's spec as the coordinator runs it.

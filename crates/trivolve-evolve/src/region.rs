@@ -13,7 +13,10 @@
 //! segment recovery, a second constrained triangulator.
 
 use rand::Rng;
-use trivolve_geom::{delaunay, random_insertion, FlipPolicy, PointSet, Triangulation, ValidationError};
+use trivolve_geom::{
+    constrained_delaunay, delaunay, random_insertion, CheckPointError, DomainError, DomainSpec, FlipPolicy, Point,
+    PointSet, Triangulation, ValidationError,
+};
 
 use crate::mutation::mutate;
 
@@ -100,5 +103,114 @@ impl<'a> Region<'a> {
                 None => Region::Hull(cdt.points()).member(tris),
             },
         }
+    }
+}
+
+/// What a run triangulates, owned: the points (with their heights and check
+/// points) and, for a domain, its spec and constrained Delaunay triangulation
+/// (over those same points). A cluster job keeps one for its whole life, on
+/// the coordinator and on every worker, built by [`OwnedRegion::build`] from
+/// the same parts `trivolve optimize` reads, so both see the same region.
+#[derive(Clone, Debug)]
+pub struct OwnedRegion {
+    points: PointSet,
+    domain: Option<(DomainSpec, Triangulation)>,
+}
+
+/// Why [`OwnedRegion::build`] refused its parts.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum RegionError {
+    /// The domain cannot be triangulated (crossing segments, a point outside, ...).
+    #[error(transparent)]
+    Domain(#[from] DomainError),
+    /// A check point is not finite (or the list is empty).
+    #[error(transparent)]
+    CheckPoints(#[from] CheckPointError),
+    /// A check point lies outside the region (the hull, the domain's boundary, a hole).
+    #[error(
+        "check point {index} ({x}, {y}) lies outside the {region}: the interpolation error is measured inside it only"
+    )]
+    CheckPointOutside {
+        /// Its index in the list given.
+        index: usize,
+        /// Its coordinates.
+        x: f64,
+        /// See `x`.
+        y: f64,
+        /// "convex hull of the points" or "domain (its boundary and holes)".
+        region: &'static str,
+    },
+}
+
+impl OwnedRegion {
+    /// The convex hull of `points`.
+    pub fn hull(points: PointSet) -> OwnedRegion {
+        OwnedRegion { points, domain: None }
+    }
+
+    /// The region of `points` (with their heights, if any): the domain of
+    /// `spec` (its segments index `points`) or, without one, their convex
+    /// hull; with `check_points` (none: an empty list) attached to the
+    /// points, each of which must lie in the region. The checks are those of
+    /// `trivolve optimize` on the same inputs.
+    pub fn build(
+        points: PointSet,
+        spec: Option<DomainSpec>,
+        check_points: &[(Point, f64)],
+    ) -> Result<OwnedRegion, RegionError> {
+        let domain = spec.map(|spec| constrained_delaunay(&points, &spec).map(|cdt| (spec, cdt))).transpose()?;
+        if check_points.is_empty() {
+            return Ok(OwnedRegion { points, domain });
+        }
+        match domain {
+            Some((spec, cdt)) => {
+                let cdt = cdt.with_check_points(check_points)?;
+                if let Some(i) = cdt.first_check_point_outside() {
+                    return Err(outside(check_points, i, "domain (its boundary and holes)"));
+                }
+                Ok(OwnedRegion { points: cdt.points().clone(), domain: Some((spec, cdt)) })
+            }
+            None => {
+                let tri = delaunay(&points).with_check_points(check_points)?;
+                if let Some(i) = tri.first_check_point_outside() {
+                    return Err(outside(check_points, i, "convex hull of the points"));
+                }
+                Ok(OwnedRegion { points: tri.points().clone(), domain: None })
+            }
+        }
+    }
+
+    /// The region, borrowed (what islands take).
+    pub fn region(&self) -> Region<'_> {
+        match &self.domain {
+            Some((_, cdt)) => Region::Domain(cdt),
+            None => Region::Hull(&self.points),
+        }
+    }
+
+    /// The points, with their heights and check points.
+    pub fn points(&self) -> &PointSet {
+        &self.points
+    }
+
+    /// The domain's spec, when the region is one.
+    pub fn domain_spec(&self) -> Option<&DomainSpec> {
+        self.domain.as_ref().map(|(spec, _)| spec)
+    }
+
+    /// The domain's constrained Delaunay triangulation, when the region is one.
+    pub fn domain(&self) -> Option<&Triangulation> {
+        self.domain.as_ref().map(|(_, cdt)| cdt)
+    }
+}
+
+fn outside(check_points: &[(Point, f64)], i: u32, region: &'static str) -> RegionError {
+    let p = check_points[i as usize].0;
+    RegionError::CheckPointOutside { index: i as usize, x: p.x, y: p.y, region }
+}
+
+impl<'a> From<&'a OwnedRegion> for Region<'a> {
+    fn from(r: &'a OwnedRegion) -> Self {
+        r.region()
     }
 }

@@ -299,6 +299,16 @@ impl Triangulation {
         }
         owner
     }
+
+    /// The first check point outside the region this triangulation covers
+    /// (held by no triangle and at no vertex), by its index; `None` when every
+    /// one is inside, or there are none. The interpolation error is measured
+    /// inside the region only, so a run refuses such a check point.
+    pub fn first_check_point_outside(&self) -> Option<u32> {
+        let cp = self.points().check_points()?;
+        let owners = self.check_point_owners();
+        (0..owners.len() as u32).find(|&i| owners[i as usize] == NONE && cp.vertex(i).is_none())
+    }
 }
 
 #[cfg(test)]
@@ -348,6 +358,9 @@ mod tests {
             assert_eq!(owner == NONE, at_vertex || outside, "check point {i}");
         }
         assert_eq!(cp.vertex(6), Some(0));
+        assert_eq!(tri.first_check_point_outside(), Some(8));
+        let inside = square().with_check_points(&samples[..8]).unwrap();
+        assert_eq!(delaunay(&inside).first_check_point_outside(), None);
     }
 
     #[test]

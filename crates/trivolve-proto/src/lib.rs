@@ -10,12 +10,16 @@
 //! - [`mesh`]: points, meshes, members (an `Individual`), checkpoints (of
 //!   single- and multi-objective islands) and statistics. Points travel as one packed `repeated double`, meshes as one
 //!   packed `repeated uint32`; whatever arrives is validated before use.
+//! - [`geometry`]: a job's domain, heights and check points (`JobGeometry`)
+//!   and the region they make with its points, checked as `trivolve
+//!   optimize` checks them.
 //! - [`FILE_DESCRIPTOR_SET`]: the encoded descriptors, for server reflection.
 //!
 //! **Architecture invariant:** this is the only crate that knows protobuf
 //! types. It does no I/O and holds no state; the cluster crate and the CLI
 //! talk to the core types through the functions here, never by hand.
 
+pub mod geometry;
 pub mod mesh;
 pub mod spec;
 
@@ -33,7 +37,9 @@ pub const FILE_DESCRIPTOR_SET: &[u8] = tonic::include_file_descriptor_set!("triv
 /// (`Hello.protocol_version`); a coordinator refuses workers of another.
 /// Version 2: `LoadJob.initial` (the seeded members a fresh island starts
 /// with); a version-1 worker would ignore it and start islands differently.
-pub const PROTOCOL_VERSION: u32 = 2;
+/// Version 3: `LoadJob.geometry` (a job's domain, heights and check points),
+/// which a version-2 worker would ignore, running the convex hull of bare points.
+pub const PROTOCOL_VERSION: u32 = 3;
 
 /// A message field that is missing or out of range. `field` is the field's
 /// path from the message the caller converted (`evolve.p_mutation`,
@@ -74,6 +80,7 @@ impl From<FieldError> for tonic::Status {
     }
 }
 
+pub use geometry::{domain_from_proto, domain_to_proto, geometry_of, geometry_to_proto, region_from_proto};
 pub use mesh::{
     checkpoint_from_proto, checkpoint_to_proto, member_from_proto, member_to_proto, mesh_from_proto, mesh_to_proto,
     pareto_checkpoint_from_proto, pareto_checkpoint_to_proto, pareto_generation_from_proto, pareto_generation_to_proto,

@@ -13,7 +13,7 @@
 //! `mesh.triangles`, `population[3].mesh.triangles`).
 
 use trivolve_evolve::pareto::{ParetoCheckpoint, ParetoGenerationStats};
-use trivolve_evolve::{Checkpoint, GenerationStats, Individual};
+use trivolve_evolve::{Checkpoint, GenerationStats, Individual, Region};
 use trivolve_geom::{DuplicatePolicy, Point, PointSet, Triangulation};
 
 use crate::{v1, FieldError};
@@ -64,12 +64,18 @@ pub fn mesh_to_proto(t: &Triangulation) -> v1::Mesh {
     triangles_to_proto(t.triangles())
 }
 
-/// Rebuilds and validates a triangulation of `points`; errors name `triangles`.
-pub fn mesh_from_proto(points: &PointSet, m: &v1::Mesh) -> Result<Triangulation, FieldError> {
+/// Rebuilds and validates a triangulation of `region` (a job's points, or
+/// its domain: `Region::member`); errors name `triangles`.
+pub fn mesh_from_proto<'a>(region: impl Into<Region<'a>>, m: &v1::Mesh) -> Result<Triangulation, FieldError> {
+    let region = region.into();
     let tris = triangles_from_proto(m)?;
-    Triangulation::from_triangles_trusted(points.clone(), tris)
-        .and_then(|t| t.validate().map(|()| t))
-        .map_err(|e| FieldError::new("triangles", format!("not a triangulation of the job's points: {e}")))
+    let what = match region {
+        Region::Hull(_) => "points",
+        Region::Domain(_) => "domain",
+    };
+    region
+        .member(tris)
+        .map_err(|e| FieldError::new("triangles", format!("not a triangulation of the job's {what}: {e}")))
 }
 
 /// A member as its mesh and its cost (the cost is sent, not recomputed).
@@ -77,10 +83,10 @@ pub fn member_to_proto(i: &Individual) -> v1::Member {
     v1::Member { mesh: Some(mesh_to_proto(&i.tri)), cost: i.cost }
 }
 
-/// An individual of `points` with the cost as sent; errors name `mesh...`.
-pub fn member_from_proto(points: &PointSet, m: &v1::Member) -> Result<Individual, FieldError> {
+/// An individual of `region` with the cost as sent; errors name `mesh...`.
+pub fn member_from_proto<'a>(region: impl Into<Region<'a>>, m: &v1::Member) -> Result<Individual, FieldError> {
     let mesh = m.mesh.as_ref().ok_or_else(|| FieldError::new("mesh", "required"))?;
-    let tri = mesh_from_proto(points, mesh).map_err(|e| e.under("mesh"))?;
+    let tri = mesh_from_proto(region, mesh).map_err(|e| e.under("mesh"))?;
     Ok(Individual { tri, cost: m.cost })
 }
 

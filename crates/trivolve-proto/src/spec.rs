@@ -237,17 +237,8 @@ fn objective_from_proto(o: Option<&v1::Objective>) -> Result<Objective, FieldErr
             structure_from_proto(s).map_err(|e| e.under("objective.structure"))?
         }
     };
-    // A job's points carry no heights on the wire (v1 has no z): an
-    // objective that needs them would be measured on a flat terrain.
-    if let Some(t) = objective.terms().iter().find(|t| t.criterion.needs_heights()) {
-        return Err(FieldError::new(
-            "objective",
-            format!(
-                "criterion '{}' needs the points' heights, which a job does not carry yet; run it with `trivolve optimize`",
-                t.criterion
-            ),
-        ));
-    }
+    // Terrain criteria need the heights (and check points) of the job's
+    // `JobGeometry`: the coordinator checks them against it, not here.
     Ok(match known::<v1::Normalize>("objective.normalize", o.normalize)? {
         v1::Normalize::Unspecified => objective,
         v1::Normalize::None => objective.with_normalize(Normalize::None),
@@ -634,12 +625,11 @@ mod tests {
     }
 
     #[test]
-    fn a_job_refuses_criteria_that_need_heights() {
-        for text in ["abn", "0.5*abn + 0.5*mw", "mw*area3d"] {
+    fn terrain_criteria_convert_and_are_checked_against_the_jobs_geometry_elsewhere() {
+        for text in ["abn", "0.5*abn + 0.5*mw", "mw*area3d", "0.5*ipe + 0.5*mw"] {
             let o = v1::Objective { form: Some(v1::objective::Form::Text(text.into())), ..Default::default() };
-            let e = objective_from_proto(Some(&o)).unwrap_err();
-            assert_eq!(e.field, "objective", "{text}");
-            assert!(e.to_string().contains("heights"), "{text}: {e}");
+            let objective = objective_from_proto(Some(&o)).unwrap();
+            assert_eq!(objective, Objective::parse(text).unwrap(), "{text}");
         }
     }
 

@@ -212,9 +212,20 @@ class Result:
     objective: str
     seed: int
     islands: List[List[GenerationStats]] = field(default_factory=list)
+    # Whether the job has a domain, heights or check points (JobResult.geometry),
+    # which best_json does not write yet.
+    has_geometry: bool = False
 
     def best_json(self) -> str:
-        """BEST.json's text, byte for byte as `trivolve result -o BEST.json` writes it."""
+        """BEST.json's text, byte for byte as `trivolve result -o BEST.json` writes it.
+        A job with a domain, heights or check points is refused (ValueError):
+        its BEST.json holds segments, holes and z, which this client does not
+        write; `trivolve result -o BEST.json` does."""
+        if self.has_geometry:
+            raise ValueError(
+                f"{self.job_id}: the job has a domain, heights or check points; this client does not write "
+                "their BEST.json (segments, holes, z): use `trivolve result -o BEST.json`"
+            )
         extra = {
             "trivolve_version": VERSION,
             "cost": self.cost,
@@ -248,6 +259,7 @@ class Result:
             stop_reason=STOP_REASONS.get(r.stop_reason),
             objective=r.objective,
             seed=r.seed,
+            has_geometry=r.HasField("geometry"),
             islands=[
                 [
                     GenerationStats(

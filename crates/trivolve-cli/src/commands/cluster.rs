@@ -224,9 +224,10 @@ pub fn write_curves(
     report_path: Option<&Path>,
 ) -> Result<(), CliError> {
     if let Some(path) = plot_path {
-        // The Delaunay reference line as in the local plot; the coordinator
-        // does not know the initial populations' best, so that line is absent.
-        let reference = trivolve_geom::delaunay(r.mesh.points());
+        // The Delaunay reference line as in the local plot (a domain's
+        // constrained one); the coordinator does not know the initial
+        // populations' best, so that line is absent.
+        let reference = r.region.region().delaunay();
         let title = spec.objective.to_string();
         let input = crate::plot::PlotInput {
             stats: &r.islands,

@@ -7,7 +7,7 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use trivolve_cluster::{JobSpec, NewJob};
-use trivolve_run::RunOptions;
+use trivolve_run::{Plan, RunOptions};
 
 use super::cluster::{result_summary, run_spec, status_error, write_best, write_curves, ClientArgs};
 use super::watch::follow;
@@ -18,10 +18,16 @@ use crate::{input, output, CliError};
     after_help = "The run options are trivolve optimize's; the objective grammar and examples: trivolve optimize --help"
 )]
 pub struct Args {
-    /// Point file: text "x y" lines, Triangle .node, or GeoJSON.
+    /// Point file: text "x y" (or "x y z") lines, Triangle .node or .poly, or GeoJSON; a
+    /// domain (segments, holes), heights and check points go with the job, as `trivolve
+    /// optimize` reads them.
     pub points: PathBuf,
     #[command(flatten)]
     pub run: RunOptions,
+    /// Check points of a terrain, "x y z" per line, for the interpolation-error criteria
+    /// (ipe, maxipe), as `trivolve optimize --check-points`.
+    #[arg(long, value_name = "FILE")]
+    pub check_points: Option<PathBuf>,
     #[command(flatten)]
     pub client: ClientArgs,
     /// Refuse duplicate points instead of merging them.
@@ -71,15 +77,24 @@ pub fn run(args: Args) -> Result<(), CliError> {
     // `trivolve optimize`'s for this many points, and the coordinator builds
     // its greedy and MWT members once for the job.
     args.run.initial(&spec.objective)?;
-    let points = input::read_point_set(&args.points, args.strict, args.quiet)?;
-    let spec = args.run.resolve_for(points.len())?;
-    let initial = args.run.initial_for(&spec.objective, points.len())?;
+    // The points, domain, heights and check points as `trivolve optimize` reads and checks them.
+    let mut input = input::read_run_input(&args.points, args.strict, args.quiet)?;
+    if let Some(path) = &args.check_points {
+        input = input.with_check_points(&input::read_check_points(path)?)?;
+    }
+    let points = &input.points;
+    spec.objective.check_points(points).map_err(|e| CliError::input(format!("{}: {e}", args.points.display())))?;
+    let plan = match input.domain {
+        Some(_) => Plan::for_domain(&args.run, points.len())?,
+        None => Plan::new(&args.run, points.len())?,
+    };
     if let (Some(scaling), false) = (args.run.scaling_for(points.len())?, args.quiet) {
         eprintln!("{scaling}");
     }
     let name = if args.name.is_empty() { args.points.display().to_string() } else { args.name.clone() };
-    let spec = JobSpec { run: spec, initial };
-    let new_job = NewJob { points: points.points(), spec: &spec, merge_duplicates: false, name: &name };
+    let spec = JobSpec { run: plan.spec, initial: plan.initial };
+    let new_job =
+        NewJob { points, domain: input.domain_spec.as_ref(), spec: &spec, merge_duplicates: false, name: &name };
     let mut client = args.client.connect()?;
     let id = client.submit(&new_job).map_err(status_error)?;
     if args.wait {

@@ -92,5 +92,6 @@ pub fn small_job(i: u64, objective: &str, generations: u64, name: &str) -> trivo
         spec: Some(trivolve_proto::job_spec_from_run_spec(&spec)),
         merge_duplicates: true,
         name: name.to_string(),
+        geometry: None,
     }
 }

@@ -60,11 +60,13 @@ pub enum BlobKind {
     Stats = 8,
     /// `trivolve.v1.Mesh` (a seeded initial member).
     Mesh = 9,
+    /// `trivolve.v1.JobGeometry` (a job's domain, heights and check points; schema version 5).
+    Geometry = 10,
 }
 
 impl BlobKind {
     /// Every kind, in header order.
-    pub const ALL: [BlobKind; 9] = [
+    pub const ALL: [BlobKind; 10] = [
         BlobKind::Spec,
         BlobKind::Points,
         BlobKind::Driver,
@@ -74,6 +76,7 @@ impl BlobKind {
         BlobKind::Event,
         BlobKind::Stats,
         BlobKind::Mesh,
+        BlobKind::Geometry,
     ];
 
     /// The version this build writes, and the newest it reads.
@@ -105,6 +108,7 @@ impl BlobKind {
             BlobKind::Event => "job event",
             BlobKind::Stats => "island statistics",
             BlobKind::Mesh => "initial member",
+            BlobKind::Geometry => "geometry",
         }
     }
 }

@@ -85,6 +85,7 @@ impl Cluster {
             spec: Some(trivolve_proto::job_spec_from_run_spec(&spec)),
             merge_duplicates: false,
             name: name.into(),
+            geometry: None,
         };
         let mut c = self.jobs();
         self.runtime.block_on(c.submit_job(Self::authed(req, token))).unwrap().into_inner().job_id
