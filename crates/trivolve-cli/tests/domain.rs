@@ -2,7 +2,7 @@
 //! of GeoJSON polygons and of `x y z`; `validate`, `eval`, `render` of the
 //! meshes; the errors for crossing segments (both named with their lines);
 //! `optimize` on a domain (segments kept, thread-count independent bytes,
-//! resume) and what refuses one.
+//! resume, `--pareto`) and what refuses one.
 
 use std::path::{Path, PathBuf};
 
@@ -173,9 +173,48 @@ fn what_triangulates_the_hull_refuses_a_domain_with_a_clear_message() {
     let r = trivolve(d, &["optimize", &poly, "--initial", "delaunay,greedy"]);
     assert_eq!(r.code, 2, "{}", r.stderr);
     assert!(r.stderr.contains("--initial: greedy and mwt members triangulate the convex hull"), "{}", r.stderr);
-    let r = trivolve(d, &["optimize", &poly, "--pareto", "mw,mamis"]);
+    let r = trivolve(d, &["baseline", &poly, "--method", "greedy"]);
     assert_eq!(r.code, 2, "{}", r.stderr);
     assert!(r.stderr.contains("which this command does not take"), "{}", r.stderr);
+}
+
+#[test]
+fn a_pareto_front_of_a_domain_is_the_same_for_any_thread_count() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let poly = example("domain/square-two-holes.poly");
+    let mut fronts = Vec::new();
+    for threads in ["1", "2"] {
+        let front = format!("front-{threads}.json");
+        let r = trivolve(
+            d,
+            &[
+                "optimize",
+                &poly,
+                "--pareto",
+                "mw,mamis",
+                "--generations",
+                "6",
+                "--islands",
+                "2",
+                "--population",
+                "10",
+                "--threads",
+                threads,
+                "-q",
+                "-o",
+                &front,
+            ],
+        );
+        assert_eq!(r.code, 0, "{}", r.stderr);
+        fronts.push(std::fs::read(d.join(&front)).unwrap());
+    }
+    assert_eq!(fronts[0], fronts[1]);
+    let json: serde_json::Value = serde_json::from_slice(&fronts[0]).unwrap();
+    let members = json["members"].as_array().unwrap();
+    assert!(!members.is_empty());
+    // Every member has the constrained Delaunay triangulation's triangle count (a domain's is fixed).
+    assert!(members.iter().all(|m| m["triangles"].as_array().map(Vec::len) == Some(32)), "{json}");
 }
 
 /// `--check-points`: `eval` adds ipe and maxipe and prices an objective

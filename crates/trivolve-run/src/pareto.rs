@@ -30,8 +30,8 @@ use trivolve_evolve::pareto::hypervolume::{hypervolume, reference_point};
 use trivolve_evolve::pareto::{
     check_terms, optimize_pareto, Criteria, ParetoMember, ParetoProgress, ParetoResult, ParetoSpec, Selection,
 };
-use trivolve_evolve::StopFlag;
-use trivolve_geom::{delaunay, PointSet};
+use trivolve_evolve::{Region, StopFlag};
+use trivolve_geom::PointSet;
 
 use crate::{Preset, RunError, RunOptions, PAPER_OBJECTIVE};
 
@@ -138,10 +138,13 @@ impl ParetoPlan {
 
     /// Runs on `threads` threads (None: all cores; the result is the same
     /// for any number) until the generations are done or `stop` is raised;
-    /// `progress` is called after every epoch.
-    pub fn execute(
+    /// `progress` is called after every epoch. On a domain the criteria are
+    /// normalized by its constrained Delaunay triangulation, which every
+    /// island seeds, and no greedy member is seeded (it triangulates the
+    /// convex hull), as for one objective on a domain.
+    pub fn execute<'a>(
         &self,
-        points: &PointSet,
+        region: impl Into<Region<'a>>,
         threads: Option<usize>,
         stop: &StopFlag,
         progress: impl FnMut(&ParetoProgress) + Send,
@@ -150,19 +153,20 @@ impl ParetoPlan {
             .num_threads(threads.unwrap_or(0))
             .build()
             .map_err(|e| RunError::option("--threads", e.to_string()))?;
+        let region = region.into();
         pool.install(|| {
-            let reference = delaunay(points);
+            let reference = region.delaunay();
             let criteria = Arc::new(
                 Criteria::new(self.terms.clone(), &reference).map_err(|e| RunError::option(FLAG, e.to_string()))?,
             );
             let mut references = vec![("Delaunay".to_string(), ParetoMember::new(reference, &criteria))];
             let mut seeded = Vec::new();
-            if self.seed_greedy {
+            if let (true, Region::Hull(points)) = (self.seed_greedy, region) {
                 let g = greedy(points).map_err(|e| RunError::Seeds(e.to_string()))?;
                 seeded.push(g.clone());
                 references.push(("greedy".to_string(), ParetoMember::new(g, &criteria)));
             }
-            let result = optimize_pareto(points, criteria.clone(), &self.spec, &seeded, stop, progress);
+            let result = optimize_pareto(region, criteria.clone(), &self.spec, &seeded, stop, progress);
             Ok(ParetoOutcome::new(result, criteria, references))
         })
     }

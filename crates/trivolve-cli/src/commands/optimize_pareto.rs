@@ -56,17 +56,19 @@ pub fn run(args: Args, criteria: &str) -> Result<(), CliError> {
     // The limit bounds the whole run, reading the points included.
     let stop = StopFlag::new();
     let _time_limit = early.time_limit.map(|limit| TimeLimit::arm(&stop, limit));
-    let points = input::read_point_set(&args.points, args.strict, args.quiet)?;
+    // A domain (a .poly, GeoJSON polygons) keeps its segments in every member.
+    let input = input::read_run_input(&args.points, args.strict, args.quiet)?;
+    let points = &input.points;
     let plan = ParetoPlan::new(&args.run, criteria, points.len())?;
     let interrupts = run_control::Interrupts::install(&stop)?;
     let display = Display::choose(args.quiet, args.log_format == super::cluster::LogFormat::Json);
     let progress = RunProgress::start(display, plan.spec.generations, plan.time_limit, started);
     // The progress line shows generations only: a front has no one best cost.
-    let outcome = plan.execute(&points, args.threads, &stop, |p| progress.epoch(p.generation, f64::INFINITY));
+    let outcome = plan.execute(input.region(), args.threads, &stop, |p| progress.epoch(p.generation, f64::INFINITY));
     progress.finish();
     let outcome = outcome?;
     let elapsed = started.elapsed();
-    write_outputs(&args, &plan, &outcome, &points, elapsed)?;
+    write_outputs(&args, &plan, &outcome, &input, elapsed)?;
     if !args.quiet {
         eprint!("{}", summary(&plan, &outcome, elapsed));
     }
@@ -80,9 +82,10 @@ fn write_outputs(
     args: &Args,
     plan: &ParetoPlan,
     outcome: &ParetoOutcome,
-    points: &trivolve_geom::PointSet,
+    input: &input::RunInput,
     elapsed: Duration,
 ) -> Result<(), CliError> {
+    let points = &input.points;
     let interrupted = outcome.result.stop == StopReason::Interrupted;
     let mark = |title: String| if interrupted { format!("{title} (interrupted)") } else { title };
     let names = outcome.criteria.names();
@@ -97,8 +100,11 @@ fn write_outputs(
             outcome.criteria.terms().iter().map(|t| format!("{t} ({})", t.criterion.direction().name())).collect();
         let mut marks: Vec<(String, Vec<f64>)> =
             outcome.references.iter().map(|(n, m)| (n.clone(), m.raw.clone())).collect();
-        for (i, method, m) in single_criterion_optima(points, &outcome.criteria) {
-            marks.push((format!("optimum of {} ({method}, certified)", names[i]), m.raw));
+        // The exact single-criterion methods triangulate the convex hull, not a domain.
+        if input.domain.is_none() {
+            for (i, method, m) in single_criterion_optima(points, &outcome.criteria) {
+                marks.push((format!("optimum of {} ({method}, certified)", names[i]), m.raw));
+            }
         }
         let front: Vec<Vec<f64>> = outcome.result.front.iter().map(|m| m.raw.clone()).collect();
         let title = mark(format!("Pareto front: {}", names.join(", ")));

@@ -18,7 +18,7 @@ use rand::{Rng, RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use trivolve_criteria::IncrementalCost;
-use trivolve_geom::{delaunay, random_insertion, PointSet, Triangulation};
+use trivolve_geom::Triangulation;
 
 use crate::crossover::{crossover, Child};
 use crate::island::{island_rng, member_rng};
@@ -68,14 +68,16 @@ pub struct ParetoIsland {
 }
 
 impl ParetoIsland {
-    /// A new island: `seeded` first (kept as given: Delaunay, greedy, or any
-    /// triangulation of `points`), then the Delaunay triangulation when
-    /// `spec.seed_delaunay`, then members built as `spec.init` says, each
+    /// A new island of `region` (the convex hull of points, or a domain, as
+    /// [`crate::Island`]'s): `seeded` first (kept as given: Delaunay, greedy,
+    /// or any triangulation of the region), then the region's Delaunay
+    /// triangulation when `spec.seed_delaunay`, then members built as
+    /// `spec.init` says (on a domain [`Region::random_member`]), each
     /// improved by the local search on a random weighting of the criteria
     /// when the spec's memetic operators are on. Once `stop` is raised,
     /// members not yet built are copies of member 0.
-    pub fn new(
-        points: &PointSet,
+    pub fn new<'a>(
+        region: impl Into<Region<'a>>,
         criteria: Arc<Criteria>,
         spec: EvolveSpec,
         job_seed: u64,
@@ -83,13 +85,14 @@ impl ParetoIsland {
         seeded: Vec<Triangulation>,
         stop: &StopFlag,
     ) -> Self {
+        let region = region.into();
         let mut rng = island_rng(job_seed, index + ISLAND_STREAM);
         let n = spec.population;
         let seeds: Vec<u64> = (0..n).map(|_| rng.next_u64()).collect();
         let mut given: Vec<Option<Triangulation>> = seeded.into_iter().take(n).map(Some).collect();
         let s = given.len();
         let needs_delaunay = (spec.seed_delaunay && s < n) || matches!(spec.init, InitKind::PerturbedDelaunay { .. });
-        let reference = needs_delaunay.then(|| delaunay(points));
+        let reference = needs_delaunay.then(|| region.delaunay());
         given.resize_with(n, || None);
         let build = |k: usize, seed: u64, given: Option<Triangulation>| -> ParetoMember {
             let mut tri = match (given, &reference, spec.init) {
@@ -100,7 +103,7 @@ impl ParetoIsland {
                     mutate(&mut t, p_flip, &mut member_rng(seed, 0));
                     t
                 }
-                _ => random_insertion(points, &mut member_rng(seed, 0), spec.init_flips),
+                _ => region.random_member(spec.init_flips, &mut member_rng(seed, 0)),
             };
             local_search(&criteria, &spec.local, &mut tri, true, &mut member_rng(seed, LOCAL_STREAM));
             ParetoMember::new(tri, &criteria)
@@ -234,10 +237,10 @@ impl ParetoIsland {
     }
 
     /// Rebuilds an island from `cp` (which may come from elsewhere: every
-    /// member is checked to be a triangulation of `points`); it continues as
+    /// member is checked to be a triangulation of `region`); it continues as
     /// the checkpointed island would have, bit for bit.
-    pub fn restore(
-        points: &PointSet,
+    pub fn restore<'a>(
+        region: impl Into<Region<'a>>,
         criteria: Arc<Criteria>,
         spec: EvolveSpec,
         selection: Selection,
@@ -246,12 +249,13 @@ impl ParetoIsland {
         if cp.population.len() != spec.population {
             return Err(CheckpointError::PopulationSize { expected: spec.population, found: cp.population.len() });
         }
+        let region = region.into();
         let population = cp
             .population
             .par_iter()
             .enumerate()
             .map(|(k, tris)| {
-                let tri = Region::Hull(points)
+                let tri = region
                     .member(tris.clone())
                     .map_err(|e| CheckpointError::Member { member: k, reason: e.to_string() })?;
                 Ok(ParetoMember::new(tri, &criteria))

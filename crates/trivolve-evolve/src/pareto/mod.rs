@@ -38,7 +38,7 @@ pub use epoch::{final_front, immigrants_of, ParetoCheckpoint, ParetoEpoch, Paret
 pub use island::{ParetoGenerationStats, ParetoIsland};
 pub use sort::Selection;
 
-use crate::{ArchipelagoSpec, EvolveSpec, SpecError, StopFlag, StopReason};
+use crate::{ArchipelagoSpec, EvolveSpec, Region, SpecError, StopFlag, StopReason};
 
 /// The fewest and the most criteria of a front.
 pub const CRITERIA_RANGE: std::ops::RangeInclusive<usize> = 2..=4;
@@ -227,26 +227,27 @@ pub struct ParetoResult {
     pub stats: Vec<Vec<ParetoGenerationStats>>,
 }
 
-/// Runs `spec` on `points` under `criteria` with the local archipelago:
+/// Runs `spec` on `region` (points, or a domain) under `criteria` with the local archipelago:
 /// each island starts with `seeded` (e.g. Delaunay, greedy) and evolves
 /// `migration_interval` generations per epoch; at each epoch boundary
 /// every island receives the `migrants` least crowded non-dominated members
 /// of its sources ([`crate::migration::sources`], as in the single-objective archipelago).
 /// Stops before the next generation once `stop` is raised, with its reason.
-pub fn optimize_pareto(
-    points: &PointSet,
+pub fn optimize_pareto<'a>(
+    region: impl Into<Region<'a>>,
     criteria: Arc<Criteria>,
     spec: &ParetoSpec,
     seeded: &[Triangulation],
     stop: &StopFlag,
     mut progress: impl FnMut(&ParetoProgress),
 ) -> ParetoResult {
+    let region = region.into();
     let k = spec.archipelago.islands;
     let mut islands: Vec<ParetoIsland> = (0..k)
         .into_par_iter()
         .map(|i| {
             let (c, e) = (criteria.clone(), spec.evolve.clone());
-            ParetoIsland::new(points, c, e, spec.seed, i as u32, seeded.to_vec(), stop).with_selection(spec.selection)
+            ParetoIsland::new(region, c, e, spec.seed, i as u32, seeded.to_vec(), stop).with_selection(spec.selection)
         })
         .collect();
     let initial: Vec<Vec<Vec<f64>>> = islands.iter().map(island_front).collect();
