@@ -48,6 +48,9 @@ pub struct CrossoverOutcome {
     pub children: [Option<Child>; 2],
     /// Children that were incomplete (abandoned by `Reduced`, completed by `Full`).
     pub incomplete: u32,
+    /// Children of a domain that are a copy of their first parent: the full
+    /// crossover's last resort when completing one is refused.
+    pub copied: u32,
 }
 
 /// One child of a crossover.
@@ -84,7 +87,7 @@ pub fn crossover<R: Rng + ?Sized>(
 ) -> CrossoverOutcome {
     let ps = f.points();
     let Some(left) = draw_split(ps, rng) else {
-        return CrossoverOutcome { children: [None, None], incomplete: 0 };
+        return CrossoverOutcome { children: [None, None], incomplete: 0, copied: 0 };
     };
     let vt_f = f.vertex_triangles();
     let vt_m = m.vertex_triangles();
@@ -94,8 +97,9 @@ pub fn crossover<R: Rng + ?Sized>(
     let hull = cut_f.hull;
     let a = child(f, m, &vt_f, &vt_m, &cut_f, &cut_m, &left, hull, kind);
     let b = child(m, f, &vt_m, &vt_f, &cut_m, &cut_f, &left, hull, kind);
-    let incomplete = u32::from(a.1) + u32::from(b.1);
-    CrossoverOutcome { children: [a.0, b.0], incomplete }
+    let incomplete = u32::from(a.1 != Made::Complete) + u32::from(b.1 != Made::Complete);
+    let copied = u32::from(a.1 == Made::Copied) + u32::from(b.1 == Made::Copied);
+    CrossoverOutcome { children: [a.0, b.0], incomplete, copied }
 }
 
 /// Which points lie left of a random line with no point on it.
@@ -227,8 +231,19 @@ impl Cut {
     }
 }
 
+/// How a child came to be.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Made {
+    /// Its edge set was complete.
+    Complete,
+    /// Incomplete: abandoned (reduced) or completed (full).
+    Incomplete,
+    /// Incomplete, and a copy of the first parent (a domain's completion refused).
+    Copied,
+}
+
 /// The child taking `x`'s edges left of L and `y`'s right of L. Returns the
-/// child (if complete or completed) and whether it was incomplete.
+/// child (if complete or completed) and how it was made.
 #[allow(clippy::too_many_arguments)]
 fn child(
     x: &Triangulation,
@@ -240,7 +255,7 @@ fn child(
     left: &[bool],
     hull: usize,
     kind: CrossoverKind,
-) -> (Option<Child>, bool) {
+) -> (Option<Child>, Made) {
     // Every triangulation of the region has this many edges (3N - h - 3 on
     // the convex hull).
     let target = (3 * x.num_triangles() + hull) / 2;
@@ -294,16 +309,16 @@ fn child(
                 .collect(),
         };
         if let Some(t) = assemble(x, y, vt_x, vt_y, left, &outside, &accepted) {
-            return (Some(t), false);
+            return (Some(t), Made::Complete);
         }
     }
     match kind {
-        CrossoverKind::Reduced => (None, true),
-        CrossoverKind::Full if x.domain().is_some() => {
-            let t = complete_in_domain(x, y, left, &accepted).unwrap_or_else(|| x.clone());
-            (Some(Child::new(t)), true)
-        }
-        CrossoverKind::Full => (complete_with_cdt(x, y, left, &accepted).map(Child::new), true),
+        CrossoverKind::Reduced => (None, Made::Incomplete),
+        CrossoverKind::Full if x.domain().is_some() => match complete_in_domain(x, y, left, &accepted) {
+            Some(t) => (Some(Child::new(t)), Made::Incomplete),
+            None => (Some(Child::new(x.clone())), Made::Copied),
+        },
+        CrossoverKind::Full => (complete_with_cdt(x, y, left, &accepted).map(Child::new), Made::Incomplete),
     }
 }
 

@@ -422,7 +422,11 @@ impl<P: Problem + ?Sized> Island<P> {
                 let (f, m) = (&population[parents[k1]].tri, &population[parents[k2]].tri);
                 if let Some(child) = partition.as_ref().and_then(|items| partition_crossover(f, m, items)) {
                     // One child; the second parent survives.
-                    return Some(CrossoverOutcome { children: [Some(Child::new(child)), None], incomplete: 0 });
+                    return Some(CrossoverOutcome {
+                        children: [Some(Child::new(child)), None],
+                        incomplete: 0,
+                        copied: 0,
+                    });
                 }
                 Some(crossover(f, m, spec.crossover, &mut member_rng(seeds[k1], 1)))
             })

@@ -9,8 +9,9 @@ use std::sync::Arc;
 use proptest::prelude::*;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use trivolve_criteria::{Evaluator, Objective};
+use trivolve_criteria::{Criterion, Evaluator, Objective, Term};
 use trivolve_evolve::crossover::crossover;
+use trivolve_evolve::pareto::{optimize_pareto, Criteria, ParetoResult, ParetoSpec, Selection};
 use trivolve_evolve::{
     Archipelago, ArchipelagoCheckpoint, ArchipelagoSpec, CrossoverKind, EvolveSpec, InitKind, Island, LocalSearch,
     Region, RunResult, StopFlag, Termination, Topology,
@@ -78,12 +79,37 @@ fn l_shape(rng: &mut ChaCha8Rng, inner: usize) -> Triangulation {
     constrained_delaunay(&PointSet::new(pts).unwrap().points, &spec).unwrap()
 }
 
+/// The square [0, 10]^2 whose boundary passes through (10, 5), and a
+/// diamond hole with that vertex: the hole touches the boundary there.
+fn hole_touching_the_boundary(rng: &mut ChaCha8Rng, inner: usize) -> Triangulation {
+    let w = rng.random_range(1.5..3.0);
+    let mut pts = vec![
+        Point::new(0.0, 0.0),
+        Point::new(10.0, 0.0),
+        Point::new(10.0, 5.0),
+        Point::new(10.0, 10.0),
+        Point::new(0.0, 10.0),
+        Point::new(10.0 - w, 5.0 - w),
+        Point::new(10.0 - 2.0 * w, 5.0),
+        Point::new(10.0 - w, 5.0 + w),
+    ];
+    let mut segments = ring(0, 5);
+    segments.extend([[2, 5], [5, 6], [6, 7], [7, 2]]);
+    pts.extend(inner_points(rng, inner, 0.1, 9.9, |x, y| (x - (10.0 - w)).abs() + (y - 5.0).abs() > w + 0.1));
+    let spec = DomainSpec { segments, holes: vec![Point::new(10.0 - w, 5.0)], fill: Fill::Enclosed };
+    constrained_delaunay(&PointSet::new(pts).unwrap().points, &spec).unwrap()
+}
+
+/// The kinds of domain the tests draw from.
+const DOMAIN_KINDS: usize = 4;
+
 fn domain(kind: usize, seed: u64, inner: usize) -> Triangulation {
     let rng = &mut ChaCha8Rng::seed_from_u64(seed);
-    match kind % 3 {
+    match kind % DOMAIN_KINDS {
         0 => square_with_holes(rng, inner),
         1 => breaklines(rng, inner),
-        _ => l_shape(rng, inner),
+        2 => l_shape(rng, inner),
+        _ => hole_touching_the_boundary(rng, inner),
     }
 }
 
@@ -110,7 +136,7 @@ proptest! {
     /// still triangulates the domain with all its segments.
     #[test]
     fn the_optimizer_never_loses_a_constraint(
-        kind in 0usize..3,
+        kind in 0usize..DOMAIN_KINDS,
         seed in any::<u64>(),
         objective in 0usize..OBJECTIVES.len(),
         full in any::<bool>(),
@@ -145,7 +171,7 @@ proptest! {
 /// parents that differ the children take from both (they are not copies).
 #[test]
 fn crossover_children_of_a_domain_keep_it_and_mix_their_parents() {
-    for kind in 0..3 {
+    for kind in 0..DOMAIN_KINDS {
         let cdt = domain(kind, 7, 60);
         let region = Region::Domain(&cdt);
         let mut rng = ChaCha8Rng::seed_from_u64(3);
@@ -168,6 +194,41 @@ fn crossover_children_of_a_domain_keep_it_and_mix_their_parents() {
             }
         }
         assert!(made > 40 && mixed > 10, "domain {kind}: {made} children, {mixed} mixed, {incomplete} incomplete");
+    }
+}
+
+/// Where a hole touches the boundary (a vertex of both), crossover children
+/// are real recombinations: complete ones are assembled from both parents,
+/// and the full crossover never falls back to copying a parent (counted by
+/// the outcome's `copied`).
+#[test]
+fn crossover_children_where_a_hole_touches_the_boundary_are_recombinations() {
+    for seed in 0..4 {
+        let cdt = domain(3, seed, 50);
+        let region = Region::Domain(&cdt);
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let (mut made, mut assembled, mut mixed, mut incomplete, mut copied) = (0, 0, 0, 0, 0);
+        for _ in 0..40 {
+            let f = region.random_member(Default::default(), &mut rng);
+            let m = region.random_member(Default::default(), &mut rng);
+            for ck in [CrossoverKind::Reduced, CrossoverKind::Full] {
+                let out = crossover(&f, &m, ck, &mut rng);
+                incomplete += out.incomplete;
+                copied += out.copied;
+                for c in out.children.iter().flatten() {
+                    assert_in_domain(&c.tri, &cdt, &format!("seed {seed} child"));
+                    made += 1;
+                    assembled += usize::from(c.kept.is_some());
+                    let tris = c.tri.canonical_triangles();
+                    mixed += usize::from(tris != f.canonical_triangles() && tris != m.canonical_triangles());
+                }
+            }
+        }
+        let counts = format!("seed {seed}: {made} children, {assembled} assembled, {mixed} mixed, {incomplete} incomplete, {copied} copied");
+        assert_eq!(copied, 0, "{counts}");
+        // Observed: 37 to 65 of 160 attempts assembled from whole triangles,
+        // nearly all children differing from both parents.
+        assert!(assembled > 25 && 2 * mixed > made, "{counts}");
     }
 }
 
@@ -256,4 +317,34 @@ fn an_island_of_a_domain_restores_bit_identically() {
     assert_eq!(a.stats, b.stats);
     assert_eq!(straight.best().tri.triangles(), resumed.best().tri.triangles());
     assert_in_domain(&resumed.best().tri, &cdt, "the restored island's best");
+}
+
+/// `optimize --pareto` on a domain: every member of the front triangulates
+/// the domain with all its segments, and the front is the same on one and
+/// two threads.
+#[test]
+fn a_pareto_front_on_a_domain_keeps_every_segment_and_is_the_same_on_one_and_two_threads() {
+    for kind in 0..DOMAIN_KINDS {
+        let cdt = domain(kind, 5, 30);
+        let terms = vec![Term::new(Criterion::Mw), Term::new(Criterion::Mamis)];
+        let criteria = Arc::new(Criteria::new(terms, &cdt).unwrap());
+        let (mut evolve, archipelago) = run_spec();
+        evolve.validate_individuals = true;
+        let spec = ParetoSpec { evolve, archipelago, generations: 6, seed: 4, selection: Selection::default() };
+        let run = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            pool.install(|| {
+                optimize_pareto(Region::Domain(&cdt), criteria.clone(), &spec, &[], &StopFlag::new(), |_| {})
+            })
+        };
+        let key = |r: &ParetoResult| -> Vec<(Vec<u64>, Vec<[u32; 3]>)> {
+            r.front.iter().map(|m| (m.raw.iter().map(|v| v.to_bits()).collect(), m.tri.triangles().to_vec())).collect()
+        };
+        let (one, two) = (run(1), run(2));
+        assert!(!one.front.is_empty());
+        for (i, m) in one.front.iter().enumerate() {
+            assert_in_domain(&m.tri, &cdt, &format!("domain {kind} front member {i}"));
+        }
+        assert_eq!(key(&one), key(&two), "domain {kind}");
+    }
 }
