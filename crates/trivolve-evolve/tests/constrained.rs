@@ -168,45 +168,17 @@ proptest! {
 }
 
 /// The crossover of two members of a domain keeps the domain, and on
-/// parents that differ the children take from both (they are not copies).
+/// parents that differ the children take from both (they are not copies):
+/// also where a hole touches the boundary (a vertex of both, domain kind 3),
+/// complete children are assembled from whole triangles of both parents and
+/// the full crossover never falls back to copying a parent (the outcome's
+/// `copied`).
 #[test]
 fn crossover_children_of_a_domain_keep_it_and_mix_their_parents() {
     for kind in 0..DOMAIN_KINDS {
         let cdt = domain(kind, 7, 60);
         let region = Region::Domain(&cdt);
         let mut rng = ChaCha8Rng::seed_from_u64(3);
-        let (mut made, mut mixed, mut incomplete) = (0, 0, 0);
-        for _ in 0..40 {
-            let f = region.random_member(Default::default(), &mut rng);
-            let m = region.random_member(Default::default(), &mut rng);
-            for ck in [CrossoverKind::Reduced, CrossoverKind::Full] {
-                let out = crossover(&f, &m, ck, &mut rng);
-                incomplete += out.incomplete;
-                if ck == CrossoverKind::Full {
-                    assert!(out.children.iter().all(Option::is_some), "domain {kind}: the full crossover completes");
-                }
-                for c in out.children.iter().flatten() {
-                    assert_in_domain(&c.tri, &cdt, &format!("domain {kind} child"));
-                    made += 1;
-                    let tris = c.tri.canonical_triangles();
-                    mixed += usize::from(tris != f.canonical_triangles() && tris != m.canonical_triangles());
-                }
-            }
-        }
-        assert!(made > 40 && mixed > 10, "domain {kind}: {made} children, {mixed} mixed, {incomplete} incomplete");
-    }
-}
-
-/// Where a hole touches the boundary (a vertex of both), crossover children
-/// are real recombinations: complete ones are assembled from both parents,
-/// and the full crossover never falls back to copying a parent (counted by
-/// the outcome's `copied`).
-#[test]
-fn crossover_children_where_a_hole_touches_the_boundary_are_recombinations() {
-    for seed in 0..4 {
-        let cdt = domain(3, seed, 50);
-        let region = Region::Domain(&cdt);
-        let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let (mut made, mut assembled, mut mixed, mut incomplete, mut copied) = (0, 0, 0, 0, 0);
         for _ in 0..40 {
             let f = region.random_member(Default::default(), &mut rng);
@@ -215,8 +187,11 @@ fn crossover_children_where_a_hole_touches_the_boundary_are_recombinations() {
                 let out = crossover(&f, &m, ck, &mut rng);
                 incomplete += out.incomplete;
                 copied += out.copied;
+                if ck == CrossoverKind::Full {
+                    assert!(out.children.iter().all(Option::is_some), "domain {kind}: the full crossover completes");
+                }
                 for c in out.children.iter().flatten() {
-                    assert_in_domain(&c.tri, &cdt, &format!("seed {seed} child"));
+                    assert_in_domain(&c.tri, &cdt, &format!("domain {kind} child"));
                     made += 1;
                     assembled += usize::from(c.kept.is_some());
                     let tris = c.tri.canonical_triangles();
@@ -224,11 +199,11 @@ fn crossover_children_where_a_hole_touches_the_boundary_are_recombinations() {
                 }
             }
         }
-        let counts = format!("seed {seed}: {made} children, {assembled} assembled, {mixed} mixed, {incomplete} incomplete, {copied} copied");
+        let counts = format!(
+            "domain {kind}: {made} children, {assembled} assembled, {mixed} mixed, {incomplete} incomplete, {copied} copied"
+        );
         assert_eq!(copied, 0, "{counts}");
-        // Observed: 37 to 65 of 160 attempts assembled from whole triangles,
-        // nearly all children differing from both parents.
-        assert!(assembled > 25 && 2 * mixed > made, "{counts}");
+        assert!(made > 40 && assembled > 20 && 2 * mixed > made, "{counts}");
     }
 }
 

@@ -108,17 +108,9 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let stop = StopFlag::new();
     let _time_limit = spec.termination.time_limit.map(|limit| TimeLimit::arm(&stop, limit));
     let interrupts = run_control::Interrupts::install(&stop)?;
-    let mut input = input::read_run_input(&args.points, args.strict, args.quiet)?;
-    if let Some(path) = &args.check_points {
-        input = input.with_check_points(&input::read_check_points(path)?)?;
-    }
+    let (input, plan) =
+        read_input_and_plan(&args.points, args.check_points.as_deref(), args.strict, args.quiet, &args.run)?;
     let points = &input.points;
-    // A terrain criterion (abn, area3d, ...) needs the heights of an x y z file, ipe and maxipe check points.
-    spec.objective.check_points(points).map_err(|e| CliError::input(format!("{}: {e}", args.points.display())))?;
-    let plan = match input.domain {
-        Some(_) => Plan::for_domain(&args.run, points.len())?,
-        None => Plan::new(&args.run, points.len())?,
-    };
     if let (Some(scaling), false) = (args.run.scaling_for(points.len())?, args.quiet) {
         eprintln!("{scaling}");
     }
@@ -188,6 +180,34 @@ pub fn run(args: Args) -> Result<(), CliError> {
         Some(e) => Err(e),
         None => Ok(()),
     }
+}
+
+/// What a run triangulates, as `optimize` and `submit` read and check it:
+/// the points (with a domain, heights), the `--check-points`, the
+/// objective's needs of them, and the plan for them (on a domain
+/// [`Plan::for_domain`]).
+pub(crate) fn read_input_and_plan(
+    points: &Path,
+    check_points: Option<&Path>,
+    strict: bool,
+    quiet: bool,
+    run: &RunOptions,
+) -> Result<(input::RunInput, Plan), CliError> {
+    let mut input = input::read_run_input(points, strict, quiet)?;
+    if let Some(path) = check_points {
+        input = input.with_check_points(&input::read_check_points(path)?)?;
+    }
+    let n = input.points.len();
+    let plan = match input.domain {
+        Some(_) => Plan::for_domain(run, n)?,
+        None => Plan::new(run, n)?,
+    };
+    // A terrain criterion (abn, area3d, ...) needs the heights of an x y z file, ipe and maxipe check points.
+    plan.spec
+        .objective
+        .check_points(&input.points)
+        .map_err(|e| CliError::input(format!("{}: {e}", points.display())))?;
+    Ok((input, plan))
 }
 
 /// BEST.json, the SVG, the plot and the report, as asked. An interrupted

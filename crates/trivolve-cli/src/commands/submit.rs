@@ -7,11 +7,12 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use trivolve_cluster::{JobSpec, NewJob};
-use trivolve_run::{Plan, RunOptions};
+use trivolve_run::RunOptions;
 
 use super::cluster::{result_summary, run_spec, status_error, write_best, write_curves, ClientArgs};
+use super::optimize::read_input_and_plan;
 use super::watch::follow;
-use crate::{input, output, CliError};
+use crate::{output, CliError};
 
 #[derive(Debug, clap::Args)]
 #[command(
@@ -78,16 +79,9 @@ pub fn run(args: Args) -> Result<(), CliError> {
     // its greedy and MWT members once for the job.
     args.run.initial(&spec.objective)?;
     // The points, domain, heights and check points as `trivolve optimize` reads and checks them.
-    let mut input = input::read_run_input(&args.points, args.strict, args.quiet)?;
-    if let Some(path) = &args.check_points {
-        input = input.with_check_points(&input::read_check_points(path)?)?;
-    }
+    let (input, plan) =
+        read_input_and_plan(&args.points, args.check_points.as_deref(), args.strict, args.quiet, &args.run)?;
     let points = &input.points;
-    spec.objective.check_points(points).map_err(|e| CliError::input(format!("{}: {e}", args.points.display())))?;
-    let plan = match input.domain {
-        Some(_) => Plan::for_domain(&args.run, points.len())?,
-        None => Plan::new(&args.run, points.len())?,
-    };
     if let (Some(scaling), false) = (args.run.scaling_for(points.len())?, args.quiet) {
         eprintln!("{scaling}");
     }
