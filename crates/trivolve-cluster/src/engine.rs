@@ -66,8 +66,8 @@ use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
 use tokio::sync::{broadcast, oneshot};
 use trivolve_baselines::{island_members, SeedList};
 use trivolve_evolve::pareto::{island_front, Criteria, ParetoCheckpoint, ParetoEpoch, ParetoIsland, ParetoMember};
-use trivolve_evolve::{Checkpoint, EpochDriver, Individual};
-use trivolve_geom::{delaunay, DuplicatePolicy, PointSet, Triangulation};
+use trivolve_evolve::{Checkpoint, EpochDriver, Individual, OwnedRegion};
+use trivolve_geom::{PointSet, Triangulation};
 
 use crate::client::error_chain;
 use crate::config::CoordinatorConfig;
@@ -97,7 +97,8 @@ pub(crate) struct Submission {
     pub name: String,
     /// The submitting client token's name.
     pub owner: String,
-    pub points: PointSet,
+    /// Its points (duplicates merged) with their heights and check points, and its domain.
+    pub region: OwnedRegion,
     pub spec: JobSpec,
 }
 
@@ -515,7 +516,8 @@ impl Engine {
             name: s.name.clone(),
             owner: s.owner.clone(),
             spec: wire::spec_bytes(&s.spec),
-            points: s.points.points().to_vec(),
+            points: s.region.points().points().to_vec(),
+            geometry: wire::geometry_bytes(&s.region),
             islands: s.spec.run.archipelago.islands as u32,
             total_generations: s.spec.run.termination.generations,
         };
@@ -526,7 +528,7 @@ impl Engine {
             first = Some(ev);
             bytes
         })?;
-        tracing::info!(job = %format_job_id(id), owner = %s.owner, points = s.points.len(), "job accepted");
+        tracing::info!(job = %format_job_id(id), owner = %s.owner, points = s.region.points().len(), "job accepted");
         if let Some(ev) = first {
             self.publish(id, 1, ev, false);
         }
@@ -562,7 +564,7 @@ impl Engine {
         if !job.initial.needs_building() {
             return self.launch(job, Vec::new());
         }
-        let (points, list, hook) = (job.points.clone(), job.initial.clone(), self.cfg.seeds_hook());
+        let (points, list, hook) = (job.region.points().clone(), job.initial.clone(), self.cfg.seeds_hook());
         let commands = self.commands.clone();
         let spawned = std::thread::Builder::new().name("trivolve-seeds".into()).spawn(move || {
             let members = build_seeds(&points, &list, hook);
@@ -610,8 +612,9 @@ impl Engine {
     fn load_job(&self, row: &crate::store::JobRow) -> Result<Job, LoadError> {
         let job_spec = wire::spec_from_bytes(&row.spec).map_err(LoadError::Spec)?;
         let points = self.store.points(row.id).map_err(LoadError::Store)?;
-        let points = PointSet::with_policy(points, DuplicatePolicy::Refuse).map_err(LoadError::Points)?.points;
-        let reference = delaunay(&points);
+        let geometry = self.store.geometry(row.id).map_err(LoadError::Store)?;
+        let region = wire::region_from_stored(&points, geometry.as_deref()).map_err(LoadError::Region)?;
+        let reference = region.region().delaunay();
         let k = job_spec.run.archipelago.islands;
         let driver = match (job_spec.pareto_spec(), &job_spec.pareto) {
             (Some(pareto), Some(p)) => {
@@ -637,7 +640,7 @@ impl Engine {
             wire_id: format_job_id(row.id),
             owner: row.owner.clone(),
             problem: Arc::new(spec.problem(&reference)),
-            points,
+            region,
             spec,
             initial,
             seeds: Arc::from([]),
@@ -691,7 +694,7 @@ impl Engine {
         let mut seeds = Vec::new();
         for (k, (kind, bytes)) in self.store.seeds(row.id)?.into_iter().enumerate() {
             // Checked as when they were built: a damaged row fails the job, not a worker.
-            match wire::mesh_from_bytes(&job.points, &bytes) {
+            match wire::mesh_from_bytes(&job.region, &bytes) {
                 Ok(m) => seeds.push(m),
                 Err(source) => return Ok(Err(LoadError::Seed { index: k, kind, source })),
             }
@@ -709,7 +712,7 @@ impl Engine {
                 };
                 // Its members are the island's at the boundary, for the front.
                 let restored = ParetoIsland::restore(
-                    &job.points,
+                    &job.region,
                     p.criteria.clone(),
                     p.spec.evolve.clone(),
                     p.spec.selection,
@@ -737,7 +740,7 @@ impl Engine {
         }
         for b in self.store.bests(row.id)? {
             let Some(slot) = job.bests.get_mut(b.island as usize) else { continue };
-            match wire::member_from_bytes(&job.points, &b.member) {
+            match wire::member_from_bytes(&job.region, &b.member) {
                 Ok(best) => *slot = Some(best),
                 Err(source) => return Ok(Err(LoadError::Best { island: b.island, source })),
             }
@@ -960,13 +963,13 @@ impl Engine {
         };
         // Work in generations x population x points, about proportional to its cost.
         let generations: u64 = run.current.generations + run.replay.iter().map(|r| r.generations).sum::<u64>();
-        let work = generations as f64 * job.spec.evolve.population as f64 * job.points.len() as f64;
+        let work = generations as f64 * job.spec.evolve.population as f64 * job.region.points().len() as f64;
         let epochs = 1 + run.replay.len() as u32;
         let needs_load = self.workers.get(&w).is_some_and(|wk| !wk.loaded.contains(&id));
         if needs_load {
             let load = LoadJob {
                 job_id: job.wire_id.clone(),
-                points: job.points.clone(),
+                region: job.region.clone(),
                 spec: JobSpec {
                     run: job.spec.clone(),
                     initial: job.initial.clone(),
@@ -1353,8 +1356,8 @@ pub(crate) enum SeedsError {
 pub(crate) enum LoadError {
     #[error("stored spec")]
     Spec(#[source] BlobError),
-    #[error("stored points")]
-    Points(#[source] trivolve_geom::PointSetError),
+    #[error("stored points or geometry")]
+    Region(#[source] BlobError),
     #[error("stored initial member {index} ({kind})")]
     Seed {
         index: usize,
@@ -1477,17 +1480,19 @@ pub(crate) enum JobFault {
 /// finite and is, bit for bit, the cost the coordinator computes for it (a
 /// full evaluation with the job's objective, as the worker's island prices it).
 fn checked_member(job: &Job, (triangles, cost): &RawMember) -> Result<Individual, Unsound> {
-    let tri = mesh_of(&job.points, triangles).map_err(|e| e.under("mesh"))?;
+    let tri = mesh_of(&job.region, triangles).map_err(|e| e.under("mesh"))?;
     check_cost(job, &tri, *cost)?;
     Ok(Individual { tri, cost: *cost })
 }
 
-/// The triangulation of `points` a worker's triangles describe, validated
-/// (the error as `trivolve_proto::mesh_from_proto` words it).
-fn mesh_of(points: &PointSet, triangles: &[[u32; 3]]) -> Result<Triangulation, Unsound> {
-    Triangulation::from_triangles_trusted(points.clone(), triangles.to_vec())
-        .and_then(|t| t.validate().map(|()| t))
-        .map_err(|e| Unsound::new("triangles", Why::Field(format!("not a triangulation of the job's points: {e}"))))
+/// The triangulation of the job's region a worker's triangles describe,
+/// validated (the error as `trivolve_proto::mesh_from_proto` words it).
+fn mesh_of(region: &OwnedRegion, triangles: &[[u32; 3]]) -> Result<Triangulation, Unsound> {
+    let what = if region.domain().is_some() { "domain" } else { "points" };
+    region
+        .region()
+        .member(triangles.to_vec())
+        .map_err(|e| Unsound::new("triangles", Why::Field(format!("not a triangulation of the job's {what}: {e}"))))
 }
 
 fn check_cost(job: &Job, tri: &trivolve_geom::Triangulation, reported: f64) -> Result<(), Unsound> {
@@ -1526,7 +1531,7 @@ fn check_cost_close(job: &Job, tri: &trivolve_geom::Triangulation, reported: f64
 /// than by the worker that restores it later.
 fn check_checkpoint(job: &Job, cp: &Checkpoint) -> Result<(), Unsound> {
     use rayon::prelude::*;
-    let island = trivolve_evolve::Island::restore(&job.points, job.problem.clone(), job.spec.evolve.clone(), cp)
+    let island = trivolve_evolve::Island::restore(&job.region, job.problem.clone(), job.spec.evolve.clone(), cp)
         .map_err(|e| Unsound::new("checkpoint", Why::Restore(e)))?;
     island.population().par_iter().enumerate().try_for_each(|(k, m)| {
         check_cost_close(job, &m.tri, m.cost).map_err(|e| e.under(&format!("checkpoint.population[{k}]")))
@@ -1548,7 +1553,7 @@ fn own_check(job: &Job, i: usize) -> Result<(), JobFault> {
         checked_member(job, m).map_err(|e| JobFault::Immigrant(k, e))?;
     }
     for (k, m) in job.inputs[i].pareto_immigrants.iter().enumerate() {
-        mesh_of(&job.points, m).map_err(|e| JobFault::Immigrant(k, e))?;
+        mesh_of(&job.region, m).map_err(|e| JobFault::Immigrant(k, e))?;
     }
     Ok(())
 }
@@ -1567,7 +1572,7 @@ fn emigrants_asked(job: &Job) -> usize {
 /// A Pareto checkpoint as a worker would restore it (`ParetoIsland::restore`:
 /// valid meshes of the points, the population size), its values recomputed.
 fn restore_pareto(job: &Job, p: &ParetoRun, cp: &ParetoCheckpoint) -> Result<ParetoIsland, Unsound> {
-    ParetoIsland::restore(&job.points, p.criteria.clone(), p.spec.evolve.clone(), p.spec.selection, cp)
+    ParetoIsland::restore(&job.region, p.criteria.clone(), p.spec.evolve.clone(), p.spec.selection, cp)
         .map_err(|e| Unsound::new("pareto_checkpoint", Why::Restore(e)))
 }
 

@@ -31,7 +31,9 @@ use trivolve_evolve::pareto::{
     final_front, immigrants_of, Criteria, ParetoCheckpoint, ParetoEpoch, ParetoEpochDriver, ParetoEpochOutcome,
     ParetoMember, ParetoSpec,
 };
-use trivolve_evolve::{Checkpoint, EpochDriver, EpochOutcome, GenerationStats, Individual, RunSpec, StopReason};
+use trivolve_evolve::{
+    Checkpoint, EpochDriver, EpochOutcome, GenerationStats, Individual, OwnedRegion, RunSpec, StopReason,
+};
 use trivolve_geom::{PointSet, Triangulation};
 
 use crate::engine::{Live, Since, WorkerId};
@@ -213,7 +215,9 @@ pub(crate) struct Job {
     pub initial: SeedList,
     /// Those the coordinator built (`LoadJob.initial`), once the job runs.
     pub seeds: Arc<[Triangulation]>,
-    pub points: PointSet,
+    /// Its points (with their heights and check points) and, for a domain,
+    /// its constrained Delaunay triangulation: what every member triangulates.
+    pub region: OwnedRegion,
     /// The job's objective prepared for its points, as a worker prepares it:
     /// every cost a worker reports is recomputed with it.
     pub problem: Arc<Evaluator>,
@@ -700,7 +704,7 @@ mod tests {
     use trivolve_criteria::Objective;
     use trivolve_evolve::pareto::ParetoIsland;
     use trivolve_evolve::{ArchipelagoSpec, EvolveSpec, StopReason, Termination, Topology};
-    use trivolve_geom::{delaunay, generate};
+    use trivolve_geom::{delaunay, generate, PointSet};
 
     /// A job of `islands` islands running `generations` in epochs of
     /// `interval`, loaded and placed on nothing yet.
@@ -727,7 +731,7 @@ mod tests {
             problem: Arc::new(spec.problem(&delaunay(&points))),
             initial: SeedList::default(),
             seeds: Arc::from([]),
-            points,
+            region: OwnedRegion::hull(points),
             driver: Driver::Single(driver),
             islands: (0..islands).map(|_| Slot::default()).collect(),
             inputs: (0..islands)
@@ -763,7 +767,7 @@ mod tests {
     /// Island `i` answers the current epoch with the Delaunay mesh at `cost`
     /// (and a checkpoint when `checkpoint`).
     fn answer(job: &mut Job, i: usize, cost: f64, checkpoint: bool) {
-        let tri = delaunay(&job.points);
+        let tri = delaunay(job.region.points());
         let first = job.driver.generation() + 1;
         let stats = (first..first + job.inputs[i].generations)
             .map(|generation| GenerationStats {
@@ -1020,14 +1024,14 @@ mod tests {
             seed: j.spec.seed,
             selection: Default::default(),
         };
-        let reference = delaunay(&j.points);
+        let reference = delaunay(j.region.points());
         let terms = vec![Term::new(Criterion::Mw), Term::new(Criterion::Mamis)];
         let criteria = Arc::new(Criteria::new(terms, &reference).unwrap());
         let stop = trivolve_evolve::StopFlag::new();
         let isles = (0..islands)
             .map(|i| {
                 let (c, e) = (criteria.clone(), spec.evolve.clone());
-                ParetoIsland::new(&j.points, c, e, spec.seed, i as u32, vec![], &stop)
+                ParetoIsland::new(&j.region, c, e, spec.seed, i as u32, vec![], &stop)
             })
             .collect();
         j.driver = Driver::Pareto(Box::new(ParetoRun {
@@ -1055,7 +1059,7 @@ mod tests {
                 .iter()
                 .map(|t| {
                     ParetoMember::new(
-                        Triangulation::from_triangles(j.points.clone(), t.clone()).unwrap(),
+                        Triangulation::from_triangles(j.region.points().clone(), t.clone()).unwrap(),
                         &run.criteria,
                     )
                 })

@@ -1,9 +1,11 @@
 //! The worker process: dials the coordinator, holds one bidirectional
 //! stream, and runs island epochs on a rayon pool of `threads` threads.
 //!
-//! The worker keeps each job's points, spec, seeded members (built by the
+//! The worker keeps each job's region (its points with their heights and
+//! check points, and its domain, rebuilt and checked from `LoadJob.geometry`
+//! as the coordinator did), spec, seeded members (built by the
 //! coordinator; a fresh island starts with them) and problem (the objective
-//! prepared against the Delaunay triangulation, built once) from `LoadJob`
+//! prepared against the region's Delaunay triangulation, built once) from `LoadJob`
 //! until `DropJob`, and each of its islands in memory between epochs. A
 //! `RunEpoch` runs as one pool task: (re)start the island if asked (fresh, or
 //! restore a checkpoint and replay the listed epochs), receive the
@@ -44,14 +46,14 @@ use tokio::sync::{mpsc, oneshot, Notify};
 use tonic::transport::Channel;
 use trivolve_criteria::{Evaluator, Term};
 use trivolve_evolve::pareto::{Criteria, ParetoIsland, ParetoMember, Selection};
-use trivolve_evolve::{Island, RunSpec, StopFlag, StopReason};
-use trivolve_geom::{delaunay, DuplicatePolicy, PointSet, Triangulation};
+use trivolve_evolve::{Island, OwnedRegion, RunSpec, StopFlag, StopReason};
+use trivolve_geom::{DuplicatePolicy, Triangulation};
 use trivolve_proto::v1::cluster_client::ClusterClient;
 use trivolve_proto::v1::{self, coordinator_message, drop_job, run_epoch, task_failed, worker_message};
 use trivolve_proto::{
     checkpoint_from_proto, checkpoint_to_proto, member_from_proto, member_to_proto, mesh_from_proto,
     pareto_checkpoint_from_proto, pareto_checkpoint_to_proto, pareto_from_proto, pareto_generation_to_proto,
-    point_set_from_proto, run_spec_from_job_spec, stats_to_proto, triangles_to_proto, FieldError, PROTOCOL_VERSION,
+    region_from_proto, run_spec_from_job_spec, stats_to_proto, triangles_to_proto, FieldError, PROTOCOL_VERSION,
 };
 
 use crate::auth::{AddToken, TokenError};
@@ -66,7 +68,8 @@ type Out = mpsc::UnboundedSender<v1::WorkerMessage>;
 
 /// A job as a worker holds it.
 struct JobCtx {
-    points: PointSet,
+    /// The job's points (with heights and check points) and its domain.
+    region: OwnedRegion,
     spec: RunSpec,
     /// The seeded members every fresh island starts with (`LoadJob.initial`).
     initial: Vec<Triangulation>,
@@ -81,14 +84,14 @@ struct JobCtx {
 
 impl JobCtx {
     fn problem(&self) -> Arc<Evaluator> {
-        self.problem.get_or_init(|| Arc::new(self.spec.problem(&delaunay(&self.points)))).clone()
+        self.problem.get_or_init(|| Arc::new(self.spec.problem(&self.region.region().delaunay()))).clone()
     }
 
     /// A Pareto job's prepared criteria, as the coordinator prepares them.
     fn criteria(&self, terms: &[Term]) -> Result<Arc<Criteria>, TaskError> {
         self.criteria
             .get_or_init(|| {
-                Criteria::new(terms.to_vec(), &delaunay(&self.points)).map(Arc::new).map_err(|e| e.to_string())
+                Criteria::new(terms.to_vec(), &self.region.region().delaunay()).map(Arc::new).map_err(|e| e.to_string())
             })
             .clone()
             .map_err(|e| job_error(format!("load_job.spec.pareto: {e}")))
@@ -558,7 +561,8 @@ fn spawn_task(shared: Arc<Shared>, task: Task) {
 fn load_job(load: &v1::LoadJob) -> Result<JobCtx, FieldError> {
     let required = |field: &str| FieldError::new(format!("load_job.{field}"), "required");
     let points = load.points.as_ref().ok_or_else(|| required("points"))?;
-    let points = point_set_from_proto(points, DuplicatePolicy::Refuse).map_err(|e| e.under("load_job.points"))?;
+    let region =
+        region_from_proto(points, load.geometry.as_ref(), DuplicatePolicy::Refuse).map_err(|e| e.under("load_job"))?;
     let spec = load.spec.as_ref().ok_or_else(|| required("spec"))?;
     let pareto =
         spec.pareto.as_ref().map(|p| pareto_from_proto(p).map_err(|e| e.under("load_job.spec.pareto"))).transpose()?;
@@ -567,10 +571,10 @@ fn load_job(load: &v1::LoadJob) -> Result<JobCtx, FieldError> {
         .initial
         .iter()
         .enumerate()
-        .map(|(k, m)| mesh_from_proto(&points, m).map_err(|e| e.under(&format!("load_job.initial[{k}]"))))
+        .map(|(k, m)| mesh_from_proto(&region, m).map_err(|e| e.under(&format!("load_job.initial[{k}]"))))
         .collect::<Result<Vec<_>, _>>()?;
     Ok(JobCtx {
-        points,
+        region,
         spec,
         initial,
         problem: OnceLock::new(),
@@ -747,7 +751,7 @@ fn epoch(
     let (mut island, mut epochs) = match &run.start {
         Some(run_epoch::Start::Fresh(_)) => {
             let (evolve, seeded) = (spec.evolve.clone(), ctx.initial.clone());
-            let island = Island::seeded_until(&ctx.points, problem, evolve, spec.seed, run.island, seeded, stop);
+            let island = Island::seeded_until(&ctx.region, problem, evolve, spec.seed, run.island, seeded, stop);
             if stop.is_raised() {
                 return Ok(None);
             }
@@ -755,7 +759,7 @@ fn epoch(
         }
         Some(run_epoch::Start::Checkpoint(cp)) => {
             let cp = checkpoint_from_proto(cp).map_err(|e| job_error(format!("run_epoch.checkpoint.{e}")))?;
-            let island = Island::restore(&ctx.points, problem, spec.evolve.clone(), &cp)
+            let island = Island::restore(&ctx.region, problem, spec.evolve.clone(), &cp)
                 .map_err(|e| job_error(format!("run_epoch.checkpoint: {e}")))?;
             shared.restores.fetch_add(1, Ordering::Relaxed);
             (island, first_epoch)
@@ -777,7 +781,7 @@ fn epoch(
             .iter()
             .enumerate()
             .map(|(k, m)| {
-                member_from_proto(&ctx.points, m)
+                member_from_proto(&ctx.region, m)
                     .map_err(|e| job_error(format!("epoch {} immigrants[{k}].{e}", input.epoch)))
             })
             .collect()
@@ -889,7 +893,7 @@ fn pareto_epoch(
     let (mut island, mut epochs) = match &run.start {
         Some(run_epoch::Start::Fresh(_)) => {
             let (evolve, seeded) = (spec.evolve.clone(), ctx.initial.clone());
-            let island = ParetoIsland::new(&ctx.points, criteria.clone(), evolve, spec.seed, run.island, seeded, stop)
+            let island = ParetoIsland::new(&ctx.region, criteria.clone(), evolve, spec.seed, run.island, seeded, stop)
                 .with_selection(selection);
             if stop.is_raised() {
                 return Ok(None);
@@ -899,7 +903,7 @@ fn pareto_epoch(
         Some(run_epoch::Start::ParetoCheckpoint(cp)) => {
             let cp =
                 pareto_checkpoint_from_proto(cp).map_err(|e| job_error(format!("run_epoch.pareto_checkpoint.{e}")))?;
-            let island = ParetoIsland::restore(&ctx.points, criteria.clone(), spec.evolve.clone(), selection, &cp)
+            let island = ParetoIsland::restore(&ctx.region, criteria.clone(), spec.evolve.clone(), selection, &cp)
                 .map_err(|e| job_error(format!("run_epoch.pareto_checkpoint: {e}")))?;
             shared.restores.fetch_add(1, Ordering::Relaxed);
             (island, first_epoch)
@@ -921,7 +925,7 @@ fn pareto_epoch(
             .iter()
             .enumerate()
             .map(|(k, m)| {
-                mesh_from_proto(&ctx.points, m)
+                mesh_from_proto(&ctx.region, m)
                     .map(|tri| ParetoMember::new(tri, &criteria))
                     .map_err(|e| job_error(format!("epoch {} pareto_immigrants[{k}].{e}", input.epoch)))
             })

@@ -14,18 +14,25 @@ use trivolve_run::{parse_selection, ParetoPlan, RunOptions};
 use super::cluster::{
     check_front_output, result_summary, run_spec, status_error, write_best, write_curves, write_front, ClientArgs,
 };
+use super::optimize::read_input_and_plan;
 use super::watch::follow;
-use crate::{input, output, CliError};
+use crate::{output, CliError};
 
 #[derive(Debug, clap::Args)]
 #[command(
     after_help = "The run options are trivolve optimize's; the objective grammar and examples: trivolve optimize --help"
 )]
 pub struct Args {
-    /// Point file: text "x y" lines, Triangle .node, or GeoJSON.
+    /// Point file: text "x y" (or "x y z") lines, Triangle .node or .poly, or GeoJSON; a
+    /// domain (segments, holes), heights and check points go with the job, as `trivolve
+    /// optimize` reads them.
     pub points: PathBuf,
     #[command(flatten)]
     pub run: RunOptions,
+    /// Check points of a terrain, "x y z" per line, for the interpolation-error criteria
+    /// (ipe, maxipe), as `trivolve optimize --check-points`.
+    #[arg(long, value_name = "FILE")]
+    pub check_points: Option<PathBuf>,
     #[command(flatten)]
     pub client: ClientArgs,
     /// Refuse duplicate points instead of merging them.
@@ -90,14 +97,15 @@ pub fn run(args: Args) -> Result<(), CliError> {
     // `trivolve optimize`'s for this many points, and the coordinator builds
     // its greedy and MWT members once for the job.
     args.run.initial(&spec.objective)?;
-    let points = input::read_point_set(&args.points, args.strict, args.quiet)?;
-    let spec = args.run.resolve_for(points.len())?;
-    let initial = args.run.initial_for(&spec.objective, points.len())?;
+    // The points, domain, heights and check points as `trivolve optimize` reads and checks them.
+    let (input, plan) =
+        read_input_and_plan(&args.points, args.check_points.as_deref(), args.strict, args.quiet, &args.run)?;
+    let points = &input.points;
     if let (Some(scaling), false) = (args.run.scaling_for(points.len())?, args.quiet) {
         eprintln!("{scaling}");
     }
-    let spec = JobSpec { run: spec, initial, pareto: None };
-    let (mut client, id) = send(&args, &points, &spec)?;
+    let spec = JobSpec { run: plan.spec, initial: plan.initial, pareto: None };
+    let (mut client, id) = send(&args, points, input.domain_spec.as_ref(), &spec)?;
     if args.wait {
         let job = follow(&mut client, &id, args.quiet)?;
         let result = client.result_with(&id, args.plot.is_some() || args.report.is_some()).map_err(status_error)?;
@@ -115,9 +123,14 @@ pub fn run(args: Args) -> Result<(), CliError> {
 
 /// Submits the job (named after its point file unless `--name` says); with
 /// `--wait`, Ctrl-C from now on stops only the watching. The client and the job id.
-fn send(args: &Args, points: &trivolve_geom::PointSet, spec: &JobSpec) -> Result<(Client, String), CliError> {
+fn send(
+    args: &Args,
+    points: &trivolve_geom::PointSet,
+    domain: Option<&trivolve_geom::DomainSpec>,
+    spec: &JobSpec,
+) -> Result<(Client, String), CliError> {
     let name = if args.name.is_empty() { args.points.display().to_string() } else { args.name.clone() };
-    let new_job = NewJob { points: points.points(), spec, merge_duplicates: false, name: &name };
+    let new_job = NewJob { points, domain, spec, merge_duplicates: false, name: &name };
     let mut client = args.client.connect()?;
     let id = client.submit(&new_job).map_err(status_error)?;
     if args.wait {
@@ -147,7 +160,7 @@ fn submit_pareto(args: Args, criteria: &str) -> Result<(), CliError> {
         initial: plan.seed_list(),
         pareto: Some(ParetoCriteria { terms: plan.terms.clone(), selection }),
     };
-    let (mut client, id) = send(&args, &points, &spec)?;
+    let (mut client, id) = send(&args, &points, None, &spec)?;
     if args.wait {
         let job = follow(&mut client, &id, args.quiet)?;
         if job.state == trivolve_cluster::JobState::Succeeded {

@@ -73,11 +73,13 @@ pub enum BlobKind {
     ParetoCheckpoint = 11,
     /// A Pareto job's front: `trivolve.v1.JobResult` with `front_criteria` and `front` only.
     Front = 12,
+    /// `trivolve.v1.JobGeometry` (a job's domain, heights and check points; schema version 5).
+    Geometry = 13,
 }
 
 impl BlobKind {
     /// Every kind, in header order.
-    pub const ALL: [BlobKind; 12] = [
+    pub const ALL: [BlobKind; 13] = [
         BlobKind::Spec,
         BlobKind::Points,
         BlobKind::Driver,
@@ -90,6 +92,7 @@ impl BlobKind {
         BlobKind::ParetoDriver,
         BlobKind::ParetoCheckpoint,
         BlobKind::Front,
+        BlobKind::Geometry,
     ];
 
     /// The version this build writes, and the newest it reads.
@@ -124,6 +127,7 @@ impl BlobKind {
             BlobKind::ParetoDriver => "Pareto epoch driver",
             BlobKind::ParetoCheckpoint => "Pareto island checkpoint",
             BlobKind::Front => "Pareto front",
+            BlobKind::Geometry => "geometry",
         }
     }
 }
