@@ -12,7 +12,7 @@ use trivolve_baselines::SeedList;
 use trivolve_criteria::Term;
 use trivolve_evolve::pareto::{ParetoSpec, Selection};
 use trivolve_evolve::{GenerationStats, OwnedRegion, RunSpec, StopReason};
-use trivolve_geom::{DomainSpec, Point, PointSet, Triangulation};
+use trivolve_geom::{DomainSpec, PointSet, Triangulation};
 
 /// Where a job is in its life: queued, running, then one of three ends.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]

@@ -34,7 +34,7 @@ use trivolve_evolve::pareto::{
 use trivolve_evolve::{
     Checkpoint, EpochDriver, EpochOutcome, GenerationStats, Individual, OwnedRegion, RunSpec, StopReason,
 };
-use trivolve_geom::{PointSet, Triangulation};
+use trivolve_geom::Triangulation;
 
 use crate::engine::{Live, Since, WorkerId};
 use crate::job::{

@@ -1503,7 +1503,7 @@ mod tests {
         assert_eq!(s.geometry(without).unwrap(), None);
         assert!(s.job(with).unwrap().unwrap().has_geometry);
         assert!(!s.job(without).unwrap().unwrap().has_geometry);
-        let f = Finish { state: JobState::Cancelled, stop_reason: 0, error: String::new(), result: None };
+        let f = Finish { state: JobState::Cancelled, stop_reason: 0, error: String::new(), result: None, front: None };
         s.finish_job(with, &f, 2, (2, vec![])).unwrap();
         assert_eq!(s.geometry(with).unwrap(), Some(vec![7, 8, 9]), "a finished job's result is rebuilt on it");
         assert!(s.delete_job(with).unwrap());

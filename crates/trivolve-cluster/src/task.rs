@@ -12,7 +12,7 @@ use std::sync::Arc;
 
 use trivolve_evolve::pareto::{ParetoCheckpoint, ParetoGenerationStats};
 use trivolve_evolve::{Checkpoint, GenerationStats, OwnedRegion};
-use trivolve_geom::{PointSet, Triangulation};
+use trivolve_geom::Triangulation;
 use trivolve_proto::FieldError;
 
 use crate::job::JobSpec;

@@ -9,8 +9,9 @@
 //! is a [`FieldError`] naming the field (`job.state`, `result.mesh.triangles`).
 
 use prost::Message;
-        points: Some(trivolve_proto::points_to_proto(job.points.points())),
-        spec: Some(spec_to_wire(job.spec)),
+use trivolve_evolve::pareto::ParetoCheckpoint;
+use trivolve_evolve::{Checkpoint, GenerationStats, Individual, OwnedRegion};
+use trivolve_geom::{DuplicatePolicy, Point, PointSet, Triangulation};
 use trivolve_proto::v1::{coordinator_message, drop_job, job_event, run_epoch, task_failed, worker_message};
 use trivolve_proto::{v1, FieldError};
 
@@ -83,18 +84,8 @@ pub(crate) fn spec_from_wire(wire: &v1::JobSpec) -> Result<JobSpec, FieldError> 
 /// The request that submits `job`.
 pub(crate) fn new_job_to_wire(job: &NewJob<'_>) -> v1::SubmitJobRequest {
     v1::SubmitJobRequest {
-/// A `GetResult` reply: its mesh (or its front's meshes) rebuilt on its
-/// points and geometry (a domain, heights, check points) and validated.
-pub(crate) fn result_from_wire(r: v1::JobResult) -> Result<JobResult, FieldError> {
-    let points = r.points.as_ref().ok_or_else(|| FieldError::new("result.points", "missing"))?;
-    let region = trivolve_proto::region_from_proto(points, r.geometry.as_ref(), DuplicatePolicy::Refuse)
-        .map_err(|e| e.under("result"))?;
-    let front = front_from_wire(region.points(), &r)?;
-    let mesh = match (&front, r.mesh.as_ref()) {
-        (Some(f), _) => f.members[0].mesh.clone(),
-        (None, Some(mesh)) => trivolve_proto::mesh_from_proto(&region, mesh).map_err(|e| e.under("result.mesh"))?,
-        (None, None) => return Err(FieldError::new("result.mesh", "missing")),
-    };
+        points: Some(trivolve_proto::points_to_proto(job.points.points())),
+        spec: Some(spec_to_wire(job.spec)),
         merge_duplicates: job.merge_duplicates,
         name: job.name.to_string(),
         geometry: trivolve_proto::geometry_of(job.points, job.domain),
@@ -192,9 +183,18 @@ pub(crate) fn event_from_wire(e: v1::JobEvent) -> Result<JobEvent, FieldError> {
     Ok(JobEvent { job_id: e.job_id, sequence: e.sequence, unix_ms: e.unix_ms, kind })
 }
 
-            points: Some(trivolve_proto::points_to_proto(l.region.points().points())),
-            spec: Some(spec_to_wire(&l.spec)),
-            geometry: trivolve_proto::geometry_to_proto(&l.region),
+/// A `GetResult` reply: its mesh (or its front's meshes) rebuilt on its
+/// points and geometry (a domain, heights, check points) and validated.
+pub(crate) fn result_from_wire(r: v1::JobResult) -> Result<JobResult, FieldError> {
+    let points = r.points.as_ref().ok_or_else(|| FieldError::new("result.points", "missing"))?;
+    let region = trivolve_proto::region_from_proto(points, r.geometry.as_ref(), DuplicatePolicy::Refuse)
+        .map_err(|e| e.under("result"))?;
+    let front = front_from_wire(region.points(), &r)?;
+    let mesh = match (&front, r.mesh.as_ref()) {
+        (Some(f), _) => f.members[0].mesh.clone(),
+        (None, Some(mesh)) => trivolve_proto::mesh_from_proto(&region, mesh).map_err(|e| e.under("result.mesh"))?,
+        (None, None) => return Err(FieldError::new("result.mesh", "missing")),
+    };
     Ok(JobResult {
         front,
         state: known_state("result.state", r.state)?,
@@ -379,9 +379,9 @@ pub(crate) fn to_worker_wire(msg: &ToWorker) -> (v1::CoordinatorMessage, usize) 
     let msg = match msg {
         ToWorker::Load(l) => Msg::LoadJob(v1::LoadJob {
             job_id: l.job_id.clone(),
-use trivolve_evolve::pareto::ParetoCheckpoint;
-use trivolve_evolve::{Checkpoint, GenerationStats, Individual, OwnedRegion};
-use trivolve_geom::{DuplicatePolicy, Point, PointSet, Triangulation};
+            points: Some(trivolve_proto::points_to_proto(l.region.points().points())),
+            spec: Some(spec_to_wire(&l.spec)),
+            geometry: trivolve_proto::geometry_to_proto(&l.region),
             initial: l.initial.iter().map(trivolve_proto::mesh_to_proto).collect(),
         }),
         ToWorker::Run(r) => Msg::RunEpoch(v1::RunEpoch {

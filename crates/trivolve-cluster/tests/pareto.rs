@@ -84,7 +84,7 @@ fn eventually(what: &str, mut cond: impl FnMut() -> bool) {
 }
 
 fn submit(client: &mut Client, points: &PointSet, spec: &JobSpec) -> String {
-    client.submit(&NewJob { points: points.points(), spec, merge_duplicates: false, name: "front" }).unwrap()
+    client.submit(&NewJob { points, domain: None, spec, merge_duplicates: false, name: "front" }).unwrap()
 }
 
 /// Waits for the job to succeed; its front, keyed as [`local_front`].
@@ -342,7 +342,7 @@ fn a_pareto_job_with_a_stagnation_rule_is_refused_naming_the_field() {
     spec.run.termination.target = Some(1.0);
     let pts = points(20, 1);
     let e = client
-        .submit(&NewJob { points: pts.points(), spec: &spec, merge_duplicates: false, name: "x" })
+        .submit(&NewJob { points: &pts, domain: None, spec: &spec, merge_duplicates: false, name: "x" })
         .unwrap_err()
         .to_string();
     assert!(e.contains("spec.termination.target: not with spec.pareto"), "{e}");

@@ -31,7 +31,7 @@ use trivolve_evolve::pareto::{
     check_terms, optimize_pareto, Criteria, ParetoMember, ParetoProgress, ParetoResult, ParetoSpec, Selection,
 };
 use trivolve_evolve::{Region, StopFlag};
-use trivolve_geom::{delaunay, PointSet, Triangulation};
+use trivolve_geom::{PointSet, Triangulation};
 
 use crate::{Preset, RunError, RunOptions, PAPER_OBJECTIVE};
 

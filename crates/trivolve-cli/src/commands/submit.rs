@@ -152,7 +152,7 @@ fn submit_pareto(args: Args, criteria: &str) -> Result<(), CliError> {
     let selection = args.pareto_selection.as_deref().map(parse_selection).transpose()?.unwrap_or_default();
     // Bad flags are refused before the points are read.
     ParetoPlan::new(&args.run, criteria, 0)?;
-    let points = input::read_point_set(&args.points, args.strict, args.quiet)?;
+    let points = crate::input::read_point_set(&args.points, args.strict, args.quiet)?;
     let plan = ParetoPlan::new(&args.run, criteria, points.len())?.with_selection(selection);
     let run = args.run.resolve_for(points.len())?;
     let spec = JobSpec {
