@@ -1,9 +1,12 @@
 //! How the integer program scales: `cargo run --release -p trivolve-baselines
-//! --features exact --example ip_scale -- [--lp] [--time-limit S] OBJECTIVE N...`
+//! --features exact --example ip_scale -- [--lp] [--time-limit S] [--seed S] OBJECTIVE N...`
 //!
-//! For each N, uniform points (seed 1): the solve time of the integer program
-//! (or, with `--lp`, of its LP relaxation only), the model's size, and the
-//! exact MWT's time on the same points beside it.
+//! For each N, uniform points (seed 1, or `--seed`): the solve time of the
+//! integer program (or, with `--lp`, of its LP relaxation only), the model's
+//! size (for a sum of criteria: the triangles the pricing generated, its
+//! rounds, and the triangles the integer program kept), and the exact MWT's
+//! time on the same points beside it. Wall times: run one N per process
+//! under `/usr/bin/time` for CPU seconds.
 
 use std::time::Instant;
 
@@ -19,14 +22,19 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         args.remove(i);
         options.time_limit_seconds = Some(args.remove(i).parse()?);
     }
+    let mut seed = 1;
+    if let Some(i) = args.iter().position(|a| a == "--seed") {
+        args.remove(i);
+        seed = args.remove(i).parse()?;
+    }
     let Some(text) = args.first().cloned() else {
-        return Err("usage: ip_scale [--lp] [--time-limit S] OBJECTIVE N...".into());
+        return Err("usage: ip_scale [--lp] [--time-limit S] [--seed S] OBJECTIVE N...".into());
     };
     let objective = Objective::parse(&text)?;
     println!("objective: {objective}");
     for n in &args[1..] {
         let n: usize = n.parse()?;
-        let ps = PointSet::new(generate::uniform(n, 1))?.points;
+        let ps = PointSet::new(generate::uniform(n, seed))?.points;
         let t = Instant::now();
         let m = mwt(&ps)?;
         let mwt_s = t.elapsed().as_secs_f64();
@@ -34,16 +42,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         if lp {
             let bound = ip_relaxation_bound(&ps, &objective, &options)?;
             let s = t.elapsed().as_secs_f64();
-            println!("N {n}: LP bound {bound:.9} in {s:.2} s; MWT {mwt_s:.4} s");
+            println!("N {n} seed {seed}: LP bound {bound:.9} in {s:.2} s; MWT {mwt_s:.4} s");
         } else {
             let r = ip_optimum(&ps, &objective, &options)?;
             let s = t.elapsed().as_secs_f64();
             println!(
-                "N {n}: cost {:.9} certified {} bound {:?} in {s:.2} s ({} triangles, {} edges, {} rows, {:?}); \
-                 MWT {mwt_s:.4} s (certified {}), ratio {:.0}",
+                "N {n} seed {seed}: cost {:.9} certified {} bound {:?} in {s:.2} s ({} generated in {} rounds; \
+                 {} triangles, {} edges, {} rows, {:?}); MWT {mwt_s:.4} s (certified {}), ratio {:.0}",
                 r.cost,
                 r.certified,
                 r.lower_bound,
+                r.stats.generated,
+                r.stats.rounds,
                 r.stats.triangles,
                 r.stats.edges,
                 r.stats.rows,

@@ -147,6 +147,65 @@ fn a_time_limited_solve_returns_a_triangulation_with_a_bound_not_above_its_cost(
     assert!(lp <= ip.cost + 1e-9 * ip.cost.abs(), "LP bound {lp} above the optimum {}", ip.cost);
 }
 
+/// `text` with a zero-weight extreme term: the same optimum, but solved
+/// over every empty triangle at once (the whole program, no pricing).
+fn whole(text: &str) -> Objective {
+    Objective::parse(&format!("{text} + 0*mimaa")).unwrap()
+}
+
+#[test]
+fn pricing_and_reduced_cost_fixing_keep_the_whole_programs_optimum() {
+    let sums = [
+        "0.33*mw + 0.33*mimas + 0.33*mamis",
+        "0.33*mw + 0.33*mimas + 0.33*mamis; normalize=reference",
+        "0.6*mw + 0.4*mamis",
+        "mimas",
+        "mw + 0*mimas",
+        "mw[dir=30..50:0.1] + mimas{x<0.5} + 0.2*msr",
+    ];
+    let mut fixed_some = 0;
+    for (n, seed) in [(30, 1), (45, 2), (60, 3)] {
+        let ps = set(generate::uniform(n, seed));
+        for text in sums {
+            let o = Objective::parse(text).unwrap();
+            let priced = ip_optimum(&ps, &o, &opts()).unwrap();
+            let full = ip_optimum(&ps, &whole(text), &opts()).unwrap();
+            priced.triangulation.validate().unwrap();
+            assert!(priced.certified && full.certified, "{n}/{seed} {text}");
+            assert_eq!(full.stats.generated, 0, "{text}: the whole program is not priced");
+            assert!(priced.stats.rounds > 0 && priced.stats.generated > 0, "{text}: {:?}", priced.stats);
+            // Same objective value (the whole program's cost has the 0-weight term's 0 added).
+            assert!(costs_agree(priced.cost, full.cost), "{n}/{seed} {text}: priced {} vs whole {}", priced.cost, full.cost);
+            assert!(priced.stats.triangles <= full.stats.triangles, "{text}");
+            fixed_some += usize::from(priced.stats.triangles < full.stats.triangles / 2);
+            // The LP by pricing is the whole LP.
+            let lp = ip_relaxation_bound(&ps, &o, &opts()).unwrap();
+            let lp_full = ip_relaxation_bound(&ps, &whole(text), &opts()).unwrap();
+            let tol = 1e-6 * (1.0 + lp_full.abs());
+            assert!((lp - lp_full).abs() <= tol, "{n}/{seed} {text}: priced LP {lp} vs whole LP {lp_full}");
+            assert!(lp <= priced.cost + tol, "{text}");
+        }
+    }
+    assert!(fixed_some >= 9, "reduced-cost fixing kept more than half the triangles too often");
+}
+
+#[test]
+fn a_pricing_stopped_by_the_time_limit_keeps_a_true_bound() {
+    let ps = set(generate::uniform(120, 4));
+    let o = Objective::parse("0.33*mw + 0.33*mimas + 0.33*mamis").unwrap();
+    let optimum = ip_optimum(&ps, &o, &opts()).unwrap();
+    assert!(optimum.certified);
+    for limit in [0.0, 1e-3, 0.02] {
+        let r = ip_optimum(&ps, &o, &IpOptions { time_limit_seconds: Some(limit) }).unwrap();
+        r.triangulation.validate().unwrap();
+        assert!(r.cost >= optimum.cost - 1e-9 * optimum.cost.abs(), "limit {limit}");
+        if let Some(b) = r.lower_bound {
+            assert!(b <= optimum.cost + 1e-9 * optimum.cost.abs(), "limit {limit}: bound {b} above {}", optimum.cost);
+            assert!(b <= r.cost);
+        }
+    }
+}
+
 #[test]
 fn products_are_refused_with_the_reason() {
     let ps = set(generate::uniform(8, 1));

@@ -45,8 +45,8 @@ pub(crate) struct Lmt<'a> {
     adj: Vec<(u32, u32)>,
     /// The empty triangles of the candidate graph, counter-clockwise.
     pub tris: Vec<[u32; 3]>,
-    /// The edge ids of each triangle's sides.
-    tri_edges: Vec<[u32; 3]>,
+    /// The edge ids of each triangle's sides: side `k` joins corners `k` and `k + 1`.
+    pub tri_edges: Vec<[u32; 3]>,
     /// False once one of its edges is impossible.
     pub tri_alive: Vec<bool>,
     /// CSR per half-edge `2 e + side` (side 0: left of `a -> b`, 1: right):

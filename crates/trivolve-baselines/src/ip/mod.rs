@@ -39,11 +39,14 @@
 //! |---|---|---|
 //! | diamond test (module `mwt::candidates`) | pairs in no minimum weight triangulation | `c * mw`, `c > 0`, no region, no direction weights (normalized or not) |
 //! | LMT-skeleton (module `mwt::lmt`) | edges in no locally minimal triangulation; fixes the certain edges to 1 | the same |
+//! | reduced-cost fixing (module `ip::priced`) | triangles whose LP reduced cost proves every solution using them costlier than a triangulation found | every objective whose terms are all sums (any criteria, regions, direction weights), without the rows above |
 //!
-//! Every other objective (any other criterion, any mixture, `mw` with a region
-//! or direction weights, for which an MWT edge may not be optimal) is solved
-//! over every empty triangle: `O(N^2)` of them for uniform points, `O(N^3)`
-//! in convex position.
+//! Every other objective starts from every empty triangle: `O(N^2)` of them
+//! for uniform points, `O(N^3)` in convex position. A sum of criteria (the
+//! paper's objectives) is then solved by pricing (module `ip::priced`): its
+//! LP by column generation over those triangles, then the integer program
+//! over the ones reduced-cost fixing keeps; the extreme criteria's
+//! programs are solved whole.
 //!
 //! # Determinism and certification
 //!
@@ -54,11 +57,15 @@
 //! [tolerance policy](crate#tolerance-policy)); its answer is then
 //! `certified`. Stopped by the time limit, the result is the best
 //! triangulation found (at worst the better of the Delaunay and greedy
-//! triangulations given as the start) with the solver's proven bound. The
-//! reported cost is always the criteria crate's [`Evaluator::cost`] of the
-//! triangulation returned, never the solver's objective value.
+//! triangulations given as the start, improved by a flip descent for a sum
+//! of criteria) with the best proven bound (the solver's, or the pricing's
+//! Lagrangian bound). The reported cost is always the criteria crate's
+//! [`Evaluator::cost`] of the triangulation returned, never the solver's
+//! objective value.
 //!
-//! HiGHS reads the wall clock for its time limit; this module does not.
+//! HiGHS reads the wall clock for its time limit; the pricing reads it only
+//! to hand each solve what is left of the limit. Without a time limit no
+//! clock decides anything.
 
 use highs::{Col, HighsModelStatus, HighsSolutionStatus, RowProblem, Sense};
 use trivolve_criteria::{Criterion, Evaluator, Extreme, Kind, Objective};
@@ -68,6 +75,8 @@ use crate::grid::Grid;
 use crate::mwt::candidates::diamond_candidates;
 use crate::mwt::lmt::{Lmt, Status};
 use crate::{BaselineError, Method};
+
+mod priced;
 
 /// Limits of the integer program.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -101,6 +110,11 @@ pub struct IpStats {
     pub extremes: usize,
     /// Constraint rows.
     pub rows: usize,
+    /// Triangles the LP by pricing generated (module `ip::priced`); 0 when
+    /// the whole program was solved.
+    pub generated: usize,
+    /// Pricing rounds of that LP (each one solve of the restricted LP).
+    pub rounds: usize,
 }
 
 /// The optimum of the integer program, or the best found with a bound.
@@ -148,7 +162,11 @@ pub fn ip_optimum(points: &PointSet, objective: &Objective, options: &IpOptions)
     let grid = Grid::new(points, 2.0);
     let (lmt, pruning) = candidate_graph(points, &grid, &eval)?;
     let model = Model::whole(&lmt, pruning)?;
-    model.solve(points, &eval, &Limits::clock(options), true)
+    let (limits, start) = (Limits::clock(options), model.start(points, &eval));
+    if priced::applies(&model, &eval) {
+        return priced::solve(&model, points, &eval, &limits, true, start);
+    }
+    model.solve(points, &eval, &limits, true, start)
 }
 
 /// The LP relaxation's optimum: a lower bound on the optimum of `objective`
@@ -163,7 +181,12 @@ pub fn ip_relaxation_bound(
     let grid = Grid::new(points, 2.0);
     let (lmt, pruning) = candidate_graph(points, &grid, &eval)?;
     let model = Model::whole(&lmt, pruning)?;
-    let r = model.solve(points, &eval, &Limits::clock(options), false)?;
+    let (limits, start) = (Limits::clock(options), model.start(points, &eval));
+    let r = if priced::applies(&model, &eval) {
+        priced::solve(&model, points, &eval, &limits, false, start)?
+    } else {
+        model.solve(points, &eval, &limits, false, start)?
+    };
     r.lower_bound.ok_or_else(|| internal("the LP relaxation stopped without a bound"))
 }
 
@@ -271,6 +294,40 @@ struct Outcome {
     stats: IpStats,
 }
 
+/// The objective on a model's variables ([`Model::values`]).
+struct Values {
+    /// Per candidate edge: the sum terms' coefficient of its variable.
+    edge_cost: Vec<f64>,
+    /// Per empty triangle: the sum terms' coefficient of its variable (0 off the model).
+    tri_cost: Vec<f64>,
+    /// Per term: the item value of every candidate edge (extreme edge terms only, else empty).
+    edge_vals: Vec<Vec<Option<f64>>>,
+    /// Per term: the item value of every triangle of the model (extreme triangle terms only, else empty).
+    tri_vals: Vec<Vec<Option<f64>>>,
+    /// Per term: its kind.
+    kinds: Vec<Kind>,
+}
+
+fn set_option(r: Result<(), highs::TrySetOptionError>, name: &str) -> Result<(), BaselineError> {
+    r.map_err(|_| internal(format!("HiGHS refused option {name}")))
+}
+
+/// The solver's options: one thread, a fixed seed, the gap of a certified
+/// answer, and the limits.
+fn set_options(model: &mut highs::Model, limits: &Limits) -> Result<(), BaselineError> {
+    set_option(model.try_set_option("threads", 1), "threads")?;
+    set_option(model.try_set_option("random_seed", 0), "random_seed")?;
+    set_option(model.try_set_option("mip_rel_gap", GAP), "mip_rel_gap")?;
+    set_option(model.try_set_option("mip_abs_gap", 0.0), "mip_abs_gap")?;
+    if let Some(s) = limits.time_limit_seconds {
+        set_option(model.try_set_option("time_limit", s.max(0.0)), "time_limit")?;
+    }
+    if let Some(n) = limits.max_nodes {
+        set_option(model.try_set_option("mip_max_nodes", i32::try_from(n).unwrap_or(i32::MAX)), "mip_max_nodes")?;
+    }
+    Ok(())
+}
+
 /// The candidate graph with its empty triangles, and which variables exist.
 struct Model<'m, 'a> {
     lmt: &'m Lmt<'a>,
@@ -306,6 +363,28 @@ impl<'m, 'a> Model<'m, 'a> {
         }
         let tri_on = lmt.tri_alive.clone();
         Ok(Model { lmt, pruning, edge_on, edge_fixed, side_on, hull_inner, tri_on })
+    }
+
+    /// The model restricted to the triangles `keep` (and those of them it
+    /// has): the edges of those triangles and the fixed edges.
+    fn restricted(&self, keep: &[bool]) -> Model<'m, 'a> {
+        let lmt = self.lmt;
+        let tri_on: Vec<bool> = self.tri_on.iter().zip(keep).map(|(&on, &k)| on && k).collect();
+        let mut edge_on: Vec<bool> = self.edge_on.iter().zip(&self.edge_fixed).map(|(&on, &f)| on && f).collect();
+        for (t, _) in tri_on.iter().enumerate().filter(|&(_, &on)| on) {
+            for e in lmt.tri_edges[t] {
+                edge_on[e as usize] = true;
+            }
+        }
+        Model {
+            lmt,
+            pruning: self.pruning,
+            edge_on,
+            edge_fixed: self.edge_fixed.clone(),
+            side_on: self.side_on.clone(),
+            hull_inner: self.hull_inner.clone(),
+            tri_on,
+        }
     }
 
     /// The model restricted to the skeleton faces bounded by `boundary` (see [`mwt_faces`]).
@@ -355,8 +434,9 @@ impl<'m, 'a> Model<'m, 'a> {
         Model { lmt, pruning: Pruning::MinWeight, edge_on, edge_fixed, side_on, hull_inner: vec![None; m], tri_on }
     }
 
-    /// Builds the HiGHS model (integral, or its LP relaxation) and solves it.
-    fn run(&self, eval: &Evaluator, limits: &Limits, integral: bool) -> Result<Outcome, BaselineError> {
+    /// The objective's coefficients of the model's edge and triangle
+    /// variables (sum terms) and the items' values of its extreme terms.
+    fn values(&self, eval: &Evaluator) -> Result<Values, BaselineError> {
         let lmt = self.lmt;
         let points = lmt.ps;
         let pts = points.points();
@@ -369,8 +449,6 @@ impl<'m, 'a> Model<'m, 'a> {
                 "terrain criteria (abn, maxabn, jnd, area3d) are not in the integer program",
             ));
         }
-
-        // Costs of the edge and triangle variables; values of extreme terms.
         let mut edge_cost = vec![0.0; lmt.edges.len()];
         let mut tri_cost = vec![0.0; lmt.tris.len()];
         let mut edge_vals: Vec<Vec<Option<f64>>> = vec![Vec::new(); n_terms];
@@ -410,6 +488,15 @@ impl<'m, 'a> Model<'m, 'a> {
                 }
             }
         }
+        Ok(Values { edge_cost, tri_cost, edge_vals, tri_vals, kinds })
+    }
+
+    /// Builds the HiGHS model (integral, or its LP relaxation) and solves it.
+    fn run(&self, eval: &Evaluator, limits: &Limits, integral: bool) -> Result<Outcome, BaselineError> {
+        let lmt = self.lmt;
+        let n_terms = eval.objective().terms().len();
+        let coef = eval.coefficients();
+        let Values { edge_cost, tri_cost, edge_vals, tri_vals, kinds } = self.values(eval)?;
 
         let mut p = RowProblem::default();
         let var = |p: &mut RowProblem, cost: f64, lo: f64, hi: f64| {
@@ -548,23 +635,13 @@ impl<'m, 'a> Model<'m, 'a> {
             fixed_edges,
             extremes,
             rows,
+            generated: 0,
+            rounds: 0,
         };
 
         let mut model =
             p.try_optimise(Sense::Minimise).map_err(|e| internal(format!("HiGHS refused the model: {e:?}")))?;
-        let option = |r: Result<(), highs::TrySetOptionError>, name: &str| {
-            r.map_err(|_| internal(format!("HiGHS refused option {name}")))
-        };
-        option(model.try_set_option("threads", 1), "threads")?;
-        option(model.try_set_option("random_seed", 0), "random_seed")?;
-        option(model.try_set_option("mip_rel_gap", GAP), "mip_rel_gap")?;
-        option(model.try_set_option("mip_abs_gap", 0.0), "mip_abs_gap")?;
-        if let Some(s) = limits.time_limit_seconds {
-            option(model.try_set_option("time_limit", s.max(0.0)), "time_limit")?;
-        }
-        if let Some(n) = limits.max_nodes {
-            option(model.try_set_option("mip_max_nodes", i32::try_from(n).unwrap_or(i32::MAX)), "mip_max_nodes")?;
-        }
+        set_options(&mut model, limits)?;
         let solved = model.try_solve().map_err(|e| internal(format!("HiGHS: {e:?}")))?;
         let status = solved.status();
         if !integral {
@@ -601,27 +678,33 @@ impl<'m, 'a> Model<'m, 'a> {
         Ok(Outcome { optimal, chosen, bound: dual, fixed_cost, stats })
     }
 
+    /// The better of the Delaunay and greedy triangulations that the model
+    /// can represent, with its cost: the answer when the solver stops
+    /// without a better one.
+    ///
+    /// It is not handed to HiGHS as a start: with one (HiGHS 1.x,
+    /// `Highs_setSolution`) a small mixed extreme model was reported optimal
+    /// at the start's cost, above the true optimum (see the mixture test on
+    /// `maxecc + mamir`).
+    fn start(&self, points: &PointSet, eval: &Evaluator) -> Option<(f64, Triangulation)> {
+        [Some(delaunay(points)), crate::greedy(points).ok()]
+            .into_iter()
+            .flatten()
+            .filter(|t| self.triangle_ids(t).is_some())
+            .map(|t| (eval.cost(&t), t))
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+    }
+
     /// Solves the model of the whole set: the optimum (or, stopped early,
-    /// the better of the best found and the fallback start) with its bound.
+    /// the better of the best found and `start`) with its bound.
     fn solve(
         &self,
         points: &PointSet,
         eval: &Evaluator,
         limits: &Limits,
         integral: bool,
+        start: Option<(f64, Triangulation)>,
     ) -> Result<IpResult, BaselineError> {
-        // The fallback: the better of Delaunay and greedy that the model can
-        // represent. It is not handed to HiGHS as a start: with one (HiGHS
-        // 1.x, `Highs_setSolution`) a small mixed extreme model was reported
-        // optimal at the start's cost, above the true optimum (see the
-        // mixture test on `maxecc + mamir`).
-        let start = [Some(delaunay(points)), crate::greedy(points).ok()]
-            .into_iter()
-            .flatten()
-            .filter(|t| self.representable(t))
-            .map(|t| (eval.cost(&t), t))
-            .min_by(|a, b| a.0.total_cmp(&b.0));
-
         let out = self.run(eval, limits, integral)?;
         let stats = out.stats;
         let fallback = |start: Option<(f64, Triangulation)>| match start {
@@ -686,17 +769,21 @@ impl<'m, 'a> Model<'m, 'a> {
         }
     }
 
-    /// Whether every triangle and edge of `t` is a variable of the model
-    /// (so that `t` is one of its solutions).
-    fn representable(&self, t: &Triangulation) -> bool {
+    /// The ids (into `lmt.tris`) of the triangles of `t` when every triangle
+    /// and edge of `t` is a variable of the model (so that `t` is one of its
+    /// solutions), else `None`.
+    fn triangle_ids(&self, t: &Triangulation) -> Option<Vec<usize>> {
         let lmt = self.lmt;
-        t.canonical_triangles().into_iter().all(|tri| {
-            let Some(e0) = lmt.edge_id(tri[0], tri[1]) else { return false };
-            let side = usize::from(tri[0] > tri[1]);
-            let found = lmt.side_tris(e0, side).iter().map(|&t| t as usize).find(|&t| lmt.tris[t].contains(&tri[2]));
-            found.is_some_and(|t| self.tri_on[t])
-                && (0..3).all(|k| lmt.edge_id(tri[k], tri[(k + 1) % 3]).is_some_and(|e| self.edge_on[e as usize]))
-        })
+        t.canonical_triangles()
+            .into_iter()
+            .map(|tri| {
+                let e0 = lmt.edge_id(tri[0], tri[1])?;
+                let side = usize::from(tri[0] > tri[1]);
+                let found = lmt.side_tris(e0, side).iter().map(|&t| t as usize).find(|&t| lmt.tris[t].contains(&tri[2]))?;
+                let edges_on = (0..3).all(|k| lmt.edge_id(tri[k], tri[(k + 1) % 3]).is_some_and(|e| self.edge_on[e as usize]));
+                (self.tri_on[found] && edges_on).then_some(found)
+            })
+            .collect()
     }
 }
 

@@ -1,0 +1,346 @@
+//! The program of a sum of criteria by column generation and reduced-cost
+//! fixing: the same optimum as the whole program, from a fraction of its
+//! empty triangles.
+//!
+//! Every term a sum over edges or triangles, the program is
+//! `min c x` subject to `A x = 0` (one covering row per edge side) and
+//! `lo <= x <= 1` (`lo = 1` for the fixed hull edges). For *any* row prices
+//! `y`, the reduced costs `r = c - A^T y` give `c x = r x` on every solution
+//! (because `A x = 0`), hence the Lagrangian bound
+//! `L(y) = sum(lo_j r_j : r_j > 0) + sum(r_j : r_j < 0)` (over *every*
+//! variable of the whole program) is a proven lower bound on its LP
+//! relaxation, so on the optimum. Two uses:
+//!
+//! 1. **The LP by pricing.** A restricted LP starts from the triangles of
+//!    the start triangulations; each round solves it (HiGHS, warm from the
+//!    previous basis), prices every empty triangle of the set with the
+//!    rows' duals (a row outside the restricted LP has price 0) and adds the
+//!    most negative ones. No negative reduced cost left: the restricted
+//!    optimum is the whole LP's, and `L(y)` equals it. Stopped earlier (the
+//!    round limit, a count; or the time limit), the best `L(y)` seen is
+//!    still a proven bound.
+//! 2. **Reduced-cost fixing.** With `U` the cost of a triangulation found (a
+//!    flip descent from the start), a triangle `t` chosen in a solution of
+//!    cost `<= U` forces `L(y) + r_t^+ + sum(r_e^+ : e a free side of t) <= U`
+//!    (those are distinct variables at 1). A triangle failing it is in no
+//!    optimum, whatever the objective's criteria: the integer program is
+//!    solved over the survivors (and the found triangulation's triangles),
+//!    and its optimum is the whole program's. The test keeps a margin of
+//!    `1e-7` relative for the rounding of the sums.
+//!
+//! Valid for every objective whose terms are all sums (any criteria,
+//! regions, direction weights, normalized or not); the extreme terms' rows
+//! have a right-hand side and per-model bounds, so they go to the whole
+//! program (module doc of `ip`). Only used without the MWT's pruning, where
+//! every triangulation of the set is a solution of the model.
+//!
+//! Deterministic: the rounds, the batches (by reduced cost, then triangle
+//! id) and the solver (one thread, fixed seed) depend on the input alone;
+//! a time limit only decides where the search stops.
+
+use std::time::{Duration, Instant};
+
+use highs::{Col, HighsModelStatus, Row, RowProblem, Sense};
+use trivolve_criteria::{Evaluator, Kind};
+use trivolve_geom::{PointSet, Triangulation};
+
+use super::{internal, IpResult, IpStats, Limits, Model};
+use crate::BaselineError;
+
+/// Pricing rounds before the LP phase stops with its best bound (a count,
+/// the same on every machine).
+const MAX_ROUNDS: usize = 500;
+
+/// A reduced cost below `-PRICE_TOLERANCE * (1 + |objective|)` enters the
+/// restricted LP (HiGHS's own dual feasibility tolerance is `1e-7`).
+const PRICE_TOLERANCE: f64 = 1e-9;
+
+/// The relative margin of the reduced-cost test.
+const FIX_MARGIN: f64 = 1e-7;
+
+/// Whether the model can be solved by pricing: every term is a sum, and the
+/// model holds every empty triangle of the set.
+pub(super) fn applies(model: &Model, eval: &Evaluator) -> bool {
+    model.pruning == super::Pruning::None
+        && eval.objective().terms().iter().all(|t| matches!(t.criterion.kind(), Kind::EdgeSum | Kind::TriangleSum))
+}
+
+/// What the LP phase found.
+pub(super) struct LpPhase {
+    /// The best Lagrangian bound seen: the LP optimum when no empty
+    /// triangle had a negative reduced cost at the last round.
+    pub bound: f64,
+    /// Per empty triangle: its reduced cost at the prices of the best bound.
+    tri_reduced: Vec<f64>,
+    /// Per candidate edge: its reduced cost at those prices.
+    edge_reduced: Vec<f64>,
+    /// Triangles in the restricted LP at the end.
+    pub generated: usize,
+    /// Edges and rows of the restricted LP at the end.
+    pub edges: usize,
+    pub rows: usize,
+    /// Rounds solved.
+    pub rounds: usize,
+}
+
+/// The restricted LP: which edges, rows and triangles it has.
+struct Restricted {
+    ecol: Vec<Option<Col>>,
+    /// Per candidate edge and side: its covering row, and the row's index.
+    rows: Vec<[Option<(Row, usize)>; 2]>,
+    n_rows: usize,
+    tri_in: Vec<bool>,
+    generated: usize,
+}
+
+/// Deadline of a phase: `None` without a time limit.
+fn deadline(limits: &Limits) -> Option<Instant> {
+    let s = limits.time_limit_seconds?;
+    Duration::try_from_secs_f64(s.max(0.0)).ok().and_then(|d| Instant::now().checked_add(d))
+}
+
+fn remaining(deadline: Option<Instant>) -> Option<f64> {
+    deadline.map(|d| d.saturating_duration_since(Instant::now()).as_secs_f64())
+}
+
+/// Solves the model of a sum of criteria (see the module doc).
+pub(super) fn solve(
+    model: &Model,
+    points: &PointSet,
+    eval: &Evaluator,
+    limits: &Limits,
+    integral: bool,
+    start: Option<(f64, Triangulation)>,
+) -> Result<IpResult, BaselineError> {
+    let deadline = deadline(limits);
+    let lmt = model.lmt;
+    let values = model.values(eval)?;
+    let (edge_cost, tri_cost) = (&values.edge_cost, &values.tri_cost);
+    // The found triangulation: a flip descent from the start.
+    let start_tri = start.map(|(_, t)| t).unwrap_or_else(|| trivolve_geom::delaunay(points));
+    let descended = crate::hill_climb(start_tri.clone(), eval, 0).triangulation;
+    let mut seeds: Vec<Vec<usize>> = Vec::new();
+    for t in [&descended, &start_tri] {
+        seeds.push(model.triangle_ids(t).ok_or_else(|| internal("a start triangulation is not in the model"))?);
+    }
+    let lp = lp_phase(model, edge_cost, tri_cost, &seeds, deadline)?;
+    let found = (eval.cost(&descended), descended);
+    if !integral {
+        let stats = IpStats {
+            pruning: model.pruning,
+            edges: lp.edges,
+            triangles: lp.generated,
+            fixed_edges: model.edge_fixed.iter().zip(&model.edge_on).filter(|&(&f, &on)| f && on).count(),
+            extremes: 0,
+            rows: lp.rows,
+            generated: lp.generated,
+            rounds: lp.rounds,
+        };
+        return Ok(IpResult {
+            triangulation: found.1,
+            cost: found.0,
+            certified: false,
+            lower_bound: Some(lp.bound),
+            stats,
+        });
+    }
+    // The found triangulation's cost in the model's own sums.
+    let upper: f64 = seeds[0].iter().map(|&t| tri_cost[t]).sum::<f64>()
+        + seeds[0]
+            .iter()
+            .flat_map(|&t| lmt.tri_edges[t])
+            .collect::<std::collections::BTreeSet<u32>>()
+            .into_iter()
+            .map(|e| edge_cost[e as usize])
+            .sum::<f64>();
+    let slack = upper - lp.bound + FIX_MARGIN * (1.0 + upper.abs().max(lp.bound.abs()));
+    let mut keep = vec![false; lmt.tris.len()];
+    for (t, k) in keep.iter_mut().enumerate() {
+        if !model.tri_on[t] {
+            continue;
+        }
+        let free_sides: f64 = lmt.tri_edges[t]
+            .iter()
+            .filter(|&&e| !model.edge_fixed[e as usize])
+            .map(|&e| lp.edge_reduced[e as usize].max(0.0))
+            .sum();
+        *k = lp.tri_reduced[t].max(0.0) + free_sides <= slack;
+    }
+    for &t in &seeds[0] {
+        keep[t] = true;
+    }
+    let sub = model.restricted(&keep);
+    let limits = Limits { time_limit_seconds: remaining(deadline), max_nodes: limits.max_nodes };
+    let mut r = sub.solve(points, eval, &limits, true, Some(found))?;
+    (r.stats.generated, r.stats.rounds) = (lp.generated, lp.rounds);
+    if !r.certified {
+        let bound = r.lower_bound.map_or(lp.bound, |b| b.max(lp.bound));
+        r.lower_bound = Some(bound.min(r.cost));
+    }
+    Ok(r)
+}
+
+/// Column generation of the whole LP (point 1 of the module doc).
+fn lp_phase(
+    model: &Model,
+    edge_cost: &[f64],
+    tri_cost: &[f64],
+    seeds: &[Vec<usize>],
+    deadline: Option<Instant>,
+) -> Result<LpPhase, BaselineError> {
+    let lmt = model.lmt;
+    let n_tris = lmt.tris.len();
+    let batch = (4 * lmt.ps.len()).max(64);
+    let mut rm = Restricted {
+        ecol: vec![None; lmt.edges.len()],
+        rows: vec![[None; 2]; lmt.edges.len()],
+        n_rows: 0,
+        tri_in: vec![false; n_tris],
+        generated: 0,
+    };
+    let mut highs = RowProblem::default()
+        .try_optimise(Sense::Minimise)
+        .map_err(|e| internal(format!("HiGHS refused the empty model: {e:?}")))?;
+    super::set_options(&mut highs, &Limits::default())?;
+    // The fixed edges first (the hull: in every triangulation).
+    for e in 0..lmt.edges.len() {
+        if model.edge_on[e] && model.edge_fixed[e] {
+            add_edge(&mut highs, &mut rm, model, edge_cost, e)?;
+        }
+    }
+    let mut entering: Vec<usize> = seeds.iter().flatten().copied().collect();
+    entering.sort_unstable();
+    entering.dedup();
+    let mut rounds = 0;
+    let mut tri_reduced = vec![0.0; n_tris];
+    let mut edge_reduced = vec![0.0; lmt.edges.len()];
+    // Prices 0 give a bound too (the costs themselves), should the time
+    // limit stop the first solve.
+    let bound = reduced_costs(model, edge_cost, tri_cost, |_, _| 0.0, &mut tri_reduced, &mut edge_reduced);
+    let mut best = (bound, tri_reduced.clone(), edge_reduced.clone());
+    while rounds < MAX_ROUNDS {
+        for &t in &entering {
+            add_triangle(&mut highs, &mut rm, model, edge_cost, tri_cost, t)?;
+        }
+        if let Some(s) = remaining(deadline) {
+            super::set_option(highs.try_set_option("time_limit", s), "time_limit")?;
+        }
+        let solved = highs.try_solve().map_err(|e| internal(format!("HiGHS: {e:?}")))?;
+        rounds += 1;
+        match solved.status() {
+            HighsModelStatus::Optimal => {}
+            HighsModelStatus::ReachedTimeLimit => break,
+            s => return Err(internal(format!("the restricted LP ended with status {s:?}"))),
+        }
+        let objective = solved.objective_value();
+        let y = solved.get_solution().dual_rows().to_vec();
+        let price = |e: u32, s: usize| rm.rows[e as usize][s].map_or(0.0, |(_, r)| y[r]);
+        let bound = reduced_costs(model, edge_cost, tri_cost, price, &mut tri_reduced, &mut edge_reduced);
+        if bound > best.0 {
+            best = (bound, tri_reduced.clone(), edge_reduced.clone());
+        }
+        let tol = -PRICE_TOLERANCE * (1.0 + objective.abs());
+        let mut negative: Vec<(f64, usize)> =
+            (0..n_tris).filter(|&t| model.tri_on[t] && !rm.tri_in[t] && tri_reduced[t] < tol).map(|t| (tri_reduced[t], t)).collect();
+        highs = solved.into();
+        if negative.is_empty() {
+            break;
+        }
+        negative.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        negative.truncate(batch);
+        entering = negative.into_iter().map(|(_, t)| t).collect();
+        entering.sort_unstable();
+    }
+    let (bound, tri_reduced, edge_reduced) = best;
+    let edges = rm.ecol.iter().flatten().count();
+    Ok(LpPhase { bound, tri_reduced, edge_reduced, generated: rm.generated, edges, rows: rm.n_rows, rounds })
+}
+
+/// The reduced costs of every variable of the model at row prices `price`
+/// (edge, side), into `tri_reduced` and `edge_reduced`, and their
+/// Lagrangian bound.
+fn reduced_costs(
+    model: &Model,
+    edge_cost: &[f64],
+    tri_cost: &[f64],
+    price: impl Fn(u32, usize) -> f64,
+    tri_reduced: &mut [f64],
+    edge_reduced: &mut [f64],
+) -> f64 {
+    let lmt = model.lmt;
+    let mut bound = 0.0;
+    for (e, r) in edge_reduced.iter_mut().enumerate() {
+        if !model.edge_on[e] {
+            continue;
+        }
+        // The edge's variable is -1 in its covering rows.
+        *r = edge_cost[e] + price(e as u32, 0) + price(e as u32, 1);
+        bound += if model.edge_fixed[e] { *r } else { r.min(0.0) };
+    }
+    for (t, r) in tri_reduced.iter_mut().enumerate() {
+        if !model.tri_on[t] {
+            continue;
+        }
+        let (tv, es) = (lmt.tris[t], lmt.tri_edges[t]);
+        *r = tri_cost[t] - (0..3).map(|k| price(es[k], usize::from(tv[k] > tv[(k + 1) % 3]))).sum::<f64>();
+        bound += r.min(0.0);
+    }
+    bound
+}
+
+/// Adds edge `e`'s variable and its covering rows to the restricted LP.
+fn add_edge(
+    highs: &mut highs::Model,
+    rm: &mut Restricted,
+    model: &Model,
+    edge_cost: &[f64],
+    e: usize,
+) -> Result<Col, BaselineError> {
+    if let Some(c) = rm.ecol[e] {
+        return Ok(c);
+    }
+    let mut entries = Vec::with_capacity(2);
+    for s in 0..2 {
+        if model.side_on[e][s] {
+            let row = highs
+                .try_add_row(0.0..=0.0, std::iter::empty::<(Col, f64)>())
+                .map_err(|e| internal(format!("HiGHS: {e:?}")))?;
+            rm.rows[e][s] = Some((row, rm.n_rows));
+            rm.n_rows += 1;
+            entries.push((row, -1.0));
+        }
+    }
+    let lo = if model.edge_fixed[e] { 1.0 } else { 0.0 };
+    let c = highs.try_add_column(edge_cost[e], lo..=1.0, entries).map_err(|e| internal(format!("HiGHS: {e:?}")))?;
+    rm.ecol[e] = Some(c);
+    Ok(c)
+}
+
+/// Adds triangle `t`'s variable (and its sides, if new) to the restricted LP.
+fn add_triangle(
+    highs: &mut highs::Model,
+    rm: &mut Restricted,
+    model: &Model,
+    edge_cost: &[f64],
+    tri_cost: &[f64],
+    t: usize,
+) -> Result<(), BaselineError> {
+    if rm.tri_in[t] {
+        return Ok(());
+    }
+    let lmt = model.lmt;
+    let tv = lmt.tris[t];
+    let es = lmt.tri_edges[t];
+    let mut entries = Vec::with_capacity(3);
+    for k in 0..3 {
+        let e = es[k] as usize;
+        add_edge(highs, rm, model, edge_cost, e)?;
+        let s = usize::from(tv[k] > tv[(k + 1) % 3]);
+        let (row, _) = rm.rows[e][s].ok_or_else(|| internal(format!("triangle {t} is outside hull edge {e}")))?;
+        entries.push((row, 1.0));
+    }
+    highs.try_add_column(tri_cost[t], 0.0..=1.0, entries).map_err(|e| internal(format!("HiGHS: {e:?}")))?;
+    rm.tri_in[t] = true;
+    rm.generated += 1;
+    Ok(())
+}
