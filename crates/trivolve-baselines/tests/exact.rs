@@ -150,7 +150,8 @@ fn a_time_limited_solve_returns_a_triangulation_with_a_bound_not_above_its_cost(
 /// `text` with a zero-weight extreme term: the same optimum, but solved
 /// over every empty triangle at once (the whole program, no pricing).
 fn whole(text: &str) -> Objective {
-    Objective::parse(&format!("{text} + 0*mimaa")).unwrap()
+    let (sum, options) = text.split_once(';').map_or((text, String::new()), |(s, o)| (s, format!(";{o}")));
+    Objective::parse(&format!("{sum} + 0*mimaa{options}")).unwrap()
 }
 
 #[test]

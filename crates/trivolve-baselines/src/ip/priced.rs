@@ -74,6 +74,9 @@ pub(super) struct LpPhase {
     tri_reduced: Vec<f64>,
     /// Per candidate edge: its reduced cost at those prices.
     edge_reduced: Vec<f64>,
+    /// The last restricted LP's solution when it is integral (every
+    /// triangle's value within `1e-9` of 0 or 1): the triangles at 1.
+    pub integral: Option<Vec<usize>>,
     /// Triangles in the restricted LP at the end.
     pub generated: usize,
     /// Edges and rows of the restricted LP at the end.
@@ -90,6 +93,8 @@ struct Restricted {
     rows: Vec<[Option<(Row, usize)>; 2]>,
     n_rows: usize,
     tri_in: Vec<bool>,
+    /// The triangles in the order of their columns, with the column's index.
+    tri_cols: Vec<(usize, usize)>,
     generated: usize,
 }
 
@@ -124,7 +129,6 @@ pub(super) fn solve(
         seeds.push(model.triangle_ids(t).ok_or_else(|| internal("a start triangulation is not in the model"))?);
     }
     let lp = lp_phase(model, edge_cost, tri_cost, &seeds, deadline)?;
-    let found = (eval.cost(&descended), descended);
     if !integral {
         let stats = IpStats {
             pruning: model.pruning,
@@ -136,23 +140,40 @@ pub(super) fn solve(
             generated: lp.generated,
             rounds: lp.rounds,
         };
-        return Ok(IpResult {
-            triangulation: found.1,
-            cost: found.0,
-            certified: false,
-            lower_bound: Some(lp.bound),
-            stats,
-        });
+        let cost = eval.cost(&descended);
+        return Ok(IpResult { triangulation: descended, cost, certified: false, lower_bound: Some(lp.bound), stats });
     }
-    // The found triangulation's cost in the model's own sums.
-    let upper: f64 = seeds[0].iter().map(|&t| tri_cost[t]).sum::<f64>()
-        + seeds[0]
-            .iter()
-            .flat_map(|&t| lmt.tri_edges[t])
-            .collect::<std::collections::BTreeSet<u32>>()
-            .into_iter()
-            .map(|e| edge_cost[e as usize])
-            .sum::<f64>();
+    // The cost of a set of triangles in the model's own sums.
+    let model_cost = |ids: &[usize]| -> f64 {
+        let edges: std::collections::BTreeSet<u32> = ids.iter().flat_map(|&t| lmt.tri_edges[t]).collect();
+        ids.iter().map(|&t| tri_cost[t]).sum::<f64>() + edges.into_iter().map(|e| edge_cost[e as usize]).sum::<f64>()
+    };
+    let mut upper = model_cost(&seeds[0]);
+    let mut found = (eval.cost(&descended), descended, seeds.swap_remove(0));
+    // An integral LP optimum is a triangulation at the bound: optimal.
+    if let Some(ids) = lp.integral.as_ref() {
+        let cost = model_cost(ids);
+        if cost < upper {
+            let tris: Vec<[u32; 3]> = ids.iter().map(|&t| lmt.tris[t]).collect();
+            let t = Triangulation::from_triangles(points.clone(), tris).map_err(|e| internal(e.to_string()))?;
+            upper = cost;
+            found = (eval.cost(&t), t, ids.clone());
+        }
+    }
+    let stats = IpStats {
+        pruning: model.pruning,
+        edges: lp.edges,
+        triangles: lp.generated,
+        fixed_edges: model.edge_fixed.iter().zip(&model.edge_on).filter(|&(&f, &on)| f && on).count(),
+        extremes: 0,
+        rows: lp.rows,
+        generated: lp.generated,
+        rounds: lp.rounds,
+    };
+    if upper - lp.bound <= super::GAP * lp.bound.abs().max(1.0) {
+        let (cost, triangulation, _) = found;
+        return Ok(IpResult { triangulation, cost, certified: true, lower_bound: Some(cost), stats });
+    }
     let slack = upper - lp.bound + FIX_MARGIN * (1.0 + upper.abs().max(lp.bound.abs()));
     let mut keep = vec![false; lmt.tris.len()];
     for (t, k) in keep.iter_mut().enumerate() {
@@ -166,12 +187,12 @@ pub(super) fn solve(
             .sum();
         *k = lp.tri_reduced[t].max(0.0) + free_sides <= slack;
     }
-    for &t in &seeds[0] {
+    for &t in &found.2 {
         keep[t] = true;
     }
     let sub = model.restricted(&keep);
     let limits = Limits { time_limit_seconds: remaining(deadline), max_nodes: limits.max_nodes };
-    let mut r = sub.solve(points, eval, &limits, true, Some(found))?;
+    let mut r = sub.solve(points, eval, &limits, true, Some((found.0, found.1)))?;
     (r.stats.generated, r.stats.rounds) = (lp.generated, lp.rounds);
     if !r.certified {
         let bound = r.lower_bound.map_or(lp.bound, |b| b.max(lp.bound));
@@ -196,6 +217,7 @@ fn lp_phase(
         rows: vec![[None; 2]; lmt.edges.len()],
         n_rows: 0,
         tri_in: vec![false; n_tris],
+        tri_cols: Vec::new(),
         generated: 0,
     };
     let mut highs = RowProblem::default()
@@ -218,6 +240,7 @@ fn lp_phase(
     // limit stop the first solve.
     let bound = reduced_costs(model, edge_cost, tri_cost, |_, _| 0.0, &mut tri_reduced, &mut edge_reduced);
     let mut best = (bound, tri_reduced.clone(), edge_reduced.clone());
+    let mut integral = None;
     while rounds < MAX_ROUNDS {
         for &t in &entering {
             add_triangle(&mut highs, &mut rm, model, edge_cost, tri_cost, t)?;
@@ -233,7 +256,12 @@ fn lp_phase(
             s => return Err(internal(format!("the restricted LP ended with status {s:?}"))),
         }
         let objective = solved.objective_value();
-        let y = solved.get_solution().dual_rows().to_vec();
+        let solution = solved.get_solution();
+        let y = solution.dual_rows().to_vec();
+        let x = solution.columns();
+        integral = rm.tri_cols.iter().all(|&(c, _)| x[c] <= 1e-9 || x[c] >= 1.0 - 1e-9).then(|| {
+            rm.tri_cols.iter().filter(|&&(c, _)| x[c] > 0.5).map(|&(_, t)| t).collect()
+        });
         let price = |e: u32, s: usize| rm.rows[e as usize][s].map_or(0.0, |(_, r)| y[r]);
         let bound = reduced_costs(model, edge_cost, tri_cost, price, &mut tri_reduced, &mut edge_reduced);
         if bound > best.0 {
@@ -253,7 +281,7 @@ fn lp_phase(
     }
     let (bound, tri_reduced, edge_reduced) = best;
     let edges = rm.ecol.iter().flatten().count();
-    Ok(LpPhase { bound, tri_reduced, edge_reduced, generated: rm.generated, edges, rows: rm.n_rows, rounds })
+    Ok(LpPhase { bound, integral, tri_reduced, edge_reduced, generated: rm.generated, edges, rows: rm.n_rows, rounds })
 }
 
 /// The reduced costs of every variable of the model at row prices `price`
@@ -339,8 +367,9 @@ fn add_triangle(
         let (row, _) = rm.rows[e][s].ok_or_else(|| internal(format!("triangle {t} is outside hull edge {e}")))?;
         entries.push((row, 1.0));
     }
-    highs.try_add_column(tri_cost[t], 0.0..=1.0, entries).map_err(|e| internal(format!("HiGHS: {e:?}")))?;
+    let c = highs.try_add_column(tri_cost[t], 0.0..=1.0, entries).map_err(|e| internal(format!("HiGHS: {e:?}")))?;
     rm.tri_in[t] = true;
+    rm.tri_cols.push((c.index(), t));
     rm.generated += 1;
     Ok(())
 }
