@@ -779,8 +779,10 @@ impl<'m, 'a> Model<'m, 'a> {
             .map(|tri| {
                 let e0 = lmt.edge_id(tri[0], tri[1])?;
                 let side = usize::from(tri[0] > tri[1]);
-                let found = lmt.side_tris(e0, side).iter().map(|&t| t as usize).find(|&t| lmt.tris[t].contains(&tri[2]))?;
-                let edges_on = (0..3).all(|k| lmt.edge_id(tri[k], tri[(k + 1) % 3]).is_some_and(|e| self.edge_on[e as usize]));
+                let found =
+                    lmt.side_tris(e0, side).iter().map(|&t| t as usize).find(|&t| lmt.tris[t].contains(&tri[2]))?;
+                let edges_on =
+                    (0..3).all(|k| lmt.edge_id(tri[k], tri[(k + 1) % 3]).is_some_and(|e| self.edge_on[e as usize]));
                 (self.tri_on[found] && edges_on).then_some(found)
             })
             .collect()

@@ -117,6 +117,20 @@ pub(super) fn solve(
     integral: bool,
     start: Option<(f64, Triangulation)>,
 ) -> Result<IpResult, BaselineError> {
+    solve_with(model, points, eval, limits, integral, start, true)
+}
+
+/// [`solve`], where `integral_lp` says whether an integral LP optimum may
+/// end the search (the tests turn it off to reach the reduced-cost fixing).
+fn solve_with(
+    model: &Model,
+    points: &PointSet,
+    eval: &Evaluator,
+    limits: &Limits,
+    integral: bool,
+    start: Option<(f64, Triangulation)>,
+    integral_lp: bool,
+) -> Result<IpResult, BaselineError> {
     let deadline = deadline(limits);
     let lmt = model.lmt;
     let values = model.values(eval)?;
@@ -151,7 +165,7 @@ pub(super) fn solve(
     let mut upper = model_cost(&seeds[0]);
     let mut found = (eval.cost(&descended), descended, seeds.swap_remove(0));
     // An integral LP optimum is a triangulation at the bound: optimal.
-    if let Some(ids) = lp.integral.as_ref() {
+    if let Some(ids) = lp.integral.as_ref().filter(|_| integral_lp) {
         let cost = model_cost(ids);
         if cost < upper {
             let tris: Vec<[u32; 3]> = ids.iter().map(|&t| lmt.tris[t]).collect();
@@ -170,7 +184,7 @@ pub(super) fn solve(
         generated: lp.generated,
         rounds: lp.rounds,
     };
-    if upper - lp.bound <= super::GAP * lp.bound.abs().max(1.0) {
+    if integral_lp && upper - lp.bound <= super::GAP * lp.bound.abs().max(1.0) {
         let (cost, triangulation, _) = found;
         return Ok(IpResult { triangulation, cost, certified: true, lower_bound: Some(cost), stats });
     }
@@ -211,7 +225,7 @@ fn lp_phase(
 ) -> Result<LpPhase, BaselineError> {
     let lmt = model.lmt;
     let n_tris = lmt.tris.len();
-    let batch = (4 * lmt.ps.len()).max(64);
+    let batch = (16 * lmt.ps.len()).max(64);
     let mut rm = Restricted {
         ecol: vec![None; lmt.edges.len()],
         rows: vec![[None; 2]; lmt.edges.len()],
@@ -259,17 +273,21 @@ fn lp_phase(
         let solution = solved.get_solution();
         let y = solution.dual_rows().to_vec();
         let x = solution.columns();
-        integral = rm.tri_cols.iter().all(|&(c, _)| x[c] <= 1e-9 || x[c] >= 1.0 - 1e-9).then(|| {
-            rm.tri_cols.iter().filter(|&&(c, _)| x[c] > 0.5).map(|&(_, t)| t).collect()
-        });
+        integral = rm
+            .tri_cols
+            .iter()
+            .all(|&(c, _)| x[c] <= 1e-9 || x[c] >= 1.0 - 1e-9)
+            .then(|| rm.tri_cols.iter().filter(|&&(c, _)| x[c] > 0.5).map(|&(_, t)| t).collect());
         let price = |e: u32, s: usize| rm.rows[e as usize][s].map_or(0.0, |(_, r)| y[r]);
         let bound = reduced_costs(model, edge_cost, tri_cost, price, &mut tri_reduced, &mut edge_reduced);
         if bound > best.0 {
             best = (bound, tri_reduced.clone(), edge_reduced.clone());
         }
         let tol = -PRICE_TOLERANCE * (1.0 + objective.abs());
-        let mut negative: Vec<(f64, usize)> =
-            (0..n_tris).filter(|&t| model.tri_on[t] && !rm.tri_in[t] && tri_reduced[t] < tol).map(|t| (tri_reduced[t], t)).collect();
+        let mut negative: Vec<(f64, usize)> = (0..n_tris)
+            .filter(|&t| model.tri_on[t] && !rm.tri_in[t] && tri_reduced[t] < tol)
+            .map(|t| (tri_reduced[t], t))
+            .collect();
         highs = solved.into();
         if negative.is_empty() {
             break;
@@ -372,4 +390,47 @@ fn add_triangle(
     rm.tri_cols.push((c.index(), t));
     rm.generated += 1;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::costs_agree;
+    use crate::grid::Grid;
+    use crate::ip::{candidate_graph, Model};
+    use trivolve_criteria::Objective;
+    use trivolve_geom::generate;
+
+    #[test]
+    fn reduced_cost_fixing_keeps_the_whole_programs_optimum() {
+        // The integral-LP shortcut off, so every solve goes through the fixing and the program over the survivors.
+        let mut pruned = 0;
+        for (n, seed, text) in [
+            (30, 5, "0.33*mw + 0.33*mimas + 0.33*mamis"),
+            (40, 6, "0.6*mw + 0.4*mamis"),
+            (40, 7, "mimas + 0.2*msr"),
+            (50, 8, "0.33*mw + 0.33*mimas + 0.33*mamis; normalize=reference"),
+        ] {
+            let ps = PointSet::new(generate::uniform(n, seed)).unwrap().points;
+            let o = Objective::parse(text).unwrap();
+            let eval = Evaluator::new(&o, &ps);
+            let grid = Grid::new(&ps, 2.0);
+            let (lmt, pruning) = candidate_graph(&ps, &grid, &eval).unwrap();
+            let model = Model::whole(&lmt, pruning).unwrap();
+            assert!(applies(&model, &eval), "{text}");
+            let start = model.start(&ps, &eval);
+            let whole = model.solve(&ps, &eval, &Limits::default(), true, start.clone()).unwrap();
+            let fixed = solve_with(&model, &ps, &eval, &Limits::default(), true, start, false).unwrap();
+            assert!(whole.certified && fixed.certified, "{text}");
+            assert!(
+                costs_agree(whole.cost, fixed.cost),
+                "{n}/{seed} {text}: fixed {} vs whole {}",
+                fixed.cost,
+                whole.cost
+            );
+            assert!(fixed.stats.triangles <= whole.stats.triangles);
+            pruned += usize::from(fixed.stats.triangles < whole.stats.triangles);
+        }
+        assert!(pruned >= 3, "the fixing removed no triangle in {} of 4 sets", 4 - pruned);
+    }
 }
