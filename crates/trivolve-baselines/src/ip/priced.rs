@@ -143,17 +143,18 @@ fn solve_with(
         seeds.push(model.triangle_ids(t).ok_or_else(|| internal("a start triangulation is not in the model"))?);
     }
     let lp = lp_phase(model, edge_cost, tri_cost, &seeds, deadline)?;
+    // The size of the restricted LP, reported when no integer program is solved.
+    let stats = IpStats {
+        pruning: model.pruning,
+        edges: lp.edges,
+        triangles: lp.generated,
+        fixed_edges: model.edge_fixed.iter().zip(&model.edge_on).filter(|&(&f, &on)| f && on).count(),
+        extremes: 0,
+        rows: lp.rows,
+        generated: lp.generated,
+        rounds: lp.rounds,
+    };
     if !integral {
-        let stats = IpStats {
-            pruning: model.pruning,
-            edges: lp.edges,
-            triangles: lp.generated,
-            fixed_edges: model.edge_fixed.iter().zip(&model.edge_on).filter(|&(&f, &on)| f && on).count(),
-            extremes: 0,
-            rows: lp.rows,
-            generated: lp.generated,
-            rounds: lp.rounds,
-        };
         let cost = eval.cost(&descended);
         return Ok(IpResult { triangulation: descended, cost, certified: false, lower_bound: Some(lp.bound), stats });
     }
@@ -174,16 +175,6 @@ fn solve_with(
             found = (eval.cost(&t), t, ids.clone());
         }
     }
-    let stats = IpStats {
-        pruning: model.pruning,
-        edges: lp.edges,
-        triangles: lp.generated,
-        fixed_edges: model.edge_fixed.iter().zip(&model.edge_on).filter(|&(&f, &on)| f && on).count(),
-        extremes: 0,
-        rows: lp.rows,
-        generated: lp.generated,
-        rounds: lp.rounds,
-    };
     if integral_lp && upper - lp.bound <= super::GAP * lp.bound.abs().max(1.0) {
         let (cost, triangulation, _) = found;
         return Ok(IpResult { triangulation, cost, certified: true, lower_bound: Some(cost), stats });
