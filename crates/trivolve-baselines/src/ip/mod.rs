@@ -164,7 +164,7 @@ pub fn ip_optimum(points: &PointSet, objective: &Objective, options: &IpOptions)
     let model = Model::whole(&lmt, pruning)?;
     let (limits, start) = (Limits::clock(options), model.start(points, &eval));
     if priced::applies(&model, &eval) {
-        return priced::solve(&model, points, &eval, &limits, true, start);
+        return priced::solve(&model, points, &eval, &limits, true, start, true);
     }
     model.solve(points, &eval, &limits, true, start)
 }
@@ -183,7 +183,7 @@ pub fn ip_relaxation_bound(
     let model = Model::whole(&lmt, pruning)?;
     let (limits, start) = (Limits::clock(options), model.start(points, &eval));
     let r = if priced::applies(&model, &eval) {
-        priced::solve(&model, points, &eval, &limits, false, start)?
+        priced::solve(&model, points, &eval, &limits, false, start, true)?
     } else {
         model.solve(points, &eval, &limits, false, start)?
     };

@@ -28,6 +28,11 @@
 //!    and its optimum is the whole program's. The test keeps a margin of
 //!    `1e-7` relative for the rounding of the sums.
 //!
+//! Before the fixing: when the last restricted LP's solution is integral it
+//! is a triangulation; at the bound (relative `1e-9`, as the solver's gap)
+//! it is optimal and no integer program runs. For the paper's objective the
+//! LP was tight and integral at every N measured (docs/exact.md).
+//!
 //! Valid for every objective whose terms are all sums (any criteria,
 //! regions, direction weights, normalized or not); the extreme terms' rows
 //! have a right-hand side and per-model bounds, so they go to the whole
@@ -108,21 +113,10 @@ fn remaining(deadline: Option<Instant>) -> Option<f64> {
     deadline.map(|d| d.saturating_duration_since(Instant::now()).as_secs_f64())
 }
 
-/// Solves the model of a sum of criteria (see the module doc).
+/// Solves the model of a sum of criteria (see the module doc);
+/// `integral_lp` says whether an integral LP optimum may end the search (a
+/// unit test turns it off to reach the reduced-cost fixing).
 pub(super) fn solve(
-    model: &Model,
-    points: &PointSet,
-    eval: &Evaluator,
-    limits: &Limits,
-    integral: bool,
-    start: Option<(f64, Triangulation)>,
-) -> Result<IpResult, BaselineError> {
-    solve_with(model, points, eval, limits, integral, start, true)
-}
-
-/// [`solve`], where `integral_lp` says whether an integral LP optimum may
-/// end the search (the tests turn it off to reach the reduced-cost fixing).
-fn solve_with(
     model: &Model,
     points: &PointSet,
     eval: &Evaluator,
@@ -411,7 +405,7 @@ mod tests {
             assert!(applies(&model, &eval), "{text}");
             let start = model.start(&ps, &eval);
             let whole = model.solve(&ps, &eval, &Limits::default(), true, start.clone()).unwrap();
-            let fixed = solve_with(&model, &ps, &eval, &Limits::default(), true, start, false).unwrap();
+            let fixed = solve(&model, &ps, &eval, &Limits::default(), true, start, false).unwrap();
             assert!(whole.certified && fixed.certified, "{text}");
             assert!(
                 costs_agree(whole.cost, fixed.cost),
