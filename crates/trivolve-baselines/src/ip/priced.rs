@@ -173,6 +173,11 @@ pub(super) fn solve(
         let (cost, triangulation, _) = found;
         return Ok(IpResult { triangulation, cost, certified: true, lower_bound: Some(cost), stats });
     }
+    if remaining(deadline).is_some_and(|s| s <= 0.0) {
+        // The time limit stopped the LP: no time is left for the integer program.
+        let (cost, triangulation, _) = found;
+        return Ok(IpResult { triangulation, cost, certified: false, lower_bound: Some(lp.bound.min(cost)), stats });
+    }
     let slack = upper - lp.bound + FIX_MARGIN * (1.0 + upper.abs().max(lp.bound.abs()));
     let mut keep = vec![false; lmt.tris.len()];
     for (t, k) in keep.iter_mut().enumerate() {
