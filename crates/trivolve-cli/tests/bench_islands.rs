@@ -5,6 +5,8 @@
 
 use std::process::Command;
 
+mod common;
+
 fn trivolve(args: &[&str]) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_trivolve")).args(args).output().unwrap()
 }
@@ -17,12 +19,7 @@ fn islands_bench_has_the_local_run_and_a_row_per_worker_count() {
     assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
     let written = std::fs::read_to_string(&out).unwrap();
     assert_eq!(written, String::from_utf8(run.stdout).unwrap(), "-o writes the table printed on stdout");
-    let rows: Vec<Vec<String>> = written
-        .lines()
-        .filter(|l| l.starts_with('|'))
-        .skip(2)
-        .map(|l| l.trim_matches('|').split('|').map(|c| c.trim().to_string()).collect())
-        .collect();
+    let rows = common::table_rows(&written);
     assert_eq!(rows.len(), 3, "{written}");
     assert_eq!(rows[0][0], "local, 1 thread");
     assert_eq!(rows[0][2], "1.00", "the local run is its own reference: {written}");

@@ -5,14 +5,9 @@
 
 use std::process::Command;
 
-/// The rows of the first Markdown table of `md` (after its header and alignment lines).
-fn rows(md: &str) -> Vec<Vec<String>> {
-    md.lines()
-        .filter(|l| l.starts_with('|'))
-        .skip(2)
-        .map(|l| l.trim_matches('|').split('|').map(|c| c.trim().to_string()).collect())
-        .collect()
-}
+mod common;
+
+use common::table_rows as rows;
 
 /// "mean / worst" as two numbers, or None for "-".
 fn gap_cell(cell: &str) -> Option<(f64, f64)> {

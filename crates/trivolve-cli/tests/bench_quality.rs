@@ -4,17 +4,14 @@
 
 use std::process::Command;
 
+mod common;
+
 /// The rows of the Markdown table under the heading that starts with `heading`.
 fn table(md: &str, heading: &str) -> Vec<Vec<String>> {
     let start = md.find(&format!("## {heading}")).unwrap_or_else(|| panic!("no section '{heading}' in:\n{md}"));
     let section = &md[start..];
     let section = &section[..section[3..].find("\n## ").map_or(section.len(), |i| i + 3)];
-    section
-        .lines()
-        .filter(|l| l.starts_with('|'))
-        .skip(2) // header and alignment
-        .map(|l| l.trim_matches('|').split('|').map(|c| c.trim().to_string()).collect())
-        .collect()
+    common::table_rows(section)
 }
 
 /// "mean ± sd / worst" as three numbers.

@@ -4,6 +4,8 @@
 
 use std::process::Command;
 
+mod common;
+
 fn trivolve(args: &[&str]) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_trivolve")).args(args).output().unwrap()
 }
@@ -16,12 +18,7 @@ fn scale_bench_has_a_row_per_size_with_the_defaults_population() {
     assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
     let written = std::fs::read_to_string(&out).unwrap();
     assert_eq!(written, String::from_utf8(run.stdout).unwrap(), "-o writes the table printed on stdout");
-    let rows: Vec<Vec<String>> = written
-        .lines()
-        .filter(|l| l.starts_with('|'))
-        .skip(2)
-        .map(|l| l.trim_matches('|').split('|').map(|c| c.trim().to_string()).collect())
-        .collect();
+    let rows = common::table_rows(&written);
     assert_eq!(rows.len(), 2, "{written}");
     for (row, n) in rows.iter().zip(["60", "120"]) {
         assert_eq!(row.len(), 9, "{row:?}");

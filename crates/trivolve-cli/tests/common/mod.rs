@@ -1,7 +1,8 @@
 //! What the process-level CLI tests share: the `trivolve` binary with a
 //! clean environment, one finished run's exit code and output, child
 //! processes killed however a test ends, and starting a coordinator (waiting
-//! for the URL it prints) and workers.
+//! for the URL it prints) and workers, and the rows of the benchmarks'
+//! Markdown tables.
 
 #![allow(dead_code)] // each test file uses its own subset
 
@@ -94,4 +95,14 @@ pub fn small_job(i: u64, objective: &str, generations: u64, name: &str) -> trivo
         name: name.to_string(),
         geometry: None,
     }
+}
+
+/// The rows of the first Markdown table in `md`, after its header and
+/// alignment lines, as trimmed cells.
+pub fn table_rows(md: &str) -> Vec<Vec<String>> {
+    md.lines()
+        .filter(|l| l.starts_with('|'))
+        .skip(2)
+        .map(|l| l.trim_matches('|').split('|').map(|c| c.trim().to_string()).collect())
+        .collect()
 }
