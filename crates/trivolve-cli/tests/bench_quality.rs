@@ -150,3 +150,29 @@ fn an_unwritable_output_is_refused_before_the_work() {
     assert!(stderr.contains("cannot write"), "{stderr}");
     assert!(run.stdout.is_empty(), "no table when the output is refused");
 }
+
+#[test]
+fn tables_and_min_n_select_a_part_of_the_suite() {
+    let run = Command::new(env!("CARGO_BIN_EXE_trivolve"))
+        .args(["bench", "quality", "--quick", "--tables", "mw", "--min-n", "13"])
+        .output()
+        .unwrap();
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let md = String::from_utf8(run.stdout).unwrap();
+    assert!(md.contains("`trivolve bench quality --quick --min-n 13 --tables mw`"), "the command is named:\n{md}");
+    assert_eq!(table(&md, "`mw`").len(), 5, "one row per distribution at N = 20");
+    let summary = table(&md, "Summary");
+    assert_eq!(summary.len(), 2, "only the mw lines: {summary:?}");
+    assert!(summary[0][0].starts_with("`mw`"), "{summary:?}");
+    for absent in ["## `mamia`", "## Figure", "## N <= 12"] {
+        assert!(!md.contains(absent), "{absent} was not asked for:\n{md}");
+    }
+
+    let empty = Command::new(env!("CARGO_BIN_EXE_trivolve"))
+        .args(["bench", "quality", "--quick", "--min-n", "30", "--max-n", "20"])
+        .output()
+        .unwrap();
+    assert_eq!(empty.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&empty.stderr);
+    assert!(stderr.contains("--min-n 30 is above --max-n 20"), "{stderr}");
+}

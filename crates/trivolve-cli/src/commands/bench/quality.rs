@@ -59,6 +59,16 @@ pub struct QualityArgs {
     /// Only the sets of at most this many points (the N <= 12 sets always).
     #[arg(long, value_name = "N")]
     pub max_n: Option<usize>,
+    /// Only the sets of at least this many points (above 12, the N <= 12
+    /// sets are left out). With `--max-n` and `--tables`, the full suite
+    /// (hours) can be run part by part.
+    #[arg(long, value_name = "N")]
+    pub min_n: Option<usize>,
+    /// Only these tables, comma-separated (default: all): `mw`, `mamia`,
+    /// `figures` (13, 14, 16, 25) and `small` (N <= 12, against the
+    /// exhaustive optimum).
+    #[arg(long, value_delimiter = ',', value_name = "LIST")]
+    pub tables: Vec<TableKind>,
     /// Only the first K seeds of each size.
     #[arg(long, value_name = "K", value_parser = clap::value_parser!(u64).range(1..))]
     pub seeds: Option<u64>,
@@ -68,6 +78,59 @@ pub struct QualityArgs {
     /// it; another build refuses it.
     #[arg(long, value_name = "FILE")]
     pub journal: Option<PathBuf>,
+}
+
+/// A table of the scoreboard, as `--tables` names it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum TableKind {
+    /// `mw` against the exact MWT.
+    Mw,
+    /// `mamia` against Delaunay.
+    Mamia,
+    /// The objectives of figures 13, 14, 16 and 25.
+    Figures,
+    /// N <= 12, every criterion and figure against the exhaustive optimum.
+    Small,
+}
+
+impl TableKind {
+    fn name(self) -> &'static str {
+        match self {
+            TableKind::Mw => "mw",
+            TableKind::Mamia => "mamia",
+            TableKind::Figures => "figures",
+            TableKind::Small => "small",
+        }
+    }
+}
+
+/// Which tables and sizes a run scores (`--tables`, `--min-n`, `--max-n`).
+#[derive(Clone, Copy)]
+struct Selection<'a> {
+    args: &'a QualityArgs,
+}
+
+impl Selection<'_> {
+    fn has(self, table: TableKind) -> bool {
+        self.args.tables.is_empty() || self.args.tables.contains(&table)
+    }
+
+    /// Whether sets of `n` points (a large part's size) are scored.
+    fn size(self, n: usize) -> bool {
+        self.args.max_n.is_none_or(|m| n <= m) && self.args.min_n.is_none_or(|m| n >= m)
+    }
+
+    /// Whether the N <= 12 sets are scored.
+    fn small(self) -> bool {
+        self.has(TableKind::Small) && self.args.min_n.is_none_or(|m| m <= 12)
+    }
+
+    /// Objectives scored per large set.
+    fn large_objectives(self) -> usize {
+        usize::from(self.has(TableKind::Mw))
+            + usize::from(self.has(TableKind::Mamia))
+            + if self.has(TableKind::Figures) { FIGURES.len() } else { 0 }
+    }
 }
 
 /// Point sets of every size (N, wall-time budget in seconds of each optimizer
@@ -254,11 +317,11 @@ impl Case {
         format!("{} B = {} | {what}", self.name(), self.budget)
     }
 
-    /// The part's sets of at most `max_n` points, with at most `seeds` seeds each.
-    fn all(part: &Part, max_n: Option<usize>, seeds: Option<u64>) -> Result<Vec<Case>, CliError> {
+    /// The part's sets of the sizes `keep` selects, with at most `seeds` seeds each.
+    fn all(part: &Part, keep: impl Fn(usize) -> bool, seeds: Option<u64>) -> Result<Vec<Case>, CliError> {
         let mut cases = Vec::new();
         let seeds = &part.seeds[..part.seeds.len().min(seeds.map_or(usize::MAX, |k| k as usize))];
-        for &(n, budget) in part.sizes.iter().filter(|(n, _)| max_n.is_none_or(|m| *n <= m)) {
+        for &(n, budget) in part.sizes.iter().filter(|(n, _)| keep(*n)) {
             for &d in part.distributions {
                 for &seed in seeds {
                     cases.push(Case::new(d, n, seed, budget)?);
@@ -629,16 +692,24 @@ pub fn run(args: QualityArgs) -> Result<(), CliError> {
         .check()?;
     let suite = if args.quick { &QUICK } else { &FULL };
     let pool = super::single_thread_pool()?;
-    let mut large = Vec::new();
-    for part in suite.large {
-        large.extend(Case::all(part, args.max_n, args.seeds)?);
+    let selection = Selection { args: &args };
+    if let (Some(lo), Some(hi)) = (args.min_n, args.max_n) {
+        if lo > hi {
+            return Err(CliError::input(format!("bench quality: --min-n {lo} is above --max-n {hi}: no set is left")));
+        }
     }
-    let small = Case::all(&suite.small, None, args.seeds)?;
+    let mut large = Vec::new();
+    if selection.large_objectives() > 0 {
+        for part in suite.large {
+            large.extend(Case::all(part, |n| selection.size(n), args.seeds)?);
+        }
+    }
+    let small = if selection.small() { Case::all(&suite.small, |_| true, args.seeds)? } else { Vec::new() };
     let mut journal = match &args.journal {
         Some(path) => Journal::open(path, if args.quick { "bench quality --quick" } else { "bench quality" })?,
         None => Journal::none(),
     };
-    let objectives = large.len() * (2 + FIGURES.len()) + small.len() * (Criterion::ALL.len() + FIGURES.len());
+    let objectives = large.len() * selection.large_objectives() + small.len() * (Criterion::ALL.len() + FIGURES.len());
     let bar = crate::progress::counted("run", objectives as u64 * budgeted_runs(), false);
     let started = Instant::now();
 
@@ -655,7 +726,7 @@ pub fn run(args: QualityArgs) -> Result<(), CliError> {
     };
     for case in &large {
         bar.set_message(case.name());
-        score_large(&pool, &mut journal, case, &mut board, &bar)?;
+        score_large(&pool, &mut journal, case, &mut board, selection, &bar)?;
     }
     let mut triangulations: Vec<(usize, u64)> = Vec::new();
     for case in &small {
@@ -697,23 +768,29 @@ fn score_large(
     journal: &mut Journal,
     case: &Case,
     board: &mut Scoreboard,
+    selection: Selection,
     bar: &ProgressBar,
 ) -> Result<(), CliError> {
     let lead = large_lead(case);
-    let mw = Objective::single(Criterion::Mw);
-    let exact = journal.memo(&case.key("exact MWT"), || reference(Method::Mwt, case, &mw))?;
-    let mut runs = |objective: &str| journal.memo(&case.key(objective), || run_all(pool, case, objective));
-    let outcomes = runs(Criterion::Mw.code())?;
-    bar.inc(budgeted_runs());
-    let certified = exact.certified.then_some(("exact MWT", exact.cost));
-    board.mw.add(lead.clone(), case, "mw", &outcomes, certified, Some(exact.cost), Some(exact.seconds))?;
-
-    let mamia = Evaluator::new(&Objective::single(Criterion::Mamia), &case.points);
-    let del_mamia = mamia.cost(&case.delaunay.0);
-    let outcomes = runs(Criterion::Mamia.code())?;
-    bar.inc(budgeted_runs());
-    board.mamia.add(lead.clone(), case, "mamia", &outcomes, Some(("Delaunay", del_mamia)), None, None)?;
-
+    if selection.has(TableKind::Mw) {
+        let mw = Objective::single(Criterion::Mw);
+        let exact = journal.memo(&case.key("exact MWT"), || reference(Method::Mwt, case, &mw))?;
+        let outcomes = journal.memo(&case.key(Criterion::Mw.code()), || run_all(pool, case, Criterion::Mw.code()))?;
+        bar.inc(budgeted_runs());
+        let certified = exact.certified.then_some(("exact MWT", exact.cost));
+        board.mw.add(lead.clone(), case, "mw", &outcomes, certified, Some(exact.cost), Some(exact.seconds))?;
+    }
+    if selection.has(TableKind::Mamia) {
+        let mamia = Evaluator::new(&Objective::single(Criterion::Mamia), &case.points);
+        let del_mamia = mamia.cost(&case.delaunay.0);
+        let code = Criterion::Mamia.code();
+        let outcomes = journal.memo(&case.key(code), || run_all(pool, case, code))?;
+        bar.inc(budgeted_runs());
+        board.mamia.add(lead.clone(), case, "mamia", &outcomes, Some(("Delaunay", del_mamia)), None, None)?;
+    }
+    if !selection.has(TableKind::Figures) {
+        return Ok(());
+    }
     for (table, (_, objective)) in board.figures.iter_mut().zip(FIGURES) {
         let outcomes = journal.memo(&case.key(objective), || run_all(pool, case, objective))?;
         bar.inc(budgeted_runs());
@@ -823,11 +900,18 @@ fn command_line(args: &QualityArgs) -> String {
     if args.quick {
         command.push_str(" --quick");
     }
+    if let Some(n) = args.min_n {
+        let _ = write!(command, " --min-n {n}");
+    }
     if let Some(n) = args.max_n {
         let _ = write!(command, " --max-n {n}");
     }
     if let Some(k) = args.seeds {
         let _ = write!(command, " --seeds {k}");
+    }
+    if !args.tables.is_empty() {
+        let names: Vec<&str> = args.tables.iter().map(|t| t.name()).collect();
+        let _ = write!(command, " --tables {}", names.join(","));
     }
     command
 }
@@ -875,7 +959,8 @@ fn report(
          mean wall time of a run. A cost below a certified optimum stops the bench with an error, so no gap \
          to one is negative.\n"
     );
-    summary(&mut md, board);
+    let selection = Selection { args };
+    summary(&mut md, board, selection);
 
     let sizes: Vec<String> = suite
         .large
@@ -884,11 +969,34 @@ fn report(
             let seeds = seeds_of(p);
             p.sizes
                 .iter()
-                .filter(|(n, _)| args.max_n.is_none_or(|m| *n <= m))
+                .filter(|(n, _)| selection.size(*n))
                 .map(move |(n, b)| format!("N = {n}: {b} s ({seeds} seeds)"))
         })
         .collect();
-    let _ = writeln!(md, "## {}\n", board.mw.heading);
+    if selection.has(TableKind::Mw) {
+        mw_table(&mut md, &board.mw, &sizes);
+    }
+    if selection.has(TableKind::Mamia) {
+        let _ = writeln!(md, "## {}\n", board.mamia.heading);
+        header(&mut md, &["N", "points", "distribution", "B (s)"]);
+        for r in &board.mamia.rows {
+            let _ = writeln!(md, "| {} | {} |", r.lead, method_cells(r));
+        }
+        let _ = writeln!(md);
+    }
+    if selection.has(TableKind::Figures) {
+        figure_tables(&mut md, &board.figures);
+    }
+    if selection.small() {
+        small_table(&mut md, suite, &board.small, triangulations, &seeds_of);
+    }
+    curves_section(&mut md, curves);
+    md
+}
+
+/// The `mw` table's section.
+fn mw_table(md: &mut String, table: &Table, sizes: &[String]) {
+    let _ = writeln!(md, "## {}\n", table.heading);
     let _ = writeln!(
         md,
         "Budget B per N: {}. MWT: sets whose exact MWT is certified, and its mean time (global rayon pool). \
@@ -896,8 +1004,8 @@ fn report(
          optimum.\n",
         sizes.join(", ")
     );
-    header(&mut md, &["N", "points", "distribution", "B (s)", "MWT certified", "MWT (s)"]);
-    for r in &board.mw.rows {
+    header(md, &["N", "points", "distribution", "B (s)", "MWT certified", "MWT (s)"]);
+    for r in &table.rows {
         let certified = if r.certified == r.sets() {
             format!("{}/{}", r.certified, r.sets())
         } else {
@@ -906,14 +1014,13 @@ fn report(
         let mwt_s = r.reference_seconds.iter().sum::<f64>() / r.reference_seconds.len().max(1) as f64;
         let _ = writeln!(md, "| {} | {certified} | {mwt_s:.4} | {} |", r.lead, method_cells(r));
     }
+    let _ = writeln!(md);
+}
 
-    let _ = writeln!(md, "\n## {}\n", board.mamia.heading);
-    header(&mut md, &["N", "points", "distribution", "B (s)"]);
-    for r in &board.mamia.rows {
-        let _ = writeln!(md, "| {} | {} |", r.lead, method_cells(r));
-    }
-    for table in &board.figures {
-        let _ = writeln!(md, "\n## {}\n", table.heading);
+/// The sections of the figures' objectives.
+fn figure_tables(md: &mut String, tables: &[Table]) {
+    for table in tables {
+        let _ = writeln!(md, "## {}\n", table.heading);
         if cfg!(feature = "exact") {
             let _ = writeln!(
                 md,
@@ -922,7 +1029,7 @@ fn report(
                  of all methods.\n"
             );
         }
-        header(&mut md, &["N", "points", "distribution", "B (s)", "exact certified", "exact (s)"]);
+        header(md, &["N", "points", "distribution", "B (s)", "exact certified", "exact (s)"]);
         for r in &table.rows {
             let (certified, seconds) = if r.reference_seconds.is_empty() {
                 ("-".to_string(), "-".to_string())
@@ -932,9 +1039,19 @@ fn report(
             };
             let _ = writeln!(md, "| {} | {certified} | {seconds} | {} |", r.lead, method_cells(r));
         }
+        let _ = writeln!(md);
     }
+}
 
-    let _ = writeln!(md, "\n## {}\n", board.small.heading);
+/// The N <= 12 table's section.
+fn small_table(
+    md: &mut String,
+    suite: &SuiteDef,
+    table: &Table,
+    triangulations: &[(usize, u64)],
+    seeds_of: &dyn Fn(&Part) -> usize,
+) {
+    let _ = writeln!(md, "## {}\n", table.heading);
     let sizes: Vec<String> = suite
         .small
         .sizes
@@ -957,12 +1074,16 @@ fn report(
         &suite.small.seeds[..seeds_of(&suite.small)],
         sizes.join("; ")
     );
-    header(&mut md, &["N", "objective"]);
-    for r in &board.small.rows {
+    header(md, &["N", "objective"]);
+    for r in &table.rows {
         let _ = writeln!(md, "| {} | {} |", r.lead, method_cells(r));
     }
+    let _ = writeln!(md);
+}
 
-    let _ = writeln!(md, "\n## Mean gap against wall time\n");
+/// The section that points at the curves.
+fn curves_section(md: &mut String, curves: Option<&Path>) {
+    let _ = writeln!(md, "## Mean gap against wall time\n");
     let _ = writeln!(
         md,
         "For each table and method, the mean over its runs of the gap of the best cost reached by k/{FRACTIONS} of \
@@ -975,21 +1096,21 @@ fn report(
         let name = path.file_name().map_or(String::new(), |n| n.to_string_lossy().into_owned());
         let _ = writeln!(md, "![mean gap (%) against the fraction of the budget, per method]({name})");
     }
-    md
 }
 
 /// The scoreboard's summary: each method's gaps pooled over each table.
-fn summary(md: &mut String, board: &Scoreboard) {
+fn summary(md: &mut String, board: &Scoreboard, selection: Selection) {
     let mut figures = vec![Gaps::default(); Runner::ALL.len()];
     for t in &board.figures {
         for (all, g) in figures.iter_mut().zip(t.pooled()) {
             all.extend(&g);
         }
     }
-    let lines: [(&str, Vec<Gaps>); 4] = [
-        ("`mw`, gap to exact MWT", board.mw.pooled()),
-        ("`mamia`, gap to Delaunay", board.mamia.pooled()),
+    let lines: [(bool, &str, Vec<Gaps>); 4] = [
+        (selection.has(TableKind::Mw), "`mw`, gap to exact MWT", board.mw.pooled()),
+        (selection.has(TableKind::Mamia), "`mamia`, gap to Delaunay", board.mamia.pooled()),
         (
+            selection.has(TableKind::Figures),
             if cfg!(feature = "exact") {
                 "figures 13, 14, 16, 25, gap to the certified optimum (N <= 200, where certified) or else the best of all methods"
             } else {
@@ -997,13 +1118,13 @@ fn summary(md: &mut String, board: &Scoreboard) {
             },
             figures,
         ),
-        ("N <= 12, every criterion and figure, gap to exhaustive", board.small.pooled()),
+        (selection.small(), "N <= 12, every criterion and figure, gap to exhaustive", board.small.pooled()),
     ];
     let _ = writeln!(md, "## Summary\n");
     let names: Vec<&str> = Runner::ALL.iter().map(|r| r.name()).collect();
     let _ = writeln!(md, "| measure | {} |", names.join(" | "));
     let _ = writeln!(md, "|---|{}|", vec!["---:"; names.len()].join("|"));
-    for (label, g) in lines {
+    for (_, label, g) in lines.into_iter().filter(|l| l.0) {
         let cells: Vec<String> = g.iter().map(Gaps::cell).collect();
         let hits: Vec<String> = g.iter().map(Gaps::hits_cell).collect();
         let _ = writeln!(md, "| {label}: mean ± sd / worst (%) | {} |", cells.join(" | "));
