@@ -5,7 +5,8 @@
 //! integer program (or, with `--lp`, of its LP relaxation only), the model's
 //! size (for a sum of criteria: the triangles the pricing generated, its
 //! rounds, and the triangles the integer program kept), and the exact MWT's
-//! time on the same points beside it. Wall times: run one N per process
+//! time on the same points beside it, and the seconds of each phase of the
+//! solve (`ip_optimum` only). Wall times: run one N per process
 //! under `/usr/bin/time` for CPU seconds.
 
 use std::time::Instant;
@@ -61,6 +62,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 m.certified,
                 s / mwt_s.max(1e-9)
             );
+            let phases: Vec<String> = r.phases.iter().map(|(p, s)| format!("{p} {s:.2}")).collect();
+            println!("  phases (s): {}", phases.join(", "));
         }
     }
     Ok(())

@@ -48,6 +48,36 @@ pub fn hill_climb(start: Triangulation, eval: &Evaluator, seed: u64) -> HillClim
     HillClimbResult { triangulation: tri, cost, start_cost, flips: stats.flips, priced: stats.priced }
 }
 
+/// [`hill_climb`] that asks `stop` before each chunk of at most `chunk`
+/// flips and ends when it says so (then the result may not be a flip-local
+/// optimum) or when a chunk ends before its budget. Each chunk draws a new
+/// edge order from the generator, so the result is deterministic for a seed
+/// and a chunk size, but not [`hill_climb`]'s.
+#[cfg(feature = "exact")]
+pub(crate) fn hill_climb_until(
+    start: Triangulation,
+    eval: &Evaluator,
+    seed: u64,
+    chunk: usize,
+    stop: &dyn Fn() -> bool,
+) -> HillClimbResult {
+    let start_cost = eval.cost(&start);
+    let mut tri = start;
+    let mut cost = IncrementalCost::new(eval, &tri);
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let order = Descent { order: DescentOrder::FirstImprovement, max_flips: chunk.max(1) };
+    let (mut flips, mut priced) = (0, 0);
+    while !stop() {
+        let stats = flip_descent(&mut tri, &mut cost, None, &order, &mut rng);
+        (flips, priced) = (flips + stats.flips, priced + stats.priced);
+        if stats.flips < order.max_flips {
+            break;
+        }
+    }
+    let cost = eval.cost(&tri);
+    HillClimbResult { triangulation: tri, cost, start_cost, flips, priced }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -199,6 +199,10 @@ pub struct Solution {
     /// certified, `None` when nothing is known (greedy; MWT under another
     /// objective than the weight).
     pub lower_bound: Option<f64>,
+    /// Wall seconds per phase of the method, in the order they ran (only
+    /// `Exact` reports them: `start`, `descent`, `enumeration`, `model`,
+    /// `pricing`, `fixing`, `program`), for the report: nothing decides on them.
+    pub phases: Vec<(&'static str, f64)>,
 }
 
 /// Limits that apply to some methods.
@@ -253,7 +257,7 @@ pub fn solve_with(
         Method::Greedy => {
             let t = greedy(points)?;
             let cost = eval.cost(&t);
-            Ok(Solution { method, triangulation: t, cost, certified: false, lower_bound: None })
+            Ok(Solution { method, triangulation: t, cost, certified: false, lower_bound: None, phases: Vec::new() })
         }
         Method::Mwt => {
             let r = mwt(points)?;
@@ -263,7 +267,7 @@ pub fn solve_with(
                 Some(s) => (r.certified, Some(if r.certified { cost } else { s * r.lower_bound })),
                 None => (false, None),
             };
-            Ok(Solution { method, triangulation: r.triangulation, cost, certified, lower_bound })
+            Ok(Solution { method, triangulation: r.triangulation, cost, certified, lower_bound, phases: Vec::new() })
         }
         Method::Exhaustive => {
             let r = exhaustive(points, objective)?;
@@ -273,11 +277,12 @@ pub fn solve_with(
                 cost: r.cost,
                 certified: true,
                 lower_bound: Some(r.cost),
+                phases: Vec::new(),
             })
         }
         Method::ConvexDp => {
             let (t, cost) = convex_dp(points, objective)?;
-            Ok(Solution { method, triangulation: t, cost, certified: true, lower_bound: Some(cost) })
+            Ok(Solution { method, triangulation: t, cost, certified: true, lower_bound: Some(cost), phases: Vec::new() })
         }
         Method::Exact => exact(points, objective, options),
         Method::Delaunay | Method::MinMaxAngle | Method::MaxMinHeight | Method::MinMaxLength => {
@@ -289,7 +294,7 @@ pub fn solve_with(
                 _ => trivolve_geom::delaunay(points),
             };
             let cost = eval.cost(&t);
-            Ok(Solution { method, triangulation: t, cost, certified: true, lower_bound: Some(cost) })
+            Ok(Solution { method, triangulation: t, cost, certified: true, lower_bound: Some(cost), phases: Vec::new() })
         }
     }
 }
@@ -350,6 +355,7 @@ fn exact(points: &PointSet, objective: &Objective, options: &SolveOptions) -> Re
         cost: r.cost,
         certified: r.certified,
         lower_bound: r.lower_bound,
+        phases: r.phases,
     })
 }
 

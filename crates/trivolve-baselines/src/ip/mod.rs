@@ -55,17 +55,24 @@
 //! (unless a time limit stops the search: where it stops depends on the
 //! machine). The solver closes the gap to a relative `1e-9` (the crate's
 //! [tolerance policy](crate#tolerance-policy)); its answer is then
-//! `certified`. Stopped by the time limit, the result is the best
-//! triangulation found (at worst the better of the Delaunay and greedy
-//! triangulations given as the start, improved by a flip descent for a sum
-//! of criteria) with the best proven bound (the solver's, or the pricing's
-//! Lagrangian bound). The reported cost is always the criteria crate's
+//! `certified`. The reported cost is always the criteria crate's
 //! [`Evaluator::cost`] of the triangulation returned, never the solver's
 //! objective value.
 //!
-//! HiGHS reads the wall clock for its time limit; the pricing reads it only
-//! to hand each solve what is left of the limit. Without a time limit no
-//! clock decides anything.
+//! # The time limit
+//!
+//! The time limit bounds the whole path, not only HiGHS: every phase (the
+//! start triangulation, the flip descent, the enumeration of the empty
+//! triangles, the model's costs, each pricing round, the fixing, the
+//! integer program; module `clock`) checks the deadline, and each HiGHS
+//! solve gets what is left of it. Past it, the answer is the best
+//! triangulation found so far (at worst the better of the Delaunay and
+//! greedy triangulations, then their flip descent for a sum of criteria),
+//! uncertified, with the best bound proven by then: the solver's, the
+//! pricing's Lagrangian bound, or, before any model exists, a bound from the
+//! criteria's ranges alone ([`trivial_bound`]). Without a time limit the
+//! deadline never passes: clocks are read only for the per-phase seconds
+//! reported in [`IpResult::phases`], and no clock decides anything.
 
 use highs::{Col, HighsModelStatus, HighsSolutionStatus, RowProblem, Sense};
 use trivolve_criteria::{Criterion, Evaluator, Extreme, Kind, Objective};
@@ -73,16 +80,21 @@ use trivolve_geom::{convex_hull, delaunay, PointSet, Triangulation};
 
 use crate::grid::Grid;
 use crate::mwt::candidates::diamond_candidates;
+use crate::mwt::empty::empty_triangles;
 use crate::mwt::lmt::{Lmt, Status};
 use crate::{BaselineError, Method};
 
+mod clock;
 mod priced;
+
+use clock::{Clock, Phase};
 
 /// Limits of the integer program.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct IpOptions {
-    /// Stop the solver after this many seconds (wall clock, measured by
-    /// HiGHS) and return the best triangulation found, uncertified.
+    /// Stop after this many seconds (wall clock, every phase; see the module
+    /// doc) and return the best triangulation found, uncertified, with the
+    /// best bound proven.
     pub time_limit_seconds: Option<f64>,
 }
 
@@ -131,6 +143,33 @@ pub struct IpResult {
     pub lower_bound: Option<f64>,
     /// The size of the program solved.
     pub stats: IpStats,
+    /// Wall seconds per phase, in the order they ran (`start`, `descent`,
+    /// `enumeration`, `model`, `pricing`, `fixing`, `program`; those that
+    /// ran): for the report only, nothing decides on them.
+    pub phases: Vec<(&'static str, f64)>,
+}
+
+impl IpResult {
+    /// The answer when the deadline passed before a solver did better: the
+    /// best triangulation found with the best bound proven.
+    fn stopped(found: (f64, Triangulation), bound: Option<f64>, stats: IpStats, clock: &mut Clock) -> IpResult {
+        let (cost, triangulation) = found;
+        IpResult {
+            triangulation,
+            cost,
+            certified: false,
+            lower_bound: bound.map(|b| b.min(cost)),
+            stats,
+            phases: clock.timings(),
+        }
+    }
+}
+
+impl IpStats {
+    /// The size of a program never built.
+    fn empty(pruning: Pruning) -> IpStats {
+        IpStats { pruning, edges: 0, triangles: 0, fixed_edges: 0, extremes: 0, rows: 0, generated: 0, rounds: 0 }
+    }
 }
 
 /// The solver's relative optimality gap for a certified answer.
@@ -158,36 +197,117 @@ fn refuse(objective: &Objective, why: &'static str) -> BaselineError {
 /// assert!(costs_agree(ip.cost, exhaustive(&set, &o).unwrap().cost));
 /// ```
 pub fn ip_optimum(points: &PointSet, objective: &Objective, options: &IpOptions) -> Result<IpResult, BaselineError> {
-    let eval = Evaluator::new(objective, points);
-    let grid = Grid::new(points, 2.0);
-    let (lmt, pruning) = candidate_graph(points, &grid, &eval)?;
-    let model = Model::whole(&lmt, pruning)?;
-    let (limits, start) = (Limits::clock(options), model.start(points, &eval));
-    if priced::applies(&model, &eval) {
-        return priced::solve(&model, points, &eval, &limits, true, start, true);
-    }
-    model.solve(points, &eval, &limits, true, start)
+    optimum(points, objective, &mut Clock::new(options.time_limit_seconds), true)
 }
 
 /// The LP relaxation's optimum: a lower bound on the optimum of `objective`
 /// (Yousefi and Young observed it tight in practice for `mw`). Nothing is
-/// rounded; only the bound is returned.
+/// rounded; only the bound is returned (past the time limit: the best bound
+/// proven by then).
 pub fn ip_relaxation_bound(
     points: &PointSet,
     objective: &Objective,
     options: &IpOptions,
 ) -> Result<f64, BaselineError> {
-    let eval = Evaluator::new(objective, points);
-    let grid = Grid::new(points, 2.0);
-    let (lmt, pruning) = candidate_graph(points, &grid, &eval)?;
-    let model = Model::whole(&lmt, pruning)?;
-    let (limits, start) = (Limits::clock(options), model.start(points, &eval));
-    let r = if priced::applies(&model, &eval) {
-        priced::solve(&model, points, &eval, &limits, false, start, true)?
-    } else {
-        model.solve(points, &eval, &limits, false, start)?
-    };
+    let r = optimum(points, objective, &mut Clock::new(options.time_limit_seconds), false)?;
     r.lower_bound.ok_or_else(|| internal("the LP relaxation stopped without a bound"))
+}
+
+/// [`ip_optimum`] (`integral`) or the LP relaxation's bound, on `clock`.
+fn optimum(
+    points: &PointSet,
+    objective: &Objective,
+    clock: &mut Clock,
+    integral: bool,
+) -> Result<IpResult, BaselineError> {
+    let eval = Evaluator::new(objective, points);
+    crate::check_exact(objective)?;
+    check_terms(&eval)?;
+    let pruning = if crate::plain_weight_scale(&eval).is_some() { Pruning::MinWeight } else { Pruning::None };
+    if pruning == Pruning::None && priced::applies(&eval) {
+        return priced::solve(points, &eval, clock, integral, true);
+    }
+    clock.enter(Phase::Start);
+    let start = start(points, &eval);
+    let stopped = |clock: &mut Clock, start: (f64, Triangulation), stats: IpStats| {
+        Ok(IpResult::stopped(start, trivial_bound(points, &eval), stats, clock))
+    };
+    let empty_stats = IpStats::empty(pruning);
+    if clock.passed() {
+        return stopped(clock, start, empty_stats);
+    }
+    clock.enter(Phase::Enumeration);
+    let grid = Grid::new(points, 2.0);
+    let Some(lmt) = candidate_graph(points, &grid, pruning, clock)? else {
+        return stopped(clock, start, empty_stats);
+    };
+    let model = Model::whole(&lmt, pruning)?;
+    if clock.passed() {
+        return stopped(clock, start, empty_stats);
+    }
+    model.solve(points, &eval, clock, integral, start)
+}
+
+/// Refuses the criteria the model has no variables for.
+fn check_terms(eval: &Evaluator) -> Result<(), BaselineError> {
+    if eval.objective().terms().iter().any(|t| t.criterion.needs_heights()) {
+        // Their items depend on both triangles at an edge, which this model has no variable for.
+        return Err(refuse(
+            eval.objective(),
+            "terrain criteria (abn, maxabn, jnd, area3d) are not in the integer program",
+        ));
+    }
+    Ok(())
+}
+
+/// The better of the Delaunay and greedy triangulations, with its cost:
+/// the answer when the solver stops without a better one.
+///
+/// It is not handed to HiGHS as a start: with one (HiGHS 1.x,
+/// `Highs_setSolution`) a small mixed extreme model was reported optimal
+/// at the start's cost, above the true optimum (see the mixture test on
+/// `maxecc + mamir`).
+fn start(points: &PointSet, eval: &Evaluator) -> (f64, Triangulation) {
+    let delaunay = trivolve_geom::delaunay(points);
+    let d = (eval.cost(&delaunay), delaunay);
+    match crate::greedy(points) {
+        Ok(g) => {
+            let g = (eval.cost(&g), g);
+            if g.0 < d.0 {
+                g
+            } else {
+                d
+            }
+        }
+        Err(_) => d,
+    }
+}
+
+/// A lower bound on the objective over every triangulation of `points`
+/// that needs no model: every item value of a planar criterion is `>= 0`,
+/// so a term with a coefficient `>= 0` adds at least 0; an angle (degrees)
+/// is at most 180, so a term with a negative coefficient adds at least
+/// `coefficient * 180` per item, over at most `2 N - h - 2` triangles (`h`
+/// points on the hull; one item for an extreme term). `None` when a
+/// negative coefficient meets a criterion with no such ceiling.
+fn trivial_bound(points: &PointSet, eval: &Evaluator) -> Option<f64> {
+    let triangles = (2 * points.len()).saturating_sub(convex_hull(points).len() + 2) as f64;
+    let mut bound = 0.0;
+    for (term, &c) in eval.objective().terms().iter().zip(eval.coefficients()) {
+        if !c.is_finite() {
+            return None;
+        }
+        if c >= 0.0 {
+            continue;
+        }
+        let kind = term.criterion.kind();
+        if term.criterion.unit() != trivolve_criteria::Unit::Degrees || kind.on_edges() {
+            return None;
+        }
+        let items = if kind == Kind::TriangleSum { triangles } else { 1.0 };
+        bound += c * 180.0 * items;
+    }
+    Some(bound)
 }
 
 /// What the integer program made of the faces of the MWT's skeleton that
@@ -236,7 +356,7 @@ pub(crate) fn mwt_faces(
     }
     let eval = Evaluator::new(&Objective::single(Criterion::Mw), lmt.ps);
     let limits = Limits { time_limit_seconds: None, max_nodes: Some(limits.max_nodes) };
-    let out = model.run(&eval, &limits, true)?;
+    let out = model.run(&eval, || limits, true)?;
     let inner_bound = out.bound.map(|b| (b - out.fixed_cost).max(0.0));
     let triangles = match (out.optimal, out.chosen) {
         (true, Some(ts)) => Some(ts.into_iter().map(|t| lmt.tris[t]).collect()),
@@ -247,23 +367,32 @@ pub(crate) fn mwt_faces(
 
 /// The candidate graph the objective allows: for a positive multiple of
 /// `mw`, the diamond test's pairs thinned by the LMT-skeleton; for any other
-/// objective, every pair whose open segment holds no point.
+/// objective, every pair whose open segment holds no point, with every
+/// empty triangle. `None` when the deadline passed first.
 fn candidate_graph<'a>(
     points: &'a PointSet,
     grid: &'a Grid,
-    eval: &Evaluator,
-) -> Result<(Lmt<'a>, Pruning), BaselineError> {
-    crate::check_exact(eval.objective())?;
-    let pruning = if crate::plain_weight_scale(eval).is_some() { Pruning::MinWeight } else { Pruning::None };
-    let edges = match pruning {
-        Pruning::MinWeight => diamond_candidates(points, grid, &|| false),
-        Pruning::None => empty_pairs(points, grid),
-    };
-    let mut lmt = Lmt::new(points, grid, edges);
-    if pruning == Pruning::MinWeight {
-        lmt.run();
+    pruning: Pruning,
+    clock: &Clock,
+) -> Result<Option<Lmt<'a>>, BaselineError> {
+    let stop = || clock.passed();
+    match pruning {
+        Pruning::MinWeight => {
+            let edges = diamond_candidates(points, grid, &stop);
+            if clock.passed() {
+                return Ok(None);
+            }
+            let mut lmt = Lmt::new(points, grid, edges);
+            lmt.run();
+            Ok(Some(lmt))
+        }
+        Pruning::None => {
+            let Some(found) = empty_triangles(points, &stop) else { return Ok(None) };
+            let lmt = Lmt::with_empty_triangles(points, grid, found)
+                .ok_or_else(|| internal("a side of an empty triangle is no empty pair"))?;
+            Ok(Some(lmt))
+        }
     }
-    Ok((lmt, pruning))
 }
 
 /// Work bounds of one solve.
@@ -276,8 +405,9 @@ struct Limits {
 }
 
 impl Limits {
-    fn clock(options: &IpOptions) -> Limits {
-        Limits { time_limit_seconds: options.time_limit_seconds, max_nodes: None }
+    /// The time left on `clock` (none without a time limit), no node limit.
+    fn of(clock: &Clock) -> Limits {
+        Limits { time_limit_seconds: clock.remaining(), max_nodes: None }
     }
 }
 
@@ -442,13 +572,7 @@ impl<'m, 'a> Model<'m, 'a> {
         let pts = points.points();
         let n_terms = eval.objective().terms().len();
         let coef = eval.coefficients();
-        if eval.objective().terms().iter().any(|t| t.criterion.needs_heights()) {
-            // Their items depend on both triangles at an edge, which this model has no variable for.
-            return Err(refuse(
-                eval.objective(),
-                "terrain criteria (abn, maxabn, jnd, area3d) are not in the integer program",
-            ));
-        }
+        check_terms(eval)?;
         let mut edge_cost = vec![0.0; lmt.edges.len()];
         let mut tri_cost = vec![0.0; lmt.tris.len()];
         let mut edge_vals: Vec<Vec<Option<f64>>> = vec![Vec::new(); n_terms];
@@ -491,8 +615,10 @@ impl<'m, 'a> Model<'m, 'a> {
         Ok(Values { edge_cost, tri_cost, edge_vals, tri_vals, kinds })
     }
 
-    /// Builds the HiGHS model (integral, or its LP relaxation) and solves it.
-    fn run(&self, eval: &Evaluator, limits: &Limits, integral: bool) -> Result<Outcome, BaselineError> {
+    /// Builds the HiGHS model (integral, or its LP relaxation) and solves it
+    /// within `limits` (asked once the model is built, so that the build's
+    /// time counts against a time limit).
+    fn run(&self, eval: &Evaluator, limits: impl Fn() -> Limits, integral: bool) -> Result<Outcome, BaselineError> {
         let lmt = self.lmt;
         let n_terms = eval.objective().terms().len();
         let coef = eval.coefficients();
@@ -641,7 +767,7 @@ impl<'m, 'a> Model<'m, 'a> {
 
         let mut model =
             p.try_optimise(Sense::Minimise).map_err(|e| internal(format!("HiGHS refused the model: {e:?}")))?;
-        set_options(&mut model, limits)?;
+        set_options(&mut model, &limits())?;
         let solved = model.try_solve().map_err(|e| internal(format!("HiGHS: {e:?}")))?;
         let status = solved.status();
         if !integral {
@@ -654,7 +780,7 @@ impl<'m, 'a> Model<'m, 'a> {
                     stats,
                 }),
                 HighsModelStatus::ReachedTimeLimit => {
-                    Err(internal("the LP relaxation reached the time limit before it was solved"))
+                    Ok(Outcome { optimal: false, chosen: None, bound: None, fixed_cost, stats })
                 }
                 s => Err(internal(format!("the LP relaxation ended with status {s:?}"))),
             };
@@ -678,68 +804,42 @@ impl<'m, 'a> Model<'m, 'a> {
         Ok(Outcome { optimal, chosen, bound: dual, fixed_cost, stats })
     }
 
-    /// The better of the Delaunay and greedy triangulations that the model
-    /// can represent, with its cost: the answer when the solver stops
-    /// without a better one.
-    ///
-    /// It is not handed to HiGHS as a start: with one (HiGHS 1.x,
-    /// `Highs_setSolution`) a small mixed extreme model was reported optimal
-    /// at the start's cost, above the true optimum (see the mixture test on
-    /// `maxecc + mamir`).
-    fn start(&self, points: &PointSet, eval: &Evaluator) -> Option<(f64, Triangulation)> {
-        [Some(delaunay(points)), crate::greedy(points).ok()]
-            .into_iter()
-            .flatten()
-            .filter(|t| self.triangle_ids(t).is_some())
-            .map(|t| (eval.cost(&t), t))
-            .min_by(|a, b| a.0.total_cmp(&b.0))
-    }
-
     /// Solves the model of the whole set: the optimum (or, stopped early,
-    /// the better of the best found and `start`) with its bound.
+    /// the better of the best found and `start`) with its bound (stopped
+    /// before the solver had one: [`trivial_bound`]).
     fn solve(
         &self,
         points: &PointSet,
         eval: &Evaluator,
-        limits: &Limits,
+        clock: &mut Clock,
         integral: bool,
-        start: Option<(f64, Triangulation)>,
+        start: (f64, Triangulation),
     ) -> Result<IpResult, BaselineError> {
-        let out = self.run(eval, limits, integral)?;
+        clock.enter(Phase::Program);
+        let out = self.run(eval, || Limits::of(clock), integral)?;
         let stats = out.stats;
-        let fallback = |start: Option<(f64, Triangulation)>| match start {
-            Some((c, t)) => (t, c),
-            None => {
-                let t = delaunay(points);
-                let c = eval.cost(&t);
-                (t, c)
-            }
-        };
-        if !integral {
-            let (triangulation, cost) = fallback(start);
-            return Ok(IpResult { cost, triangulation, certified: false, lower_bound: out.bound, stats });
+        let bound = out.bound.or_else(|| trivial_bound(points, eval));
+        if !integral || !out.optimal && out.chosen.is_none() {
+            return Ok(IpResult::stopped(start, bound, stats, clock));
         }
         let certified = out.optimal;
-        let triangulation = match out.chosen {
-            Some(ts) => {
-                let tris: Vec<[u32; 3]> = ts.into_iter().map(|t| self.lmt.tris[t]).collect();
-                Some(Triangulation::from_triangles(points.clone(), tris).map_err(|e| internal(e.to_string()))?)
-            }
-            None => None,
-        };
-        let (triangulation, cost) = match (triangulation, start) {
-            (Some(t), start) => {
+        let (cs, ts) = start;
+        let (triangulation, cost) = match out.chosen {
+            Some(ids) => {
+                let tris: Vec<[u32; 3]> = ids.into_iter().map(|t| self.lmt.tris[t]).collect();
+                let t = Triangulation::from_triangles(points.clone(), tris).map_err(|e| internal(e.to_string()))?;
                 let c = eval.cost(&t);
-                match start {
-                    // Stopped early with a worse incumbent than the fallback.
-                    Some((cs, ts)) if !certified && cs < c => (ts, cs),
-                    _ => (t, c),
+                // Stopped early with a worse incumbent than the start.
+                if !certified && cs < c {
+                    (ts, cs)
+                } else {
+                    (t, c)
                 }
             }
-            (None, start) => fallback(start),
+            None => (ts, cs),
         };
-        let lower_bound = if certified { Some(cost) } else { out.bound.map(|b| b.min(cost)) };
-        Ok(IpResult { triangulation, cost, certified, lower_bound, stats })
+        let lower_bound = if certified { Some(cost) } else { bound.map(|b| b.min(cost)) };
+        Ok(IpResult { triangulation, cost, certified, lower_bound, stats, phases: clock.timings() })
     }
 
     /// An upper bound on a maximized minimum over the items of a plain term:
@@ -789,43 +889,106 @@ impl<'m, 'a> Model<'m, 'a> {
     }
 }
 
-/// Every pair `(a, b)`, `a < b`, whose open segment holds no point, sorted.
-fn empty_pairs(ps: &PointSet, grid: &Grid) -> Vec<(u32, u32)> {
-    use rayon::prelude::*;
-    let n = ps.len() as u32;
-    let per_point: Vec<Vec<(u32, u32)>> = (0..n)
-        .into_par_iter()
-        .map(|a| {
-            let pa = ps.point(a);
-            (a + 1..n)
-                .filter(|&b| {
-                    let pb = ps.point(b);
-                    let (xmin, xmax, ymin, ymax) = (pa.x.min(pb.x), pa.x.max(pb.x), pa.y.min(pb.y), pa.y.max(pb.y));
-                    let mut blocked = false;
-                    grid.for_segment_cells(pa, pb, |c| {
-                        if blocked {
-                            return;
-                        }
-                        for &z in grid.points_at(c) {
-                            let pz = ps.point(z);
-                            if z != a
-                                && z != b
-                                && pz.x >= xmin
-                                && pz.x <= xmax
-                                && pz.y >= ymin
-                                && pz.y <= ymax
-                                && ps.orient(a, b, z) == 0.0
-                            {
-                                blocked = true;
-                                return;
-                            }
-                        }
-                    });
-                    !blocked
-                })
-                .map(|b| (a, b))
-                .collect()
-        })
-        .collect();
-    per_point.into_iter().flatten().collect()
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::costs_agree;
+    use trivolve_geom::{generate, Point};
+
+    fn set(points: Vec<Point>) -> PointSet {
+        PointSet::new(points).unwrap().points
+    }
+
+    /// What a stopped solve must give: a valid triangulation, uncertified,
+    /// with a bound not above its cost (nor above the optimum, when known).
+    fn check_stopped(r: &IpResult, optimum: Option<f64>, what: &str) {
+        r.triangulation.validate().unwrap();
+        assert!(!r.certified, "{what}: certified");
+        let b = r.lower_bound.unwrap_or_else(|| panic!("{what}: no bound"));
+        assert!(b <= r.cost, "{what}: bound {b} above the cost {}", r.cost);
+        if let Some(opt) = optimum {
+            let tol = 1e-9 * opt.abs().max(1.0);
+            assert!(b <= opt + tol && r.cost >= opt - tol, "{what}: bound {b}, cost {}, optimum {opt}", r.cost);
+        }
+    }
+
+    const OBJECTIVES: [&str; 4] =
+        ["0.33*mw + 0.33*mimas + 0.33*mamis", "0.6*mw + 0.4*mamis; normalize=reference", "mw", "mimaa + 0.5*mw"];
+
+    #[test]
+    fn an_expired_time_limit_returns_the_start_uncertified_with_a_bound_at_every_size() {
+        let square = vec![Point::new(0.0, 0.0), Point::new(1.0, 0.0), Point::new(1.0, 1.0), Point::new(0.0, 1.0)];
+        let grid: Vec<Point> = (0..6).flat_map(|i| (0..5).map(move |j| Point::new(i as f64, j as f64))).collect();
+        let mut sets = vec![square, grid];
+        sets.extend([12, 60, 200, 500].map(|n| generate::uniform(n, 3)));
+        for pts in sets {
+            let ps = set(pts);
+            for text in OBJECTIVES {
+                let o = Objective::parse(text).unwrap();
+                let r = ip_optimum(&ps, &o, &IpOptions { time_limit_seconds: Some(0.0) }).unwrap();
+                check_stopped(&r, None, &format!("{} points, {text}", ps.len()));
+                assert_eq!(r.phases.last().map(|p| p.0), Some("start"), "{text}: {:?}", r.phases);
+                // At worst the start: the better of Delaunay and greedy.
+                let eval = Evaluator::new(&o, &ps);
+                assert!(r.cost <= start(&ps, &eval).0, "{text}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_deadline_passing_in_each_phase_in_turn_keeps_the_guarantees() {
+        let ps = set(generate::uniform(45, 7));
+        for text in OBJECTIVES {
+            let o = Objective::parse(text).unwrap();
+            let eval = Evaluator::new(&o, &ps);
+            let optimum = ip_optimum(&ps, &o, &IpOptions::default()).unwrap();
+            assert!(optimum.certified, "{text}");
+            let mut stopped_in = Vec::new();
+            for phase in Phase::ALL {
+                let clock = &mut Clock::expiring_in(phase);
+                // A sum of criteria without the integral-LP shortcut, so that
+                // it reaches the fixing and the integer program too.
+                let r = if priced::applies(&eval) && crate::plain_weight_scale(&eval).is_none() {
+                    priced::solve(&ps, &eval, clock, true, false).unwrap()
+                } else {
+                    optimum_on(&ps, &o, clock)
+                };
+                let what = format!("{text}, deadline in {phase:?}");
+                let ran: Vec<&str> = r.phases.iter().map(|p| p.0).collect();
+                if ran.contains(&phase.name()) {
+                    // The phase ran: the deadline stopped the solve there.
+                    assert_eq!(ran.last(), Some(&phase.name()), "{what}: {ran:?}");
+                    check_stopped(&r, Some(optimum.cost), &what);
+                    stopped_in.push(phase);
+                } else {
+                    assert!(r.certified && costs_agree(r.cost, optimum.cost), "{what}");
+                }
+            }
+            let expected: &[Phase] = if priced::applies(&eval) && crate::plain_weight_scale(&eval).is_none() {
+                &Phase::ALL
+            } else {
+                &[Phase::Start, Phase::Enumeration, Phase::Program]
+            };
+            assert_eq!(stopped_in, expected, "{text}");
+        }
+    }
+
+    fn optimum_on(ps: &PointSet, o: &Objective, clock: &mut Clock) -> IpResult {
+        optimum(ps, o, clock, true).unwrap()
+    }
+
+    #[test]
+    fn the_lp_relaxation_past_its_deadline_keeps_a_bound() {
+        let ps = set(generate::uniform(60, 4));
+        for text in OBJECTIVES {
+            let o = Objective::parse(text).unwrap();
+            let lp = ip_relaxation_bound(&ps, &o, &IpOptions::default()).unwrap();
+            for phase in Phase::ALL {
+                let r = optimum(&ps, &o, &mut Clock::expiring_in(phase), false).unwrap();
+                let b = r.lower_bound.unwrap();
+                assert!(b <= lp + 1e-9 * lp.abs().max(1.0), "{text}, {phase:?}: {b} above the LP's {lp}");
+                r.triangulation.validate().unwrap();
+            }
+        }
+    }
 }

@@ -43,13 +43,13 @@
 //! id) and the solver (one thread, fixed seed) depend on the input alone;
 //! a time limit only decides where the search stops.
 
-use std::time::{Duration, Instant};
-
 use highs::{Col, HighsModelStatus, Row, RowProblem, Sense};
 use trivolve_criteria::{Evaluator, Kind};
 use trivolve_geom::{PointSet, Triangulation};
 
+use super::clock::{Clock, Phase};
 use super::{internal, IpResult, IpStats, Limits, Model};
+use crate::grid::Grid;
 use crate::BaselineError;
 
 /// Pricing rounds before the LP phase stops with its best bound (a count,
@@ -63,11 +63,10 @@ const PRICE_TOLERANCE: f64 = 1e-9;
 /// The relative margin of the reduced-cost test.
 const FIX_MARGIN: f64 = 1e-7;
 
-/// Whether the model can be solved by pricing: every term is a sum, and the
-/// model holds every empty triangle of the set.
-pub(super) fn applies(model: &Model, eval: &Evaluator) -> bool {
-    model.pruning == super::Pruning::None
-        && eval.objective().terms().iter().all(|t| matches!(t.criterion.kind(), Kind::EdgeSum | Kind::TriangleSum))
+/// Whether the objective is solved by pricing: every term is a sum (the
+/// caller solves it over every empty triangle, without the MWT's pruning).
+pub(super) fn applies(eval: &Evaluator) -> bool {
+    eval.objective().terms().iter().all(|t| matches!(t.criterion.kind(), Kind::EdgeSum | Kind::TriangleSum))
 }
 
 /// What the LP phase found.
@@ -103,42 +102,71 @@ struct Restricted {
     generated: usize,
 }
 
-/// Deadline of a phase: `None` without a time limit.
-fn deadline(limits: &Limits) -> Option<Instant> {
-    let s = limits.time_limit_seconds?;
-    Duration::try_from_secs_f64(s.max(0.0)).ok().and_then(|d| Instant::now().checked_add(d))
-}
+/// Flips per chunk of the flip descent, per point (the deadline is
+/// checked between chunks).
+const DESCENT_CHUNK_PER_POINT: usize = 4;
 
-fn remaining(deadline: Option<Instant>) -> Option<f64> {
-    deadline.map(|d| d.saturating_duration_since(Instant::now()).as_secs_f64())
-}
-
-/// Solves the model of a sum of criteria (see the module doc);
-/// `integral_lp` says whether an integral LP optimum may end the search (a
-/// unit test turns it off to reach the reduced-cost fixing).
+/// Solves the program of a sum of criteria over every empty triangle of
+/// `points` (see the module doc), every phase on `clock`; `integral_lp`
+/// says whether an integral LP optimum may end the search (a unit test
+/// turns it off to reach the reduced-cost fixing).
+///
+/// Past the deadline, in whichever phase: the best triangulation found (at
+/// worst the start, else its flip descent so far) with the best bound proven
+/// (the best Lagrangian bound, or [`super::trivial_bound`] before the
+/// model's costs exist).
 pub(super) fn solve(
-    model: &Model,
     points: &PointSet,
     eval: &Evaluator,
-    limits: &Limits,
+    clock: &mut Clock,
     integral: bool,
-    start: Option<(f64, Triangulation)>,
     integral_lp: bool,
 ) -> Result<IpResult, BaselineError> {
-    let deadline = deadline(limits);
-    let lmt = model.lmt;
+    clock.enter(Phase::Start);
+    let start = super::start(points, eval);
+    let mut bound = super::trivial_bound(points, eval);
+    let mut stats = IpStats::empty(super::Pruning::None);
+    if clock.passed() {
+        return Ok(IpResult::stopped(start, bound, stats, clock));
+    }
+    // The found triangulation: a flip descent from the start.
+    clock.enter(Phase::Descent);
+    let chunk = DESCENT_CHUNK_PER_POINT * points.len();
+    let descended = crate::hill_climb::hill_climb_until(start.1.clone(), eval, 0, chunk, &|| clock.passed());
+    let mut found = if descended.cost < start.0 { (descended.cost, descended.triangulation) } else { start.clone() };
+    if clock.passed() {
+        return Ok(IpResult::stopped(found, bound, stats, clock));
+    }
+    clock.enter(Phase::Enumeration);
+    let grid = Grid::new(points, 2.0);
+    let Some(lmt) = super::candidate_graph(points, &grid, super::Pruning::None, clock)? else {
+        return Ok(IpResult::stopped(found, bound, stats, clock));
+    };
+    let model = Model::whole(&lmt, super::Pruning::None)?;
+    if clock.passed() {
+        return Ok(IpResult::stopped(found, bound, stats, clock));
+    }
+    clock.enter(Phase::Model);
     let values = model.values(eval)?;
     let (edge_cost, tri_cost) = (&values.edge_cost, &values.tri_cost);
-    // The found triangulation: a flip descent from the start.
-    let start_tri = start.map(|(_, t)| t).unwrap_or_else(|| trivolve_geom::delaunay(points));
-    let descended = crate::hill_climb(start_tri.clone(), eval, 0).triangulation;
     let mut seeds: Vec<Vec<usize>> = Vec::new();
-    for t in [&descended, &start_tri] {
+    for t in [&found.1, &start.1] {
         seeds.push(model.triangle_ids(t).ok_or_else(|| internal("a start triangulation is not in the model"))?);
     }
-    let lp = lp_phase(model, edge_cost, tri_cost, &seeds, deadline)?;
+    // Prices 0 give a bound too (the costs themselves), should the deadline
+    // stop the pricing before its first solve.
+    let (n_tris, n_edges) = (lmt.tris.len(), lmt.edges.len());
+    let (mut tri_reduced, mut edge_reduced) = (vec![0.0; n_tris], vec![0.0; n_edges]);
+    let zero = reduced_costs(&model, edge_cost, tri_cost, |_, _| 0.0, &mut tri_reduced, &mut edge_reduced);
+    bound = Some(bound.map_or(zero, |b| b.max(zero)));
+    if clock.passed() {
+        return Ok(IpResult::stopped(found, bound, stats, clock));
+    }
+    clock.enter(Phase::Pricing);
+    let lp = lp_phase(&model, edge_cost, tri_cost, &seeds, (zero, tri_reduced, edge_reduced), clock)?;
+    let lp_bound = bound.map_or(lp.bound, |b| b.max(lp.bound));
     // The size of the restricted LP, reported when no integer program is solved.
-    let stats = IpStats {
+    stats = IpStats {
         pruning: model.pruning,
         edges: lp.edges,
         triangles: lp.generated,
@@ -149,8 +177,7 @@ pub(super) fn solve(
         rounds: lp.rounds,
     };
     if !integral {
-        let cost = eval.cost(&descended);
-        return Ok(IpResult { triangulation: descended, cost, certified: false, lower_bound: Some(lp.bound), stats });
+        return Ok(IpResult::stopped(found, Some(lp_bound), stats, clock));
     }
     // The cost of a set of triangles in the model's own sums.
     let model_cost = |ids: &[usize]| -> f64 {
@@ -158,7 +185,7 @@ pub(super) fn solve(
         ids.iter().map(|&t| tri_cost[t]).sum::<f64>() + edges.into_iter().map(|e| edge_cost[e as usize]).sum::<f64>()
     };
     let mut upper = model_cost(&seeds[0]);
-    let mut found = (eval.cost(&descended), descended, seeds.swap_remove(0));
+    let mut found_ids = seeds.swap_remove(0);
     // An integral LP optimum is a triangulation at the bound: optimal.
     if let Some(ids) = lp.integral.as_ref().filter(|_| integral_lp) {
         let cost = model_cost(ids);
@@ -166,18 +193,20 @@ pub(super) fn solve(
             let tris: Vec<[u32; 3]> = ids.iter().map(|&t| lmt.tris[t]).collect();
             let t = Triangulation::from_triangles(points.clone(), tris).map_err(|e| internal(e.to_string()))?;
             upper = cost;
-            found = (eval.cost(&t), t, ids.clone());
+            found = (eval.cost(&t), t);
+            found_ids = ids.clone();
         }
     }
     if integral_lp && upper - lp.bound <= super::GAP * lp.bound.abs().max(1.0) {
-        let (cost, triangulation, _) = found;
-        return Ok(IpResult { triangulation, cost, certified: true, lower_bound: Some(cost), stats });
+        let (cost, triangulation) = found;
+        let phases = clock.timings();
+        return Ok(IpResult { triangulation, cost, certified: true, lower_bound: Some(cost), stats, phases });
     }
-    if remaining(deadline).is_some_and(|s| s <= 0.0) {
-        // The time limit stopped the LP: no time is left for the integer program.
-        let (cost, triangulation, _) = found;
-        return Ok(IpResult { triangulation, cost, certified: false, lower_bound: Some(lp.bound.min(cost)), stats });
+    if clock.passed() {
+        // The deadline stopped the LP: no time is left for the integer program.
+        return Ok(IpResult::stopped(found, Some(lp_bound), stats, clock));
     }
+    clock.enter(Phase::Fixing);
     let slack = upper - lp.bound + FIX_MARGIN * (1.0 + upper.abs().max(lp.bound.abs()));
     let mut keep = vec![false; lmt.tris.len()];
     for (t, k) in keep.iter_mut().enumerate() {
@@ -191,27 +220,34 @@ pub(super) fn solve(
             .sum();
         *k = lp.tri_reduced[t].max(0.0) + free_sides <= slack;
     }
-    for &t in &found.2 {
+    for &t in &found_ids {
         keep[t] = true;
     }
     let sub = model.restricted(&keep);
-    let limits = Limits { time_limit_seconds: remaining(deadline), max_nodes: limits.max_nodes };
-    let mut r = sub.solve(points, eval, &limits, true, Some((found.0, found.1)))?;
+    if clock.passed() {
+        return Ok(IpResult::stopped(found, Some(lp_bound), stats, clock));
+    }
+    let mut r = sub.solve(points, eval, clock, true, found)?;
     (r.stats.generated, r.stats.rounds) = (lp.generated, lp.rounds);
     if !r.certified {
-        let bound = r.lower_bound.map_or(lp.bound, |b| b.max(lp.bound));
-        r.lower_bound = Some(bound.min(r.cost));
+        let b = r.lower_bound.map_or(lp_bound, |b| b.max(lp_bound));
+        r.lower_bound = Some(b.min(r.cost));
     }
     Ok(r)
 }
 
 /// Column generation of the whole LP (point 1 of the module doc).
+///
+/// `zero` is the bound at prices 0 with its reduced costs (the best so far);
+/// the deadline is checked before every solve, whose own limit is what is
+/// left of it.
 fn lp_phase(
     model: &Model,
     edge_cost: &[f64],
     tri_cost: &[f64],
     seeds: &[Vec<usize>],
-    deadline: Option<Instant>,
+    zero: (f64, Vec<f64>, Vec<f64>),
+    clock: &Clock,
 ) -> Result<LpPhase, BaselineError> {
     let lmt = model.lmt;
     let n_tris = lmt.tris.len();
@@ -238,18 +274,17 @@ fn lp_phase(
     entering.sort_unstable();
     entering.dedup();
     let mut rounds = 0;
-    let mut tri_reduced = vec![0.0; n_tris];
-    let mut edge_reduced = vec![0.0; lmt.edges.len()];
-    // Prices 0 give a bound too (the costs themselves), should the time
-    // limit stop the first solve.
-    let bound = reduced_costs(model, edge_cost, tri_cost, |_, _| 0.0, &mut tri_reduced, &mut edge_reduced);
-    let mut best = (bound, tri_reduced.clone(), edge_reduced.clone());
+    let (mut tri_reduced, mut edge_reduced) = (vec![0.0; n_tris], vec![0.0; lmt.edges.len()]);
+    let mut best = zero;
     let mut integral = None;
-    while rounds < MAX_ROUNDS {
+    while rounds < MAX_ROUNDS && !clock.passed() {
         for &t in &entering {
             add_triangle(&mut highs, &mut rm, model, edge_cost, tri_cost, t)?;
         }
-        if let Some(s) = remaining(deadline) {
+        if let Some(s) = clock.remaining() {
+            if s <= 0.0 {
+                break;
+            }
             super::set_option(highs.try_set_option("time_limit", s), "time_limit")?;
         }
         let solved = highs.try_solve().map_err(|e| internal(format!("HiGHS: {e:?}")))?;
@@ -387,7 +422,7 @@ mod tests {
     use super::*;
     use crate::costs_agree;
     use crate::grid::Grid;
-    use crate::ip::{candidate_graph, Model};
+    use crate::ip::{candidate_graph, Model, Pruning};
     use trivolve_criteria::Objective;
     use trivolve_geom::generate;
 
@@ -404,13 +439,13 @@ mod tests {
             let ps = PointSet::new(generate::uniform(n, seed)).unwrap().points;
             let o = Objective::parse(text).unwrap();
             let eval = Evaluator::new(&o, &ps);
+            assert!(applies(&eval), "{text}");
             let grid = Grid::new(&ps, 2.0);
-            let (lmt, pruning) = candidate_graph(&ps, &grid, &eval).unwrap();
-            let model = Model::whole(&lmt, pruning).unwrap();
-            assert!(applies(&model, &eval), "{text}");
-            let start = model.start(&ps, &eval);
-            let whole = model.solve(&ps, &eval, &Limits::default(), true, start.clone()).unwrap();
-            let fixed = solve(&model, &ps, &eval, &Limits::default(), true, start, false).unwrap();
+            let clock = &mut Clock::new(None);
+            let lmt = candidate_graph(&ps, &grid, Pruning::None, clock).unwrap().unwrap();
+            let model = Model::whole(&lmt, Pruning::None).unwrap();
+            let whole = model.solve(&ps, &eval, clock, true, crate::ip::start(&ps, &eval)).unwrap();
+            let fixed = solve(&ps, &eval, clock, true, false).unwrap();
             assert!(whole.certified && fixed.certified, "{text}");
             assert!(
                 costs_agree(whole.cost, fixed.cost),

@@ -56,7 +56,42 @@ pub(crate) struct Lmt<'a> {
 }
 
 impl<'a> Lmt<'a> {
+    /// The candidate graph of `edges` with its empty triangles, found by
+    /// merging the neighbour lists of each edge's ends (for a sparse graph:
+    /// about the edges times the degree).
     pub(crate) fn new(ps: &'a PointSet, grid: &'a Grid, edges: Vec<(u32, u32)>) -> Lmt<'a> {
+        let mut lmt = Lmt::graph(ps, grid, edges);
+        let (tris, tri_edges) = lmt.find_triangles();
+        lmt.set_triangles(tris, tri_edges);
+        lmt
+    }
+
+    /// The candidate graph of every empty pair with every empty triangle
+    /// (module `mwt::empty`, which lists them sorted as [`Lmt::new`] would);
+    /// `None` if a triangle's side is not among the pairs (never, when both
+    /// come from one enumeration).
+    #[cfg(feature = "exact")]
+    pub(crate) fn with_empty_triangles(
+        ps: &'a PointSet,
+        grid: &'a Grid,
+        found: super::empty::EmptyTriangles,
+    ) -> Option<Lmt<'a>> {
+        let mut lmt = Lmt::graph(ps, grid, found.edges);
+        let this = &lmt;
+        let tri_edges: Option<Vec<[u32; 3]>> = found
+            .tris
+            .par_iter()
+            .map(|t| {
+                let [a, b, c] = [0, 1, 2].map(|k| this.edge_id(t[k], t[(k + 1) % 3]));
+                Some([a?, b?, c?])
+            })
+            .collect();
+        lmt.set_triangles(found.tris, tri_edges?);
+        Some(lmt)
+    }
+
+    /// The graph of `edges` (adjacency lists), without triangles yet.
+    fn graph(ps: &'a PointSet, grid: &'a Grid, edges: Vec<(u32, u32)>) -> Lmt<'a> {
         let n = ps.len();
         let mut deg = vec![0u32; n + 1];
         for &(a, b) in &edges {
@@ -78,7 +113,7 @@ impl<'a> Lmt<'a> {
         for v in 0..n {
             adj[adj_start[v] as usize..adj_start[v + 1] as usize].sort_unstable();
         }
-        let mut lmt = Lmt {
+        Lmt {
             ps,
             grid,
             status: vec![Status::Possible; edges.len()],
@@ -90,9 +125,7 @@ impl<'a> Lmt<'a> {
             tri_alive: Vec::new(),
             side_start: Vec::new(),
             side: Vec::new(),
-        };
-        lmt.find_triangles();
-        lmt
+        }
     }
 
     /// The neighbours of `v` in the candidate graph, by id, with edge ids.
@@ -121,7 +154,8 @@ impl<'a> Lmt<'a> {
         })
     }
 
-    fn find_triangles(&mut self) {
+    /// The empty triangles of the graph with their sides' edge ids.
+    fn find_triangles(&self) -> (Vec<[u32; 3]>, Vec<[u32; 3]>) {
         let ps = self.ps;
         let this = &*self;
         // Each triangle with the edge ids of its sides (in its own order).
@@ -170,29 +204,36 @@ impl<'a> Lmt<'a> {
             tris.extend_from_slice(&tv);
             tri_edges.extend_from_slice(&te);
         }
+        (tris, tri_edges)
+    }
+
+    /// Stores the triangles (counter-clockwise, with their sides' edge ids)
+    /// and their lists per edge side.
+    fn set_triangles(&mut self, tris: Vec<[u32; 3]>, tri_edges: Vec<[u32; 3]>) {
         // Side lists.
         let halves = 2 * self.edges.len();
+        // The half-edges a triangle is on: it is on the left of u -> w, its side k.
+        let halves_of = |tv: &[u32; 3], es: &[u32; 3]| {
+            std::array::from_fn::<usize, 3, _>(|k| 2 * es[k] as usize + usize::from(tv[k] > tv[(k + 1) % 3]))
+        };
         let mut count = vec![0u32; halves + 1];
-        let mut entries: Vec<(u32, u32)> = Vec::with_capacity(3 * tris.len());
-        for (t, (tv, es)) in tris.iter().zip(&tri_edges).enumerate() {
-            for k in 0..3 {
-                // The triangle is on the left of u -> w, side k.
-                let (u, w, e) = (tv[k], tv[(k + 1) % 3], es[k]);
-                let h = 2 * e + u32::from(u > w);
-                entries.push((h, t as u32));
-                count[h as usize + 1] += 1;
+        for (tv, es) in tris.iter().zip(&tri_edges) {
+            for h in halves_of(tv, es) {
+                count[h + 1] += 1;
             }
         }
-        self.tri_edges = tri_edges;
         for h in 0..halves {
             count[h + 1] += count[h];
         }
         let mut fill = count.clone();
-        let mut side = vec![0u32; entries.len()];
-        for (h, t) in entries {
-            side[fill[h as usize] as usize] = t;
-            fill[h as usize] += 1;
+        let mut side = vec![0u32; 3 * tris.len()];
+        for (t, (tv, es)) in tris.iter().zip(&tri_edges).enumerate() {
+            for h in halves_of(tv, es) {
+                side[fill[h] as usize] = t as u32;
+                fill[h] += 1;
+            }
         }
+        self.tri_edges = tri_edges;
         self.tri_alive = vec![true; tris.len()];
         self.tris = tris;
         self.side_start = count;

@@ -48,6 +48,8 @@
 
 pub(crate) mod candidates;
 pub(crate) mod faces;
+#[cfg(feature = "exact")]
+pub(crate) mod empty;
 pub(crate) mod lmt;
 mod region;
 mod special;

@@ -10,6 +10,9 @@
 //! `"criteria"` (every criterion code -> value), `"certified"`,
 //! `"solve_seconds"` (wall time of the method, not reproducible), and, when not
 //! certified, `"lower_bound"` (a number, or `null` when no bound is known);
+//! for `exact` also `"phases"` (wall seconds per phase of the solver, not
+//! reproducible either: `start`, `descent`, `enumeration`, `model`,
+//! `pricing`, `fixing`, `program`, those that ran);
 //! for `anneal` also `"seed"`, `"flips"` (the attempts, which reproduce the
 //! run with `--flips`) and `"accepted"`; for `hill-climb` `"seed"` and
 //! `"flips"` (the improving flips made).
@@ -127,6 +130,8 @@ struct Found {
     cost: f64,
     certified: bool,
     lower_bound: Option<f64>,
+    /// Seconds per phase of the method (the exact solver's; empty for the others).
+    phases: Vec<(&'static str, f64)>,
 }
 
 /// Why an uncertified `--method mwt` stays so in a build without the solver.
@@ -176,13 +181,19 @@ pub fn run(args: Args) -> Result<(), CliError> {
         Some(method) => {
             let options = SolveOptions { time_limit_seconds: args.time_limit };
             let s = solve_with(method, &points, &objective, &options).map_err(failed)?;
-            Found { triangulation: s.triangulation, cost: s.cost, certified: s.certified, lower_bound: s.lower_bound }
+            Found {
+                triangulation: s.triangulation,
+                cost: s.cost,
+                certified: s.certified,
+                lower_bound: s.lower_bound,
+                phases: s.phases,
+            }
         }
         None if args.method == MethodArg::HillClimb => {
             let r = hill_climb(delaunay(&points), &Evaluator::new(&objective, &points), args.seed);
             extra.insert("seed".into(), json!(args.seed));
             extra.insert("flips".into(), json!(r.flips));
-            Found { triangulation: r.triangulation, cost: r.cost, certified: false, lower_bound: None }
+            Found { triangulation: r.triangulation, cost: r.cost, certified: false, lower_bound: None, phases: Vec::new() }
         }
         None => {
             let eval = Evaluator::new(&objective, &points);
@@ -200,7 +211,13 @@ pub fn run(args: Args) -> Result<(), CliError> {
             extra.insert("seed".into(), json!(args.seed));
             extra.insert("flips".into(), json!(flips));
             extra.insert("accepted".into(), json!(result.accepted));
-            Found { triangulation: result.triangulation, cost: result.cost, certified: false, lower_bound: None }
+            Found {
+                triangulation: result.triangulation,
+                cost: result.cost,
+                certified: false,
+                lower_bound: None,
+                phases: Vec::new(),
+            }
         }
     };
     let elapsed = started.elapsed();
@@ -216,6 +233,10 @@ pub fn run(args: Args) -> Result<(), CliError> {
     extra.insert("solve_seconds".into(), json!(elapsed.as_secs_f64()));
     if !solution.certified {
         extra.insert("lower_bound".into(), solution.lower_bound.map_or(Value::Null, |b| json!(b)));
+    }
+    if !solution.phases.is_empty() {
+        let phases: Map<String, Value> = solution.phases.iter().map(|&(p, s)| (p.to_string(), json!(s))).collect();
+        extra.insert("phases".into(), Value::Object(phases));
     }
     // The MWT's faces that its DP and search leave go to the integer program,
     // which only a build with the feature has.
@@ -469,6 +490,12 @@ mod tests {
         assert_eq!((a["method"].clone(), a["certified"].clone()), (json!("exact"), json!(true)));
         let (ca, cb) = (a["cost"].as_f64().unwrap(), b["cost"].as_f64().unwrap());
         assert!(trivolve_baselines::costs_agree(ca, cb), "exact {ca} vs exhaustive {cb}");
+        // Where the time went: every phase the priced path ran, in seconds.
+        let phases = a["phases"].as_object().unwrap();
+        for phase in ["start", "descent", "enumeration", "model", "pricing"] {
+            assert!(phases[phase].as_f64().is_some_and(|s| s >= 0.0), "{phase}: {phases:?}");
+        }
+        assert!(b.get("phases").is_none());
     }
 
     #[cfg(not(feature = "exact"))]
