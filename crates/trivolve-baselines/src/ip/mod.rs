@@ -76,7 +76,7 @@
 
 use highs::{Col, HighsModelStatus, HighsSolutionStatus, RowProblem, Sense};
 use trivolve_criteria::{Criterion, Evaluator, Extreme, Kind, Objective};
-use trivolve_geom::{convex_hull, delaunay, PointSet, Triangulation};
+use trivolve_geom::{convex_hull, PointSet, Triangulation};
 
 use crate::grid::Grid;
 use crate::mwt::candidates::diamond_candidates;
@@ -767,7 +767,12 @@ impl<'m, 'a> Model<'m, 'a> {
 
         let mut model =
             p.try_optimise(Sense::Minimise).map_err(|e| internal(format!("HiGHS refused the model: {e:?}")))?;
-        set_options(&mut model, &limits())?;
+        let limits = limits();
+        if limits.time_limit_seconds.is_some_and(|s| s <= 0.0) {
+            // The deadline passed while the model was built: no solve.
+            return Ok(Outcome { optimal: false, chosen: None, bound: None, fixed_cost, stats });
+        }
+        set_options(&mut model, &limits)?;
         let solved = model.try_solve().map_err(|e| internal(format!("HiGHS: {e:?}")))?;
         let status = solved.status();
         if !integral {

@@ -317,8 +317,14 @@ fn lp_phase(
         if negative.is_empty() {
             break;
         }
-        negative.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        negative.truncate(batch);
+        // The `batch` most negative (ties by id: a total order, so the batch
+        // is the same on every machine), selected in linear time: the first
+        // rounds price nearly every triangle negative.
+        let by_cost = |a: &(f64, usize), b: &(f64, usize)| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1));
+        if negative.len() > batch {
+            negative.select_nth_unstable_by(batch - 1, by_cost);
+            negative.truncate(batch);
+        }
         entering = negative.into_iter().map(|(_, t)| t).collect();
         entering.sort_unstable();
     }
@@ -360,6 +366,13 @@ fn reduced_costs(
 }
 
 /// Adds edge `e`'s variable and its covering rows to the restricted LP.
+///
+/// Edges enter lazily, with the first triangle that has them as a side: an
+/// edge outside the restricted LP has neither a variable nor rows there, and
+/// its rows are priced 0 ([`lp_phase`]). Those prices are still a vector of
+/// row prices of the whole program, so the Lagrangian bound over all of its
+/// variables (that edge's reduced cost being its cost) stays a proven bound
+/// (module doc).
 fn add_edge(
     highs: &mut highs::Model,
     rm: &mut Restricted,

@@ -32,7 +32,7 @@
 use std::collections::VecDeque;
 
 use rayon::prelude::*;
-use trivolve_geom::PointSet;
+use trivolve_geom::{Point, PointSet};
 
 /// The empty pairs and the empty triangles of a point set.
 pub(crate) struct EmptyTriangles {
@@ -49,10 +49,7 @@ pub(crate) fn empty_triangles(ps: &PointSet, stop: &(dyn Fn() -> bool + Sync)) -
     let n = ps.len();
     let pts = ps.points();
     let mut order: Vec<u32> = (0..n as u32).collect();
-    order.sort_unstable_by(|&a, &b| {
-        let (pa, pb) = (pts[a as usize], pts[b as usize]);
-        pa.x.total_cmp(&pb.x).then(pa.y.total_cmp(&pb.y))
-    });
+    order.sort_unstable_by(|&a, &b| lex(pts[a as usize], pts[b as usize]));
     type PerPoint = (Vec<(u32, u32)>, Vec<[u32; 3]>);
     let per_point: Vec<Option<PerPoint>> = (0..n)
         .into_par_iter()
@@ -75,6 +72,13 @@ pub(crate) fn empty_triangles(ps: &PointSet, stop: &(dyn Fn() -> bool + Sync)) -
     Some(EmptyTriangles { edges, tris })
 }
 
+/// The lexicographic order of points (by `x`, then `y`), as numbers: `-0.0`
+/// and `0.0` are one coordinate, so that every point after `p` is right of
+/// the vertical through `p` or above `p` on it.
+fn lex(a: Point, b: Point) -> std::cmp::Ordering {
+    (a.x, a.y).partial_cmp(&(b.x, b.y)).unwrap_or(std::cmp::Ordering::Equal)
+}
+
 /// The empty pairs and triangles whose lexicographically smallest point is
 /// `p`; `after` holds the points after it in that order. Pairs and triangles
 /// come with their corners sorted by index.
@@ -90,8 +94,7 @@ fn from_corner(ps: &PointSet, p: u32, after: &[u32]) -> (Vec<(u32, u32)>, Vec<[u
         } else if o < 0.0 {
             std::cmp::Ordering::Greater
         } else {
-            let (pa, pb) = (pts[a as usize], pts[b as usize]);
-            pa.x.total_cmp(&pb.x).then(pa.y.total_cmp(&pb.y))
+            lex(pts[a as usize], pts[b as usize])
         }
     });
     q.dedup_by(|far, near| ps.orient(p, *near, *far) == 0.0);
@@ -131,7 +134,7 @@ mod tests {
     use super::*;
     use crate::grid::Grid;
     use crate::mwt::lmt::Lmt;
-    use trivolve_geom::{generate, Point};
+    use trivolve_geom::generate;
 
     /// The old enumeration: every candidate pair's common neighbours, each
     /// triple checked for a point inside.
@@ -172,6 +175,8 @@ mod tests {
         let mut line: Vec<Point> = (0..6).map(|i| Point::new(i as f64, 2.0 * i as f64)).collect();
         line.push(Point::new(1.0, 5.0));
         sets.push(line);
+        // Signed zeros: (-0, 2) and (0, 1) are on one vertical.
+        sets.push(vec![Point::new(-0.0, 2.0), Point::new(0.0, 1.0), Point::new(0.0, 3.0), Point::new(1.0, 2.0)]);
         for pts in sets {
             let ps = PointSet::new(pts).unwrap().points;
             let found = empty_triangles(&ps, &|| false).unwrap();
