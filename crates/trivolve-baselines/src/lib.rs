@@ -282,7 +282,14 @@ pub fn solve_with(
         }
         Method::ConvexDp => {
             let (t, cost) = convex_dp(points, objective)?;
-            Ok(Solution { method, triangulation: t, cost, certified: true, lower_bound: Some(cost), phases: Vec::new() })
+            Ok(Solution {
+                method,
+                triangulation: t,
+                cost,
+                certified: true,
+                lower_bound: Some(cost),
+                phases: Vec::new(),
+            })
         }
         Method::Exact => exact(points, objective, options),
         Method::Delaunay | Method::MinMaxAngle | Method::MaxMinHeight | Method::MinMaxLength => {
@@ -294,7 +301,14 @@ pub fn solve_with(
                 _ => trivolve_geom::delaunay(points),
             };
             let cost = eval.cost(&t);
-            Ok(Solution { method, triangulation: t, cost, certified: true, lower_bound: Some(cost), phases: Vec::new() })
+            Ok(Solution {
+                method,
+                triangulation: t,
+                cost,
+                certified: true,
+                lower_bound: Some(cost),
+                phases: Vec::new(),
+            })
         }
     }
 }

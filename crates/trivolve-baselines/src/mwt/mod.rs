@@ -47,9 +47,9 @@
 //! criterion of `trivolve-criteria`.
 
 pub(crate) mod candidates;
-pub(crate) mod faces;
 #[cfg(feature = "exact")]
 pub(crate) mod empty;
+pub(crate) mod faces;
 pub(crate) mod lmt;
 mod region;
 mod special;

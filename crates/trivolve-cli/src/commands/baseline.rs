@@ -193,7 +193,13 @@ pub fn run(args: Args) -> Result<(), CliError> {
             let r = hill_climb(delaunay(&points), &Evaluator::new(&objective, &points), args.seed);
             extra.insert("seed".into(), json!(args.seed));
             extra.insert("flips".into(), json!(r.flips));
-            Found { triangulation: r.triangulation, cost: r.cost, certified: false, lower_bound: None, phases: Vec::new() }
+            Found {
+                triangulation: r.triangulation,
+                cost: r.cost,
+                certified: false,
+                lower_bound: None,
+                phases: Vec::new(),
+            }
         }
         None => {
             let eval = Evaluator::new(&objective, &points);
