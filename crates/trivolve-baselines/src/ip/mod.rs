@@ -388,6 +388,9 @@ fn candidate_graph<'a>(
         }
         Pruning::None => {
             let Some(found) = empty_triangles(points, &stop) else { return Ok(None) };
+            if clock.passed() {
+                return Ok(None);
+            }
             let lmt = Lmt::with_empty_triangles(points, grid, found)
                 .ok_or_else(|| internal("a side of an empty triangle is no empty pair"))?;
             Ok(Some(lmt))

@@ -260,6 +260,9 @@ fn lp_phase(
         tri_cols: Vec::new(),
         generated: 0,
     };
+    // HiGHS measures its time limit from the model's creation, over all the
+    // solves of this one model: it gets the time from now to the deadline.
+    let created = std::time::Instant::now();
     let mut highs = RowProblem::default()
         .try_optimise(Sense::Minimise)
         .map_err(|e| internal(format!("HiGHS refused the empty model: {e:?}")))?;
@@ -285,7 +288,8 @@ fn lp_phase(
             if s <= 0.0 {
                 break;
             }
-            super::set_option(highs.try_set_option("time_limit", s), "time_limit")?;
+            let total = created.elapsed().as_secs_f64() + s;
+            super::set_option(highs.try_set_option("time_limit", total), "time_limit")?;
         }
         let solved = highs.try_solve().map_err(|e| internal(format!("HiGHS: {e:?}")))?;
         rounds += 1;

@@ -44,7 +44,8 @@ pub(crate) struct EmptyTriangles {
 }
 
 /// The empty pairs and triangles of `ps` (see the module doc); `None` when
-/// `stop` said so (it is asked once per point, from several threads).
+/// `stop` said so (it is asked once per point, from several threads, and
+/// before the final sort).
 pub(crate) fn empty_triangles(ps: &PointSet, stop: &(dyn Fn() -> bool + Sync)) -> Option<EmptyTriangles> {
     let n = ps.len();
     let pts = ps.points();
@@ -60,6 +61,9 @@ pub(crate) fn empty_triangles(ps: &PointSet, stop: &(dyn Fn() -> bool + Sync)) -
         let (e, t) = found?;
         edges.extend(e);
         tris.extend(t);
+    }
+    if stop() {
+        return None;
     }
     edges.par_sort_unstable();
     // Sorted corners, then counter-clockwise from the smallest.
