@@ -47,6 +47,8 @@
 //! criterion of `trivolve-criteria`.
 
 pub(crate) mod candidates;
+#[cfg(feature = "exact")]
+pub(crate) mod empty;
 pub(crate) mod faces;
 pub(crate) mod lmt;
 mod region;
