@@ -21,7 +21,7 @@ use tokio_stream::wrappers::{ReceiverStream, TcpListenerStream, UnboundedReceive
 use tokio_stream::Stream;
 use tonic::service::interceptor::InterceptedService;
 use tonic::{Request, Response, Status, Streaming};
-use trivolve_criteria::evaluate_all;
+use trivolve_criteria::{evaluate_all, ObjectiveError};
 use trivolve_geom::DuplicatePolicy;
 use trivolve_proto::v1::cluster_server::{Cluster, ClusterServer};
 use trivolve_proto::v1::jobs_server::{Jobs, JobsServer};
@@ -587,13 +587,14 @@ fn validate_submission(req: v1::SubmitJobRequest, limits: &Limits) -> Result<Sub
     }
     // A terrain criterion (abn, area3d, ...) needs heights, ipe and maxipe check points.
     spec.objective.check_points(region.points()).map_err(|e| FieldError::new("spec.objective", e.to_string()))?;
-    if pareto.is_some() && region.domain().is_some() {
-        // `trivolve optimize --pareto` runs fronts on a domain; the cluster's
-        // Pareto path has no test on one yet, so it does not take them.
-        return Err(FieldError::new(
-            "spec.pareto",
-            "a Pareto job on a domain is not run on the cluster yet; run `trivolve optimize --pareto` locally",
-        ));
+    if let Some(p) = &pareto {
+        // The same of a front's criteria (`Criteria::new` checks it on every path), by field.
+        trivolve_evolve::pareto::check_measurable(&p.terms, region.points()).map_err(|e| match e {
+                ObjectiveError::NeedsHeights { term, .. } | ObjectiveError::NeedsCheckPoints { term, .. } => {
+                    FieldError::new(format!("spec.pareto.criteria[{term}].criterion"), e.to_string())
+                }
+                _ => FieldError::new("spec.pareto.criteria", e.to_string()),
+            })?;
     }
     if region.domain().is_some() && initial.needs_building() {
         // As `trivolve optimize` on a domain (`Plan::for_domain`).
@@ -607,12 +608,15 @@ fn validate_submission(req: v1::SubmitJobRequest, limits: &Limits) -> Result<Sub
 }
 
 /// `GetResult` of a Pareto job: its front once it has succeeded (the
-/// members' meshes and raw values as the engine stored them).
+/// members' meshes and raw values as the engine stored them), with the
+/// job's geometry (a domain, heights) as stored, which the client needs to
+/// rebuild the members.
 fn pareto_result(
     id: JobId,
     row: &JobRow,
     front: Option<Vec<u8>>,
     points: Vec<trivolve_geom::Point>,
+    geometry: Option<Vec<u8>>,
 ) -> Result<v1::JobResult, Status> {
     use prost::Message;
     let Some(front) = front else {
@@ -625,7 +629,8 @@ fn pareto_result(
     let (front_criteria, front) = crate::wire::front_from_bytes(&front).map_err(internal)?;
     let spec = v1::JobSpec::decode(row.spec.as_slice()).map_err(internal)?;
     let run = run_spec_from_job_spec(&spec).map_err(internal)?;
-    Ok(v1::JobResult { front_criteria, front, ..result_of(id, row, &points, run.seed) })
+    let geometry = geometry.map(|g| v1::JobGeometry::decode(g.as_slice())).transpose().map_err(internal)?;
+    Ok(v1::JobResult { front_criteria, front, geometry, ..result_of(id, row, &points, run.seed) })
 }
 
 /// What every `GetResult` reply says besides its best or its front: the
@@ -871,7 +876,7 @@ impl Jobs for JobsApi {
         .ok_or_else(|| not_found(id))?;
         let stats = match stats {
             Ok(stats) => stats,
-            Err(front) => return pareto_result(id, &row, front, points).map(Response::new),
+            Err(front) => return pareto_result(id, &row, front, points, geometry).map(Response::new),
         };
         let Some(best) = best else {
             return Err(Status::failed_precondition(format!(

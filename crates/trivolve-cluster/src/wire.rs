@@ -189,7 +189,7 @@ pub(crate) fn result_from_wire(r: v1::JobResult) -> Result<JobResult, FieldError
     let points = r.points.as_ref().ok_or_else(|| FieldError::new("result.points", "missing"))?;
     let region = trivolve_proto::region_from_proto(points, r.geometry.as_ref(), DuplicatePolicy::Refuse)
         .map_err(|e| e.under("result"))?;
-    let front = front_from_wire(region.points(), &r)?;
+    let front = front_from_wire(&region, &r)?;
     let mesh = match (&front, r.mesh.as_ref()) {
         (Some(f), _) => f.members[0].mesh.clone(),
         (None, Some(mesh)) => trivolve_proto::mesh_from_proto(&region, mesh).map_err(|e| e.under("result.mesh"))?,
@@ -291,8 +291,9 @@ pub(crate) fn event_to_wire(e: &JobEvent) -> v1::JobEvent {
 
 /// A Pareto job's front as `GetResult` sends it (`None`: no
 /// `front_criteria`, a single-objective result): every member a valid mesh
-/// of the points with one finite value per criterion, at least one member.
-fn front_from_wire(points: &PointSet, r: &v1::JobResult) -> Result<Option<Front>, FieldError> {
+/// of the job's region (a domain's keeps every segment) with one finite
+/// value per criterion, at least one member.
+fn front_from_wire(region: &OwnedRegion, r: &v1::JobResult) -> Result<Option<Front>, FieldError> {
     if r.front_criteria.is_empty() {
         return Ok(None);
     }
@@ -307,7 +308,7 @@ fn front_from_wire(points: &PointSet, r: &v1::JobResult) -> Result<Option<Front>
         .map(|(k, f)| {
             let at = format!("result.front[{k}]");
             let mesh = f.mesh.as_ref().ok_or_else(|| FieldError::new(format!("{at}.mesh"), "missing"))?;
-            let mesh = trivolve_proto::mesh_from_proto(points, mesh).map_err(|e| e.under(&format!("{at}.mesh")))?;
+            let mesh = trivolve_proto::mesh_from_proto(region, mesh).map_err(|e| e.under(&format!("{at}.mesh")))?;
             if f.values.len() != m || f.values.iter().any(|v| !v.is_finite()) {
                 return Err(FieldError::new(
                     format!("{at}.values"),

@@ -20,10 +20,12 @@ use trivolve_evolve::{
     optimize, ArchipelagoSpec, EvolveSpec, LocalRun, Region, RunResult, RunSpec, StopFlag, StopReason, Termination,
     Topology,
 };
-use trivolve_geom::formats::Format;
-use trivolve_geom::{constrained_delaunay, generate, DomainSpec, PointSet, Triangulation};
+use trivolve_geom::{generate, DomainSpec, PointSet};
 use trivolve_proto::v1;
 use trivolve_proto::{job_spec_from_run_spec, points_to_proto};
+
+mod common;
+use common::{example_domain, example_terrain};
 
 const LIMIT: Duration = Duration::from_secs(120);
 
@@ -1718,35 +1720,6 @@ fn list_workers_counts_every_island_and_names_only_those_the_caller_may_see() {
     root.cancel(&a_job).unwrap();
     root.cancel(&b_job).unwrap();
     gate.open();
-}
-
-/// A file of the repository's `examples/`.
-fn example(path: &str) -> String {
-    std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples").join(path)).unwrap()
-}
-
-/// `examples/domain/square-two-holes.poly` (a square with two holes and a
-/// breakline) as `trivolve optimize` reads it, with heights
-/// z = sin(0.7 x) + 0.3 y, and its constrained Delaunay triangulation.
-fn example_domain() -> (PointSet, DomainSpec, Triangulation) {
-    let parsed = trivolve_geom::formats::read_domain(&example("domain/square-two-holes.poly"), Format::Poly).unwrap();
-    let set = PointSet::new(parsed.points.points.clone()).unwrap();
-    let spec = parsed.spec(&set.index_map);
-    let z = set.points.points().iter().map(|p| (0.7 * p.x).sin() + 0.3 * p.y).collect();
-    let points = set.points.with_heights(z).unwrap();
-    let cdt = constrained_delaunay(&points, &spec).unwrap();
-    (points, spec, cdt)
-}
-
-/// `examples/terrain/ridge.xyz` with the check points of `ridge-check.xyz`.
-fn example_terrain() -> PointSet {
-    let parsed = trivolve_geom::formats::read_points(&example("terrain/ridge.xyz"), Format::Text).unwrap();
-    let set = PointSet::new(parsed.points).unwrap();
-    let points = set.with_input_heights(parsed.heights.as_deref().unwrap()).unwrap();
-    let check = trivolve_geom::formats::read_check_points(&example("terrain/ridge-check.xyz")).unwrap();
-    let z = check.heights.unwrap();
-    let samples: Vec<_> = check.points.into_iter().zip(z).collect();
-    points.with_check_points(&samples).unwrap()
 }
 
 /// The request of a job on `points` (with their heights and check points) in `domain`.

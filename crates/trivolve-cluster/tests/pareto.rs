@@ -12,14 +12,16 @@ use std::time::{Duration, Instant};
 use trivolve_baselines::{greedy, Seed, SeedList};
 use trivolve_cluster::job::EventKind;
 use trivolve_cluster::{
-    Client, Coordinator, CoordinatorConfig, Fault, Gate, JobSpec, JobState, NewJob, ParetoCriteria, Worker,
+    Client, Coordinator, CoordinatorConfig, Fault, Front, Gate, JobSpec, JobState, NewJob, ParetoCriteria, Worker,
     WorkerConfig,
 };
 use trivolve_criteria::{Criterion, Objective, Term};
 use trivolve_evolve::pareto::{optimize_pareto, Criteria, ParetoMember, ParetoSpec, Selection};
-use trivolve_evolve::{ArchipelagoSpec, EvolveSpec, RunSpec, StopFlag, Termination, Topology};
-use trivolve_geom::{delaunay, generate, PointSet};
+use trivolve_evolve::{ArchipelagoSpec, EvolveSpec, Region, RunSpec, StopFlag, Termination, Topology};
+use trivolve_geom::{delaunay, generate, DomainSpec, PointSet};
 use trivolve_proto::v1;
+
+mod common;
 
 const LIMIT: Duration = Duration::from_secs(180);
 
@@ -34,6 +36,20 @@ fn terms() -> Vec<Term> {
 /// A Pareto job of `islands` islands, `generations` in epochs of `interval`,
 /// Delaunay and greedy seeded (as `--preset default` seeds a front).
 fn job_spec(islands: usize, generations: u64, interval: u64, seed: u64, selection: Selection) -> JobSpec {
+    job_spec_of(terms(), &[Seed::Delaunay, Seed::Greedy], islands, generations, interval, seed, selection)
+}
+
+/// A Pareto job of `criteria` with the seeded members `seeds` (on a domain
+/// Delaunay alone, as `trivolve optimize --pareto` seeds it there).
+fn job_spec_of(
+    criteria: Vec<Term>,
+    seeds: &[Seed],
+    islands: usize,
+    generations: u64,
+    interval: u64,
+    seed: u64,
+    selection: Selection,
+) -> JobSpec {
     let run = RunSpec {
         objective: Objective::parse("0.6*mw + 0.4*mamis").unwrap(),
         evolve: EvolveSpec { population: 10, seed_delaunay: true, ..EvolveSpec::default() },
@@ -41,17 +57,28 @@ fn job_spec(islands: usize, generations: u64, interval: u64, seed: u64, selectio
         termination: Termination::generations(generations),
         seed,
     };
-    let initial = SeedList::new(vec![Seed::Delaunay, Seed::Greedy], &run.objective).unwrap();
-    JobSpec { run, initial, pareto: Some(ParetoCriteria { terms: terms(), selection }) }
+    let initial = SeedList::new(seeds.to_vec(), &run.objective).unwrap();
+    JobSpec { run, initial, pareto: Some(ParetoCriteria { terms: criteria, selection }) }
 }
 
 /// `optimize_pareto` of the job, as `trivolve optimize --pareto` runs it:
 /// each front member's raw values (bits) and triangles.
 fn local_front(points: &PointSet, spec: &JobSpec) -> Vec<(Vec<u64>, Vec<[u32; 3]>)> {
+    local_front_in(Region::Hull(points), spec)
+}
+
+/// [`local_front`] on `region`: the criteria normalized by its Delaunay
+/// triangulation (a domain's constrained one), greedy seeded when the job
+/// lists it (on a hull only).
+fn local_front_in(region: Region<'_>, spec: &JobSpec) -> Vec<(Vec<u64>, Vec<[u32; 3]>)> {
     let p: ParetoSpec = spec.pareto_spec().unwrap();
-    let criteria = Arc::new(Criteria::new(terms(), &delaunay(points)).unwrap());
-    let seeded = vec![greedy(points).unwrap()];
-    let r = optimize_pareto(points, criteria, &p, &seeded, &StopFlag::new(), |_| {});
+    let terms = spec.pareto.as_ref().unwrap().terms.clone();
+    let criteria = Arc::new(Criteria::new(terms, &region.delaunay()).unwrap());
+    let seeded = match spec.initial.contains(Seed::Greedy) {
+        true => vec![greedy(region.points()).unwrap()],
+        false => Vec::new(),
+    };
+    let r = optimize_pareto(region, criteria, &p, &seeded, &StopFlag::new(), |_| {});
     r.front.iter().map(key).collect()
 }
 
@@ -84,23 +111,115 @@ fn eventually(what: &str, mut cond: impl FnMut() -> bool) {
 }
 
 fn submit(client: &mut Client, points: &PointSet, spec: &JobSpec) -> String {
-    client.submit(&NewJob { points, domain: None, spec, merge_duplicates: false, name: "front" }).unwrap()
+    submit_in(client, points, None, spec)
 }
 
-/// Waits for the job to succeed; its front, keyed as [`local_front`].
-fn cluster_front(client: &mut Client, id: &str) -> Vec<(Vec<u64>, Vec<[u32; 3]>)> {
+fn submit_in(client: &mut Client, points: &PointSet, domain: Option<&DomainSpec>, spec: &JobSpec) -> String {
+    client.submit(&NewJob { points, domain, spec, merge_duplicates: false, name: "front" }).unwrap()
+}
+
+/// Waits for the job to succeed; its front.
+fn cluster_result(client: &mut Client, id: &str) -> Front {
     eventually(&format!("{id} to finish"), || client.job(id).unwrap().state.is_terminal());
     let job = client.job(id).unwrap();
     assert_eq!(job.state, JobState::Succeeded, "{job:?}");
     let r = client.result(id).unwrap();
     assert!(r.complete);
-    let front = r.front.expect("a Pareto job's result is a front");
+    r.front.expect("a Pareto job's result is a front")
+}
+
+/// Waits for the job to succeed; its front, keyed as [`local_front`].
+fn cluster_front(client: &mut Client, id: &str) -> Vec<(Vec<u64>, Vec<[u32; 3]>)> {
+    let front = cluster_result(client, id);
     assert_eq!(front.criteria, ["mw", "mamis"]);
+    keys(&front)
+}
+
+fn keys(front: &Front) -> Vec<(Vec<u64>, Vec<[u32; 3]>)> {
     front
         .members
         .iter()
         .map(|m| (m.values.iter().map(|v| v.to_bits()).collect(), m.mesh.triangles().to_vec()))
         .collect()
+}
+
+/// The Pareto job `spec` on `points` in `domain`, on one worker and then on
+/// two of which one dies before reporting epoch 2: both fronts are
+/// `local`'s bit for bit. Returns the last front.
+fn front_on_one_and_two_workers_and_after_a_loss(
+    points: &PointSet,
+    domain: Option<&DomainSpec>,
+    spec: &JobSpec,
+    local: &[(Vec<u64>, Vec<[u32; 3]>)],
+) -> Front {
+    let dir = tempfile::tempdir().unwrap();
+    let c = Coordinator::start(config(dir.path())).unwrap();
+    let _w = worker(&c.url(), "w", None);
+    eventually("the worker", || c.snapshot().workers.len() == 1);
+    let mut client = Client::connect(&c.url(), None).unwrap();
+    let id = submit_in(&mut client, points, domain, spec);
+    assert!(client.job(&id).unwrap().has_geometry);
+    assert_eq!(keys(&cluster_result(&mut client, &id)), local, "on one worker");
+    drop(c);
+
+    let dir = tempfile::tempdir().unwrap();
+    let c = Coordinator::start(config(dir.path())).unwrap();
+    let a = worker(&c.url(), "a", None);
+    let b = worker(&c.url(), "b", Some(Fault::DieBeforeReporting { epoch: 2 }));
+    eventually("both workers", || c.snapshot().workers.len() == 2);
+    let mut client = Client::connect(&c.url(), None).unwrap();
+    let id = submit_in(&mut client, points, domain, spec);
+    let front = cluster_result(&mut client, &id);
+    assert_eq!(keys(&front), local, "on two workers, one lost");
+    assert!(b.is_dead(), "the faulty worker died");
+    assert!(a.restores() + a.replays() >= 1, "the lost islands came back");
+    front
+}
+
+#[test]
+fn a_pareto_job_on_a_domain_is_the_local_front_on_one_and_two_workers_and_keeps_every_constraint() {
+    let (points, domain, cdt) = common::example_domain();
+    let spec = job_spec_of(terms(), &[Seed::Delaunay], 2, 8, 3, 11, Selection::Crowding);
+    let local = local_front_in(Region::Domain(&cdt), &spec);
+    let front = front_on_one_and_two_workers_and_after_a_loss(&points, Some(&domain), &spec, &local);
+    assert_eq!(front.criteria, ["mw", "mamis"]);
+    let wanted = cdt.domain().unwrap();
+    for (i, m) in front.members.iter().enumerate() {
+        // Against its domain: every segment an edge, no triangle in a hole or outside.
+        m.mesh.validate().unwrap_or_else(|e| panic!("member {i}: {e}"));
+        let kept = m.mesh.domain().unwrap_or_else(|| panic!("member {i} carries its domain"));
+        assert_eq!(kept.segments(), wanted.segments(), "member {i}: every constrained edge");
+        assert_eq!(kept.holes(), wanted.holes(), "member {i}");
+    }
+}
+
+#[test]
+fn a_pareto_job_on_a_terrain_with_a_height_criterion_is_the_local_front_on_one_and_two_workers() {
+    let points = common::ridge();
+    let criteria = vec![Term::new(Criterion::Mw), Term::new(Criterion::Abn)];
+    let spec = job_spec_of(criteria, &[Seed::Delaunay, Seed::Greedy], 2, 8, 3, 12, Selection::Crowding);
+    let local = local_front(&points, &spec);
+    let front = front_on_one_and_two_workers_and_after_a_loss(&points, None, &spec, &local);
+    assert_eq!(front.criteria, ["mw", "abn"]);
+    for m in &front.members {
+        assert_eq!(m.mesh.points().heights(), points.heights(), "the heights come back");
+    }
+}
+
+#[test]
+fn a_height_criterion_without_heights_is_refused_naming_the_criterion() {
+    let dir = tempfile::tempdir().unwrap();
+    let c = Coordinator::start(config(dir.path())).unwrap();
+    let mut client = Client::connect(&c.url(), None).unwrap();
+    let criteria = vec![Term::new(Criterion::Mw), Term::new(Criterion::Abn)];
+    let spec = job_spec_of(criteria, &[Seed::Delaunay], 1, 4, 2, 7, Selection::Crowding);
+    let bare = points(20, 1);
+    let e = client
+        .submit(&NewJob { points: &bare, domain: None, spec: &spec, merge_duplicates: false, name: "x" })
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("spec.pareto.criteria[1].criterion: ") && e.contains("'abn' is measured on heights"), "{e}");
+    assert_eq!(client.list(10, "", None).unwrap().jobs.len(), 0, "nothing is stored");
 }
 
 #[test]

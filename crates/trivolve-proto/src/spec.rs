@@ -131,7 +131,10 @@ pub fn job_spec_from_run_and_initial(s: &RunSpec, initial: &SeedList) -> v1::Job
 /// A job's Pareto part (`JobSpec.pareto`): its criteria, checked by the
 /// rule `trivolve optimize --pareto` follows ([`check_terms`]: 2 to 4,
 /// distinct, unweighted), and how survival truncates a front. Errors are
-/// relative to `pareto` (`criteria[1].weight`).
+/// relative to `pareto` (`criteria[1].weight`). Whether the job's points
+/// carry what a criterion measures (heights for `abn`, check points for
+/// `ipe`) depends on its region, so the coordinator checks that at
+/// submission, as it checks the objective.
 pub fn pareto_from_proto(p: &v1::Pareto) -> Result<(Vec<Term>, FrontSelection), FieldError> {
     let criteria = p
         .criteria
@@ -140,12 +143,6 @@ pub fn pareto_from_proto(p: &v1::Pareto) -> Result<(Vec<Term>, FrontSelection), 
         .map(|(i, t)| {
             let field = format!("criteria[{i}]");
             let term = term_from_proto(t).map_err(|e| e.under(&field))?;
-            if term.criterion.needs_heights() {
-                return Err(FieldError::new(
-                    format!("{field}.criterion"),
-                    format!("criterion '{}' needs the points' heights, which a job does not carry yet", term.criterion),
-                ));
-            }
             // A bad region or direction weight, as an objective refuses it.
             Objective::new(Combine::Sum, vec![term.clone()], Normalize::None)
                 .map_err(|e| FieldError::new(field, e.to_string()))?;
@@ -595,7 +592,8 @@ mod tests {
             field(&weighted)
         );
         assert!(field(&pareto_of(&["mw", "mamiss"])).starts_with("criteria[1].criterion: unknown criterion 'mamiss'"));
-        assert!(field(&pareto_of(&["mw", "abn"])).starts_with("criteria[1].criterion: criterion 'abn' needs"));
+        // A terrain criterion is the region's business (heights come with the geometry).
+        assert_eq!(pareto_from_proto(&pareto_of(&["mw", "abn"])).unwrap().0[1].criterion, Criterion::Abn);
         let unknown = v1::Pareto { selection: 7, ..pareto_of(&["mw", "mamis"]) };
         assert_eq!(field(&unknown), "selection: unknown enum value 7");
     }

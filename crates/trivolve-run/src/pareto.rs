@@ -150,15 +150,15 @@ impl ParetoPlan {
         self
     }
 
-    /// The seeded members of every island, as a job spec lists them: Delaunay
-    /// when the spec seeds it, greedy with `--preset default` (what
-    /// [`ParetoPlan::execute`] seeds).
-    pub fn seed_list(&self) -> SeedList {
+    /// The seeded members of every island on `region`, as a job spec lists
+    /// them: Delaunay when the spec seeds it, greedy with `--preset default`
+    /// on a convex hull only (what [`ParetoPlan::execute`] seeds).
+    pub fn seed_list(&self, region: Region<'_>) -> SeedList {
         let mut seeds = Vec::new();
         if self.spec.evolve.seed_delaunay {
             seeds.push(Seed::Delaunay);
         }
-        if self.seed_greedy {
+        if self.seed_greedy && matches!(region, Region::Hull(_)) {
             seeds.push(Seed::Greedy);
         }
         // Neither kind depends on the objective, and neither is repeated.
@@ -253,22 +253,28 @@ pub fn knee(front: &[Vec<f64>]) -> Option<usize> {
 /// FRONT.json: `{"points": [[x, y], ...], "criteria": [names], "members":
 /// [{"criteria": {name: raw value, ...}, "triangles": [[a, b, c], ...]}, ...]}`,
 /// members in front order (by the first criterion, best first), one per line.
-pub fn front_json(points: &PointSet, outcome: &ParetoOutcome) -> String {
+/// As BEST.json does, a terrain's points are `[x, y, z]` and a domain's
+/// front adds `"segments": [[a, b], ...]` and `"holes": [[x, y], ...]` after
+/// the points (written by the same code, `formats::shared_geometry_json`).
+pub fn front_json(region: Region<'_>, outcome: &ParetoOutcome) -> String {
     let members = outcome.result.front.iter().map(|m| (m.raw.as_slice(), &m.tri));
-    front_json_of(points, &outcome.criteria.names(), members)
+    front_json_of(region, &outcome.criteria.names(), members)
 }
 
-/// [`front_json`] of any front: the criteria's `names` and each member's
-/// raw values and mesh, in front order (`trivolve result` writes a cluster
-/// job's front with it).
+/// [`front_json`] of any front of `region`: the criteria's `names` and each
+/// member's raw values and mesh, in front order (`trivolve result` writes a
+/// cluster job's front with it).
 pub fn front_json_of<'a>(
-    points: &PointSet,
+    region: Region<'_>,
     names: &[String],
     members: impl IntoIterator<Item = (&'a [f64], &'a Triangulation)>,
 ) -> String {
-    let pts: Vec<[f64; 2]> = points.points().iter().map(|p| [p.x, p.y]).collect();
+    let domain = match region {
+        Region::Domain(cdt) => cdt.domain().map(|d| &**d),
+        Region::Hull(_) => None,
+    };
     let mut s = String::from("{\n");
-    s.push_str(&format!("  \"points\": {},\n", json!(pts)));
+    s.push_str(&trivolve_geom::formats::shared_geometry_json(region.points(), domain));
     s.push_str(&format!("  \"criteria\": {},\n", json!(names)));
     s.push_str("  \"members\": [");
     let mut empty = true;
@@ -388,10 +394,16 @@ mod tests {
         let e = parse_selection("best").unwrap_err().to_string();
         assert_eq!(e, "--pareto-selection: 'best' is not one of crowding, hypervolume");
         let plan = ParetoPlan::new(&RunOptions::default(), "mw,mamis", 50).unwrap();
-        assert_eq!(plan.seed_list().seeds(), [Seed::Delaunay, Seed::Greedy], "--preset default");
+        let points = PointSet::new(trivolve_geom::generate::uniform(50, 1)).unwrap().points;
+        let hull = Region::Hull(&points);
+        assert_eq!(plan.seed_list(hull).seeds(), [Seed::Delaunay, Seed::Greedy], "--preset default");
+        // On a domain greedy is not seeded: it triangulates the convex hull.
+        let spec = trivolve_geom::DomainSpec { segments: vec![[0, 1]], holes: vec![], fill: trivolve_geom::Fill::ConvexHull };
+        let cdt = trivolve_geom::constrained_delaunay(&points, &spec).unwrap();
+        assert_eq!(plan.seed_list(Region::Domain(&cdt)).seeds(), [Seed::Delaunay]);
         assert_eq!(plan.clone().with_selection(Selection::Hypervolume).spec.selection, Selection::Hypervolume);
         let paper = RunOptions { preset: Preset::Paper, ..RunOptions::default() };
         let plan = ParetoPlan::new(&paper, "mw,mamis", 50).unwrap();
-        assert_eq!(plan.seed_list().seeds(), [] as [Seed; 0], "the paper's preset seeds nothing");
+        assert_eq!(plan.seed_list(hull).seeds(), [] as [Seed; 0], "the paper's preset seeds nothing");
     }
 }

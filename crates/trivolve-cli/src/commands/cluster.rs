@@ -259,7 +259,7 @@ pub fn write_curves(
 pub fn write_front(r: &JobResult, path: Option<&Path>) -> Result<(), CliError> {
     let (Some(path), Some(front)) = (path, &r.front) else { return Ok(()) };
     let members = front.members.iter().map(|m| (m.values.as_slice(), &m.mesh));
-    output::write_file(path, &trivolve_run::front_json_of(r.mesh.points(), &front.criteria, members))
+    output::write_file(path, &trivolve_run::front_json_of(r.region.region(), &front.criteria, members))
 }
 
 /// `-o` of a Pareto job's result: FRONT.json, so a `.json` name.

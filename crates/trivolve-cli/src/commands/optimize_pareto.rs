@@ -59,10 +59,8 @@ pub fn run(args: Args, criteria: &str) -> Result<(), CliError> {
     // The limit bounds the whole run, reading the points included.
     let stop = StopFlag::new();
     let _time_limit = early.time_limit.map(|limit| TimeLimit::arm(&stop, limit));
-    // A domain (a .poly, GeoJSON polygons) keeps its segments in every member.
-    let input = input::read_run_input(&args.points, args.strict, args.quiet)?;
-    let points = &input.points;
-    let plan = ParetoPlan::new(&args.run, criteria, points.len())?.with_selection(selection);
+    let (input, plan) = read_input_and_plan(&args.points, args.strict, args.quiet, &args.run, criteria)?;
+    let plan = plan.with_selection(selection);
     let interrupts = run_control::Interrupts::install(&stop)?;
     let display = Display::choose(args.quiet, args.log_format == super::cluster::LogFormat::Json);
     let progress = RunProgress::start(display, plan.spec.generations, plan.time_limit, started);
@@ -81,6 +79,25 @@ pub fn run(args: Args, criteria: &str) -> Result<(), CliError> {
     }
 }
 
+/// What a front triangulates, as `optimize --pareto` and `submit --pareto`
+/// read and check it: the points (with the heights of an `x y z` file) and a
+/// domain (a .poly, GeoJSON polygons), whose segments every member keeps;
+/// and the plan for them. A criterion the points cannot measure (`abn`
+/// without heights) is refused naming the file, as `optimize` refuses it.
+pub(crate) fn read_input_and_plan(
+    points: &Path,
+    strict: bool,
+    quiet: bool,
+    run: &trivolve_run::RunOptions,
+    criteria: &str,
+) -> Result<(input::RunInput, ParetoPlan), CliError> {
+    let input = input::read_run_input(points, strict, quiet)?;
+    let plan = ParetoPlan::new(run, criteria, input.points.len())?;
+    trivolve_evolve::pareto::check_measurable(&plan.terms, &input.points)
+        .map_err(|e| CliError::input(format!("{}: {e}", points.display())))?;
+    Ok((input, plan))
+}
+
 fn write_outputs(
     args: &Args,
     plan: &ParetoPlan,
@@ -93,7 +110,7 @@ fn write_outputs(
     let mark = |title: String| if interrupted { format!("{title} (interrupted)") } else { title };
     let names = outcome.criteria.names();
     if let Some(path) = &args.output {
-        output::write_file(path, &front_json(points, outcome))?;
+        output::write_file(path, &front_json(input.region(), outcome))?;
     }
     if let Some(dir) = &args.svg_dir {
         let members = outcome.result.front.iter().map(|m| (m.raw.as_slice(), &m.tri));

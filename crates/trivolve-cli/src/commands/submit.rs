@@ -30,8 +30,8 @@ pub struct Args {
     #[command(flatten)]
     pub run: RunOptions,
     /// Check points of a terrain, "x y z" per line, for the interpolation-error criteria
-    /// (ipe, maxipe), as `trivolve optimize --check-points`.
-    #[arg(long, value_name = "FILE")]
+    /// (ipe, maxipe), as `trivolve optimize --check-points` (not with --pareto).
+    #[arg(long, value_name = "FILE", conflicts_with = "pareto")]
     pub check_points: Option<PathBuf>,
     #[command(flatten)]
     pub client: ClientArgs,
@@ -152,15 +152,18 @@ fn submit_pareto(args: Args, criteria: &str) -> Result<(), CliError> {
     let selection = args.pareto_selection.as_deref().map(parse_selection).transpose()?.unwrap_or_default();
     // Bad flags are refused before the points are read.
     ParetoPlan::new(&args.run, criteria, 0)?;
-    let points = crate::input::read_point_set(&args.points, args.strict, args.quiet)?;
-    let plan = ParetoPlan::new(&args.run, criteria, points.len())?.with_selection(selection);
+    // The points, a domain and heights as `trivolve optimize --pareto` reads and checks them.
+    let (input, plan) =
+        super::optimize_pareto::read_input_and_plan(&args.points, args.strict, args.quiet, &args.run, criteria)?;
+    let points = &input.points;
+    let plan = plan.with_selection(selection);
     let run = args.run.resolve_for(points.len())?;
     let spec = JobSpec {
         run,
-        initial: plan.seed_list(),
+        initial: plan.seed_list(input.region()),
         pareto: Some(ParetoCriteria { terms: plan.terms.clone(), selection }),
     };
-    let (mut client, id) = send(&args, &points, None, &spec)?;
+    let (mut client, id) = send(&args, points, input.domain_spec.as_ref(), &spec)?;
     if args.wait {
         let job = follow(&mut client, &id, args.quiet)?;
         if job.state == trivolve_cluster::JobState::Succeeded {

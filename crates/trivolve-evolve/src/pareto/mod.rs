@@ -60,6 +60,14 @@ pub enum ParetoError {
     Objective(#[from] ObjectiveError),
 }
 
+/// Whether `points` carry what every one of `terms` measures: an error
+/// naming the first terrain criterion when they have no heights, or the
+/// first interpolation-error one when they have no check points
+/// ([`Objective::check_points`]; its `term` is the criterion's index).
+pub fn check_measurable(terms: &[Term], points: &PointSet) -> Result<(), ObjectiveError> {
+    Objective::new(Combine::Sum, terms.to_vec(), Normalize::None)?.check_points(points)
+}
+
 /// Checks a list of criteria without preparing it: 2 to 4 terms, none
 /// weighted, none twice (what [`Criteria::new`] refuses besides a bad term).
 pub fn check_terms(terms: &[Term]) -> Result<(), ParetoError> {
@@ -89,9 +97,14 @@ pub struct Criteria {
 
 impl Criteria {
     /// `terms` (2 to 4, distinct, unweighted) prepared with normalization
-    /// divisors from `reference`, the Delaunay triangulation of the points.
+    /// divisors from `reference`, the Delaunay triangulation of the points
+    /// (of a domain, its constrained one). A terrain criterion (`abn`, ...)
+    /// is refused when the points have no heights, `ipe` and `maxipe` when
+    /// they have no check points ([`Objective::check_points`]): there would
+    /// be nothing to measure.
     pub fn new(terms: Vec<Term>, reference: &Triangulation) -> Result<Criteria, ParetoError> {
         check_terms(&terms)?;
+        check_measurable(&terms, reference.points())?;
         let objective = Objective::new(Combine::Sum, terms.clone(), Normalize::Reference)?;
         let all = Evaluator::with_reference(&objective, reference);
         Ok(Criteria { terms, all })

@@ -15,7 +15,7 @@ use std::fmt::Write;
 
 use super::json;
 use super::{MeshData, ParseError, Reason};
-use crate::{Point, Triangulation};
+use crate::{Domain, Point, PointSet, Triangulation};
 
 /// Writes `t` as a JSON mesh, followed by the `extra` keys (in the map's
 /// order, which is sorted by key). Keys named `points` or `triangles` in `extra` are skipped: the mesh
@@ -125,20 +125,68 @@ pub(crate) fn push_f64(out: &mut String, x: f64) {
 /// The keys the mesh itself writes, never taken from the extra keys.
 const MESH_KEYS: [&str; 4] = ["points", "triangles", "segments", "holes"];
 
+/// Appends point `p` as a JSON mesh writes it: `[x, y]`, or `[x, y, z]`.
+fn push_point(out: &mut String, p: Point, z: Option<f64>) {
+    out.push('[');
+    push_f64(out, p.x);
+    out.push_str(", ");
+    push_f64(out, p.y);
+    if let Some(z) = z {
+        out.push_str(", ");
+        push_f64(out, z);
+    }
+    out.push(']');
+}
+
+/// Appends a domain's `"segments"` and `"holes"` values, each on one line,
+/// after `sep` and its key.
+fn push_domain(out: &mut String, segments: &[[u32; 2]], holes: &[Point], sep: &str) {
+    let _ = write!(out, "{sep}\"segments\": [");
+    for (i, [a, b]) in segments.iter().enumerate() {
+        let _ = write!(out, "{}[{a}, {b}]", if i == 0 { "" } else { ", " });
+    }
+    let _ = write!(out, "]{sep}\"holes\": [");
+    for (i, h) in holes.iter().enumerate() {
+        out.push_str(if i == 0 { "" } else { ", " });
+        push_point(out, *h, None);
+    }
+    out.push(']');
+}
+
+/// The keys of a JSON mesh of `points` (in `domain`, when given) besides
+/// its triangles, for a document that holds several triangulations of the
+/// same points and writes them once (FRONT.json): `"points"` on one line
+/// (`[x, y, z]` with heights) and, for a domain, `"segments"` and
+/// `"holes"`, written by the code that writes them in a JSON mesh, one key
+/// per line, each line ending with `,` and a newline.
+///
+/// ```
+/// use trivolve_geom::{formats, Point, PointSet};
+/// let points = PointSet::new(vec![Point::new(0.0, 0.0), Point::new(1.0, 0.5)]).unwrap().points;
+/// assert_eq!(formats::shared_geometry_json(&points, None), "  \"points\": [[0.0, 0.0], [1.0, 0.5]],\n");
+/// ```
+pub fn shared_geometry_json(points: &PointSet, domain: Option<&Domain>) -> String {
+    let mut out = String::with_capacity(24 * points.len() + 32);
+    out.push_str("  \"points\": [");
+    for (i, p) in points.points().iter().enumerate() {
+        out.push_str(if i == 0 { "" } else { ", " });
+        push_point(&mut out, *p, points.heights().and_then(|h| h.get(i)).copied());
+    }
+    out.push(']');
+    if let Some(d) = domain {
+        push_domain(&mut out, d.segments(), d.holes(), ",\n  ");
+    }
+    out.push_str(",\n");
+    out
+}
+
 fn write_mesh_json(parts: &Parts<'_>, extra: &serde_json::Map<String, serde_json::Value>) -> String {
     let (points, triangles) = (parts.points, parts.triangles);
     let mut out = String::with_capacity(48 * points.len() + 24 * triangles.len() + 64);
     out.push_str("{\n  \"points\": [");
     for (i, p) in points.iter().enumerate() {
-        out.push_str(if i == 0 { "\n    [" } else { ",\n    [" });
-        push_f64(&mut out, p.x);
-        out.push_str(", ");
-        push_f64(&mut out, p.y);
-        if let Some(z) = parts.heights.and_then(|h| h.get(i)) {
-            out.push_str(", ");
-            push_f64(&mut out, *z);
-        }
-        out.push(']');
+        out.push_str(if i == 0 { "\n    " } else { ",\n    " });
+        push_point(&mut out, *p, parts.heights.and_then(|h| h.get(i)).copied());
     }
     out.push_str(if points.is_empty() { "],\n" } else { "\n  ],\n" });
     out.push_str("  \"triangles\": [");
@@ -148,19 +196,7 @@ fn write_mesh_json(parts: &Parts<'_>, extra: &serde_json::Map<String, serde_json
     }
     out.push_str(if triangles.is_empty() { "]" } else { "\n  ]" });
     if let Some((segments, holes)) = parts.domain {
-        out.push_str(",\n  \"segments\": [");
-        for (i, [a, b]) in segments.iter().enumerate() {
-            let _ = write!(out, "{}[{a}, {b}]", if i == 0 { "" } else { ", " });
-        }
-        out.push_str("],\n  \"holes\": [");
-        for (i, h) in holes.iter().enumerate() {
-            out.push_str(if i == 0 { "[" } else { ", [" });
-            push_f64(&mut out, h.x);
-            out.push_str(", ");
-            push_f64(&mut out, h.y);
-            out.push(']');
-        }
-        out.push(']');
+        push_domain(&mut out, segments, holes, ",\n  ");
     }
     for (key, value) in extra {
         if MESH_KEYS.contains(&key.as_str()) {

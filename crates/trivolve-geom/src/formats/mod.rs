@@ -36,7 +36,7 @@ mod triangle;
 pub use error::{Origin, ParseError, Reason};
 pub use geojson::{read_geojson, read_geojson_domain, read_geojson_mesh, write_geojson_mesh};
 pub use mesh::{MeshData, MeshError};
-pub use mesh_json::{mesh_data_json, mesh_json, read_mesh_json, MeshOut};
+pub use mesh_json::{mesh_data_json, mesh_json, read_mesh_json, shared_geometry_json, MeshOut};
 pub use off::{read_off, write_off};
 pub use text::{read_check_points, read_text, write_points_text, write_points_text_z};
 pub use triangle::{
