@@ -285,6 +285,52 @@ fn submit_pareto_and_result_write_the_front_json_of_trivolve_optimize_pareto() {
     assert_eq!(jobs.stdout.lines().count(), 3, "two jobs and the header: {}", jobs.stdout);
 }
 
+/// `submit --pareto` of a domain (`.poly`) and of a terrain (`x y z`, a
+/// height criterion): `-o` and `result -o` write the FRONT.json bytes of
+/// `optimize --pareto -o` (segments, holes, z included), and `result
+/// --svg-dir` the local pictures.
+#[test]
+fn submit_pareto_of_a_domain_and_of_a_terrain_give_the_front_json_of_trivolve_optimize_pareto() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let mut children = Children(Vec::new());
+    let url = cluster(d, &mut children);
+    let (poly, ridge) = (example("domain/square-two-holes.poly"), example("terrain/ridge.xyz"));
+    let flags =
+        ["--generations", "6", "--islands", "2", "--migration-interval", "3", "--population", "10", "--seed", "3"];
+    let read = |name: &str| std::fs::read(d.join(name)).unwrap();
+    for (name, points, criteria) in [("domain", &poly, "mw,mamis"), ("terrain", &ridge, "mw,abn")] {
+        let (front, local, again) = (format!("{name}-cluster.json"), format!("{name}-local.json"), format!("{name}-again.json"));
+        let s = run(d, Some(&url), &[&["submit", points, "--pareto", criteria, "--wait", "-q", "-o", &front][..], &flags].concat());
+        assert_eq!(s.code, 0, "{name}: {}", s.stderr);
+        let id = s.stdout.lines().last().unwrap().to_string();
+        let local_svg = format!("{name}-local-svg");
+        let o = run(
+            d,
+            None,
+            &[&["optimize", points, "--pareto", criteria, "-q", "-o", &local, "--svg-dir", &local_svg][..], &flags]
+                .concat(),
+        );
+        assert_eq!(o.code, 0, "{name}: {}", o.stderr);
+        assert_eq!(read(&front), read(&local), "{name}: FRONT.json is byte-identical");
+        let r = run(d, Some(&url), &["result", &id, "-o", &again, "--svg-dir", &format!("{name}-cluster-svg")]);
+        assert_eq!(r.code, 0, "{name}: {}", r.stderr);
+        assert_eq!(read(&again), read(&local), "{name}: trivolve result writes the same bytes");
+        let member = |dir: &str| read(&format!("{dir}/member-000.svg"));
+        assert_eq!(member(&format!("{name}-cluster-svg")), member(&local_svg), "{name}: the same pictures");
+    }
+    let json: serde_json::Value = serde_json::from_slice(&read("domain-local.json")).unwrap();
+    assert_eq!(json["segments"].as_array().map(Vec::len), Some(13), "the domain's segments are in FRONT.json");
+    assert_eq!(json["holes"].as_array().map(Vec::len), Some(2));
+    let json: serde_json::Value = serde_json::from_slice(&read("terrain-local.json")).unwrap();
+    assert_eq!(json["points"][0].as_array().map(Vec::len), Some(3), "the heights are in FRONT.json");
+    // Refused before anything is sent, as `optimize --pareto` refuses it: a height criterion without heights.
+    let r = run(d, Some(&url), &[&["submit", &poly, "--pareto", "mw,abn"][..], &flags].concat());
+    assert_eq!(r.code, 2, "{}", r.stderr);
+    assert!(r.stderr.contains("square-two-holes.poly: term 1: 'abn' is measured on heights"), "{}", r.stderr);
+    assert_eq!(run(d, Some(&url), &["jobs"]).stdout.lines().count(), 3, "two jobs and the header");
+}
+
 #[test]
 fn client_commands_need_a_reachable_coordinator() {
     let dir = tempfile::tempdir().unwrap();

@@ -145,6 +145,8 @@ fn bad_criteria_lists_and_flags_without_meaning_are_refused_with_their_reason() 
         ("mw,mamis", &["--objective", "mw"][..], "--objective: not with --pareto"),
         ("mw,mamis", &["--svg", "x.svg"][..], "--svg: not with --pareto"),
         ("mw,mamis", &["-o", "front.off"][..], "-o with --pareto writes FRONT.json"),
+        // Two-column points have no heights to measure a terrain criterion on.
+        ("mw,abn", &[][..], "points.txt: term 1: 'abn' is measured on heights, and the points have none"),
     ] {
         let out = pareto(&points, criteria, extra);
         assert_eq!(out.status.code(), Some(2), "{criteria} {extra:?}");
@@ -153,4 +155,70 @@ fn bad_criteria_lists_and_flags_without_meaning_are_refused_with_their_reason() 
     }
     let out = trivolve(&["optimize", &points, "--front-plot", "f.svg"]);
     assert_eq!(out.status.code(), Some(2), "--front-plot needs --pareto");
+}
+
+/// A file of the repository's `examples/`.
+fn example(rel: &str) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples").join(rel).to_string_lossy().into_owned()
+}
+
+/// Each member of a FRONT.json as the mesh it is: the shared points,
+/// segments and holes with its triangles, validated by the mesh reader.
+fn front_members(front: &Value) -> Vec<Triangulation> {
+    let members = front["members"].as_array().expect("members");
+    assert!(!members.is_empty());
+    members
+        .iter()
+        .map(|m| {
+            let mut mesh = serde_json::Map::new();
+            for key in ["points", "segments", "holes"] {
+                if let Some(v) = front.get(key) {
+                    mesh.insert(key.into(), v.clone());
+                }
+            }
+            mesh.insert("triangles".into(), m["triangles"].clone());
+            let text = serde_json::to_string(&mesh).unwrap();
+            trivolve_geom::formats::read_mesh_json(&text).unwrap().into_triangulation().expect("a valid member")
+        })
+        .collect()
+}
+
+/// FRONT.json of a domain carries its segments and holes as BEST.json does,
+/// every member triangulates the domain with every segment, and the members'
+/// pictures draw the constrained edges; a terrain's points carry their z.
+#[test]
+fn the_front_json_of_a_domain_has_its_segments_and_holes_and_every_member_keeps_them() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = |name: &str| dir.path().join(name).to_string_lossy().into_owned();
+    let poly = example("domain/square-two-holes.poly");
+    let out = pareto(&poly, "mw,mamis", &["-q", "-o", &p("front.json"), "--svg-dir", &p("members")]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = std::fs::read_to_string(p("front.json")).unwrap();
+    assert!(text.starts_with("{\n  \"points\": [[0.0, 0.0], [10.0, 0.0], "), "{}", &text[..60]);
+    let front: Value = serde_json::from_str(&text).unwrap();
+    let keys: Vec<&String> = front.as_object().unwrap().keys().collect();
+    assert_eq!(keys, ["criteria", "holes", "members", "points", "segments"], "(serde_json sorts keys)");
+    assert_eq!(front["segments"].as_array().map(Vec::len), Some(13));
+    assert_eq!(front["holes"], serde_json::json!([[3.0, 3.0], [7.0, 7.0]]));
+    // BEST.json of the same domain writes the same segments and holes.
+    let out = trivolve(&["triangulate", &poly, "-o", &p("cdt.json")]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let cdt: Value = serde_json::from_str(&std::fs::read_to_string(p("cdt.json")).unwrap()).unwrap();
+    assert_eq!((&front["segments"], &front["holes"]), (&cdt["segments"], &cdt["holes"]));
+    for (i, t) in front_members(&front).iter().enumerate() {
+        let domain = t.domain().unwrap_or_else(|| panic!("member {i} is read as a mesh of the domain"));
+        assert_eq!(domain.segments().len(), 13, "member {i}");
+        let svg = std::fs::read_to_string(Path::new(&p("members")).join(format!("member-{i:03}.svg"))).unwrap();
+        assert!(svg.contains("#08306b"), "member {i}: the constrained edges drawn heavier");
+    }
+
+    let out = pareto(&example("terrain/ridge.xyz"), "mw,abn", &["-q", "-o", &p("ridge.json")]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let front: Value = serde_json::from_str(&std::fs::read_to_string(p("ridge.json")).unwrap()).unwrap();
+    assert_eq!(front["criteria"], serde_json::json!(["mw", "abn"]));
+    assert!(front["points"].as_array().unwrap().iter().all(|p| p.as_array().map(Vec::len) == Some(3)), "[x, y, z]");
+    assert!(front.get("segments").is_none(), "a terrain without segments is no domain");
+    for t in front_members(&front) {
+        assert!(t.points().heights().is_some());
+    }
 }

@@ -75,7 +75,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
 
 /// `--svg-dir` of a Pareto job's front: its members drawn as `optimize
 /// --pareto --svg-dir` draws them, the knee found from the values
-/// normalized as the run normalized them (the job's criteria on its points).
+/// normalized as the run normalized them (the job's criteria on its region).
 fn write_front_members(
     result: &trivolve_cluster::JobResult,
     job: &trivolve_cluster::JobView,
@@ -88,8 +88,8 @@ fn write_front_members(
         .and_then(|s| s.pareto.as_ref())
         .map(|p| p.terms.clone())
         .ok_or_else(|| CliError::check(format!("{}: the coordinator sent no Pareto criteria", job.id)))?;
-    let points = result.mesh.points();
-    let criteria = trivolve_evolve::pareto::Criteria::new(terms, &trivolve_geom::delaunay(points))
+    // Normalized by the region's Delaunay triangulation (a domain's constrained one), as the run was.
+    let criteria = trivolve_evolve::pareto::Criteria::new(terms, &result.region.region().delaunay())
         .map_err(|e| CliError::check(format!("{}: the job's criteria: {e}", job.id)))?;
     let oriented: Vec<Vec<f64>> = front.members.iter().map(|m| criteria.oriented(&m.values)).collect();
     let members = front.members.iter().map(|m| (m.values.as_slice(), &m.mesh));
