@@ -896,6 +896,11 @@ impl Jobs for JobsApi {
                 cost: member.cost,
                 island: best.island,
                 mesh: member.mesh,
+                mesh_domain: region.domain().and_then(trivolve_geom::Triangulation::domain).map(|d| v1::Domain {
+                    segments: d.segments().iter().flatten().copied().collect(),
+                    holes_xy: d.holes().iter().flat_map(|h| [h.x, h.y]).collect(),
+                    ..v1::Domain::default()
+                }),
                 geometry,
                 criteria: evaluate_all(&individual.tri)
                     .into_iter()
