@@ -4,10 +4,11 @@ against what the `trivolve` commands do with the same job."""
 
 from __future__ import annotations
 
+import json
 import types
 
 import pytest
-from harness import Cluster, run
+from harness import REPO, Cluster, run
 from trivolve.v1 import jobs_pb2 as pb
 
 import trivolve
@@ -299,3 +300,85 @@ def test_jobs_pages_through_every_job(client, points_file, monkeypatch):
     monkeypatch.setattr(trivolve.client, "LIST_PAGE", 2)
     assert [j.job_id for j in client.jobs()] == everything
     assert [j.job_id for j in client.jobs(limit=3)] == everything[:3]
+
+
+EXAMPLES = REPO / "examples"
+
+
+def domain_of(path, tmp_path):
+    """The points, segments and holes of a domain file, as `trivolve
+    triangulate` reads it (its mesh JSON: duplicates merged, segments over
+    the points)."""
+    mesh = tmp_path / "cdt.json"
+    run(["triangulate", str(path), "-o", str(mesh)])
+    data = json.loads(mesh.read_text())
+    return [tuple(p) for p in data["points"]], [tuple(s) for s in data["segments"]], [tuple(h) for h in data["holes"]]
+
+
+def test_a_domain_job_keeps_its_segments_and_writes_the_best_json_of_trivolve_result(client, url, tmp_path):
+    points, segments, holes = domain_of(EXAMPLES / "domain" / "square-two-holes.poly", tmp_path)
+    job = client.submit(points, "0.6*mw + 0.4*mamis", segments=segments, holes=holes, name="domain", **SMALL)
+    assert client.wait(job.job_id).state == "succeeded"
+    result = client.result(job.job_id)
+    assert result.segments == sorted(segments) and result.holes == holes and result.heights is None
+    result.write_best_json(tmp_path / "py.json")
+    run(["result", job.job_id, "--coordinator", url, "-o", str(tmp_path / "cli.json")])
+    assert (tmp_path / "py.json").read_bytes() == (tmp_path / "cli.json").read_bytes()
+    # The mesh keeps every segment and leaves the holes empty.
+    assert "2 holes" in run(["validate", str(tmp_path / "py.json")]).stdout
+    # The seeded members on a domain: the constrained Delaunay triangulation alone.
+    stored = client.stub.GetJob(pb.GetJobRequest(job_id=job.job_id), metadata=client.metadata)
+    assert list(stored.spec.initial) == [pb.INITIAL_MEMBER_DELAUNAY]
+
+
+def test_a_terrain_job_writes_its_heights_in_the_best_json_of_trivolve_result(client, url, tmp_path):
+    points, heights = trivolve.read_terrain(EXAMPLES / "terrain" / "ridge.xyz")
+    check = [(x, y, z) for (x, y), z in zip(*trivolve.read_terrain(EXAMPLES / "terrain" / "ridge-check.xyz"))]
+    job = client.submit(points, "0.4*ipe + 0.3*abn + 0.3*mw", heights=heights, check_points=check, **SMALL)
+    assert client.wait(job.job_id).state == "succeeded"
+    result = client.result(job.job_id)
+    assert result.heights == heights and result.segments is None
+    result.write_best_json(tmp_path / "py.json")
+    run(["result", job.job_id, "--coordinator", url, "-o", str(tmp_path / "cli.json")])
+    assert (tmp_path / "py.json").read_bytes() == (tmp_path / "cli.json").read_bytes()
+    assert json.loads((tmp_path / "py.json").read_text())["points"][0] == [*points[0], heights[0]]
+
+
+@pytest.mark.parametrize(
+    "geometry, message",
+    [
+        (dict(segments=[(0, 4)]), "segments[0]: index 4 out of range (4 points)"),
+        (dict(segments=[(0, 1), (2, 2)]), "segments[1]: both ends are point 2"),
+        (dict(segments=[(0, 1.5)]), "segments[0]: 1.5 is not a point index"),
+        (dict(segments=[(0, 1, 2)]), "segments[0]: expected (a, b), got 3 values"),
+        (dict(holes=[(0.5, float("nan"))]), "holes[0]: expected a finite (x, y)"),
+        (dict(heights=[0.0, 1.0, 2.0]), "heights: 3 values for 4 points"),
+        (dict(heights=[0.0, 1.0, float("inf"), 2.0]), "heights[2]: inf is not a finite height"),
+        (dict(check_points=[(0.5, 0.5)]), "check_points[0]: expected a finite (x, y, z)"),
+        (dict(segments=[(0, 1)], fill="hull"), "fill: expected one of enclosed, convex-hull, got 'hull'"),
+    ],
+)
+def test_a_malformed_geometry_is_refused_before_sending(client, geometry, message):
+    before = len(client.jobs())
+    with pytest.raises(ValueError) as e:
+        client.submit([(0, 0), (1, 0), (1, 1), (0, 1)], "mw", **geometry, **SMALL)
+    assert str(e.value).startswith(message), str(e.value)
+    assert len(client.jobs()) == before, "nothing was sent"
+
+
+def test_the_coordinator_refuses_a_bad_domain_naming_the_field(client):
+    square = [(0, 0), (1, 0), (1, 1), (0, 1)]
+    with pytest.raises(trivolve.TrivolveError) as e:
+        client.submit(square, "mw", segments=[(0, 2), (1, 3)], fill="convex-hull", **SMALL)
+    assert e.value.code == "INVALID_ARGUMENT" and e.value.message.startswith("geometry.domain.segments: ")
+    with pytest.raises(trivolve.TrivolveError) as e:
+        client.submit(square, "abn", **SMALL)
+    assert e.value.message.startswith("spec.objective: ") and "abn" in e.value.message
+
+
+def test_a_domain_seeds_delaunay_alone_and_refuses_greedy_and_mwt():
+    assert list(trivolve.job_spec(100, "mw", domain=True).initial) == [pb.INITIAL_MEMBER_DELAUNAY]
+    assert list(trivolve.job_spec(100, "mw", domain=True, preset="paper").initial) == []
+    with pytest.raises(ValueError) as e:
+        trivolve.job_spec(100, "mw", domain=True, initial="delaunay,greedy")
+    assert str(e.value).startswith("initial: greedy and mwt members triangulate the convex hull")

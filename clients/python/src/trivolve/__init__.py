@@ -36,7 +36,7 @@ from .client import Client, TrivolveError, read_token_file
 from .in_process import Interrupted, OptimizeResult, evaluate, optimize
 from .model import VERSION as __version__
 from .model import GenerationStats, IslandProgress, Job, Progress, Result, StateChange
-from .points import read_points
+from .points import read_points, read_terrain
 from .spec import PAPER_OBJECTIVE, job_spec
 
 __all__ = [
@@ -55,6 +55,7 @@ __all__ = [
     "job_spec",
     "optimize",
     "read_points",
+    "read_terrain",
     "read_token_file",
     "__version__",
 ]

@@ -2,7 +2,9 @@
 `trivolve result -o BEST.json` writes it.
 
 The contract (trivolve-geom's `formats::mesh_json`): one point and one
-triangle per line, then the result keys sorted by name (`cost`, `criteria`,
+triangle per line (a terrain's points `[x, y, z]`), a domain's
+`"segments": [[a, b], ...]` and `"holes": [[x, y], ...]` on one line each,
+then the result keys sorted by name (`cost`, `criteria`,
 `objective`, `seed`, `trivolve_version`), each on its own line in compact
 JSON. Numbers are serde_json's: the shortest text that reads back to the
 identical float, in zmij's layout (serde_json's float writer: "1e-7",
@@ -15,7 +17,7 @@ from __future__ import annotations
 import json
 import math
 from decimal import Decimal
-from typing import Any, Iterable, Mapping, Sequence, Tuple
+from typing import Any, Iterable, Mapping, Optional, Sequence, Tuple
 
 
 def format_float(x: float) -> str:
@@ -63,21 +65,37 @@ def format_value(value: Any) -> str:
     raise TypeError(f"not a JSON value: {type(value).__name__}")
 
 
+#: The keys the mesh itself writes, never taken from the extra keys.
+MESH_KEYS = ("points", "triangles", "segments", "holes")
+
+
 def mesh_json(
     points: Sequence[Tuple[float, float]],
     triangles: Iterable[Tuple[int, int, int]],
     extra: Mapping[str, Any],
+    *,
+    heights: Optional[Sequence[float]] = None,
+    segments: Optional[Sequence[Tuple[int, int]]] = None,
+    holes: Sequence[Tuple[float, float]] = (),
 ) -> str:
-    """A JSON mesh: `points`, `triangles`, then `extra`'s keys sorted by name
-    (keys named points or triangles are skipped: the mesh always wins), with
-    nested objects sorted too, as serde_json's map keeps them."""
+    """A JSON mesh: `points` (`[x, y, z]` with `heights`), `triangles`, a
+    domain's `segments` and `holes` when `segments` is given (its
+    constrained edges; an empty list is still a domain), then `extra`'s keys
+    sorted by name (keys the mesh writes are skipped: the mesh always wins),
+    with nested objects sorted too, as serde_json's map keeps them."""
+    if heights is not None and len(heights) != len(points):
+        raise ValueError(f"heights: {len(heights)} values for {len(points)} points")
     out = ['{\n  "points": [']
-    out.append(",".join(f"\n    [{format_float(x)}, {format_float(y)}]" for x, y in points))
+    zs = [f", {format_float(z)}" for z in heights] if heights is not None else [""] * len(points)
+    out.append(",".join(f"\n    [{format_float(x)}, {format_float(y)}{z}]" for (x, y), z in zip(points, zs)))
     out.append("\n  ],\n" if points else "],\n")
     tris = [f"\n    [{a}, {b}, {c}]" for a, b, c in triangles]
     out.append('  "triangles": [' + ",".join(tris) + ("\n  ]" if tris else "]"))
+    if segments is not None:
+        out.append(',\n  "segments": [' + ", ".join(f"[{a}, {b}]" for a, b in segments) + "]")
+        out.append(',\n  "holes": [' + ", ".join(f"[{format_float(x)}, {format_float(y)}]" for x, y in holes) + "]")
     for key in sorted(extra):
-        if key in ("points", "triangles"):
+        if key in MESH_KEYS:
             continue
         out.append(f",\n  {format_value(key)}: {format_value(_sorted(extra[key]))}")
     out.append("\n}\n")

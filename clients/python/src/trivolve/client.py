@@ -10,6 +10,7 @@ stream, as `trivolve watch` does.
 from __future__ import annotations
 
 import ipaddress
+import math
 import os
 import time
 from pathlib import Path
@@ -113,6 +114,78 @@ def _loopback(host: str) -> bool:
         return False
 
 
+_FILLS = {"enclosed": pb.DOMAIN_FILL_ENCLOSED, "convex-hull": pb.DOMAIN_FILL_CONVEX_HULL}
+
+
+def job_geometry(
+    points: int,
+    segments: Optional[Sequence[Sequence[int]]] = None,
+    holes: Optional[Sequence[Sequence[float]]] = None,
+    fill: str = "enclosed",
+    heights: Optional[Sequence[float]] = None,
+    check_points: Optional[Sequence[Sequence[float]]] = None,
+) -> Optional[pb.JobGeometry]:
+    """The JobGeometry of a job of `points` points (see `Client.submit`), or
+    None when there is no domain, heights or check points. Checks what needs
+    no geometry: each segment two distinct indices below `points`, holes
+    (x, y), one finite height per point, check points (x, y, z) finite."""
+    if fill not in _FILLS:
+        raise ValueError(f"fill: expected one of {', '.join(_FILLS)}, got {fill!r}")
+    geometry = pb.JobGeometry()
+    if segments is not None or holes is not None:
+        pairs: List[int] = []
+        for k, s in enumerate(segments or ()):
+            if len(s) != 2:
+                raise ValueError(f"segments[{k}]: expected (a, b), got {len(s)} values")
+            for v in s:
+                if not _index(v):
+                    raise ValueError(f"segments[{k}]: {v!r} is not a point index")
+                if not 0 <= v < points:
+                    raise ValueError(f"segments[{k}]: index {int(v)} out of range ({points} points)")
+            if s[0] == s[1]:
+                raise ValueError(f"segments[{k}]: both ends are point {int(s[0])}")
+            pairs.extend((int(s[0]), int(s[1])))
+        holes_xy: List[float] = []
+        for k, h in enumerate(holes or ()):
+            if len(h) != 2 or not all(_finite(c) for c in h):
+                raise ValueError(f"holes[{k}]: expected a finite (x, y), got {tuple(h)!r}")
+            holes_xy.extend((float(h[0]), float(h[1])))
+        geometry.domain.CopyFrom(pb.Domain(segments=pairs, holes_xy=holes_xy, fill=_FILLS[fill]))
+    if heights is not None:
+        if len(heights) != points:
+            raise ValueError(f"heights: {len(heights)} values for {points} points (one per point, in order)")
+        bad = next((i for i, z in enumerate(heights) if not _finite(z)), None)
+        if bad is not None:
+            raise ValueError(f"heights[{bad}]: {heights[bad]!r} is not a finite height")
+        geometry.heights.extend(float(z) for z in heights)
+    if check_points is not None:
+        xyz: List[float] = []
+        for k, c in enumerate(check_points):
+            if len(c) != 3 or not all(_finite(v) for v in c):
+                raise ValueError(f"check_points[{k}]: expected a finite (x, y, z), got {tuple(c)!r}")
+            xyz.extend(float(v) for v in c)
+        if not xyz:
+            raise ValueError("check_points: empty (give at least one (x, y, z), or None)")
+        geometry.check_points_xyz.extend(xyz)
+    has = geometry.HasField("domain") or geometry.heights or geometry.check_points_xyz
+    return geometry if has else None
+
+
+def _index(v) -> bool:
+    """Whether `v` is an integer (an int, a numpy integer, 3.0), not a bool."""
+    try:
+        return not isinstance(v, bool) and int(v) == v
+    except (TypeError, ValueError):
+        return False
+
+
+def _finite(v) -> bool:
+    try:
+        return not isinstance(v, bool) and math.isfinite(float(v))
+    except (TypeError, ValueError):
+        return False
+
+
 class Client:
     """A connection to a coordinator's Jobs service.
 
@@ -201,6 +274,11 @@ class Client:
         *,
         name: str = "",
         strict: bool = False,
+        segments: Optional[Sequence[Sequence[int]]] = None,
+        holes: Optional[Sequence[Sequence[float]]] = None,
+        fill: str = "enclosed",
+        heights: Optional[Sequence[float]] = None,
+        check_points: Optional[Sequence[Sequence[float]]] = None,
         **options,
     ) -> Job:
         """Submits a job: `points` as (x, y) pairs (any sequence of pairs, a
@@ -209,20 +287,46 @@ class Client:
         CLI flags' names (see `trivolve.spec.job_spec`): population,
         generations, seed, islands, time_limit, initial, preset, ... Exact
         duplicate points are merged (first kept) unless `strict`. The job is
-        durable when this returns; the Job says its id."""
+        durable when this returns; the Job says its id.
+
+        A domain, as `trivolve optimize` reads one from a .poly: `segments`,
+        (a, b) pairs of indices into `points` that every member keeps as
+        edges, and `holes`, (x, y) points whose region (up to the nearest
+        segments) is left out; `fill` is "enclosed" (Triangle's convention:
+        the region the segments enclose) or "convex-hull" (the segments are
+        breaklines inside the hull). A terrain: `heights`, one z per point,
+        for the criteria abn, maxabn, jnd, area3d; `check_points`, (x, y, z)
+        triples inside the region, for ipe and maxipe. Malformed values
+        (an index out of range, a height count that is not the point
+        count) raise ValueError naming the argument; the coordinator checks
+        the geometry itself (crossing segments, a check point outside) and
+        names the field."""
         xy: List[float] = []
         for i, p in enumerate(points):
             if len(p) != 2:
                 raise ValueError(f"points[{i}]: expected (x, y), got {len(p)} values")
             xy.extend((float(p[0]), float(p[1])))
+        n = len(xy) // 2
+        geometry = job_geometry(n, segments, holes, fill, heights, check_points)
         distinct = len(set(zip(xy[0::2], xy[1::2])))
+        domain = geometry is not None and geometry.HasField("domain")
         request = pb.SubmitJobRequest(
             points=pb.Points(xy=xy),
-            spec=_spec.job_spec(distinct, objective, **options),
+            spec=_spec.job_spec(distinct, objective, domain=domain, **options),
             merge_duplicates=not strict,
             name=name,
+            geometry=geometry,
         )
-        return Job.from_proto(self._call(self.stub.SubmitJob, request).job)
+        job = self._call(self.stub.SubmitJob, request).job
+        if geometry is not None and not job.has_geometry:
+            # A coordinator built before JobGeometry ignored it: it would run the bare points.
+            self._call(self.stub.CancelJob, pb.CancelJobRequest(job_id=job.job_id))
+            raise TrivolveError(
+                "FAILED_PRECONDITION",
+                f"{job.job_id}: the coordinator ignored the job's domain, heights or check points (it predates "
+                "them), so the job was cancelled; upgrade the coordinator",
+            )
+        return Job.from_proto(job)
 
     def job(self, job_id: str) -> Job:
         """The job's state and progress summary."""

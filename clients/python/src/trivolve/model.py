@@ -212,19 +212,27 @@ class Result:
     objective: str
     seed: int
     islands: List[List[GenerationStats]] = field(default_factory=list)
-    # Whether the job has a domain, heights or check points (JobResult.geometry),
-    # which best_json does not write yet.
-    has_geometry: bool = False
+    #: One height per point for a terrain job (None: no heights).
+    heights: Optional[List[float]] = None
+    #: A job on a domain: the constrained edges every mesh keeps, (a, b)
+    #: with a < b, sorted (the segments split at the points on them), and
+    #: the hole points, as BEST.json writes them (None: the convex hull).
+    segments: Optional[List[Tuple[int, int]]] = None
+    holes: List[Tuple[float, float]] = field(default_factory=list)
+    #: Whether the job has a domain that the coordinator did not describe
+    #: as its meshes keep it (JobResult.mesh_domain: a coordinator built
+    #: before that field), so its BEST.json cannot be written here.
+    domain_unknown: bool = False
 
     def best_json(self) -> str:
-        """BEST.json's text, byte for byte as `trivolve result -o BEST.json` writes it.
-        A job with a domain, heights or check points is refused (ValueError):
-        its BEST.json holds segments, holes and z, which this client does not
-        write; `trivolve result -o BEST.json` does."""
-        if self.has_geometry:
+        """BEST.json's text, byte for byte as `trivolve result -o BEST.json`
+        writes it: a terrain's points `[x, y, z]`, a domain's segments and
+        holes. Raises ValueError for a domain the coordinator did not
+        describe (an older coordinator: use `trivolve result -o BEST.json`)."""
+        if self.domain_unknown:
             raise ValueError(
-                f"{self.job_id}: the job has a domain, heights or check points; this client does not write "
-                "their BEST.json (segments, holes, z): use `trivolve result -o BEST.json`"
+                f"{self.job_id}: the coordinator sent the job's domain without the segments its meshes keep "
+                "(JobResult.mesh_domain, a newer coordinator's): use `trivolve result -o BEST.json`"
             )
         extra = {
             "trivolve_version": VERSION,
@@ -233,7 +241,9 @@ class Result:
             "seed": self.seed,
             "criteria": dict(self.criteria),
         }
-        return mesh_json(self.points, self.triangles, extra)
+        return mesh_json(
+            self.points, self.triangles, extra, heights=self.heights, segments=self.segments, holes=self.holes
+        )
 
     def write_best_json(self, path) -> None:
         """Writes BEST.json to `path` (its directory is created when missing)."""
@@ -245,6 +255,11 @@ class Result:
     def from_proto(r: pb.JobResult) -> "Result":
         xy = list(r.points.xy)
         t = list(r.mesh.triangles)
+        g = r.geometry
+        segments = holes = None
+        if r.HasField("mesh_domain"):
+            s, h = list(r.mesh_domain.segments), list(r.mesh_domain.holes_xy)
+            segments, holes = list(zip(s[0::2], s[1::2])), list(zip(h[0::2], h[1::2]))
         return Result(
             job_id=r.job_id,
             state=_state(r.state),
@@ -259,7 +274,10 @@ class Result:
             stop_reason=STOP_REASONS.get(r.stop_reason),
             objective=r.objective,
             seed=r.seed,
-            has_geometry=r.HasField("geometry"),
+            heights=list(g.heights) if r.HasField("geometry") and g.heights else None,
+            segments=segments,
+            holes=holes or [],
+            domain_unknown=r.HasField("geometry") and g.HasField("domain") and segments is None,
             islands=[
                 [
                     GenerationStats(

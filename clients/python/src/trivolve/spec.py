@@ -160,9 +160,14 @@ def job_spec(
     vertex_window_max: Optional[int] = None,
     no_local: bool = False,
     no_partition_crossover: bool = False,
+    domain: bool = False,
 ) -> pb.JobSpec:
     """The JobSpec of a job of `points` points with these options (each one
-    the `trivolve optimize` flag of the same name; None: the preset's)."""
+    the `trivolve optimize` flag of the same name; None: the preset's). With
+    `domain` (the job has segments or holes) the seeded members are Delaunay
+    (the constrained one) or none, as `trivolve optimize` seeds a domain:
+    greedy and MWT members triangulate the convex hull, so asking for them
+    raises ValueError."""
     if preset not in ("default", "paper"):
         raise ValueError(f"preset: expected default or paper, got {preset!r}")
     default = preset == "default"
@@ -234,6 +239,14 @@ def job_spec(
     seeds = initial_members(initial, preset, objective)
     if initial is None and default and points > BUILT_SEEDS_MAX_POINTS:
         seeds = ["delaunay"]
+    if domain and any(s != "delaunay" for s in seeds):
+        # As `Plan::for_domain`: a list asked for is refused, the preset's reduced.
+        if initial is not None:
+            raise ValueError(
+                "initial: greedy and mwt members triangulate the convex hull, not a domain: "
+                "use delaunay (the constrained Delaunay triangulation) or none"
+            )
+        seeds = [s for s in seeds if s == "delaunay"]
     evolve.seed_delaunay = "delaunay" in seeds
     termination = pb.Termination(generations=generations)
     if stagnation:
