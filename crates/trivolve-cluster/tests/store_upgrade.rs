@@ -5,8 +5,10 @@
 //! `fixtures/v3-sigkilled/` is a store of schema version 3 (blobs without
 //! envelopes, the driver postcard-encoded), taken from a coordinator of the
 //! commit its README names that was SIGKILLed while job-2 ran; job-1, the
-//! same job, had finished uninterrupted before. Every wait is bounded;
-//! nothing asserted depends on timing.
+//! same job, had finished uninterrupted before. `fixtures/v4/` is a store of
+//! schema version 4 (before the `geometry` table) holding the same two jobs,
+//! made by `fixtures/make-v4.sh` (its README says how). Every wait is
+//! bounded; nothing asserted depends on timing.
 
 use std::path::{Path, PathBuf};
 use std::thread::sleep;
@@ -24,19 +26,24 @@ use trivolve_proto::{point_set_from_proto, triangles_from_proto};
 
 const LIMIT: Duration = Duration::from_secs(120);
 
-fn fixture() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/v3-sigkilled")
-}
+const V3: &str = "v3-sigkilled";
+const V4: &str = "v4";
 
-/// A copy of the fixture's store files in `to` (the fixture stays as committed).
-fn copy_fixture(to: &Path) {
+/// A copy of fixture `name`'s store files in `to` (the fixture stays as committed).
+fn copy_fixture_of(name: &str, to: &Path) {
+    let fixture = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures").join(name);
     std::fs::create_dir_all(to).unwrap();
-    for name in ["trivolve.db", "trivolve.db-wal", "trivolve.db-shm", "trivolve.store"] {
-        let from = fixture().join(name);
+    for file in ["trivolve.db", "trivolve.db-wal", "trivolve.db-shm", "trivolve.store"] {
+        let from = fixture.join(file);
         if from.exists() {
-            std::fs::copy(&from, to.join(name)).unwrap();
+            std::fs::copy(&from, to.join(file)).unwrap();
         }
     }
+}
+
+/// A copy of the version-3 fixture in `to`.
+fn copy_fixture(to: &Path) {
+    copy_fixture_of(V3, to);
 }
 
 fn config(dir: &Path) -> CoordinatorConfig {
@@ -104,8 +111,15 @@ fn the_fixture_is_a_version_3_store_killed_while_its_second_job_ran() {
 
 #[test]
 fn a_job_running_when_an_earlier_release_was_sigkilled_resumes_to_its_uninterrupted_result() {
+    resumes_to_the_uninterrupted_result(V3);
+}
+
+/// Fixture `name` opened by this build: job-2 resumes from its checkpoints
+/// (no epoch run again) to job-1's result, the same bytes on the wire, which
+/// are `trivolve optimize`'s; the store is then of this build's schema.
+fn resumes_to_the_uninterrupted_result(name: &str) {
     let dir = tempfile::tempdir().unwrap();
-    copy_fixture(dir.path());
+    copy_fixture_of(name, dir.path());
     let coordinator = Coordinator::start(config(dir.path())).unwrap();
     let worker = worker(&coordinator.url());
     let mut client = Client::connect(&coordinator.url(), None).unwrap();
@@ -199,4 +213,89 @@ fn a_data_directory_of_a_newer_release_is_refused_and_left_as_it_is() {
         "{msg}"
     );
     assert_eq!(std::fs::read(&db).unwrap(), before, "left as it was");
+}
+
+/// Every blob of the store in `dir`, by table and key, read as stored.
+fn blobs(dir: &Path) -> Vec<(String, String, Vec<u8>)> {
+    let conn = Connection::open(dir.join("trivolve.db")).unwrap();
+    let mut out = Vec::new();
+    for (table, key, column) in [
+        ("jobs", "id", "spec"),
+        ("jobs", "id", "driver"),
+        ("points", "job_id", "xy"),
+        ("checkpoints", "job_id || '/' || island", "data"),
+        ("inputs", "job_id || '/' || island || '/' || epoch", "data"),
+        ("island_best", "job_id || '/' || island", "member"),
+        ("events", "job_id || '/' || seq", "data"),
+        ("stats", "job_id || '/' || island || '/' || epoch", "data"),
+        ("seeds", "job_id || '/' || member", "mesh"),
+        ("results", "job_id", "member"),
+    ] {
+        let sql = format!("SELECT CAST({key} AS TEXT), {column} FROM {table} WHERE {column} IS NOT NULL ORDER BY 1");
+        let mut st = conn.prepare(&sql).unwrap();
+        let rows = st.query_map([], |r| Ok((format!("{table}.{column}"), r.get(0)?, r.get(1)?))).unwrap();
+        out.extend(rows.map(Result::unwrap));
+    }
+    out
+}
+
+/// The committed schema-4 fixture as `make-v4.sh` describes it: version 4,
+/// no `geometry` table, job-1 finished with a result, job-2 running with a
+/// driver and checkpoints.
+#[test]
+fn the_v4_fixture_is_a_version_4_store_with_a_finished_job_and_a_running_one() {
+    let dir = tempfile::tempdir().unwrap();
+    copy_fixture_of(V4, dir.path());
+    let conn = Connection::open(dir.path().join("trivolve.db")).unwrap();
+    let version: i64 = conn.pragma_query_value(None, "user_version", |r| r.get(0)).unwrap();
+    assert_eq!(version, 4);
+    let tables: i64 =
+        conn.query_row("SELECT COUNT(*) FROM sqlite_master WHERE name = 'geometry'", [], |r| r.get(0)).unwrap();
+    assert_eq!(tables, 0, "schema 4 has no geometry table");
+    let jobs: Vec<(i64, i32, i64, bool)> = conn
+        .prepare("SELECT id, state, epoch, driver IS NOT NULL FROM jobs ORDER BY id")
+        .unwrap()
+        .query_map([], |r| Ok((r.get(0)?, r.get(1)?, r.get(2)?, r.get(3)?)))
+        .unwrap()
+        .collect::<Result<_, _>>()
+        .unwrap();
+    assert_eq!(jobs.len(), 2, "{jobs:?}");
+    assert_eq!(jobs[0].1, JobState::Succeeded.code(), "{jobs:?}");
+    assert_eq!(jobs[1].1, JobState::Running.code(), "{jobs:?}");
+    assert!(jobs[1].2 >= 1 && jobs[1].3, "job-2 has finished epochs and a stored driver: {jobs:?}");
+    let results: i64 = conn.query_row("SELECT COUNT(*) FROM results WHERE job_id = 1", [], |r| r.get(0)).unwrap();
+    assert_eq!(results, 1, "job-1's result");
+    drop(conn);
+    let stored = blobs(dir.path());
+    assert!(stored.iter().all(|(_, _, b)| b.starts_with(b"TVB")), "schema 4 seals every blob in its envelope");
+}
+
+/// Today's store opens the schema-4 fixture: schema 5, every blob the same
+/// bytes, the jobs, results and seeds read back, no geometry; and job-2
+/// resumes to job-1's result.
+#[test]
+fn a_version_4_store_opens_with_every_job_result_and_blob_intact_and_its_running_job_resumes() {
+    let dir = tempfile::tempdir().unwrap();
+    copy_fixture_of(V4, dir.path());
+    let before = blobs(dir.path());
+    let store = trivolve_cluster::store::Store::open_checked(dir.path(), false, 0).unwrap();
+    let jobs = store.list_jobs(None, 10, None, None).unwrap();
+    assert_eq!(jobs.iter().map(|j| (j.id, j.state)).collect::<Vec<_>>(), [(2, JobState::Running), (1, JobState::Succeeded)]);
+    for j in &jobs {
+        assert!(!j.has_geometry, "a job of schema 4 has bare points");
+        assert_eq!(store.geometry(j.id).unwrap(), None);
+        assert_eq!(store.points(j.id).unwrap().len(), 30);
+    }
+    assert!(!store.seeds(2).unwrap().is_empty(), "job-2's seeded members (Delaunay, greedy, MWT)");
+    let result = store.result(1).unwrap().expect("job-1's result");
+    let member = v1::Member::decode(result.member.as_slice()).unwrap();
+    assert_eq!(member.cost.to_bits(), result.cost.to_bits(), "the stored result reads back");
+    assert!(store.result(2).unwrap().is_none(), "job-2 has not finished");
+    drop(store);
+    assert_eq!(blobs(dir.path()), before, "the migration leaves every blob as it was");
+    let conn = Connection::open(dir.path().join("trivolve.db")).unwrap();
+    let version: i64 = conn.pragma_query_value(None, "user_version", |r| r.get(0)).unwrap();
+    assert_eq!(version, SCHEMA_VERSION);
+    drop(conn);
+    resumes_to_the_uninterrupted_result(V4);
 }
