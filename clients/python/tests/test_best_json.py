@@ -75,7 +75,7 @@ def test_the_readme_examples_use_only_what_the_package_has():
 
     section = (REPO / "README.md").read_text().split("### From Python", 1)[1].split("\n### ", 1)[0]
     blocks = [block.split("```", 1)[0] for block in section.split("```python\n")[1:]]
-    assert len(blocks) == 2, "the in-process example, then the client's"
+    assert len(blocks) == 3, "the in-process example, then the client's, then a domain's and a terrain's"
     # What each name of the examples is.
     kinds = {
         "trivolve": trivolve,
