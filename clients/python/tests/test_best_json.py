@@ -100,3 +100,28 @@ def test_the_readme_examples_use_only_what_the_package_has():
         attributes |= {n.attr for n in ast.walk(tree) if isinstance(n, ast.Attribute)}
     assert {"write_best_json", "optimize", "evaluate", "write"} <= attributes
     assert hasattr(trivolve.Result, "write_best_json")
+
+
+@pytest.mark.parametrize("example", ["domain/square-two-holes.poly", "terrain/ridge.xyz"])
+def test_meshes_of_a_domain_and_of_a_terrain_are_written_as_trivolve_writes_them(tmp_path, example):
+    from harness import REPO
+
+    run(["triangulate", str(REPO / "examples" / example), "-o", str(tmp_path / "mesh.json")])
+    text = (tmp_path / "mesh.json").read_text()
+    data = json.loads(text)
+    points = [tuple(p[:2]) for p in data["points"]]
+    heights = [p[2] for p in data["points"]] if len(data["points"][0]) == 3 else None
+    domain = "segments" in data
+    segments = [tuple(s) for s in data["segments"]] if domain else None
+    holes = [tuple(h) for h in data.get("holes", [])]
+    extra = {k: v for k, v in data.items() if k not in ("points", "triangles", "segments", "holes")}
+    triangles = [tuple(t) for t in data["triangles"]]
+    written = mesh_json(points, triangles, extra, heights=heights, segments=segments, holes=holes)
+    assert written == text
+    assert (heights is not None) == (example.startswith("terrain")) and domain == example.startswith("domain")
+
+
+def test_a_height_count_other_than_the_point_count_is_refused():
+    with pytest.raises(ValueError) as e:
+        mesh_json([(0.0, 0.0), (1.0, 0.0)], [], {}, heights=[1.0])
+    assert str(e.value) == "heights: 1 values for 2 points"
