@@ -11,7 +11,7 @@
 use prost::Message;
 use trivolve_evolve::pareto::ParetoCheckpoint;
 use trivolve_evolve::{Checkpoint, GenerationStats, Individual, OwnedRegion};
-use trivolve_geom::{DuplicatePolicy, Point, PointSet, Triangulation};
+use trivolve_geom::{DuplicatePolicy, Point, Triangulation};
 use trivolve_proto::v1::{coordinator_message, drop_job, job_event, run_epoch, task_failed, worker_message};
 use trivolve_proto::{v1, FieldError};
 
