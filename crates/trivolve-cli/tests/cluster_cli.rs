@@ -300,8 +300,13 @@ fn submit_pareto_of_a_domain_and_of_a_terrain_give_the_front_json_of_trivolve_op
         ["--generations", "6", "--islands", "2", "--migration-interval", "3", "--population", "10", "--seed", "3"];
     let read = |name: &str| std::fs::read(d.join(name)).unwrap();
     for (name, points, criteria) in [("domain", &poly, "mw,mamis"), ("terrain", &ridge, "mw,abn")] {
-        let (front, local, again) = (format!("{name}-cluster.json"), format!("{name}-local.json"), format!("{name}-again.json"));
-        let s = run(d, Some(&url), &[&["submit", points, "--pareto", criteria, "--wait", "-q", "-o", &front][..], &flags].concat());
+        let (front, local, again) =
+            (format!("{name}-cluster.json"), format!("{name}-local.json"), format!("{name}-again.json"));
+        let s = run(
+            d,
+            Some(&url),
+            &[&["submit", points, "--pareto", criteria, "--wait", "-q", "-o", &front][..], &flags].concat(),
+        );
         assert_eq!(s.code, 0, "{name}: {}", s.stderr);
         let id = s.stdout.lines().last().unwrap().to_string();
         let local_svg = format!("{name}-local-svg");

@@ -590,11 +590,11 @@ fn validate_submission(req: v1::SubmitJobRequest, limits: &Limits) -> Result<Sub
     if let Some(p) = &pareto {
         // The same of a front's criteria (`Criteria::new` checks it on every path), by field.
         trivolve_evolve::pareto::check_measurable(&p.terms, region.points()).map_err(|e| match e {
-                ObjectiveError::NeedsHeights { term, .. } | ObjectiveError::NeedsCheckPoints { term, .. } => {
-                    FieldError::new(format!("spec.pareto.criteria[{term}].criterion"), e.to_string())
-                }
-                _ => FieldError::new("spec.pareto.criteria", e.to_string()),
-            })?;
+            ObjectiveError::NeedsHeights { term, .. } | ObjectiveError::NeedsCheckPoints { term, .. } => {
+                FieldError::new(format!("spec.pareto.criteria[{term}].criterion"), e.to_string())
+            }
+            _ => FieldError::new("spec.pareto.criteria", e.to_string()),
+        })?;
     }
     if region.domain().is_some() && initial.needs_building() {
         // As `trivolve optimize` on a domain (`Plan::for_domain`).

@@ -280,7 +280,10 @@ fn a_version_4_store_opens_with_every_job_result_and_blob_intact_and_its_running
     let before = blobs(dir.path());
     let store = trivolve_cluster::store::Store::open_checked(dir.path(), false, 0).unwrap();
     let jobs = store.list_jobs(None, 10, None, None).unwrap();
-    assert_eq!(jobs.iter().map(|j| (j.id, j.state)).collect::<Vec<_>>(), [(2, JobState::Running), (1, JobState::Succeeded)]);
+    assert_eq!(
+        jobs.iter().map(|j| (j.id, j.state)).collect::<Vec<_>>(),
+        [(2, JobState::Running), (1, JobState::Succeeded)]
+    );
     for j in &jobs {
         assert!(!j.has_geometry, "a job of schema 4 has bare points");
         assert_eq!(store.geometry(j.id).unwrap(), None);

@@ -398,7 +398,8 @@ mod tests {
         let hull = Region::Hull(&points);
         assert_eq!(plan.seed_list(hull).seeds(), [Seed::Delaunay, Seed::Greedy], "--preset default");
         // On a domain greedy is not seeded: it triangulates the convex hull.
-        let spec = trivolve_geom::DomainSpec { segments: vec![[0, 1]], holes: vec![], fill: trivolve_geom::Fill::ConvexHull };
+        let spec =
+            trivolve_geom::DomainSpec { segments: vec![[0, 1]], holes: vec![], fill: trivolve_geom::Fill::ConvexHull };
         let cdt = trivolve_geom::constrained_delaunay(&points, &spec).unwrap();
         assert_eq!(plan.seed_list(Region::Domain(&cdt)).seeds(), [Seed::Delaunay]);
         assert_eq!(plan.clone().with_selection(Selection::Hypervolume).spec.selection, Selection::Hypervolume);
