@@ -157,7 +157,7 @@ impl<'a> Lmt<'a> {
     /// The empty triangles of the graph with their sides' edge ids.
     fn find_triangles(&self) -> (Vec<[u32; 3]>, Vec<[u32; 3]>) {
         let ps = self.ps;
-        let this = &*self;
+        let this = self;
         // Each triangle with the edge ids of its sides (in its own order).
         // Per block of edges (in order, so the result is deterministic).
         const BLOCK: usize = 2048;
