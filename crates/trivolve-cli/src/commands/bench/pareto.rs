@@ -445,7 +445,7 @@ fn report(args: &ParetoArgs, rows: &[Row], elapsed: Duration, resumed: usize) ->
          stopped by the wall-time budget B; the set's seed is its point set's, the runs' seeds are 1, 2, ... \
          Selection: how survival truncates the last front that fits only in part, `crowding` (NSGA-II, the \
          default of `optimize --pareto`) or `hypervolume` (the member of least exclusive hypervolume contribution \
-         leaves, one at a time, as in SMS-EMOA: `ParetoSpec::selection`, which `optimize` has no flag for yet).\n",
+         leaves, one at a time, as in SMS-EMOA: `--pareto-selection hypervolume` on `optimize` and `submit`).\n",
         command_line(args),
         elapsed.as_secs_f64(),
         optimize_flags("S", "B").join(" ")
