@@ -205,6 +205,13 @@ pub struct Solution {
     pub phases: Vec<(&'static str, f64)>,
 }
 
+impl Solution {
+    /// A proven optimum: certified, its cost its own lower bound.
+    fn optimal(method: Method, triangulation: Triangulation, cost: f64) -> Solution {
+        Solution { method, triangulation, cost, certified: true, lower_bound: Some(cost), phases: Vec::new() }
+    }
+}
+
 /// Limits that apply to some methods.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct SolveOptions {
@@ -271,25 +278,11 @@ pub fn solve_with(
         }
         Method::Exhaustive => {
             let r = exhaustive(points, objective)?;
-            Ok(Solution {
-                method,
-                triangulation: r.triangulation,
-                cost: r.cost,
-                certified: true,
-                lower_bound: Some(r.cost),
-                phases: Vec::new(),
-            })
+            Ok(Solution::optimal(method, r.triangulation, r.cost))
         }
         Method::ConvexDp => {
             let (t, cost) = convex_dp(points, objective)?;
-            Ok(Solution {
-                method,
-                triangulation: t,
-                cost,
-                certified: true,
-                lower_bound: Some(cost),
-                phases: Vec::new(),
-            })
+            Ok(Solution::optimal(method, t, cost))
         }
         Method::Exact => exact(points, objective, options),
         Method::Delaunay | Method::MinMaxAngle | Method::MaxMinHeight | Method::MinMaxLength => {
@@ -301,14 +294,7 @@ pub fn solve_with(
                 _ => trivolve_geom::delaunay(points),
             };
             let cost = eval.cost(&t);
-            Ok(Solution {
-                method,
-                triangulation: t,
-                cost,
-                certified: true,
-                lower_bound: Some(cost),
-                phases: Vec::new(),
-            })
+            Ok(Solution::optimal(method, t, cost))
         }
     }
 }

@@ -86,6 +86,16 @@ fn wire_result(url: &str, id: &str) -> v1::JobResult {
 
 /// The fixture as committed: schema version 3, job-1 finished, job-2 running
 /// after some epochs (what the test below relies on, checked first).
+/// Every job of a store as (id, state code, epochs done, whether a driver is stored).
+fn jobs_of(conn: &Connection) -> Vec<(i64, i32, i64, bool)> {
+    conn.prepare("SELECT id, state, epoch, driver IS NOT NULL FROM jobs ORDER BY id")
+        .unwrap()
+        .query_map([], |r| Ok((r.get(0)?, r.get(1)?, r.get(2)?, r.get(3)?)))
+        .unwrap()
+        .collect::<Result<_, _>>()
+        .unwrap()
+}
+
 #[test]
 fn the_fixture_is_a_version_3_store_killed_while_its_second_job_ran() {
     let dir = tempfile::tempdir().unwrap();
@@ -93,13 +103,7 @@ fn the_fixture_is_a_version_3_store_killed_while_its_second_job_ran() {
     let conn = Connection::open(dir.path().join("trivolve.db")).unwrap();
     let version: i64 = conn.pragma_query_value(None, "user_version", |r| r.get(0)).unwrap();
     assert_eq!(version, 3);
-    let jobs: Vec<(i64, i32, i64, bool)> = conn
-        .prepare("SELECT id, state, epoch, driver IS NOT NULL FROM jobs ORDER BY id")
-        .unwrap()
-        .query_map([], |r| Ok((r.get(0)?, r.get(1)?, r.get(2)?, r.get(3)?)))
-        .unwrap()
-        .collect::<Result<_, _>>()
-        .unwrap();
+    let jobs = jobs_of(&conn);
     assert_eq!(jobs.len(), 2, "{jobs:?}");
     assert_eq!(jobs[0].1, JobState::Succeeded.code(), "{jobs:?}");
     assert_eq!(jobs[1].1, JobState::Running.code(), "{jobs:?}");
@@ -252,13 +256,7 @@ fn the_v4_fixture_is_a_version_4_store_with_a_finished_job_and_a_running_one() {
     let tables: i64 =
         conn.query_row("SELECT COUNT(*) FROM sqlite_master WHERE name = 'geometry'", [], |r| r.get(0)).unwrap();
     assert_eq!(tables, 0, "schema 4 has no geometry table");
-    let jobs: Vec<(i64, i32, i64, bool)> = conn
-        .prepare("SELECT id, state, epoch, driver IS NOT NULL FROM jobs ORDER BY id")
-        .unwrap()
-        .query_map([], |r| Ok((r.get(0)?, r.get(1)?, r.get(2)?, r.get(3)?)))
-        .unwrap()
-        .collect::<Result<_, _>>()
-        .unwrap();
+    let jobs = jobs_of(&conn);
     assert_eq!(jobs.len(), 2, "{jobs:?}");
     assert_eq!(jobs[0].1, JobState::Succeeded.code(), "{jobs:?}");
     assert_eq!(jobs[1].1, JobState::Running.code(), "{jobs:?}");

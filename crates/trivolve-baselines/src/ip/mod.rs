@@ -254,7 +254,7 @@ fn check_terms(eval: &Evaluator) -> Result<(), BaselineError> {
         // Their items depend on both triangles at an edge, which this model has no variable for.
         return Err(refuse(
             eval.objective(),
-            "terrain criteria (abn, maxabn, jnd, area3d) are not in the integer program",
+            "terrain criteria (abn, maxabn, jnd, area3d, ipe, maxipe) are not in the integer program",
         ));
     }
     Ok(())
