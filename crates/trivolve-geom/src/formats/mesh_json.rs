@@ -162,8 +162,9 @@ fn push_domain(out: &mut String, segments: &[[u32; 2]], holes: &[Point], sep: &s
 ///
 /// ```
 /// use trivolve_geom::{formats, Point, PointSet};
-/// let points = PointSet::new(vec![Point::new(0.0, 0.0), Point::new(1.0, 0.5)]).unwrap().points;
-/// assert_eq!(formats::shared_geometry_json(&points, None), "  \"points\": [[0.0, 0.0], [1.0, 0.5]],\n");
+/// let corners = vec![Point::new(0.0, 0.0), Point::new(1.0, 0.5), Point::new(0.0, 1.0)];
+/// let points = PointSet::new(corners).unwrap().points;
+/// assert_eq!(formats::shared_geometry_json(&points, None), "  \"points\": [[0.0, 0.0], [1.0, 0.5], [0.0, 1.0]],\n");
 /// ```
 pub fn shared_geometry_json(points: &PointSet, domain: Option<&Domain>) -> String {
     let mut out = String::with_capacity(24 * points.len() + 32);
