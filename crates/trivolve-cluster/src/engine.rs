@@ -1111,7 +1111,7 @@ impl Engine {
             t.bytes_to_workers += size;
             t.bytes_from_workers += bytes;
             t.checkpoint_bytes += checkpoint_bytes;
-            self.shared.metrics.island_epoch(rtt, bytes as usize);
+            self.shared.metrics.island_epoch(rtt, bytes, checkpoint_bytes);
         }
         let checked = self.jobs.get(&id).map(|job| match report {
             Ok(report) => check_epoch(job, i, *report, worker_name),

@@ -53,6 +53,7 @@ pub(crate) struct CoordinatorMetrics {
     migrants: Counter,
     sent_bytes: Counter,
     received_bytes: Counter,
+    received_checkpoint_bytes: Counter,
     workers_lost: Counter,
 }
 
@@ -65,17 +66,20 @@ impl Default for CoordinatorMetrics {
             migrants: Counter::default(),
             sent_bytes: Counter::default(),
             received_bytes: Counter::default(),
+            received_checkpoint_bytes: Counter::default(),
             workers_lost: Counter::default(),
         }
     }
 }
 
 impl CoordinatorMetrics {
-    /// An island epoch answered `round_trip` after it was sent, in a message of `bytes`.
-    pub(crate) fn island_epoch(&self, round_trip: Duration, bytes: usize) {
+    /// An island epoch answered `round_trip` after it was sent, in a message
+    /// of `bytes`, `checkpoint_bytes` of them the island's checkpoint.
+    pub(crate) fn island_epoch(&self, round_trip: Duration, bytes: u64, checkpoint_bytes: u64) {
         self.island_epochs.inc();
         self.epoch_seconds.observe(round_trip.as_secs_f64());
-        self.received_bytes.inc_by(bytes as u64);
+        self.received_bytes.inc_by(bytes);
+        self.received_checkpoint_bytes.inc_by(checkpoint_bytes);
     }
 
     /// A job epoch finished, with this outcome.
@@ -128,6 +132,12 @@ impl CoordinatorMetrics {
             "Encoded bytes of the epoch answers received from workers",
             Unit::Bytes,
             self.received_bytes.clone(),
+        );
+        r.register_with_unit(
+            "trivolve_coordinator_received_checkpoints",
+            "Encoded bytes of the island checkpoints in the epoch answers received (part of received)",
+            Unit::Bytes,
+            self.received_checkpoint_bytes.clone(),
         );
         r.register(
             "trivolve_coordinator_workers_lost",

@@ -13,13 +13,13 @@ use trivolve_evolve::pareto::ParetoCheckpoint;
 use trivolve_evolve::{Checkpoint, GenerationStats, Individual, OwnedRegion};
 use trivolve_geom::{DuplicatePolicy, Point, Triangulation};
 use trivolve_proto::v1::{coordinator_message, drop_job, job_event, run_epoch, task_failed, worker_message};
-use trivolve_proto::{v1, FieldError};
+use trivolve_proto::{v1, FieldError, MeshForm};
 
 use crate::job::{
     CriterionValue, EventKind, Front, FrontMember, IslandMove, IslandProgress, JobEvent, JobPage, JobResult, JobSpec,
     JobState, JobView, NewJob, ParetoCriteria, Progress, Stop, WorkerView,
 };
-use crate::task::{DropReason, EpochInput, EpochReport, FromWorker, RawMember, RawMesh, Refusal, Start, ToWorker};
+use crate::task::{DropReason, EpochInput, EpochReport, FromWorker, Refusal, Start, ToWorker};
 
 /// A worker's stream, as the engine writes it (the session sends what arrives).
 pub(crate) type WorkerTx = tokio::sync::mpsc::UnboundedSender<Result<v1::CoordinatorMessage, tonic::Status>>;
@@ -332,46 +332,23 @@ pub(crate) fn front_to_wire(front: &Front) -> Vec<v1::FrontMember> {
 
 // ---- the worker stream ----
 
-fn raw_member_to_wire((triangles, cost): &RawMember) -> v1::Member {
-    v1::Member { mesh: Some(trivolve_proto::triangles_to_proto(triangles)), cost: *cost }
-}
-
-fn raw_member_from_wire(m: &v1::Member) -> Result<RawMember, FieldError> {
-    let mesh = m.mesh.as_ref().ok_or_else(|| FieldError::new("mesh", "required"))?;
-    Ok((trivolve_proto::triangles_from_proto(mesh).map_err(|e| e.under("mesh"))?, m.cost))
-}
-
-/// A repeated member field, each error under `field[k]`.
-fn raw_members_from_wire(members: &[v1::Member], field: &str) -> Result<Vec<RawMember>, FieldError> {
-    members
-        .iter()
-        .enumerate()
-        .map(|(k, m)| raw_member_from_wire(m).map_err(|e| e.under(&format!("{field}[{k}]"))))
-        .collect()
-}
-
 fn input_to_wire(i: &EpochInput) -> v1::EpochInput {
+    let immigrants = i.immigrants.iter().map(|(t, cost)| (t.as_slice(), *cost));
     v1::EpochInput {
         epoch: i.epoch,
         generations: i.generations,
-        immigrants: i.immigrants.iter().map(raw_member_to_wire).collect(),
-        pareto_immigrants: i.pareto_immigrants.iter().map(|t| trivolve_proto::triangles_to_proto(t)).collect(),
+        immigrants: trivolve_proto::members_to_proto(immigrants, None, MeshForm::Edits).0,
+        pareto_immigrants: trivolve_proto::meshes_to_proto(
+            i.pareto_immigrants.iter().map(Vec::as_slice),
+            MeshForm::Edits,
+        ),
     }
 }
 
 fn input_from_wire(i: &v1::EpochInput) -> Result<EpochInput, FieldError> {
-    let immigrants = raw_members_from_wire(&i.immigrants, "immigrants")?;
-    let pareto_immigrants = raw_meshes_from_wire(&i.pareto_immigrants, "pareto_immigrants")?;
+    let (immigrants, _) = trivolve_proto::raw_members_from_proto("immigrants", &i.immigrants, None)?;
+    let pareto_immigrants = trivolve_proto::meshes_from_proto("pareto_immigrants", &i.pareto_immigrants)?;
     Ok(EpochInput { epoch: i.epoch, generations: i.generations, immigrants, pareto_immigrants })
-}
-
-/// A repeated mesh field, each error under `field[k]`.
-fn raw_meshes_from_wire(meshes: &[v1::Mesh], field: &str) -> Result<Vec<RawMesh>, FieldError> {
-    meshes
-        .iter()
-        .enumerate()
-        .map(|(k, m)| trivolve_proto::triangles_from_proto(m).map_err(|e| e.under(&format!("{field}[{k}]"))))
-        .collect()
 }
 
 /// A message for a worker's stream, and its encoded size.
@@ -391,9 +368,11 @@ pub(crate) fn to_worker_wire(msg: &ToWorker) -> (v1::CoordinatorMessage, usize) 
             task: r.task,
             start: r.start.as_ref().map(|s| match s {
                 Start::Fresh => run_epoch::Start::Fresh(true),
-                Start::Checkpoint(cp) => run_epoch::Start::Checkpoint(trivolve_proto::checkpoint_to_proto(cp)),
+                Start::Checkpoint(cp) => {
+                    run_epoch::Start::Checkpoint(trivolve_proto::checkpoint_to_proto(cp, MeshForm::Edits))
+                }
                 Start::ParetoCheckpoint(cp) => {
-                    run_epoch::Start::ParetoCheckpoint(trivolve_proto::pareto_checkpoint_to_proto(cp))
+                    run_epoch::Start::ParetoCheckpoint(trivolve_proto::pareto_checkpoint_to_proto(cp, MeshForm::Edits))
                 }
             }),
             replay: r.replay.iter().map(input_to_wire).collect(),
@@ -446,8 +425,8 @@ pub(crate) fn from_worker_wire(msg: worker_message::Msg) -> FromWorker {
 }
 
 fn report_from_wire(d: &v1::EpochDone) -> Result<EpochReport, FieldError> {
-    let elites = raw_members_from_wire(&d.elites, "elites")?;
-    let best = d.best.as_ref().map(|m| raw_member_from_wire(m).map_err(|e| e.under("best"))).transpose()?;
+    let (elites, best) =
+        trivolve_proto::raw_members_from_proto("elites", &d.elites, d.best.as_ref().map(|b| ("best", b)))?;
     let checkpoint = d
         .checkpoint
         .as_ref()
@@ -477,7 +456,7 @@ fn report_from_wire(d: &v1::EpochDone) -> Result<EpochReport, FieldError> {
         best,
         checkpoint,
         elapsed_us: d.elapsed_us,
-        pareto_emigrants: raw_meshes_from_wire(&d.pareto_emigrants, "pareto_emigrants")?,
+        pareto_emigrants: trivolve_proto::meshes_from_proto("pareto_emigrants", &d.pareto_emigrants)?,
         pareto_generations,
         pareto_checkpoint,
     })
@@ -535,7 +514,7 @@ pub(crate) fn member_from_bytes(region: &OwnedRegion, bytes: &[u8]) -> Result<In
 }
 
 pub(crate) fn checkpoint_bytes(c: &Checkpoint) -> Vec<u8> {
-    trivolve_proto::checkpoint_to_proto(c).encode_to_vec()
+    trivolve_proto::checkpoint_to_proto(c, MeshForm::Whole).encode_to_vec()
 }
 
 pub(crate) fn checkpoint_from_bytes(bytes: &[u8]) -> Result<Checkpoint, BlobError> {
@@ -543,7 +522,7 @@ pub(crate) fn checkpoint_from_bytes(bytes: &[u8]) -> Result<Checkpoint, BlobErro
 }
 
 pub(crate) fn pareto_checkpoint_bytes(c: &ParetoCheckpoint) -> Vec<u8> {
-    trivolve_proto::pareto_checkpoint_to_proto(c).encode_to_vec()
+    trivolve_proto::pareto_checkpoint_to_proto(c, MeshForm::Whole).encode_to_vec()
 }
 
 pub(crate) fn pareto_checkpoint_from_bytes(bytes: &[u8]) -> Result<ParetoCheckpoint, BlobError> {
@@ -621,7 +600,7 @@ mod tests {
         let result = |triangles: Vec<u32>| v1::JobResult {
             state: 3,
             points: Some(triangle.clone()),
-            mesh: Some(v1::Mesh { triangles }),
+            mesh: Some(v1::Mesh { triangles, edit: None }),
             ..v1::JobResult::default()
         };
         assert_eq!(result_from_wire(result(vec![0, 1])).unwrap_err().field, "result.mesh.triangles");

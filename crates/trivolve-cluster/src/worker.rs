@@ -51,9 +51,10 @@ use trivolve_geom::{DuplicatePolicy, Triangulation};
 use trivolve_proto::v1::cluster_client::ClusterClient;
 use trivolve_proto::v1::{self, coordinator_message, drop_job, run_epoch, task_failed, worker_message};
 use trivolve_proto::{
-    checkpoint_from_proto, checkpoint_to_proto, member_from_proto, member_to_proto, mesh_from_proto,
+    checkpoint_from_proto, checkpoint_to_proto, members_from_proto, members_to_proto, mesh_from_proto, meshes_to_proto,
     pareto_checkpoint_from_proto, pareto_checkpoint_to_proto, pareto_from_proto, pareto_generation_to_proto,
-    region_from_proto, run_spec_from_job_spec, stats_to_proto, triangles_to_proto, FieldError, PROTOCOL_VERSION,
+    region_from_proto, run_spec_from_job_spec, stats_to_proto, triangulations_from_proto, FieldError, MeshForm,
+    PROTOCOL_VERSION,
 };
 
 use crate::auth::{AddToken, TokenError};
@@ -776,15 +777,8 @@ fn epoch(
     };
     let emigrants = run.emigrants as usize;
     let immigrants = |input: &v1::EpochInput| -> Result<Vec<trivolve_evolve::Individual>, TaskError> {
-        input
-            .immigrants
-            .iter()
-            .enumerate()
-            .map(|(k, m)| {
-                member_from_proto(&ctx.region, m)
-                    .map_err(|e| job_error(format!("epoch {} immigrants[{k}].{e}", input.epoch)))
-            })
-            .collect()
+        members_from_proto(&ctx.region, "immigrants", &input.immigrants)
+            .map_err(|e| job_error(format!("epoch {} {e}", input.epoch)))
     };
     for input in &run.replay {
         if input.epoch != epochs {
@@ -824,15 +818,21 @@ fn epoch(
     epochs += 1;
     let best = island.best();
     let send_best = run.want_best || best.cost.to_bits() != before;
+    // The best is usually the first elite, or close to it: an edit of the elites.
+    let (elites, best_sent) = members_to_proto(
+        result.elites.iter().map(|m| (m.tri.triangles(), m.cost)),
+        send_best.then(|| (best.tri.triangles(), best.cost)),
+        MeshForm::Edits,
+    );
     let done = v1::EpochDone {
         job_id: run.job_id.clone(),
         island: run.island,
         task: run.task,
         epoch: current.epoch,
-        elites: result.elites.iter().map(member_to_proto).collect(),
+        elites,
         stats: result.stats.iter().map(stats_to_proto).collect(),
-        best: send_best.then(|| member_to_proto(best)),
-        checkpoint: run.checkpoint_after.then(|| checkpoint_to_proto(&island.checkpoint())),
+        best: best_sent,
+        checkpoint: run.checkpoint_after.then(|| checkpoint_to_proto(&island.checkpoint(), MeshForm::Edits)),
         elapsed_us: started.elapsed().as_micros() as u64,
         pareto_emigrants: Vec::new(),
         pareto_generations: Vec::new(),
@@ -920,16 +920,9 @@ fn pareto_epoch(
     };
     let emigrants = run.emigrants as usize;
     let immigrants = |input: &v1::EpochInput| -> Result<Vec<ParetoMember>, TaskError> {
-        input
-            .pareto_immigrants
-            .iter()
-            .enumerate()
-            .map(|(k, m)| {
-                mesh_from_proto(&ctx.region, m)
-                    .map(|tri| ParetoMember::new(tri, &criteria))
-                    .map_err(|e| job_error(format!("epoch {} pareto_immigrants[{k}].{e}", input.epoch)))
-            })
-            .collect()
+        let meshes = triangulations_from_proto(&ctx.region, "pareto_immigrants", &input.pareto_immigrants)
+            .map_err(|e| job_error(format!("epoch {} {e}", input.epoch)))?;
+        Ok(meshes.into_iter().map(|tri| ParetoMember::new(tri, &criteria)).collect())
     };
     for input in &run.replay {
         if input.epoch != epochs {
@@ -957,14 +950,16 @@ fn pareto_epoch(
         task: run.task,
         epoch: current.epoch,
         elapsed_us: started.elapsed().as_micros() as u64,
-        pareto_emigrants: result.emigrants.iter().map(|m| triangles_to_proto(m.tri.triangles())).collect(),
+        pareto_emigrants: meshes_to_proto(result.emigrants.iter().map(|m| m.tri.triangles()), MeshForm::Edits),
         pareto_generations: result
             .stats
             .iter()
             .zip(&result.fronts)
             .map(|(s, f)| pareto_generation_to_proto(s, f))
             .collect(),
-        pareto_checkpoint: run.checkpoint_after.then(|| pareto_checkpoint_to_proto(&island.checkpoint())),
+        pareto_checkpoint: run
+            .checkpoint_after
+            .then(|| pareto_checkpoint_to_proto(&island.checkpoint(), MeshForm::Edits)),
         ..v1::EpochDone::default()
     };
     keep_held(session, key, Held { island: Hosted::Pareto(Box::new(island)), epochs }, stop, done)

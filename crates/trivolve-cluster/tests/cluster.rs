@@ -1069,6 +1069,8 @@ enum Lie {
     JobError,
     /// Honest members, but a checkpoint whose members' costs are false.
     PoisonedCheckpoint,
+    /// Its best an edit of a mesh the list does not have (protocol version 4).
+    BrokenEdit,
     /// Never answers (claims `u32::MAX` threads).
     Hog,
 }
@@ -1125,9 +1127,18 @@ fn hostile_worker(url: String, lie: Lie) -> std::thread::JoinHandle<u32> {
                             Lie::NanCost => f64::NAN,
                             Lie::FalseCost => -1e300,
                             Lie::OneUlp => f64::from_bits(cost.to_bits() - 1),
-                            Lie::NanStats | Lie::JobError | Lie::Hog | Lie::PoisonedCheckpoint => cost,
+                            Lie::NanStats | Lie::JobError | Lie::Hog | Lie::PoisonedCheckpoint | Lie::BrokenEdit => {
+                                cost
+                            }
                         };
                         let member = v1::Member { mesh: Some(mesh), cost };
+                        let best = match lie {
+                            Lie::BrokenEdit => {
+                                let edit = v1::MeshEdit { base: 99, segments: vec![0, 0, 1] };
+                                v1::Member { mesh: Some(v1::Mesh { triangles: vec![], edit: Some(edit) }), cost }
+                            }
+                            _ => member.clone(),
+                        };
                         let checkpoint = (matches!(lie, Lie::PoisonedCheckpoint) && run.checkpoint_after).then(|| {
                             let poisoned = v1::Member { cost: cost * 0.5, ..member.clone() };
                             v1::IslandCheckpoint {
@@ -1157,7 +1168,7 @@ fn hostile_worker(url: String, lie: Lie) -> std::thread::JoinHandle<u32> {
                             epoch: current.epoch,
                             elites: vec![member.clone(); migrants],
                             stats,
-                            best: Some(member),
+                            best: Some(best),
                             checkpoint,
                             elapsed_us: 1,
                             ..Default::default()
@@ -1174,7 +1185,7 @@ fn hostile_worker(url: String, lie: Lie) -> std::thread::JoinHandle<u32> {
 
 #[test]
 fn a_worker_reporting_a_cost_other_than_the_meshs_is_dropped_and_the_job_ends_as_locally() {
-    for lie in [Lie::NanCost, Lie::FalseCost, Lie::OneUlp, Lie::NanStats, Lie::PoisonedCheckpoint] {
+    for lie in [Lie::NanCost, Lie::FalseCost, Lie::OneUlp, Lie::NanStats, Lie::PoisonedCheckpoint, Lie::BrokenEdit] {
         let dir = tempfile::tempdir().unwrap();
         let mut cfg = config(dir.path());
         cfg.checkpoint_interval = 1; // a checkpoint with every answer

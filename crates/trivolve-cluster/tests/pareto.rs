@@ -375,7 +375,10 @@ fn forging_worker(url: String, forgery: Forgery) -> std::thread::JoinHandle<u32>
                             .zip(&e.fronts)
                             .map(|(s, f)| trivolve_proto::pareto_generation_to_proto(s, f))
                             .collect();
-                        let mut checkpoint = Some(trivolve_proto::pareto_checkpoint_to_proto(&island.checkpoint()));
+                        let mut checkpoint = Some(trivolve_proto::pareto_checkpoint_to_proto(
+                            &island.checkpoint(),
+                            trivolve_proto::MeshForm::Edits,
+                        ));
                         let mut done = v1::EpochDone {
                             job_id: run.job_id,
                             island: run.island,

@@ -202,15 +202,15 @@ mod tests {
         let mut r = v1::JobResult {
             job_id: "job-1".into(),
             points: Some(v1::Points { xy: vec![0.0, 0.0, 1.0, 0.0, 0.0, 1.0] }),
-            mesh: Some(v1::Mesh { triangles: vec![0, 1, 2] }),
+            mesh: Some(v1::Mesh { triangles: vec![0, 1, 2], edit: None }),
             ..v1::JobResult::default()
         };
         let b = mesh_binary(&r).unwrap();
         assert_eq!(b.len(), 8 + 6 * 8 + 3 * 4);
         assert_eq!(&b[..8], &[3, 0, 0, 0, 1, 0, 0, 0]);
-        r.mesh = Some(v1::Mesh { triangles: vec![0, 1, 3] });
+        r.mesh = Some(v1::Mesh { triangles: vec![0, 1, 3], edit: None });
         assert!(mesh_binary(&r).unwrap_err().to_string().contains("missing points"));
-        r.mesh = Some(v1::Mesh { triangles: vec![0, 1] });
+        r.mesh = Some(v1::Mesh { triangles: vec![0, 1], edit: None });
         assert!(mesh_binary(&r).is_err());
     }
 }

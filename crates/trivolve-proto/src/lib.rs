@@ -10,6 +10,8 @@
 //! - [`mesh`]: points, meshes, members (an `Individual`), checkpoints (of
 //!   single- and multi-objective islands) and statistics. Points travel as one packed `repeated double`, meshes as one
 //!   packed `repeated uint32`; whatever arrives is validated before use.
+//! - [`edit`]: lists of meshes whose members are edits of earlier ones (the
+//!   coordinator–worker stream's elites, immigrants and checkpoints).
 //! - [`geometry`]: a job's domain, heights and check points (`JobGeometry`)
 //!   and the region they make with its points, checked as `trivolve
 //!   optimize` checks them.
@@ -19,6 +21,7 @@
 //! types. It does no I/O and holds no state; the cluster crate and the CLI
 //! talk to the core types through the functions here, never by hand.
 
+pub mod edit;
 pub mod geometry;
 pub mod mesh;
 pub mod spec;
@@ -42,7 +45,10 @@ pub const FILE_DESCRIPTOR_SET: &[u8] = tonic::include_file_descriptor_set!("triv
 /// worker would run as single-objective islands; and `LoadJob.geometry` (a
 /// job's domain, heights and check points), which a version-2 worker would
 /// ignore, running the convex hull of bare points.
-pub const PROTOCOL_VERSION: u32 = 3;
+/// Version 4: meshes of a list as edits of an earlier one (`Mesh.edit`:
+/// elites and best, immigrants, checkpoints, Pareto emigrants), which a
+/// version-3 build would read as empty meshes.
+pub const PROTOCOL_VERSION: u32 = 4;
 
 /// A message field that is missing or out of range. `field` is the field's
 /// path from the message the caller converted (`evolve.p_mutation`,
@@ -85,10 +91,11 @@ impl From<FieldError> for tonic::Status {
 
 pub use geometry::{domain_from_proto, domain_to_proto, geometry_of, geometry_to_proto, region_from_proto};
 pub use mesh::{
-    checkpoint_from_proto, checkpoint_to_proto, member_from_proto, member_to_proto, mesh_from_proto, mesh_to_proto,
-    pareto_checkpoint_from_proto, pareto_checkpoint_to_proto, pareto_generation_from_proto, pareto_generation_to_proto,
-    point_set_from_proto, points_from_proto, points_to_proto, stats_from_proto, stats_to_proto, triangles_from_proto,
-    triangles_to_proto,
+    checkpoint_from_proto, checkpoint_to_proto, member_from_proto, member_to_proto, members_from_proto,
+    members_to_proto, mesh_from_proto, mesh_to_proto, meshes_from_proto, meshes_to_proto, pareto_checkpoint_from_proto,
+    pareto_checkpoint_to_proto, pareto_generation_from_proto, pareto_generation_to_proto, point_set_from_proto,
+    points_from_proto, points_to_proto, raw_members_from_proto, stats_from_proto, stats_to_proto, triangles_from_proto,
+    triangles_to_proto, triangulations_from_proto, MeshForm, RawMember,
 };
 pub use spec::{
     job_spec_from_run_and_initial, job_spec_from_run_spec, pareto_from_proto, pareto_to_proto,

@@ -16,6 +16,7 @@ use trivolve_evolve::pareto::{ParetoCheckpoint, ParetoGenerationStats};
 use trivolve_evolve::{Checkpoint, GenerationStats, Individual, Region};
 use trivolve_geom::{DuplicatePolicy, Point, PointSet, Triangulation};
 
+use crate::edit::{MeshListDecoder, MeshListEncoder};
 use crate::{v1, FieldError};
 
 /// Points as x0, y0, x1, y1, ...
@@ -44,11 +45,21 @@ pub fn point_set_from_proto(p: &v1::Points, policy: DuplicatePolicy) -> Result<P
 
 /// Three indices per triangle.
 pub fn triangles_to_proto(tris: &[[u32; 3]]) -> v1::Mesh {
-    v1::Mesh { triangles: tris.iter().flatten().copied().collect() }
+    v1::Mesh { triangles: tris.iter().flatten().copied().collect(), edit: None }
 }
 
-/// The triangles of `m`, unvalidated; errors name `triangles`.
+/// The triangles of a mesh that stands alone (a request's, a result's, a
+/// stored one), unvalidated; errors name `triangles`, or `edit`, which only a
+/// list of the coordinator–worker protocol may use ([`crate::edit`]).
 pub fn triangles_from_proto(m: &v1::Mesh) -> Result<Vec<[u32; 3]>, FieldError> {
+    if m.edit.is_some() {
+        return Err(FieldError::new("edit", "only a mesh inside a list of the coordinator-worker protocol is an edit"));
+    }
+    whole_triangles(m)
+}
+
+/// The triangles of a mesh given whole.
+pub(crate) fn whole_triangles(m: &v1::Mesh) -> Result<Vec<[u32; 3]>, FieldError> {
     if !m.triangles.len().is_multiple_of(3) {
         return Err(FieldError::new(
             "triangles",
@@ -67,8 +78,11 @@ pub fn mesh_to_proto(t: &Triangulation) -> v1::Mesh {
 /// Rebuilds and validates a triangulation of `region` (a job's points, or
 /// its domain: `Region::member`); errors name `triangles`.
 pub fn mesh_from_proto<'a>(region: impl Into<Region<'a>>, m: &v1::Mesh) -> Result<Triangulation, FieldError> {
-    let region = region.into();
-    let tris = triangles_from_proto(m)?;
+    triangulation_of(region.into(), triangles_from_proto(m)?)
+}
+
+/// `tris` rebuilt and validated as a triangulation of `region`; errors name `triangles`.
+fn triangulation_of(region: Region, tris: Vec<[u32; 3]>) -> Result<Triangulation, FieldError> {
     let what = match region {
         Region::Hull(_) => "points",
         Region::Domain(_) => "domain",
@@ -90,17 +104,133 @@ pub fn member_from_proto<'a>(region: impl Into<Region<'a>>, m: &v1::Member) -> R
     Ok(Individual { tri, cost: m.cost })
 }
 
-fn raw_member(tris: &[[u32; 3]], cost: f64) -> v1::Member {
-    v1::Member { mesh: Some(triangles_to_proto(tris)), cost }
+/// How the meshes of a list travel.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MeshForm {
+    /// Every mesh whole: the job store's blobs (their format stays readable
+    /// by every coordinator of schema version 5).
+    Whole,
+    /// Each mesh whole or as an edit of an earlier one of its list, whichever
+    /// is smaller ([`crate::edit`]): the coordinator–worker stream (protocol
+    /// version 4).
+    Edits,
 }
 
-fn raw_member_from_proto(m: &v1::Member) -> Result<(Vec<[u32; 3]>, f64), FieldError> {
-    let mesh = m.mesh.as_ref().ok_or_else(|| FieldError::new("mesh", "required"))?;
-    Ok((triangles_from_proto(mesh).map_err(|e| e.under("mesh"))?, m.cost))
+/// A list's meshes in `form`.
+pub fn meshes_to_proto<'a>(meshes: impl IntoIterator<Item = &'a [[u32; 3]]>, form: MeshForm) -> Vec<v1::Mesh> {
+    let mut list = MeshListEncoder::new();
+    meshes
+        .into_iter()
+        .map(|t| match form {
+            MeshForm::Whole => triangles_to_proto(t),
+            MeshForm::Edits => list.push(t),
+        })
+        .collect()
 }
 
-/// An island checkpoint as sent; the 128-bit generator position travels as two 64-bit halves.
-pub fn checkpoint_to_proto(c: &Checkpoint) -> v1::IslandCheckpoint {
+/// A list's meshes, whole or edits, unvalidated; errors name `field[k]...`.
+pub fn meshes_from_proto(field: &str, meshes: &[v1::Mesh]) -> Result<Vec<Vec<[u32; 3]>>, FieldError> {
+    let mut list = MeshListDecoder::new();
+    for (k, m) in meshes.iter().enumerate() {
+        list.push(m).map_err(|e| e.under(&format!("{field}[{k}]")))?;
+    }
+    Ok(list.into_meshes())
+}
+
+/// A member's triangles and cost, as a list of members carries them.
+pub type RawMember = (Vec<[u32; 3]>, f64);
+
+/// A list of members in `form`, and `extra` (an island's best beside its
+/// elites or its population) encoded against the list.
+pub fn members_to_proto<'a>(
+    members: impl IntoIterator<Item = (&'a [[u32; 3]], f64)>,
+    extra: Option<(&[[u32; 3]], f64)>,
+    form: MeshForm,
+) -> (Vec<v1::Member>, Option<v1::Member>) {
+    let mut list = MeshListEncoder::new();
+    let members = members
+        .into_iter()
+        .map(|(t, cost)| {
+            let mesh = match form {
+                MeshForm::Whole => triangles_to_proto(t),
+                MeshForm::Edits => list.push(t),
+            };
+            v1::Member { mesh: Some(mesh), cost }
+        })
+        .collect();
+    let extra = extra.map(|(t, cost)| {
+        let mesh = match form {
+            MeshForm::Whole => triangles_to_proto(t),
+            MeshForm::Edits => list.encode(t),
+        };
+        v1::Member { mesh: Some(mesh), cost }
+    });
+    (members, extra)
+}
+
+/// [`members_to_proto`] back, unvalidated: errors name `field[k].mesh...`,
+/// and `extra_field.mesh...` for the extra member.
+pub fn raw_members_from_proto(
+    field: &str,
+    members: &[v1::Member],
+    extra: Option<(&str, &v1::Member)>,
+) -> Result<(Vec<RawMember>, Option<RawMember>), FieldError> {
+    fn mesh(m: &v1::Member) -> Result<&v1::Mesh, FieldError> {
+        m.mesh.as_ref().ok_or_else(|| FieldError::new("mesh", "required"))
+    }
+    let mut list = MeshListDecoder::new();
+    let mut costs = Vec::with_capacity(members.len());
+    for (k, m) in members.iter().enumerate() {
+        let at = |e: FieldError| e.under(&format!("{field}[{k}]"));
+        list.push(mesh(m).map_err(at)?).map_err(|e| at(e.under("mesh")))?;
+        costs.push(m.cost);
+    }
+    let extra = extra
+        .map(|(name, m)| {
+            let tris = list.decode(mesh(m).map_err(|e| e.under(name))?).map_err(|e| e.under("mesh").under(name))?;
+            Ok::<_, FieldError>((tris, m.cost))
+        })
+        .transpose()?;
+    Ok((list.into_meshes().into_iter().zip(costs).collect(), extra))
+}
+
+/// A list of members of `region`, rebuilt and validated, with their costs as
+/// sent; errors name `field[k].mesh...`.
+pub fn members_from_proto<'a>(
+    region: impl Into<Region<'a>>,
+    field: &str,
+    members: &[v1::Member],
+) -> Result<Vec<Individual>, FieldError> {
+    let region = region.into();
+    let (raw, _) = raw_members_from_proto(field, members, None)?;
+    raw.into_iter()
+        .enumerate()
+        .map(|(k, (tris, cost))| {
+            let tri = triangulation_of(region, tris).map_err(|e| e.under(&format!("{field}[{k}].mesh")))?;
+            Ok(Individual { tri, cost })
+        })
+        .collect()
+}
+
+/// A list of meshes of `region`, rebuilt and validated; errors name `field[k]...`.
+pub fn triangulations_from_proto<'a>(
+    region: impl Into<Region<'a>>,
+    field: &str,
+    meshes: &[v1::Mesh],
+) -> Result<Vec<Triangulation>, FieldError> {
+    let region = region.into();
+    meshes_from_proto(field, meshes)?
+        .into_iter()
+        .enumerate()
+        .map(|(k, tris)| triangulation_of(region, tris).map_err(|e| e.under(&format!("{field}[{k}]"))))
+        .collect()
+}
+
+/// An island checkpoint as sent, its population and best in `form`; the
+/// 128-bit generator position travels as two 64-bit halves.
+pub fn checkpoint_to_proto(c: &Checkpoint, form: MeshForm) -> v1::IslandCheckpoint {
+    let members = c.population.iter().map(|(t, cost)| (t.as_slice(), *cost));
+    let (population, best) = members_to_proto(members, Some((&c.best.0, c.best.1)), form);
     v1::IslandCheckpoint {
         island: c.index,
         generation: c.generation,
@@ -108,8 +238,8 @@ pub fn checkpoint_to_proto(c: &Checkpoint) -> v1::IslandCheckpoint {
         rng_stream: c.rng_stream,
         rng_word_pos_low: c.rng_word_pos as u64,
         rng_word_pos_high: (c.rng_word_pos >> 64) as u64,
-        population: c.population.iter().map(|(t, cost)| raw_member(t, *cost)).collect(),
-        best: Some(raw_member(&c.best.0, c.best.1)),
+        population,
+        best,
     }
 }
 
@@ -122,14 +252,9 @@ fn rng_seed_from_proto(bytes: &[u8]) -> Result<[u8; 32], FieldError> {
 /// when it is restored (`Island::restore` validates every member).
 pub fn checkpoint_from_proto(c: &v1::IslandCheckpoint) -> Result<Checkpoint, FieldError> {
     let rng_seed = rng_seed_from_proto(&c.rng_seed)?;
-    let population = c
-        .population
-        .iter()
-        .enumerate()
-        .map(|(k, m)| raw_member_from_proto(m).map_err(|e| e.under(&format!("population[{k}]"))))
-        .collect::<Result<Vec<_>, _>>()?;
     let best = c.best.as_ref().ok_or_else(|| FieldError::new("best", "required"))?;
-    let best = raw_member_from_proto(best).map_err(|e| e.under("best"))?;
+    let (population, best) = raw_members_from_proto("population", &c.population, Some(("best", best)))?;
+    let best = best.ok_or_else(|| FieldError::new("best", "required"))?;
     Ok(Checkpoint {
         index: c.island,
         generation: c.generation,
@@ -142,8 +267,8 @@ pub fn checkpoint_from_proto(c: &v1::IslandCheckpoint) -> Result<Checkpoint, Fie
 }
 
 /// A Pareto island's checkpoint as sent (its generator as in
-/// [`checkpoint_to_proto`], its members as meshes).
-pub fn pareto_checkpoint_to_proto(c: &ParetoCheckpoint) -> v1::ParetoCheckpoint {
+/// [`checkpoint_to_proto`], its members as meshes in `form`).
+pub fn pareto_checkpoint_to_proto(c: &ParetoCheckpoint, form: MeshForm) -> v1::ParetoCheckpoint {
     v1::ParetoCheckpoint {
         island: c.index,
         generation: c.generation,
@@ -151,7 +276,7 @@ pub fn pareto_checkpoint_to_proto(c: &ParetoCheckpoint) -> v1::ParetoCheckpoint 
         rng_stream: c.rng_stream,
         rng_word_pos_low: c.rng_word_pos as u64,
         rng_word_pos_high: (c.rng_word_pos >> 64) as u64,
-        population: c.population.iter().map(|t| triangles_to_proto(t)).collect(),
+        population: meshes_to_proto(c.population.iter().map(Vec::as_slice), form),
     }
 }
 
@@ -159,12 +284,7 @@ pub fn pareto_checkpoint_to_proto(c: &ParetoCheckpoint) -> v1::ParetoCheckpoint 
 /// when it is restored (`ParetoIsland::restore` validates every member).
 pub fn pareto_checkpoint_from_proto(c: &v1::ParetoCheckpoint) -> Result<ParetoCheckpoint, FieldError> {
     let rng_seed = rng_seed_from_proto(&c.rng_seed)?;
-    let population = c
-        .population
-        .iter()
-        .enumerate()
-        .map(|(k, m)| triangles_from_proto(m).map_err(|e| e.under(&format!("population[{k}]"))))
-        .collect::<Result<Vec<_>, _>>()?;
+    let population = meshes_from_proto("population", &c.population)?;
     Ok(ParetoCheckpoint {
         index: c.island,
         generation: c.generation,
@@ -336,8 +456,11 @@ mod tests {
         let mut island = trivolve_evolve::pareto::ParetoIsland::new(&pts, criteria, spec, 3, 1, vec![], &stop);
         let epoch = island.run_epoch(&[], 2, 1, &stop);
         let cp = island.checkpoint();
-        let wire = v1::ParetoCheckpoint::decode(&*pareto_checkpoint_to_proto(&cp).encode_to_vec()).unwrap();
-        assert_eq!(pareto_checkpoint_from_proto(&wire).unwrap(), cp);
+        for form in [MeshForm::Whole, MeshForm::Edits] {
+            let wire = v1::ParetoCheckpoint::decode(&*pareto_checkpoint_to_proto(&cp, form).encode_to_vec()).unwrap();
+            assert_eq!(pareto_checkpoint_from_proto(&wire).unwrap(), cp, "{form:?}");
+        }
+        let wire = pareto_checkpoint_to_proto(&cp, MeshForm::Whole);
         let short = v1::ParetoCheckpoint { rng_seed: vec![1; 31], ..wire };
         assert_eq!(pareto_checkpoint_from_proto(&short).unwrap_err().field, "rng_seed");
         let g = pareto_generation_to_proto(&epoch.stats[1], &epoch.fronts[1]);
@@ -356,10 +479,13 @@ mod tests {
         let mut island = Island::new(&pts, problem.clone(), spec.clone(), 7, 2);
         island.evolve(3, &[], 1);
         let cp = island.checkpoint();
-        let wire = checkpoint_to_proto(&cp);
-        let decoded = v1::IslandCheckpoint::decode(wire.encode_to_vec().as_slice()).unwrap();
-        let back = checkpoint_from_proto(&decoded).unwrap();
-        assert_eq!(back, cp);
+        for form in [MeshForm::Whole, MeshForm::Edits] {
+            let wire = checkpoint_to_proto(&cp, form);
+            let decoded = v1::IslandCheckpoint::decode(wire.encode_to_vec().as_slice()).unwrap();
+            assert_eq!(checkpoint_from_proto(&decoded).unwrap(), cp, "{form:?}");
+        }
+        let wire = checkpoint_to_proto(&cp, MeshForm::Whole);
+        let back = checkpoint_from_proto(&wire).unwrap();
         let mut restored = Island::restore(&pts, problem, spec, &back).unwrap();
         let (a, b) = (island.evolve(4, &[], 2), restored.evolve(4, &[], 2));
         assert_eq!(a.stats, b.stats);
@@ -370,6 +496,72 @@ mod tests {
         let mut bad = wire;
         bad.population[3].mesh = None;
         assert_eq!(checkpoint_from_proto(&bad).unwrap_err().field, "population[3].mesh");
+    }
+
+    /// What protocol version 4 is for: an island of the defaults on the
+    /// paper's objective, after 30 generations, sends its checkpoint in a
+    /// third of the bytes or less, and its elites with its best in two
+    /// thirds, every member decoded to the same triangle array.
+    #[test]
+    fn an_islands_lists_as_edits_are_a_fraction_of_their_whole_size() {
+        let pts = set(400, 2);
+        let reference = delaunay(&pts);
+        let objective = trivolve_criteria::Objective::parse("0.33*mw + 0.33*mimas + 0.33*mamis").unwrap();
+        let problem = Arc::new(trivolve_criteria::Evaluator::with_reference(&objective, &reference));
+        let spec = EvolveSpec { population: 20, ..EvolveSpec::default() };
+        let mut island = Island::new(&pts, problem, spec, 5, 0);
+        let epoch = island.evolve(30, &[], 2);
+        let cp = island.checkpoint();
+        let (whole, edits) = (checkpoint_to_proto(&cp, MeshForm::Whole), checkpoint_to_proto(&cp, MeshForm::Edits));
+        assert_eq!(checkpoint_from_proto(&edits).unwrap(), cp);
+        let (w, e) = (whole.encoded_len(), edits.encoded_len());
+        assert!(3 * e <= w, "checkpoint: {e} bytes as edits, {w} whole");
+
+        let best = island.best();
+        let elites = || epoch.elites.iter().map(|m| (m.tri.triangles(), m.cost));
+        let sent = |form| members_to_proto(elites(), Some((best.tri.triangles(), best.cost)), form);
+        let ((we, wb), (ee, eb)) = (sent(MeshForm::Whole), sent(MeshForm::Edits));
+        let len = |l: &[v1::Member], b: &Option<v1::Member>| {
+            l.iter().map(Message::encoded_len).sum::<usize>() + b.as_ref().map_or(0, Message::encoded_len)
+        };
+        let (w, e) = (len(&we, &wb), len(&ee, &eb));
+        // The best is the first elite; the second elite is of another lineage.
+        assert!(3 * e <= 2 * w, "elites and best: {e} bytes as edits, {w} whole");
+        let (raw, raw_best) = raw_members_from_proto("elites", &ee, eb.as_ref().map(|b| ("best", b))).unwrap();
+        assert_eq!(raw_best.unwrap().0, best.tri.triangles());
+        let back = members_from_proto(&pts, "elites", &ee).unwrap();
+        for ((m, r), b) in epoch.elites.iter().zip(&raw).zip(&back) {
+            assert_eq!(r.0, m.tri.triangles());
+            assert_eq!(b.tri.triangles(), m.tri.triangles());
+            assert_eq!(b.tri.adjacency(), m.tri.adjacency());
+            assert_eq!(b.cost.to_bits(), m.cost.to_bits());
+        }
+        let meshes = meshes_to_proto(epoch.elites.iter().map(|m| m.tri.triangles()), MeshForm::Edits);
+        let back = triangulations_from_proto(&pts, "pareto_immigrants", &meshes).unwrap();
+        assert!(back.iter().zip(&epoch.elites).all(|(b, m)| b.triangles() == m.tri.triangles()));
+    }
+
+    #[test]
+    fn a_bad_edit_in_a_list_names_the_member_and_a_lone_mesh_refuses_edits() {
+        let pts = set(50, 3);
+        let t = delaunay(&pts);
+        let list = [(t.triangles(), 1.0), (t.triangles(), 2.0)];
+        let (mut members, _) = members_to_proto(list, None, MeshForm::Edits);
+        let edit = members[1].mesh.as_mut().and_then(|m| m.edit.as_mut()).expect("the copy is an edit");
+        edit.base = 1;
+        let e = raw_members_from_proto("immigrants", &members, None).unwrap_err();
+        assert_eq!(e.field, "immigrants[1].mesh.edit.base");
+        let e = member_from_proto(&pts, &members[1]).unwrap_err();
+        assert_eq!(e.field, "mesh.edit");
+        let e = members_from_proto(&pts, "elites", &[v1::Member { mesh: None, cost: 0.0 }]).unwrap_err();
+        assert_eq!(e.field, "elites[0].mesh");
+        // Decoded, but not a triangulation of the points: validated as whole meshes are.
+        let mut flipped = t.triangles().to_vec();
+        flipped[0].swap(0, 1);
+        let (members, _) = members_to_proto([(t.triangles(), 1.0), (flipped.as_slice(), 2.0)], None, MeshForm::Edits);
+        assert!(members[1].mesh.as_ref().is_some_and(|m| m.edit.is_some()));
+        let e = members_from_proto(&pts, "elites", &members).unwrap_err();
+        assert_eq!(e.field, "elites[1].mesh.triangles");
     }
 
     #[test]

@@ -47,6 +47,9 @@ pub struct IslandsArgs {
     /// The job's objective.
     #[arg(long, value_name = "EXPR", default_value = trivolve_run::PAPER_OBJECTIVE, allow_hyphen_values = true)]
     pub objective: String,
+    /// The coordinator's `--checkpoint-interval` (islands send a checkpoint every K epochs).
+    #[arg(long, value_name = "K", default_value_t = 5)]
+    pub checkpoint_interval: u64,
     /// Also write the table (Markdown) to this file.
     #[arg(short = 'o', long)]
     pub output: Option<PathBuf>,
@@ -73,6 +76,7 @@ struct Job {
     generations: u64,
     population: Option<usize>,
     objective: String,
+    checkpoint_interval: u64,
 }
 
 impl Job {
@@ -110,6 +114,8 @@ struct Traffic {
     epochs: f64,
     sent: f64,
     received: f64,
+    /// The part of `received` that is island checkpoints.
+    checkpoints: f64,
 }
 
 impl Traffic {
@@ -171,6 +177,7 @@ fn plan(args: &IslandsArgs) -> Result<(Vec<usize>, Job), CliError> {
         generations: args.generations,
         population: args.population,
         objective: args.objective.clone(),
+        checkpoint_interval: args.checkpoint_interval,
     };
     let workers = if args.quick {
         job.points = QUICK.points;
@@ -189,8 +196,10 @@ fn plan(args: &IslandsArgs) -> Result<(Vec<usize>, Job), CliError> {
             job.points
         )));
     }
-    if job.islands == 0 || job.generations == 0 {
-        return Err(CliError::check("bench islands: --islands and --generations must be at least 1"));
+    if job.islands == 0 || job.generations == 0 || job.checkpoint_interval == 0 {
+        return Err(CliError::check(
+            "bench islands: --islands, --generations and --checkpoint-interval must be at least 1",
+        ));
     }
     Ok((workers, job))
 }
@@ -214,6 +223,7 @@ fn cluster_run(
         .args(["coordinator", "--listen", "127.0.0.1:0", "--data-dir"])
         .arg(&data)
         .args(["--metrics", &format!("127.0.0.1:{metrics}")])
+        .args(["--checkpoint-interval", &job.checkpoint_interval.to_string()])
         .current_dir(dir)
         .stdout(Stdio::piped())
         .stderr(Stdio::null());
@@ -251,7 +261,8 @@ fn cluster_run(
     let traffic = Traffic {
         epochs: counter(&text, "trivolve_coordinator_job_epochs")?,
         sent: counter(&text, "trivolve_coordinator_sent")?,
-        received: counter(&text, "trivolve_coordinator_received")?,
+        received: counter(&text, "trivolve_coordinator_received_bytes")?,
+        checkpoints: counter(&text, "trivolve_coordinator_received_checkpoints")?,
     };
     Ok(Row { workers: Some(workers), seconds, traffic: Some(traffic) })
 }
@@ -374,38 +385,41 @@ fn table(job: &Job, cores: usize, rows: &[Row]) -> String {
     let _ = writeln!(
         md,
         "Objective `{}`, {} uniform points (seed 1), {} islands of {population} members, {} generations, \
-         `--preset default`, seed 1. Workers are processes on this machine ({cores} cores), `--threads 1` each; \
-         times run from `submit --wait` to its result (LoadJob and the seeded members included). Every cluster \
-         result was byte-identical to the local run's. Island-generations per second = islands x generations / time.\n",
-        job.objective, job.points, job.islands, job.generations,
+         `--preset default`, seed 1, a checkpoint every {} epochs. Workers are processes on this machine \
+         ({cores} cores), `--threads 1` each; times run from `submit --wait` to its result (LoadJob and the seeded \
+         members included). Every cluster result was byte-identical to the local run's. Island-generations per \
+         second = islands x generations / time. Bytes are the encoded messages the coordinator sent and received.\n",
+        job.objective, job.points, job.islands, job.generations, job.checkpoint_interval,
     );
     let _ = writeln!(
         md,
         "| run | s | / local | island-generations per s | speed-up over 1 worker | job epochs | \
-         bytes sent per epoch | bytes received per epoch | bytes per epoch |"
+         bytes sent per epoch | bytes received per epoch | of which checkpoints | bytes per epoch |"
     );
-    let _ = writeln!(md, "|---|---:|---:|---:|---:|---:|---:|---:|---:|");
+    let _ = writeln!(md, "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     let local = rows.first().map_or(1.0, |r| r.seconds);
     let one = rows.iter().find(|r| r.workers.is_some()).map_or(1.0, |r| r.seconds);
     let island_generations = (job.islands as u64 * job.generations) as f64;
     for r in rows {
         let name = r.workers.map_or("local, 1 thread".to_string(), |w| format!("{w} worker(s)"));
         let speed_up = r.workers.map_or("-".to_string(), |_| format!("{:.2}", one / r.seconds));
-        let (epochs, sent, received, total) = r.traffic.map_or_else(
-            || ("-".to_string(), "-".to_string(), "-".to_string(), "-".to_string()),
+        let traffic = r.traffic.map_or_else(
+            || "- | - | - | - | -".to_string(),
             |t| {
                 let e = t.epochs.max(1.0);
-                (
-                    format!("{:.0}", t.epochs),
-                    format!("{:.0}", t.sent / e),
-                    format!("{:.0}", t.received / e),
-                    format!("{:.0}", t.bytes_per_epoch()),
+                format!(
+                    "{:.0} | {:.0} | {:.0} | {:.0} | {:.0}",
+                    t.epochs,
+                    t.sent / e,
+                    t.received / e,
+                    t.checkpoints / e,
+                    t.bytes_per_epoch()
                 )
             },
         );
         let _ = writeln!(
             md,
-            "| {name} | {:.2} | {:.2} | {:.1} | {speed_up} | {epochs} | {sent} | {received} | {total} |",
+            "| {name} | {:.2} | {:.2} | {:.1} | {speed_up} | {traffic} |",
             r.seconds,
             r.seconds / local,
             island_generations / r.seconds,
@@ -456,6 +470,7 @@ mod tests {
             generations: 40,
             population: None,
             objective: "mw".into(),
+            checkpoint_interval: 5,
             output: None,
         }
     }
@@ -472,6 +487,7 @@ mod tests {
         assert!(e.to_string().contains("at least 1"), "{e}");
         assert!(plan(&IslandsArgs { points: 2, ..args() }).is_err());
         assert!(plan(&IslandsArgs { generations: 0, ..args() }).is_err());
+        assert!(plan(&IslandsArgs { checkpoint_interval: 0, ..args() }).is_err());
         assert!(job.flags().windows(2).any(|w| w == ["--population", "8"]));
     }
 
@@ -480,17 +496,21 @@ mod tests {
         let text = "# HELP trivolve_coordinator_sent Encoded bytes.\n\
                     # TYPE trivolve_coordinator_sent counter\n\
                     trivolve_coordinator_sent_bytes_total 1234\n\
+                    trivolve_coordinator_received_bytes_total 80\n\
+                    trivolve_coordinator_received_checkpoints_bytes_total 40\n\
                     trivolve_coordinator_sentinel_total 9\n\
                     trivolve_coordinator_job_epochs_total 4\n";
         assert_eq!(counter(text, "trivolve_coordinator_sent").unwrap(), 1234.0);
         assert_eq!(counter(text, "trivolve_coordinator_job_epochs").unwrap(), 4.0);
-        assert!(counter(text, "trivolve_coordinator_received").is_err());
+        assert_eq!(counter(text, "trivolve_coordinator_received_bytes").unwrap(), 80.0);
+        assert_eq!(counter(text, "trivolve_coordinator_received_checkpoints").unwrap(), 40.0);
+        assert!(counter(text, "trivolve_coordinator_lost").is_err());
     }
 
     #[test]
     fn the_table_divides_by_the_local_run_and_the_first_cluster_run() {
         let job = plan(&args()).unwrap().1;
-        let t = Traffic { epochs: 4.0, sent: 4000.0, received: 8000.0 };
+        let t = Traffic { epochs: 4.0, sent: 4000.0, received: 8000.0, checkpoints: 2000.0 };
         let rows = [
             Row { workers: None, seconds: 10.0, traffic: None },
             Row { workers: Some(1), seconds: 12.0, traffic: Some(t) },
@@ -499,7 +519,7 @@ mod tests {
         let md = table(&job, 2, &rows);
         assert!(md.starts_with("# One job of 8 islands on 1 to 2 workers"), "{md}");
         // 8 x 40 island-generations in 6 s; twice as fast as 1 worker; 3,000 bytes per epoch.
-        assert!(md.contains("| 2 worker(s) | 6.00 | 0.60 | 53.3 | 2.00 | 4 | 1000 | 2000 | 3000 |"), "{md}");
-        assert!(md.contains("| local, 1 thread | 10.00 | 1.00 | 32.0 | - |"), "{md}");
+        assert!(md.contains("| 2 worker(s) | 6.00 | 0.60 | 53.3 | 2.00 | 4 | 1000 | 2000 | 500 | 3000 |"), "{md}");
+        assert!(md.contains("| local, 1 thread | 10.00 | 1.00 | 32.0 | - | - | - | - | - | - |"), "{md}");
     }
 }
