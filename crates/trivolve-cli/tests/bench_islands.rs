@@ -24,12 +24,13 @@ fn islands_bench_has_the_local_run_and_a_row_per_worker_count() {
     assert_eq!(rows[0][0], "local, 1 thread");
     assert_eq!(rows[0][2], "1.00", "the local run is its own reference: {written}");
     for (row, name) in rows[1..].iter().zip(["1 worker(s)", "2 worker(s)"]) {
-        assert_eq!(row.len(), 9, "{row:?}");
+        assert_eq!(row.len(), 10, "{row:?}");
         assert_eq!(row[0], name);
-        let epochs: f64 = row[5].parse().unwrap_or_else(|_| panic!("job epochs: {row:?}"));
-        assert!(epochs >= 1.0, "{row:?}");
-        let bytes: f64 = row[8].parse().unwrap_or_else(|_| panic!("bytes per epoch: {row:?}"));
-        assert!(bytes > 0.0, "{row:?}");
+        let number = |k: usize| -> f64 { row[k].parse().unwrap_or_else(|_| panic!("column {k}: {row:?}")) };
+        assert!(number(5) >= 1.0, "job epochs: {row:?}");
+        // Received bytes include the checkpoints; the total is sent + received.
+        assert!(number(8) <= number(7), "{row:?}");
+        assert!(number(9) > 0.0 && (number(9) - number(6) - number(7)).abs() <= 1.0, "{row:?}");
     }
     assert!(written.contains("byte-identical"), "{written}");
 }

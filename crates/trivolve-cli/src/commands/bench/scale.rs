@@ -12,6 +12,10 @@
 //! island on one thread, and times, in the same process, spade's Delaunay
 //! triangulation of the same points as the reference every time is divided
 //! by (machines differ; ratios to it travel).
+//!
+//! `--order hilbert` gives the run the same points renumbered along the
+//! Hilbert curve ([`trivolve_geom::hilbert_order`]): what renumbering a job's
+//! points once would gain (issue 17, item 1), measured before it is built.
 
 use std::fmt::Write;
 use std::path::PathBuf;
@@ -20,7 +24,7 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 use trivolve_evolve::StopFlag;
-use trivolve_geom::{generate, PointSet};
+use trivolve_geom::{generate, hilbert_order, Point, PointSet};
 use trivolve_run::{Plan, Start};
 
 use super::OptimizeFlags;
@@ -40,6 +44,9 @@ pub struct ScaleArgs {
     /// The objective of every run.
     #[arg(long, value_name = "EXPR", default_value = trivolve_run::PAPER_OBJECTIVE, allow_hyphen_values = true)]
     pub objective: String,
+    /// The points' numbering: as generated (random), or renumbered along the Hilbert curve.
+    #[arg(long, value_enum, default_value_t = PointOrder::Input)]
+    pub order: PointOrder,
     /// Also write the table (Markdown) to this file.
     #[arg(short = 'o', long)]
     pub output: Option<PathBuf>,
@@ -47,6 +54,32 @@ pub struct ScaleArgs {
     /// parent runs in a child per size).
     #[arg(long, value_name = "N", hide = true)]
     pub child: Option<usize>,
+}
+
+/// How the benchmark's points are numbered.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum PointOrder {
+    /// As `generate::uniform` makes them: no locality.
+    Input,
+    /// Sorted along the Hilbert curve: points near in the plane near in memory.
+    Hilbert,
+}
+
+impl PointOrder {
+    fn name(self) -> &'static str {
+        match self {
+            PointOrder::Input => "input",
+            PointOrder::Hilbert => "hilbert",
+        }
+    }
+
+    /// `points` in this order.
+    fn apply(self, points: Vec<Point>) -> Vec<Point> {
+        match self {
+            PointOrder::Input => points,
+            PointOrder::Hilbert => hilbert_order(&points).into_iter().map(|i| points[i as usize]).collect(),
+        }
+    }
 }
 
 /// The sizes of a full run.
@@ -110,6 +143,7 @@ pub fn run(args: ScaleArgs) -> Result<(), CliError> {
         let out = Command::new(&exe)
             .args(["bench", "scale", "--child", &n.to_string()])
             .args(["--generations", &args.generations.to_string(), "--objective", &args.objective])
+            .args(["--order", args.order.name()])
             .output()
             .map_err(|e| CliError::input(format!("bench scale: cannot run {}: {e}", exe.display())))?;
         if !out.status.success() {
@@ -131,7 +165,7 @@ pub fn run(args: ScaleArgs) -> Result<(), CliError> {
         );
         rows.push(row);
     }
-    let md = table(&args.objective, &rows);
+    let md = table(&args.objective, args.order, &rows);
     print!("{md}");
     if let Some(path) = &args.output {
         output::write_file(path, &md)?;
@@ -142,7 +176,9 @@ pub fn run(args: ScaleArgs) -> Result<(), CliError> {
 /// One size, in this process: the island `trivolve optimize` would start
 /// with for `n` uniform points, on one thread.
 fn measure(n: usize, args: &ScaleArgs) -> Result<ScaleRow, CliError> {
-    let ps = PointSet::new(generate::uniform(n, 1)).map_err(|e| CliError::input(format!("bench scale: {e}")))?.points;
+    let ps = PointSet::new(args.order.apply(generate::uniform(n, 1)))
+        .map_err(|e| CliError::input(format!("bench scale: {e}")))?
+        .points;
     let flags = vec!["--objective".to_string(), args.objective.clone()];
     let mut options = OptimizeFlags::parse_flags("bench scale", flags)?.run;
     options.generations = args.generations;
@@ -199,14 +235,18 @@ fn peak_rss_bytes() -> Option<u64> {
 
 /// The Markdown table of `rows`, with the exponent of the time per
 /// generation against N fitted over them.
-fn table(objective: &str, rows: &[ScaleRow]) -> String {
+fn table(objective: &str, order: PointOrder, rows: &[ScaleRow]) -> String {
     let mut md = String::new();
     let _ = writeln!(md, "# One island of the defaults as N grows\n");
     let _ = writeln!(
         md,
-        "Objective `{objective}`, uniform points (seed 1), `--preset default` with the population its member-points \
-         rule chooses, one island, one thread, each size in a process of its own. Times are also given as a ratio \
-         to spade's Delaunay triangulation of the same points, timed in the same process.\n"
+        "Objective `{objective}`, uniform points (seed 1){}, `--preset default` with the population its \
+         member-points rule chooses, one island, one thread, each size in a process of its own. Times are also \
+         given as a ratio to spade's Delaunay triangulation of the same points, timed in the same process.\n",
+        match order {
+            PointOrder::Input => "",
+            PointOrder::Hilbert => " renumbered along the Hilbert curve",
+        }
     );
     let _ = writeln!(
         md,
@@ -262,10 +302,27 @@ mod tests {
     #[test]
     fn the_table_fits_the_growth_exponent() {
         // Time per generation proportional to N: exponent 1.
-        let md = table("mw", &[row(1000, 4, 0.5, Some(1 << 20)), row(10_000, 4, 5.0, None)]);
+        let md = table("mw", PointOrder::Input, &[row(1000, 4, 0.5, Some(1 << 20)), row(10_000, 4, 5.0, None)]);
         assert!(md.contains("N^1.00"), "{md}");
+        assert!(!md.contains("Hilbert"), "{md}");
+        assert!(table("mw", PointOrder::Hilbert, &[]).contains("(seed 1) renumbered along the Hilbert curve"));
         assert!(md.contains("| 10000 | 4 |"), "{md}");
         assert!(md.contains("n/a"), "{md}");
+    }
+
+    #[test]
+    fn the_hilbert_order_keeps_the_points_and_puts_neighbours_together() {
+        let pts = generate::uniform(2000, 3);
+        let sorted = PointOrder::Hilbert.apply(pts.clone());
+        let key = |p: &Point| (p.x.to_bits(), p.y.to_bits());
+        let (mut a, mut b): (Vec<_>, Vec<_>) = (pts.iter().map(key).collect(), sorted.iter().map(key).collect());
+        a.sort_unstable();
+        b.sort_unstable();
+        assert_eq!(a, b, "the same points");
+        // Consecutive points: far apart as generated, close once sorted.
+        let walk = |v: &[Point]| v.windows(2).map(|w| (w[0].x - w[1].x).hypot(w[0].y - w[1].y)).sum::<f64>();
+        assert!(walk(&sorted) * 10.0 < walk(&pts), "{} against {}", walk(&sorted), walk(&pts));
+        assert_eq!(PointOrder::Input.apply(pts.clone()), pts);
     }
 
     #[test]
