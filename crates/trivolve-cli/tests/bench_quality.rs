@@ -89,6 +89,23 @@ fn quick_scoreboard_has_every_row_and_no_gap_below_an_exact_optimum() {
         assert_eq!(hits_cell(&row[4 + DEFAULT_HITS]), (1, 1));
     }
 
+    // The extreme criteria: gaps to their exact polynomial algorithms, which
+    // certify every set (columns 4 and 5: sets certified and time).
+    for criterion in ["mimaa", "maxe", "minheight"] {
+        let rows = table(&written, &format!("`{criterion}`"));
+        assert_eq!(rows.len(), distributions.len(), "{criterion}");
+        for row in &rows {
+            assert_eq!(row.len(), 6 + METHOD_COLUMNS, "{row:?}");
+            assert_eq!(row[4], "1/1", "{criterion}: the exact algorithm certifies: {row:?}");
+            for c in GAP_COLUMNS {
+                assert_gap_not_negative(&row[6 + c]);
+            }
+            for c in [HILL_CLIMB, ANNEAL, DEFAULT] {
+                assert!(gap_cell(&row[6 + c]).2 <= gap_cell(&row[6 + DELAUNAY]).2 + 1e-9, "{row:?}");
+            }
+        }
+    }
+
     // The figures: gaps to the integer program's certified optimum where a
     // build with the feature `exact` has one (columns 4 and 5: sets certified
     // and time, "-" without the feature), else to the best of all methods, so
@@ -126,11 +143,13 @@ fn quick_scoreboard_has_every_row_and_no_gap_below_an_exact_optimum() {
     }
 
     let summary = table(&written, "Summary");
-    assert_eq!(summary.len(), 8);
+    assert_eq!(summary.len(), 10);
     assert!(written.contains("](quality-curves.svg)"));
     let svg = std::fs::read_to_string(dir.path().join("sub").join("quality-curves.svg")).unwrap();
     assert!(svg.starts_with("<svg") && !svg.contains("NaN"));
-    for title in ["mw (to the exact MWT)", "figure 16 (to the best of all)", "N &lt;= 12"] {
+    for title in
+        ["mw (to the exact MWT)", "mimaa (to its exact algorithm)", "figure 16 (to the best of all)", "N &lt;= 12"]
+    {
         assert!(svg.contains(title), "{title}");
     }
 }
@@ -164,7 +183,7 @@ fn tables_and_min_n_select_a_part_of_the_suite() {
     let summary = table(&md, "Summary");
     assert_eq!(summary.len(), 2, "only the mw lines: {summary:?}");
     assert!(summary[0][0].starts_with("`mw`"), "{summary:?}");
-    for absent in ["## `mamia`", "## Figure", "## N <= 12"] {
+    for absent in ["## `mamia`", "## `mimaa`", "## Figure", "## N <= 12"] {
         assert!(!md.contains(absent), "{absent} was not asked for:\n{md}");
     }
 

@@ -10,6 +10,9 @@
 //!
 //! - `mw`: the certified exact minimum weight triangulation;
 //! - `mamia` (the smallest angle, maximized): Delaunay, which is optimal for it;
+//! - `mimaa`, `maxe` and `minheight` (the largest angle, the longest edge and
+//!   the smallest height): the exact polynomial algorithm of each
+//!   ([`EXTREMES`]: edge insertion, the relative neighbourhood graph);
 //! - the mixed objectives of the paper's figures 13, 14, 16 and 25: in a
 //!   build with the feature `exact` and up to [`EXACT_MAX_N`] points, the
 //!   certified optimum of the integer program (`baseline --method exact`)
@@ -65,8 +68,9 @@ pub struct QualityArgs {
     #[arg(long, value_name = "N")]
     pub min_n: Option<usize>,
     /// Only these tables, comma-separated (default: all): `mw`, `mamia`,
-    /// `figures` (13, 14, 16, 25) and `small` (N <= 12, against the
-    /// exhaustive optimum).
+    /// `extremes` (`mimaa`, `maxe`, `minheight` against their exact
+    /// algorithms), `figures` (13, 14, 16, 25) and `small` (N <= 12, against
+    /// the exhaustive optimum).
     #[arg(long, value_delimiter = ',', value_name = "LIST")]
     pub tables: Vec<TableKind>,
     /// Only the first K seeds of each size.
@@ -87,6 +91,8 @@ pub enum TableKind {
     Mw,
     /// `mamia` against Delaunay.
     Mamia,
+    /// `mimaa`, `maxe` and `minheight` against their exact polynomial algorithms.
+    Extremes,
     /// The objectives of figures 13, 14, 16 and 25.
     Figures,
     /// N <= 12, every criterion and figure against the exhaustive optimum.
@@ -98,6 +104,7 @@ impl TableKind {
         match self {
             TableKind::Mw => "mw",
             TableKind::Mamia => "mamia",
+            TableKind::Extremes => "extremes",
             TableKind::Figures => "figures",
             TableKind::Small => "small",
         }
@@ -129,6 +136,7 @@ impl Selection<'_> {
     fn large_objectives(self) -> usize {
         usize::from(self.has(TableKind::Mw))
             + usize::from(self.has(TableKind::Mamia))
+            + if self.has(TableKind::Extremes) { EXTREMES.len() } else { 0 }
             + if self.has(TableKind::Figures) { FIGURES.len() } else { 0 }
     }
 }
@@ -153,9 +161,10 @@ struct SuiteDef {
 /// Budgets grow linearly with N (0.8 s per 100 points from N = 100).
 ///
 /// Runtime: three runs spend the budget per set and objective (anneal and
-/// both presets), so 3 x 6 objectives x (25 sets x 7 s + 15 sets x 64 s)
-/// plus 30 small sets x 20 objectives x 3 x 0.05 s: about 5.7 hours, 6-6.5
-/// with the exact MWTs, the hill-climbs and the epochs run past B.
+/// both presets), so 3 x 9 objectives x (25 sets x 7 s + 15 sets x 64 s)
+/// plus 30 small sets x 20 objectives x 3 x 0.05 s: about 8.6 hours, 9-9.5
+/// with the exact references, the hill-climbs and the epochs run past B; run
+/// it in parts (`--tables`, `--min-n`, `--max-n`, with a `--journal`).
 const FULL: SuiteDef = SuiteDef {
     large: &[
         Part {
@@ -183,6 +192,18 @@ const FIGURES: [(&str, &str); 4] = [
     ("14", "0.5*mw + 0.5*msr"),
     ("16", PAPER_OBJECTIVE),
     ("25", "0.25*mw + 0.25*mimas + 0.25*mamis + 0.25*msr"),
+];
+
+/// The criteria whose optimum an exact polynomial algorithm computes, with
+/// that algorithm and what it is (`mamia` has its own table: Delaunay).
+const EXTREMES: [(Criterion, Method, &str); 3] = [
+    (Criterion::Mimaa, Method::MinMaxAngle, "the min-max angle triangulation (edge insertion)"),
+    (
+        Criterion::Maxe,
+        Method::MinMaxLength,
+        "the min-max edge length triangulation (relative neighbourhood graph and polygon DPs)",
+    ),
+    (Criterion::MinHeight, Method::MaxMinHeight, "the max-min height triangulation (edge insertion)"),
 ];
 
 /// The largest set whose figure objectives get the integer program's
@@ -640,6 +661,7 @@ impl Table {
 struct Scoreboard {
     mw: Table,
     mamia: Table,
+    extremes: Vec<Table>,
     figures: Vec<Table>,
     small: Table,
 }
@@ -716,6 +738,10 @@ pub fn run(args: QualityArgs) -> Result<(), CliError> {
     let mut board = Scoreboard {
         mw: Table::new("`mw`: gap (%) to the exact minimum weight triangulation".into()),
         mamia: Table::new("`mamia`: gap (%) to Delaunay's smallest angle (optimal for it)".into()),
+        extremes: EXTREMES
+            .iter()
+            .map(|(c, _, what)| Table::new(format!("`{}`: gap (%) to {what}", c.code())))
+            .collect(),
         figures: FIGURES
             .iter()
             .map(|(fig, objective)| {
@@ -750,6 +776,9 @@ pub fn run(args: QualityArgs) -> Result<(), CliError> {
 fn panels(board: &Scoreboard) -> Vec<CurvePanel> {
     let mut tables: Vec<(&Table, String)> = vec![(&board.mw, "mw (to the exact MWT)".into())];
     tables.push((&board.mamia, "mamia (to Delaunay)".into()));
+    for (t, (c, _, _)) in board.extremes.iter().zip(EXTREMES) {
+        tables.push((t, format!("{} (to its exact algorithm)", c.code())));
+    }
     for (t, (fig, _)) in board.figures.iter().zip(FIGURES) {
         tables.push((t, format!("figure {fig} (to the best of all)")));
     }
@@ -787,6 +816,18 @@ fn score_large(
         let outcomes = journal.memo(&case.key(code), || run_all(pool, case, code))?;
         bar.inc(budgeted_runs());
         board.mamia.add(lead.clone(), case, "mamia", &outcomes, Some(("Delaunay", del_mamia)), None, None)?;
+    }
+    if selection.has(TableKind::Extremes) {
+        for (table, (criterion, method, _)) in board.extremes.iter_mut().zip(EXTREMES) {
+            let code = criterion.code();
+            let objective = Objective::single(criterion);
+            let exact = journal
+                .memo(&case.key(&format!("{} {code}", method.name())), || reference(method, case, &objective))?;
+            let outcomes = journal.memo(&case.key(code), || run_all(pool, case, code))?;
+            bar.inc(budgeted_runs());
+            let certified = exact.certified.then_some((method.name(), exact.cost));
+            table.add(lead.clone(), case, code, &outcomes, certified, Some(exact.cost), Some(exact.seconds))?;
+        }
     }
     if !selection.has(TableKind::Figures) {
         return Ok(());
@@ -952,7 +993,8 @@ fn report(
         md,
         "A gap is `100 * (cost - reference) / |reference|` of the objective's cost, 0 when the two agree within \
          `trivolve_baselines::costs_agree` (relative 1e-9), which is also what counts as a hit. The reference is \
-         a certified optimum where one exists (exact MWT, Delaunay for `mamia`, the exhaustive optimum at N <= 12); \
+         a certified optimum where one exists (exact MWT, Delaunay for `mamia`, edge insertion for `mimaa` and \
+         `minheight`, the relative neighbourhood graph's algorithm for `maxe`, the exhaustive optimum at N <= 12); \
          for the figures' mixed objectives at larger N it is the best cost of all methods on the set, so a gap \
          of 0 there means \"best of the methods\", not \"optimal\". Cells are `mean ± sd / worst` over the seeds \
          (sd: the spread over seeds); gens is the mean number of generations reached (by each island), s the \
@@ -984,8 +1026,17 @@ fn report(
         }
         let _ = writeln!(md);
     }
+    if selection.has(TableKind::Extremes) {
+        let note = "exact: sets whose optimum the algorithm certified (their gaps are to it), and its mean time.";
+        reference_tables(&mut md, &board.extremes, Some(note));
+    }
     if selection.has(TableKind::Figures) {
-        figure_tables(&mut md, &board.figures);
+        let note = format!(
+            "exact: sets up to N = {EXACT_MAX_N} whose optimum the integer program certified within \
+             {EXACT_SECONDS} s (their gaps are to it), and its mean time; the other rows' gaps are to the best \
+             of all methods."
+        );
+        reference_tables(&mut md, &board.figures, cfg!(feature = "exact").then_some(note.as_str()));
     }
     if selection.small() {
         small_table(&mut md, suite, &board.small, triangulations, &seeds_of);
@@ -1017,17 +1068,13 @@ fn mw_table(md: &mut String, table: &Table, sizes: &[String]) {
     let _ = writeln!(md);
 }
 
-/// The sections of the figures' objectives.
-fn figure_tables(md: &mut String, tables: &[Table]) {
+/// The sections of tables with an exact reference where one was computed
+/// (the extreme criteria, the figures' objectives), `note` under each heading.
+fn reference_tables(md: &mut String, tables: &[Table], note: Option<&str>) {
     for table in tables {
         let _ = writeln!(md, "## {}\n", table.heading);
-        if cfg!(feature = "exact") {
-            let _ = writeln!(
-                md,
-                "exact: sets up to N = {EXACT_MAX_N} whose optimum the integer program certified within \
-                 {EXACT_SECONDS} s (their gaps are to it), and its mean time; the other rows' gaps are to the best \
-                 of all methods.\n"
-            );
+        if let Some(note) = note {
+            let _ = writeln!(md, "{note}\n");
         }
         header(md, &["N", "points", "distribution", "B (s)", "exact certified", "exact (s)"]);
         for r in &table.rows {
@@ -1100,15 +1147,24 @@ fn curves_section(md: &mut String, curves: Option<&Path>) {
 
 /// The scoreboard's summary: each method's gaps pooled over each table.
 fn summary(md: &mut String, board: &Scoreboard, selection: Selection) {
-    let mut figures = vec![Gaps::default(); Runner::ALL.len()];
-    for t in &board.figures {
-        for (all, g) in figures.iter_mut().zip(t.pooled()) {
-            all.extend(&g);
+    let pooled = |tables: &[Table]| {
+        let mut all = vec![Gaps::default(); Runner::ALL.len()];
+        for t in tables {
+            for (all, g) in all.iter_mut().zip(t.pooled()) {
+                all.extend(&g);
+            }
         }
-    }
-    let lines: [(bool, &str, Vec<Gaps>); 4] = [
+        all
+    };
+    let (extremes, figures) = (pooled(&board.extremes), pooled(&board.figures));
+    let lines: [(bool, &str, Vec<Gaps>); 5] = [
         (selection.has(TableKind::Mw), "`mw`, gap to exact MWT", board.mw.pooled()),
         (selection.has(TableKind::Mamia), "`mamia`, gap to Delaunay", board.mamia.pooled()),
+        (
+            selection.has(TableKind::Extremes),
+            "`mimaa`, `maxe`, `minheight`, gap to their exact algorithms (where certified)",
+            extremes,
+        ),
         (
             selection.has(TableKind::Figures),
             if cfg!(feature = "exact") {
