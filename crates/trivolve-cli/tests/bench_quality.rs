@@ -172,8 +172,10 @@ fn an_unwritable_output_is_refused_before_the_work() {
 
 #[test]
 fn tables_and_min_n_select_a_part_of_the_suite() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("part.md");
     let run = Command::new(env!("CARGO_BIN_EXE_trivolve"))
-        .args(["bench", "quality", "--quick", "--tables", "mw", "--min-n", "13"])
+        .args(["bench", "quality", "--quick", "--tables", "mw", "--min-n", "13", "-o", out.to_str().unwrap()])
         .output()
         .unwrap();
     assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
@@ -185,6 +187,12 @@ fn tables_and_min_n_select_a_part_of_the_suite() {
     assert!(summary[0][0].starts_with("`mw`"), "{summary:?}");
     for absent in ["## `mamia`", "## `mimaa`", "## Figure", "## N <= 12"] {
         assert!(!md.contains(absent), "{absent} was not asked for:\n{md}");
+    }
+    // The curves draw the tables scored, and only those.
+    let svg = std::fs::read_to_string(dir.path().join("part-curves.svg")).unwrap();
+    assert!(svg.contains("mw (to the exact MWT)"), "{svg}");
+    for absent in ["mamia (to Delaunay)", "mimaa (to its exact algorithm)", "figure 13", "N &lt;= 12"] {
+        assert!(!svg.contains(absent), "{absent} was not scored");
     }
 
     let empty = Command::new(env!("CARGO_BIN_EXE_trivolve"))

@@ -767,22 +767,33 @@ pub fn run(args: QualityArgs) -> Result<(), CliError> {
     print!("{md}");
     if let (Some(path), Some(curves)) = (&args.output, &curves_file) {
         output::write_file(path, &md)?;
-        output::write_file(curves, &gap_curves_svg(&panels(&board)))?;
+        output::write_file(curves, &gap_curves_svg(&panels(&board, selection)))?;
     }
     Ok(())
 }
 
-/// The curves' panels, one per table.
-fn panels(board: &Scoreboard) -> Vec<CurvePanel> {
-    let mut tables: Vec<(&Table, String)> = vec![(&board.mw, "mw (to the exact MWT)".into())];
-    tables.push((&board.mamia, "mamia (to Delaunay)".into()));
-    for (t, (c, _, _)) in board.extremes.iter().zip(EXTREMES) {
-        tables.push((t, format!("{} (to its exact algorithm)", c.code())));
+/// The curves' panels, one per table the run scored (`--tables`).
+fn panels(board: &Scoreboard, selection: Selection) -> Vec<CurvePanel> {
+    let mut tables: Vec<(&Table, String)> = Vec::new();
+    if selection.has(TableKind::Mw) {
+        tables.push((&board.mw, "mw (to the exact MWT)".into()));
     }
-    for (t, (fig, _)) in board.figures.iter().zip(FIGURES) {
-        tables.push((t, format!("figure {fig} (to the best of all)")));
+    if selection.has(TableKind::Mamia) {
+        tables.push((&board.mamia, "mamia (to Delaunay)".into()));
     }
-    tables.push((&board.small, "N <= 12 (to the exhaustive optimum)".into()));
+    if selection.has(TableKind::Extremes) {
+        for (t, (c, _, _)) in board.extremes.iter().zip(EXTREMES) {
+            tables.push((t, format!("{} (to its exact algorithm)", c.code())));
+        }
+    }
+    if selection.has(TableKind::Figures) {
+        for (t, (fig, _)) in board.figures.iter().zip(FIGURES) {
+            tables.push((t, format!("figure {fig} (to the best of all)")));
+        }
+    }
+    if selection.small() {
+        tables.push((&board.small, "N <= 12 (to the exhaustive optimum)".into()));
+    }
     tables.into_iter().map(|(t, title)| t.curves.panel(title)).collect()
 }
 
