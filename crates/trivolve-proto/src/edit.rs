@@ -140,23 +140,37 @@ fn score(base: &Lookup, mesh: &[[u32; 3]]) -> usize {
         .sum()
 }
 
-/// Encodes the meshes of one list: push them in list order.
-#[derive(Default)]
+/// How the meshes of a list travel.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MeshForm {
+    /// Every mesh whole: the job store's blobs (their format stays readable
+    /// by every coordinator of schema version 5).
+    Whole,
+    /// Each mesh whole or as an edit of an earlier one of its list, whichever
+    /// is smaller: the coordinator–worker stream (protocol version 4).
+    Edits,
+}
+
+/// Encodes the meshes of one list in a [`MeshForm`]: push them in list order.
 pub struct MeshListEncoder<'a> {
+    form: MeshForm,
+    /// Every mesh pushed so far, indexed for edits (empty for `Whole`).
     bases: Vec<Lookup<'a>>,
 }
 
 impl<'a> MeshListEncoder<'a> {
-    /// An empty list.
-    pub fn new() -> Self {
-        Self::default()
+    /// An empty list whose meshes travel in `form`.
+    pub fn new(form: MeshForm) -> Self {
+        MeshListEncoder { form, bases: Vec::new() }
     }
 
-    /// The next mesh of the list: whole, or an edit of an earlier one,
-    /// whichever is smallest.
+    /// The next mesh of the list: whole, or (in `Edits`) an edit of an
+    /// earlier one, whichever is smallest.
     pub fn push(&mut self, tris: &'a [[u32; 3]]) -> v1::Mesh {
         let mesh = self.encode(tris);
-        self.bases.push(Lookup::new(tris));
+        if self.form == MeshForm::Edits {
+            self.bases.push(Lookup::new(tris));
+        }
         mesh
     }
 
@@ -164,7 +178,10 @@ impl<'a> MeshListEncoder<'a> {
     /// against the list's meshes as [`MeshListEncoder::push`] would, without
     /// becoming part of the list.
     pub fn encode(&self, tris: &[[u32; 3]]) -> v1::Mesh {
-        let whole = v1::Mesh { triangles: tris.iter().flatten().copied().collect(), edit: None };
+        let whole = crate::mesh::triangles_to_proto(tris);
+        if self.form == MeshForm::Whole {
+            return whole;
+        }
         let mut best = (whole.encoded_len(), whole);
         let mut scored: Vec<(usize, usize)> =
             self.bases.iter().enumerate().map(|(k, b)| (score(b, tris), k)).filter(|&(s, _)| s > 0).collect();
@@ -272,7 +289,7 @@ mod tests {
     }
 
     fn roundtrip(list: &[Vec<[u32; 3]>]) -> (Vec<v1::Mesh>, Vec<Vec<[u32; 3]>>) {
-        let mut enc = MeshListEncoder::new();
+        let mut enc = MeshListEncoder::new(MeshForm::Edits);
         let wire: Vec<v1::Mesh> = list.iter().map(|t| enc.push(t)).collect();
         let mut dec = MeshListDecoder::new();
         for m in &wire {
@@ -314,7 +331,7 @@ mod tests {
         let a = tris(200);
         let mut b = a.clone();
         b.swap(3, 150);
-        let mut enc = MeshListEncoder::new();
+        let mut enc = MeshListEncoder::new(MeshForm::Edits);
         let wire = [enc.push(&a), enc.push(&b)];
         let best = enc.encode(&a);
         assert!(best.edit.is_some());

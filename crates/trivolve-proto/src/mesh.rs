@@ -16,6 +16,7 @@ use trivolve_evolve::pareto::{ParetoCheckpoint, ParetoGenerationStats};
 use trivolve_evolve::{Checkpoint, GenerationStats, Individual, Region};
 use trivolve_geom::{DuplicatePolicy, Point, PointSet, Triangulation};
 
+pub use crate::edit::MeshForm;
 use crate::edit::{MeshListDecoder, MeshListEncoder};
 use crate::{v1, FieldError};
 
@@ -104,28 +105,10 @@ pub fn member_from_proto<'a>(region: impl Into<Region<'a>>, m: &v1::Member) -> R
     Ok(Individual { tri, cost: m.cost })
 }
 
-/// How the meshes of a list travel.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum MeshForm {
-    /// Every mesh whole: the job store's blobs (their format stays readable
-    /// by every coordinator of schema version 5).
-    Whole,
-    /// Each mesh whole or as an edit of an earlier one of its list, whichever
-    /// is smaller ([`crate::edit`]): the coordinator–worker stream (protocol
-    /// version 4).
-    Edits,
-}
-
 /// A list's meshes in `form`.
 pub fn meshes_to_proto<'a>(meshes: impl IntoIterator<Item = &'a [[u32; 3]]>, form: MeshForm) -> Vec<v1::Mesh> {
-    let mut list = MeshListEncoder::new();
-    meshes
-        .into_iter()
-        .map(|t| match form {
-            MeshForm::Whole => triangles_to_proto(t),
-            MeshForm::Edits => list.push(t),
-        })
-        .collect()
+    let mut list = MeshListEncoder::new(form);
+    meshes.into_iter().map(|t| list.push(t)).collect()
 }
 
 /// A list's meshes, whole or edits, unvalidated; errors name `field[k]...`.
@@ -147,24 +130,9 @@ pub fn members_to_proto<'a>(
     extra: Option<(&[[u32; 3]], f64)>,
     form: MeshForm,
 ) -> (Vec<v1::Member>, Option<v1::Member>) {
-    let mut list = MeshListEncoder::new();
-    let members = members
-        .into_iter()
-        .map(|(t, cost)| {
-            let mesh = match form {
-                MeshForm::Whole => triangles_to_proto(t),
-                MeshForm::Edits => list.push(t),
-            };
-            v1::Member { mesh: Some(mesh), cost }
-        })
-        .collect();
-    let extra = extra.map(|(t, cost)| {
-        let mesh = match form {
-            MeshForm::Whole => triangles_to_proto(t),
-            MeshForm::Edits => list.encode(t),
-        };
-        v1::Member { mesh: Some(mesh), cost }
-    });
+    let mut list = MeshListEncoder::new(form);
+    let members = members.into_iter().map(|(t, cost)| v1::Member { mesh: Some(list.push(t)), cost }).collect();
+    let extra = extra.map(|(t, cost)| v1::Member { mesh: Some(list.encode(t)), cost });
     (members, extra)
 }
 
