@@ -77,7 +77,7 @@ impl From<trivolve_run::RunError> for CliError {
     /// built are a "no" from a command that ran (exit 1).
     fn from(e: trivolve_run::RunError) -> Self {
         match e {
-            trivolve_run::RunError::Seeds(_) => CliError::Check(e.to_string()),
+            trivolve_run::RunError::Seeds(_) | trivolve_run::RunError::Internal(_) => CliError::Check(e.to_string()),
             e => CliError::Input(e.to_string()),
         }
     }

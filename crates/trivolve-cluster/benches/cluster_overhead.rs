@@ -56,6 +56,7 @@ fn main() {
         archipelago: ArchipelagoSpec::default(),
         termination: Termination::generations(generations),
         seed: 1,
+        vertex_order: trivolve_evolve::VertexOrder::Input,
     };
     let threads = std::thread::available_parallelism().map_or(1, |t| t.get());
     println!(

@@ -22,6 +22,7 @@ use tokio_stream::Stream;
 use tonic::service::interceptor::InterceptedService;
 use tonic::{Request, Response, Status, Streaming};
 use trivolve_criteria::{evaluate_all, ObjectiveError};
+use trivolve_evolve::VertexOrder;
 use trivolve_geom::DuplicatePolicy;
 use trivolve_proto::v1::cluster_server::{Cluster, ClusterServer};
 use trivolve_proto::v1::jobs_server::{Jobs, JobsServer};
@@ -596,6 +597,21 @@ fn validate_submission(req: v1::SubmitJobRequest, limits: &Limits) -> Result<Sub
             _ => FieldError::new("spec.pareto.criteria", e.to_string()),
         })?;
     }
+    if spec.vertex_order != VertexOrder::Input {
+        // `trivolve optimize` refuses the same (`--vertex-order`).
+        if region.domain().is_some() {
+            return Err(FieldError::new(
+                "spec.vertex_order",
+                "HILBERT numbers the points of a convex hull; a job with geometry.domain keeps the numbering submitted",
+            ));
+        }
+        if pareto.is_some() {
+            return Err(FieldError::new(
+                "spec.vertex_order",
+                "not with spec.pareto (a front's islands work in the numbering submitted)",
+            ));
+        }
+    }
     if region.domain().is_some() && initial.needs_building() {
         // As `trivolve optimize` on a domain (`Plan::for_domain`).
         return Err(FieldError::new(
@@ -888,14 +904,20 @@ impl Jobs for JobsApi {
             let geometry = geometry.map(|g| v1::JobGeometry::decode(g.as_slice())).transpose().map_err(internal)?;
             let region = region_from_proto(&points_to_proto(&points), geometry.as_ref(), DuplicatePolicy::Refuse)
                 .map_err(internal)?;
-            let member = v1::Member::decode(best.member.as_slice()).map_err(internal)?;
-            let individual = member_from_proto(&region, &member).map_err(internal)?;
             let spec = v1::JobSpec::decode(row.spec.as_slice()).map_err(internal)?;
             let run = run_spec_from_job_spec(&spec).map_err(internal)?;
+            // Stored members are in the numbering the job works in; the
+            // reply is in the one submitted (its `points`).
+            let (working, renumbering) = region.numbered(run.vertex_order).map_err(internal)?;
+            let member = v1::Member::decode(best.member.as_slice()).map_err(internal)?;
+            let mut individual = member_from_proto(&working, &member).map_err(internal)?;
+            if let Some(r) = &renumbering {
+                individual.tri = r.to_input(&individual.tri, region.points()).map_err(internal)?;
+            }
             Ok(v1::JobResult {
                 cost: member.cost,
                 island: best.island,
-                mesh: member.mesh,
+                mesh: Some(trivolve_proto::mesh_to_proto(&individual.tri)),
                 mesh_domain: region.domain().and_then(trivolve_geom::Triangulation::domain).map(|d| v1::Domain {
                     segments: d.segments().iter().flatten().copied().collect(),
                     holes_xy: d.holes().iter().flat_map(|h| [h.x, h.y]).collect(),

@@ -613,7 +613,11 @@ impl Engine {
         let job_spec = wire::spec_from_bytes(&row.spec).map_err(LoadError::Spec)?;
         let points = self.store.points(row.id).map_err(LoadError::Store)?;
         let geometry = self.store.geometry(row.id).map_err(LoadError::Store)?;
-        let region = wire::region_from_stored(&points, geometry.as_deref()).map_err(LoadError::Region)?;
+        let stored = wire::region_from_stored(&points, geometry.as_deref()).map_err(LoadError::Region)?;
+        // The job works in its spec's numbering: its workers get these
+        // points, and every member stored is in it (`GetResult` maps the
+        // best back to the numbering submitted).
+        let (region, _) = stored.numbered(job_spec.run.vertex_order).map_err(LoadError::Numbering)?;
         let reference = region.region().delaunay();
         let k = job_spec.run.archipelago.islands;
         let driver = match (job_spec.pareto_spec(), &job_spec.pareto) {
@@ -1358,6 +1362,8 @@ pub(crate) enum LoadError {
     Spec(#[source] BlobError),
     #[error("stored points or geometry")]
     Region(#[source] BlobError),
+    #[error("the spec's vertex order")]
+    Numbering(#[source] trivolve_geom::RenumberError),
     #[error("stored initial member {index} ({kind})")]
     Seed {
         index: usize,

@@ -721,6 +721,7 @@ mod tests {
             },
             termination: Termination::generations(generations),
             seed: 3,
+            vertex_order: trivolve_evolve::VertexOrder::Input,
         };
         let driver = EpochDriver::new(spec.archipelago.clone(), spec.termination.clone(), spec.seed);
         let len = driver.next_len();

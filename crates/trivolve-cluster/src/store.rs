@@ -1110,6 +1110,7 @@ mod tests {
             archipelago: ArchipelagoSpec::default(),
             termination: Termination::generations(40),
             seed: 3,
+            vertex_order: trivolve_evolve::VertexOrder::Input,
         }
     }
 

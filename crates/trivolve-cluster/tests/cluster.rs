@@ -17,8 +17,8 @@ use trivolve_cluster::{
 use trivolve_cluster::{JobEvent, JobResult, JobState, JobView, Stop};
 use trivolve_criteria::Objective;
 use trivolve_evolve::{
-    optimize, ArchipelagoSpec, EvolveSpec, LocalRun, Region, RunResult, RunSpec, StopFlag, StopReason, Termination,
-    Topology,
+    optimize, ArchipelagoSpec, EvolveSpec, LocalRun, OwnedRegion, Region, RunResult, RunSpec, StopFlag, StopReason,
+    Termination, Topology, VertexOrder,
 };
 use trivolve_geom::{generate, DomainSpec, PointSet};
 use trivolve_proto::v1;
@@ -40,6 +40,7 @@ fn spec(islands: usize, generations: u64, interval: u64, seed: u64) -> RunSpec {
         archipelago: ArchipelagoSpec { islands, migration_interval: interval, migrants: 2, topology: Topology::Ring },
         termination: Termination::generations(generations),
         seed,
+        vertex_order: VertexOrder::Input,
     }
 }
 
@@ -1831,4 +1832,48 @@ fn a_bad_geometry_is_refused_naming_the_field_and_nothing_is_stored() {
     let m = refused(&mut client, req);
     assert!(m.starts_with("spec.initial: "), "{m}");
     assert_eq!(client.list(10, "", None).unwrap().jobs.len(), 0, "nothing is stored");
+}
+
+#[test]
+fn a_renumbered_job_equals_the_local_run_on_one_and_two_workers_and_answers_in_the_numbering_submitted() {
+    let points = example_terrain();
+    let s = RunSpec {
+        objective: Objective::parse("0.4*ipe + 0.3*abn + 0.3*mw").unwrap(),
+        vertex_order: VertexOrder::Hilbert,
+        ..spec(2, 12, 3, 9)
+    };
+    // `trivolve optimize` renumbers the same way (`Plan::execute`): the islands
+    // work on the renumbered points, the best comes back in the input's numbering.
+    let (working, renumbering) = OwnedRegion::hull(points.clone()).numbered(VertexOrder::Hilbert).unwrap();
+    let renumbering = renumbering.expect("a renumbering");
+    let mut local = local_in(working.region(), &s);
+    let internal_best = local.best.tri.clone();
+    local.best.tri = renumbering.to_input(&local.best.tri, &points).unwrap();
+    assert_ne!(local.best.tri.triangles(), internal_best.triangles(), "the numberings differ");
+    let r = on_one_and_two_workers_and_after_a_loss(&request_in(&points, None, &s), &local);
+    assert_mesh_of(&r, &points);
+    assert_eq!(r.mesh.points().heights(), points.heights());
+    // The reported cost is the cost of the mesh returned, to the bit.
+    let problem = s.problem(&trivolve_geom::delaunay(&points));
+    assert_eq!(trivolve_evolve::Problem::cost(&problem, &r.mesh).to_bits(), r.cost.to_bits());
+}
+
+#[test]
+fn a_renumbered_job_on_a_domain_or_a_front_is_refused_naming_the_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let c = Coordinator::start(config(dir.path())).unwrap();
+    let mut client = Client::connect(&c.url(), None).unwrap();
+    let (points, domain, _) = example_domain();
+    let s = RunSpec { vertex_order: VertexOrder::Hilbert, ..spec(2, 6, 3, 1) };
+    let e = client.submit_request(request_in(&points, Some(&domain), &s)).unwrap_err();
+    assert_eq!(e.code(), Some(tonic::Code::InvalidArgument), "{e}");
+    assert!(message(&e).starts_with("spec.vertex_order: HILBERT numbers the points of a convex hull"), "{e}");
+    let mut req = request(&points, &s);
+    req.spec.as_mut().unwrap().pareto = Some(v1::Pareto {
+        criteria: ["mw", "mamis"].iter().map(|c| v1::Term { criterion: c.to_string(), ..Default::default() }).collect(),
+        ..Default::default()
+    });
+    let e = client.submit_request(req).unwrap_err();
+    assert!(message(&e).starts_with("spec.vertex_order: not with spec.pareto"), "{e}");
+    assert!(client.list(10, "", None).unwrap().jobs.is_empty(), "nothing is stored");
 }

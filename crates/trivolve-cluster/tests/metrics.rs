@@ -59,6 +59,7 @@ fn spec() -> RunSpec {
         archipelago: ArchipelagoSpec { islands: 3, migration_interval: 3, migrants: 1, topology: Topology::Ring },
         termination: Termination::generations(12),
         seed: 4,
+        vertex_order: trivolve_evolve::VertexOrder::Input,
     }
 }
 

@@ -56,6 +56,7 @@ fn job_spec_of(
         archipelago: ArchipelagoSpec { islands, migration_interval: interval, migrants: 2, topology: Topology::Ring },
         termination: Termination::generations(generations),
         seed,
+        vertex_order: trivolve_evolve::VertexOrder::Input,
     };
     let initial = SeedList::new(seeds.to_vec(), &run.objective).unwrap();
     JobSpec { run, initial, pareto: Some(ParetoCriteria { terms: criteria, selection }) }

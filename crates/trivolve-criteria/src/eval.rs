@@ -224,7 +224,7 @@ pub(crate) fn with_fixed(agg: Agg, value: Option<f64>, fixed: Option<f64>) -> Op
 /// a flat triangle, see [`Evaluator::try_new`]), from its canonical corners.
 #[inline]
 pub(crate) fn normal_of(pts: &[Point], heights: Option<&[f64]>, v: [u32; 3]) -> [f64; 3] {
-    let (v, _) = canonical(v, [0; 3]);
+    let (v, _) = canonical(pts, v, [0; 3]);
     let p = [pts[v[0] as usize], pts[v[1] as usize], pts[v[2] as usize]];
     let z = heights.map_or([0.0; 3], |z| v.map(|i| z[i as usize]));
     measure::surface_normal(&p, z)
@@ -265,7 +265,7 @@ fn agg_add(a: Agg, acc: &mut f64, v: f64) {
 /// The canonical points of triangle slot `t`, with its canonical adjacency row.
 #[inline]
 pub(crate) fn tri_points(pts: &[Point], v: [u32; 3], a: [u32; 3]) -> ([Point; 3], [u32; 3], [u32; 3]) {
-    let (v, a) = canonical(v, a);
+    let (v, a) = canonical(pts, v, a);
     ([pts[v[0] as usize], pts[v[1] as usize], pts[v[2] as usize]], v, a)
 }
 
@@ -620,6 +620,44 @@ fn product_ratio(factors: impl Iterator<Item = (f64, bool)> + Clone) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A run renumbers its points (`trivolve_geom::Renumbering`) and maps its
+    /// best back: the cost it reports must be the cost of the mesh it gives,
+    /// to the bit. Relabeling keeps the triangle array, each triangle's
+    /// rotation and the adjacency, and every evaluation visits triangles in
+    /// array order, measures each from its own rotation and owns an inner
+    /// edge by triangle slot, so no value may depend on the vertex numbers.
+    #[test]
+    fn every_value_is_the_same_bits_in_any_vertex_numbering() {
+        use rand::SeedableRng;
+        use trivolve_geom::{random_insertion, FlipPolicy, Point, Renumbering};
+        let base = PointSet::new(trivolve_geom::generate::uniform(150, 6)).unwrap().points;
+        let z: Vec<f64> = base.points().iter().map(|p| (3.0 * p.x).sin() + p.y * p.y).collect();
+        let samples: Vec<(Point, f64)> = (0..80)
+            .map(|k| {
+                let (x, y) = (0.1 + 0.8 * (k % 9) as f64 / 8.0, 0.1 + 0.8 * (k / 9) as f64 / 8.0);
+                (Point::new(x, y), x - y)
+            })
+            .chain([(base.point(3), 0.5)])
+            .collect();
+        let set = base.with_heights(z).unwrap().with_check_points(&samples).unwrap();
+        let r = Renumbering::hilbert(&set);
+        let internal = r.points(&set).unwrap();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let text = "0.3*mw[dir=30..50:0.1] + mimas{x<0.5} + mamia + maxe + msr{y>=0.4} + abn + jnd + ipe + maxipe \
+                    + area3d + minheight";
+        let o = Objective::parse(text).unwrap();
+        for t in [delaunay(&set), random_insertion(&set, &mut rng, FlipPolicy::None)] {
+            let moved = r.to_internal(&t, &internal).unwrap();
+            for c in Criterion::ALL {
+                assert_eq!(c.evaluate(&t).to_bits(), c.evaluate(&moved).to_bits(), "{}", c.code());
+            }
+            let (here, there) = (Evaluator::new(&o, &set), Evaluator::new(&o, &internal));
+            assert_eq!(here.cost(&t).to_bits(), there.cost(&moved).to_bits());
+            let (a, b) = (crate::IncrementalCost::new(&here, &t), crate::IncrementalCost::new(&there, &moved));
+            assert_eq!(a.cost().to_bits(), b.cost().to_bits());
+        }
+    }
 
     #[test]
     fn per_item_values_aggregate_to_the_term_values() {

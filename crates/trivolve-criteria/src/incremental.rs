@@ -392,7 +392,7 @@ impl IncrementalCost {
         let heights = tri.points().heights();
         let (normals, held) = (&self.normals, &self.held);
         for (t, (tv, av)) in tri.triangles().iter().zip(tri.adjacency()).enumerate() {
-            let r = rotation(*tv);
+            let r = rotation(pts, *tv);
             let (p, cv, a) = tri_points(pts, *tv, *av);
             let m = measure::triangle(&p, self.needs);
             for ((state, leaf), c) in states.iter_mut().zip(leaves.iter_mut()).zip(&self.eval.compiled) {
@@ -571,7 +571,7 @@ impl IncrementalCost {
                         }),
                     );
                     for (t, (p, m)) in (kept..nt).zip(&fresh) {
-                        let r = rotation(tri.triangles()[t]);
+                        let r = rotation(pts, tri.triangles()[t]);
                         let mut slots = [f64::INFINITY; 3];
                         for e in 0..3 {
                             slots[(e + r) % 3] = key(c.edge_value(p[(e + 1) % 3], p[(e + 2) % 3], m.sides[e]), sign);
@@ -826,7 +826,7 @@ impl IncrementalCost {
         let slots = [quad.t as usize, quad.u as usize];
         let geo: [([Point; 3], usize, TriangleMeasures); 2] = slots.map(|s| {
             let (p, _, _) = tri_points(pts, tris[s], adj[s]);
-            (p, rotation(tris[s]), measure::triangle(&p, self.needs))
+            (p, rotation(pts, tris[s]), measure::triangle(&p, self.needs))
         });
         // Terrain terms: t's and u's normals before and after, and the outer
         // edges (after the flip `t = (a, b, d)` with neighbours across b-d,

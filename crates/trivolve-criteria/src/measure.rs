@@ -314,23 +314,32 @@ pub fn centroid(p: &[Point; 3]) -> Point {
 }
 
 /// Rotates a counter-clockwise triangle (and its adjacency row) so that its
-/// smallest vertex index comes first. Orientation is kept.
-/// Canonical corner `k` is stored corner `(k + rotation(v)) % 3`.
+/// lowest point (smallest `x`, then smallest `y`) comes first. Orientation is
+/// kept. Canonical corner `k` is stored corner `(k + rotation(pts, v)) % 3`.
+///
+/// The rule reads coordinates, never vertex numbers: a triangle's measures
+/// (and so every criterion's value) are the same bits however its vertices
+/// are numbered, which a run that renumbers its points
+/// (`trivolve_geom::Renumbering`) relies on to report the cost of the mesh
+/// it gives back.
 #[inline]
-pub fn canonical(v: [u32; 3], a: [u32; 3]) -> ([u32; 3], [u32; 3]) {
-    let r = rotation(v);
+pub fn canonical(pts: &[Point], v: [u32; 3], a: [u32; 3]) -> ([u32; 3], [u32; 3]) {
+    let r = rotation(pts, v);
     let at = |k: usize| ROT[r][k];
     ([v[at(0)], v[at(1)], v[at(2)]], [a[at(0)], a[at(1)], a[at(2)]])
 }
 
 const ROT: [[usize; 3]; 3] = [[0, 1, 2], [1, 2, 0], [2, 0, 1]];
 
-/// The stored corner that holds the smallest vertex index (branch-free: which
-/// corner it is has no pattern).
+/// The stored corner that holds the lowest point (smallest `x`, then
+/// smallest `y`; the points of a set are distinct, so exactly one).
+/// Branch-free: which corner it is has no pattern.
 #[inline]
-pub fn rotation(v: [u32; 3]) -> usize {
-    let one = (v[1] < v[0]) & (v[1] < v[2]);
-    let two = (v[2] < v[0]) & (v[2] < v[1]);
+pub fn rotation(pts: &[Point], v: [u32; 3]) -> usize {
+    let p = v.map(|i| pts[i as usize]);
+    let below = |i: usize, j: usize| (p[i].x < p[j].x) | ((p[i].x == p[j].x) & (p[i].y < p[j].y));
+    let one = below(1, 0) & below(1, 2);
+    let two = below(2, 0) & below(2, 1);
     usize::from(one) + 2 * usize::from(two)
 }
 

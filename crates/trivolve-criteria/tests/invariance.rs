@@ -90,8 +90,10 @@ fn direction_weights_follow_the_edges_not_the_position() {
         let big = mapped(&t, |p| Point::new(2.5 * p.x, 2.5 * p.y));
         assert_close(o.cost(&big), 2.5 * a, 1e-9, "scaled");
         // A half turn maps each direction to itself (directions live in [0, 180)).
+        // Not to the bit: a triangle's measures start from its lowest point,
+        // which the turn moves (the numbering of the vertices never matters).
         let half = mapped(&t, |p| Point::new(-p.x, -p.y));
-        assert_eq!(o.cost(&half), a, "half turn");
+        assert_close(o.cost(&half), a, 1e-12, "half turn");
         // A quarter turn moves the favoured directions to 120..140.
         let quarter = mapped(&t, |p| Point::new(-p.y, p.x));
         let rotated = Objective::parse("mw[dir=120..140:0.1]").unwrap();

@@ -36,7 +36,7 @@ pub use archipelago::{
 pub use island::{island_rng, Checkpoint, CheckpointError, Epoch, GenerationStats, Individual, Island};
 pub use migration::Topology;
 pub use region::{OwnedRegion, Region, RegionError, DOMAIN_SHUFFLE_P, DOMAIN_SHUFFLE_PASSES};
-pub use run::{optimize, optimize_until, LocalRun, RunSpec};
+pub use run::{optimize, optimize_until, LocalRun, RunSpec, VertexOrder};
 pub use spec::{CrossoverKind, EvolveSpec, InitKind, LocalSearch, Selection, SpecError, Stagnation, Termination};
 pub use stop::StopFlag;
 

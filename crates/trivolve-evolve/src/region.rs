@@ -15,10 +15,11 @@
 use rand::Rng;
 use trivolve_geom::{
     constrained_delaunay, delaunay, random_insertion, CheckPointError, DomainError, DomainSpec, FlipPolicy, Point,
-    PointSet, Triangulation, ValidationError,
+    PointSet, RenumberError, Renumbering, Triangulation, ValidationError,
 };
 
 use crate::mutation::mutate;
+use crate::VertexOrder;
 
 /// The region an island's members cover. `From<&PointSet>` makes the convex
 /// hull, so every constructor taking `impl Into<Region>` also takes points.
@@ -201,6 +202,22 @@ impl OwnedRegion {
     /// The domain's constrained Delaunay triangulation, when the region is one.
     pub fn domain(&self) -> Option<&Triangulation> {
         self.domain.as_ref().map(|(_, cdt)| cdt)
+    }
+
+    /// The region a run of vertex order `order` works on, and the
+    /// renumbering from this region's numbering (`None`: the same). Hilbert
+    /// order on a domain is refused ([`RenumberError::Domain`]): its
+    /// constrained edges keep the input's numbering.
+    pub fn numbered(&self, order: VertexOrder) -> Result<(OwnedRegion, Option<Renumbering>), RenumberError> {
+        match (order, &self.domain) {
+            (VertexOrder::Input, _) => Ok((self.clone(), None)),
+            (VertexOrder::Hilbert, Some(_)) => Err(RenumberError::Domain),
+            (VertexOrder::Hilbert, None) => {
+                let renumbering = Renumbering::hilbert(&self.points);
+                let points = renumbering.points(&self.points)?;
+                Ok((OwnedRegion::hull(points), Some(renumbering)))
+            }
+        }
     }
 }
 

@@ -27,6 +27,41 @@ pub struct RunSpec {
     /// The job seed: every island's generator and every migration draw derive from it, so the same
     /// spec, points and seed give the same bytes.
     pub seed: u64,
+    /// How the run numbers the points while it works (its results are in the
+    /// input's numbering either way). Absent in a spec written before the
+    /// field existed: the input's.
+    #[serde(default)]
+    pub vertex_order: VertexOrder,
+}
+
+/// How a run numbers its points while it works ([`OwnedRegion::numbered`]).
+/// The numbering changes which random choices a run makes (an insertion
+/// order, a member's triangle order), so it is part of the spec: a cluster
+/// job and `trivolve optimize` with the same spec number alike, and give the
+/// same bytes.
+///
+/// [`OwnedRegion::numbered`]: crate::OwnedRegion::numbered
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum VertexOrder {
+    /// As the input gave them (after merging duplicates).
+    #[default]
+    Input,
+    /// Along the Hilbert curve over the points' bounding box
+    /// ([`trivolve_geom::Renumbering::hilbert`]): neighbours in the plane are
+    /// neighbours in memory, which large sets need (convex hulls only: a
+    /// domain keeps the input's numbering).
+    Hilbert,
+}
+
+impl VertexOrder {
+    /// The name in flags and reports: `input`, `hilbert`.
+    pub fn name(self) -> &'static str {
+        match self {
+            VertexOrder::Input => "input",
+            VertexOrder::Hilbert => "hilbert",
+        }
+    }
 }
 
 impl RunSpec {
@@ -38,6 +73,7 @@ impl RunSpec {
             archipelago: ArchipelagoSpec::single(),
             termination: Termination::generations(100),
             seed,
+            vertex_order: VertexOrder::Input,
         }
     }
 

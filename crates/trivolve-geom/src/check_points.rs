@@ -178,6 +178,14 @@ impl CheckPoints {
         Some(self.vertex[i as usize]).filter(|&v| v != NONE)
     }
 
+    /// The same check points over the same points numbered anew: vertex `i`
+    /// is now `internal[i]` ([`crate::Renumbering`]). Positions, heights and
+    /// the grid are unchanged (they name no vertex).
+    pub(crate) fn renumbered(&self, internal: &[u32]) -> CheckPoints {
+        let vertex = self.vertex.iter().map(|&v| if v == NONE { NONE } else { internal[v as usize] }).collect();
+        CheckPoints { points: self.points.clone(), z: self.z.clone(), vertex, grid: self.grid.clone() }
+    }
+
     /// The check points at vertices, as `(check point, vertex)`, ascending.
     pub fn at_vertices(&self) -> impl Iterator<Item = (u32, u32)> + '_ {
         self.vertex.iter().enumerate().filter(|(_, &v)| v != NONE).map(|(i, &v)| (i as u32, v))

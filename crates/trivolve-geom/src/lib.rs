@@ -23,6 +23,7 @@ mod hull;
 mod insertion;
 mod point;
 pub mod predicates;
+mod renumber;
 pub mod svg;
 mod triangulation;
 
@@ -32,4 +33,5 @@ pub use from_edges::FromEdgesError;
 pub use hull::convex_hull;
 pub use insertion::{check_delaunay, delaunay, hilbert_order, random_insertion, FlipPolicy};
 pub use point::{Deduplicated, Duplicate, DuplicatePolicy, Point, PointSet, PointSetError};
+pub use renumber::{RenumberError, Renumbering};
 pub use triangulation::{EdgeRef, FlipError, Quad, SegmentWalk, Triangulation, ValidationError, NONE};

@@ -270,6 +270,18 @@ impl PointSet {
         Ok(PointSet { heights: Some(z.into()), ..self.clone() })
     }
 
+    /// A set of the same extent (so the same predicate scale) from new parts:
+    /// the points of `self` in another order ([`crate::Renumbering`]).
+    pub(crate) fn with_parts(
+        &self,
+        points: Arc<[Point]>,
+        heights: Option<Arc<[f64]>>,
+        check_points: Option<Arc<crate::CheckPoints>>,
+    ) -> PointSet {
+        debug_assert_eq!(points.len(), self.len());
+        PointSet { points, pred_scale: self.pred_scale, heights, check_points }
+    }
+
     /// An arbitrary point as the predicates see it (same exact scaling as
     /// the set's own points), for tests against points outside the set.
     #[inline]

@@ -34,7 +34,7 @@ use trivolve_criteria::{
 use trivolve_evolve::pareto::{check_terms, Selection as FrontSelection};
 use trivolve_evolve::{
     ArchipelagoSpec, CrossoverKind, EvolveSpec, InitKind, LocalSearch, RunSpec, Selection, SpecError, Stagnation,
-    StopReason, Termination, Topology,
+    StopReason, Termination, Topology, VertexOrder,
 };
 use trivolve_geom::FlipPolicy;
 
@@ -100,7 +100,12 @@ pub fn run_and_initial_from_job_spec(j: &v1::JobSpec) -> Result<(RunSpec, SeedLi
         evolve.seed_delaunay = listed;
         list
     };
-    let spec = RunSpec { objective, evolve, archipelago, termination, seed: j.seed.unwrap_or(DEFAULT_SEED) };
+    let vertex_order = match known::<v1::VertexOrder>("vertex_order", j.vertex_order)? {
+        v1::VertexOrder::Unspecified | v1::VertexOrder::Input => VertexOrder::Input,
+        v1::VertexOrder::Hilbert => VertexOrder::Hilbert,
+    };
+    let seed = j.seed.unwrap_or(DEFAULT_SEED);
+    let spec = RunSpec { objective, evolve, archipelago, termination, seed, vertex_order };
     Ok((spec, initial))
 }
 
@@ -125,6 +130,12 @@ pub fn job_spec_from_run_and_initial(s: &RunSpec, initial: &SeedList) -> v1::Job
         seed: Some(s.seed),
         initial: initial.seeds().iter().map(|&k| initial_member_to_proto(k) as i32).collect(),
         pareto: None,
+        // The input's numbering stays unset, so a spec that does not renumber
+        // has the bytes it had before the field existed.
+        vertex_order: match s.vertex_order {
+            VertexOrder::Input => v1::VertexOrder::Unspecified,
+            VertexOrder::Hilbert => v1::VertexOrder::Hilbert,
+        } as i32,
     }
 }
 
@@ -679,12 +690,25 @@ mod tests {
                 target: Some(-3.25),
             },
             seed: u64::MAX,
+            vertex_order: VertexOrder::Hilbert,
         };
         let j = job_spec_from_run_spec(&s);
         let decoded = v1::JobSpec::decode(j.encode_to_vec().as_slice()).unwrap();
         assert_eq!(decoded, j);
         assert_eq!(run_spec_from_job_spec(&decoded).unwrap(), s);
         assert_eq!(job_spec_from_run_spec(&run_spec_from_job_spec(&decoded).unwrap()), j);
+    }
+
+    #[test]
+    fn the_input_numbering_is_left_unset_and_an_unknown_order_is_refused() {
+        let j = text_spec("mw");
+        let s = run_spec_from_job_spec(&j).unwrap();
+        assert_eq!(s.vertex_order, VertexOrder::Input);
+        assert_eq!(job_spec_from_run_spec(&s).vertex_order, 0, "the bytes of a spec from before the field");
+        let explicit = v1::JobSpec { vertex_order: v1::VertexOrder::Input as i32, ..j.clone() };
+        assert_eq!(run_spec_from_job_spec(&explicit).unwrap().vertex_order, VertexOrder::Input);
+        let bad = v1::JobSpec { vertex_order: 9, ..j };
+        assert_eq!(field_of(&bad), "vertex_order");
     }
 
     fn initial_spec(text: &str, initial: &[v1::InitialMember]) -> v1::JobSpec {
@@ -988,6 +1012,7 @@ mod tests {
                         target,
                     },
                     seed,
+                    vertex_order: VertexOrder::Input,
                 }
             })
     }

@@ -22,7 +22,7 @@ use trivolve_criteria::{evaluate_all, Evaluator};
 use trivolve_evolve::{StopFlag, StopReason};
 use trivolve_geom::{DuplicatePolicy, Point, PointSet, Triangulation};
 use trivolve_run::{
-    best_json, Choice, CrossoverArg, InitKindArg, NormalizeArg, Plan, Preset, RunError, RunOptions, Start, TimeLimit,
+    best_json, Choice, CrossoverArg, InitKindArg, NormalizeArg, Plan, Preset, RunError, RunOptions, Start, TimeLimit, VertexOrderArg,
     TopologyArg,
 };
 
@@ -74,7 +74,7 @@ fn take_choice<T: Choice>(dict: &Bound<'_, PyDict>, key: &str, slot: &mut Option
 /// The run options in `dict`, keyed by the CLI's flags in snake case;
 /// an unknown key is refused.
 fn run_options(dict: &Bound<'_, PyDict>) -> PyResult<RunOptions> {
-    const KEYS: [&str; 30] = [
+    const KEYS: [&str; 31] = [
         "objective",
         "normalize",
         "preset",
@@ -105,6 +105,7 @@ fn run_options(dict: &Bound<'_, PyDict>) -> PyResult<RunOptions> {
         "vertex_window_max",
         "no_local",
         "no_partition_crossover",
+        "vertex_order",
     ];
     for key in dict.keys() {
         let key: String = key.extract()?;
@@ -131,6 +132,7 @@ fn run_options(dict: &Bound<'_, PyDict>) -> PyResult<RunOptions> {
     take(dict, "migration_interval", &mut o.migration_interval)?;
     take(dict, "migrants", &mut o.migrants)?;
     take_choice::<TopologyArg>(dict, "topology", &mut o.topology)?;
+    take_choice::<VertexOrderArg>(dict, "vertex_order", &mut o.vertex_order)?;
     take(dict, "seed", &mut o.seed)?;
     take(dict, "stagnation", &mut o.stagnation)?;
     take(dict, "time_limit", &mut o.time_limit)?;

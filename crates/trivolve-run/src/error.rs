@@ -19,6 +19,9 @@ pub enum RunError {
     /// The run could not continue from its checkpoint.
     #[error("{0}")]
     Resume(String),
+    /// A bug: an invariant of the run did not hold.
+    #[error("internal error: {0}")]
+    Internal(String),
 }
 
 impl RunError {
@@ -32,7 +35,7 @@ impl RunError {
         match self {
             RunError::Option { option, .. } => Some(option.trim_start_matches('-').replace('-', "_")),
             RunError::Seeds(_) => Some("initial".into()),
-            RunError::Resume(_) => None,
+            RunError::Resume(_) | RunError::Internal(_) => None,
         }
     }
 
@@ -43,6 +46,7 @@ impl RunError {
             RunError::Option { reason, .. } => format!("{}: {reason}", self.option_name().unwrap_or_default()),
             RunError::Seeds(reason) => format!("initial: {reason}"),
             RunError::Resume(m) => m.clone(),
+            RunError::Internal(_) => self.to_string(),
         }
     }
 }

@@ -30,8 +30,8 @@ pub use best::{best_json, best_mesh_extra, best_svg_options, run_best_extra};
 pub use error::RunError;
 pub use options::{
     objective, Choice, CrossoverArg, InitKindArg, NormalizeArg, Preset, RunOptions, Scaling, TopologyArg,
-    BUILT_SEEDS_MAX_POINTS, DEFAULT_P_FLIP, MEMBER_POINTS_BUDGET, PAPER_OBJECTIVE, PERTURBED_FROM_POINTS,
-    SCALED_POPULATION_FLOOR,
+    VertexOrderArg, BUILT_SEEDS_MAX_POINTS, DEFAULT_P_FLIP, HILBERT_FROM_POINTS, MEMBER_POINTS_BUDGET, PAPER_OBJECTIVE,
+    PERTURBED_FROM_POINTS, SCALED_POPULATION_FLOOR,
 };
 pub use pareto::{
     front_json, front_json_of, knee, pareto_report, parse_criteria, parse_selection, single_criterion_optima,

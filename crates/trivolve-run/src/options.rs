@@ -12,7 +12,7 @@ use trivolve_baselines::{Seed, SeedList};
 use trivolve_criteria::{Normalize, Objective};
 use trivolve_evolve::{
     ArchipelagoSpec, CrossoverKind, EvolveSpec, InitKind, LocalSearch, RunSpec, Selection, Stagnation, Termination,
-    Topology,
+    Topology, VertexOrder,
 };
 
 use crate::RunError;
@@ -90,6 +90,15 @@ impl fmt::Display for Scaling {
         )
     }
 }
+
+/// From this many points, `--preset default` without `--vertex-order` numbers
+/// the points along the Hilbert curve while it works ([`VertexOrder::Hilbert`]).
+/// Measured on one island of the defaults (docs/scale.md, quiet machine):
+/// 12 % less time per generation at 10,000 points, 13 % at 100,000, 20 % at
+/// 1,000,000, and 7 % at 1,000. Below this size the gain is small and runs
+/// keep the numbering of every result published before (the scoreboard, the
+/// paper's tables), byte for byte.
+pub const HILBERT_FROM_POINTS: usize = 10_000;
 
 /// Above this many points, `--preset default` without `--initial` seeds
 /// Delaunay alone: the greedy triangulation and the exact MWT are built
@@ -281,6 +290,22 @@ pub struct RunOptions {
     /// Memetic operators: the DeWall crossover instead of partition crossover.
     #[cfg_attr(feature = "clap", arg(long))]
     pub no_partition_crossover: bool,
+    /// How the run numbers the points while it works: input (as given) or hilbert (along the
+    /// Hilbert curve, so that neighbours in the plane are neighbours in memory; convex hulls
+    /// only). Outputs are in the input's numbering either way. Default: hilbert from 10,000
+    /// points with --preset default, else input.
+    #[cfg_attr(feature = "clap", arg(long, value_enum, value_name = "ORDER"))]
+    pub vertex_order: Option<VertexOrderArg>,
+}
+
+/// `--vertex-order`: the numbering a run works in ([`VertexOrder`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+pub enum VertexOrderArg {
+    /// The points as the input gave them (after merging duplicates).
+    Input,
+    /// Along the Hilbert curve over the points' bounding box.
+    Hilbert,
 }
 
 #[cfg(feature = "clap")]
@@ -369,6 +394,12 @@ impl Choice for TopologyArg {
         &[("ring", TopologyArg::Ring), ("full", TopologyArg::Full), ("random", TopologyArg::Random)];
 }
 
+impl Choice for VertexOrderArg {
+    const OPTION: &'static str = "--vertex-order";
+    const NAMES: &'static [(&'static str, Self)] =
+        &[("input", VertexOrderArg::Input), ("hilbert", VertexOrderArg::Hilbert)];
+}
+
 impl Choice for NormalizeArg {
     const OPTION: &'static str = "--normalize";
     const NAMES: &'static [(&'static str, Self)] =
@@ -410,6 +441,7 @@ impl Default for RunOptions {
             vertex_window_max: None,
             no_local: false,
             no_partition_crossover: false,
+            vertex_order: None,
         }
     }
 }
@@ -433,6 +465,9 @@ impl RunOptions {
         if let Some(s) = self.scaling(&spec, points) {
             spec.archipelago.islands = s.islands.1;
             spec.evolve.population = s.population.1;
+        }
+        if self.vertex_order.is_none() && self.preset == Preset::Default && points >= HILBERT_FROM_POINTS {
+            spec.vertex_order = VertexOrder::Hilbert;
         }
         Ok(spec)
     }
@@ -569,7 +604,11 @@ impl RunOptions {
         evolve.validate().map_err(|e| RunError::option(flag(e.field), e.reason))?;
         archipelago.validate(evolve.population).map_err(|e| RunError::option(flag(e.field), e.reason))?;
         termination.validate().map_err(|e| RunError::option(flag(e.field), e.reason))?;
-        Ok(RunSpec { objective, evolve, archipelago, termination, seed: self.seed })
+        let vertex_order = match self.vertex_order {
+            Some(VertexOrderArg::Hilbert) => VertexOrder::Hilbert,
+            Some(VertexOrderArg::Input) | None => VertexOrder::Input,
+        };
+        Ok(RunSpec { objective, evolve, archipelago, termination, seed: self.seed, vertex_order })
     }
 
     /// The seeded initial members: `--initial`, else every member that

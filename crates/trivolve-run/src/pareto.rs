@@ -127,6 +127,9 @@ impl ParetoPlan {
         if options.no_partition_crossover {
             return refuse("--no-partition-crossover", "a front always uses the DeWall crossover");
         }
+        if options.vertex_order.is_some() {
+            return refuse("--vertex-order", "a front's islands work in the input's numbering");
+        }
         let run = options.resolve_for(points)?;
         let spec = ParetoSpec {
             evolve: run.evolve,

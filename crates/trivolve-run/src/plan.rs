@@ -7,7 +7,8 @@ use std::time::Duration;
 use trivolve_baselines::{island_members_until, Seed, SeedList};
 use trivolve_criteria::Evaluator;
 use trivolve_evolve::{
-    ArchipelagoCheckpoint, LocalRun, Progress, Region, RunResult, RunSpec, RunView, StopFlag, StopReason,
+    ArchipelagoCheckpoint, LocalRun, OwnedRegion, Progress, Region, RunResult, RunSpec, RunView, StopFlag, StopReason,
+    VertexOrder,
 };
 use trivolve_geom::{PointSet, Triangulation};
 
@@ -22,6 +23,8 @@ pub struct Plan {
     /// The seeded members every island starts with (`--initial`), in member order.
     pub initial: SeedList,
 }
+
+const DOMAIN_ORDER: &str = "hilbert numbers the points of a convex hull; a domain keeps the input's numbering";
 
 /// How a run starts.
 pub enum Start<'a> {
@@ -69,6 +72,13 @@ impl Plan {
             }
             plan.initial = if plan.initial.contains(Seed::Delaunay) { SeedList::delaunay() } else { SeedList::none() };
         }
+        if plan.spec.vertex_order != VertexOrder::Input {
+            if options.vertex_order.is_some() {
+                return Err(RunError::option("--vertex-order", DOMAIN_ORDER));
+            }
+            // A domain's constrained edges keep the input's numbering.
+            plan.spec.vertex_order = VertexOrder::Input;
+        }
         Ok(plan)
     }
 
@@ -89,14 +99,33 @@ impl Plan {
             .num_threads(threads.unwrap_or(0))
             .build()
             .map_err(|e| RunError::option("--threads", e.to_string()))?;
-        let region = region.into();
-        pool.install(|| {
+        let input = region.into();
+        // The islands work in the spec's numbering; what they give back is
+        // moved to the input's below.
+        let (owned, renumbering) = match (self.spec.vertex_order, input) {
+            (VertexOrder::Input, _) => (None, None),
+            (VertexOrder::Hilbert, Region::Domain(_)) => {
+                return Err(RunError::option("--vertex-order", DOMAIN_ORDER));
+            }
+            (VertexOrder::Hilbert, Region::Hull(points)) => {
+                let (owned, renumbering) = OwnedRegion::hull(points.clone())
+                    .numbered(VertexOrder::Hilbert)
+                    .map_err(|e| RunError::option("--vertex-order", e.to_string()))?;
+                (Some(owned), renumbering)
+            }
+        };
+        let region = owned.as_ref().map_or(input, OwnedRegion::region);
+        let outcome = pool.install(|| {
             let local = match start {
                 Start::Fresh { warm } => {
                     // A stop (time limit, signal) while they are built keeps
                     // those finished; the islands then stop at once too.
                     let mut seeded =
                         seeded_members_until(region.points(), &self.initial, self.spec.archipelago.islands, stop)?;
+                    let warm = match (&renumbering, warm) {
+                        (Some(r), Some(w)) => Some(r.to_internal(&w, region.points()).map_err(internal)?),
+                        (_, w) => w,
+                    };
                     if let (Some(warm), Some(first)) = (warm, seeded.first_mut()) {
                         // The warm start goes first, on island 0.
                         first.insert(0, warm);
@@ -109,9 +138,25 @@ impl Plan {
             };
             evolving();
             let (result, reference) = local.run(stop, epoch);
-            Ok(Outcome { result, reference })
-        })
+            Ok::<_, RunError>(Outcome { result, reference })
+        })?;
+        match renumbering {
+            None => Ok(outcome),
+            Some(r) => {
+                let points = input.points();
+                let mut result = outcome.result;
+                result.best.tri = r.to_input(&result.best.tri, points).map_err(internal)?;
+                result.initial_best.tri = r.to_input(&result.initial_best.tri, points).map_err(internal)?;
+                let reference = r.to_input(&outcome.reference, points).map_err(internal)?;
+                Ok(Outcome { result, reference })
+            }
+        }
     }
+}
+
+/// A renumbering refused a mesh of the run's own points: a bug, said as one.
+fn internal(e: trivolve_geom::RenumberError) -> RunError {
+    RunError::Internal(format!("moving a mesh between numberings: {e}"))
 }
 
 /// The members every island starts with besides its own
@@ -249,6 +294,75 @@ mod tests {
         let out = run(&small(), 1, Start::Fresh { warm: None }, &stop);
         assert_eq!((out.result.stop, out.result.generations), (StopReason::TimeLimit, 0));
         out.result.best.tri.validate().unwrap();
+    }
+
+    fn hilbert() -> RunOptions {
+        RunOptions { vertex_order: Some(crate::VertexOrderArg::Hilbert), ..small() }
+    }
+
+    #[test]
+    fn a_renumbered_run_gives_its_best_in_the_input_numbering_at_the_cost_it_reports() {
+        let points = points();
+        let plan = Plan::new(&hilbert(), points.len()).unwrap();
+        assert_eq!(plan.spec.vertex_order, VertexOrder::Hilbert);
+        let one = run(&hilbert(), 1, Start::Fresh { warm: None }, &StopFlag::new());
+        let two = run(&hilbert(), 2, Start::Fresh { warm: None }, &StopFlag::new());
+        assert_eq!(best_json(&one.result, &plan.spec), best_json(&two.result, &plan.spec));
+        for t in [&one.result.best.tri, &one.result.initial_best.tri, &one.reference] {
+            t.validate().unwrap();
+            assert_eq!(t.points().points(), points.points(), "over the input's points, in their order");
+        }
+        let problem = plan.spec.problem(&one.reference);
+        assert_eq!(problem.cost(&one.result.best.tri).to_bits(), one.result.best.cost.to_bits());
+        assert_eq!(problem.cost(&one.result.initial_best.tri).to_bits(), one.result.initial_best.cost.to_bits());
+        // The islands did work in another numbering: their history is not the input-order run's.
+        let input = run(&small(), 1, Start::Fresh { warm: None }, &StopFlag::new());
+        assert_ne!(one.result.stats, input.result.stats);
+    }
+
+    #[test]
+    fn a_renumbered_run_takes_a_warm_start_in_the_input_numbering_and_resumes_to_the_same_bytes() {
+        let points = points();
+        let warm = delaunay(&points);
+        let plan = Plan::new(&hilbert(), points.len()).unwrap();
+        let fresh = || Start::Fresh { warm: Some(warm.clone()) };
+        let mut checkpoint = None;
+        let whole = plan
+            .execute(
+                &points,
+                fresh(),
+                Some(1),
+                &StopFlag::new(),
+                || {},
+                |view, p| {
+                    if p.generation == 3 {
+                        checkpoint = view.checkpoint();
+                    }
+                },
+            )
+            .unwrap();
+        assert!(whole.result.best.cost <= plan.spec.problem(&whole.reference).cost(&warm));
+        let cp = checkpoint.expect("a checkpoint at the first epoch's boundary");
+        let resumed = plan.execute(&points, Start::Resume(&cp), Some(1), &StopFlag::new(), || {}, |_, _| {}).unwrap();
+        assert_eq!(best_json(&resumed.result, &plan.spec), best_json(&whole.result, &plan.spec));
+    }
+
+    #[test]
+    fn the_vertex_order_follows_the_size_rule_and_a_domain_keeps_the_input_numbering() {
+        let auto = RunOptions::default();
+        assert_eq!(auto.resolve_for(crate::HILBERT_FROM_POINTS - 1).unwrap().vertex_order, VertexOrder::Input);
+        assert_eq!(auto.resolve_for(crate::HILBERT_FROM_POINTS).unwrap().vertex_order, VertexOrder::Hilbert);
+        let paper = RunOptions { preset: crate::Preset::Paper, ..RunOptions::default() };
+        assert_eq!(paper.resolve_for(1_000_000).unwrap().vertex_order, VertexOrder::Input);
+        let input = RunOptions { vertex_order: Some(crate::VertexOrderArg::Input), ..RunOptions::default() };
+        assert_eq!(input.resolve_for(1_000_000).unwrap().vertex_order, VertexOrder::Input);
+        assert_eq!(hilbert().resolve_for(5).unwrap().vertex_order, VertexOrder::Hilbert);
+        // On a domain the rule gives way; asked for, it is refused naming the flag.
+        let plan = Plan::for_domain(&auto, crate::HILBERT_FROM_POINTS).unwrap();
+        assert_eq!(plan.spec.vertex_order, VertexOrder::Input);
+        let e = Plan::for_domain(&hilbert(), 30).unwrap_err();
+        assert_eq!(e.option_name().as_deref(), Some("vertex_order"));
+        assert!(e.to_string().contains("a domain keeps the input's numbering"), "{e}");
     }
 
     #[test]

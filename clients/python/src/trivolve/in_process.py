@@ -143,6 +143,7 @@ def optimize(
     vertex_window_max: Optional[int] = None,
     no_local: bool = False,
     no_partition_crossover: bool = False,
+    vertex_order: Optional[str] = None,
 ) -> OptimizeResult:
     """Optimizes a triangulation of `points` for `objective`, as `trivolve optimize` does.
 
@@ -193,6 +194,7 @@ def optimize(
         "vertex_window_max": vertex_window_max,
         "no_local": no_local,
         "no_partition_crossover": no_partition_crossover,
+        "vertex_order": vertex_order,
     }
     out = _native.optimize(array.tobytes(), options, threads, progress)
     result = OptimizeResult(

@@ -29,6 +29,9 @@ DEFAULT_P_FLIP = 0.05
 MEMBER_POINTS_BUDGET = 20_000_000
 #: The population an island keeps while the budget removes islands (SCALED_POPULATION_FLOOR).
 SCALED_POPULATION_FLOOR = 10
+#: From this many points on, the default preset numbers the points along the Hilbert curve while
+#: the job works, on a convex hull without `vertex_order` (HILBERT_FROM_POINTS).
+HILBERT_FROM_POINTS = 10_000
 #: Above this many points, the default preset without `initial` seeds Delaunay alone (BUILT_SEEDS_MAX_POINTS).
 BUILT_SEEDS_MAX_POINTS = 200_000
 #: The seeded initial members, in the order the CLI lists them.
@@ -160,6 +163,7 @@ def job_spec(
     vertex_window_max: Optional[int] = None,
     no_local: bool = False,
     no_partition_crossover: bool = False,
+    vertex_order: Optional[str] = None,
     domain: bool = False,
 ) -> pb.JobSpec:
     """The JobSpec of a job of `points` points with these options (each one
@@ -248,6 +252,15 @@ def job_spec(
             )
         seeds = [s for s in seeds if s == "delaunay"]
     evolve.seed_delaunay = "delaunay" in seeds
+    order = None
+    if vertex_order is not None:
+        order = _enum("vertex_order", vertex_order, {"input": pb.VERTEX_ORDER_INPUT, "hilbert": pb.VERTEX_ORDER_HILBERT})
+    if domain and order == pb.VERTEX_ORDER_HILBERT:
+        raise ValueError("vertex_order: hilbert numbers the points of a convex hull; a domain keeps the input's numbering")
+    if order is None and default and not domain and points >= HILBERT_FROM_POINTS:
+        order = pb.VERTEX_ORDER_HILBERT
+    # The input's numbering stays unset, as the CLI's canonical spec has it.
+    order = pb.VERTEX_ORDER_UNSPECIFIED if order in (None, pb.VERTEX_ORDER_INPUT) else order
     termination = pb.Termination(generations=generations)
     if stagnation:
         termination.stagnation.CopyFrom(pb.Stagnation(window=0.75, min_improvement=0.01))
@@ -267,4 +280,5 @@ def job_spec(
         termination=termination,
         seed=seed,
         initial=[_SEED_PROTO[s] for s in seeds],
+        vertex_order=order,
     )

@@ -450,6 +450,7 @@ pub(super) mod tests {
                 target: Some(-1.5),
             },
             seed: 99,
+            vertex_order: trivolve_evolve::VertexOrder::Input,
         }
     }
 

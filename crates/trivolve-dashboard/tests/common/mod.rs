@@ -79,6 +79,7 @@ impl Cluster {
             archipelago: ArchipelagoSpec { islands: 2, migration_interval: 5, migrants: 2, topology: Topology::Ring },
             termination: Termination::generations(generations),
             seed: 3,
+            vertex_order: trivolve_evolve::VertexOrder::Input,
         };
         let req = v1::SubmitJobRequest {
             points: Some(trivolve_proto::points_to_proto(points.points())),

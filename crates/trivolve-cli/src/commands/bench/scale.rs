@@ -13,9 +13,10 @@
 //! triangulation of the same points as the reference every time is divided
 //! by (machines differ; ratios to it travel).
 //!
-//! `--order hilbert` gives the run the same points renumbered along the
-//! Hilbert curve ([`trivolve_geom::hilbert_order`]): what renumbering a job's
-//! points once would gain (issue 17, item 1), measured before it is built.
+//! The run numbers its points as `trivolve optimize` would (from 10,000
+//! points along the Hilbert curve, [`trivolve_run::HILBERT_FROM_POINTS`]);
+//! `--vertex-order input|hilbert` forces one numbering at every size, to
+//! measure what renumbering gains. The table says which each row used.
 
 use std::fmt::Write;
 use std::path::PathBuf;
@@ -24,8 +25,8 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 use trivolve_evolve::StopFlag;
-use trivolve_geom::{generate, hilbert_order, Point, PointSet};
-use trivolve_run::{Plan, Start};
+use trivolve_geom::{generate, PointSet};
+use trivolve_run::{Plan, Start, VertexOrderArg};
 
 use super::OptimizeFlags;
 use crate::{output, CliError};
@@ -44,9 +45,10 @@ pub struct ScaleArgs {
     /// The objective of every run.
     #[arg(long, value_name = "EXPR", default_value = trivolve_run::PAPER_OBJECTIVE, allow_hyphen_values = true)]
     pub objective: String,
-    /// The points' numbering: as generated (random), or renumbered along the Hilbert curve.
-    #[arg(long, value_enum, default_value_t = PointOrder::Input)]
-    pub order: PointOrder,
+    /// The numbering the run works in at every size (default: `trivolve optimize`'s rule, hilbert
+    /// from 10,000 points); the points are generated in random order either way.
+    #[arg(long, value_enum, value_name = "ORDER")]
+    pub vertex_order: Option<VertexOrderArg>,
     /// Also write the table (Markdown) to this file.
     #[arg(short = 'o', long)]
     pub output: Option<PathBuf>,
@@ -54,32 +56,6 @@ pub struct ScaleArgs {
     /// parent runs in a child per size).
     #[arg(long, value_name = "N", hide = true)]
     pub child: Option<usize>,
-}
-
-/// How the benchmark's points are numbered.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum PointOrder {
-    /// As `generate::uniform` makes them: no locality.
-    Input,
-    /// Sorted along the Hilbert curve: points near in the plane near in memory.
-    Hilbert,
-}
-
-impl PointOrder {
-    fn name(self) -> &'static str {
-        match self {
-            PointOrder::Input => "input",
-            PointOrder::Hilbert => "hilbert",
-        }
-    }
-
-    /// `points` in this order.
-    fn apply(self, points: Vec<Point>) -> Vec<Point> {
-        match self {
-            PointOrder::Input => points,
-            PointOrder::Hilbert => hilbert_order(&points).into_iter().map(|i| points[i as usize]).collect(),
-        }
-    }
 }
 
 /// The sizes of a full run.
@@ -106,6 +82,8 @@ pub struct ScaleRow {
     pub generation_seconds: f64,
     /// Peak resident set of the process in bytes (`None` where the system does not say).
     pub peak_rss_bytes: Option<u64>,
+    /// The numbering the run worked in (`input`, `hilbert`).
+    pub vertex_order: String,
 }
 
 impl ScaleRow {
@@ -140,12 +118,22 @@ pub fn run(args: ScaleArgs) -> Result<(), CliError> {
     let mut rows = Vec::new();
     for &n in &sizes {
         eprintln!("bench scale: N = {n} ...");
-        let out = Command::new(&exe)
-            .args(["bench", "scale", "--child", &n.to_string()])
-            .args(["--generations", &args.generations.to_string(), "--objective", &args.objective])
-            .args(["--order", args.order.name()])
-            .output()
-            .map_err(|e| CliError::input(format!("bench scale: cannot run {}: {e}", exe.display())))?;
+        let mut child = Command::new(&exe);
+        child.args(["bench", "scale", "--child", &n.to_string()]).args([
+            "--generations",
+            &args.generations.to_string(),
+            "--objective",
+            &args.objective,
+        ]);
+        if let Some(order) = args.vertex_order {
+            let name = match order {
+                VertexOrderArg::Input => "input",
+                VertexOrderArg::Hilbert => "hilbert",
+            };
+            child.args(["--vertex-order", name]);
+        }
+        let out =
+            child.output().map_err(|e| CliError::input(format!("bench scale: cannot run {}: {e}", exe.display())))?;
         if !out.status.success() {
             return Err(CliError::input(format!(
                 "bench scale: the run of N = {n} failed ({}): {}",
@@ -165,7 +153,7 @@ pub fn run(args: ScaleArgs) -> Result<(), CliError> {
         );
         rows.push(row);
     }
-    let md = table(&args.objective, args.order, &rows);
+    let md = table(&args.objective, &rows);
     print!("{md}");
     if let Some(path) = &args.output {
         output::write_file(path, &md)?;
@@ -176,9 +164,7 @@ pub fn run(args: ScaleArgs) -> Result<(), CliError> {
 /// One size, in this process: the island `trivolve optimize` would start
 /// with for `n` uniform points, on one thread.
 fn measure(n: usize, args: &ScaleArgs) -> Result<ScaleRow, CliError> {
-    let ps = PointSet::new(args.order.apply(generate::uniform(n, 1)))
-        .map_err(|e| CliError::input(format!("bench scale: {e}")))?
-        .points;
+    let ps = PointSet::new(generate::uniform(n, 1)).map_err(|e| CliError::input(format!("bench scale: {e}")))?.points;
     let flags = vec!["--objective".to_string(), args.objective.clone()];
     let mut options = OptimizeFlags::parse_flags("bench scale", flags)?.run;
     options.generations = args.generations;
@@ -187,6 +173,7 @@ fn measure(n: usize, args: &ScaleArgs) -> Result<ScaleRow, CliError> {
     let preset = options.resolve()?.evolve.population;
     options.population = Some(scaled.unwrap_or(preset));
     options.islands = Some(1);
+    options.vertex_order = args.vertex_order;
     let plan = Plan::new(&options, n)?;
 
     let started = Instant::now();
@@ -215,6 +202,7 @@ fn measure(n: usize, args: &ScaleArgs) -> Result<ScaleRow, CliError> {
         generations,
         generation_seconds: ended.duration_since(built).as_secs_f64() / generations.max(1) as f64,
         peak_rss_bytes: peak_rss_bytes(),
+        vertex_order: plan.spec.vertex_order.name().to_string(),
     })
 }
 
@@ -235,32 +223,30 @@ fn peak_rss_bytes() -> Option<u64> {
 
 /// The Markdown table of `rows`, with the exponent of the time per
 /// generation against N fitted over them.
-fn table(objective: &str, order: PointOrder, rows: &[ScaleRow]) -> String {
+fn table(objective: &str, rows: &[ScaleRow]) -> String {
     let mut md = String::new();
     let _ = writeln!(md, "# One island of the defaults as N grows\n");
     let _ = writeln!(
         md,
-        "Objective `{objective}`, uniform points (seed 1){}, `--preset default` with the population its \
-         member-points rule chooses, one island, one thread, each size in a process of its own. Times are also \
-         given as a ratio to spade's Delaunay triangulation of the same points, timed in the same process.\n",
-        match order {
-            PointOrder::Input => "",
-            PointOrder::Hilbert => " renumbered along the Hilbert curve",
-        }
+        "Objective `{objective}`, uniform points (seed 1, in random order), `--preset default` with the \
+         population its member-points rule chooses, one island, one thread, each size in a process of its own; \
+         the vertex order is the numbering the run worked in. Times are also given as a ratio to spade's \
+         Delaunay triangulation of the same points, timed in the same process.\n"
     );
     let _ = writeln!(
         md,
-        "| N | members | spade Delaunay (s) | island built (s) | generations | s per generation | \
+        "| N | vertex order | members | spade Delaunay (s) | island built (s) | generations | s per generation | \
          generation / spade | peak RSS (MB) | bytes per point per member |"
     );
-    let _ = writeln!(md, "|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    let _ = writeln!(md, "|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|");
     for r in rows {
         let rss = r.peak_rss_bytes.map_or("n/a".to_string(), |b| format!("{:.0}", b as f64 / 1e6));
         let per = r.bytes_per_point_member().map_or("n/a".to_string(), |b| format!("{b:.0}"));
         let _ = writeln!(
             md,
-            "| {} | {} | {:.4} | {:.2} | {} | {:.4} | {:.1} | {rss} | {per} |",
+            "| {} | {} | {} | {:.4} | {:.2} | {} | {:.4} | {:.1} | {rss} | {per} |",
             r.n,
+            r.vertex_order,
             r.members,
             r.spade_seconds,
             r.init_seconds,
@@ -290,6 +276,7 @@ mod tests {
             generations: 3,
             generation_seconds: seconds,
             peak_rss_bytes: rss,
+            vertex_order: "hilbert".into(),
         }
     }
 
@@ -302,27 +289,10 @@ mod tests {
     #[test]
     fn the_table_fits_the_growth_exponent() {
         // Time per generation proportional to N: exponent 1.
-        let md = table("mw", PointOrder::Input, &[row(1000, 4, 0.5, Some(1 << 20)), row(10_000, 4, 5.0, None)]);
+        let md = table("mw", &[row(1000, 4, 0.5, Some(1 << 20)), row(10_000, 4, 5.0, None)]);
         assert!(md.contains("N^1.00"), "{md}");
-        assert!(!md.contains("Hilbert"), "{md}");
-        assert!(table("mw", PointOrder::Hilbert, &[]).contains("(seed 1) renumbered along the Hilbert curve"));
-        assert!(md.contains("| 10000 | 4 |"), "{md}");
+        assert!(md.contains("| 10000 | hilbert | 4 |"), "{md}");
         assert!(md.contains("n/a"), "{md}");
-    }
-
-    #[test]
-    fn the_hilbert_order_keeps_the_points_and_puts_neighbours_together() {
-        let pts = generate::uniform(2000, 3);
-        let sorted = PointOrder::Hilbert.apply(pts.clone());
-        let key = |p: &Point| (p.x.to_bits(), p.y.to_bits());
-        let (mut a, mut b): (Vec<_>, Vec<_>) = (pts.iter().map(key).collect(), sorted.iter().map(key).collect());
-        a.sort_unstable();
-        b.sort_unstable();
-        assert_eq!(a, b, "the same points");
-        // Consecutive points: far apart as generated, close once sorted.
-        let walk = |v: &[Point]| v.windows(2).map(|w| (w[0].x - w[1].x).hypot(w[0].y - w[1].y)).sum::<f64>();
-        assert!(walk(&sorted) * 10.0 < walk(&pts), "{} against {}", walk(&sorted), walk(&pts));
-        assert_eq!(PointOrder::Input.apply(pts.clone()), pts);
     }
 
     #[test]
