@@ -21,17 +21,24 @@ fn scale_bench_has_a_row_per_size_with_the_defaults_population() {
     let rows = common::table_rows(&written);
     assert_eq!(rows.len(), 2, "{written}");
     for (row, n) in rows.iter().zip(["60", "120"]) {
-        assert_eq!(row.len(), 9, "{row:?}");
+        assert_eq!(row.len(), 10, "{row:?}");
         assert_eq!(row[0], n);
+        // `optimize`'s rule: the input's numbering below 10,000 points.
+        assert_eq!(row[1], "input", "{row:?}");
         // The default preset's population (no scaling at these sizes), 2 generations.
-        assert_eq!(row[1], "50", "{row:?}");
-        assert_eq!(row[4], "2", "{row:?}");
+        assert_eq!(row[2], "50", "{row:?}");
+        assert_eq!(row[5], "2", "{row:?}");
         if cfg!(target_os = "linux") {
-            let per: f64 = row[8].parse().unwrap_or_else(|_| panic!("bytes per point per member: {row:?}"));
+            let per: f64 = row[9].parse().unwrap_or_else(|_| panic!("bytes per point per member: {row:?}"));
             assert!(per > 0.0, "{row:?}");
         }
     }
     assert!(written.contains("grows as N^"), "{written}");
+    // Forced, the numbering is the one asked for.
+    let run = trivolve(&["bench", "scale", "--sizes", "60", "--generations", "1", "--vertex-order", "hilbert"]);
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let rows = common::table_rows(&String::from_utf8(run.stdout).unwrap());
+    assert_eq!(rows[0][1], "hilbert", "{rows:?}");
 }
 
 #[test]

@@ -55,6 +55,50 @@ fn the_same_run_gives_byte_identical_best_json_for_any_thread_count() {
 }
 
 #[test]
+fn a_run_in_the_hilbert_numbering_writes_its_outputs_in_the_inputs() {
+    let dir = tempfile::tempdir().unwrap();
+    let points = write_points(dir.path());
+    let run = |order: &str, threads: &str| {
+        let best = dir.path().join(format!("best-{order}-{threads}.json"));
+        let out = trivolve(&[
+            "optimize",
+            &points,
+            "--objective",
+            "0.6*mw + 0.4*mamis",
+            "--generations",
+            "12",
+            "--islands",
+            "2",
+            "--migration-interval",
+            "4",
+            "--vertex-order",
+            order,
+            "--threads",
+            threads,
+            "--quiet",
+            "-o",
+            best.to_str().unwrap(),
+        ]);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let v = trivolve(&["validate", best.to_str().unwrap()]);
+        assert!(v.status.success(), "{}", String::from_utf8_lossy(&v.stderr));
+        std::fs::read(&best).unwrap()
+    };
+    let hilbert = run("hilbert", "1");
+    assert_eq!(hilbert, run("hilbert", "2"), "the same bytes on any number of threads");
+    let input = run("input", "1");
+    let (h, i): (serde_json::Value, serde_json::Value) =
+        (serde_json::from_slice(&hilbert).unwrap(), serde_json::from_slice(&input).unwrap());
+    assert_eq!(h["points"], i["points"], "the points of the input, in its order");
+    assert_ne!(hilbert, input, "the islands worked in another numbering");
+    // A front works in the input's numbering: asking for another is refused.
+    let out = trivolve(&["optimize", &points, "--pareto", "mw,mamis", "--vertex-order", "hilbert", "--quiet"]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("--vertex-order: not with --pareto"), "{err}");
+}
+
+#[test]
 fn every_requested_output_is_written() {
     let dir = tempfile::tempdir().unwrap();
     let points = write_points(dir.path());

@@ -912,7 +912,7 @@ impl Jobs for JobsApi {
             let member = v1::Member::decode(best.member.as_slice()).map_err(internal)?;
             let mut individual = member_from_proto(&working, &member).map_err(internal)?;
             if let Some(r) = &renumbering {
-                individual.tri = r.to_input(&individual.tri, region.points()).map_err(internal)?;
+                individual.tri = r.to_input(individual.tri, region.points()).map_err(internal)?;
             }
             Ok(v1::JobResult {
                 cost: member.cost,

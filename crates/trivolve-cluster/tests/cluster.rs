@@ -1848,7 +1848,7 @@ fn a_renumbered_job_equals_the_local_run_on_one_and_two_workers_and_answers_in_t
     let renumbering = renumbering.expect("a renumbering");
     let mut local = local_in(working.region(), &s);
     let internal_best = local.best.tri.clone();
-    local.best.tri = renumbering.to_input(&local.best.tri, &points).unwrap();
+    local.best.tri = renumbering.to_input(local.best.tri, &points).unwrap();
     assert_ne!(local.best.tri.triangles(), internal_best.triangles(), "the numberings differ");
     let r = on_one_and_two_workers_and_after_a_loss(&request_in(&points, None, &s), &local);
     assert_mesh_of(&r, &points);

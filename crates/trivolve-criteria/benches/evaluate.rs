@@ -6,6 +6,10 @@
 //! - `reference/*`: the same cost computed the straightforward way (each edge
 //!   once through `Triangulation::edges`, `Point::distance`, three libm
 //!   `atan2` per triangle) — the ratio against it is printed at the end.
+//! - the summary also times the same meshes with their points renumbered
+//!   along the Hilbert curve (`trivolve_geom::Renumbering`, what a run of
+//!   10,000 points or more works on): the same triangles and the same cost to
+//!   the bit, read from memory in the plane's order.
 //! - `flip/*`: `IncrementalCost::delta_for_flip` over 4096 flippable edges of a
 //!   1e5-point Delaunay triangulation (throughput in flips), for the sum
 //!   objective, a sum with an extreme, and a product; and a flip applied and
@@ -22,7 +26,7 @@ use std::time::{Duration, Instant};
 use criterion::{BenchmarkId, Criterion, Throughput};
 use rand::{Rng, SeedableRng};
 use trivolve_criteria::{Evaluator, IncrementalCost, Objective};
-use trivolve_geom::{delaunay, generate, EdgeRef, PointSet, Triangulation};
+use trivolve_geom::{delaunay, generate, EdgeRef, PointSet, Renumbering, Triangulation};
 
 const OBJECTIVE: &str = "0.33*mw + 0.33*mimas + 0.33*mamis";
 const SIZES: [usize; 4] = [1_000, 10_000, 100_000, 1_000_000];
@@ -136,7 +140,10 @@ fn bench_flip(c: &mut Criterion, t: &Triangulation, edges: &[EdgeRef]) {
 fn summary(meshes: &[(usize, Triangulation)]) {
     let objective = Objective::parse(OBJECTIVE).unwrap();
     println!("\nsummary: {OBJECTIVE} (best of 30 repetitions: the least-disturbed run on a shared machine)");
-    println!("{:>9} {:>10} {:>12} {:>14} {:>8}", "points", "triangles", "ns/triangle", "reference ns", "speedup");
+    println!(
+        "{:>9} {:>10} {:>12} {:>14} {:>14} {:>8}",
+        "points", "triangles", "ns/triangle", "Hilbert ns/tri", "reference ns", "speedup"
+    );
     for (n, m) in meshes {
         let eval = Evaluator::new(&objective, m.points());
         let nt = m.num_triangles();
@@ -147,7 +154,15 @@ fn summary(meshes: &[(usize, Triangulation)]) {
         let refr = best_ns(30, iters, nt, || {
             black_box(reference_cost(black_box(m)));
         });
-        println!("{n:>9} {nt:>10} {ours:>12.2} {refr:>14.2} {:>7.2}x", refr / ours);
+        let renumbering = Renumbering::hilbert(m.points());
+        let points = renumbering.points(m.points()).expect("the mesh's own points");
+        let moved = renumbering.to_internal(m.clone(), &points).expect("a mesh of those points");
+        let eval_moved = Evaluator::new(&objective, &points);
+        assert_eq!(eval_moved.cost(&moved).to_bits(), eval.cost(m).to_bits(), "the same cost in both numberings");
+        let hilbert = best_ns(30, iters, nt, || {
+            black_box(eval_moved.cost(black_box(&moved)));
+        });
+        println!("{n:>9} {nt:>10} {ours:>12.2} {hilbert:>14.2} {refr:>14.2} {:>7.2}x", refr / ours);
     }
     println!("\nincremental delta_for_flip, ns per flip (4096 edges; full evaluation of the same mesh for scale):");
     println!("{:>9} {:<40} {:>8} {:>8} {:>14}", "points", "objective", "random", "sweep", "full eval ns");

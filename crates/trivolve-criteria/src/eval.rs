@@ -648,7 +648,7 @@ mod tests {
                     + area3d + minheight";
         let o = Objective::parse(text).unwrap();
         for t in [delaunay(&set), random_insertion(&set, &mut rng, FlipPolicy::None)] {
-            let moved = r.to_internal(&t, &internal).unwrap();
+            let moved = r.to_internal(t.clone(), &internal).unwrap();
             for c in Criterion::ALL {
                 assert_eq!(c.evaluate(&t).to_bits(), c.evaluate(&moved).to_bits(), "{}", c.code());
             }

@@ -98,18 +98,19 @@ impl Renumbering {
     }
 
     /// `t`, a triangulation in the input numbering, in the internal one,
-    /// over `internal` (the points of [`Renumbering::points`]).
-    pub fn to_internal(&self, t: &Triangulation, internal: &PointSet) -> Result<Triangulation, RenumberError> {
+    /// over `internal` (the points of [`Renumbering::points`]). Its arrays
+    /// are reused: a million-point mesh is moved without a copy.
+    pub fn to_internal(&self, t: Triangulation, internal: &PointSet) -> Result<Triangulation, RenumberError> {
         self.relabel(t, internal, &self.internal)
     }
 
     /// `t`, a triangulation in the internal numbering, in the input one,
-    /// over `input` (the points this numbering was made of).
-    pub fn to_input(&self, t: &Triangulation, input: &PointSet) -> Result<Triangulation, RenumberError> {
+    /// over `input` (the points this numbering was made of); its arrays reused.
+    pub fn to_input(&self, t: Triangulation, input: &PointSet) -> Result<Triangulation, RenumberError> {
         self.relabel(t, input, &self.input)
     }
 
-    fn relabel(&self, t: &Triangulation, onto: &PointSet, map: &[u32]) -> Result<Triangulation, RenumberError> {
+    fn relabel(&self, t: Triangulation, onto: &PointSet, map: &[u32]) -> Result<Triangulation, RenumberError> {
         if t.domain().is_some() {
             return Err(RenumberError::Domain);
         }
@@ -118,8 +119,11 @@ impl Renumbering {
                 return Err(RenumberError::Size { expected: self.len(), found });
             }
         }
-        let tris = t.triangles().iter().map(|v| v.map(|v| map[v as usize])).collect();
-        Ok(Triangulation::from_parts(onto.clone(), tris, t.adjacency().to_vec()))
+        let (mut tris, adj) = t.into_arrays();
+        for v in &mut tris {
+            *v = v.map(|v| map[v as usize]);
+        }
+        Ok(Triangulation::from_parts(onto.clone(), tris, adj))
     }
 }
 
@@ -164,11 +168,11 @@ mod tests {
         let internal = r.points(&ps).unwrap();
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(2);
         for t in [delaunay(&ps), random_insertion(&ps, &mut rng, FlipPolicy::None)] {
-            let moved = r.to_internal(&t, &internal).unwrap();
+            let moved = r.to_internal(t.clone(), &internal).unwrap();
             moved.validate().unwrap();
             assert!(moved.points().ptr_eq(&internal));
             assert_ne!(moved.triangles(), t.triangles());
-            let back = r.to_input(&moved, &ps).unwrap();
+            let back = r.to_input(moved, &ps).unwrap();
             assert_eq!(back.triangles(), t.triangles());
             assert_eq!(back.adjacency(), t.adjacency());
             assert!(back.points().ptr_eq(&ps));
@@ -195,7 +199,7 @@ mod tests {
         assert_eq!(cp.vertex(1), None);
         // The check point on an edge is held by the same triangle slot in both numberings.
         let t = delaunay(&ps);
-        let moved = r.to_internal(&t, &internal).unwrap();
+        let moved = r.to_internal(t.clone(), &internal).unwrap();
         let (mut here, mut there) = (Vec::new(), Vec::new());
         for s in 0..t.triangles().len() as u32 {
             t.check_points_in(s, &mut here);
@@ -208,7 +212,7 @@ mod tests {
     fn a_mismatched_triangulation_is_refused() {
         let r = Renumbering::hilbert(&set(100, 1));
         let other = set(101, 1);
-        let e = r.to_input(&delaunay(&other), &other).unwrap_err();
+        let e = r.to_input(delaunay(&other), &other).unwrap_err();
         assert_eq!(e, RenumberError::Size { expected: 100, found: 101 });
         assert!(r.points(&other).is_err());
     }

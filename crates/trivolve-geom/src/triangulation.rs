@@ -296,6 +296,11 @@ impl Triangulation {
     /// Assembles a triangulation from arrays the caller guarantees to be
     /// consistent (the builders of this crate). Not public: outside input goes
     /// through [`Triangulation::from_triangles`], which validates.
+    /// The triangle and adjacency arrays, taken (the points and domain are dropped).
+    pub(crate) fn into_arrays(self) -> (Vec<[u32; 3]>, Vec<[u32; 3]>) {
+        (self.tris, self.adj)
+    }
+
     pub(crate) fn from_parts(points: PointSet, tris: Vec<[u32; 3]>, adj: Vec<[u32; 3]>) -> Self {
         debug_assert_eq!(tris.len(), adj.len());
         Triangulation { points, tris, adj, domain: None }

@@ -123,7 +123,7 @@ impl Plan {
                     let mut seeded =
                         seeded_members_until(region.points(), &self.initial, self.spec.archipelago.islands, stop)?;
                     let warm = match (&renumbering, warm) {
-                        (Some(r), Some(w)) => Some(r.to_internal(&w, region.points()).map_err(internal)?),
+                        (Some(r), Some(w)) => Some(r.to_internal(w, region.points()).map_err(internal)?),
                         (_, w) => w,
                     };
                     if let (Some(warm), Some(first)) = (warm, seeded.first_mut()) {
@@ -143,11 +143,12 @@ impl Plan {
         match renumbering {
             None => Ok(outcome),
             Some(r) => {
+                // In place: at a million points each mesh is 48 MB.
                 let points = input.points();
-                let mut result = outcome.result;
-                result.best.tri = r.to_input(&result.best.tri, points).map_err(internal)?;
-                result.initial_best.tri = r.to_input(&result.initial_best.tri, points).map_err(internal)?;
-                let reference = r.to_input(&outcome.reference, points).map_err(internal)?;
+                let Outcome { mut result, reference } = outcome;
+                result.best.tri = r.to_input(result.best.tri, points).map_err(internal)?;
+                result.initial_best.tri = r.to_input(result.initial_best.tri, points).map_err(internal)?;
+                let reference = r.to_input(reference, points).map_err(internal)?;
                 Ok(Outcome { result, reference })
             }
         }
