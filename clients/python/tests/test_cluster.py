@@ -124,6 +124,23 @@ def test_the_default_preset_perturbs_delaunay_from_5000_points():
     assert trivolve.job_spec(5000, "mw", init_kind="insertion").evolve.init.WhichOneof("kind") == "random_insertion"
 
 
+def test_the_default_preset_works_in_the_hilbert_numbering_from_10000_points():
+    # The rule of trivolve-run's `RunOptions::resolve_for` (HILBERT_FROM_POINTS).
+    def order(n, **kw):
+        return trivolve.job_spec(n, "mw", **kw).vertex_order
+
+    assert order(9_999) == pb.VERTEX_ORDER_UNSPECIFIED
+    assert order(10_000) == pb.VERTEX_ORDER_HILBERT
+    assert order(10_000, preset="paper") == pb.VERTEX_ORDER_UNSPECIFIED
+    assert order(10_000, vertex_order="input") == pb.VERTEX_ORDER_UNSPECIFIED
+    assert order(100, vertex_order="hilbert") == pb.VERTEX_ORDER_HILBERT
+    assert order(10_000, domain=True) == pb.VERTEX_ORDER_UNSPECIFIED
+    with pytest.raises(ValueError, match="vertex_order: hilbert numbers the points of a convex hull"):
+        trivolve.job_spec(100, "mw", domain=True, vertex_order="hilbert")
+    with pytest.raises(ValueError, match="vertex_order: expected one of input, hilbert"):
+        trivolve.job_spec(100, "mw", vertex_order="morton")
+
+
 def test_large_sets_get_the_clis_islands_population_and_seeds():
     # The same cases as trivolve-run's options tests (`Scaling::rule`).
     def shape(n, **kw):
