@@ -141,6 +141,14 @@ pub fn read(path: &Path, spec: &RunSpec, input: Input<'_>) -> Result<Archipelago
     }
     let theirs: Value = serde_json::from_str(&body.spec).map_err(|e| fail(format!("damaged checkpoint spec: {e}")))?;
     if let Some((field, then, now)) = first_difference("", &theirs, &spec_value(spec)) {
+        if field == "vertex_order" {
+            // Unset is the input's numbering (a checkpoint of an earlier release has none).
+            let name = |v: &str| if v == "null" { "input".to_string() } else { v.trim_matches('"').to_string() };
+            let (then, now) = (name(&then), name(&now));
+            return Err(fail(format!(
+                "made in the {then} vertex order; this run has {now} (--vertex-order {then} resumes it)"
+            )));
+        }
         return Err(fail(format!("made with {field} = {then}; this run has {now}")));
     }
     Ok(body.state)
@@ -174,5 +182,20 @@ mod tests {
         let b = json!({"evolve": {"population": 40, "p_mutation": 0.001}, "seed": 1});
         assert_eq!(first_difference("", &a, &b), Some(("evolve.population".into(), "50".into(), "40".into())));
         assert_eq!(first_difference("", &a, &a), None);
+    }
+
+    #[test]
+    fn a_spec_in_the_inputs_numbering_compares_as_one_written_before_the_field() {
+        let mut spec = RunSpec::paper(trivolve_criteria::Objective::parse("mw").unwrap(), 1);
+        let before = spec_value(&spec);
+        assert!(before.get("vertex_order").is_none(), "{before}");
+        let read: RunSpec = serde_json::from_value(before.clone()).unwrap();
+        assert_eq!(read, spec);
+        spec.vertex_order = trivolve_evolve::VertexOrder::Hilbert;
+        let now = spec_value(&spec);
+        assert_eq!(
+            first_difference("", &before, &now),
+            Some(("vertex_order".into(), "null".into(), "\"hilbert\"".into()))
+        );
     }
 }

@@ -263,7 +263,7 @@ fn agg_add(a: Agg, acc: &mut f64, v: f64) {
 }
 
 /// The canonical points of triangle slot `t`, with its canonical adjacency row.
-#[inline]
+#[inline(always)]
 pub(crate) fn tri_points(pts: &[Point], v: [u32; 3], a: [u32; 3]) -> ([Point; 3], [u32; 3], [u32; 3]) {
     let (v, a) = canonical(pts, v, a);
     ([pts[v[0] as usize], pts[v[1] as usize], pts[v[2] as usize]], v, a)

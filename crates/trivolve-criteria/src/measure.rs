@@ -322,7 +322,7 @@ pub fn centroid(p: &[Point; 3]) -> Point {
 /// are numbered, which a run that renumbers its points
 /// (`trivolve_geom::Renumbering`) relies on to report the cost of the mesh
 /// it gives back.
-#[inline]
+#[inline(always)]
 pub fn canonical(pts: &[Point], v: [u32; 3], a: [u32; 3]) -> ([u32; 3], [u32; 3]) {
     let r = rotation(pts, v);
     let at = |k: usize| ROT[r][k];
@@ -334,13 +334,17 @@ const ROT: [[usize; 3]; 3] = [[0, 1, 2], [1, 2, 0], [2, 0, 1]];
 /// The stored corner that holds the lowest point (smallest `x`, then
 /// smallest `y`; the points of a set are distinct, so exactly one).
 /// Branch-free: which corner it is has no pattern.
-#[inline]
+#[inline(always)]
 pub fn rotation(pts: &[Point], v: [u32; 3]) -> usize {
     let p = v.map(|i| pts[i as usize]);
     let below = |i: usize, j: usize| (p[i].x < p[j].x) | ((p[i].x == p[j].x) & (p[i].y < p[j].y));
-    let one = below(1, 0) & below(1, 2);
-    let two = below(2, 0) & below(2, 1);
-    usize::from(one) + 2 * usize::from(two)
+    // A tournament: two comparisons, selects rather than branches.
+    let low = if below(1, 0) { 1 } else { 0 };
+    if below(2, low) {
+        2
+    } else {
+        low
+    }
 }
 
 /// Which triangle measures a pass needs (the rest are left at 0).

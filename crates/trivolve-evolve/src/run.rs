@@ -29,8 +29,9 @@ pub struct RunSpec {
     pub seed: u64,
     /// How the run numbers the points while it works (its results are in the
     /// input's numbering either way). Absent in a spec written before the
-    /// field existed: the input's.
-    #[serde(default)]
+    /// field existed: the input's; and the input's is not written, so such a
+    /// spec keeps its serde form (a `--checkpoint` file compares it).
+    #[serde(default, skip_serializing_if = "VertexOrder::is_input")]
     pub vertex_order: VertexOrder,
 }
 
@@ -55,6 +56,11 @@ pub enum VertexOrder {
 }
 
 impl VertexOrder {
+    /// Whether this is the input's numbering.
+    pub fn is_input(&self) -> bool {
+        *self == VertexOrder::Input
+    }
+
     /// The name in flags and reports: `input`, `hilbert`.
     pub fn name(self) -> &'static str {
         match self {
