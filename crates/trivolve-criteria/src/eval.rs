@@ -265,8 +265,11 @@ fn agg_add(a: Agg, acc: &mut f64, v: f64) {
 /// The canonical points of triangle slot `t`, with its canonical adjacency row.
 #[inline(always)]
 pub(crate) fn tri_points(pts: &[Point], v: [u32; 3], a: [u32; 3]) -> ([Point; 3], [u32; 3], [u32; 3]) {
-    let (v, a) = canonical(pts, v, a);
-    ([pts[v[0] as usize], pts[v[1] as usize], pts[v[2] as usize]], v, a)
+    // The points are loaded once and rotated in registers: reading them
+    // again by the rotated indices would wait on the comparison.
+    let p = v.map(|i| pts[i as usize]);
+    let r = measure::lowest_corner(&p);
+    (measure::rotated(p, r), measure::rotated(v, r), measure::rotated(a, r))
 }
 
 /// What the plain terms (no region, no edge weights) of a pass accumulate:

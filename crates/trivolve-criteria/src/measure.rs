@@ -336,7 +336,12 @@ const ROT: [[usize; 3]; 3] = [[0, 1, 2], [1, 2, 0], [2, 0, 1]];
 /// Branch-free: which corner it is has no pattern.
 #[inline(always)]
 pub fn rotation(pts: &[Point], v: [u32; 3]) -> usize {
-    let p = v.map(|i| pts[i as usize]);
+    lowest_corner(&v.map(|i| pts[i as usize]))
+}
+
+/// The corner of `p` that holds its lowest point (see [`rotation`]).
+#[inline(always)]
+pub fn lowest_corner(p: &[Point; 3]) -> usize {
     let below = |i: usize, j: usize| (p[i].x < p[j].x) | ((p[i].x == p[j].x) & (p[i].y < p[j].y));
     // A tournament: two comparisons, selects rather than branches.
     let low = if below(1, 0) { 1 } else { 0 };
@@ -345,6 +350,12 @@ pub fn rotation(pts: &[Point], v: [u32; 3]) -> usize {
     } else {
         low
     }
+}
+
+/// Corner `k` of the canonical rotation `r` (see [`canonical`]) is stored corner `ROT[r][k]`.
+#[inline(always)]
+pub(crate) fn rotated<T: Copy>(x: [T; 3], r: usize) -> [T; 3] {
+    [x[ROT[r][0]], x[ROT[r][1]], x[ROT[r][2]]]
 }
 
 /// Which triangle measures a pass needs (the rest are left at 0).
