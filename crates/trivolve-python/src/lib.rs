@@ -22,8 +22,8 @@ use trivolve_criteria::{evaluate_all, Evaluator};
 use trivolve_evolve::{StopFlag, StopReason};
 use trivolve_geom::{DuplicatePolicy, Point, PointSet, Triangulation};
 use trivolve_run::{
-    best_json, Choice, CrossoverArg, InitKindArg, NormalizeArg, Plan, Preset, RunError, RunOptions, Start, TimeLimit, VertexOrderArg,
-    TopologyArg,
+    best_json, Choice, CrossoverArg, InitKindArg, NormalizeArg, Plan, Preset, RunError, RunOptions, Start, TimeLimit,
+    TopologyArg, VertexOrderArg,
 };
 
 /// How often the waiting thread looks for signals (Ctrl-C) while no epoch ends.
