@@ -254,9 +254,12 @@ def job_spec(
     evolve.seed_delaunay = "delaunay" in seeds
     order = None
     if vertex_order is not None:
-        order = _enum("vertex_order", vertex_order, {"input": pb.VERTEX_ORDER_INPUT, "hilbert": pb.VERTEX_ORDER_HILBERT})
+        orders = {"input": pb.VERTEX_ORDER_INPUT, "hilbert": pb.VERTEX_ORDER_HILBERT}
+        order = _enum("vertex_order", vertex_order, orders)
     if domain and order == pb.VERTEX_ORDER_HILBERT:
-        raise ValueError("vertex_order: hilbert numbers the points of a convex hull; a domain keeps the input's numbering")
+        raise ValueError(
+            "vertex_order: hilbert numbers the points of a convex hull; a domain keeps the input's numbering"
+        )
     if order is None and default and not domain and points >= HILBERT_FROM_POINTS:
         order = pb.VERTEX_ORDER_HILBERT
     # The input's numbering stays unset, as the CLI's canonical spec has it.
