@@ -265,11 +265,19 @@ fn agg_add(a: Agg, acc: &mut f64, v: f64) {
 /// The canonical points of triangle slot `t`, with its canonical adjacency row.
 #[inline(always)]
 pub(crate) fn tri_points(pts: &[Point], v: [u32; 3], a: [u32; 3]) -> ([Point; 3], [u32; 3], [u32; 3]) {
+    let (p, v, a, _) = tri_points_rotated(pts, v, a);
+    (p, v, a)
+}
+
+/// [`tri_points`] with the rotation it applied ([`measure::rotation`]), for
+/// the callers that map canonical corners back to stored ones.
+#[inline(always)]
+pub(crate) fn tri_points_rotated(pts: &[Point], v: [u32; 3], a: [u32; 3]) -> ([Point; 3], [u32; 3], [u32; 3], usize) {
     // The points are loaded once and rotated in registers: reading them
     // again by the rotated indices would wait on the comparison.
     let p = v.map(|i| pts[i as usize]);
     let r = measure::lowest_corner(&p);
-    (measure::rotated(p, r), measure::rotated(v, r), measure::rotated(a, r))
+    (measure::rotated(p, r), measure::rotated(v, r), measure::rotated(a, r), r)
 }
 
 /// What the plain terms (no region, no edge weights) of a pass accumulate:

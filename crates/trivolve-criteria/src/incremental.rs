@@ -8,8 +8,8 @@
 
 use trivolve_geom::{EdgeRef, FlipError, Point, Quad, Triangulation, NONE};
 
-use crate::eval::{self, heights_of, normal_of, tri_points, with_fixed, Agg, Evaluator};
-use crate::measure::{self, length, rotation, Needs, TriangleMeasures};
+use crate::eval::{self, heights_of, normal_of, tri_points, tri_points_rotated, with_fixed, Agg, Evaluator};
+use crate::measure::{self, length, Needs, TriangleMeasures};
 use crate::objective::Combine;
 
 /// A minimum segment tree over `n` leaves (iterative, bottom-up).
@@ -392,8 +392,7 @@ impl IncrementalCost {
         let heights = tri.points().heights();
         let (normals, held) = (&self.normals, &self.held);
         for (t, (tv, av)) in tri.triangles().iter().zip(tri.adjacency()).enumerate() {
-            let r = rotation(pts, *tv);
-            let (p, cv, a) = tri_points(pts, *tv, *av);
+            let (p, cv, a, r) = tri_points_rotated(pts, *tv, *av);
             let m = measure::triangle(&p, self.needs);
             for ((state, leaf), c) in states.iter_mut().zip(leaves.iter_mut()).zip(&self.eval.compiled) {
                 if c.samples {
@@ -501,10 +500,10 @@ impl IncrementalCost {
         let mut s = IncrementalCost::new_empty(eval);
         let pts = tri.points().points();
         // Measures of the new triangles (slots kept..nt), computed once for every term.
-        let fresh: Vec<([Point; 3], TriangleMeasures)> = (kept..nt)
+        let fresh: Vec<([Point; 3], TriangleMeasures, usize)> = (kept..nt)
             .map(|t| {
-                let (p, _, _) = tri_points(pts, tri.triangles()[t], tri.adjacency()[t]);
-                (p, measure::triangle(&p, s.needs))
+                let (p, _, _, r) = tri_points_rotated(pts, tri.triangles()[t], tri.adjacency()[t]);
+                (p, measure::triangle(&p, s.needs), r)
             })
             .collect();
         // The kept triangles come first, piece by piece, in source order:
@@ -529,7 +528,7 @@ impl IncrementalCost {
                             continue;
                         }
                         let sides = match t.checked_sub(kept).and_then(|f| fresh.get(f)) {
-                            Some((_, m)) => m.sides,
+                            Some((_, m, _)) => m.sides,
                             None => measure::triangle(&p, lengths).sides,
                         };
                         for e in 0..3 {
@@ -552,7 +551,7 @@ impl IncrementalCost {
                             _ => &[],
                         }),
                     );
-                    cache.extend(fresh.iter().map(|(p, m)| c.tri_value(m, p).unwrap_or(0.0)));
+                    cache.extend(fresh.iter().map(|(p, m, _)| c.tri_value(m, p).unwrap_or(0.0)));
                     let mut sum = Sum::default();
                     for &v in &cache {
                         sum.add(v);
@@ -570,8 +569,7 @@ impl IncrementalCost {
                             _ => &[],
                         }),
                     );
-                    for (t, (p, m)) in (kept..nt).zip(&fresh) {
-                        let r = rotation(pts, tri.triangles()[t]);
+                    for (p, m, r) in &fresh {
                         let mut slots = [f64::INFINITY; 3];
                         for e in 0..3 {
                             slots[(e + r) % 3] = key(c.edge_value(p[(e + 1) % 3], p[(e + 2) % 3], m.sides[e]), sign);
@@ -591,7 +589,7 @@ impl IncrementalCost {
                             _ => &[],
                         }),
                     );
-                    leaf.extend(fresh.iter().map(|(p, m)| key(c.tri_value(m, p), sign)));
+                    leaf.extend(fresh.iter().map(|(p, m, _)| key(c.tri_value(m, p), sign)));
                     State::TriExtreme { tree: MinTree::new(leaf), sign }
                 }
             };
@@ -825,8 +823,8 @@ impl IncrementalCost {
         let (old_len, new_len) = if self.any_edges { (length(pb, pc), length(pa, pd)) } else { (0.0, 0.0) };
         let slots = [quad.t as usize, quad.u as usize];
         let geo: [([Point; 3], usize, TriangleMeasures); 2] = slots.map(|s| {
-            let (p, _, _) = tri_points(pts, tris[s], adj[s]);
-            (p, rotation(pts, tris[s]), measure::triangle(&p, self.needs))
+            let (p, _, _, r) = tri_points_rotated(pts, tris[s], adj[s]);
+            (p, r, measure::triangle(&p, self.needs))
         });
         // Terrain terms: t's and u's normals before and after, and the outer
         // edges (after the flip `t = (a, b, d)` with neighbours across b-d,
