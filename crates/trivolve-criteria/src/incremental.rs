@@ -8,7 +8,7 @@
 
 use trivolve_geom::{EdgeRef, FlipError, Point, Quad, Triangulation, NONE};
 
-use crate::eval::{self, heights_of, normal_of, tri_points, tri_points_rotated, with_fixed, Agg, Evaluator};
+use crate::eval::{self, heights_of, normal_of, tri_points, tri_points_rotated, with_fixed, Agg, Compiled, Evaluator};
 use crate::measure::{self, length, Needs, TriangleMeasures};
 use crate::objective::Combine;
 
@@ -131,12 +131,20 @@ impl Sum {
 
 #[derive(Clone, Debug)]
 enum State {
-    /// No per-edge cache: a flip's delta measures the two diagonals, and a
-    /// splice sums the edges again from their lengths, which is cheap beside
-    /// the 24 bytes per triangle per member a cache would keep (issue 17's
-    /// memory per point per member at a million points).
+    /// Summed per triangle: each edge is held by one triangle (see
+    /// [`held_edges_value`]), and `cache` keeps each triangle slot's share
+    /// when the mesh has at most [`EDGE_CACHE_MAX_TRIANGLES`] triangles, so a
+    /// crossover child copies the shares of the triangles it keeps instead
+    /// of measuring them again. A flip marks its two slots' shares unknown
+    /// (NaN; no share is NaN, the points being finite) rather than measure
+    /// them: a splice measures those it keeps, and at p_m = 1 most are
+    /// flipped again before any splice. Above that bound the 8 bytes per triangle
+    /// per member are not spent (issue 17's memory per point per member at a
+    /// million points) and a splice measures every triangle; the sum is the
+    /// same bits either way. A flip's delta measures the two diagonals.
     EdgeSum {
         sum: Sum,
+        cache: Option<Vec<f64>>,
     },
     TriSum {
         sum: Sum,
@@ -185,6 +193,34 @@ fn corner_facing(tri: &Triangulation, nb: u32, of: u32) -> usize {
     (0..3).find(|&k| row[k] == of).unwrap_or(0)
 }
 
+/// Meshes of at most this many triangles keep an edge-sum term's share per
+/// triangle (see [`State::EdgeSum`]): 8 bytes per triangle per member.
+pub(crate) const EDGE_CACHE_MAX_TRIANGLES: usize = 1 << 18;
+
+/// The share of an edge-sum term that a triangle holds: its hull sides, and
+/// the inner sides it names from the lower point to the higher (smaller `x`,
+/// then `y`, as [`measure::lowest_corner`] orders them; counter-clockwise, so
+/// the triangle on the other side names the edge the other way and exactly
+/// one of the two holds it), added in canonical corner order. `p` and `a`:
+/// the triangle's points and neighbours, rotated canonically ([`tri_points`]);
+/// `sides`: its side lengths in that order. It depends on the triangle's
+/// points only, never on its slot or the vertex numbers, so a triangle a
+/// crossover child keeps holds the same share as in its parent, and a
+/// renumbered mesh has the same shares.
+#[inline]
+fn held_edges_value(c: &Compiled, p: &[Point; 3], a: &[u32; 3], sides: &[f64; 3]) -> f64 {
+    let mut share = 0.0;
+    for e in 0..3 {
+        let (i, j) = (p[(e + 1) % 3], p[(e + 2) % 3]);
+        if a[e] == NONE || i.x < j.x || (i.x == j.x && i.y < j.y) {
+            if let Some(x) = c.edge_value(i, j, sides[e]) {
+                share += x;
+            }
+        }
+    }
+    share
+}
+
 /// Minimum of `tree` over every leaf not in `skip` (sorted, distinct).
 fn min_excluding_all(tree: &MinTree, skip: &[usize]) -> f64 {
     let mut m = f64::INFINITY;
@@ -211,6 +247,16 @@ fn from_key(k: f64, sign: f64) -> f64 {
     } else {
         sign * k
     }
+}
+
+/// A triangle a splice adds (not kept from a source), rotated canonically
+/// ([`tri_points_rotated`]): its points, neighbours, measures and the
+/// rotation.
+struct Fresh {
+    p: [Point; 3],
+    a: [u32; 3],
+    m: TriangleMeasures,
+    r: usize,
 }
 
 /// Appends, piece by piece, the `per` values of every kept source slot:
@@ -324,7 +370,8 @@ pub struct IncrementalCost {
 
 impl IncrementalCost {
     /// Evaluates `tri` in full and keeps what later flips need: O(n) time, and
-    /// O(n) memory per extreme or triangle-sum term.
+    /// O(n) memory per extreme or triangle-sum term, and per edge-sum term
+    /// up to 2^18 triangles.
     pub fn new(eval: &Evaluator, tri: &Triangulation) -> IncrementalCost {
         let mut s = IncrementalCost::new_empty(eval);
         s.resync(tri);
@@ -360,7 +407,10 @@ impl IncrementalCost {
             .map(|c| match (c.on_edges, c.agg) {
                 (true, Agg::Sum) if c.surface => State::PairSum { sum: Sum::default() },
                 (true, _) if c.surface => State::PairExtreme { tree: MinTree::new(Vec::new()), sign: sign_of(c.agg) },
-                (true, Agg::Sum) => State::EdgeSum { sum: Sum::default() },
+                (true, Agg::Sum) => State::EdgeSum {
+                    sum: Sum::default(),
+                    cache: (nt <= EDGE_CACHE_MAX_TRIANGLES).then(|| vec![0.0; nt]),
+                },
                 (false, Agg::Sum) => State::TriSum { sum: Sum::default(), cache: vec![0.0; nt] },
                 (true, _) => State::EdgeExtreme { tree: MinTree::new(Vec::new()), sign: sign_of(c.agg) },
                 (false, _) => State::TriExtreme { tree: MinTree::new(Vec::new()), sign: sign_of(c.agg) },
@@ -408,14 +458,12 @@ impl IncrementalCost {
                     continue;
                 }
                 match state {
-                    State::EdgeSum { sum } => {
-                        for e in 0..3 {
-                            if a[e] == NONE || (t as u32) < a[e] {
-                                if let Some(v) = c.edge_value(p[(e + 1) % 3], p[(e + 2) % 3], m.sides[e]) {
-                                    sum.add(v);
-                                }
-                            }
+                    State::EdgeSum { sum, cache } => {
+                        let v = held_edges_value(c, &p, &a, &m.sides);
+                        if let Some(cache) = cache {
+                            cache[t] = v;
                         }
+                        sum.add(v);
                     }
                     State::TriSum { sum, cache } => {
                         let v =
@@ -500,10 +548,10 @@ impl IncrementalCost {
         let mut s = IncrementalCost::new_empty(eval);
         let pts = tri.points().points();
         // Measures of the new triangles (slots kept..nt), computed once for every term.
-        let fresh: Vec<([Point; 3], TriangleMeasures, usize)> = (kept..nt)
+        let fresh: Vec<Fresh> = (kept..nt)
             .map(|t| {
-                let (p, _, _, r) = tri_points_rotated(pts, tri.triangles()[t], tri.adjacency()[t]);
-                (p, measure::triangle(&p, s.needs), r)
+                let (p, _, a, r) = tri_points_rotated(pts, tri.triangles()[t], tri.adjacency()[t]);
+                Fresh { p, a, m: measure::triangle(&p, s.needs), r }
             })
             .collect();
         // The kept triangles come first, piece by piece, in source order:
@@ -517,29 +565,46 @@ impl IncrementalCost {
         for (k, c) in eval.compiled.iter().enumerate() {
             let state = match (c.on_edges, c.agg) {
                 (true, Agg::Sum) => {
-                    // Summed in slot order, as `resync` does: each edge once,
-                    // from the side that names it, its length the side's in
-                    // `measure::triangle` (so the same bits as `resync`).
+                    // Each triangle's share, summed in slot order as `resync`
+                    // does (so the same bits): copied from the sources' caches
+                    // for the kept triangles when they have them, else
+                    // measured (its sides as `measure::triangle` gives them).
+                    let cached: Option<Vec<(&[f64], &[bool])>> = pieces
+                        .iter()
+                        .map(|(st, keep)| match &st.states[k] {
+                            State::EdgeSum { cache: Some(cache), .. } => Some((cache.as_slice(), *keep)),
+                            _ => None,
+                        })
+                        .collect();
+                    let share = |f: &Fresh| held_edges_value(c, &f.p, &f.a, &f.m.sides);
                     let lengths = Needs { lengths: true, ..Needs::default() };
-                    let mut sum = Sum::default();
-                    for (t, (tv, av)) in tri.triangles().iter().zip(tri.adjacency()).enumerate() {
-                        let (p, _, a) = tri_points(pts, *tv, *av);
-                        if !(0..3).any(|e| a[e] == NONE || (t as u32) < a[e]) {
-                            continue;
-                        }
-                        let sides = match t.checked_sub(kept).and_then(|f| fresh.get(f)) {
-                            Some((_, m, _)) => m.sides,
-                            None => measure::triangle(&p, lengths).sides,
-                        };
-                        for e in 0..3 {
-                            if a[e] == NONE || (t as u32) < a[e] {
-                                if let Some(v) = c.edge_value(p[(e + 1) % 3], p[(e + 2) % 3], sides[e]) {
-                                    sum.add(v);
-                                }
+                    let measured = |t: usize| {
+                        let (p, _, a) = tri_points(pts, tri.triangles()[t], tri.adjacency()[t]);
+                        held_edges_value(c, &p, &a, &measure::triangle(&p, lengths).sides)
+                    };
+                    let cache = match cached {
+                        Some(sources) if nt <= EDGE_CACHE_MAX_TRIANGLES => {
+                            let mut cache = Vec::with_capacity(nt);
+                            copy_kept(&mut cache, 1, &sources);
+                            // A share a flip left unknown (NaN) is measured now.
+                            for (t, v) in cache.iter_mut().enumerate().filter(|(_, v)| v.is_nan()) {
+                                *v = measured(t);
                             }
+                            cache.extend(fresh.iter().map(share));
+                            cache
                         }
+                        _ => (0..nt)
+                            .map(|t| match t.checked_sub(kept).and_then(|f| fresh.get(f)) {
+                                Some(f) => share(f),
+                                None => measured(t),
+                            })
+                            .collect(),
+                    };
+                    let mut sum = Sum::default();
+                    for &v in &cache {
+                        sum.add(v);
                     }
-                    State::EdgeSum { sum }
+                    State::EdgeSum { sum, cache: (nt <= EDGE_CACHE_MAX_TRIANGLES).then_some(cache) }
                 }
                 (false, Agg::Sum) => {
                     let mut cache = Vec::with_capacity(nt);
@@ -551,7 +616,7 @@ impl IncrementalCost {
                             _ => &[],
                         }),
                     );
-                    cache.extend(fresh.iter().map(|(p, m, _)| c.tri_value(m, p).unwrap_or(0.0)));
+                    cache.extend(fresh.iter().map(|f| c.tri_value(&f.m, &f.p).unwrap_or(0.0)));
                     let mut sum = Sum::default();
                     for &v in &cache {
                         sum.add(v);
@@ -569,7 +634,7 @@ impl IncrementalCost {
                             _ => &[],
                         }),
                     );
-                    for (p, m, r) in &fresh {
+                    for Fresh { p, m, r, .. } in &fresh {
                         let mut slots = [f64::INFINITY; 3];
                         for e in 0..3 {
                             slots[(e + r) % 3] = key(c.edge_value(p[(e + 1) % 3], p[(e + 2) % 3], m.sides[e]), sign);
@@ -589,7 +654,7 @@ impl IncrementalCost {
                             _ => &[],
                         }),
                     );
-                    leaf.extend(fresh.iter().map(|(p, m, _)| key(c.tri_value(m, p), sign)));
+                    leaf.extend(fresh.iter().map(|f| key(c.tri_value(&f.m, &f.p), sign)));
                     State::TriExtreme { tree: MinTree::new(leaf), sign }
                 }
             };
@@ -878,9 +943,15 @@ impl IncrementalCost {
                 continue;
             }
             match state {
-                State::EdgeSum { sum } => {
+                State::EdgeSum { sum, cache } => {
                     sum.add(c.edge_value(pa, pd, new_len).unwrap_or(0.0));
                     sum.add(-c.edge_value(pb, pc, old_len).unwrap_or(0.0));
+                    // The two shares are measured again only if a splice keeps them.
+                    if let Some(cache) = cache {
+                        for &s in &slots {
+                            cache[s] = f64::NAN;
+                        }
+                    }
                 }
                 State::TriSum { sum, cache } => {
                     for (k, (&s, (p, _, m))) in slots.iter().zip(&geo).enumerate() {
@@ -1000,6 +1071,77 @@ mod tests {
         assert_eq!(one.root(), 3.0);
         let m = tree.argmin().unwrap();
         assert_eq!(vals[m], vals.iter().copied().fold(f64::INFINITY, f64::min));
+    }
+
+    /// The shares an edge-sum term keeps per triangle are, after flips made
+    /// through the state, the ones a full build computes; and a splice from
+    /// sources that keep none (meshes above `EDGE_CACHE_MAX_TRIANGLES`)
+    /// measures the same bits.
+    #[test]
+    fn edge_sum_shares_survive_flips_and_a_splice_without_them_sums_the_same() {
+        use rand::{Rng, SeedableRng};
+        use trivolve_geom::{generate, random_insertion, FlipPolicy, PointSet};
+        let set = PointSet::new(generate::uniform(200, 3)).unwrap().points;
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
+        let a = random_insertion(&set, &mut rng, FlipPolicy::None);
+        let objective = crate::Objective::parse("0.5*mw + 0.3*mimas + mw{x<0.5}").unwrap();
+        let eval = objective.normalized_against(&a);
+        let state_a = IncrementalCost::new(&eval, &a);
+        let (mut b, mut state_b) = (a.clone(), state_a.clone());
+        let mut flips = 0;
+        while flips < 300 {
+            let e = EdgeRef::new(rng.random_range(0..b.num_triangles() as u32), rng.random_range(0..3u8));
+            flips += u32::from(state_b.flip(&mut b, e).is_ok());
+        }
+        let caches = |s: &IncrementalCost| -> Vec<Vec<f64>> {
+            s.states
+                .iter()
+                .filter_map(|st| match st {
+                    State::EdgeSum { cache: Some(c), .. } => Some(c.clone()),
+                    _ => None,
+                })
+                .collect()
+        };
+        let (flipped, full_b) = (caches(&state_b), caches(&IncrementalCost::new(&eval, &b)));
+        assert_eq!(flipped.len(), 2);
+        for (got, want) in flipped.iter().zip(&full_b) {
+            assert!(got.iter().any(|v| v.is_nan()));
+            assert!(got.iter().zip(want).all(|(g, w)| g.is_nan() || g == w));
+        }
+
+        let strip = |s: &IncrementalCost| {
+            let mut s = s.clone();
+            for st in &mut s.states {
+                if let State::EdgeSum { cache, .. } = st {
+                    *cache = None;
+                }
+            }
+            s
+        };
+        let keep_a: Vec<bool> = (0..a.num_triangles()).map(|_| rng.random_bool(0.5)).collect();
+        let keep_b: Vec<bool> = (0..b.num_triangles())
+            .map(|s| !keep_a[s] && b.triangles()[s] == a.triangles()[s] && rng.random_bool(0.5))
+            .collect();
+        assert!(keep_b.iter().any(|&k| k));
+        let new: Vec<[u32; 3]> =
+            (0..a.num_triangles()).filter(|&s| !keep_a[s] && !keep_b[s]).map(|s| a.triangles()[s]).collect();
+        let child = Triangulation::splice_trusted(set.clone(), &[(&a, &keep_a), (&b, &keep_b)], new).unwrap();
+        let full = IncrementalCost::new(&eval, &child);
+        for (sa, sb) in [(state_a.clone(), state_b.clone()), (strip(&state_a), strip(&state_b))] {
+            let spliced = IncrementalCost::splice(&eval, &child, &[(&sa, &keep_a), (&sb, &keep_b)]);
+            assert_eq!(spliced.values(), full.values());
+            assert_eq!(spliced.cost(), full.cost());
+            assert_eq!(caches(&spliced), caches(&full));
+        }
+        // `b` spliced from two halves of itself keeps its flipped triangles,
+        // whose shares are unknown: measured, the same bits as a full build.
+        let half: Vec<bool> = (0..b.num_triangles()).map(|_| rng.random_bool(0.5)).collect();
+        let other: Vec<bool> = half.iter().map(|&k| !k).collect();
+        let again = Triangulation::splice_trusted(set.clone(), &[(&b, &half), (&b, &other)], Vec::new()).unwrap();
+        let spliced = IncrementalCost::splice(&eval, &again, &[(&state_b, &half), (&state_b, &other)]);
+        let full = IncrementalCost::new(&eval, &again);
+        assert_eq!(spliced.values(), full.values());
+        assert_eq!(caches(&spliced), caches(&full));
     }
 
     #[test]

@@ -160,6 +160,10 @@ pub struct Island<P: Problem + ?Sized> {
     /// run (built on demand: a restored island starts without them).
     states: Vec<Option<IncrementalCost>>,
     best: Individual,
+    /// Whether `best.cost` is a full evaluation of `best.tri` (as
+    /// [`Island::reprice`] leaves it), so repricing it again would give the
+    /// same bits and is skipped; false whenever `best` is replaced otherwise.
+    best_repriced: bool,
     generation: u64,
     /// False when the initial population was cut short by a stop.
     init_complete: bool,
@@ -276,7 +280,18 @@ impl<P: Problem + ?Sized> Island<P> {
         members.extend(rest.into_iter().map(|m| m.unwrap_or_else(|| first.clone())));
         let (population, states): (Vec<Individual>, Vec<Option<IncrementalCost>>) = members.into_iter().unzip();
         let best = best_of(&population).clone();
-        let mut island = Island { index, problem, spec, rng, population, states, best, generation: 0, init_complete };
+        let mut island = Island {
+            index,
+            problem,
+            spec,
+            rng,
+            population,
+            states,
+            best,
+            best_repriced: false,
+            generation: 0,
+            init_complete,
+        };
         island.reprice(1);
         island
     }
@@ -357,7 +372,10 @@ impl<P: Problem + ?Sized> Island<P> {
     /// Returns the re-priced members, best first (`None`: nothing to do).
     fn reprice(&mut self, emigrants: usize) -> Option<Vec<usize>> {
         memetic_evaluator(&*self.problem, &self.spec)?;
-        self.best.cost = self.problem.cost(&self.best.tri);
+        if !self.best_repriced {
+            self.best.cost = self.problem.cost(&self.best.tri);
+            self.best_repriced = true;
+        }
         let mut chosen = self.elite_indices(emigrants.max(1));
         // Only re-priced members may become the best (never a recorded sum).
         for &i in &chosen {
@@ -391,6 +409,7 @@ impl<P: Problem + ?Sized> Island<P> {
             }
             if imm.cost < self.best.cost {
                 self.best = imm.clone();
+                self.best_repriced = false;
             }
         }
     }
@@ -537,6 +556,7 @@ impl<P: Problem + ?Sized> Island<P> {
         let gen_best = best_of(&self.population);
         if gen_best.cost < self.best.cost {
             self.best = gen_best.clone();
+            self.best_repriced = false;
         }
         let sum: f64 = self.population.iter().map(|i| i.cost).sum();
         Some(GenerationStats {
@@ -600,6 +620,7 @@ impl<P: Problem + ?Sized> Island<P> {
             states: vec![None; population.len()],
             population,
             best,
+            best_repriced: false,
             generation: cp.generation,
             init_complete: true,
         })
