@@ -29,8 +29,9 @@
 //!
 //! Each optimizer run is `trivolve optimize` itself (its flags parsed by the
 //! same [`RunOptions`](trivolve_run::RunOptions), its seeded members built by the same
-//! [`seeded_members`], run by [`LocalRun`]), stopped by
-//! the wall-time budget on one thread. Gaps to certified optima below
+//! [`seeded_members_until`], run by [`LocalRun`]), stopped by
+//! the wall-time budget on one thread, which counts building the seeded
+//! members, as in `trivolve optimize`. Gaps to certified optima below
 //! [`costs_agree`] are a bug in a method or the reference and stop the run
 //! with the case, instead of being reported. Beside the tables, the mean
 //! gap of each method against the fraction of the budget spent is drawn as
@@ -56,7 +57,7 @@ use super::journal::Journal;
 use super::{OptimizeFlags, GENERATION_CAP};
 use crate::plot::{gap_curves_svg, CurvePanel};
 use crate::{output, peers, CliError};
-use trivolve_run::{seeded_members, TimeLimit, PAPER_OBJECTIVE};
+use trivolve_run::{seeded_members_until, TimeLimit, PAPER_OBJECTIVE};
 
 #[derive(Debug, clap::Args)]
 pub struct QualityArgs {
@@ -424,10 +425,12 @@ fn run_ga(pool: &rayon::ThreadPool, case: &Case, objective: &str, preset: &str) 
     let mut trace = Vec::new();
     let stop = StopFlag::new();
     let (result, _) = pool.install(|| -> Result<_, CliError> {
-        let seeded = seeded_members(&case.points, &initial, spec.archipelago.islands)?;
         // The budget is held as `trivolve optimize` holds it: a timer raises
-        // the flag, so a run stops inside an epoch, not at its end.
+        // the flag, so a run stops inside an epoch, not at its end, and the
+        // seeded members are built inside the budget (a stop while they are
+        // built keeps those finished).
         let _time_limit = spec.termination.time_limit.map(|limit| TimeLimit::arm(&stop, limit));
+        let seeded = seeded_members_until(&case.points, &initial, spec.archipelago.islands, &stop)?;
         Ok(LocalRun::fresh(&case.points, &spec, seeded, &stop)
             .run(&stop, |_, p| traced(&mut trace, started.elapsed().as_secs_f64(), p.best_cost)))
     })?;
@@ -1085,8 +1088,8 @@ fn report(
         "Made by `{command}` ({seconds:.0} s{resumed}). Every optimizer run is `trivolve optimize POINTS {} --threads 1` with \
          `--preset paper` and with `--preset default` (seeded members: on `mw` `--initial delaunay`, so the \
          table measures the evolution and not the exact MWT seeded; elsewhere every member that applies, \
-         `--initial delaunay,greedy` plus `mwt` when the objective weights `mw`), stopped by the wall-time budget B (a timer stops the run at its next safe point, as in `trivolve optimize`; the seeded members are built \
-         before it starts, their time counts in s). \
+         `--initial delaunay,greedy` plus `mwt` when the objective weights `mw`), stopped by the wall-time budget B (a timer stops the run at its next safe point, as in `trivolve optimize`; it starts before the seeded \
+         members are built, so their time is inside B). \
          The peers, at equal wall time: the Delaunay and greedy triangulations (computed once), first-improvement \
          flip hill-climbing from Delaunay until no flip improves (`trivolve baseline --method hill-climb --seed S`; \
          it ends before the budget, its time is its own, Delaunay's included), and simulated annealing over random flips from Delaunay (`trivolve baseline --method anneal --time-limit B --seed S`: \
