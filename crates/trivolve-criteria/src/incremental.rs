@@ -197,9 +197,14 @@ fn corner_facing(tri: &Triangulation, nb: u32, of: u32) -> usize {
 /// triangle (see [`State::EdgeSum`]): 8 bytes per triangle per member.
 pub(crate) const EDGE_CACHE_MAX_TRIANGLES: usize = 1 << 18;
 
+/// Whether a mesh of `nt` triangles keeps its edge-sum shares.
+fn keeps_edge_shares(nt: usize) -> bool {
+    nt <= EDGE_CACHE_MAX_TRIANGLES
+}
+
 /// The share of an edge-sum term that a triangle holds: its hull sides, and
-/// the inner sides it names from the lower point to the higher (smaller `x`,
-/// then `y`, as [`measure::lowest_corner`] orders them; counter-clockwise, so
+/// the inner sides it names from the lower point to the higher
+/// ([`measure::lower`], the canonical rotation's order; counter-clockwise, so
 /// the triangle on the other side names the edge the other way and exactly
 /// one of the two holds it), added in canonical corner order. `p` and `a`:
 /// the triangle's points and neighbours, rotated canonically ([`tri_points`]);
@@ -212,7 +217,7 @@ fn held_edges_value(c: &Compiled, p: &[Point; 3], a: &[u32; 3], sides: &[f64; 3]
     let mut share = 0.0;
     for e in 0..3 {
         let (i, j) = (p[(e + 1) % 3], p[(e + 2) % 3]);
-        if a[e] == NONE || i.x < j.x || (i.x == j.x && i.y < j.y) {
+        if a[e] == NONE || measure::lower(i, j) {
             if let Some(x) = c.edge_value(i, j, sides[e]) {
                 share += x;
             }
@@ -407,10 +412,9 @@ impl IncrementalCost {
             .map(|c| match (c.on_edges, c.agg) {
                 (true, Agg::Sum) if c.surface => State::PairSum { sum: Sum::default() },
                 (true, _) if c.surface => State::PairExtreme { tree: MinTree::new(Vec::new()), sign: sign_of(c.agg) },
-                (true, Agg::Sum) => State::EdgeSum {
-                    sum: Sum::default(),
-                    cache: (nt <= EDGE_CACHE_MAX_TRIANGLES).then(|| vec![0.0; nt]),
-                },
+                (true, Agg::Sum) => {
+                    State::EdgeSum { sum: Sum::default(), cache: keeps_edge_shares(nt).then(|| vec![0.0; nt]) }
+                }
                 (false, Agg::Sum) => State::TriSum { sum: Sum::default(), cache: vec![0.0; nt] },
                 (true, _) => State::EdgeExtreme { tree: MinTree::new(Vec::new()), sign: sign_of(c.agg) },
                 (false, _) => State::TriExtreme { tree: MinTree::new(Vec::new()), sign: sign_of(c.agg) },
@@ -583,7 +587,7 @@ impl IncrementalCost {
                         held_edges_value(c, &p, &a, &measure::triangle(&p, lengths).sides)
                     };
                     let cache = match cached {
-                        Some(sources) if nt <= EDGE_CACHE_MAX_TRIANGLES => {
+                        Some(sources) if keeps_edge_shares(nt) => {
                             let mut cache = Vec::with_capacity(nt);
                             copy_kept(&mut cache, 1, &sources);
                             // A share a flip left unknown (NaN) is measured now.
@@ -604,7 +608,7 @@ impl IncrementalCost {
                     for &v in &cache {
                         sum.add(v);
                     }
-                    State::EdgeSum { sum, cache: (nt <= EDGE_CACHE_MAX_TRIANGLES).then_some(cache) }
+                    State::EdgeSum { sum, cache: keeps_edge_shares(nt).then_some(cache) }
                 }
                 (false, Agg::Sum) => {
                     let mut cache = Vec::with_capacity(nt);

@@ -339,10 +339,17 @@ pub fn rotation(pts: &[Point], v: [u32; 3]) -> usize {
     lowest_corner(&v.map(|i| pts[i as usize]))
 }
 
+/// Whether `p` comes before `q` in the order of the canonical rotation
+/// (smaller `x`, then smaller `y`). Branch-free.
+#[inline(always)]
+pub(crate) fn lower(p: Point, q: Point) -> bool {
+    (p.x < q.x) | ((p.x == q.x) & (p.y < q.y))
+}
+
 /// The corner of `p` that holds its lowest point (see [`rotation`]).
 #[inline(always)]
 pub fn lowest_corner(p: &[Point; 3]) -> usize {
-    let below = |i: usize, j: usize| (p[i].x < p[j].x) | ((p[i].x == p[j].x) & (p[i].y < p[j].y));
+    let below = |i: usize, j: usize| lower(p[i], p[j]);
     // A tournament: two comparisons, selects rather than branches.
     let low = if below(1, 0) { 1 } else { 0 };
     if below(2, low) {
